@@ -25,6 +25,7 @@ mod vision {
             image_points: MARKERS.iter().map(|m| h.apply(*m).unwrap()).collect(),
             table_points: MARKERS.to_vec(),
             image_size: [640, 480],
+            zones: Vec::new(),
         }
     }
 

@@ -368,6 +368,11 @@ pub struct Calibration {
     pub table_points: Vec<[f64; 2]>,
     /// Image size `[width, height]` in pixels.
     pub image_size: [u32; 2],
+    /// Named zones marked on the table (an extension: bins, an inbox), metres, table frame.
+    /// They belong to the setup, like the camera, so perception copies them into every scene
+    /// it reconstructs; absent means none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub zones: Vec<Zone>,
 }
 
 /// What is wrong with a calibration file.
@@ -448,6 +453,17 @@ impl Calibration {
         }
         if self.image_points.iter().chain(&self.table_points).flatten().any(|v| !v.is_finite()) {
             return Err("a point coordinate is not a finite number".into());
+        }
+        for (i, z) in self.zones.iter().enumerate() {
+            if [z.x, z.y, z.w, z.h, z.theta].iter().any(|v| !v.is_finite()) {
+                return Err(format!("zones[{i}] (`{}`): a coordinate is not a finite number", z.id));
+            }
+            if z.w <= 0.0 || z.h <= 0.0 {
+                return Err(format!("zones[{i}] (`{}`): sides must be > 0", z.id));
+            }
+            if self.zones[..i].iter().any(|o| o.id == z.id) {
+                return Err(format!("zones[{i}]: the id `{}` is used twice", z.id));
+            }
         }
         crate::geom::Homography::fit(&self.table_points, &self.image_points)
             .map(|_| ())

@@ -229,6 +229,7 @@ fn synthetic_table_scene_is_reconstructed() {
         image_points: markers.iter().map(|m| tab(*m)).collect(),
         table_points: markers.to_vec(),
         image_size: [w as u32, h as u32],
+        zones: Vec::new(),
     };
     let (scene, warnings) = perceive_scene_mat(&img, &calib).unwrap();
     assert_eq!(scene.objects.len(), objects.len(), "{:#?} {warnings:?}", scene.objects);

@@ -21,6 +21,7 @@ fn calibration() -> Calibration {
         image_points: MARKERS.iter().map(|m| h.apply(*m).unwrap()).collect(),
         table_points: MARKERS.to_vec(),
         image_size: [640, 480],
+        zones: Vec::new(),
     }
 }
 

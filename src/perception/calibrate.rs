@@ -407,6 +407,7 @@ pub fn chessboard(
         image_points,
         table_points,
         image_size: [gray.cols() as u32, gray.rows() as u32],
+        zones: Vec::new(),
     };
     Ok(ChessboardCalibration { calibration, view })
 }

@@ -490,7 +490,7 @@ pub fn perceive_scene_mat(
         Scene {
             version: SCHEMA_VERSION,
             objects: objs.pop().unwrap_or_default(),
-            zones: Vec::new(),
+            zones: calib.zones.clone(),
         },
         warnings,
     ))

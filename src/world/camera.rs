@@ -153,6 +153,7 @@ impl Camera {
                 .collect(),
             table_points: FIDUCIALS.to_vec(),
             image_size: self.image_size,
+            zones: Vec::new(),
         }
     }
 }
