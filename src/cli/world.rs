@@ -16,9 +16,10 @@ pub struct WorldArgs {
 
 #[derive(Debug, Subcommand)]
 enum WorldCommand {
-    /// Record a teacher demonstrating a task: demo.avi, calibration.json, scene.json, truth.json.
+    /// Record a teacher demonstrating a task (one step, or several in sequence: line_up,
+    /// sort_by_color): demo.avi, calibration.json, scene.json, truth.json (with the steps).
     Demo(DemoArgs),
-    /// Generate a scene: scene.png, scene.json, calibration.json.
+    /// Generate a scene: scene.png, scene.json, calibration.json (with the task's zones).
     Scene(SceneArgs),
     /// Write labelled simple motions of teachers as a trajectory CSV (label,demo,t,x,y,theta).
     Motions(MotionsArgs),
@@ -26,10 +27,16 @@ enum WorldCommand {
 
 /// Arguments of `mimesis world demo`.
 #[derive(Debug, Args)]
+#[command(after_help = TASKS_HELP)]
 struct DemoArgs {
-    /// The task (place_next_to, place_at).
+    /// The task: place_next_to, place_next_to_orange, place_at (one step), line_up (two
+    /// steps), sort_by_color (2-4 steps).
     #[arg(long)]
     task: String,
+    /// Number of steps (pick-and-place moves); only sort_by_color can vary (2-4). Default:
+    /// the task's fixed count, or for sort_by_color a count drawn from the seed.
+    #[arg(long)]
+    steps: Option<usize>,
     /// Seed: the scene, the teacher and the pixels follow from it.
     #[arg(long)]
     seed: u64,
@@ -43,16 +50,24 @@ struct DemoArgs {
 
 /// Arguments of `mimesis world scene`.
 #[derive(Debug, Args)]
+#[command(after_help = TASKS_HELP)]
 struct SceneArgs {
     /// Seed of the scene.
     #[arg(long)]
     seed: u64,
-    /// Number of random objects (besides the task's own objects with --task).
+    /// Number of random objects (besides the task's own objects with --task). Required
+    /// without --task; with it, the default is the demo's count for the seed (2-4), so the
+    /// scene is the initial scene of `world demo` with the same task, steps and seed.
     #[arg(long)]
-    objects: usize,
-    /// Also place objects that can fill this task's roles.
+    objects: Option<usize>,
+    /// Also place objects that can fill this task's roles (and, for sort_by_color, the zones
+    /// they need).
     #[arg(long)]
     task: Option<String>,
+    /// With --task: the step count the scene is made for (sort_by_color: 2-4, one object
+    /// and zone per step). Default as for `world demo`.
+    #[arg(long, requires = "task")]
+    steps: Option<usize>,
     /// Output directory (created if missing).
     #[arg(long)]
     out: PathBuf,
@@ -72,6 +87,20 @@ struct MotionsArgs {
     out: PathBuf,
 }
 
+const TASKS_HELP: &str = "\
+Tasks:
+  place_next_to         1 step: the yellow rectangle next to the red rectangle
+  place_next_to_orange  1 step: the yellow rectangle next to the orange rectangle
+  place_at              1 step: the blue rectangle to (0.90 m, 0.22 m, 0 rad)
+  line_up               2 steps: green circle next to red square, then blue circle next to
+                        the green one on the far side, same line
+  sort_by_color         2-4 steps (--steps): red square, blue circle, green rectangle,
+                        yellow circle (first N) each into its zone red_bin, blue_bin,
+                        green_bin, yellow_bin (0.16 m taped squares along the robot's side)
+
+truth.json lists the steps: {from, to, object, reference, zone, target} per step; scene.json
+and calibration.json list the zones.";
+
 fn map(e: WorldError) -> CliError {
     match e {
         WorldError::Io { .. } | WorldError::Vision { .. } => CliError::cannot(e),
@@ -89,7 +118,11 @@ pub fn run(args: WorldArgs) -> CliResult {
 }
 
 fn demo(a: DemoArgs) -> CliResult {
-    let d = world::Demo::new(&a.task, a.seed, a.difficulty).map_err(map)?;
+    let d = match a.steps {
+        Some(n) => world::Demo::new_with_steps(&a.task, a.seed, a.difficulty, n),
+        None => world::Demo::new(&a.task, a.seed, a.difficulty),
+    }
+    .map_err(map)?;
     write_demo(&d, &a)
 }
 
@@ -97,11 +130,12 @@ fn demo(a: DemoArgs) -> CliResult {
 fn write_demo(d: &world::Demo, a: &DemoArgs) -> CliResult {
     let files = world::write_demo(d, &a.out, true).map_err(map)?;
     eprintln!(
-        "{}: {} frames ({:.1} s) of task {} by teacher {}, key-frames {:?}",
+        "{}: {} frames ({:.1} s) of task {} in {} step(s) by teacher {}, key-frames {:?}",
         files.video.display(),
         d.frames(),
         d.frames() as f64 / world::FPS as f64,
         d.task.name,
+        d.steps.len(),
         d.seed,
         d.keyframes()
     );
@@ -119,14 +153,39 @@ fn write_demo(d: &world::Demo, a: &DemoArgs) -> CliResult {
 
 fn scene(a: SceneArgs) -> CliResult {
     let task = a.task.as_deref().map(world::task).transpose().map_err(map)?;
-    let g = world::generate_scene(a.seed, a.objects, task).map_err(map)?;
+    let g = match task {
+        Some(t) => {
+            let steps = a.steps.unwrap_or_else(|| t.steps_for_seed(a.seed));
+            t.check_steps(steps).map_err(map)?;
+            let objects = a.objects.unwrap_or_else(|| world::demo::distractors_for_seed(a.seed));
+            world::generate_task_scene(a.seed, objects, Some((t, steps)))
+        }
+        None => {
+            let objects = a.objects.ok_or_else(|| {
+                CliError::bad_input("--objects is required without --task (how many objects?)")
+            })?;
+            world::generate_scene(a.seed, objects, None)
+        }
+    }
+    .map_err(map)?;
     write_scene(&g, &a)
 }
 
 #[cfg(feature = "vision")]
 fn write_scene(g: &world::GeneratedScene, a: &SceneArgs) -> CliResult {
     let png = world::write_scene(g, &a.out, a.difficulty, a.seed).map_err(map)?;
-    eprintln!("{}: {} objects", png.display(), g.scene.objects.len());
+    eprintln!(
+        "{}: {} objects, {} zone(s){}",
+        png.display(),
+        g.scene.objects.len(),
+        g.scene.zones.len(),
+        if g.roles.is_empty() {
+            String::new()
+        } else {
+            let roles: Vec<String> = g.roles.iter().map(|(r, id)| format!("{r}={id}")).collect();
+            format!(", roles {}", roles.join(" "))
+        }
+    );
     Ok(0)
 }
 

@@ -8,11 +8,12 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::geom::angle_diff_mod;
-use crate::scene::{Hsv, Pose, Scene, SceneObject, Shape, SCHEMA_VERSION};
+use crate::geom::{angle_diff_mod, wrap_angle, Superellipse};
+use crate::scene::{Calibration, Hsv, Pose, Scene, SceneObject, Shape, Zone, SCHEMA_VERSION};
 use crate::world::camera::Camera;
 use crate::world::generate::{
-    generate_scene, next_to_candidates, GeneratedScene, ObjectClass, NEXT_TO_GAP_MAX,
+    continue_row, generate_task_scene, inside_zone, line_up_candidates, next_to_candidates,
+    GeneratedScene, ObjectClass, LINE_UP_CLEARANCE, NEXT_TO_GAP_MAX,
 };
 use crate::world::hand::{HandLook, HandPose};
 use crate::world::task::{task, Goal, TaskSpec};
@@ -69,6 +70,25 @@ pub struct MotionTruth {
     pub phase: Phase,
 }
 
+/// One step of a demonstration in `truth.json` (`steps`): a reach–grasp–transfer–release.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StepTruth {
+    /// Key-frame of the rest before the step's reach: the start rest, or the previous step's
+    /// release.
+    pub from: usize,
+    /// Key-frame of the step's release.
+    pub to: usize,
+    /// Id of the moved object (`oN`).
+    pub object: String,
+    /// Id of the object the placement is relative to, or `null`.
+    pub reference: Option<String>,
+    /// Id of the zone the object is put into, or `null`.
+    pub zone: Option<String>,
+    /// The pose the teacher aimed the object at (metres, radians, table frame), before the
+    /// teacher's placement error (≤ 3 mm, ≤ 0.03 rad) and the tremor at the release.
+    pub target: Pose,
+}
+
 /// `truth.json`: the fields of DESIGN.md §4 first, then extensions.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Truth {
@@ -96,11 +116,14 @@ pub struct Truth {
     pub roles: BTreeMap<String, String>,
     /// Extension: the catalog classes of every object.
     pub classes: Vec<ObjectClass>,
-    /// Extension: the id of the moved object.
+    /// Extension: the id of the moved object (of the first step).
     pub moved: String,
-    /// Extension: the pose the teacher aimed the moved object at (before the teacher's own
-    /// placement error of ≤ 3 mm and ≤ 0.03 rad).
+    /// Extension: the pose the teacher aimed the moved object at (of the first step; before
+    /// the teacher's own placement error of ≤ 3 mm and ≤ 0.03 rad).
     pub target: Pose,
+    /// Extension: the steps, in time order (one for single-step tasks).
+    #[serde(default)]
+    pub steps: Vec<StepTruth>,
     /// Extension: the rests of the plan.
     pub rests: Vec<RestTruth>,
     /// Extension: the labelled simple motions.
@@ -131,8 +154,8 @@ pub fn hard_distractor(seed: u64) -> SceneObject {
     }
 }
 
-/// Writes `DIR/calibration.json` (of `camera`) and `DIR/scene.json`, creating `DIR`; returns
-/// the two paths.
+/// Writes `DIR/calibration.json` (of `camera`, with the scene's zones: they belong to the
+/// setup) and `DIR/scene.json`, creating `DIR`; returns the two paths.
 pub fn write_scene_json_files(
     dir: &Path,
     camera: &Camera,
@@ -144,10 +167,26 @@ pub fn write_scene_json_files(
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let calib = dir.join("calibration.json");
-    camera.calibration().save(&calib).map_err(io(&calib))?;
+    let calibration = Calibration { zones: scene.zones.clone(), ..camera.calibration() };
+    calibration.save(&calib).map_err(io(&calib))?;
     let sc = dir.join("scene.json");
     scene.save(&sc).map_err(io(&sc))?;
     Ok([calib, sc])
+}
+
+/// One step of a demonstration as the teacher planned it: which object moves, relative to
+/// which object or into which zone, and the pose it is aimed at.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedStep {
+    /// Index of the moved object in the initial scene.
+    pub moved: usize,
+    /// Index of the reference object (placements next to an object), if any.
+    pub reference: Option<usize>,
+    /// The zone the object is put into (`sort_by_color`), if any.
+    pub zone: Option<Zone>,
+    /// The pose the teacher aimed the object at (metres, radians, table frame; before the
+    /// teacher's placement error of ≤ 3 mm and ≤ 0.03 rad, and the tremor at the release).
+    pub target: Pose,
 }
 
 /// A demonstration of a task by the teacher of a seed.
@@ -159,84 +198,190 @@ pub struct Demo {
     pub seed: u64,
     /// The difficulty of the pixels.
     pub difficulty: Difficulty,
-    /// The initial scene with its classes and roles.
+    /// The initial scene with its classes, roles and zones.
     pub generated: GeneratedScene,
     /// The teacher's style.
     pub style: Style,
-    /// The teacher's plan and the carried object.
+    /// The teacher's plan and the carried objects.
     pub demonstration: Demonstration,
-    /// Where the teacher aimed the moved object.
-    pub target: Pose,
+    /// The steps, in time order (one for `place_next_to` and `place_at`).
+    pub steps: Vec<PlannedStep>,
     /// The camera.
     pub camera: Camera,
 }
 
+/// The teacher's choice among spots for `obj` (candidate poses): the spot that is near and
+/// needs the least turn of the wrist (most of the time), else any.
+fn pick_spot(
+    style: &Style,
+    rng: &mut ChaCha8Rng,
+    obj: &SceneObject,
+    mut c: Vec<Pose>,
+) -> Option<Pose> {
+    let o = obj.pose;
+    let period = symmetry_period(obj);
+    let cost = |p: &Pose| {
+        let turn = style.natural_theta(p.x, p.y) - style.natural_theta(o.x, o.y);
+        let dev = if period == 0.0 { 0.0 } else { angle_diff_mod(p.theta, o.theta + turn, period) };
+        (p.x - o.x).hypot(p.y - o.y) + 0.08 * dev
+    };
+    c.sort_by(|a, b| cost(a).total_cmp(&cost(b)));
+    if rng.gen_bool(0.7) {
+        c.first().copied()
+    } else {
+        c.choose(rng).copied()
+    }
+}
+
+/// Where the teacher puts `obj` in zone `z`: near the zone's centre (± 1.2 cm), turned as the
+/// hand brings it without an extra turn of the wrist when it then lies wholly inside the zone
+/// (5 mm from the tape), else aligned with the zone's sides (then 3 mm).
+fn zone_spot(style: &Style, rng: &mut ChaCha8Rng, obj: &SceneObject, z: &Zone) -> Option<Pose> {
+    let x = z.x + rng.gen_range(-0.012..0.012);
+    let y = z.y + rng.gen_range(-0.012..0.012);
+    let o = obj.pose;
+    let natural = o.theta + style.natural_theta(x, y) - style.natural_theta(o.x, o.y);
+    let fits = |theta: f64, margin: f64| {
+        let s = Superellipse { x, y, theta, ..obj.superellipse() };
+        inside_zone(&s, z, margin)
+    };
+    let half = std::f64::consts::FRAC_PI_2;
+    [(natural, 0.005), (z.theta, 0.003), (z.theta + half, 0.003)]
+        .into_iter()
+        .find(|&(t, m)| fits(t, m))
+        .map(|(theta, _)| Pose { x, y, theta: wrap_angle(theta) })
+}
+
+/// The number of distractors of the demo scene of `seed` (2–4, the first draw of the demo's
+/// ChaCha8 stream 3).
+pub fn distractors_for_seed(seed: u64) -> usize {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(3);
+    rng.gen_range(2..=4)
+}
+
+/// Why the teacher cannot do a step.
+fn no_spot(objects: &[SceneObject], what: &str) -> WorldError {
+    WorldError::CannotPlace { requested: objects.len(), reason: what.into() }
+}
+
 impl Demo {
     /// Plans the demonstration of `task_name` by the teacher of `seed` in a scene of `seed`:
-    /// the task's objects plus 2–4 distractors.
+    /// the task's objects plus 2–4 distractors, with the step count of the seed
+    /// ([`TaskSpec::steps_for_seed`]: fixed but for `sort_by_color`, 2–4).
     pub fn new(task_name: &str, seed: u64, difficulty: Difficulty) -> Result<Demo, WorldError> {
         let task = task(task_name)?;
+        Demo::new_with_steps(task_name, seed, difficulty, task.steps_for_seed(seed))
+    }
+
+    /// Plans the demonstration of `task_name` in `steps` steps by the teacher of `seed` (e.g.
+    /// a 3-step `sort_by_color`); an error when the task cannot have that many steps
+    /// ([`TaskSpec::check_steps`]).
+    pub fn new_with_steps(
+        task_name: &str,
+        seed: u64,
+        difficulty: Difficulty,
+        steps: usize,
+    ) -> Result<Demo, WorldError> {
+        let task = task(task_name)?;
+        task.check_steps(steps)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(3);
         let distractors = rng.gen_range(2..=4);
-        let generated = generate_scene(seed, distractors, Some(task))?;
+        debug_assert_eq!(distractors, distractors_for_seed(seed));
+        let generated = generate_task_scene(seed, distractors, Some((task, steps)))?;
         let style = Style::of_seed(seed);
         let objects = &generated.scene.objects;
-        let moved = generated.role_index("Obj").expect("every task moves its Obj");
-        let target = match task.goal {
-            Goal::At(p) => p,
-            Goal::NextTo => {
-                let r = generated.role_index("Ref").expect("place_next_to has a Ref");
-                let others: Vec<&SceneObject> = objects
-                    .iter()
-                    .enumerate()
-                    .filter(|(i, _)| *i != moved && *i != r)
-                    .map(|(_, o)| o)
-                    .collect();
-                // Parallel or crosswise to the reference, whichever side: the teacher takes the
-                // spot that is near and needs the least turn of the wrist (most of the time).
-                let rt = objects[r].pose.theta;
-                let orient = [rt, rt + std::f64::consts::FRAC_PI_2];
-                let mut c = next_to_candidates(
-                    &objects[moved],
-                    &objects[r],
-                    &others,
-                    style.place_gap,
-                    &orient,
-                );
-                if c.is_empty() {
-                    c = next_to_candidates(
-                        &objects[moved],
-                        &objects[r],
-                        &others,
-                        NEXT_TO_GAP_MAX,
-                        &orient,
-                    );
+        let specs = task.step_specs(steps);
+        let index = |role: &str| generated.role_index(role).expect("the scene fills every role");
+        let plan_steps: Vec<(usize, Option<usize>, Option<Zone>)> = specs
+            .iter()
+            .map(|s| {
+                let zone = s.zone.as_ref().map(|id| {
+                    generated.scene.zones.iter().find(|z| &z.id == id).cloned().expect("zone")
+                });
+                (index(s.moved), s.reference.map(index), zone)
+            })
+            .collect();
+        let mut targets: Vec<Pose> = Vec::with_capacity(steps);
+        let target_of = |k: usize, now: &[SceneObject], rng: &mut ChaCha8Rng| {
+            let (moved, reference, zone) = &plan_steps[k];
+            let (moved, obj) = (*moved, &now[*moved]);
+            // Every object but the moved one and the reference blocks a spot.
+            let others = |skip: &[usize]| -> Vec<&SceneObject> {
+                now.iter().enumerate().filter(|(i, _)| !skip.contains(i)).map(|(_, o)| o).collect()
+            };
+            let target = match (task.goal, k) {
+                (Goal::At(p), _) => p,
+                (Goal::NextTo, _) => {
+                    let r = reference.expect("place_next_to has a Ref");
+                    let others = others(&[moved, r]);
+                    // Parallel or crosswise to the reference, whichever side.
+                    let rt = now[r].pose.theta;
+                    let orient = [rt, rt + std::f64::consts::FRAC_PI_2];
+                    let mut c = next_to_candidates(obj, &now[r], &others, style.place_gap, &orient);
+                    if c.is_empty() {
+                        c = next_to_candidates(obj, &now[r], &others, NEXT_TO_GAP_MAX, &orient);
+                    }
+                    pick_spot(&style, rng, obj, c)
+                        .ok_or_else(|| no_spot(now, "no free spot next to the reference object"))?
                 }
-                let o = objects[moved].pose;
-                let period = symmetry_period(&objects[moved]);
-                let cost = |p: &Pose| {
-                    let turn = style.natural_theta(p.x, p.y) - style.natural_theta(o.x, o.y);
-                    let dev = if period == 0.0 {
-                        0.0
-                    } else {
-                        angle_diff_mod(p.theta, o.theta + turn, period)
-                    };
-                    (p.x - o.x).hypot(p.y - o.y) + 0.08 * dev
-                };
-                c.sort_by(|a, b| cost(a).total_cmp(&cost(b)));
-                let pick = if rng.gen_bool(0.7) {
-                    c.first().copied()
-                } else {
-                    c.choose(&mut rng).copied()
-                };
-                pick.ok_or_else(|| WorldError::CannotPlace {
-                    requested: objects.len(),
-                    reason: "no free spot next to the reference object".into(),
-                })?
-            }
+                (Goal::LineUp, 0) => {
+                    let (a, c) = (reference.expect("line_up's B has a reference"), plan_steps[1].0);
+                    let others = others(&[moved, a, c]);
+                    let mut cand = line_up_candidates(
+                        &now[a],
+                        obj,
+                        &now[c],
+                        &others,
+                        style.place_gap,
+                        LINE_UP_CLEARANCE,
+                    );
+                    if cand.is_empty() {
+                        cand = line_up_candidates(
+                            &now[a],
+                            obj,
+                            &now[c],
+                            &others,
+                            NEXT_TO_GAP_MAX,
+                            LINE_UP_CLEARANCE,
+                        );
+                    }
+                    pick_spot(&style, rng, obj, cand).ok_or_else(|| {
+                        no_spot(now, "no free spot next to A from which the row continues")
+                    })?
+                }
+                (Goal::LineUp, _) => {
+                    let b = reference.expect("line_up's C has a reference");
+                    let a = plan_steps[0].1.expect("line_up's B has a reference");
+                    let around = others(&[moved]);
+                    continue_row(obj, &now[a], &now[b], &around, style.place_gap, 0.0)
+                        .or_else(|| {
+                            continue_row(obj, &now[a], &now[b], &around, NEXT_TO_GAP_MAX, 0.0)
+                        })
+                        .ok_or_else(|| no_spot(now, "no free spot to continue the row"))?
+                }
+                (Goal::SortByColor, _) => {
+                    let z = zone.as_ref().expect("sort_by_color steps have a zone");
+                    zone_spot(&style, rng, obj, z).ok_or_else(|| {
+                        no_spot(now, &format!("object {} does not fit in zone {}", obj.id, z.id))
+                    })?
+                }
+            };
+            targets.push(target);
+            Ok((moved, target))
         };
-        let demonstration = Demonstration::plan(&style, &mut rng, objects, moved, target);
+        let demonstration = Demonstration::plan_steps(&style, &mut rng, objects, steps, target_of)?;
+        let steps = plan_steps
+            .into_iter()
+            .zip(targets)
+            .map(|((moved, reference, zone), target)| PlannedStep {
+                moved,
+                reference,
+                zone,
+                target,
+            })
+            .collect();
         Ok(Demo {
             task,
             seed,
@@ -244,7 +389,7 @@ impl Demo {
             generated,
             style,
             demonstration,
-            target,
+            steps,
             camera: Camera::standard(),
         })
     }
@@ -339,8 +484,9 @@ impl Demo {
             difficulty: self.difficulty.name().to_string(),
             roles: g.roles.iter().cloned().collect(),
             classes: g.classes.clone(),
-            moved: g.scene.objects[self.demonstration.moved].id.clone(),
-            target: self.target,
+            moved: g.scene.objects[self.steps[0].moved].id.clone(),
+            target: self.steps[0].target,
+            steps: self.step_truths(),
             rests,
             motions,
             planned_speed: (0..self.frames()).map(|k| plan.planned_speed(k)).collect(),
@@ -350,6 +496,23 @@ impl Demo {
                 vec![]
             },
         }
+    }
+
+    /// The steps as `truth.json` gives them.
+    pub fn step_truths(&self) -> Vec<StepTruth> {
+        let ids = &self.generated.scene.objects;
+        self.steps
+            .iter()
+            .zip(&self.demonstration.steps)
+            .map(|(p, c)| StepTruth {
+                from: c.from_frame,
+                to: c.release_frame,
+                object: ids[p.moved].id.clone(),
+                reference: p.reference.map(|r| ids[r].id.clone()),
+                zone: p.zone.as_ref().map(|z| z.id.clone()),
+                target: p.target,
+            })
+            .collect()
     }
 
     /// `truth.json` as text (pretty JSON; the same bytes for the same seed).
@@ -495,8 +658,9 @@ mod carry_tests {
     fn the_grasped_object_moves_and_turns_with_the_hand_only_between_grasp_and_release() {
         for seed in [1, 5, 9] {
             let d = Demo::new("place_next_to", seed, Difficulty::Normal).unwrap();
-            let (g, r) = (d.demonstration.grasp_frame, d.demonstration.release_frame);
-            let id = &d.scene().objects[d.demonstration.moved].id;
+            let st = &d.demonstration.steps[0];
+            let (g, r) = (st.grasp_frame, st.release_frame);
+            let id = &d.scene().objects[st.moved].id;
             let start = d.scene().object(id).unwrap().pose;
             let rel = |f: usize| {
                 let h = d.hand_at(f as f64);

@@ -6,9 +6,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::geom::Superellipse;
-use crate::scene::{Pose, Scene, SceneObject, SCHEMA_VERSION};
+use crate::scene::{Pose, Scene, SceneObject, Zone, SCHEMA_VERSION};
 use crate::world::catalog::{self, COLORS, SHAPES};
-use crate::world::task::{Goal, TaskSpec};
+use crate::world::task::{zone_for_color, Goal, TaskSpec, ZONE_LAYOUT};
 use crate::world::WorldError;
 
 /// The x range every object lies in (its whole outline), metres: the arm's reach.
@@ -22,6 +22,11 @@ pub const MAX_OBJECTS: usize = 30;
 /// Placement gap used to check that a `place_next_to` target spot exists, metres (the teacher
 /// places with a gap of 1.2–3 cm).
 pub const NEXT_TO_GAP_MAX: f64 = 0.03;
+
+/// Extra clearance (metres) `line_up` scenes and the teacher's first step keep around the
+/// row's third spot, so that the teacher's placement error in the first step never makes the
+/// second impossible.
+pub const LINE_UP_CLEARANCE: f64 = 0.008;
 
 /// The catalog classes of one object (ground truth for tests and concept training).
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -74,6 +79,112 @@ pub fn in_reach(s: &Superellipse) -> bool {
     }
     let (lo, hi) = s.bounding_box();
     lo[0] >= REACH_X.0 && hi[0] <= REACH_X.1 && lo[1] >= REACH_Y.0 && hi[1] <= REACH_Y.1
+}
+
+/// Whether a placed outline keeps at least `gap` metres outside a zone (every outline point
+/// outside the zone grown by `gap`, and the centre outside the zone).
+pub fn clear_of_zone(s: &Superellipse, z: &Zone, gap: f64) -> bool {
+    let grown = Zone { w: z.w + 2.0 * gap, h: z.h + 2.0 * gap, ..z.clone() };
+    let far = (s.x - z.x).hypot(s.y - z.y) - s.bounding_radius() > 0.5 * z.w.hypot(z.h) + gap;
+    far || (!z.contains(s.x, s.y) && s.outline(64).iter().all(|p| !grown.contains(p[0], p[1])))
+}
+
+/// Whether a placed outline lies wholly inside a zone, at least `margin` metres inside its
+/// edges.
+pub fn inside_zone(s: &Superellipse, z: &Zone, margin: f64) -> bool {
+    let shrunk = Zone { w: z.w - 2.0 * margin, h: z.h - 2.0 * margin, ..z.clone() };
+    shrunk.w > 0.0 && shrunk.h > 0.0 && s.outline(64).iter().all(|p| shrunk.contains(p[0], p[1]))
+}
+
+/// Where `moved` goes to continue a row `first`, `second` (`line_up`'s second step): on the
+/// line from `first`'s centre through `second`'s, beyond `second`, its outline `gap` metres
+/// from `second`'s, turned like `second`. `None` when that spot is out of reach or closer
+/// than [`MIN_GAP`] + `clearance` to an object of `others`.
+pub fn continue_row(
+    moved: &SceneObject,
+    first: &SceneObject,
+    second: &SceneObject,
+    others: &[&SceneObject],
+    gap: f64,
+    clearance: f64,
+) -> Option<Pose> {
+    let (dx, dy) = (second.pose.x - first.pose.x, second.pose.y - first.pose.y);
+    let len = dx.hypot(dy);
+    if len < 1e-9 {
+        return None;
+    }
+    let (ux, uy) = (dx / len, dy / len);
+    let r = second.superellipse();
+    let place = |d: f64| Superellipse {
+        x: second.pose.x + d * ux,
+        y: second.pose.y + d * uy,
+        theta: second.pose.theta,
+        ..moved.superellipse()
+    };
+    // The gap grows with the distance along the ray (both shapes are convex): bisect.
+    let (mut lo, mut hi) =
+        (0.0, r.bounding_radius() + moved.superellipse().bounding_radius() + gap + 0.01);
+    for _ in 0..20 {
+        let mid = 0.5 * (lo + hi);
+        if r.gap(&place(mid)) < gap {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let cand = place(hi);
+    let inside = {
+        let m = clearance;
+        let (lo_b, hi_b) = cand.bounding_box();
+        in_reach(&cand)
+            && (m == 0.0
+                || (lo_b[0] >= REACH_X.0 + m
+                    && hi_b[0] <= REACH_X.1 - m
+                    && lo_b[1] >= REACH_Y.0 + m
+                    && hi_b[1] <= REACH_Y.1 - m))
+    };
+    (inside && others.iter().all(|o| clear_of(&o.superellipse(), &cand, MIN_GAP + clearance)))
+        .then_some(Pose { x: cand.x, y: cand.y, theta: cand.theta })
+}
+
+/// The places where `line_up`'s second role (`b`) may go next to the first (`a`) so that the
+/// third (`c`) can then continue the row: next-to candidates (gap `gap`, parallel or crosswise
+/// to `a`) clear of `others` and of `c`, whose continuation for `c` exists with a margin
+/// (`clearance`, metres) for the teacher's placement error.
+pub fn line_up_candidates(
+    a: &SceneObject,
+    b: &SceneObject,
+    c: &SceneObject,
+    others: &[&SceneObject],
+    gap: f64,
+    clearance: f64,
+) -> Vec<Pose> {
+    let rt = a.pose.theta;
+    let mut blockers: Vec<&SceneObject> = others.to_vec();
+    blockers.push(c);
+    next_to_candidates(b, a, &blockers, gap, &[rt, rt + std::f64::consts::FRAC_PI_2])
+        .into_iter()
+        .filter(|p| {
+            let placed = SceneObject { pose: *p, ..b.clone() };
+            let mut around: Vec<&SceneObject> = others.to_vec();
+            around.push(a);
+            around.push(&placed);
+            continue_row(c, a, &placed, &around, NEXT_TO_GAP_MAX, clearance).is_some()
+        })
+        .collect()
+}
+
+/// The zones of a sorting scene: the zones of the roles' colours, plus (half of the time) one
+/// unused zone of another colour, in [`ZONE_LAYOUT`] order.
+fn sorting_zones(rng: &mut ChaCha8Rng, colors: &[&str]) -> Vec<Zone> {
+    let unused: Vec<&str> =
+        ZONE_LAYOUT.iter().map(|z| z.0).filter(|c| !colors.contains(c)).collect();
+    let extra = (!unused.is_empty() && rng.gen_bool(0.5)).then(|| *unused.choose(rng).unwrap());
+    ZONE_LAYOUT
+        .iter()
+        .filter(|(c, _, _)| colors.contains(c) || extra == Some(*c))
+        .filter_map(|(c, _, _)| zone_for_color(c))
+        .collect()
 }
 
 /// Where an object may be put next to a reference: for each side of the reference (along its
@@ -154,19 +265,38 @@ fn place(
     false
 }
 
-/// Generates a scene from `seed`: `distractors` objects of random catalog classes, plus, with a
-/// task, one object for each of the task's roles (placed first, ids `o1`, `o2`, … in role
-/// order; distractors never share a role's colour and shape). Every object lies in the arm's
-/// reach ([`REACH_X`], [`REACH_Y`]), at least [`MIN_GAP`] from every other; with a task, the
-/// scene leaves the task doable: `place_next_to`'s object starts at least 12 cm from the
-/// reference and a free spot next to the reference exists; `place_at`'s goal pose is free and
-/// at least 20 cm from the object's start.
+/// Generates a scene from `seed` for `task` with the step count of the seed
+/// ([`TaskSpec::steps_for_seed`]); see [`generate_task_scene`].
 pub fn generate_scene(
     seed: u64,
     distractors: usize,
     task: Option<&TaskSpec>,
 ) -> Result<GeneratedScene, WorldError> {
-    let roles = task.map(|t| t.roles).unwrap_or(&[]);
+    generate_task_scene(seed, distractors, task.map(|t| (t, t.steps_for_seed(seed))))
+}
+
+/// Generates a scene from `seed`: `distractors` objects of random catalog classes, plus, with a
+/// task and its step count, one object for each role the task needs for that many steps
+/// (placed first, ids `o1`, `o2`, … in role order; distractors never share a role's colour and
+/// shape). Every object lies in the arm's reach ([`REACH_X`], [`REACH_Y`]), at least
+/// [`MIN_GAP`] from every other; with a task, the scene leaves the task doable:
+/// `place_next_to`'s object starts at least 12 cm from the reference and a free spot next to
+/// the reference exists; `place_at`'s goal pose is free and at least 20 cm from the object's
+/// start; `line_up`'s `B` and `C` start at least 12 cm from `A` (and `C` 6 cm from `B`), and a
+/// spot next to `A` exists from which the row can be continued; `sort_by_color`'s scene has
+/// the zones its objects need (plus, half of the time, one unused), every object starts at
+/// least [`MIN_GAP`] outside every zone, and each role's object at least 18 cm (centre to
+/// centre) from its own zone. The step count must pass [`TaskSpec::check_steps`].
+pub fn generate_task_scene(
+    seed: u64,
+    distractors: usize,
+    task: Option<(&TaskSpec, usize)>,
+) -> Result<GeneratedScene, WorldError> {
+    if let Some((t, n)) = task {
+        t.check_steps(n)?;
+    }
+    let roles = task.map(|(t, n)| t.roles_for(n)).unwrap_or(&[]);
+    let task = task.map(|(t, _)| t);
     let requested = distractors + roles.len();
     if requested > MAX_OBJECTS {
         return Err(WorldError::CannotPlace {
@@ -181,6 +311,17 @@ pub fn generate_scene(
         .flat_map(|c| SHAPES.iter().map(move |s| (c, s)))
         .filter(|(c, s)| !roles.iter().any(|r| r.color == c.name && r.shape == s.name))
         .collect();
+    let sorting = task.is_some_and(|t| t.goal == Goal::SortByColor);
+    let zones = if sorting {
+        let colors: Vec<&str> = roles.iter().map(|r| r.color).collect();
+        sorting_zones(&mut rng, &colors)
+    } else {
+        Vec::new()
+    };
+    let off_zones = |o: &SceneObject| {
+        let s = o.superellipse();
+        zones.iter().all(|z| clear_of_zone(&s, z, MIN_GAP))
+    };
     'attempt: for _attempt in 0..25 {
         let mut objects: Vec<SceneObject> = Vec::new();
         let mut classes = Vec::new();
@@ -197,6 +338,16 @@ pub fn generate_scene(
                             Superellipse { x: g.x, y: g.y, theta: g.theta, ..o.superellipse() };
                         in_reach(&at)
                     }
+                }
+                (Some(Goal::LineUp), 1) => objects[0].superellipse().gap(&o.superellipse()) >= 0.12,
+                (Some(Goal::LineUp), 2) => {
+                    objects[0].superellipse().gap(&o.superellipse()) >= 0.12
+                        && objects[1].superellipse().gap(&o.superellipse()) >= 0.06
+                }
+                (Some(Goal::SortByColor), _) => {
+                    off_zones(o)
+                        && zone_for_color(r.color)
+                            .is_some_and(|z| (o.pose.x - z.x).hypot(o.pose.y - z.y) >= 0.18)
                 }
                 _ => true,
             };
@@ -220,14 +371,14 @@ pub fn generate_scene(
                     theta: g.theta,
                     ..objects[0].superellipse()
                 }),
-                Goal::NextTo => {}
+                Goal::NextTo | Goal::LineUp | Goal::SortByColor => {}
             }
         }
         for k in 0..distractors {
             let (color, shape) = *pairs.choose(&mut rng).expect("the catalog is not empty");
             let id = format!("o{}", roles.len() + k + 1);
             let mut o = sample_object(&mut rng, id.clone(), color, shape);
-            if !place(&mut rng, &mut o, &objects, &keep_free, |_| true) {
+            if !place(&mut rng, &mut o, &objects, &keep_free, |o| !sorting || off_zones(o)) {
                 continue 'attempt;
             }
             objects.push(o);
@@ -247,12 +398,26 @@ pub fn generate_scene(
                 continue 'attempt;
             }
         }
+        if let Some(Goal::LineUp) = task.map(|t| t.goal) {
+            let others: Vec<&SceneObject> = objects[3..].iter().collect();
+            let c = line_up_candidates(
+                &objects[0],
+                &objects[1],
+                &objects[2],
+                &others,
+                NEXT_TO_GAP_MAX,
+                LINE_UP_CLEARANCE,
+            );
+            if c.is_empty() {
+                continue 'attempt;
+            }
+        }
         let role_ids = roles
             .iter()
             .enumerate()
             .map(|(i, r)| (r.name.to_string(), format!("o{}", i + 1)))
             .collect();
-        let scene = Scene { version: SCHEMA_VERSION, objects, zones: Vec::new() };
+        let scene = Scene { version: SCHEMA_VERSION, objects, zones: zones.clone() };
         return Ok(GeneratedScene { scene, classes, roles: role_ids });
     }
     Err(WorldError::CannotPlace {

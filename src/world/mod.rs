@@ -5,10 +5,12 @@
 //!
 //! * [`arm`] — the simulated arm: executes joint trajectories by FK, carries objects;
 //! * [`camera`] — the pinhole camera, the table → image homography, the fiducials;
-//! * [`task`] — the tasks the teacher knows (`place_next_to`, `place_at`) and their roles;
+//! * [`task`] — the tasks the teacher knows (`place_next_to`, `place_at`, `line_up`,
+//!   `sort_by_color`), their roles, steps and the sorting zones;
 //! * [`generate`] — deterministic scenes from a seed;
 //! * [`hand`] — the hand and forearm as polygons in the table plane;
-//! * [`teacher`] — human-like demonstrations: minimum-jerk moves, rests, labels, key-frames;
+//! * [`teacher`] — human-like demonstrations of one or more pick-and-place steps:
+//!   minimum-jerk moves, rests, labels, key-frames;
 //! * [`demo`] — a whole demonstration with its ground truth (`truth.json`);
 //! * `render` (feature `vision`) — realistic 640×480 frames with OpenCV drawing, and the
 //!   files of `mimesis world demo` / `scene`.
@@ -28,11 +30,11 @@ pub mod task;
 pub mod teacher;
 
 pub use camera::Camera;
-pub use demo::{Demo, Truth};
-pub use generate::{generate_scene, GeneratedScene, ObjectClass};
+pub use demo::{Demo, PlannedStep, StepTruth, Truth};
+pub use generate::{generate_scene, generate_task_scene, GeneratedScene, ObjectClass};
 pub use hand::{HandLook, HandPose};
-pub use task::{task, TaskSpec, TASKS};
-pub use teacher::{Plan, Style};
+pub use task::{task, zone_for_color, StepSpec, TaskSpec, TASKS, ZONE_SIDE};
+pub use teacher::{CarryStep, Plan, Style};
 
 #[cfg(feature = "vision")]
 pub use render::{
@@ -85,6 +87,16 @@ pub enum WorldError {
         name: String,
         /// The tasks the world knows.
         known: Vec<&'static str>,
+    },
+    /// A step count the task cannot have.
+    #[error("task {task} cannot be demonstrated in {steps} steps: it takes {}", if allowed.0 == allowed.1 { format!("exactly {}", allowed.0) } else { format!("{} to {}", allowed.0, allowed.1) })]
+    BadSteps {
+        /// The task.
+        task: &'static str,
+        /// The count asked for.
+        steps: usize,
+        /// The counts it can have (inclusive).
+        allowed: (usize, usize),
     },
     /// Too many objects to place on the table with the required gaps.
     #[error("cannot place {requested} objects in the arm's reach (x in [{}, {}] m, y in [{}, {}] m) with {} m gaps: {reason}",

@@ -16,7 +16,7 @@ use opencv::prelude::*;
 use opencv::{imgcodecs, imgproc, videoio};
 
 use crate::geom::Homography;
-use crate::scene::{Hsv, SceneObject, TABLE_LENGTH, TABLE_WIDTH};
+use crate::scene::{Hsv, SceneObject, Zone, TABLE_LENGTH, TABLE_WIDTH};
 use crate::world::camera::{Camera, FIDUCIALS, FIDUCIAL_RADIUS};
 use crate::world::demo::{hard_distractor, write_scene_json_files, Demo};
 use crate::world::generate::GeneratedScene;
@@ -34,6 +34,12 @@ pub const TABLE_EDGE_COLOR: Hsv = Hsv { h: 200.0, s: 0.08, v: 0.36 };
 pub const FLOOR_COLOR: Hsv = Hsv { h: 30.0, s: 0.12, v: 0.16 };
 /// Fiducial colour (black discs).
 pub const FIDUCIAL_COLOR: Hsv = Hsv { h: 0.0, s: 0.0, v: 0.06 };
+/// The tape marking a zone's outline: a grey a little darker than the table, of its hue and
+/// about its saturation, so that it is seen but never taken for an object (perception's
+/// thresholds are far: saturation ≥ 45/255 above the table's, value ≤ 55 % of the table's).
+pub const TAPE_COLOR: Hsv = Hsv { h: 200.0, s: 0.06, v: 0.52 };
+/// Width of the tape, metres (its outer edge is the zone's outline).
+pub const TAPE_WIDTH: f64 = 0.008;
 /// The robot arm's links (light warm grey, like the PUMA's casing).
 pub const ARM_COLOR: Hsv = Hsv { h: 40.0, s: 0.10, v: 0.80 };
 /// The robot arm's joints and gripper.
@@ -97,6 +103,9 @@ pub struct Renderer {
     camera: Camera,
     h: Homography,
     difficulty: Difficulty,
+    /// The floor, the table and the fiducials.
+    table: Mat,
+    /// `table` with the zones' tape.
     background: Mat,
     field: Mat,
     rng: core::RNG,
@@ -179,7 +188,8 @@ impl Renderer {
             camera: *camera,
             h,
             difficulty,
-            background: bg,
+            background: bg.try_clone().map_err(cv("copying the background"))?,
+            table: bg,
             field: lit,
             rng,
             distractor,
@@ -188,9 +198,30 @@ impl Renderer {
         })
     }
 
+    /// The renderer of a demonstration: its camera, difficulty and seed, its scene's zones
+    /// marked on the table.
+    pub fn for_demo(demo: &Demo) -> Result<Renderer, WorldError> {
+        let mut r = Renderer::new(&demo.camera, demo.difficulty, demo.seed)?;
+        r.set_zones(&demo.scene().zones)?;
+        Ok(r)
+    }
+
     /// The camera.
     pub fn camera(&self) -> &Camera {
         &self.camera
+    }
+
+    /// Marks these zones on the table from now on (replacing any marked before): each
+    /// outline a strip of tape [`TAPE_WIDTH`] wide inside the zone's edge, in [`TAPE_COLOR`].
+    pub fn set_zones(&mut self, zones: &[Zone]) -> Result<(), WorldError> {
+        let mut bg = self.table.try_clone().map_err(cv("copying the background"))?;
+        for z in zones {
+            for strip in tape_strips(z) {
+                fill(&mut bg, &project_all(&self.h, &strip), scalar(TAPE_COLOR, 1.0))?;
+            }
+        }
+        self.background = bg;
+        Ok(())
     }
 
     /// The static distractors drawn on the table (hard difficulty only).
@@ -399,6 +430,18 @@ impl Renderer {
     }
 }
 
+/// The four strips of tape of a zone's outline (table frame, metres): quadrilaterals between
+/// the zone's edge and the edge moved [`TAPE_WIDTH`] inwards.
+fn tape_strips(z: &Zone) -> Vec<Vec<[f64; 2]>> {
+    let (s, c) = z.theta.sin_cos();
+    let at = |u: f64, v: f64| [z.x + c * u - s * v, z.y + s * u + c * v];
+    let (hw, hh) = (z.w / 2.0, z.h / 2.0);
+    let (iw, ih) = ((hw - TAPE_WIDTH).max(0.0), (hh - TAPE_WIDTH).max(0.0));
+    let outer = [at(-hw, -hh), at(hw, -hh), at(hw, hh), at(-hw, hh)];
+    let inner = [at(-iw, -ih), at(iw, -ih), at(iw, ih), at(-iw, ih)];
+    (0..4).map(|i| vec![outer[i], outer[(i + 1) % 4], inner[(i + 1) % 4], inner[i]]).collect()
+}
+
 fn project_all(h: &Homography, pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
     pts.iter().filter_map(|p| h.apply(*p)).collect()
 }
@@ -546,7 +589,7 @@ pub fn render_demo_frame(
 /// Renders every frame of a demonstration (in memory: ~0.9 MB a frame; `write_demo` streams
 /// instead).
 pub fn render_frames(demo: &Demo) -> Result<Vec<Mat>, WorldError> {
-    let mut r = Renderer::new(&demo.camera, demo.difficulty, demo.seed)?;
+    let mut r = Renderer::for_demo(demo)?;
     (0..demo.frames()).map(|k| render_demo_frame(demo, &mut r, k)).collect()
 }
 
@@ -590,7 +633,7 @@ pub fn write_demo(demo: &Demo, dir: &Path, progress: bool) -> Result<DemoFiles, 
     let mut first = Mat::default();
     std::thread::scope(|scope| -> Result<(), WorldError> {
         scope.spawn(move || {
-            let mut r = match Renderer::new(&demo.camera, demo.difficulty, demo.seed) {
+            let mut r = match Renderer::for_demo(demo) {
                 Ok(r) => r,
                 Err(e) => {
                     let _ = tx.send(Err(e));
@@ -687,8 +730,8 @@ pub fn max_abs_diff(a: &Mat, b: &Mat) -> Result<f64, WorldError> {
     Ok(max)
 }
 
-/// Writes `DIR/scene.png` (the scene rendered without a hand), `DIR/scene.json` and
-/// `DIR/calibration.json`.
+/// Writes `DIR/scene.png` (the scene rendered without a hand, its zones taped on the table),
+/// `DIR/scene.json` and `DIR/calibration.json` (both with the zones).
 pub fn write_scene(
     generated: &GeneratedScene,
     dir: &Path,
@@ -698,6 +741,7 @@ pub fn write_scene(
     let camera = Camera::standard();
     write_scene_json_files(dir, &camera, &generated.scene)?;
     let mut r = Renderer::new(&camera, difficulty, seed)?;
+    r.set_zones(&generated.scene.zones)?;
     let img = r.render(0, &generated.scene.objects, &Actor::None)?;
     let png = dir.join("scene.png");
     write_png(&png, &img)?;

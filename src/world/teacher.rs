@@ -435,6 +435,14 @@ impl<'a> Builder<'a> {
         }
     }
 
+    /// The key-frame of the last rest planned.
+    fn last_keyframe(&self) -> usize {
+        match self.pieces.last() {
+            Some(Piece::Rest { start, end, .. }) => start + (end - start) / 2,
+            _ => self.frame,
+        }
+    }
+
     fn finish(self) -> Vec<Piece> {
         self.pieces
     }
@@ -454,21 +462,34 @@ pub fn symmetry_period(o: &SceneObject) -> f64 {
     }
 }
 
-/// The teacher's demonstration of moving `objects[moved]` to `target` (the pose the object
-/// must end at, before the teacher's own placement error), with the object's turn chosen
-/// modulo its symmetry so the hand turns least.
+/// One pick-and-place step of a [`Demonstration`]: which object the hand carried, how, and
+/// when.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Demonstration {
-    /// The plan.
-    pub plan: Plan,
+pub struct CarryStep {
     /// Index of the moved object in the scene.
     pub moved: usize,
     /// The object's pose relative to the hand while carried: `(u, v, dθ)` in the hand frame.
     pub grip: [f64; 3],
+    /// Key-frame of the rest before the step's reach (the start rest or the previous step's
+    /// release).
+    pub from_frame: usize,
     /// Frame at which the object is taken (the grasp key-frame).
     pub grasp_frame: usize,
     /// Frame at which the object is let go (the release key-frame).
     pub release_frame: usize,
+}
+
+/// The teacher's demonstration of one or more pick-and-place steps in sequence (each object
+/// moved to its target pose, before the teacher's own placement error, with the object's turn
+/// chosen modulo its symmetry so the hand turns least), as one continuous motion: rest, then
+/// for each step reach, grasp, transfer, release (the next reach starts from the release
+/// rest), then withdraw and rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Demonstration {
+    /// The plan.
+    pub plan: Plan,
+    /// The steps, in time order.
+    pub steps: Vec<CarryStep>,
 }
 
 /// Picks a rest pose near the far edge where the hand covers no object.
@@ -499,7 +520,8 @@ fn compose(h: &HandPose, g: [f64; 3]) -> Pose {
 
 impl Demonstration {
     /// Plans the teacher `style` (randomness from `rng`) moving `objects[moved]` so that it
-    /// ends at `target` (up to the teacher's small placement error), then withdrawing.
+    /// ends at `target` (up to the teacher's small placement error), then withdrawing: a
+    /// demonstration of one step.
     pub fn plan(
         style: &Style,
         rng: &mut ChaCha8Rng,
@@ -507,10 +529,81 @@ impl Demonstration {
         moved: usize,
         target: Pose,
     ) -> Demonstration {
-        let obj = &objects[moved];
+        let one = |_: usize, _: &[SceneObject], _: &mut ChaCha8Rng| {
+            Ok::<_, std::convert::Infallible>((moved, target))
+        };
+        match Demonstration::plan_steps(style, rng, objects, 1, one) {
+            Ok(d) => d,
+            Err(never) => match never {},
+        }
+    }
+
+    /// Plans the teacher `style` (randomness from `rng`) performing `steps` pick-and-place
+    /// steps in sequence. `step(k, objects, rng)` says which object step `k` moves (an index
+    /// into `objects`) and the pose it must end at (before the teacher's placement error),
+    /// given the objects as they really are when the step starts (moved by the earlier steps,
+    /// tremor included); it is called for step 0 before anything else is drawn from `rng`,
+    /// for later steps when the previous release is planned. Its error stops the planning.
+    pub fn plan_steps<E>(
+        style: &Style,
+        rng: &mut ChaCha8Rng,
+        objects: &[SceneObject],
+        steps: usize,
+        mut step: impl FnMut(usize, &[SceneObject], &mut ChaCha8Rng) -> Result<(usize, Pose), E>,
+    ) -> Result<Demonstration, E> {
+        let first = step(0, objects, rng)?;
         let start = rest_pose(style, rng, objects);
         let mut b = Builder::new(style, rng, start);
         b.rest(style.start_rest, RestKind::Start);
+        // The objects as they really are (for the next step's target) and as the teacher
+        // meant to put them (for the final rest pose).
+        let mut now: Vec<SceneObject> = objects.to_vec();
+        let mut after: Vec<SceneObject> = objects.to_vec();
+        let mut carried = Vec::with_capacity(steps);
+        for k in 0..steps {
+            let (moved, target) = if k == 0 { first } else { step(k, &now, &mut *b.rng)? };
+            let from_frame = match b.pieces.last() {
+                Some(Piece::Rest { start, end, .. }) => start + (end - start) / 2,
+                _ => b.frame,
+            };
+            let obj = now[moved].clone();
+            let (grasp_frame, release_frame, planned) =
+                Demonstration::carry(style, &mut b, &obj, target);
+            after[moved].pose = planned;
+            // Take the object from where the trembling hand really is at the grasp, so it
+            // does not jump when it starts to move with the hand; it ends where the hand
+            // really is at the release.
+            let so_far = Plan { pieces: b.pieces.clone(), frames: b.frame + 1, style: *style };
+            let h = so_far.actual(grasp_frame as f64);
+            let (s, c) = h.theta.sin_cos();
+            let (dx, dy) = (obj.pose.x - h.x, obj.pose.y - h.y);
+            let grip = [c * dx + s * dy, -s * dx + c * dy, obj.pose.theta - h.theta];
+            let mut end = compose(&so_far.actual(release_frame as f64), grip);
+            end.theta = wrap_angle(end.theta);
+            now[moved].pose = end;
+            carried.push(CarryStep { moved, grip, from_frame, grasp_frame, release_frame });
+        }
+        // Withdraw to a rest clear of the objects as they are now.
+        let rng2 = &mut *b.rng;
+        let end = rest_pose(style, rng2, &after);
+        b.go(end, Phase::Withdraw, 0.0);
+        let er = style.end_rest;
+        b.rest(er, RestKind::End);
+        let frames = b.frame + 1;
+        let pieces = b.finish();
+        let plan = Plan { pieces, frames, style: *style };
+        Ok(Demonstration { plan, steps: carried })
+    }
+
+    /// Plans one step from the builder's current pose: reach `obj`, grasp, transfer it to
+    /// `target`, release. Returns the grasp and release key-frames and the pose the teacher
+    /// put the object at (the planned one, placement error included, tremor not).
+    fn carry(
+        style: &Style,
+        b: &mut Builder<'_>,
+        obj: &SceneObject,
+        target: Pose,
+    ) -> (usize, usize, Pose) {
         // Grasp: the object under the fingers, the hand along the forearm.
         let se = obj.superellipse();
         let mut th = style.natural_theta(obj.pose.x, obj.pose.y);
@@ -527,6 +620,7 @@ impl Demonstration {
         b.go(grasp, Phase::Reach, reach_stop);
         let gp = style.grasp_pause * b.rng.gen_range(0.7..1.3);
         b.rest(gp, RestKind::Grasp);
+        let grasp_frame = b.last_keyframe();
         // The grip: the object's pose in the hand frame.
         let (s, c) = grasp.theta.sin_cos();
         let (dx, dy) = (obj.pose.x - grasp.x, obj.pose.y - grasp.y);
@@ -561,39 +655,23 @@ impl Demonstration {
         b.go(release, Phase::Transfer, style.stop_prob);
         let rp = style.release_pause * b.rng.gen_range(0.7..1.3);
         b.rest(rp, RestKind::Release);
-        // Withdraw to a rest clear of the objects as they are now.
-        let mut after: Vec<SceneObject> = objects.to_vec();
-        after[moved].pose = Pose { x: tx, y: ty, theta: obj_theta };
-        let rng2 = &mut *b.rng;
-        let end = rest_pose(style, rng2, &after);
-        b.go(end, Phase::Withdraw, 0.0);
-        let er = style.end_rest;
-        b.rest(er, RestKind::End);
-        let frames = b.frame + 1;
-        let pieces = b.finish();
-        let plan = Plan { pieces, frames, style: *style };
-        let grasp_frame = plan.keyframe_of(RestKind::Grasp).expect("a grasp rest");
-        let release_frame = plan.keyframe_of(RestKind::Release).expect("a release rest");
-        // Take the object from where the trembling hand really is at the grasp, so it does
-        // not jump when it starts to move with the hand.
-        let h = plan.actual(grasp_frame as f64);
-        let (s, c) = h.theta.sin_cos();
-        let (dx, dy) = (obj.pose.x - h.x, obj.pose.y - h.y);
-        let grip = [c * dx + s * dy, -s * dx + c * dy, obj.pose.theta - h.theta];
-        Demonstration { plan, moved, grip, grasp_frame, release_frame }
+        let release_frame = b.last_keyframe();
+        (grasp_frame, release_frame, Pose { x: tx, y: ty, theta: obj_theta })
     }
 
-    /// The objects at frame time `f`: the moved one follows the actual hand between the grasp
-    /// and release key-frames, and stays where it was put afterwards.
+    /// The objects at frame time `f`: each step's object follows the actual hand between its
+    /// grasp and release key-frames, and stays where it was put afterwards.
     pub fn objects_at(&self, initial: &[SceneObject], f: f64) -> Vec<SceneObject> {
         let mut out = initial.to_vec();
-        let g = self.grasp_frame as f64;
-        let r = self.release_frame as f64;
-        if f > g {
-            let hand = self.plan.actual(f.min(r));
-            let mut p = compose(&hand, self.grip);
-            p.theta = wrap_angle(p.theta);
-            out[self.moved].pose = p;
+        for st in &self.steps {
+            let g = st.grasp_frame as f64;
+            let r = st.release_frame as f64;
+            if f > g {
+                let hand = self.plan.actual(f.min(r));
+                let mut p = compose(&hand, st.grip);
+                p.theta = wrap_angle(p.theta);
+                out[st.moved].pose = p;
+            }
         }
         out
     }
