@@ -275,3 +275,94 @@ fn the_arm_is_drawn_over_the_table() {
     let base = cam.project([0.6, -0.25, 0.0]).unwrap();
     assert!(base[1] > h.apply([0.6, 0.0]).unwrap()[1]);
 }
+
+#[test]
+fn zones_are_taped_faintly_and_never_perceived_as_objects() {
+    let task = world::task("sort_by_color").unwrap();
+    for difficulty in [Difficulty::Easy, Difficulty::Normal, Difficulty::Hard] {
+        for seed in 0..4u64 {
+            let steps = 2 + (seed % 3) as usize;
+            let g = world::generate_task_scene(seed, 3, Some((task, steps))).unwrap();
+            let cam = Camera::standard();
+            let h = cam.table_to_image();
+            let mut r = Renderer::new(&cam, difficulty, seed).unwrap();
+            r.set_zones(&g.scene.zones).unwrap();
+            let img = r.render(0, &g.scene.objects, &Actor::None).unwrap();
+            for z in &g.scene.zones {
+                // On the tape (the middle of the near and far strips): a faint grey, darker
+                // than the table just inside the zone.
+                for dy in [-1.0, 1.0] {
+                    let y = z.y + dy * (z.h / 2.0 - world::render::TAPE_WIDTH / 2.0);
+                    let tape = colour_at(&img, h.apply([z.x, y]).unwrap());
+                    let inside = colour_at(&img, h.apply([z.x, y - dy * 0.02]).unwrap());
+                    assert!(tape.s < 0.15, "{difficulty} {} tape {tape:?}", z.id);
+                    assert!(
+                        tape.v < inside.v - 0.02 && tape.v > 0.7 * inside.v,
+                        "{difficulty} {} tape {tape:?} table {inside:?}",
+                        z.id
+                    );
+                }
+            }
+            // Perception sees exactly the objects: the tape makes no phantom.
+            let calib = Calibration { zones: g.scene.zones.clone(), ..cam.calibration() };
+            let (seen, _) = mimesis::perception::perceive_scene_mat(&img, &calib).unwrap();
+            assert_eq!(seen.zones, g.scene.zones);
+            let mut objects = g.scene.objects.clone();
+            objects.extend(r.distractors());
+            for s in &seen.objects {
+                let near = objects
+                    .iter()
+                    .map(|o| (o.pose.x - s.pose.x).hypot(o.pose.y - s.pose.y))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(near < 0.01, "{difficulty} seed {seed}: phantom {s:?}");
+            }
+            let found = seen.objects.len();
+            assert!(
+                found == g.scene.objects.len() || found == objects.len(),
+                "{difficulty} seed {seed}: {found} objects seen of {}",
+                g.scene.objects.len()
+            );
+        }
+    }
+    // An empty table with all four zones: nothing at all.
+    let zones: Vec<_> = ["red", "blue", "green", "yellow"]
+        .iter()
+        .map(|c| world::zone_for_color(c).unwrap())
+        .collect();
+    let cam = Camera::standard();
+    let mut r = Renderer::new(&cam, Difficulty::Normal, 9).unwrap();
+    r.set_zones(&zones).unwrap();
+    let img = r.render(0, &[], &Actor::None).unwrap();
+    let calib = Calibration { zones, ..cam.calibration() };
+    let (seen, _) = mimesis::perception::perceive_scene_mat(&img, &calib).unwrap();
+    assert!(seen.objects.is_empty(), "{:?}", seen.objects);
+}
+
+#[test]
+fn multi_step_demo_frames_show_each_object_where_each_step_put_it() {
+    let demo = Demo::new_with_steps("sort_by_color", 3, Difficulty::Normal, 2).unwrap();
+    let h = demo.camera.table_to_image();
+    let mut r = world::render::Renderer::for_demo(&demo).unwrap();
+    let truth = demo.truth();
+    let last = world::render::render_demo_frame(&demo, &mut r, demo.frames() - 1).unwrap();
+    let first = world::render::render_demo_frame(&demo, &mut r, 0).unwrap();
+    for s in &truth.steps {
+        let start = demo.scene().object(&s.object).unwrap();
+        let end = truth.final_scene.object(&s.object).unwrap();
+        let (a, b) = (
+            h.apply([start.pose.x, start.pose.y]).unwrap(),
+            h.apply([end.pose.x, end.pose.y]).unwrap(),
+        );
+        assert!(same_colour(colour_at(&first, a), start.color), "{}", s.object);
+        assert!(colour_at(&first, b).s < 0.2, "{}: its zone spot is bare at the start", s.object);
+        let hand = truth.hand.last().unwrap();
+        let mut cover =
+            hand_box(&world::HandPose { x: hand.x, y: hand.y, theta: hand.theta }, &demo.look());
+        cover.a += 0.01;
+        cover.b += 0.01;
+        if !cover.contains(start.pose.x, start.pose.y) {
+            assert!(colour_at(&last, a).s < 0.2, "{}: its start spot is bare at the end", s.object);
+        }
+        assert!(same_colour(colour_at(&last, b), end.color), "{}", s.object);
+    }
+}

@@ -151,3 +151,145 @@ fn demo_writes_video_and_truth() {
     ]);
     assert_eq!(code, 2, "{err}");
 }
+
+#[test]
+fn help_tells_of_steps_tasks_and_zones() {
+    for sub in ["demo", "scene"] {
+        let (code, out, _) = mimesis(&["world", sub, "--help"]);
+        assert_eq!(code, 0);
+        for word in ["--steps", "line_up", "sort_by_color", "red_bin", "zones"] {
+            assert!(out.contains(word), "world {sub} --help lacks {word}: {out}");
+        }
+    }
+}
+
+#[test]
+fn bad_step_counts_are_bad_input_naming_the_allowed_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d");
+    let out = out.to_str().unwrap();
+    for (task, steps, allowed) in [
+        ("sort_by_color", "7", "2 to 4"),
+        ("sort_by_color", "1", "2 to 4"),
+        ("line_up", "3", "exactly 2"),
+        ("place_at", "2", "exactly 1"),
+    ] {
+        for sub in ["demo", "scene"] {
+            let (code, _, err) = mimesis(&[
+                "world", sub, "--task", task, "--steps", steps, "--seed", "1", "--out", out,
+            ]);
+            assert_eq!(code, 2, "{sub} {task} {steps}: {err}");
+            assert!(err.contains(task) && err.contains(steps) && err.contains(allowed), "{err}");
+            assert!(!err.contains("panicked"), "{err}");
+        }
+    }
+    assert!(!dir.path().join("d").exists(), "nothing written on bad input");
+    // Not a number, and --steps without --task.
+    let (code, _, err) = mimesis(&[
+        "world", "demo", "--task", "line_up", "--steps", "two", "--seed", "1", "--out", out,
+    ]);
+    assert_eq!(code, 2, "{err}");
+    let (code, _, err) =
+        mimesis(&["world", "scene", "--objects", "3", "--steps", "2", "--seed", "1", "--out", out]);
+    assert_eq!(code, 2, "{err}");
+    // Without --task the object count is required.
+    let (code, _, err) = mimesis(&["world", "scene", "--seed", "1", "--out", out]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--objects"), "{err}");
+}
+
+#[test]
+fn task_scenes_have_the_roles_and_the_zones() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sort");
+    let (code, _, err) = mimesis(&[
+        "world",
+        "scene",
+        "--task",
+        "sort_by_color",
+        "--steps",
+        "3",
+        "--seed",
+        "21",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let scene = mimesis::scene::Scene::load(&out.join("scene.json")).unwrap();
+    let calib = mimesis::scene::Calibration::load(&out.join("calibration.json")).unwrap();
+    assert_eq!(scene.zones, calib.zones);
+    let ids: Vec<&str> = scene.zones.iter().map(|z| z.id.as_str()).collect();
+    for z in ["red_bin", "blue_bin", "green_bin"] {
+        assert!(ids.contains(&z), "{ids:?}");
+    }
+    // The same scene as the demo of that seed and step count starts from.
+    let d = mimesis::world::Demo::new_with_steps(
+        "sort_by_color",
+        21,
+        mimesis::world::Difficulty::Normal,
+        3,
+    )
+    .unwrap();
+    // (JSON keeps the numbers to within an ulp or so.)
+    assert_eq!(scene.zones, d.scene().zones);
+    assert_eq!(scene.objects.len(), d.scene().objects.len());
+    for (a, b) in scene.objects.iter().zip(&d.scene().objects) {
+        assert_eq!(a.id, b.id);
+        assert!((a.pose.x - b.pose.x).abs() < 1e-12 && (a.pose.y - b.pose.y).abs() < 1e-12);
+        assert!((a.shape.a - b.shape.a).abs() < 1e-12 && (a.color.h - b.color.h).abs() < 1e-9);
+    }
+    let (code, _, err) =
+        mimesis(&["check", "--physical", out.join("scene.json").to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    // A line-up scene: its three roles, no zones; --objects sets the distractors.
+    let out = dir.path().join("line");
+    let (code, _, err) = mimesis(&[
+        "world",
+        "scene",
+        "--task",
+        "line_up",
+        "--objects",
+        "5",
+        "--seed",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let scene = mimesis::scene::Scene::load(&out.join("scene.json")).unwrap();
+    assert_eq!(scene.objects.len(), 8);
+    assert!(scene.zones.is_empty());
+}
+
+#[cfg(feature = "vision")]
+#[test]
+fn multi_step_demo_writes_its_steps() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("demo");
+    let (code, _, err) = mimesis(&[
+        "world",
+        "demo",
+        "--task",
+        "sort_by_color",
+        "--steps",
+        "2",
+        "--seed",
+        "8",
+        "--difficulty",
+        "easy",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("2 step(s)"), "{err}");
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("truth.json")).unwrap()).unwrap();
+    assert_eq!(truth["task"], "sort_by_color");
+    let steps = truth["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 2);
+    assert_eq!(steps[0]["zone"], "red_bin");
+    assert_eq!(steps[1]["zone"], "blue_bin");
+    assert_eq!(steps[1]["from"], steps[0]["to"]);
+    let calib = mimesis::scene::Calibration::load(&out.join("calibration.json")).unwrap();
+    assert!(calib.zones.len() >= 2);
+}

@@ -124,7 +124,7 @@ pub fn continue_row(
     // The gap grows with the distance along the ray (both shapes are convex): bisect.
     let (mut lo, mut hi) =
         (0.0, r.bounding_radius() + moved.superellipse().bounding_radius() + gap + 0.01);
-    for _ in 0..20 {
+    for _ in 0..14 {
         let mid = 0.5 * (lo + hi);
         if r.gap(&place(mid)) < gap {
             lo = mid;
