@@ -1,4 +1,4 @@
-//! World timings: planning a demonstration, rendering one frame per difficulty, and writing a
+//! World timings: planning a demonstration (one step, or several), rendering one frame per difficulty, and writing a
 //! whole demo (render + FFV1 encode) — `cargo bench --bench world_render`.
 
 use mimesis::world::render::render_demo_frame;
@@ -11,6 +11,12 @@ fn main() {
 #[divan::bench]
 fn plan_demo() -> Demo {
     Demo::new("place_next_to", divan::black_box(1), Difficulty::Normal).unwrap()
+}
+
+/// Planning multi-step demonstrations: `line_up` (2 steps), `sort_by_color` in 2 and 4 steps.
+#[divan::bench(args = [("line_up", 2), ("sort_by_color", 2), ("sort_by_color", 4)])]
+fn plan_multi_step_demo(task: (&str, usize)) -> Demo {
+    Demo::new_with_steps(task.0, divan::black_box(1), Difficulty::Normal, task.1).unwrap()
 }
 
 #[divan::bench(args = [Difficulty::Easy, Difficulty::Normal, Difficulty::Hard])]

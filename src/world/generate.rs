@@ -121,18 +121,12 @@ pub fn continue_row(
         theta: second.pose.theta,
         ..moved.superellipse()
     };
-    // The gap grows with the distance along the ray (both shapes are convex): bisect.
-    let (mut lo, mut hi) =
-        (0.0, r.bounding_radius() + moved.superellipse().bounding_radius() + gap + 0.01);
-    for _ in 0..14 {
-        let mid = 0.5 * (lo + hi);
-        if r.gap(&place(mid)) < gap {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let cand = place(hi);
+    let m = moved.superellipse();
+    let dir = uy.atan2(ux);
+    let hi = r.bounding_radius() + m.bounding_radius() + gap + 0.01;
+    let guess = r.radius(dir - r.theta) + m.radius(dir - second.pose.theta) + gap;
+    let d = distance_for_gap(&r, place, gap, guess, hi, Solve::Fast);
+    let cand = place(d);
     let inside = {
         let m = clearance;
         let (lo_b, hi_b) = cand.bounding_box();
@@ -162,7 +156,7 @@ pub fn line_up_candidates(
     let rt = a.pose.theta;
     let mut blockers: Vec<&SceneObject> = others.to_vec();
     blockers.push(c);
-    next_to_candidates(b, a, &blockers, gap, &[rt, rt + std::f64::consts::FRAC_PI_2])
+    next_to_spots(b, a, &blockers, gap, &[rt, rt + std::f64::consts::FRAC_PI_2], Solve::Fast)
         .into_iter()
         .filter(|p| {
             let placed = SceneObject { pose: *p, ..b.clone() };
@@ -199,6 +193,77 @@ pub fn next_to_candidates(
     gap: f64,
     orientations: &[f64],
 ) -> Vec<Pose> {
+    next_to_spots(obj, reference, others, gap, orientations, Solve::Bisect)
+}
+
+/// How the distance along a ray at which two outlines are a gap apart is found.
+#[derive(Clone, Copy)]
+enum Solve {
+    /// 14 bisections of the bracket (what `place_next_to` has always used; kept so its
+    /// demos stay byte-identical).
+    Bisect,
+    /// Newton-like steps from the radii along the ray, safeguarded by the bracket: 2–5
+    /// outline gaps instead of 14 (`line_up`'s many candidate checks).
+    Fast,
+}
+
+/// The distance `d` along a ray at which `fixed.gap(placed(d))` reaches `gap` (the gap grows
+/// with `d`: both shapes are convex), searched in `[0, hi]`; never short of the gap by more
+/// than 20 µm (`Fast`) or the bracket's 2⁻¹⁴ (`Bisect`).
+fn distance_for_gap(
+    fixed: &Superellipse,
+    placed: impl Fn(f64) -> Superellipse,
+    gap: f64,
+    guess: f64,
+    hi: f64,
+    how: Solve,
+) -> f64 {
+    let (mut lo, mut hi) = (0.0, hi);
+    match how {
+        Solve::Bisect => {
+            for _ in 0..14 {
+                let mid = 0.5 * (lo + hi);
+                if fixed.gap(&placed(mid)) < gap {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            hi
+        }
+        Solve::Fast => {
+            let mut d = guess.clamp(lo, hi);
+            for _ in 0..40 {
+                // The gap's slope along the ray is at most 1, near 1 when the outlines face
+                // each other along it: a unit-slope step lands close, from either side.
+                let f = fixed.gap(&placed(d)) - gap;
+                if (0.0..2e-5).contains(&f) {
+                    return d;
+                }
+                if f < 0.0 {
+                    lo = d;
+                } else {
+                    hi = d;
+                }
+                if hi - lo < 1e-6 {
+                    return hi;
+                }
+                let step = d - f + if f < 0.0 { 1e-5 } else { 0.0 };
+                d = if step > lo && step < hi { step } else { 0.5 * (lo + hi) };
+            }
+            hi
+        }
+    }
+}
+
+fn next_to_spots(
+    obj: &SceneObject,
+    reference: &SceneObject,
+    others: &[&SceneObject],
+    gap: f64,
+    orientations: &[f64],
+    how: Solve,
+) -> Vec<Pose> {
     let r = reference.superellipse();
     let mut out = Vec::new();
     for (k, &theta) in (0..4).flat_map(|k| orientations.iter().map(move |t| (k, t))) {
@@ -210,19 +275,10 @@ pub fn next_to_candidates(
             theta,
             ..obj.superellipse()
         };
-        // The gap grows with the distance along the ray (both shapes are convex): bisect for
-        // the distance at which it equals `gap`.
-        let (mut lo, mut hi) =
-            (0.0, r.bounding_radius() + obj.superellipse().bounding_radius() + gap + 0.01);
-        for _ in 0..14 {
-            let mid = 0.5 * (lo + hi);
-            if r.gap(&place(mid)) < gap {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let cand = place(hi);
+        let o = obj.superellipse();
+        let hi = r.bounding_radius() + o.bounding_radius() + gap + 0.01;
+        let guess = r.radius(dir - r.theta) + o.radius(dir - theta) + gap;
+        let cand = place(distance_for_gap(&r, place, gap, guess, hi, how));
         if in_reach(&cand) && others.iter().all(|o| clear_of(&o.superellipse(), &cand, MIN_GAP)) {
             out.push(Pose { x: cand.x, y: cand.y, theta: cand.theta });
         }
