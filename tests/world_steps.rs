@@ -136,18 +136,31 @@ fn line_up_plans_for_150_seeds_with_steps_that_match_the_plan() {
         frames.push(t.frames);
     }
     let (lo, hi) = (frames.iter().min().unwrap(), frames.iter().max().unwrap());
+    let mean = frames.iter().sum::<usize>() as f64 / frames.len() as f64;
+    eprintln!("line_up, 150 seeds: {lo}..{hi} frames, mean {mean:.0}");
     assert!(*lo >= 180 && *hi <= 800, "{lo}..{hi} frames");
 }
 
 #[test]
 fn sort_by_color_plans_for_150_seeds_with_2_to_4_steps() {
     let mut counts = [0; 5];
+    let mut frames: [Vec<usize>; 5] = Default::default();
     for seed in 0..150 {
         let d = Demo::new("sort_by_color", seed, Difficulty::Normal)
             .unwrap_or_else(|e| panic!("sort_by_color seed {seed}: {e}"));
         let t = check_steps(&d);
         counts[t.steps.len()] += 1;
+        frames[t.steps.len()].push(t.frames);
         check_sorted(&t, &format!("sort_by_color seed {seed}"));
+    }
+    for (n, f) in frames.iter().enumerate().filter(|(_, f)| !f.is_empty()) {
+        let mean = f.iter().sum::<usize>() as f64 / f.len() as f64;
+        let (lo, hi) = (f.iter().min().unwrap(), f.iter().max().unwrap());
+        eprintln!(
+            "sort_by_color, {} demos of {n} steps: {lo}..{hi} frames, mean {mean:.0}",
+            f.len()
+        );
+        assert!(*hi <= 250 * n, "{n} steps: up to {hi} frames");
     }
     assert_eq!(counts[0] + counts[1], 0);
     assert!(counts[2..].iter().all(|&c| c >= 30), "step counts {counts:?}");
