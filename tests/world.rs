@@ -366,3 +366,46 @@ fn multi_step_demo_frames_show_each_object_where_each_step_put_it() {
         assert!(same_colour(colour_at(&last, b), end.color), "{}", s.object);
     }
 }
+
+#[test]
+fn the_tape_does_not_change_how_perception_fits_the_sorted_objects() {
+    // Every object of 4-step sorts where the teacher put it, inside its zone: perceived on the
+    // table with the tape and without it. The tape must not spoil the fits (at hard, shadows
+    // fall on it).
+    for difficulty in [Difficulty::Normal, Difficulty::Hard] {
+        let (mut sum, mut worst, mut n) = ([0.0f64; 2], [0.0f64; 2], 0);
+        for seed in 0..12u64 {
+            let d = Demo::new_with_steps("sort_by_color", seed, difficulty, 4).unwrap();
+            let f = d.final_scene();
+            let cam = Camera::standard();
+            for (k, zones) in [vec![], f.zones.clone()].into_iter().enumerate() {
+                let mut r = Renderer::new(&cam, difficulty, seed).unwrap();
+                r.set_zones(&zones).unwrap();
+                let img = r.render(0, &f.objects, &Actor::None).unwrap();
+                let calib = Calibration { zones, ..cam.calibration() };
+                let (seen, _) = mimesis::perception::perceive_scene_mat(&img, &calib).unwrap();
+                for st in &d.steps {
+                    let o = &f.objects[st.moved];
+                    let dist = |p: &mimesis::scene::SceneObject| {
+                        (p.pose.x - o.pose.x).hypot(p.pose.y - o.pose.y)
+                    };
+                    let p = seen.objects.iter().min_by(|a, b| dist(a).total_cmp(&dist(b))).unwrap();
+                    assert!(dist(p) < 0.01, "{difficulty} seed {seed}: {} not found", o.id);
+                    let e = (p.shape.a - o.shape.a).abs().max((p.shape.b - o.shape.b).abs());
+                    sum[k] += e;
+                    worst[k] = worst[k].max(e);
+                    n += 1 - k;
+                }
+            }
+        }
+        let mean = [sum[0] / n as f64, sum[1] / n as f64];
+        assert!(
+            mean[1] <= mean[0] + 2e-4 && worst[1] <= worst[0] + 1e-3,
+            "{difficulty}: size error without tape {:?} m (mean) {:?} (worst), with tape {:?} {:?}",
+            mean[0],
+            worst[0],
+            mean[1],
+            worst[1]
+        );
+    }
+}

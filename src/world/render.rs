@@ -37,7 +37,7 @@ pub const FIDUCIAL_COLOR: Hsv = Hsv { h: 0.0, s: 0.0, v: 0.06 };
 /// The tape marking a zone's outline: a grey a little darker than the table, of its hue and
 /// about its saturation, so that it is seen but never taken for an object (perception's
 /// thresholds are far: saturation ≥ 45/255 above the table's, value ≤ 55 % of the table's).
-pub const TAPE_COLOR: Hsv = Hsv { h: 200.0, s: 0.06, v: 0.52 };
+pub const TAPE_COLOR: Hsv = Hsv { h: 200.0, s: 0.06, v: 0.55 };
 /// Width of the tape, metres (its outer edge is the zone's outline).
 pub const TAPE_WIDTH: f64 = 0.008;
 /// The robot arm's links (light warm grey, like the PUMA's casing).
