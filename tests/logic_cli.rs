@@ -183,3 +183,55 @@ fn anchored_concepts_missing_from_the_kb_are_refused() {
     assert_eq!(code, 2);
     assert!(err.contains("concept `yellow` not in kb"), "{err}");
 }
+
+#[test]
+fn composite_query_lists_its_subtasks_in_json_and_text() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (rules, kb, scene) = setup(tmp.path());
+    std::fs::write(
+        Path::new(&rules).join("composite.rules"),
+        "task fetch(X) :- object(X) => reach(X), grasp(X).
+task bin(X) :- object(X) => transfer_zone(X, inbox), release(X).
+task fetch_and_bin(X) :- graspable(X), not in_zone(X, inbox) => fetch(X), bin(X).\n",
+    )
+    .unwrap();
+    let (code, out, err) =
+        mimesis(&["query", "--rules", &rules, "--kb", &kb, "--scene", &scene, "fetch_and_bin(o1"]);
+    // An unclosed call is not a query: bad input.
+    assert_eq!(code, 2, "{out}{err}");
+    let args = ["query", "--rules", &rules, "--kb", &kb, "--scene", &scene, "fetch_and_bin(o1)"];
+    let (code, out, err) = mimesis(&[&args[..], &["--json"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let b = &v["bindings"][0];
+    assert_eq!(
+        b["plan"],
+        serde_json::json!(["reach(o1)", "grasp(o1)", "transfer_zone(o1, inbox)", "release(o1)"])
+    );
+    assert_eq!(
+        b["subtasks"],
+        serde_json::json!([
+            {"task": "fetch", "args": ["o1"], "from": 0, "to": 2},
+            {"task": "bin", "args": ["o1"], "from": 2, "to": 4}
+        ])
+    );
+    let (code, out, _) = mimesis(&args);
+    assert_eq!(code, 0);
+    assert!(out.contains("steps 1..2 of the plan: fetch(o1)"), "{out}");
+    assert!(out.contains("steps 3..4 of the plan: bin(o1)"), "{out}");
+    // A task without calls has no `subtasks` key: the JSON of existing tasks is unchanged.
+    let (code, out, _) = mimesis(&[
+        "query",
+        "--rules",
+        &rules,
+        "--kb",
+        &kb,
+        "--scene",
+        &scene,
+        "fetch(o1)",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["bindings"][0].get("subtasks").is_none(), "{out}");
+}

@@ -104,6 +104,18 @@ fn run_case(path: &Path) -> String {
                         b.score,
                         b.plan.join(", ")
                     );
+                    for c in &b.subtasks {
+                        let mut via: Vec<String> =
+                            b.steps[c.steps.clone()].iter().map(|s| s.via.join("/")).collect();
+                        via.dedup();
+                        out += &format!(
+                            "    {} = steps {}..{} via {}\n",
+                            c.query(),
+                            c.steps.start,
+                            c.steps.end,
+                            via.join(", ")
+                        );
+                    }
                 }
             }
             Ok(a) => {

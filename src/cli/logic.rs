@@ -103,6 +103,15 @@ pub fn human(query: &str, a: &Answer) -> String {
                 b.score,
                 b.plan.join(", ")
             );
+            for c in &b.subtasks {
+                s += &format!(
+                    "    step{} {}..{} of the plan: {}\n",
+                    if c.steps.len() == 1 { "" } else { "s" },
+                    c.steps.start + 1,
+                    c.steps.end,
+                    c.query()
+                );
+            }
             for g in &b.grounding {
                 s += &format!(
                     "    {}({}) in {} with typicality {:.3}\n",

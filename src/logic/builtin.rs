@@ -128,10 +128,11 @@ pub fn unary(b: Builtin) -> bool {
 }
 
 /// A primitive action of the plan language: name and accepted arities.
-pub const PRIMITIVES: [(&str, &[usize], &str); 5] = [
+pub const PRIMITIVES: [(&str, &[usize], &str); 6] = [
     ("reach", &[1], "reach(Obj)"),
     ("grasp", &[1], "grasp(Obj)"),
     ("release", &[1], "release(Obj)"),
     ("transfer_relative", &[2, 5], "transfer_relative(Obj, Ref[, Dx, Dy, Dtheta])"),
     ("transfer_absolute", &[4], "transfer_absolute(Obj, X, Y, Theta)"),
+    ("transfer_zone", &[2], "transfer_zone(Obj, Zone)"),
 ];

@@ -1,6 +1,7 @@
 //! A loaded rule program: predicates resolved, variables numbered, strata computed, bodies
 //! ordered for joining — everything the engines need, checked once at load time.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -165,6 +166,17 @@ pub struct PlanStep {
     pub via: Vec<String>,
 }
 
+/// A call of another task in a task's plan (a composite task), expanded inline.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskCall {
+    /// The called task.
+    pub task: String,
+    /// The call's arguments: variables of the calling task's rule, or constants.
+    pub args: Vec<PlanArg>,
+    /// The primitive steps of the calling task's plan the call expanded into.
+    pub steps: Range<usize>,
+}
+
 /// A task: a precondition rule and a plan.
 #[derive(Debug, Clone)]
 pub struct Task {
@@ -174,8 +186,11 @@ pub struct Task {
     pub rule: CRule,
     /// The task's variable names (head order).
     pub params: Vec<String>,
-    /// The plan in primitive actions.
+    /// The plan in primitive actions (called tasks and composite actions expanded).
     pub plan: Vec<PlanStep>,
+    /// The tasks the plan calls directly, in plan order, with the steps each expanded into
+    /// (empty for a task whose plan holds only actions).
+    pub calls: Vec<TaskCall>,
 }
 
 /// A composite action: parameters and steps (other composites or primitives).
@@ -333,6 +348,7 @@ impl Program {
         let anchored = declare_anchored(&mut ld, &items);
         declare_heads(&mut ld, &items);
         let composites = declare_composites(&mut ld, &items);
+        let task_decls = declare_tasks(&mut ld, &items, &composites);
         let mut rules = Vec::new();
         let mut tasks: Vec<Task> = Vec::new();
         for (file, it) in &items {
@@ -362,9 +378,12 @@ impl Program {
                         continue;
                     }
                     if let Some(rule) = compile_rule(&mut ld, *file, head, body, span, true) {
-                        if let Some(plan) = compile_plan(&mut ld, *file, &rule, plan, &composites) {
+                        let ex = Expander { comps: &composites, tasks: &task_decls };
+                        if let Some((plan, calls)) =
+                            compile_plan(&mut ld, *file, &rule, &head.name, plan, &ex)
+                        {
                             let params = head.args.iter().map(term_name).collect();
-                            tasks.push(Task { name: head.name.clone(), rule, params, plan });
+                            tasks.push(Task { name: head.name.clone(), rule, params, plan, calls });
                         }
                     }
                 }
@@ -382,6 +401,9 @@ impl Program {
         if !ld.diags.is_empty() {
             let mut items = ld.diags;
             items.sort_by_key(|d| (d.file, d.span.start));
+            // A called task's fault is found once per call: report it once.
+            let mut seen = rustc_hash::FxHashSet::default();
+            items.retain(|d| seen.insert((d.file, d.span.clone(), d.message.clone())));
             return Err(Diagnostics { sources, items });
         }
         Ok(Program {
@@ -938,15 +960,86 @@ fn resolve(ld: &mut Loader, file: usize, a: &Atom) -> Option<u32> {
     }
 }
 
+/// A task as declared, before compilation: what a call of it needs.
+struct TaskDecl {
+    /// Parameter names (head order; non-variables are refused when the task compiles).
+    params: Vec<String>,
+    /// The plan as written.
+    plan: Vec<Atom>,
+    /// File and span of the head.
+    at: (usize, Span),
+}
+
+/// Every task's declaration (the first of each name), so that plans may call tasks defined
+/// anywhere; a task named like an action is refused (a plan step would be ambiguous).
+fn declare_tasks(
+    ld: &mut Loader,
+    items: &[(usize, Item)],
+    comps: &FxHashMap<String, Composite>,
+) -> FxHashMap<String, TaskDecl> {
+    let mut out: FxHashMap<String, TaskDecl> = FxHashMap::default();
+    for (file, it) in items {
+        let Item::Task { head, plan, .. } = it else { continue };
+        let clash = if PRIMITIVES.iter().any(|p| p.0 == head.name) {
+            Some("a primitive action")
+        } else if comps.contains_key(&head.name) {
+            Some("a composite action")
+        } else {
+            None
+        };
+        if let Some(what) = clash {
+            ld.err(
+                DiagKind::Duplicate,
+                *file,
+                head.name_span.clone(),
+                format!("task `{}` has the name of {what}", head.name),
+                "clashes with an action",
+                Some(format!("a plan step `{}(…)` would be ambiguous; rename the task", head.name)),
+            );
+            continue;
+        }
+        out.entry(head.name.clone()).or_insert_with(|| TaskDecl {
+            params: head.args.iter().map(term_name).collect(),
+            plan: plan.clone(),
+            at: (*file, head.span.clone()),
+        });
+    }
+    out
+}
+
+/// What plan steps may name besides primitives: composite actions and tasks.
+struct Expander<'a> {
+    comps: &'a FxHashMap<String, Composite>,
+    tasks: &'a FxHashMap<String, TaskDecl>,
+}
+
+/// The state of one plan's expansion.
+struct Expansion {
+    /// The composite actions and tasks being expanded, outermost first (a step's `via`).
+    via: Vec<String>,
+    /// The tasks being expanded, the compiled task first (for cycles).
+    task_stack: Vec<String>,
+    /// The primitive steps so far.
+    out: Vec<PlanStep>,
+    /// The direct task calls so far.
+    calls: Vec<TaskCall>,
+}
+
 fn compile_plan(
     ld: &mut Loader,
     file: usize,
     rule: &CRule,
+    task: &str,
     plan: &[Atom],
-    comps: &FxHashMap<String, Composite>,
-) -> Option<Vec<PlanStep>> {
+    ex: &Expander<'_>,
+) -> Option<(Vec<PlanStep>, Vec<TaskCall>)> {
     let before = ld.diags.len();
-    let mut out = Vec::new();
+    let mut st = Expansion {
+        via: Vec::new(),
+        task_stack: vec![task.to_string()],
+        out: Vec::new(),
+        calls: Vec::new(),
+    };
     for step in plan {
         let mut args = Vec::new();
         for t in &step.args {
@@ -979,9 +1072,56 @@ fn compile_plan(
                 Term::Num(x, _) => args.push(PlanArg::Const(Val::num(*x))),
             }
         }
-        expand(ld, file, step, args, comps, &mut Vec::new(), &mut out);
+        expand(ld, file, step, args, ex, &mut st);
     }
-    (ld.diags.len() == before).then_some(out)
+    (ld.diags.len() == before).then_some((st.out, st.calls))
+}
+
+/// The arguments of a step inside a composite action or a called task: its parameters
+/// replaced by the call's arguments; any other variable is an error at `file`.
+fn substitute(
+    ld: &mut Loader,
+    file: usize,
+    step: &Atom,
+    params: &[String],
+    args: &[PlanArg],
+    owner: &str,
+    is_task: bool,
+) -> Vec<PlanArg> {
+    let mut sub = Vec::new();
+    for t in &step.args {
+        match t {
+            Term::Var(n, sp) => match params.iter().position(|p| p == n) {
+                Some(i) => sub.push(args[i]),
+                None => {
+                    let (msg, hint) = if is_task {
+                        (
+                            format!(
+                                "plan variable `{n}` of task `{owner}` is not one of its parameters, so a call of `{owner}` cannot give it"
+                            ),
+                            format!(
+                                "make `{n}` a parameter of `{owner}`, or call a task whose plan uses only its parameters"
+                            ),
+                        )
+                    } else {
+                        (
+                            format!("variable `{n}` is not a parameter of `{owner}`"),
+                            "a composite's steps may use only its parameters and constants"
+                                .to_string(),
+                        )
+                    };
+                    ld.err(DiagKind::UnsafeVariable, file, sp.clone(), msg, "unbound", Some(hint));
+                    sub.push(PlanArg::Const(Val::NONE));
+                }
+            },
+            Term::Sym(x, _) => sub.push(PlanArg::Const(Val::sym(ld.symbols.intern(x)))),
+            Term::Num(x, _) => sub.push(PlanArg::Const(Val::num(*x))),
+            Term::Wild(sp) => {
+                ld.err(DiagKind::Plan, file, sp.clone(), "`_` in a plan".into(), "anonymous", None)
+            }
+        }
+    }
+    sub
 }
 
 fn expand(
@@ -989,9 +1129,8 @@ fn expand(
     file: usize,
     step: &Atom,
     args: Vec<PlanArg>,
-    comps: &FxHashMap<String, Composite>,
-    via: &mut Vec<String>,
-    out: &mut Vec<PlanStep>,
+    ex: &Expander<'_>,
+    st: &mut Expansion,
 ) {
     if let Some((name, arities, sig)) = PRIMITIVES.iter().find(|p| p.0 == step.name) {
         if !arities.contains(&args.len()) {
@@ -1009,17 +1148,36 @@ fn expand(
             );
             return;
         }
-        out.push(PlanStep { action: name, args, via: via.clone() });
+        if *name == "transfer_zone" {
+            if let Some(t @ Term::Num(..)) = step.args.get(1) {
+                ld.err(
+                    DiagKind::Plan,
+                    file,
+                    t.span(),
+                    "`transfer_zone` takes a zone, not a number".into(),
+                    "not a zone",
+                    Some("write the zone's id, e.g. `transfer_zone(Obj, red_bin)`".into()),
+                );
+                return;
+            }
+        }
+        st.out.push(PlanStep { action: name, args, via: st.via.clone() });
         return;
     }
-    let Some(c) = comps.get(&step.name) else {
+    if let Some(td) = ex.tasks.get(&step.name) {
+        expand_call(ld, file, step, args, td, ex, st);
+        return;
+    }
+    let Some(c) = ex.comps.get(&step.name) else {
         let mut names: Vec<&str> = PRIMITIVES.iter().map(|p| p.0).collect();
-        names.extend(comps.keys().map(String::as_str));
+        names.extend(ex.comps.keys().map(String::as_str));
+        names.extend(ex.tasks.keys().map(String::as_str));
+        names.sort_unstable();
         let hint = did_you_mean(&step.name, names.iter().copied())
             .map(|n| format!("did you mean `{n}`?"))
             .or_else(|| {
                 Some(format!(
-                    "the primitives are {}; define a composite with `action {}(…) => … .`",
+                    "the primitives are {}; define a composite with `action {}(…) => … .` (or a task)",
                     PRIMITIVES.iter().map(|p| p.0).collect::<Vec<_>>().join(", "),
                     step.name
                 ))
@@ -1045,56 +1203,99 @@ fn expand(
         );
         return;
     }
-    if via.contains(&step.name) || via.len() > 16 {
+    if st.via.contains(&step.name) || st.via.len() > 16 {
         ld.err(
             DiagKind::Plan,
             file,
             step.span.clone(),
             format!("composite action `{}` expands into itself", step.name),
             "recursive expansion",
-            Some(format!("expansion path: {} -> {}", via.join(" -> "), step.name)),
+            Some(format!("expansion path: {} -> {}", st.via.join(" -> "), step.name)),
         );
         return;
     }
-    let (cfile, steps) = (c.at.0, c.steps.clone());
-    let params = c.params.clone();
-    via.push(step.name.clone());
-    for s in &steps {
-        let mut sub = Vec::new();
-        for t in &s.args {
-            match t {
-                Term::Var(n, sp) => match params.iter().position(|p| p == n) {
-                    Some(i) => sub.push(args[i]),
-                    None => {
-                        ld.err(
-                            DiagKind::UnsafeVariable,
-                            cfile,
-                            sp.clone(),
-                            format!("variable `{n}` is not a parameter of `{}`", step.name),
-                            "unbound",
-                            Some(
-                                "a composite's steps may use only its parameters and constants"
-                                    .into(),
-                            ),
-                        );
-                        sub.push(PlanArg::Const(Val::NONE));
-                    }
-                },
-                Term::Sym(x, _) => sub.push(PlanArg::Const(Val::sym(ld.symbols.intern(x)))),
-                Term::Num(x, _) => sub.push(PlanArg::Const(Val::num(*x))),
-                Term::Wild(sp) => ld.err(
-                    DiagKind::Plan,
-                    cfile,
-                    sp.clone(),
-                    "`_` in a plan".into(),
-                    "anonymous",
-                    None,
-                ),
-            }
-        }
-        expand(ld, cfile, s, sub, comps, via, out);
+    let cfile = c.at.0;
+    st.via.push(step.name.clone());
+    for s in &c.steps {
+        let sub = substitute(ld, cfile, s, &c.params, &args, &step.name, false);
+        expand(ld, cfile, s, sub, ex, st);
     }
-    via.pop();
+    st.via.pop();
+}
+
+/// A call of task `td` in a plan: arity, no cycle, then its plan inline (its parameters
+/// replaced by the call's arguments), recorded as a [`TaskCall`] when it is a direct call.
+fn expand_call(
+    ld: &mut Loader,
+    file: usize,
+    step: &Atom,
+    args: Vec<PlanArg>,
+    td: &TaskDecl,
+    ex: &Expander<'_>,
+    st: &mut Expansion,
+) {
+    let defined = format!(
+        "`{}({})` is defined at {}:{}",
+        step.name,
+        td.params.join(", "),
+        ld.sources[td.at.0].name,
+        ld.sources[td.at.0].line_col(td.at.1.start).0
+    );
+    if td.params.len() != args.len() {
+        ld.err(
+            DiagKind::Arity,
+            file,
+            step.span.clone(),
+            format!(
+                "task `{}` takes {} argument{}, {} given",
+                step.name,
+                td.params.len(),
+                if td.params.len() == 1 { "" } else { "s" },
+                args.len()
+            ),
+            "wrong number of arguments",
+            Some(defined),
+        );
+        return;
+    }
+    if let Some(k) = st.task_stack.iter().position(|t| *t == step.name) {
+        let mut cycle = st.task_stack[k..].to_vec();
+        cycle.push(step.name.clone());
+        ld.err(
+            DiagKind::Plan,
+            file,
+            step.span.clone(),
+            format!("task `{}` calls itself: {}", step.name, cycle.join(" -> ")),
+            "recursive task call",
+            Some("a plan expands into primitive actions once, at load time: tasks may not call each other in a cycle".into()),
+        );
+        return;
+    }
+    if st.task_stack.len() > 16 {
+        ld.err(
+            DiagKind::Caps,
+            file,
+            step.span.clone(),
+            "task calls nested more than 16 deep".into(),
+            "too deep",
+            None,
+        );
+        return;
+    }
+    let direct = st.task_stack.len() == 1;
+    let from = st.out.len();
+    st.via.push(step.name.clone());
+    st.task_stack.push(step.name.clone());
+    let tfile = td.at.0;
+    for s in &td.plan {
+        let sub = substitute(ld, tfile, s, &td.params, &args, &step.name, true);
+        expand(ld, tfile, s, sub, ex, st);
+    }
+    st.task_stack.pop();
+    st.via.pop();
+    if direct {
+        st.calls.push(TaskCall { task: step.name.clone(), args, steps: from..st.out.len() });
+    }
 }
 
 fn stratify(ld: &mut Loader, rules: &mut [CRule]) -> Vec<Vec<u32>> {

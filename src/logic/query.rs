@@ -100,15 +100,53 @@ pub struct Binding {
     pub plan: Vec<String>,
     /// The anchored facts it rests on (best derivation), each traced to its object or motion.
     pub grounding: Vec<Grounding>,
+    /// The tasks the plan calls directly (a composite task), in plan order, each with its
+    /// arguments and the range of [`Binding::steps`] it expanded into. Their preconditions
+    /// are not checked by the query (only the composite's own is): ask the called task with
+    /// these arguments on the scene predicted after the earlier steps. JSON: omitted when
+    /// empty, else `[{"task", "args", "from", "to"}]` (`to` exclusive).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub subtasks: Vec<SubtaskCall>,
     /// The plan as data, for execution: each primitive with its arguments.
     #[serde(skip)]
     pub steps: Vec<Step>,
 }
 
+/// A call of another task in an instantiated composite plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SubtaskCall {
+    /// The called task.
+    pub task: String,
+    /// Its arguments, instantiated: object (or zone) ids, or numbers as text.
+    pub args: Vec<String>,
+    /// Indices into [`Binding::steps`] (and [`Binding::plan`]) of its primitive steps.
+    pub steps: std::ops::Range<usize>,
+}
+
+impl SubtaskCall {
+    /// The call as text, e.g. `line_up_step1(o2, o1)`: a query that checks its precondition.
+    pub fn query(&self) -> String {
+        format!("{}({})", self.task, self.args.join(", "))
+    }
+}
+
+impl Serialize for SubtaskCall {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(4))?;
+        m.serialize_entry("task", &self.task)?;
+        m.serialize_entry("args", &self.args)?;
+        m.serialize_entry("from", &self.steps.start)?;
+        m.serialize_entry("to", &self.steps.end)?;
+        m.end()
+    }
+}
+
 /// A primitive action of an instantiated plan.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Step {
-    /// `reach`, `grasp`, `release`, `transfer_relative` or `transfer_absolute`.
+    /// `reach`, `grasp`, `release`, `transfer_relative`, `transfer_absolute` or
+    /// `transfer_zone`.
     pub action: &'static str,
     /// The arguments: object (or other symbol) ids and numbers (metres, radians).
     pub args: Vec<StepArg>,
@@ -466,9 +504,18 @@ impl<'p> Model<'p> {
                 via: s.via.clone(),
             })
             .collect();
+        let subtasks = task
+            .calls
+            .iter()
+            .map(|call| SubtaskCall {
+                task: call.task.clone(),
+                args: call.args.iter().map(|a| self.syms.show(plan_val(a, env))).collect(),
+                steps: call.steps.clone(),
+            })
+            .collect();
         let mut grounding = Vec::new();
         self.ground_rule(&c.rule, env, 0, &mut grounding);
-        Binding { vars, score, plan, grounding, steps }
+        Binding { vars, score, plan, grounding, subtasks, steps }
     }
 
     /// The anchored facts a complete binding of `rule` rests on, through the best derivation
@@ -688,6 +735,13 @@ impl<'p> Model<'p> {
         super::plan::order_body(&mut r2, &self.prog.preds);
         self.ensure_indexes(&r2);
         super::topdown::count(self, &r2.lits, SURVIVOR_CAP)
+    }
+}
+
+fn plan_val(a: &PlanArg, env: &Env) -> Val {
+    match a {
+        PlanArg::Var(v) => env[*v as usize],
+        PlanArg::Const(x) => *x,
     }
 }
 
