@@ -456,7 +456,10 @@ impl Calibration {
         }
         for (i, z) in self.zones.iter().enumerate() {
             if [z.x, z.y, z.w, z.h, z.theta].iter().any(|v| !v.is_finite()) {
-                return Err(format!("zones[{i}] (`{}`): a coordinate is not a finite number", z.id));
+                return Err(format!(
+                    "zones[{i}] (`{}`): a coordinate is not a finite number",
+                    z.id
+                ));
             }
             if z.w <= 0.0 || z.h <= 0.0 {
                 return Err(format!("zones[{i}] (`{}`): sides must be > 0", z.id));

@@ -7,7 +7,8 @@
 //! - `%! scene: FILE` — the scene (default `table.scene.json`);
 //! - `%! show: p, q` — print every fact of these predicates;
 //! - `%! query: TEXT` / `%! exists: TEXT` / `%! limit N: TEXT` — ask the query;
-//! - `%! motions: a, b, c` — the observation's motions `m1, m2, …`, labelled (typicality 0.9).
+//! - `%! motions: a, b, c` — the observation's motions `m1, m2, …`, labelled (typicality 0.9);
+//! - `%! triggers` — print every firing of every trigger, and the scene-time warnings.
 //!
 //! Files whose rules do not load print their diagnostics instead.
 
@@ -77,6 +78,27 @@ fn run_case(path: &Path) -> String {
             for (t, s) in facts_of(&model, p) {
                 out += &format!("{p}({}) {s:.3}\n", t.join(", "));
             }
+        }
+    }
+    if !directives(&text, "triggers").is_empty() {
+        for f in model.firings() {
+            let vars: Vec<String> = f.vars.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            let g: Vec<String> = f
+                .grounding
+                .iter()
+                .map(|g| format!("{}({}) {:.3}", g.symbol, g.object, g.typicality))
+                .collect();
+            out += &format!(
+                "! {} fires {} | {:.3} | {} | {}\n",
+                f.location,
+                f.call(),
+                f.score,
+                vars.join(", "),
+                g.join(", ")
+            );
+        }
+        for w in model.trigger_warnings() {
+            out += &format!("warning: trigger {} ({}): {}\n", w.trigger, w.location, w.message);
         }
     }
     let mut queries: Vec<(Want, String)> = Vec::new();

@@ -83,6 +83,9 @@ enum Command {
     World(world::WorldArgs),
     /// Ask whether a task can be done in a scene: bindings with plans, or why not.
     Query(logic::QueryArgs),
+    /// Which triggers (`when … => task(…).`) fire in a scene, or a sequence of scenes (each
+    /// binding once), with their grounding.
+    Triggers(logic::TriggersArgs),
     /// Do a task in a new scene on the simulated arm: match, plan from the Action Space,
     /// check, execute, judge; or say why not and ask for a demonstration.
     Imitate(imitate::ImitateArgs),
@@ -106,6 +109,7 @@ pub fn main() -> i32 {
         Command::Perception(c) => perception::run(c),
         Command::World(a) => world::run(a),
         Command::Query(a) => logic::run(a),
+        Command::Triggers(a) => logic::run_triggers(a),
         Command::Imitate(a) => imitate::run(a),
     };
     match result {

@@ -126,6 +126,17 @@ pub enum Item {
         /// The whole task.
         span: Span,
     },
+    /// `when body => task(args).`: a trigger, firing the task for each binding of the body.
+    Trigger {
+        /// The condition.
+        body: Vec<Literal>,
+        /// The task called when it holds; arguments are body variables or constants.
+        call: Atom,
+        /// Further calls after the first: refused by the loader (a trigger calls one task).
+        more: Vec<Atom>,
+        /// The whole trigger.
+        span: Span,
+    },
     /// `action name(Params) => steps.`: a composite action.
     Action {
         /// The head: the action name and its parameters.
@@ -144,6 +155,7 @@ impl Item {
             Item::Anchored { span, .. }
             | Item::Rule { span, .. }
             | Item::Task { span, .. }
+            | Item::Trigger { span, .. }
             | Item::Action { span, .. } => span.clone(),
         }
     }

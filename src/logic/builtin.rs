@@ -20,6 +20,8 @@ pub enum Builtin {
     On,
     /// `in_zone(X, Z)`: X's centre lies in the scene zone Z.
     InZone,
+    /// `zone(Z)`: Z is a zone of the scene.
+    Zone,
     /// `left_of(X, Y)`: X's centre has a smaller table x than Y's (the robot's left).
     LeftOf,
     /// `right_of(X, Y)`: X's centre has a larger table x than Y's.
@@ -41,13 +43,14 @@ pub enum Builtin {
 }
 
 /// Every built-in with its name and arity.
-pub const BUILTINS: [(Builtin, &str, usize); 15] = [
+pub const BUILTINS: [(Builtin, &str, usize); 16] = [
     (Builtin::Object, "object", 1),
     (Builtin::Motion, "motion", 1),
     (Builtin::Before, "before", 2),
     (Builtin::Near, "near", 2),
     (Builtin::On, "on", 2),
     (Builtin::InZone, "in_zone", 2),
+    (Builtin::Zone, "zone", 1),
     (Builtin::LeftOf, "left_of", 2),
     (Builtin::RightOf, "right_of", 2),
     (Builtin::InFrontOf, "in_front_of", 2),
@@ -71,6 +74,7 @@ impl Builtin {
                 | Builtin::Near
                 | Builtin::On
                 | Builtin::InZone
+                | Builtin::Zone
         )
     }
 

@@ -55,6 +55,8 @@ pub enum DiagKind {
     Caps,
     /// Two definitions that clash (e.g. a task defined twice).
     Duplicate,
+    /// A trigger that can never fire (a comparison false whatever the scene).
+    Unsatisfiable,
 }
 
 /// One diagnostic: a message, the text it points at and a hint.

@@ -15,4 +15,5 @@ pub mod query;
 pub mod reference;
 pub mod regions;
 pub mod topdown;
+pub mod triggers;
 pub mod value;

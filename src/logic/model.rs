@@ -235,6 +235,31 @@ impl<'p> Model<'p> {
                 .flat_map(|t| prog.task_dependencies(t))
                 .collect()
         });
+        Self::build_needed(prog, situation, concepts, needed)
+    }
+
+    /// Like [`Model::build`], but derives only what the program's triggers rest on and what
+    /// the tasks they call rest on: the per-scene work of evaluating the triggers
+    /// ([`Model::firings`]) and querying the fired tasks.
+    pub fn build_for_triggers(
+        prog: &'p Program,
+        situation: &Situation,
+        concepts: &dyn Concepts,
+    ) -> Result<Model<'p>, ModelError> {
+        Self::build_needed(prog, situation, concepts, Some(prog.trigger_needs()))
+    }
+
+    /// The predicates this model derives (`None`: all of them).
+    pub fn needed_preds(&self) -> Option<&FxHashSet<u32>> {
+        self.needed.as_ref()
+    }
+
+    fn build_needed(
+        prog: &'p Program,
+        situation: &Situation,
+        concepts: &dyn Concepts,
+        needed: Option<FxHashSet<u32>>,
+    ) -> Result<Model<'p>, ModelError> {
         let mut syms = prog.symbols.clone();
         let mut objs = Vec::with_capacity(situation.scene.objects.len());
         let mut obj_by_sym = FxHashMap::default();
@@ -294,6 +319,9 @@ impl<'p> Model<'p> {
         for t in &prog.tasks {
             model.ensure_indexes(&t.rule);
         }
+        for t in &prog.triggers {
+            model.ensure_indexes(&t.rule);
+        }
         Ok(model)
     }
 
@@ -310,7 +338,7 @@ impl<'p> Model<'p> {
         t
     }
 
-    /// The materialised built-ins: object, motion, before, near, on, in_zone.
+    /// The materialised built-ins: object, motion, before, near, on, in_zone, zone.
     fn scene_facts(&mut self) {
         let pid = |b: Builtin| self.prog.pred_id(b.name()).unwrap_or(0);
         let (p_obj, p_mot, p_bef, p_near, p_on, p_zone) = (
@@ -345,6 +373,7 @@ impl<'p> Model<'p> {
                 .iter()
                 .map(|r| &r.lits)
                 .chain(self.prog.tasks.iter().map(|t| &t.rule.lits))
+                .chain(self.prog.triggers.iter().map(|t| &t.rule.lits))
                 .flatten()
                 .any(|l| l.pred == p_near || l.pred == p_on),
         };
@@ -360,9 +389,11 @@ impl<'p> Model<'p> {
                 self.add_fact(p_on, Self::tuple(&[b, a]), 1.0, Origin::Builtin);
             }
         }
+        let p_zone_of = pid(Builtin::Zone);
         let zones = self.situation.scene.zones.clone();
         for z in &zones {
             let zs = Val::sym(self.syms.get(&z.id).unwrap_or(0));
+            self.add_fact(p_zone_of, Self::tuple(&[zs]), 1.0, Origin::Builtin);
             for (i, o) in self.objs.clone().iter().enumerate() {
                 if z.contains(o.se.x, o.se.y) {
                     self.add_fact(p_zone, Self::tuple(&[syms[i], zs]), 1.0, Origin::Builtin);

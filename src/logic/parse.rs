@@ -156,6 +156,18 @@ fn item<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
         .then(steps.clone())
         .then_ignore(sym("."))
         .map_with(|((head, body), plan), e| Item::Task { head, body, plan, span: range(e.span()) });
+    let trigger = keyword("when")
+        .ignore_then(body.clone())
+        .then_ignore(sym("=>"))
+        .then(atom())
+        .then(sym(",").ignore_then(atom()).repeated().collect::<Vec<_>>())
+        .then_ignore(sym("."))
+        .map_with(|((body, call), more), e| Item::Trigger {
+            body,
+            call,
+            more,
+            span: range(e.span()),
+        });
     let action = keyword("action")
         .ignore_then(atom())
         .then_ignore(sym("=>"))
@@ -169,7 +181,7 @@ fn item<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
             span: range(e.span()),
         },
     );
-    choice((anchored, task, action, rule))
+    choice((anchored, task, trigger, action, rule))
 }
 
 fn program<'a>() -> impl Parser<'a, &'a str, Vec<Item>, Ex<'a>> {

@@ -221,6 +221,8 @@ pub struct Program {
     pub tasks: Vec<Task>,
     /// Composite actions by name.
     pub composites: FxHashMap<String, Composite>,
+    /// The triggers (`when body => task(args).`), in file and source order.
+    pub triggers: Vec<super::triggers::Trigger>,
     /// Symbols of the constants in the rules.
     pub symbols: Symbols,
     /// Where each anchored predicate was declared (first declaration).
@@ -243,16 +245,16 @@ pub enum LoadError {
     Rules(Diagnostics),
 }
 
-struct Loader {
-    sources: Vec<SourceFile>,
-    diags: Vec<Diagnostic>,
-    preds: Vec<Pred>,
-    pred_ids: FxHashMap<String, u32>,
-    symbols: Symbols,
+pub(super) struct Loader {
+    pub(super) sources: Vec<SourceFile>,
+    pub(super) diags: Vec<Diagnostic>,
+    pub(super) preds: Vec<Pred>,
+    pub(super) pred_ids: FxHashMap<String, u32>,
+    pub(super) symbols: Symbols,
 }
 
 impl Loader {
-    fn err(
+    pub(super) fn err(
         &mut self,
         kind: DiagKind,
         file: usize,
@@ -351,11 +353,13 @@ impl Program {
         let task_decls = declare_tasks(&mut ld, &items, &composites);
         let mut rules = Vec::new();
         let mut tasks: Vec<Task> = Vec::new();
+        let mut triggers = Vec::new();
         for (file, it) in &items {
             match it {
                 Item::Rule { head, body, span } => {
                     let id = rules.len() as u32;
-                    if let Some(r) = compile_rule(&mut ld, *file, head, body, span, false) {
+                    if let Some(r) = compile_rule(&mut ld, *file, head, body, span, HeadRole::Rule)
+                    {
                         rules.push(CRule { id, ..r });
                     }
                 }
@@ -377,7 +381,9 @@ impl Program {
                         );
                         continue;
                     }
-                    if let Some(rule) = compile_rule(&mut ld, *file, head, body, span, true) {
+                    if let Some(rule) =
+                        compile_rule(&mut ld, *file, head, body, span, HeadRole::Task)
+                    {
                         let ex = Expander { comps: &composites, tasks: &task_decls };
                         if let Some((plan, calls)) =
                             compile_plan(&mut ld, *file, &rule, &head.name, plan, &ex)
@@ -385,6 +391,31 @@ impl Program {
                             let params = head.args.iter().map(term_name).collect();
                             tasks.push(Task { name: head.name.clone(), rule, params, plan, calls });
                         }
+                    }
+                }
+                Item::Trigger { body, call, more, span } => {
+                    if let (Some(first), Some(last)) = (more.first(), more.last()) {
+                        ld.err(
+                            DiagKind::Plan,
+                            *file,
+                            first.span.start..last.span.end,
+                            "a trigger calls one task".into(),
+                            "a second task call",
+                            Some(format!("to do several, define a composite task whose plan calls them (`task {}_and_more(…) :- … => {}(…), {}(…).`) and call it", call.name, call.name, first.name)),
+                        );
+                        continue;
+                    }
+                    let index = triggers.len();
+                    if let Some(t) = super::triggers::compile(
+                        &mut ld,
+                        *file,
+                        index,
+                        body,
+                        call,
+                        span,
+                        &task_decls,
+                    ) {
+                        triggers.push(t);
                     }
                 }
                 _ => {}
@@ -395,6 +426,10 @@ impl Program {
             super::plan::order_body(r, &ld.preds);
         }
         for t in tasks.iter_mut() {
+            t.rule.stratum = strata.len();
+            super::plan::order_body(&mut t.rule, &ld.preds);
+        }
+        for t in triggers.iter_mut() {
             t.rule.stratum = strata.len();
             super::plan::order_body(&mut t.rule, &ld.preds);
         }
@@ -414,9 +449,11 @@ impl Program {
             strata,
             tasks,
             composites,
+            triggers,
             symbols: ld.symbols,
             anchored,
-        })
+        }
+        .with_trigger_dependencies())
     }
 
     /// The task of this name.
@@ -438,9 +475,13 @@ impl Program {
 
     /// The predicates a task rests on, transitively (its body's and their rules' bodies').
     pub fn task_dependencies(&self, task: &Task) -> Vec<u32> {
+        self.rule_dependencies(&task.rule)
+    }
+
+    /// The predicates a rule's body rests on, transitively.
+    pub fn rule_dependencies(&self, rule: &CRule) -> Vec<u32> {
         let mut seen = vec![false; self.preds.len()];
-        let mut stack: Vec<u32> = task
-            .rule
+        let mut stack: Vec<u32> = rule
             .src_lits
             .iter()
             .filter(|l| !matches!(l.kind, LitKind::Cmp(_)))
@@ -728,14 +769,26 @@ impl Vars {
     }
 }
 
-fn compile_rule(
+/// What a compiled rule's head is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum HeadRole {
+    /// A rule or fact: the head is a predicate.
+    Rule,
+    /// A task: the head's arguments are its parameters.
+    Task,
+    /// A trigger: the head holds the distinct variables of its task call.
+    Trigger,
+}
+
+pub(super) fn compile_rule(
     ld: &mut Loader,
     file: usize,
     head: &Atom,
     body: &[Literal],
     span: &Span,
-    is_task: bool,
+    role: HeadRole,
 ) -> Option<CRule> {
+    let is_task = role != HeadRole::Rule;
     let before = ld.diags.len();
     let mut vars = Vars { names: Vec::new(), wild: 0 };
     let mut over_cap = false;
@@ -862,7 +915,9 @@ fn compile_rule(
     for (i, t) in head.args.iter().enumerate() {
         if let (Term::Var(n, s), Some(Arg::Var(v))) = (t, head_args.get(i)) {
             if !bound[*v as usize] {
-                unsafe_var(ld, n, s.clone(), "in the head");
+                let what =
+                    if role == HeadRole::Trigger { "in the task call" } else { "in the head" };
+                unsafe_var(ld, n, s.clone(), what);
             }
         }
     }
@@ -961,13 +1016,13 @@ fn resolve(ld: &mut Loader, file: usize, a: &Atom) -> Option<u32> {
 }
 
 /// A task as declared, before compilation: what a call of it needs.
-struct TaskDecl {
+pub(super) struct TaskDecl {
     /// Parameter names (head order; non-variables are refused when the task compiles).
-    params: Vec<String>,
+    pub(super) params: Vec<String>,
     /// The plan as written.
     plan: Vec<Atom>,
     /// File and span of the head.
-    at: (usize, Span),
+    pub(super) at: (usize, Span),
 }
 
 /// Every task's declaration (the first of each name), so that plans may call tasks defined

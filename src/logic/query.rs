@@ -163,7 +163,10 @@ pub enum StepArg {
     Number(f64),
 }
 
-fn ser_vars<S: serde::Serializer>(v: &[(String, String)], s: S) -> Result<S::Ok, S::Error> {
+pub(super) fn ser_vars<S: serde::Serializer>(
+    v: &[(String, String)],
+    s: S,
+) -> Result<S::Ok, S::Error> {
     use serde::ser::SerializeMap;
     let mut m = s.serialize_map(Some(v.len()))?;
     for (k, x) in v {
