@@ -1,5 +1,5 @@
-//! Random and mutated rule files never make the loader (or a query on what loads) panic, and
-//! every diagnostic renders with a location inside its file.
+//! Random and mutated rule files never make the loader (or a query, or trigger evaluation, on
+//! what loads) panic, and every diagnostic renders with a location inside its file.
 
 use mimesis::logic::concepts::Situation;
 use mimesis::logic::model::Model;
@@ -43,6 +43,12 @@ fn check(text: &str) -> Result<(), TestCaseError> {
                     let _ = m.query(&q, w);
                 }
             }
+            // Triggers: every firing names a trigger and a task of the program.
+            for f in m.firings() {
+                prop_assert!(f.trigger < prog.triggers().len());
+                prop_assert!(prog.task(&f.task).is_some());
+            }
+            let _ = m.trigger_warnings();
         }
         Err(d) => {
             prop_assert!(!d.items.is_empty());
@@ -119,6 +125,9 @@ fn edit() -> impl Strategy<Value = Edit> {
         "_",
         "X",
         "task ",
+        "when ",
+        "=> t(X)",
+        "X = a",
         "anchored ",
         "action ",
         " in ",
