@@ -3,7 +3,10 @@
 //! against the same rules compiled directly as a crepe program (the ceiling), on scenes of
 //! 20, 200 and 2,000 objects; and `--exists` / best binding against all bindings.
 //!
-//! Run: `cargo bench --bench logic`.
+//! The `triggers_*` benches time what a watcher does at every settled scene: the six triggers
+//! of benches/logic/triggers.rules (over the same rules) on the same scenes with three zones.
+//!
+//! Run: `cargo bench --bench logic` (`cargo bench --bench logic -- triggers` for those alone).
 
 use divan::{black_box, Bencher};
 use mimesis::logic::builtin::on_holds;
@@ -12,8 +15,9 @@ use mimesis::logic::model::{near_pairs, Model, ObjGeom};
 use mimesis::logic::program::Program;
 use mimesis::logic::query::Want;
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::triggers::TriggerMonitor;
 use mimesis::logic::value::Val;
-use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape};
+use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape, Zone};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -336,4 +340,63 @@ fn cross_task<const MODE: usize>(b: Bencher, n: usize) {
     let mut m = Model::build(&prog, &sit, &c).unwrap();
     let want = [Want::All, Want::Exists, Want::Limit(1)][MODE];
     b.bench_local(|| black_box(m.query("cross(A, B)", want).unwrap().bindings.len()));
+}
+
+/// The benchmark rules with the triggers of benches/logic/triggers.rules.
+fn trigger_program() -> Program {
+    let files: Vec<(String, String)> =
+        ["benches/logic/bench.rules", "benches/logic/triggers.rules"]
+            .iter()
+            .map(|p| (p.to_string(), std::fs::read_to_string(p).expect("run from the crate root")))
+            .collect();
+    Program::from_sources(&files).unwrap_or_else(|d| panic!("{d}"))
+}
+
+/// `scene(n)` with three zones (inbox, red_bin, blue_bin), each a ninth of the table area.
+fn zoned_scene(n: usize) -> Situation {
+    let mut sit = scene(n);
+    let side = (n as f64).sqrt() * 0.2;
+    let w = side / 3.0;
+    sit.scene.zones = [("inbox", 0.5), ("red_bin", 1.5), ("blue_bin", 2.5)]
+        .iter()
+        .map(|(id, k)| Zone { id: id.to_string(), x: k * w, y: 0.5 * w, w, h: w, theta: 0.0 })
+        .collect();
+    sit
+}
+
+/// A watcher's work per settled scene: derive what the triggers rest on, evaluate every
+/// trigger (all firings with grounding), keep the new ones (a fresh monitor: all are new).
+#[divan::bench(args = SIZES, sample_count = 20)]
+fn triggers_per_scene(b: Bencher, n: usize) {
+    let (prog, sit, c) = (trigger_program(), zoned_scene(n), concepts());
+    let fired = Model::build_for_triggers(&prog, &sit, &c).unwrap().firings().len();
+    assert!(fired > 0, "n = {n}: the benchmark triggers must fire");
+    if std::env::var("MIMESIS_BENCH_COUNTS").is_ok() {
+        let m = Model::build_for_triggers(&prog, &sit, &c).unwrap();
+        let per: Vec<usize> = (0..prog.triggers().len()).map(|t| m.firings_of(t).len()).collect();
+        eprintln!("n = {n}: firings per trigger {per:?}");
+    }
+    b.bench(|| {
+        let m = Model::build_for_triggers(&prog, &sit, &c).unwrap();
+        let mut monitor = TriggerMonitor::new();
+        black_box(monitor.check(&m).len())
+    });
+}
+
+/// Trigger evaluation alone on a derived scene (firings with grounding).
+#[divan::bench(args = SIZES, sample_count = 20)]
+fn triggers_firings_only(b: Bencher, n: usize) {
+    let (prog, sit, c) = (trigger_program(), zoned_scene(n), concepts());
+    let m = Model::build_for_triggers(&prog, &sit, &c).unwrap();
+    b.bench(|| black_box(m.firings().len()));
+}
+
+/// A scene where everything has fired already: evaluation plus the monitor's filtering.
+#[divan::bench(args = SIZES, sample_count = 20)]
+fn triggers_nothing_new(b: Bencher, n: usize) {
+    let (prog, sit, c) = (trigger_program(), zoned_scene(n), concepts());
+    let m = Model::build_for_triggers(&prog, &sit, &c).unwrap();
+    let mut monitor = TriggerMonitor::new();
+    monitor.check(&m);
+    b.bench_local(|| black_box(monitor.check(&m).len()));
 }

@@ -406,11 +406,18 @@ impl Model<'_> {
         self.solve(&t.rule, Want::All).into_iter().map(|(e, s)| self.firing(t, &e, s)).collect()
     }
 
+    /// The call's arguments under a binding, as text.
+    fn call_args(&self, t: &Trigger, env: &Env) -> Vec<String> {
+        t.args
+            .iter()
+            .map(|a| match a {
+                PlanArg::Var(v) => self.syms.show(env[*v as usize]),
+                PlanArg::Const(x) => self.syms.show(*x),
+            })
+            .collect()
+    }
+
     fn firing(&self, t: &Trigger, env: &Env, score: f64) -> Firing {
-        let show = |a: &PlanArg| match a {
-            PlanArg::Var(v) => self.syms.show(env[*v as usize]),
-            PlanArg::Const(x) => self.syms.show(*x),
-        };
         let vars = t
             .rule
             .var_names
@@ -424,7 +431,7 @@ impl Model<'_> {
         Firing {
             trigger: t.index,
             task: t.task.clone(),
-            args: t.args.iter().map(show).collect(),
+            args: self.call_args(t, env),
             vars,
             score,
             grounding,
@@ -600,9 +607,26 @@ impl TriggerMonitor {
             .collect()
     }
 
-    /// Evaluates every trigger in the model's scene and returns the new firings.
+    /// Evaluates every trigger in the model's scene and returns the new firings (as
+    /// `new_firings(model.firings())`, but the bindings that fired before are dropped before
+    /// their grounding is traced).
     pub fn check(&mut self, model: &Model<'_>) -> Vec<Firing> {
-        self.new_firings(model.firings())
+        let mut out = Vec::new();
+        for t in &model.prog.triggers {
+            if !model.derives(&t.deps) {
+                continue;
+            }
+            for (env, score) in model.solve(&t.rule, Want::All) {
+                let key = (t.index, model.call_args(t, &env));
+                if self.fired.contains(&key) {
+                    continue;
+                }
+                self.fired.insert(key.clone());
+                self.order.push(key);
+                out.push(model.firing(t, &env, score));
+            }
+        }
+        out
     }
 
     /// Whether this (trigger, arguments) has fired.
