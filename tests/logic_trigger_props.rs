@@ -268,7 +268,7 @@ proptest! {
         let n = rng.gen_range(0..=3);
         let args: Vec<String> = (0..n).map(|_| pick(&mut rng, &["X", "Y", "o1", "0.5", "'a b'"]).to_string()).collect();
         let call = if args.is_empty() { "go".to_string() } else { format!("go({})", args.join(", ")) };
-        let text = format!("when{ws}{}{ws}=>{ws}{call}{ws}.\n", body.join(&format!(",{ws}")));
+        let text = format!("when{ws}{}{ws}=>{ws}{call}{ws}.{ws}% done.\n", body.join(&format!(",{ws}")));
         let (items, diags) = parse_file(&text, 0);
         prop_assert!(diags.is_empty(), "{:?}\n{}", diags, text);
         prop_assert_eq!(items.len(), 1);
@@ -281,7 +281,8 @@ proptest! {
                 prop_assert_eq!(c.args.len(), n);
                 prop_assert!(more.is_empty());
                 prop_assert_eq!(span.start, 0);
-                prop_assert!(text[span.clone()].trim_end().ends_with('.'));
+                // The span ends at the final dot: trailing comments are not the trigger's text.
+                prop_assert!(text[span.clone()].ends_with('.'), "{:?}", &text[span.clone()]);
             }
             other => prop_assert!(false, "{:?}", other),
         }

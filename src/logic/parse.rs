@@ -161,7 +161,9 @@ fn item<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
         .then_ignore(sym("=>"))
         .then(atom())
         .then(sym(",").ignore_then(atom()).repeated().collect::<Vec<_>>())
-        .then_ignore(sym("."))
+        // The span ends at the dot (the trigger's text is shown with each firing); the
+        // whitespace and comments after it are eaten by `program`.
+        .then_ignore(just('.'))
         .map_with(|((body, call), more), e| Item::Trigger {
             body,
             call,
