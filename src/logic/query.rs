@@ -124,9 +124,28 @@ pub struct SubtaskCall {
 }
 
 impl SubtaskCall {
-    /// The call as text, e.g. `line_up_step1(o2, o1)`: a query that checks its precondition.
+    /// The call as text, e.g. `line_up_step1(o2, o1)`: a query that checks its precondition
+    /// (symbols that are not plain names are quoted).
     pub fn query(&self) -> String {
-        format!("{}({})", self.task, self.args.join(", "))
+        call_text(&self.task, &self.args)
+    }
+}
+
+/// A task call as query text: `task(a, b)` (`task` without arguments), quoting the symbols the
+/// query parser would not read as one symbol (`'Box-1'`).
+pub fn call_text(task: &str, args: &[String]) -> String {
+    let plain = |a: &str| {
+        a.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+            && a.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            || (a.parse::<f64>().is_ok()
+                && a.chars().all(|c| c.is_ascii_digit() || c == '.' || c == '-'))
+    };
+    let args: Vec<String> =
+        args.iter().map(|a| if plain(a) { a.clone() } else { format!("'{a}'") }).collect();
+    if args.is_empty() {
+        task.to_string()
+    } else {
+        format!("{task}({})", args.join(", "))
     }
 }
 

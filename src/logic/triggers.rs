@@ -351,18 +351,7 @@ impl Firing {
     /// The task call as a query text, e.g. `sort_red(o3)`: ask it (`Model::query`) for the
     /// plan; symbols that are not plain names are quoted.
     pub fn call(&self) -> String {
-        let plain = |a: &str| {
-            a.chars().next().is_some_and(|c| c.is_ascii_lowercase())
-                && a.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-                || a.parse::<f64>().is_ok()
-        };
-        let args: Vec<String> =
-            self.args.iter().map(|a| if plain(a) { a.clone() } else { format!("'{a}'") }).collect();
-        if args.is_empty() {
-            self.task.clone()
-        } else {
-            format!("{}({})", self.task, args.join(", "))
-        }
+        super::query::call_text(&self.task, &self.args)
     }
 }
 
