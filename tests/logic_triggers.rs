@@ -113,6 +113,17 @@ fn scene_time_warnings_name_the_missing_zone_and_concept() {
         "{}",
         w[0].message
     );
+    // The blue bin is missing but the inbox is there: the second trigger fires into nowhere.
+    let s = situation(
+        vec![obj("o1", 220.0, 0.6, 0.2)],
+        vec![zone("red_bin", 0.2, 0.6), zone("inbox", 0.6, 0.2)],
+    );
+    let m = Model::build_for_triggers(&prog, &s, &concepts()).unwrap();
+    let w = m.trigger_warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0].trigger, 1);
+    assert!(w[0].message.contains("fires `sort_into`, whose plan carries an object into zone `blue_bin`, not one of the scene's zones (red_bin, inbox)"), "{}", w[0].message);
+    assert_eq!(m.firings().len(), 1);
     // A kb without `blue`: the second trigger can never fire; the first still can.
     let c =
         EllipsoidConcepts::default().with("color", "red", &[0.0, 0.85, 0.85], &[20.0, 0.4, 0.4]);

@@ -448,9 +448,20 @@ impl Model<'_> {
             }
             let dead = self.dead_lits(&t.rule.src_lits, &mut memo, 0);
             let mut said: Vec<u32> = Vec::new();
+            let alive = dead.is_none();
             if let Some((reason, pred)) = dead {
                 out.push(warn(format!("can never fire in this scene: {reason}")));
                 said.extend(pred);
+            }
+            // A trigger that can fire here, calling a task into a zone the scene lacks.
+            for z in self.call_zones(t).into_iter().filter(|_| alive) {
+                if !self.situation.scene.zones.iter().any(|x| x.id == z) {
+                    out.push(warn(format!(
+                        "fires `{}`, whose plan carries an object into zone `{z}`, not one of the scene's zones ({})",
+                        t.task,
+                        self.zone_list()
+                    )));
+                }
             }
             for &p in &self.missing_concepts {
                 if t.deps.contains(&p) && !said.contains(&p) {
@@ -463,6 +474,42 @@ impl Model<'_> {
                         "concept `{}` not in kb (domain {d}): `{}` holds of nothing",
                         pr.name, pr.name
                     )));
+                }
+            }
+        }
+        out
+    }
+
+    /// The scene's zone ids, for messages.
+    fn zone_list(&self) -> String {
+        let have: Vec<&str> = self.situation.scene.zones.iter().map(|x| x.id.as_str()).collect();
+        if have.is_empty() {
+            "it has none".into()
+        } else {
+            have.join(", ")
+        }
+    }
+
+    /// The zones the called task's plan carries objects into (`transfer_zone`), where the
+    /// trigger fixes them: constants in the plan or constants the call passes.
+    fn call_zones(&self, t: &Trigger) -> Vec<String> {
+        let Some(task) = self.prog.task(&t.task) else { return Vec::new() };
+        let mut out: Vec<String> = Vec::new();
+        for s in task.plan.iter().filter(|s| s.action == "transfer_zone") {
+            let z = match s.args.get(1) {
+                Some(PlanArg::Const(z)) => Some(*z),
+                Some(PlanArg::Var(v)) => task.rule.head[..task.rule.head_arity]
+                    .iter()
+                    .position(|h| *h == Arg::Var(*v))
+                    .and_then(|i| match t.args.get(i) {
+                        Some(PlanArg::Const(z)) => Some(*z),
+                        _ => None,
+                    }),
+                None => None,
+            };
+            if let Some(name) = z.filter(|z| z.as_sym().is_some()).map(|z| self.syms.show(z)) {
+                if !out.contains(&name) {
+                    out.push(name);
                 }
             }
         }
@@ -491,15 +538,10 @@ impl Model<'_> {
                     let name = self.syms.show(z);
                     let zones = &self.situation.scene.zones;
                     if !zones.iter().any(|x| x.id == name) {
-                        let have: Vec<&str> = zones.iter().map(|x| x.id.as_str()).collect();
                         return Some((
                             format!(
                                 "zone `{name}` is not one of the scene's zones ({})",
-                                if have.is_empty() {
-                                    "it has none".into()
-                                } else {
-                                    have.join(", ")
-                                }
+                                self.zone_list()
                             ),
                             None,
                         ));
