@@ -109,7 +109,31 @@ pub fn imitate_in_sim(
         }
         Decision::Ready(plan) => {
             let mut arm = SimArm::new(robot, home, scene.clone());
-            let mut outcome = im.execute(&plan, &mut arm, |a: &SimArm| Ok(a.scene().clone()));
+            let mut outcome = if plan.calls.is_empty() {
+                im.execute(&plan, &mut arm, |a: &SimArm| Ok(a.scene().clone()))
+            } else {
+                // A composite goes step by step, looking again after each step.
+                #[cfg(feature = "vision")]
+                {
+                    let mut eyes = crate::imitation::eyes::SimEyes::new(scene.zones.clone(), 1)
+                        .map_err(CliError::bad_input)?;
+                    let mut o =
+                        im.execute_steps(&plan, &mut arm, |a: &SimArm| eyes.look(a.scene()));
+                    o.warnings.extend(eyes.warnings);
+                    o
+                }
+                #[cfg(not(feature = "vision"))]
+                {
+                    let mut o =
+                        im.execute_steps(&plan, &mut arm, |a: &SimArm| Ok(a.scene().clone()));
+                    o.warnings.push(
+                        "built without the vision feature: each step was judged on the simulated \
+                         arm's scene, not on a perceived image"
+                            .into(),
+                    );
+                    o
+                }
+            };
             let traj = out.join("trajectory.json");
             plan.trajectory.save(&traj).map_err(CliError::bad_input)?;
             outcome.trajectory = Some(traj.display().to_string());
@@ -235,6 +259,23 @@ pub fn human(run: &ImitateRun) -> String {
     let o = &run.outcome;
     let mut s = String::new();
     let vars: Vec<String> = o.binding.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    let subtasks = || {
+        let mut t = String::new();
+        for st in &o.subtasks {
+            t += &format!(
+                "  step {} {}{}: {}\n",
+                st.index,
+                st.call,
+                if st.replanned { " (replanned from the scene seen)" } else { "" },
+                if st.goal_holds {
+                    "done, its goal holds on the scene seen after it"
+                } else {
+                    &st.message
+                }
+            );
+        }
+        t
+    };
     if !o.can_do {
         let msg = o
             .explanation
@@ -262,6 +303,7 @@ pub fn human(run: &ImitateRun) -> String {
         o.score.unwrap_or(0.0)
     );
     s += &format!("  plan: {}\n", o.plan.join(", "));
+    s += &subtasks();
     for m in &o.motions {
         s += &format!(
             "  {} of {}: {} ({}, typicality {:.2}), {} leg{}\n",
@@ -371,9 +413,20 @@ mod video {
             )));
         }
         let samples = arm.samples();
+        // Each trajectory the arm ran (one per step of a composite) counts its time from its
+        // own start: one time line for the video.
+        let mut times: Vec<f64> = Vec::with_capacity(samples.len());
+        let (mut offset, mut prev) = (0.0, 0.0);
+        for s in samples {
+            if s.time + 1e-9 < prev {
+                offset += prev;
+            }
+            prev = s.time;
+            times.push(s.time + offset);
+        }
         let mut objects = initial.objects.clone();
         let mut frame = 0usize;
-        let duration = samples.last().map_or(0.0, |s| s.time);
+        let duration = times.last().copied().unwrap_or(0.0);
         let still_at: Vec<usize> = (0..STILLS)
             .map(|k| {
                 let t = duration * k as f64 / (STILLS - 1) as f64;
@@ -419,13 +472,13 @@ mod video {
             write_frame(&objects, samples.first())?;
         }
         let mut next = 0.0;
-        for s in samples {
+        for (s, &t) in samples.iter().zip(&times) {
             if let Some((id, pose)) = &s.held {
                 for o in objects.iter_mut().filter(|o| o.id == *id) {
                     o.pose = *pose;
                 }
             }
-            if s.time + 1e-9 >= next {
+            if t + 1e-9 >= next {
                 write_frame(&objects, Some(s))?;
                 next += 1.0 / FPS as f64;
             }

@@ -42,6 +42,35 @@ pub fn run(a: LearnArgs) -> CliResult {
                                    "typicality": m.typicality})
             })
             .collect();
+        let t = &learned.task;
+        let role = |i: usize| t.roles[i].var.clone();
+        let steps: Vec<serde_json::Value> = t
+            .steps
+            .iter()
+            .enumerate()
+            .map(|(i, st)| {
+                let seen = learned.observed.get(i);
+                let (reference, zone) = match &st.placement {
+                    crate::imitation::Placement::Relative { reference, .. } => {
+                        (Some(role(*reference)), None)
+                    }
+                    crate::imitation::Placement::Zone { zone } => (None, Some(zone.clone())),
+                    crate::imitation::Placement::Absolute { .. } => (None, None),
+                };
+                serde_json::json!({
+                    "task": if t.is_composite() { t.step_name(i) } else { t.name.clone() },
+                    "object": role(st.object),
+                    "reference": reference,
+                    "zone": zone,
+                    "placement": match (&reference, &zone) {
+                        (_, Some(_)) => "zone", (Some(_), None) => "relative", _ => "absolute" },
+                    "seen_object": seen.map(|s| s.object.clone()),
+                    "seen_reference": seen.and_then(|s| s.reference.as_ref().map(|r| r.0.clone())),
+                    "from": seen.map(|s| s.from),
+                    "to": seen.map(|s| s.to),
+                })
+            })
+            .collect();
         let doc = serde_json::json!({
             "version": 1,
             "task": learned.task.name,
@@ -52,6 +81,8 @@ pub fn run(a: LearnArgs) -> CliResult {
                 "var": r.var, "learned_from": r.learned_from,
                 "concepts": r.concepts.iter().map(|c| format!("{}:{}", c.0, c.1)).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
+            "composite": learned.task.is_composite(),
+            "steps": steps,
             "keyframes": learned.observation.keyframes,
             "motions": motions,
             "warnings": learned.observation.warnings,
@@ -60,7 +91,9 @@ pub fn run(a: LearnArgs) -> CliResult {
     } else {
         print!("{}", learned.text);
         let how = if learned.widened { "widened" } else { "learned" };
-        eprintln!("{how} {} → {}", learned.task.name, learned.path.display());
+        let n = learned.task.steps.len();
+        let what = if n > 1 { format!(" ({n} steps)") } else { String::new() };
+        eprintln!("{how} {}{what} → {}", learned.task.name, learned.path.display());
     }
     Ok(0)
 }

@@ -25,8 +25,10 @@ use serde::Serialize;
 use super::generate::{generate_motion, Choice, GeneratedMotion};
 use super::learn::resolve_offset;
 use super::plan::{
-    default_offset, goal_holds, orientation_period, predict, Action, GOAL_TOLERANCE, NEXT_TO_GAP,
+    default_offset, goal_holds, in_zone, orientation_period, predict, zone_spots, Action,
+    GOAL_TOLERANCE, NEXT_TO_GAP,
 };
+use super::steps::{calls_of, CallPlan, CallSpan, FailedStep, Failure, Planned, SubtaskOutcome};
 use crate::concepts::{ActionSpace, ConceptError, Knowledge};
 use crate::geom::angle_diff_mod;
 use crate::logic::concepts::{Concepts, NoConcepts, Situation};
@@ -110,6 +112,9 @@ pub struct StepPlan {
     pub object: String,
     /// The reference object of a relative transfer.
     pub reference: Option<String>,
+    /// The zone of a zone transfer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zone: Option<String>,
     /// The offset `(dx, dy, dθ)` in the reference's frame the target was resolved from (one
     /// of the placements [`equivalent_offsets`] gives).
     pub offset: Option<[f64; 3]>,
@@ -126,6 +131,10 @@ pub struct StepPlan {
     pub motions: Vec<GeneratedMotion>,
     /// The motor's plan: reach, grasp, lift, transfer, lower, release, withdraw.
     pub segments: Vec<Segment>,
+    /// The joint trajectory of this pick-and-place alone (from the configuration the
+    /// previous one ends in).
+    #[serde(skip)]
+    pub trajectory: JointTrajectory,
 }
 
 /// A binding that was not used, and why.
@@ -138,6 +147,9 @@ pub struct Rejection {
     pub score: f64,
     /// Why its plan was refused.
     pub reason: String,
+    /// The step of a composite whose precondition fails on the predicted scene.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failed_step: Option<Box<FailedStep>>,
 }
 
 /// A plan that passed every check: ready to run.
@@ -167,6 +179,10 @@ pub struct ImitationPlan {
     pub predicted_scene: Scene,
     /// Better-scored bindings that failed a check.
     pub rejected: Vec<Rejection>,
+    /// The steps of a composite task (its calls of other tasks), each checked on the scene
+    /// predicted after the steps before it; empty for a plain task.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub calls: Vec<CallPlan>,
 }
 
 /// Why a task cannot be done here.
@@ -183,6 +199,8 @@ pub struct Cannot {
     /// True when no binding matched: a demonstration is needed (a robot that cannot reach is
     /// not helped by one).
     pub needs_demonstration: bool,
+    /// The step of a composite that would fail (of the best binding), when that is why.
+    pub failed_step: Option<Box<FailedStep>>,
 }
 
 /// The decision of imitation mode before anything moves.
@@ -207,8 +225,12 @@ pub struct StepOutcome {
     pub position_error: Option<f64>,
     /// Orientation error modulo the shape's symmetry, radians.
     pub orientation_error: Option<f64>,
-    /// Within 1 cm and 10°.
+    /// The step's goal holds: within 1 cm and 10° of the target; for a zone transfer, the
+    /// object's centre inside the zone.
     pub holds: bool,
+    /// The zone of a zone transfer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zone: Option<String>,
 }
 
 /// The result of imitation mode: the imitate JSON of DESIGN.md §4 (paths filled in by the
@@ -252,6 +274,10 @@ pub struct Outcome {
     pub duration: Option<f64>,
     /// Extension: warnings.
     pub warnings: Vec<String>,
+    /// Extension: a composite's steps, executed one at a time, each judged on the scene
+    /// perceived after it (empty for a plain task).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub subtasks: Vec<SubtaskOutcome>,
 }
 
 /// A generated simple motion, in brief.
@@ -317,7 +343,7 @@ impl Imitator {
         Ok(Imitator { program, knowledge, actions, robot, params: ImitationParams::default() })
     }
 
-    fn concepts(&self) -> &dyn Concepts {
+    pub(crate) fn concepts(&self) -> &dyn Concepts {
         match &self.knowledge {
             Some(k) => k,
             None => &NoConcepts,
@@ -358,12 +384,14 @@ impl Imitator {
                 explanation: answer.explanation,
                 rejected: Vec::new(),
                 needs_demonstration: true,
+                failed_step: None,
             }));
         }
         let mut rejected = Vec::new();
         for b in &answer.bindings {
-            match self.plan_binding(scene, start, &b.plan) {
-                Ok((steps, trajectory, predicted_scene)) => {
+            let calls = calls_of(b);
+            match self.plan_binding(scene, start, &b.plan, &calls) {
+                Ok(Planned { steps, trajectory, predicted_scene, calls }) => {
                     return Ok(Decision::Ready(Box::new(ImitationPlan {
                         version: SCHEMA_VERSION,
                         task: task.to_string(),
@@ -376,11 +404,15 @@ impl Imitator {
                         start: *start,
                         predicted_scene,
                         rejected,
+                        calls,
                     })))
                 }
-                Err(reason) => {
-                    rejected.push(Rejection { binding: b.vars.clone(), score: b.score, reason })
-                }
+                Err(f) => rejected.push(Rejection {
+                    binding: b.vars.clone(),
+                    score: b.score,
+                    reason: f.reason,
+                    failed_step: f.failed_step,
+                }),
             }
         }
         let n = rejected.len();
@@ -394,37 +426,56 @@ impl Imitator {
                 .collect::<Vec<_>>()
                 .join("; ")
         );
+        let failed_step = rejected.iter().find_map(|r| r.failed_step.clone());
         Ok(Decision::Cannot(Cannot {
             task: task.to_string(),
             message,
             explanation: None,
             rejected,
             needs_demonstration: false,
+            failed_step,
         }))
     }
 
     /// Plans and checks one binding's plan; the reason it fails otherwise. The actions are
     /// resolved in order: each transfer's target is simulated in the conceptual space with
     /// what came before it ([`predict`]), then planned down to joints and checked; a relative
-    /// transfer tries the placements equivalent to its offset ([`equivalent_offsets`]) until
-    /// one passes.
-    fn plan_binding(
+    /// transfer tries the placements equivalent to its offset ([`equivalent_offsets`]), a
+    /// zone transfer the free spots of its zone ([`zone_spots`]), until one passes. Where a
+    /// call of `calls` begins, the called task's precondition is checked (a query with the
+    /// call's arguments) on the scene predicted after everything before it: the conceptual
+    /// spaces as a simulator, before anything moves.
+    pub(crate) fn plan_binding(
         &self,
         scene: &Scene,
         start: &Config,
         plan: &[String],
-    ) -> Result<(Vec<StepPlan>, JointTrajectory, Scene), String> {
+        calls: &[CallSpan],
+    ) -> Result<Planned, Failure> {
         let actions: Vec<Action> = plan
             .iter()
             .map(|s| s.parse::<Action>())
             .collect::<Result<_, _>>()
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| Failure::from(e.to_string()))?;
         let mut resolved: Vec<Action> = Vec::new();
         let mut cur = scene.clone();
         let mut q = *start;
         let mut steps: Vec<StepPlan> = Vec::new();
         let mut whole: Option<JointTrajectory> = None;
-        for a in &actions {
+        let mut call_plans: Vec<CallPlan> = Vec::new();
+        for (ai, a) in actions.iter().enumerate() {
+            for c in calls.iter().filter(|c| c.actions.start == ai) {
+                self.check_call(&cur, c, call_plans.len())?;
+                call_plans.push(CallPlan {
+                    index: c.index,
+                    task: c.task.clone(),
+                    args: c.args.clone(),
+                    call: c.text(),
+                    actions: [c.actions.start, c.actions.end],
+                    steps: [steps.len(), steps.len()],
+                    predicted_scene: cur.clone(),
+                });
+            }
             let candidates: Vec<(Action, Option<[f64; 3]>)> = match a {
                 Action::TransferRelative { object, reference, offset } => {
                     match (cur.object(object), cur.object(reference)) {
@@ -445,10 +496,39 @@ impl Imitator {
                         _ => vec![(a.clone(), None)],
                     }
                 }
+                Action::TransferZone { object, zone, pose: None } => {
+                    let spots = match (cur.object(object), cur.zones.iter().find(|z| z.id == *zone))
+                    {
+                        (Some(o), Some(z)) => zone_spots(&cur, o, z),
+                        _ => Vec::new(),
+                    };
+                    if spots.is_empty() {
+                        // No zone, no object or no room: the simulation says which.
+                        vec![(a.clone(), None)]
+                    } else {
+                        spots
+                            .into_iter()
+                            .map(|p| {
+                                (
+                                    Action::TransferZone {
+                                        object: object.clone(),
+                                        zone: zone.clone(),
+                                        pose: Some(p),
+                                    },
+                                    None,
+                                )
+                            })
+                            .collect()
+                    }
+                }
                 _ => vec![(a.clone(), None)],
             };
-            let is_transfer =
-                matches!(a, Action::TransferRelative { .. } | Action::TransferAbsolute { .. });
+            let is_transfer = matches!(
+                a,
+                Action::TransferRelative { .. }
+                    | Action::TransferAbsolute { .. }
+                    | Action::TransferZone { .. }
+            );
             let mut errors: Vec<String> = Vec::new();
             let mut done = false;
             for (cand, offset) in candidates.iter() {
@@ -467,16 +547,23 @@ impl Imitator {
                     break;
                 }
                 let t = prediction.transfers.last().expect("a transfer was simulated").clone();
-                let obj = cur.object(&t.object).cloned().ok_or("the object vanished")?;
+                let obj = cur
+                    .object(&t.object)
+                    .cloned()
+                    .ok_or_else(|| Failure::from("the object vanished".to_string()))?;
                 match self.plan_step(&cur, &obj, t.to, &q) {
-                    Ok((mut step, traj)) => {
-                        q = traj.q(traj.points.len() - 1);
+                    Ok(mut step) => {
+                        q = step.trajectory.q(step.trajectory.points.len() - 1);
                         whole = Some(match whole.take() {
-                            None => traj,
-                            Some(w) => concat(w, &traj),
+                            None => step.trajectory.clone(),
+                            Some(w) => concat(w, &step.trajectory),
                         });
-                        if let Action::TransferRelative { reference, .. } = cand {
-                            step.reference = Some(reference.clone());
+                        match cand {
+                            Action::TransferRelative { reference, .. } => {
+                                step.reference = Some(reference.clone())
+                            }
+                            Action::TransferZone { zone, .. } => step.zone = Some(zone.clone()),
+                            _ => {}
                         }
                         step.offset = *offset;
                         steps.push(step);
@@ -493,21 +580,49 @@ impl Imitator {
             if !done {
                 let mut msg = errors.first().cloned().unwrap_or_else(|| "no placement".into());
                 if candidates.len() > 1 {
+                    let what = if matches!(a, Action::TransferZone { .. }) {
+                        "free spot"
+                    } else {
+                        "placement"
+                    };
                     msg += &format!(
-                        "; the {} other placement{} equivalent under the reference's symmetry fail{} too",
+                        "; the {} other {what}{} {} fail{} too",
                         candidates.len() - 1,
                         if candidates.len() == 2 { "" } else { "s" },
+                        if what == "placement" {
+                            "equivalent under the reference's symmetry"
+                        } else {
+                            "in the zone"
+                        },
                         if candidates.len() == 2 { "s" } else { "" }
                     );
                 }
-                return Err(msg);
+                let step = call_plans.last().map(|c| c.index);
+                return Err(Failure {
+                    reason: match step {
+                        Some(k) => format!("step {k}: {msg}"),
+                        None => msg,
+                    },
+                    failed_step: None,
+                });
+            }
+            for c in call_plans.iter_mut().filter(|c| c.actions[1] == ai + 1) {
+                c.steps[1] = steps.len();
+                c.predicted_scene = cur.clone();
             }
         }
         let Some(whole) = whole else {
-            return Err("the plan moves no object (the robot executes transfers)".into());
+            return Err(Failure::from(
+                "the plan moves no object (the robot executes transfers)".to_string(),
+            ));
         };
-        let final_scene = predict(scene, &resolved).map_err(|e| e.to_string())?;
-        Ok((steps, whole, final_scene.final_scene(scene).clone()))
+        let final_scene = predict(scene, &resolved).map_err(|e| Failure::from(e.to_string()))?;
+        Ok(Planned {
+            steps,
+            trajectory: whole,
+            predicted_scene: final_scene.final_scene(scene).clone(),
+            calls: call_plans,
+        })
     }
 
     /// One pick-and-place of `obj` to `target` from configuration `start`, with its simple
@@ -520,7 +635,7 @@ impl Imitator {
         obj: &SceneObject,
         target: Pose,
         start: &Config,
-    ) -> Result<(StepPlan, JointTrajectory), String> {
+    ) -> Result<StepPlan, String> {
         let g = self.robot.gripper();
         if 2.0 * obj.shape.b > g.max_opening + 1e-9 {
             return Err(format!(
@@ -559,9 +674,10 @@ impl Imitator {
             match self.check(scene, obj, &target, start, &traj) {
                 Ok(predicted) => {
                     let predicted_error = (predicted.x - target.x).hypot(predicted.y - target.y);
-                    let step = StepPlan {
+                    return Ok(StepPlan {
                         object: obj.id.clone(),
                         reference: None,
+                        zone: None,
                         offset: None,
                         from: obj.pose,
                         target,
@@ -569,8 +685,8 @@ impl Imitator {
                         predicted_error,
                         motions,
                         segments,
-                    };
-                    return Ok((step, traj));
+                        trajectory: traj,
+                    });
                 }
                 Err(e) => {
                     first_error.get_or_insert(e);
@@ -693,6 +809,7 @@ impl Imitator {
             motions: motion_summaries(plan),
             duration: Some(plan.trajectory.duration()),
             warnings: Vec::new(),
+            subtasks: Vec::new(),
         };
         let run = arm.execute(&plan.trajectory);
         let seen = scene_now(arm);
@@ -734,22 +851,7 @@ impl Imitator {
         out.steps = plan.steps.iter().map(|s| judge(&out.final_scene, s)).collect();
         out.goal_holds = out.steps.iter().all(|s| s.holds);
         if !out.goal_holds {
-            let bad: Vec<String> = out
-                .steps
-                .iter()
-                .filter(|s| !s.holds)
-                .map(|s| match (s.position_error, s.orientation_error) {
-                    (Some(d), Some(r)) => format!(
-                        "{} ended {:.1} mm and {:.1}° from its target (tolerance {:.0} mm, {:.0}°)",
-                        s.object,
-                        d * 1000.0,
-                        r.to_degrees(),
-                        GOAL_TOLERANCE.0 * 1000.0,
-                        GOAL_TOLERANCE.1.to_degrees()
-                    ),
-                    _ => format!("{} is no longer in the scene", s.object),
-                })
-                .collect();
+            let bad: Vec<String> = out.steps.iter().filter(|s| !s.holds).map(miss_text).collect();
             out.explanation =
                 Some(message_json(format!("the goal does not hold: {}", bad.join("; "))));
         }
@@ -788,6 +890,9 @@ pub fn cannot_outcome(c: &Cannot, scene: &Scene) -> Outcome {
     if !c.rejected.is_empty() {
         e.insert("rejected".into(), serde_json::to_value(&c.rejected).unwrap_or_default());
     }
+    if let Some(f) = &c.failed_step {
+        e.insert("failed_step".into(), serde_json::to_value(f).unwrap_or_default());
+    }
     Outcome {
         version: SCHEMA_VERSION,
         task: c.task.clone(),
@@ -806,14 +911,15 @@ pub fn cannot_outcome(c: &Cannot, scene: &Scene) -> Outcome {
         motions: Vec::new(),
         duration: None,
         warnings: Vec::new(),
+        subtasks: Vec::new(),
     }
 }
 
-fn message_json(m: String) -> serde_json::Value {
+pub(crate) fn message_json(m: String) -> serde_json::Value {
     serde_json::json!({ "message": m })
 }
 
-fn motion_summaries(plan: &ImitationPlan) -> Vec<MotionSummary> {
+pub(crate) fn motion_summaries(plan: &ImitationPlan) -> Vec<MotionSummary> {
     plan.steps
         .iter()
         .flat_map(|s| {
@@ -829,7 +935,9 @@ fn motion_summaries(plan: &ImitationPlan) -> Vec<MotionSummary> {
         .collect()
 }
 
-fn judge(scene: &Scene, s: &StepPlan) -> StepOutcome {
+/// How a step ended on `scene`: at its target within the goal tolerance, or, for a zone
+/// transfer, inside its zone (the errors to the planned spot are reported too).
+pub(crate) fn judge(scene: &Scene, s: &StepPlan) -> StepOutcome {
     match goal_holds(scene, &s.object, s.target) {
         Some((holds, d, r)) => StepOutcome {
             object: s.object.clone(),
@@ -837,7 +945,11 @@ fn judge(scene: &Scene, s: &StepPlan) -> StepOutcome {
             actual: scene.object(&s.object).map(|o| o.pose),
             position_error: Some(d),
             orientation_error: Some(r),
-            holds,
+            holds: match &s.zone {
+                Some(z) => in_zone(scene, &s.object, z).unwrap_or(false),
+                None => holds,
+            },
+            zone: s.zone.clone(),
         },
         None => StepOutcome {
             object: s.object.clone(),
@@ -846,11 +958,28 @@ fn judge(scene: &Scene, s: &StepPlan) -> StepOutcome {
             position_error: None,
             orientation_error: None,
             holds: false,
+            zone: s.zone.clone(),
         },
     }
 }
 
-fn arm_refused(e: &ArmError) -> String {
+/// Why a step's goal does not hold, for people.
+pub(crate) fn miss_text(s: &StepOutcome) -> String {
+    match (s.position_error, s.orientation_error, &s.zone) {
+        (Some(_), Some(_), Some(z)) => format!("{} is not inside {z}", s.object),
+        (Some(d), Some(r), None) => format!(
+            "{} ended {:.1} mm and {:.1}° from its target (tolerance {:.0} mm, {:.0}°)",
+            s.object,
+            d * 1000.0,
+            r.to_degrees(),
+            GOAL_TOLERANCE.0 * 1000.0,
+            GOAL_TOLERANCE.1.to_degrees()
+        ),
+        _ => format!("{} is no longer in the scene", s.object),
+    }
+}
+
+pub(crate) fn arm_refused(e: &ArmError) -> String {
     format!("the arm refused the trajectory: {e}")
 }
 
@@ -882,7 +1011,7 @@ fn dedup(mut w: Vec<ToolPose>) -> Vec<ToolPose> {
 }
 
 /// Appends trajectory `b` (which starts where `a` ends) to `a`.
-fn concat(mut a: JointTrajectory, b: &JointTrajectory) -> JointTrajectory {
+pub(crate) fn concat(mut a: JointTrajectory, b: &JointTrajectory) -> JointTrajectory {
     let offset = a.points.len() - 1;
     let t0 = a.duration();
     let shift =
@@ -907,7 +1036,7 @@ fn concat(mut a: JointTrajectory, b: &JointTrajectory) -> JointTrajectory {
     a
 }
 
-fn vars_text(v: &[(String, String)]) -> String {
+pub(crate) fn vars_text(v: &[(String, String)]) -> String {
     v.iter().map(|(k, x)| format!("{k} = {x}")).collect::<Vec<_>>().join(", ")
 }
 

@@ -7,9 +7,9 @@
 //! near another object (outline gap under [`NEAR_GAP`]) was placed relative to it, with the
 //! offset expressed in the reference object's frame; otherwise the placement is absolute.
 
-use crate::geom::{wrap_angle, Superellipse};
+use crate::geom::wrap_angle;
 pub use crate::perception::KeyframeObjects;
-use crate::scene::SceneObject;
+use crate::scene::{SceneObject, Zone};
 
 /// Outline gap under which a placed object counts as placed next to another (metres); the
 /// same 5 cm as the logic's `near/2`.
@@ -25,13 +25,19 @@ pub const MOVED_ROTATION: f64 = 0.35;
 pub struct ObservedStep {
     /// Id of the object moved.
     pub object: String,
-    /// First key-frame at which the object is seen away from its initial pose.
+    /// First key-frame at which the object is seen at its new place.
     pub moved_at: usize,
     /// The object as it ended up.
     pub final_object: SceneObject,
     /// The reference object when the placement is relative: its id and the offset
     /// `(dx, dy, dθ)` of the moved object in the reference's frame (metres, radians).
     pub reference: Option<(String, [f64; 3])>,
+    /// The zone the object was put into (it ended inside it and was not inside before).
+    pub zone: Option<String>,
+    /// Key-frame of the rest before the step's reach.
+    pub from: usize,
+    /// Key-frame of its release (= `moved_at`).
+    pub to: usize,
 }
 
 /// Why no task could be read from a demonstration.
@@ -58,60 +64,50 @@ pub fn resolve_offset(reference: &SceneObject, offset: [f64; 3]) -> (f64, f64, f
     (x, y, wrap_angle(reference.pose.theta + offset[2]))
 }
 
-fn moved(a: &SceneObject, b: &SceneObject) -> bool {
-    let d = (a.pose.x - b.pose.x).hypot(a.pose.y - b.pose.y);
-    // Orientation of a shape is only defined up to its symmetry; a half turn of an elongated
-    // object is no move, so compare modulo π.
-    let rot = crate::geom::angle_diff_mod(a.pose.theta, b.pose.theta, std::f64::consts::PI);
-    d > MOVED_DISTANCE || rot > MOVED_ROTATION
+/// Reads the steps of a demonstration from the objects at its key-frames (no hand, no
+/// zones): see [`observed_steps`].
+pub fn steps_from_keyframes(kfs: &[KeyframeObjects]) -> Result<Vec<ObservedStep>, LearnError> {
+    observed_steps(kfs, &[], &[])
 }
 
-/// Reads the steps of a demonstration from the objects at its key-frames.
-pub fn steps_from_keyframes(kfs: &[KeyframeObjects]) -> Result<Vec<ObservedStep>, LearnError> {
-    let kfs: Vec<&KeyframeObjects> = kfs.iter().filter(|k| !k.objects.is_empty()).collect();
-    if kfs.len() < 2 {
-        return Err(LearnError::TooFewKeyframes(kfs.len()));
-    }
-    let first = kfs[0];
-    let last = kfs[kfs.len() - 1];
-    let mut steps = Vec::new();
-    for o0 in &first.objects {
-        let Some(o1) = last.objects.iter().find(|o| o.id == o0.id) else { continue };
-        if !moved(o0, o1) {
-            continue;
-        }
-        let moved_at = kfs
-            .iter()
-            .find(|k| k.objects.iter().any(|o| o.id == o0.id && moved(o0, o)))
-            .map(|k| k.frame)
-            .unwrap_or(last.frame);
-        steps.push(ObservedStep {
-            object: o0.id.clone(),
-            moved_at,
-            final_object: o1.clone(),
-            reference: None,
-        });
-    }
-    if steps.is_empty() {
-        return Err(LearnError::NothingMoved);
-    }
-    steps.sort_by_key(|s| s.moved_at);
-    // References are judged on the final scene: the nearest other object within NEAR_GAP.
-    let moved_obj: Vec<Superellipse> =
-        steps.iter().map(|s| s.final_object.superellipse()).collect();
-    for (i, s) in steps.iter_mut().enumerate() {
-        let best = last
-            .objects
-            .iter()
-            .filter(|o| o.id != s.object)
-            .map(|o| (o.superellipse().gap(&moved_obj[i]), o))
-            .filter(|(g, _)| *g < NEAR_GAP)
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((_, r)) = best {
-            s.reference = Some((r.id.clone(), relative_offset(&s.final_object, r)));
-        }
-    }
-    Ok(steps)
+/// Reads the steps of a demonstration: its segments ([`super::segment::segment`]), each with
+/// its placement judged on the scene the step left behind — into the zone the object ended
+/// inside and was not inside before; else relative to the nearest other object within
+/// [`NEAR_GAP`] of its outline; else absolute.
+pub fn observed_steps(
+    kfs: &[KeyframeObjects],
+    hand: &[super::segment::HandSample],
+    zones: &[Zone],
+) -> Result<Vec<ObservedStep>, LearnError> {
+    let segments = super::segment::segment(kfs, hand)?;
+    Ok(segments
+        .into_iter()
+        .map(|s| {
+            let (p0, p1) = (s.initial.pose, s.final_object.pose);
+            let zone = zones
+                .iter()
+                .find(|z| z.contains(p1.x, p1.y) && !z.contains(p0.x, p0.y))
+                .map(|z| z.id.clone());
+            let moved = s.final_object.superellipse();
+            let reference = s
+                .scene_after
+                .iter()
+                .filter(|o| o.id != s.object)
+                .map(|o| (o.superellipse().gap(&moved), o))
+                .filter(|(g, _)| *g < NEAR_GAP)
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, r)| (r.id.clone(), relative_offset(&s.final_object, r)));
+            ObservedStep {
+                object: s.object,
+                moved_at: s.to,
+                final_object: s.final_object,
+                reference,
+                zone,
+                from: s.from,
+                to: s.to,
+            }
+        })
+        .collect())
 }
 
 #[cfg(test)]
@@ -188,7 +184,11 @@ pub trait ConceptNamer {
 /// object falls in; the steps refer to roles, so an object moved in one step and used as
 /// reference in another is one variable.
 ///
-/// Roles are named `Obj` and `Ref` for a single pick-and-place, `A`, `B`, `C`, … otherwise.
+/// A step into a zone is placed by its zone (whatever it ended near); else relative to its
+/// reference; else absolute. Roles are named `Obj` and `Ref` for a single pick-and-place
+/// (the moved object first), `A`, `B`, `C`, … otherwise, where within a step the reference
+/// comes before the object moved (`line_up`: A the first reference, B put next to it, C next
+/// to B).
 pub fn describe(
     name: &str,
     steps: &[ObservedStep],
@@ -205,17 +205,24 @@ pub fn describe(
             ids.len() - 1
         }
     };
+    let composite = steps.len() >= 2;
     let mut out_steps = Vec::new();
     for s in steps {
+        if composite && s.zone.is_none() {
+            if let Some((r, _)) = &s.reference {
+                role_of(r, &mut ids);
+            }
+        }
         let object = role_of(&s.object, &mut ids);
-        let placement = match &s.reference {
-            Some((r, off)) => Placement::Relative {
+        let placement = match (&s.zone, &s.reference) {
+            (Some(zone), _) => Placement::Zone { zone: zone.clone() },
+            (None, Some((r, off))) => Placement::Relative {
                 reference: role_of(r, &mut ids),
                 dx: off[0],
                 dy: off[1],
                 dtheta: off[2],
             },
-            None => Placement::Absolute {
+            (None, None) => Placement::Absolute {
                 x: s.final_object.pose.x,
                 y: s.final_object.pose.y,
                 theta: s.final_object.pose.theta,
@@ -287,21 +294,35 @@ mod describe_tests {
                 moved_at: 10,
                 final_object: a.clone(),
                 reference: Some(("ps2".into(), [0.0, 0.07, 0.0])),
+                zone: None,
+                from: 0,
+                to: 10,
             },
             ObservedStep {
                 object: "ps3".into(),
                 moved_at: 50,
                 final_object: c.clone(),
                 reference: Some(("ps1".into(), [0.0, 0.07, 0.0])),
+                zone: None,
+                from: 10,
+                to: 50,
             },
         ];
         let t = describe("line_up", &steps, &[a, b, c], &ByHue, "demo");
         assert_eq!(t.roles.iter().map(|r| r.var.as_str()).collect::<Vec<_>>(), ["A", "B", "C"]);
+        // A = ps2 (the first reference), B = ps1 (put next to it), C = ps3 (next to B).
+        let from: Vec<&str> = t.roles.iter().map(|r| r.learned_from.as_str()).collect();
+        assert_eq!(from, ["ps2", "ps1", "ps3"]);
         assert_eq!(t.steps[1].object, 2);
         assert!(matches!(
             t.steps[1].placement,
-            crate::imitation::Placement::Relative { reference: 0, .. }
+            crate::imitation::Placement::Relative { reference: 1, .. }
         ));
-        assert!(t.to_dsl().contains("red(B)"));
+        let dsl = t.to_dsl();
+        assert!(dsl.contains("task line_up_step1(B, A) :-"), "{dsl}");
+        assert!(dsl.contains("task line_up_step2(C, B) :-"), "{dsl}");
+        assert!(dsl.contains("task line_up(A, B, C) :-"), "{dsl}");
+        assert!(dsl.contains("=> line_up_step1(B, A),\n       line_up_step2(C, B)."), "{dsl}");
+        assert!(dsl.contains("red(A)"), "{dsl}");
     }
 }

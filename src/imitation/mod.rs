@@ -7,11 +7,15 @@
 //! before anything moves and drives an arm.
 
 pub mod execute;
+#[cfg(feature = "vision")]
+pub mod eyes;
 pub mod generate;
 pub mod input;
 pub mod learn;
 pub mod observe;
 pub mod plan;
+pub mod segment;
+pub mod steps;
 pub mod task;
 pub mod widen;
 

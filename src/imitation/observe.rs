@@ -4,11 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
-use super::learn::{describe, steps_from_keyframes, ConceptNamer, LearnError};
+use super::learn::{describe, observed_steps, ConceptNamer, LearnError};
 use super::task::{LearnedTask, TaskError, TaskStore};
 use crate::concepts::{ActionSpace, Knowledge, Motion as ActionMotion, COLOR, SHAPE};
 use crate::perception::Observation;
-use crate::scene::SceneObject;
+use crate::scene::{SceneObject, Zone};
 
 /// Why a demonstration could not be learned.
 #[derive(Debug, thiserror::Error)]
@@ -87,22 +87,26 @@ pub fn classify_motions(obs: &mut Observation, actions: &ActionSpace) {
     }
 }
 
-/// Reads the task of an observation: which objects moved, where to, relative to what, and
-/// the concepts each role's object falls in.
+/// Reads the task of an observation: its steps ([`observed_steps`]: segmented at the
+/// key-frames, each with the object moved and where it went — into one of `zones`, relative
+/// to what, or absolute), and the concepts each role's object falls in (as first seen).
 pub fn task_from_observation(
     name: &str,
     obs: &Observation,
+    zones: &[Zone],
     knowledge: &Knowledge,
     provenance: &str,
 ) -> Result<LearnedTask, LearnError> {
-    let steps = steps_from_keyframes(&obs.objects_at_keyframes)?;
-    let initial = obs
-        .objects_at_keyframes
-        .iter()
-        .find(|k| !k.objects.is_empty())
-        .map(|k| k.objects.as_slice())
-        .unwrap_or(&[]);
-    Ok(describe(name, &steps, initial, knowledge, provenance))
+    let steps = observed_steps(&obs.objects_at_keyframes, &obs.hand, zones)?;
+    let mut initial: Vec<SceneObject> = Vec::new();
+    for k in &obs.objects_at_keyframes {
+        for o in &k.objects {
+            if !initial.iter().any(|q| q.id == o.id) {
+                initial.push(o.clone());
+            }
+        }
+    }
+    Ok(describe(name, &steps, &initial, knowledge, provenance))
 }
 
 /// What was learned from a demonstration.
@@ -116,6 +120,10 @@ pub struct Learned {
     pub path: PathBuf,
     /// The observation it was read from (motions classified).
     pub observation: Observation,
+    /// The table's zones the placements were judged against.
+    pub zones: Vec<Zone>,
+    /// The steps the demonstration was segmented into (ids of the observation).
+    pub observed: Vec<super::learn::ObservedStep>,
     /// Whether a task of that name existed and was widened to cover this demonstration too.
     pub widened: bool,
 }
@@ -146,6 +154,16 @@ pub fn observe_demo(
     knowledge: &Knowledge,
     progress: bool,
 ) -> Result<Observation, ObserveError> {
+    observe_demo_zones(dir, knowledge, progress).map(|(o, _)| o)
+}
+
+/// [`observe_demo`] with the table's zones (the calibration's: the bins belong to the setup).
+#[cfg(feature = "vision")]
+pub fn observe_demo_zones(
+    dir: &Path,
+    knowledge: &Knowledge,
+    progress: bool,
+) -> Result<(Observation, Vec<Zone>), ObserveError> {
     let video = dir.join("demo.avi");
     let calib = dir.join("calibration.json");
     for p in [&video, &calib] {
@@ -159,7 +177,7 @@ pub fn observe_demo(
     if let Some(actions) = &knowledge.actions {
         classify_motions(&mut obs, actions);
     }
-    Ok(obs)
+    Ok((obs, calibration.zones))
 }
 
 /// Learns task `name` from the demonstration in `dir` and writes it to `KB/tasks/NAME.rules`.
@@ -181,9 +199,10 @@ pub fn learn_demo_with(
 ) -> Result<Learned, ObserveError> {
     super::task::check_name(name)?;
     let knowledge = Knowledge::load(kb)?;
-    let observation = observe_demo(dir, &knowledge, progress)?;
-    let task = task_from_observation(name, &observation, &knowledge, &dir.display().to_string())
-        .map_err(|source| ObserveError::Learn { dir: dir.to_path_buf(), source })?;
+    let (observation, zones) = observe_demo_zones(dir, &knowledge, progress)?;
+    let task =
+        task_from_observation(name, &observation, &zones, &knowledge, &dir.display().to_string())
+            .map_err(|source| ObserveError::Learn { dir: dir.to_path_buf(), source })?;
     // Learning a known task again widens it to what both demonstrations share.
     let store = TaskStore::new(kb);
     let (task, widened) = match store.read(name) {
@@ -195,5 +214,7 @@ pub fn learn_demo_with(
         Err(e) => return Err(e.into()),
     };
     let (path, text) = save_task(&task, kb)?;
-    Ok(Learned { task, text, path, observation, widened })
+    let observed = observed_steps(&observation.objects_at_keyframes, &observation.hand, &zones)
+        .unwrap_or_default();
+    Ok(Learned { task, text, path, observation, zones, observed, widened })
 }

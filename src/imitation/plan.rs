@@ -4,7 +4,7 @@
 use std::fmt;
 
 use crate::geom::angle_diff_mod;
-use crate::scene::{Pose, Scene, SceneObject, TABLE_LENGTH, TABLE_WIDTH};
+use crate::scene::{Pose, Scene, SceneObject, Zone, TABLE_LENGTH, TABLE_WIDTH};
 
 use super::learn::resolve_offset;
 
@@ -33,6 +33,16 @@ pub enum Action {
         /// Target pose, table frame.
         pose: Pose,
     },
+    /// Carry the held object into a zone of the scene: to `pose` when given (a spot chosen
+    /// by the planner), else to the first free spot [`zone_spots`] gives.
+    TransferZone {
+        /// The carried object.
+        object: String,
+        /// The zone's id.
+        zone: String,
+        /// The spot, table frame.
+        pose: Option<Pose>,
+    },
     /// Open the hand, setting the object down.
     Release(String),
 }
@@ -58,6 +68,9 @@ impl fmt::Display for Action {
                 "transfer_absolute({object}, {:.3}, {:.3}, {:.3})",
                 pose.x, pose.y, pose.theta
             ),
+            Action::TransferZone { object, zone, .. } => {
+                write!(f, "transfer_zone({object}, {zone})")
+            }
             Action::Release(o) => write!(f, "release({o})"),
         }
     }
@@ -78,6 +91,92 @@ pub fn default_offset(obj: &SceneObject, reference: &SceneObject) -> [f64; 3] {
 
 /// Minimum gap (metres) a placed object must keep from every other object.
 pub const PLACEMENT_CLEARANCE: f64 = 0.003;
+
+/// Spacing (metres) of the grid of candidate spots inside a zone.
+pub const ZONE_GRID: f64 = 0.01;
+/// Spots [`zone_spots`] gives per orientation (the planner tries them in turn).
+pub const ZONE_SPOTS_PER_TURN: usize = 6;
+/// Margin (metres) kept between a placed object's outline and a zone's border.
+pub const ZONE_MARGIN: f64 = 0.005;
+
+fn zone_list(scene: &Scene) -> String {
+    if scene.zones.is_empty() {
+        "none".into()
+    } else {
+        scene.zones.iter().map(|z| z.id.as_str()).collect::<Vec<_>>().join(", ")
+    }
+}
+
+/// Whether `obj` put at `pose` lies wholly inside zone `z`, [`ZONE_MARGIN`] from its border.
+pub fn fits_in_zone(obj: &SceneObject, pose: Pose, z: &Zone) -> bool {
+    let mut o = obj.clone();
+    o.pose = pose;
+    let shrunk = Zone { w: z.w - 2.0 * ZONE_MARGIN, h: z.h - 2.0 * ZONE_MARGIN, ..z.clone() };
+    shrunk.w > 0.0
+        && shrunk.h > 0.0
+        && o.superellipse().outline(72).iter().all(|p| shrunk.contains(p[0], p[1]))
+}
+
+/// The free spots of zone `z` for `obj`, best first: the object wholly inside the zone
+/// ([`fits_in_zone`]), on the table and [`PLACEMENT_CLEARANCE`] clear of every other object;
+/// orientations with the least turn first (the object's own, then the zone's axes, a quarter
+/// turn apart, nearest the object's first), spots nearest the zone's centre first, on a
+/// [`ZONE_GRID`] grid, at most [`ZONE_SPOTS_PER_TURN`] per orientation. Empty when nothing
+/// fits.
+pub fn zone_spots(scene: &Scene, obj: &SceneObject, z: &Zone) -> Vec<Pose> {
+    use std::f64::consts::FRAC_PI_2;
+    let mut thetas = vec![obj.pose.theta];
+    let period = orientation_period(obj).unwrap_or(std::f64::consts::TAU);
+    let mut axes: Vec<f64> = (0..4).map(|k| z.theta + k as f64 * FRAC_PI_2).collect();
+    axes.sort_by(|a, b| {
+        angle_diff_mod(*a, obj.pose.theta, period).total_cmp(&angle_diff_mod(
+            *b,
+            obj.pose.theta,
+            period,
+        ))
+    });
+    for t in axes {
+        if thetas.iter().all(|u| angle_diff_mod(*u, t, period) > 1e-6) {
+            thetas.push(crate::geom::wrap_angle(t));
+        }
+    }
+    let (nu, nv) = ((z.w / 2.0 / ZONE_GRID).floor() as i64, (z.h / 2.0 / ZONE_GRID).floor() as i64);
+    let mut offsets: Vec<(f64, f64)> = Vec::new();
+    for i in -nu..=nu {
+        for j in -nv..=nv {
+            offsets.push((i as f64 * ZONE_GRID, j as f64 * ZONE_GRID));
+        }
+    }
+    offsets.sort_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)));
+    let (s, c) = z.theta.sin_cos();
+    let others: Vec<_> =
+        scene.objects.iter().filter(|o| o.id != obj.id).map(|o| o.superellipse()).collect();
+    let mut out = Vec::new();
+    for &theta in &thetas {
+        let mut found = 0;
+        for &(u, v) in &offsets {
+            if found == ZONE_SPOTS_PER_TURN {
+                break;
+            }
+            let pose = Pose { x: z.x + c * u - s * v, y: z.y + s * u + c * v, theta };
+            if !fits_in_zone(obj, pose, z) {
+                continue;
+            }
+            let mut placed = obj.clone();
+            placed.pose = pose;
+            let (lo, hi) = placed.superellipse().bounding_box();
+            if lo[0] < 0.0 || lo[1] < 0.0 || hi[0] > TABLE_LENGTH || hi[1] > TABLE_WIDTH {
+                continue;
+            }
+            let se = placed.superellipse();
+            if others.iter().all(|o| se.gap(o) >= PLACEMENT_CLEARANCE) {
+                out.push(pose);
+                found += 1;
+            }
+        }
+    }
+    out
+}
 
 /// Why a plan does not make sense in its scene.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -114,6 +213,48 @@ pub enum PlanError {
         /// Target x.
         x: f64,
         /// Target y.
+        y: f64,
+    },
+    /// The zone is not among the scene's zones.
+    #[error("step {step} ({action}): no zone {zone} in the scene (zones: {known})")]
+    UnknownZone {
+        /// 1-based step.
+        step: usize,
+        /// The action.
+        action: String,
+        /// The zone asked for.
+        zone: String,
+        /// The scene's zones, comma-separated (or "none").
+        known: String,
+    },
+    /// No free spot in the zone holds the object.
+    #[error("step {step} ({action}): no free spot in {zone} holds {object}")]
+    ZoneFull {
+        /// 1-based step.
+        step: usize,
+        /// The action.
+        action: String,
+        /// The object.
+        object: String,
+        /// The zone.
+        zone: String,
+    },
+    /// A spot given for a zone transfer lies outside the zone.
+    #[error(
+        "step {step} ({action}): the spot ({x:.3}, {y:.3}) does not hold {object} inside {zone}"
+    )]
+    OutsideZone {
+        /// 1-based step.
+        step: usize,
+        /// The action.
+        action: String,
+        /// The object.
+        object: String,
+        /// The zone.
+        zone: String,
+        /// Spot x.
+        x: f64,
+        /// Spot y.
         y: f64,
     },
     /// The placed object would overlap another.
@@ -204,21 +345,57 @@ pub fn predict(scene: &Scene, plan: &[Action]) -> Result<Prediction, PlanError> 
                 }
                 held = None;
             }
-            Action::TransferRelative { object, .. } | Action::TransferAbsolute { object, .. } => {
+            Action::TransferRelative { object, .. }
+            | Action::TransferAbsolute { object, .. }
+            | Action::TransferZone { object, .. } => {
                 let obj = find(&cur, object, step, a)?.clone();
                 if held.as_deref() != Some(object) {
                     return Err(seq(format!("the hand does not hold {object}")));
                 }
-                let to = match a {
-                    Action::TransferRelative { reference, offset, .. } => {
-                        let r = find(&cur, reference, step, a)?;
-                        let off = offset.unwrap_or_else(|| default_offset(&obj, r));
-                        let (x, y, theta) = resolve_offset(r, off);
-                        Pose { x, y, theta }
-                    }
-                    Action::TransferAbsolute { pose, .. } => *pose,
-                    _ => unreachable!("matched above"),
-                };
+                let to =
+                    match a {
+                        Action::TransferRelative { reference, offset, .. } => {
+                            let r = find(&cur, reference, step, a)?;
+                            let off = offset.unwrap_or_else(|| default_offset(&obj, r));
+                            let (x, y, theta) = resolve_offset(r, off);
+                            Pose { x, y, theta }
+                        }
+                        Action::TransferAbsolute { pose, .. } => *pose,
+                        Action::TransferZone { zone, pose, .. } => {
+                            let z = cur.zones.iter().find(|z| z.id == *zone).ok_or_else(|| {
+                                PlanError::UnknownZone {
+                                    step,
+                                    action: a.to_string(),
+                                    zone: zone.clone(),
+                                    known: zone_list(&cur),
+                                }
+                            })?;
+                            match pose {
+                                Some(p) => {
+                                    if !fits_in_zone(&obj, *p, z) {
+                                        return Err(PlanError::OutsideZone {
+                                            step,
+                                            action: a.to_string(),
+                                            object: object.clone(),
+                                            zone: zone.clone(),
+                                            x: p.x,
+                                            y: p.y,
+                                        });
+                                    }
+                                    *p
+                                }
+                                None => zone_spots(&cur, &obj, z).into_iter().next().ok_or_else(
+                                    || PlanError::ZoneFull {
+                                        step,
+                                        action: a.to_string(),
+                                        object: object.clone(),
+                                        zone: zone.clone(),
+                                    },
+                                )?,
+                            }
+                        }
+                        _ => unreachable!("matched above"),
+                    };
                 let mut placed = obj.clone();
                 placed.pose = to;
                 let (lo, hi) = placed.superellipse().bounding_box();
@@ -286,6 +463,14 @@ pub fn goal_holds(scene: &Scene, id: &str, target: Pose) -> Option<(bool, f64, f
     Some((d <= GOAL_TOLERANCE.0 && r <= GOAL_TOLERANCE.1, d, r))
 }
 
+/// Whether the object `id` of `scene` has its centre inside the scene's zone `zone` (the
+/// logic's `in_zone/2`); `None` when the object or the zone is missing.
+pub fn in_zone(scene: &Scene, id: &str, zone: &str) -> Option<bool> {
+    let o = scene.object(id)?;
+    let z = scene.zones.iter().find(|z| z.id == zone)?;
+    Some(z.contains(o.pose.x, o.pose.y))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -328,6 +513,62 @@ mod tests {
             goal_holds(p.final_scene(&scene()), "o1", Pose { x: 0.805, y: 0.32, theta: 0.0 })
                 .unwrap();
         assert!(ok && (d - 0.005).abs() < 1e-9);
+    }
+
+    fn bin() -> Zone {
+        Zone { id: "red_bin".into(), x: 0.5, y: 0.55, w: 0.16, h: 0.16, theta: 0.3 }
+    }
+
+    #[test]
+    fn a_zone_transfer_finds_a_free_spot_inside() {
+        let mut sc = scene();
+        sc.zones.push(bin());
+        let zt = Action::TransferZone { object: "o1".into(), zone: "red_bin".into(), pose: None };
+        let p = predict(&sc, &pick_place("o1", zt.clone())).unwrap();
+        let end = p.final_scene(&sc);
+        assert_eq!(in_zone(end, "o1", "red_bin"), Some(true));
+        let o = end.object("o1").unwrap();
+        assert!(fits_in_zone(o, o.pose, &sc.zones[0]));
+        // The object keeps its orientation (least turn) and sits at the centre.
+        assert!((o.pose.x - 0.5).abs() < 1e-9 && o.pose.theta.abs() < 1e-9, "{:?}", o.pose);
+        // A second object in the zone's middle: the spot moves aside, still inside and clear.
+        sc.objects.push(SceneObject {
+            shape: Shape { a: 0.02, b: 0.02, m: 2.0 },
+            pose: Pose { x: 0.5, y: 0.55, theta: 0.3 },
+            ..obj("o4", 0.0, 0.0)
+        });
+        let spots = zone_spots(&sc, sc.object("o1").unwrap(), &sc.zones[0]);
+        assert!(!spots.is_empty());
+        for s in &spots {
+            let mut o = sc.object("o1").unwrap().clone();
+            o.pose = *s;
+            assert!(fits_in_zone(&o, *s, &sc.zones[0]));
+            assert!(
+                o.superellipse().gap(&sc.object("o4").unwrap().superellipse())
+                    >= PLACEMENT_CLEARANCE
+            );
+        }
+        // A zone too small, a zone missing, a spot outside.
+        let mut tiny = sc.clone();
+        tiny.zones[0].w = 0.05;
+        assert!(matches!(
+            predict(&tiny, &pick_place("o1", zt.clone())),
+            Err(PlanError::ZoneFull { step: 3, .. })
+        ));
+        let none = scene();
+        assert!(matches!(
+            predict(&none, &pick_place("o1", zt)),
+            Err(PlanError::UnknownZone { .. })
+        ));
+        let outside = Action::TransferZone {
+            object: "o1".into(),
+            zone: "red_bin".into(),
+            pose: Some(Pose { x: 0.2, y: 0.6, theta: 0.0 }),
+        };
+        assert!(matches!(
+            predict(&sc, &pick_place("o1", outside)),
+            Err(PlanError::OutsideZone { .. })
+        ));
     }
 
     #[test]
@@ -429,6 +670,10 @@ impl std::str::FromStr for Action {
                 };
                 Ok(Action::TransferRelative { object: id(0)?, reference: id(1)?, offset })
             }
+            "transfer_zone" => {
+                arity(&[2])?;
+                Ok(Action::TransferZone { object: id(0)?, zone: id(1)?, pose: None })
+            }
             "transfer_absolute" => {
                 arity(&[3, 4])?;
                 let theta = if args.len() == 4 { num(3)? } else { 0.0 };
@@ -438,7 +683,7 @@ impl std::str::FromStr for Action {
                 })
             }
             _ => Err(err(
-                "not a primitive action (reach, grasp, release, transfer_relative, transfer_absolute)",
+                "not a primitive action (reach, grasp, release, transfer_relative, transfer_absolute, transfer_zone)",
             )),
         }
     }
@@ -477,9 +722,12 @@ mod parse_tests {
 
     #[test]
     fn display_round_trips() {
-        for t in
-            ["reach(o1)", "transfer_relative(o1, o2)", "transfer_absolute(o1, 0.500, 0.400, 1.000)"]
-        {
+        for t in [
+            "reach(o1)",
+            "transfer_relative(o1, o2)",
+            "transfer_absolute(o1, 0.500, 0.400, 1.000)",
+            "transfer_zone(o1, red_bin)",
+        ] {
             assert_eq!(t.parse::<Action>().unwrap().to_string(), t);
         }
     }
@@ -490,7 +738,7 @@ mod parse_tests {
             let _ = s.parse::<Action>();
         }
         #[test]
-        fn never_panics_on_near_misses(name in "(reach|grasp|release|transfer_relative|transfer_absolute)", args in proptest::collection::vec("[a-z0-9_.\\-]{0,6}", 0..6)) {
+        fn never_panics_on_near_misses(name in "(reach|grasp|release|transfer_relative|transfer_absolute|transfer_zone)", args in proptest::collection::vec("[a-z0-9_.\\-]{0,6}", 0..6)) {
             let _ = format!("{name}({})", args.join(", ")).parse::<Action>();
         }
     }

@@ -29,6 +29,11 @@ pub enum Placement {
         /// Orientation relative to the reference's, radians.
         dtheta: f64,
     },
+    /// Into a zone of the scene (a free spot inside it; see `plan::zone_spots`).
+    Zone {
+        /// The zone's id, e.g. `red_bin`.
+        zone: String,
+    },
     /// An absolute table pose (metres, radians, table frame).
     Absolute {
         /// Target x.
@@ -111,10 +116,75 @@ fn num(v: f64) -> String {
     }
 }
 
+impl Step {
+    /// The roles a step involves: the object moved, then the reference of a relative
+    /// placement.
+    pub fn roles(&self) -> Vec<usize> {
+        match &self.placement {
+            Placement::Relative { reference, .. } => vec![self.object, *reference],
+            _ => vec![self.object],
+        }
+    }
+
+    /// The step's primitive actions, with the roles named by `vars`.
+    pub fn actions(&self, vars: &[&str]) -> Vec<String> {
+        let o = vars[self.object];
+        let transfer = match &self.placement {
+            Placement::Relative { reference, dx, dy, dtheta } => format!(
+                "transfer_relative({o}, {}, {}, {}, {})",
+                vars[*reference],
+                num(*dx),
+                num(*dy),
+                num(*dtheta)
+            ),
+            Placement::Absolute { x, y, theta } => {
+                format!("transfer_absolute({o}, {}, {}, {})", num(*x), num(*y), num(*theta))
+            }
+            Placement::Zone { zone } => format!("transfer_zone({o}, {zone})"),
+        };
+        vec![format!("reach({o})"), format!("grasp({o})"), transfer, format!("release({o})")]
+    }
+}
+
 impl LearnedTask {
+    /// Whether the task is a composite of several learned steps (written as one sub-task per
+    /// step and a task calling them).
+    pub fn is_composite(&self) -> bool {
+        self.steps.len() >= 2
+    }
+
+    /// The name of step `i` (0-based) of a composite: `NAME_step{i+1}`.
+    pub fn step_name(&self, i: usize) -> String {
+        format!("{}_step{}", self.name, i + 1)
+    }
+
+    /// The precondition of the roles `roles` (indices): each role's concepts (or `object`
+    /// when it has none), then the roles pairwise distinct.
+    fn body_of(&self, roles: &[usize]) -> Vec<String> {
+        let mut body = Vec::new();
+        for &i in roles {
+            let r = &self.roles[i];
+            if r.concepts.is_empty() {
+                body.push(format!("object({})", r.var));
+            }
+            for (_, c) in &r.concepts {
+                body.push(format!("{c}({})", r.var));
+            }
+        }
+        for (k, &i) in roles.iter().enumerate() {
+            for &j in &roles[k + 1..] {
+                body.push(format!("{} != {}", self.roles[i].var, self.roles[j].var));
+            }
+        }
+        body
+    }
+
     /// The task as DSL text: the anchored declarations it needs, then one `task` rule whose
     /// body requires each role's concepts (and distinct objects), and whose plan is the
-    /// primitive actions of every step.
+    /// primitive actions of every step. A task of several steps is written as one sub-task
+    /// `NAME_stepK` per step (its own roles' concepts; a step into a zone also requires the
+    /// object not to be in it yet, as it was not when demonstrated) and the composite `NAME`
+    /// (every role's concepts) whose plan calls them in order, roles shared across steps.
     pub fn to_dsl(&self) -> String {
         let mut out = String::new();
         out.push_str(&format!("% {} — learned by mimesis from {}\n", self.name, self.provenance));
@@ -127,7 +197,6 @@ impl LearnedTask {
             out.push_str(&format!("anchored {name}/1 in {domain}.\n"));
         }
         let vars: Vec<&str> = self.roles.iter().map(|r| r.var.as_str()).collect();
-        let mut body: Vec<String> = Vec::new();
         for r in &self.roles {
             out.push_str(&format!(
                 "% {}: learned from {} ({})\n",
@@ -135,43 +204,45 @@ impl LearnedTask {
                 r.learned_from,
                 r.concepts.iter().map(|c| c.1.as_str()).collect::<Vec<_>>().join(" ∧ ")
             ));
-            if r.concepts.is_empty() {
-                body.push(format!("object({})", r.var));
-            }
-            for (_, c) in &r.concepts {
-                body.push(format!("{c}({})", r.var));
-            }
         }
-        for i in 0..vars.len() {
-            for j in i + 1..vars.len() {
-                body.push(format!("{} != {}", vars[i], vars[j]));
-            }
-        }
-        let mut plan: Vec<String> = Vec::new();
-        for s in &self.steps {
-            let o = vars[s.object];
-            plan.push(format!("reach({o})"));
-            plan.push(format!("grasp({o})"));
-            plan.push(match &s.placement {
-                Placement::Relative { reference, dx, dy, dtheta } => format!(
-                    "transfer_relative({o}, {}, {}, {}, {})",
-                    vars[*reference],
-                    num(*dx),
-                    num(*dy),
-                    num(*dtheta)
-                ),
-                Placement::Absolute { x, y, theta } => {
-                    format!("transfer_absolute({o}, {}, {}, {})", num(*x), num(*y), num(*theta))
+        let rule = |head: String, body: Vec<String>, plan: Vec<String>| {
+            format!(
+                "task {head} :-\n    {}\n    => {}.\n",
+                body.join(",\n    "),
+                plan.join(",\n       ")
+            )
+        };
+        let all: Vec<usize> = (0..self.roles.len()).collect();
+        if !self.is_composite() {
+            let mut body = self.body_of(&all);
+            let mut plan = Vec::new();
+            for s in &self.steps {
+                if let Placement::Zone { zone } = &s.placement {
+                    body.push(format!("not in_zone({}, {zone})", vars[s.object]));
                 }
-            });
-            plan.push(format!("release({o})"));
+                plan.extend(s.actions(&vars));
+            }
+            out.push_str(&rule(format!("{}({})", self.name, vars.join(", ")), body, plan));
+            return out;
         }
-        out.push_str(&format!(
-            "task {}({}) :-\n    {}\n    => {}.\n",
-            self.name,
-            vars.join(", "),
-            body.join(",\n    "),
-            plan.join(",\n       ")
+        let mut calls = Vec::new();
+        for (i, s) in self.steps.iter().enumerate() {
+            let roles = s.roles();
+            let args: Vec<&str> = roles.iter().map(|&r| vars[r]).collect();
+            let head = format!("{}({})", self.step_name(i), args.join(", "));
+            let mut body = self.body_of(&roles);
+            if let Placement::Zone { zone } = &s.placement {
+                body.push(format!("not in_zone({}, {zone})", vars[s.object]));
+            }
+            out.push_str(&format!("% step {} of {}\n", i + 1, self.steps.len()));
+            out.push_str(&rule(head.clone(), body, s.actions(&vars)));
+            calls.push(head);
+        }
+        out.push_str(&format!("% {}: the {} steps in order\n", self.name, self.steps.len()));
+        out.push_str(&rule(
+            format!("{}({})", self.name, vars.join(", ")),
+            self.body_of(&all),
+            calls,
         ));
         out
     }

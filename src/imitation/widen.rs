@@ -89,6 +89,58 @@ pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> 
         }
     }
     let role = |t: &Term| var(t).and_then(|v| vars.iter().position(|x| x == v));
+    let tasks: Vec<(&crate::logic::ast::Atom, &Vec<crate::logic::ast::Atom>)> = items
+        .iter()
+        .filter_map(|it| match it {
+            Item::Task { head, plan, .. } => Some((head, plan)),
+            _ => None,
+        })
+        .collect();
+    let mut steps = Vec::new();
+    for a in plan {
+        // A composite's plan calls its step tasks (same file): their primitives, with the
+        // step's parameters mapped onto the composite's variables through the call.
+        if let Some((sub_head, sub_plan)) =
+            tasks.iter().find(|(h, _)| h.name == a.name && h.name != name)
+        {
+            if sub_head.args.len() != a.args.len() {
+                return Err(WidenError::NotLearned(format!(
+                    "{name} calls {} with {} argument(s), it has {}",
+                    a.name,
+                    a.args.len(),
+                    sub_head.args.len()
+                )));
+            }
+            let map: Vec<(String, Option<usize>)> = sub_head
+                .args
+                .iter()
+                .zip(&a.args)
+                .map(|(p, arg)| (var(p).unwrap_or("").to_string(), role(arg)))
+                .collect();
+            let sub_role = |t: &Term| {
+                var(t).and_then(|v| map.iter().find(|(p, _)| p == v).and_then(|(_, r)| *r))
+            };
+            steps.extend(primitive_steps(name, sub_plan, &sub_role)?);
+        } else {
+            steps.extend(primitive_steps(name, std::slice::from_ref(a), &role)?);
+        }
+    }
+    let provenance = text
+        .lines()
+        .next()
+        .and_then(|l| l.split_once(" from "))
+        .map(|(_, p)| p.trim().to_string())
+        .unwrap_or_default();
+    Ok(LearnedTask { name: name.to_string(), roles, steps, provenance })
+}
+
+/// The pick-and-place steps of a plan in the learned form (`reach`, `grasp`, one transfer,
+/// `release` per step), roles read through `role`.
+fn primitive_steps(
+    name: &str,
+    plan: &[crate::logic::ast::Atom],
+    role: &dyn Fn(&Term) -> Option<usize>,
+) -> Result<Vec<Step>, WidenError> {
     let mut steps = Vec::new();
     for a in plan {
         let bad = || {
@@ -122,17 +174,16 @@ pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> 
                     placement: Placement::Absolute { x: n[0], y: n[1], theta: n[2] },
                 });
             }
+            "transfer_zone" if a.args.len() == 2 => {
+                let o = role(&a.args[0]).ok_or_else(bad)?;
+                let Term::Sym(zone, _) = &a.args[1] else { return Err(bad()) };
+                steps.push(Step { object: o, placement: Placement::Zone { zone: zone.clone() } });
+            }
             "reach" | "grasp" | "release" => {}
             _ => return Err(bad()),
         }
     }
-    let provenance = text
-        .lines()
-        .next()
-        .and_then(|l| l.split_once(" from "))
-        .map(|(_, p)| p.trim().to_string())
-        .unwrap_or_default();
-    Ok(LearnedTask { name: name.to_string(), roles, steps, provenance })
+    Ok(steps)
 }
 
 fn same_structure(a: &LearnedTask, b: &LearnedTask) -> Result<(), String> {
@@ -144,8 +195,9 @@ fn same_structure(a: &LearnedTask, b: &LearnedTask) -> Result<(), String> {
     }
     for (i, (x, y)) in a.steps.iter().zip(&b.steps).enumerate() {
         let kind = |p: &Placement| match p {
-            Placement::Relative { reference, .. } => Some(*reference),
-            Placement::Absolute { .. } => None,
+            Placement::Relative { reference, .. } => format!("next to role {reference}"),
+            Placement::Zone { zone } => format!("into {zone}"),
+            Placement::Absolute { .. } => "at a pose".to_string(),
         };
         if x.object != y.object || kind(&x.placement) != kind(&y.placement) {
             return Err(format!("step {} moves or places differently", i + 1));
