@@ -152,28 +152,38 @@ pub const SAME_OBJECT_DISTANCE: f64 = 0.06;
 /// The scene `seen` with its objects named as in `expected`: each seen object takes the id
 /// of the expected object it matches — nearest in position and alike in look (colour and
 /// size, as perception's identities compare them), closest pairs first, within
-/// [`SAME_OBJECT_DISTANCE`]. Seen objects matching none keep their ids (prefixed `new_`
-/// when that id is taken); expected objects matching none are missing from the result. The
+/// [`SAME_OBJECT_DISTANCE`]; then, among those left, the one most alike in look wherever it
+/// is (an object that is not where the plan expected it). Seen objects matching none keep
+/// their ids (prefixed `new_` when that id is taken); expected objects matching none are
+/// missing from the result. The
 /// zones are `seen`'s, or `expected`'s when `seen` has none.
 pub fn associate(expected: &Scene, seen: &Scene) -> Scene {
     use crate::perception::identity::{appearance_distance, position_distance};
-    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-    for (i, s) in seen.objects.iter().enumerate() {
-        for (j, e) in expected.objects.iter().enumerate() {
-            let d = position_distance(s, e);
-            let app = appearance_distance(s, e);
-            if d <= SAME_OBJECT_DISTANCE && app < 6.0 {
-                pairs.push((d / 0.01 + app, i, j));
-            }
-        }
-    }
-    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut id_of: Vec<Option<String>> = vec![None; seen.objects.len()];
     let mut used = vec![false; expected.objects.len()];
-    for (_, i, j) in pairs {
-        if id_of[i].is_none() && !used[j] {
-            used[j] = true;
-            id_of[i] = Some(expected.objects[j].id.clone());
+    // First where position and look agree; then, for what is left, by look alone (an object
+    // that is not where it was expected: a step that did not have its effect).
+    for stage in 0..2 {
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (i, s) in seen.objects.iter().enumerate() {
+            for (j, e) in expected.objects.iter().enumerate() {
+                let d = position_distance(s, e);
+                let app = appearance_distance(s, e);
+                match stage {
+                    0 if d <= SAME_OBJECT_DISTANCE && app < 6.0 => {
+                        pairs.push((d / 0.01 + app, i, j))
+                    }
+                    1 if app < 3.0 => pairs.push((app + d / 0.2, i, j)),
+                    _ => {}
+                }
+            }
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (_, i, j) in pairs {
+            if id_of[i].is_none() && !used[j] {
+                used[j] = true;
+                id_of[i] = Some(expected.objects[j].id.clone());
+            }
         }
     }
     let mut objects: Vec<SceneObject> = Vec::new();

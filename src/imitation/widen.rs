@@ -289,4 +289,72 @@ mod tests {
         other.steps[0].placement = Placement::Absolute { x: 0.5, y: 0.4, theta: 0.0 };
         assert!(matches!(widen(&task("red"), &other), Err(WidenError::Different { .. })));
     }
+
+    fn role(var: &str, color: &str, shape: &str, from: &str) -> Role {
+        Role {
+            var: var.into(),
+            concepts: vec![("color".into(), color.into()), ("shape".into(), shape.into())],
+            learned_from: from.into(),
+        }
+    }
+
+    /// line_up, then the green circle into the bin: three steps, roles shared across them.
+    fn composite(b_shape: &str) -> LearnedTask {
+        LearnedTask {
+            name: "tidy".into(),
+            roles: vec![
+                role("A", "red", "square", "ps1"),
+                role("B", "green", b_shape, "ps2"),
+                role("C", "blue", "circle", "ps3"),
+            ],
+            steps: vec![
+                Step {
+                    object: 1,
+                    placement: Placement::Relative { reference: 0, dx: 0.09, dy: 0.0, dtheta: 0.0 },
+                },
+                Step {
+                    object: 2,
+                    placement: Placement::Relative { reference: 1, dx: 0.09, dy: 0.0, dtheta: 0.0 },
+                },
+                Step { object: 0, placement: Placement::Zone { zone: "red_bin".into() } },
+            ],
+            provenance: "demo-a".into(),
+        }
+    }
+
+    #[test]
+    fn a_composite_is_written_loads_reads_back_and_widens() {
+        let t = composite("circle");
+        let text = t.to_dsl();
+        for part in [
+            "task tidy_step1(B, A) :-",
+            "task tidy_step2(C, B) :-",
+            "task tidy_step3(A) :-",
+            "not in_zone(A, red_bin)",
+            "transfer_zone(A, red_bin)",
+            "task tidy(A, B, C) :-",
+            "=> tidy_step1(B, A),\n       tidy_step2(C, B),\n       tidy_step3(A).",
+        ] {
+            assert!(text.contains(part), "{part}:\n{text}");
+        }
+        crate::logic::program::Program::from_sources(&[("tasks/tidy.rules".into(), text.clone())])
+            .unwrap_or_else(|d| panic!("{d}\n{text}"));
+        let back = parse_learned("tidy", &text).unwrap();
+        assert_eq!(back.steps, t.steps);
+        assert_eq!(back.roles.len(), 3);
+        assert_eq!(back.roles[1].concepts, t.roles[1].concepts);
+        // Shown again with a green ellipse as B: B keeps only its colour, in every step.
+        let w = widen(&back, &composite("ellipse")).unwrap();
+        assert_eq!(w.roles[1].concepts, vec![("color".to_string(), "green".to_string())]);
+        let wt = w.to_dsl();
+        assert!(!wt.contains("circle(B)") && wt.contains("circle(C)"), "{wt}");
+        crate::logic::program::Program::from_sources(&[("tasks/tidy.rules".into(), wt.clone())])
+            .unwrap_or_else(|d| panic!("{d}\n{wt}"));
+        // Other steps: not the same task.
+        let mut other = composite("circle");
+        other.steps[2].placement = Placement::Zone { zone: "blue_bin".into() };
+        assert!(matches!(widen(&back, &other), Err(WidenError::Different { .. })));
+        other.steps.pop();
+        assert!(matches!(widen(&back, &other), Err(WidenError::Different { .. })));
+    }
 }
