@@ -21,15 +21,17 @@ impl SimEyes {
     /// gradient); `zones` are the table's zones (the calibration carries them, as the setup's).
     pub fn new(zones: Vec<Zone>, seed: u64) -> Result<SimEyes, WorldError> {
         let camera = Camera::standard();
-        let renderer = Renderer::new(&camera, Difficulty::Normal, seed)?;
+        let mut renderer = Renderer::new(&camera, Difficulty::Normal, seed)?;
+        renderer.set_zones(&zones)?;
         let mut calibration = camera.calibration();
         calibration.zones = zones;
         Ok(SimEyes { renderer, calibration, frame: 0, warnings: Vec::new() })
     }
 
-    /// The scene as the camera sees it: `truth`'s objects rendered (the arm withdrawn out of
-    /// view, as it is after a pick-and-place) and perceived from the image; objects get
-    /// perception's `ps` ids, zones come from the calibration.
+    /// The scene as the camera sees it: `truth`'s objects rendered on the table with its
+    /// zones taped (the arm withdrawn out of view, as it is after a pick-and-place) and
+    /// perceived from the image; objects get perception's `ps` ids, zones come from the
+    /// calibration.
     pub fn look(&mut self, truth: &Scene) -> Result<Scene, String> {
         let img = self
             .renderer

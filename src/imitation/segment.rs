@@ -19,8 +19,9 @@ pub use crate::perception::{HandSample, KeyframeObjects};
 use crate::scene::SceneObject;
 
 /// Largest distance (metres) between the palm centre and the carried object's centre at
-/// some frame of its step (the palm holds the object with a grasp offset of a few cm).
-pub const HAND_REACH: f64 = 0.12;
+/// some frame of its step: the palm holds the object from behind, its centre 12–16 cm from
+/// the object's in the world's demos, so this leaves a margin.
+pub const HAND_REACH: f64 = 0.22;
 
 /// One simple task of a demonstration.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,9 +44,14 @@ pub struct Segment {
     pub scene_before: Vec<SceneObject>,
 }
 
-fn moved(a: &SceneObject, b: &SceneObject) -> bool {
+/// Whether an object moved between two sightings: its centre by more than
+/// [`MOVED_DISTANCE`], or its orientation by more than [`MOVED_ROTATION`] modulo its shape's
+/// symmetry (a square's θ is only known up to a quarter turn, a circle's not at all:
+/// perception may report either between two key-frames).
+pub fn moved(a: &SceneObject, b: &SceneObject) -> bool {
     let d = (a.pose.x - b.pose.x).hypot(a.pose.y - b.pose.y);
-    let rot = crate::geom::angle_diff_mod(a.pose.theta, b.pose.theta, std::f64::consts::PI);
+    let rot = super::plan::orientation_period(a)
+        .map_or(0.0, |p| crate::geom::angle_diff_mod(a.pose.theta, b.pose.theta, p));
     d > MOVED_DISTANCE || rot > MOVED_ROTATION
 }
 
@@ -234,13 +240,13 @@ mod tests {
         let kfs = line_up();
         // The hand stays at the far edge, nowhere near ps3 (which moved in step 2).
         let mut hand: Vec<HandSample> = (0..=200)
-            .map(|f| HandSample { frame: f, x: 0.3, y: 0.55, theta: 0.0, visible: true })
+            .map(|f| HandSample { frame: f, x: 0.25, y: 0.65, theta: 0.0, visible: true })
             .collect();
         let s = segment(&kfs, &hand).unwrap();
         assert_eq!(s.len(), 1, "only ps2 was near the hand");
         for h in hand.iter_mut().filter(|h| h.frame >= 120) {
             h.x = 0.85;
-            h.y = 0.25;
+            h.y = 0.35;
         }
         assert_eq!(segment(&kfs, &hand).unwrap().len(), 2);
     }
