@@ -233,3 +233,145 @@ fn imitate_a_perceived_scene_image() {
     let d = (moved.x - truth_ref.pose.x).hypot(moved.y - truth_ref.pose.y);
     assert!(d < truth_ref.shape.a + 0.12, "{d}");
 }
+
+/// A kb with the repository's concepts and Action Space and `tasks/NAME.rules` (if any).
+fn kb_dir(dir: &Path, task: Option<(&str, &str)>) -> PathBuf {
+    let kb = dir.join("kb");
+    let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("kb");
+    std::fs::create_dir_all(kb.join("concepts")).unwrap();
+    for f in ["color.json", "shape.json"] {
+        std::fs::copy(repo.join("concepts").join(f), kb.join("concepts").join(f)).unwrap();
+    }
+    std::fs::copy(repo.join("actions.json"), kb.join("actions.json")).unwrap();
+    if let Some((name, text)) = task {
+        std::fs::create_dir_all(kb.join("tasks")).unwrap();
+        std::fs::write(kb.join("tasks").join(format!("{name}.rules")), text).unwrap();
+    }
+    kb
+}
+
+#[test]
+fn a_composite_refused_at_a_later_step_exits_1_naming_step_and_literal() {
+    let tmp = tempfile::tempdir().unwrap();
+    let kb = kb_dir(
+        tmp.path(),
+        Some((
+            "bins",
+            "anchored yellow/1, red/1 in color.\nanchored rectangle/1 in shape.\n\
+             task into_empty_bin(X) :- rectangle(X), not in_zone(_, bin)\n    \
+             => reach(X), grasp(X), transfer_zone(X, bin), release(X).\n\
+             task fill_bin(A, B) :- yellow(A), rectangle(A), red(B), rectangle(B), A != B\n    \
+             => into_empty_bin(A), into_empty_bin(B).\n",
+        )),
+    );
+    // A bin where no object lies (found by search: scene 401 has room at this spot).
+    let scene = scene_file(tmp.path(), 401, |sc| {
+        let spot = (0..32)
+            .map(|k| (0.3 + 0.08 * (k % 8) as f64, 0.22 + 0.08 * (k / 8) as f64))
+            .find(|&(x, y)| {
+                sc.objects.iter().all(|o| {
+                    let r = o.superellipse().bounding_radius() + 0.01;
+                    (o.pose.x - x).abs() > 0.08 + r || (o.pose.y - y).abs() > 0.08 + r
+                })
+            })
+            .expect("room for a bin");
+        sc.zones.push(mimesis::scene::Zone {
+            id: "bin".into(),
+            x: spot.0,
+            y: spot.1,
+            w: 0.16,
+            h: 0.16,
+            theta: 0.0,
+        });
+    });
+    let out = tmp.path().join("run");
+    let args = ["imitate", "fill_bin", "--scene", &s(&scene), "--kb", &s(&kb), "--out", &s(&out)];
+    let mut json_args = args.to_vec();
+    json_args.extend(["--json", "--no-prompt", "--no-video"]);
+    let (code, stdout, err) = mimesis(&json_args);
+    assert_eq!(code, 1, "{err}\n{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).expect("stdout is only the JSON");
+    assert_eq!((v["can_do"].clone(), v["executed"].clone()), (false.into(), false.into()));
+    assert_eq!(v["needs_demonstration"], false);
+    let f = &v["explanation"]["failed_step"];
+    assert_eq!(f["index"], 2, "{v:#}");
+    assert_eq!(f["task"], "into_empty_bin");
+    assert!(f["literal"].as_str().unwrap().contains("in_zone(_, bin)"), "{v:#}");
+    assert!(!out.join("trajectory.json").exists());
+    // In prose: the step and the literal.
+    let mut prose = args.to_vec();
+    prose.extend(["--no-prompt", "--no-video"]);
+    let (code, stdout, _) = mimesis(&prose);
+    assert_eq!(code, 1);
+    assert!(
+        stdout.contains("step 2 (into_empty_bin(o") && stdout.contains("in_zone(_, bin)"),
+        "{stdout}"
+    );
+}
+
+/// `mimesis learn` on a 2-step sort writes one file with both steps and the composite, and
+/// learning it again widens it; `mimesis imitate` then does it step by step in a new scene.
+#[cfg(feature = "vision")]
+#[test]
+fn learn_a_two_step_demo_then_imitate_it_step_by_step() {
+    let tmp = tempfile::tempdir().unwrap();
+    let kb = kb_dir(tmp.path(), None);
+    let demo = tmp.path().join("demo");
+    let d = mimesis::world::Demo::new_with_steps(
+        "sort_by_color",
+        8301,
+        mimesis::world::Difficulty::Normal,
+        2,
+    )
+    .unwrap();
+    mimesis::world::write_demo(&d, &demo, false).unwrap();
+    let (code, stdout, err) =
+        mimesis(&["learn", &s(&demo), "--name", "sort2", "--kb", &s(&kb), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["version"], 1);
+    assert_eq!(v["composite"], true);
+    let steps = v["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 2, "{v:#}");
+    assert_eq!(steps[0]["task"], "sort2_step1");
+    assert_eq!(steps[0]["zone"], "red_bin");
+    assert_eq!(steps[1]["zone"], "blue_bin");
+    assert_eq!(steps[1]["from"], steps[0]["to"]);
+    let files: Vec<_> = std::fs::read_dir(kb.join("tasks")).unwrap().collect();
+    assert_eq!(files.len(), 1, "one file for the composite and its steps");
+    let rules = std::fs::read_to_string(kb.join("tasks/sort2.rules")).unwrap();
+    assert!(rules.contains("=> sort2_step1(A),\n       sort2_step2(B)."), "{rules}");
+    // Shown again: widened, still one file that loads.
+    let (code, stdout, err) =
+        mimesis(&["learn", &s(&demo), "--name", "sort2", "--kb", &s(&kb), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["widened"], true);
+    assert_eq!(std::fs::read_dir(kb.join("tasks")).unwrap().count(), 1);
+    // A new scene with the two roles and their bins.
+    let spec = task("sort_by_color").unwrap();
+    let g = mimesis::world::generate_task_scene(8302, 3, Some((spec, 2))).unwrap();
+    let scene = tmp.path().join("scene.json");
+    g.scene.save(&scene).unwrap();
+    let out = tmp.path().join("run");
+    let (code, stdout, err) = mimesis(&[
+        "imitate",
+        "sort2",
+        "--scene",
+        &s(&scene),
+        "--kb",
+        &s(&kb),
+        "--out",
+        &s(&out),
+        "--json",
+        "--no-prompt",
+    ]);
+    assert_eq!(code, 0, "{err}\n{stdout}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let subs = v["subtasks"].as_array().unwrap();
+    assert_eq!(subs.len(), 2, "{v:#}");
+    assert!(subs.iter().all(|s| s["executed"] == true && s["goal_holds"] == true), "{v:#}");
+    assert_eq!(subs[1]["replanned"], true);
+    assert_eq!(subs[0]["call"], "sort2_step1(o1)");
+    assert!(out.join("imitation.avi").is_file() && out.join("trajectory.json").is_file());
+}
