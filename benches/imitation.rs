@@ -40,3 +40,42 @@ fn imitate_place_next_to(b: divan::Bencher) {
         black_box(o)
     });
 }
+
+/// A 3-step composite (`sort_by_color` in 3 steps, written as a learned composite is):
+/// query, each step's precondition on the predicted scene, zone spots, motions, trajectory.
+#[divan::bench(sample_count = 10)]
+fn plan_sort3_composite(b: divan::Bencher) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let kb = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(kb.path().join("concepts")).unwrap();
+    std::fs::create_dir_all(kb.path().join("tasks")).unwrap();
+    for f in ["color.json", "shape.json"] {
+        std::fs::copy(root.join("kb/concepts").join(f), kb.path().join("concepts").join(f))
+            .unwrap();
+    }
+    std::fs::copy(root.join("kb/actions.json"), kb.path().join("actions.json")).unwrap();
+    let step = |i: usize, v: &str, c: &str, s: &str| {
+        format!(
+            "task sort3_step{i}({v}) :- {c}({v}), {s}({v}), not in_zone({v}, {c}_bin)\n    \
+             => reach({v}), grasp({v}), transfer_zone({v}, {c}_bin), release({v}).\n"
+        )
+    };
+    let text = format!(
+        "anchored red/1, blue/1, green/1 in color.\nanchored square/1, circle/1, rectangle/1 in shape.\n{}{}{}\
+         task sort3(A, B, C) :- red(A), square(A), blue(B), circle(B), green(C), rectangle(C), \
+         A != B, A != C, B != C\n    => sort3_step1(A), sort3_step2(B), sort3_step3(C).\n",
+        step(1, "A", "red", "square"),
+        step(2, "B", "blue", "circle"),
+        step(3, "C", "green", "rectangle")
+    );
+    std::fs::write(kb.path().join("tasks/sort3.rules"), text).unwrap();
+    let im = Imitator::load(&root.join("rules"), kb.path()).expect("kb");
+    let spec = task("sort_by_color").unwrap();
+    let g = mimesis::world::generate_task_scene(6001, 3, Some((spec, 3))).unwrap();
+    let home = im.robot.home();
+    b.bench_local(|| {
+        let d = im.plan("sort3", black_box(&g.scene), &home).unwrap();
+        assert!(matches!(d, mimesis::imitation::Decision::Ready(_)));
+        black_box(d)
+    });
+}

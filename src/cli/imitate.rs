@@ -18,7 +18,12 @@ use crate::world::arm::SimArm;
 JointTrajectory shape), imitation.avi (the world camera's view of the arm, MJPG, 30 fps), stills/*.png (six \
 frames of it), \
 plan.json (binding, targets, Action Space motions, motor segments) and outcome.json (the \
-imitate JSON of DESIGN.md §4, also printed with --json). Exit status: 0 done (goal holds), \
+imitate JSON of DESIGN.md §4, also printed with --json). A composite task (one whose plan \
+calls other tasks, e.g. a learned NAME calling NAME_step1, NAME_step2) is checked step by step \
+on the scenes predicted after the earlier steps before anything moves (a step that would fail \
+is named with its literal: explanation.failed_step), then executed one step at a time, the \
+camera's view perceived again after each step, the step's goal checked and the rest replanned \
+(JSON: subtasks). Exit status: 0 done (goal holds), \
 1 cannot (explained; needs_demonstration when nothing matched), 2 bad input.\n\n\
 Example:\n  mimesis world scene --seed 7 --objects 4 --task place_next_to --out /tmp/s\n  \
 mimesis imitate place_next_to --scene /tmp/s/scene.json --out /tmp/run --json")]

@@ -1,4 +1,6 @@
-//! `mimesis learn`: observation mode — learn a task from one demonstration.
+//! `mimesis learn`: observation mode — learn a task from one demonstration: one task for a
+//! single pick-and-place, or, for a demonstration of several steps, one file holding a
+//! sub-task per step (`NAME_step1`, …) and the composite `NAME` calling them.
 
 use std::path::PathBuf;
 
@@ -7,6 +9,12 @@ use crate::imitation::observe::{learn_demo_with, ObserveError};
 
 /// Arguments of `mimesis learn`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "A demonstration of several pick-and-places is segmented into its steps \
+(each reach-grasp-transfer-release) and written as ONE file KB/tasks/NAME.rules: NAME_step1 … \
+NAME_stepK (each step's roles and placement: into a zone, next to an object, or at a pose) \
+and the composite NAME whose plan calls them, one variable per object across the steps. \
+Learning a known NAME again widens it. --json adds `composite` and `steps` (with the key-frames \
+`from`/`to` of each). Exit status: 0 learned, 1 no task in the demonstration, 2 bad input.")]
 pub struct LearnArgs {
     /// The demonstration directory: demo.avi and calibration.json (as `mimesis world demo`
     /// writes them; truth.json, if present, is never read).
