@@ -140,7 +140,13 @@ pub fn imitate_in_sim(
                 }
             };
             let traj = out.join("trajectory.json");
-            plan.trajectory.save(&traj).map_err(CliError::bad_input)?;
+            // What the arm ran: a composite's steps as replanned after each look.
+            outcome
+                .executed_trajectory
+                .as_ref()
+                .unwrap_or(&plan.trajectory)
+                .save(&traj)
+                .map_err(CliError::bad_input)?;
             outcome.trajectory = Some(traj.display().to_string());
             files.trajectory = Some(traj);
             let plan_file = out.join("plan.json");

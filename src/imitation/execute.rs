@@ -278,6 +278,10 @@ pub struct Outcome {
     /// perceived after it (empty for a plain task).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub subtasks: Vec<SubtaskOutcome>,
+    /// The joint trajectories the arm ran, joined (a composite's steps as replanned), when
+    /// they differ from the plan's.
+    #[serde(skip)]
+    pub executed_trajectory: Option<JointTrajectory>,
 }
 
 /// A generated simple motion, in brief.
@@ -810,6 +814,7 @@ impl Imitator {
             duration: Some(plan.trajectory.duration()),
             warnings: Vec::new(),
             subtasks: Vec::new(),
+            executed_trajectory: None,
         };
         let run = arm.execute(&plan.trajectory);
         let seen = scene_now(arm);
@@ -912,6 +917,7 @@ pub fn cannot_outcome(c: &Cannot, scene: &Scene) -> Outcome {
         duration: None,
         warnings: Vec::new(),
         subtasks: Vec::new(),
+        executed_trajectory: None,
     }
 }
 

@@ -284,6 +284,7 @@ impl Imitator {
             duration: Some(0.0),
             warnings: Vec::new(),
             subtasks: Vec::new(),
+            executed_trajectory: None,
         };
         let total = plan.calls.len();
         let mut steps: Vec<StepPlan> = plan.steps.clone();
@@ -323,6 +324,10 @@ impl Imitator {
             }
             out.executed = true;
             sub.executed = true;
+            out.executed_trajectory = Some(match out.executed_trajectory.take() {
+                None => traj.clone(),
+                Some(w) => concat(w, &traj),
+            });
             out.duration = Some(out.duration.unwrap_or(0.0) + traj.duration());
             let seen = match look(arm) {
                 Ok(s) => associate(&c.predicted_scene, &s),
