@@ -1,4 +1,6 @@
-//! `mimesis learn`: observation mode — learn a task from one demonstration.
+//! `mimesis learn`: observation mode — learn a task from one demonstration: one task for a
+//! single pick-and-place, or, for a demonstration of several steps, one file holding a
+//! sub-task per step (`NAME_step1`, …) and the composite `NAME` calling them.
 
 use std::path::PathBuf;
 
@@ -7,6 +9,12 @@ use crate::imitation::observe::{learn_demo_with, ObserveError};
 
 /// Arguments of `mimesis learn`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "A demonstration of several pick-and-places is segmented into its steps \
+(each reach-grasp-transfer-release) and written as ONE file KB/tasks/NAME.rules: NAME_step1 … \
+NAME_stepK (each step's roles and placement: into a zone, next to an object, or at a pose) \
+and the composite NAME whose plan calls them, one variable per object across the steps. \
+Learning a known NAME again widens it. --json adds `composite` and `steps` (with the key-frames \
+`from`/`to` of each). Exit status: 0 learned, 1 no task in the demonstration, 2 bad input.")]
 pub struct LearnArgs {
     /// The demonstration directory: demo.avi and calibration.json (as `mimesis world demo`
     /// writes them; truth.json, if present, is never read).
@@ -42,6 +50,35 @@ pub fn run(a: LearnArgs) -> CliResult {
                                    "typicality": m.typicality})
             })
             .collect();
+        let t = &learned.task;
+        let role = |i: usize| t.roles[i].var.clone();
+        let steps: Vec<serde_json::Value> = t
+            .steps
+            .iter()
+            .enumerate()
+            .map(|(i, st)| {
+                let seen = learned.observed.get(i);
+                let (reference, zone) = match &st.placement {
+                    crate::imitation::Placement::Relative { reference, .. } => {
+                        (Some(role(*reference)), None)
+                    }
+                    crate::imitation::Placement::Zone { zone } => (None, Some(zone.clone())),
+                    crate::imitation::Placement::Absolute { .. } => (None, None),
+                };
+                serde_json::json!({
+                    "task": if t.is_composite() { t.step_name(i) } else { t.name.clone() },
+                    "object": role(st.object),
+                    "reference": reference,
+                    "zone": zone,
+                    "placement": match (&reference, &zone) {
+                        (_, Some(_)) => "zone", (Some(_), None) => "relative", _ => "absolute" },
+                    "seen_object": seen.map(|s| s.object.clone()),
+                    "seen_reference": seen.and_then(|s| s.reference.as_ref().map(|r| r.0.clone())),
+                    "from": seen.map(|s| s.from),
+                    "to": seen.map(|s| s.to),
+                })
+            })
+            .collect();
         let doc = serde_json::json!({
             "version": 1,
             "task": learned.task.name,
@@ -52,6 +89,8 @@ pub fn run(a: LearnArgs) -> CliResult {
                 "var": r.var, "learned_from": r.learned_from,
                 "concepts": r.concepts.iter().map(|c| format!("{}:{}", c.0, c.1)).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
+            "composite": learned.task.is_composite(),
+            "steps": steps,
             "keyframes": learned.observation.keyframes,
             "motions": motions,
             "warnings": learned.observation.warnings,
@@ -60,7 +99,9 @@ pub fn run(a: LearnArgs) -> CliResult {
     } else {
         print!("{}", learned.text);
         let how = if learned.widened { "widened" } else { "learned" };
-        eprintln!("{how} {} → {}", learned.task.name, learned.path.display());
+        let n = learned.task.steps.len();
+        let what = if n > 1 { format!(" ({n} steps)") } else { String::new() };
+        eprintln!("{how} {}{what} → {}", learned.task.name, learned.path.display());
     }
     Ok(0)
 }

@@ -89,6 +89,58 @@ pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> 
         }
     }
     let role = |t: &Term| var(t).and_then(|v| vars.iter().position(|x| x == v));
+    let tasks: Vec<(&crate::logic::ast::Atom, &Vec<crate::logic::ast::Atom>)> = items
+        .iter()
+        .filter_map(|it| match it {
+            Item::Task { head, plan, .. } => Some((head, plan)),
+            _ => None,
+        })
+        .collect();
+    let mut steps = Vec::new();
+    for a in plan {
+        // A composite's plan calls its step tasks (same file): their primitives, with the
+        // step's parameters mapped onto the composite's variables through the call.
+        if let Some((sub_head, sub_plan)) =
+            tasks.iter().find(|(h, _)| h.name == a.name && h.name != name)
+        {
+            if sub_head.args.len() != a.args.len() {
+                return Err(WidenError::NotLearned(format!(
+                    "{name} calls {} with {} argument(s), it has {}",
+                    a.name,
+                    a.args.len(),
+                    sub_head.args.len()
+                )));
+            }
+            let map: Vec<(String, Option<usize>)> = sub_head
+                .args
+                .iter()
+                .zip(&a.args)
+                .map(|(p, arg)| (var(p).unwrap_or("").to_string(), role(arg)))
+                .collect();
+            let sub_role = |t: &Term| {
+                var(t).and_then(|v| map.iter().find(|(p, _)| p == v).and_then(|(_, r)| *r))
+            };
+            steps.extend(primitive_steps(name, sub_plan, &sub_role)?);
+        } else {
+            steps.extend(primitive_steps(name, std::slice::from_ref(a), &role)?);
+        }
+    }
+    let provenance = text
+        .lines()
+        .next()
+        .and_then(|l| l.split_once(" from "))
+        .map(|(_, p)| p.trim().to_string())
+        .unwrap_or_default();
+    Ok(LearnedTask { name: name.to_string(), roles, steps, provenance })
+}
+
+/// The pick-and-place steps of a plan in the learned form (`reach`, `grasp`, one transfer,
+/// `release` per step), roles read through `role`.
+fn primitive_steps(
+    name: &str,
+    plan: &[crate::logic::ast::Atom],
+    role: &dyn Fn(&Term) -> Option<usize>,
+) -> Result<Vec<Step>, WidenError> {
     let mut steps = Vec::new();
     for a in plan {
         let bad = || {
@@ -122,17 +174,16 @@ pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> 
                     placement: Placement::Absolute { x: n[0], y: n[1], theta: n[2] },
                 });
             }
+            "transfer_zone" if a.args.len() == 2 => {
+                let o = role(&a.args[0]).ok_or_else(bad)?;
+                let Term::Sym(zone, _) = &a.args[1] else { return Err(bad()) };
+                steps.push(Step { object: o, placement: Placement::Zone { zone: zone.clone() } });
+            }
             "reach" | "grasp" | "release" => {}
             _ => return Err(bad()),
         }
     }
-    let provenance = text
-        .lines()
-        .next()
-        .and_then(|l| l.split_once(" from "))
-        .map(|(_, p)| p.trim().to_string())
-        .unwrap_or_default();
-    Ok(LearnedTask { name: name.to_string(), roles, steps, provenance })
+    Ok(steps)
 }
 
 fn same_structure(a: &LearnedTask, b: &LearnedTask) -> Result<(), String> {
@@ -144,8 +195,9 @@ fn same_structure(a: &LearnedTask, b: &LearnedTask) -> Result<(), String> {
     }
     for (i, (x, y)) in a.steps.iter().zip(&b.steps).enumerate() {
         let kind = |p: &Placement| match p {
-            Placement::Relative { reference, .. } => Some(*reference),
-            Placement::Absolute { .. } => None,
+            Placement::Relative { reference, .. } => format!("next to role {reference}"),
+            Placement::Zone { zone } => format!("into {zone}"),
+            Placement::Absolute { .. } => "at a pose".to_string(),
         };
         if x.object != y.object || kind(&x.placement) != kind(&y.placement) {
             return Err(format!("step {} moves or places differently", i + 1));
@@ -236,5 +288,73 @@ mod tests {
         let mut other = task("orange");
         other.steps[0].placement = Placement::Absolute { x: 0.5, y: 0.4, theta: 0.0 };
         assert!(matches!(widen(&task("red"), &other), Err(WidenError::Different { .. })));
+    }
+
+    fn role(var: &str, color: &str, shape: &str, from: &str) -> Role {
+        Role {
+            var: var.into(),
+            concepts: vec![("color".into(), color.into()), ("shape".into(), shape.into())],
+            learned_from: from.into(),
+        }
+    }
+
+    /// line_up, then the green circle into the bin: three steps, roles shared across them.
+    fn composite(b_shape: &str) -> LearnedTask {
+        LearnedTask {
+            name: "tidy".into(),
+            roles: vec![
+                role("A", "red", "square", "ps1"),
+                role("B", "green", b_shape, "ps2"),
+                role("C", "blue", "circle", "ps3"),
+            ],
+            steps: vec![
+                Step {
+                    object: 1,
+                    placement: Placement::Relative { reference: 0, dx: 0.09, dy: 0.0, dtheta: 0.0 },
+                },
+                Step {
+                    object: 2,
+                    placement: Placement::Relative { reference: 1, dx: 0.09, dy: 0.0, dtheta: 0.0 },
+                },
+                Step { object: 0, placement: Placement::Zone { zone: "red_bin".into() } },
+            ],
+            provenance: "demo-a".into(),
+        }
+    }
+
+    #[test]
+    fn a_composite_is_written_loads_reads_back_and_widens() {
+        let t = composite("circle");
+        let text = t.to_dsl();
+        for part in [
+            "task tidy_step1(B, A) :-",
+            "task tidy_step2(C, B) :-",
+            "task tidy_step3(A) :-",
+            "not in_zone(A, red_bin)",
+            "transfer_zone(A, red_bin)",
+            "task tidy(A, B, C) :-",
+            "=> tidy_step1(B, A),\n       tidy_step2(C, B),\n       tidy_step3(A).",
+        ] {
+            assert!(text.contains(part), "{part}:\n{text}");
+        }
+        crate::logic::program::Program::from_sources(&[("tasks/tidy.rules".into(), text.clone())])
+            .unwrap_or_else(|d| panic!("{d}\n{text}"));
+        let back = parse_learned("tidy", &text).unwrap();
+        assert_eq!(back.steps, t.steps);
+        assert_eq!(back.roles.len(), 3);
+        assert_eq!(back.roles[1].concepts, t.roles[1].concepts);
+        // Shown again with a green ellipse as B: B keeps only its colour, in every step.
+        let w = widen(&back, &composite("ellipse")).unwrap();
+        assert_eq!(w.roles[1].concepts, vec![("color".to_string(), "green".to_string())]);
+        let wt = w.to_dsl();
+        assert!(!wt.contains("circle(B)") && wt.contains("circle(C)"), "{wt}");
+        crate::logic::program::Program::from_sources(&[("tasks/tidy.rules".into(), wt.clone())])
+            .unwrap_or_else(|d| panic!("{d}\n{wt}"));
+        // Other steps: not the same task.
+        let mut other = composite("circle");
+        other.steps[2].placement = Placement::Zone { zone: "blue_bin".into() };
+        assert!(matches!(widen(&back, &other), Err(WidenError::Different { .. })));
+        other.steps.pop();
+        assert!(matches!(widen(&back, &other), Err(WidenError::Different { .. })));
     }
 }
