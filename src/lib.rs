@@ -30,4 +30,5 @@ pub mod motor;
 pub mod perception;
 pub mod report;
 pub mod scene;
+pub mod watch;
 pub mod world;
