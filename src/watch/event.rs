@@ -130,6 +130,8 @@ pub enum EndReason {
     FrameLimit,
     /// A fired task failed in execution: the watch stopped.
     ExecutionFailed,
+    /// Writing into the output directory failed: the watch stopped.
+    WriteFailed,
 }
 
 /// The summary at the end.
