@@ -13,8 +13,12 @@ use mimesis::world::{Demo, Difficulty};
 
 /// A `place_next_to` demo of `seed` (kept in `MIMESIS_DEMOS` when set).
 fn demo(dir: &Path, seed: u64) -> (PathBuf, Demo) {
-    let out = dir.join(format!("n{seed}"));
-    let d = Demo::new("place_next_to", seed, Difficulty::Normal).unwrap();
+    demo_at(dir, seed, Difficulty::Normal)
+}
+
+fn demo_at(dir: &Path, seed: u64, difficulty: Difficulty) -> (PathBuf, Demo) {
+    let out = dir.join(format!("{difficulty:?}{seed}"));
+    let d = Demo::new("place_next_to", seed, difficulty).unwrap();
     if !(out.join("demo.avi").is_file() && out.join("truth.json").is_file()) {
         mimesis::world::write_demo(&d, &out, false).unwrap();
     }
@@ -92,6 +96,61 @@ fn check_against_truth(snaps: &[Snapshot], d: &Demo, stride: usize) {
     // The first settled scene is the start rest, the last one after the release.
     assert!(snaps[0].frame * stride < kf[1]);
     assert!(snaps.last().unwrap().frame * stride >= release);
+}
+
+/// At `--difficulty hard` (shadows, motion blur, lighting drift, JPEG), held-out seeds (slow:
+/// `--ignored`): what a `near` trigger needs — no settled scene with the yellow and the red
+/// rectangle perceived near each other before the world has them near (no early firing); and
+/// how often the last settled scene has them near (the firing happens) and both roles are
+/// perceived where the world has them.
+#[test]
+#[ignore]
+fn settled_scenes_of_hard_videos_never_fire_early() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = demos_dir(&tmp);
+    let (mut total, mut found, mut ends_near) = (0, 0, 0);
+    for seed in 311..=320 {
+        let (out, d) = demo_at(&dir, seed, Difficulty::Hard);
+        let calib = Calibration::load(&out.join("calibration.json")).unwrap();
+        let (snaps, _) = run(&out.join("demo.avi"), &calib, &WatchOptions::default());
+        // The roles' ids, from the first settled scene (the start rest, hand far away).
+        let t0 = d.objects_at(snaps[0].frame as f64);
+        let id_of = |id: &str| {
+            let o = t0.iter().find(|o| o.id == id).unwrap();
+            perceived(&snaps[0], o)
+                .unwrap_or_else(|| panic!("seed {seed}: {id} not seen"))
+                .id
+                .clone()
+        };
+        let (yid, rid) = (id_of("o1"), id_of("o2"));
+        let mut last_near = false;
+        for s in &snaps {
+            let truth = d.objects_at(s.frame as f64);
+            let obj = truth.iter().find(|o| o.id == "o1").unwrap();
+            let rf = truth.iter().find(|o| o.id == "o2").unwrap();
+            total += 1;
+            if perceived(s, obj).is_some_and(|o| o.id == yid)
+                && perceived(s, rf).is_some_and(|o| o.id == rid)
+            {
+                found += 1;
+            }
+            let (y, r) = (s.scene.object(&yid), s.scene.object(&rid));
+            let perceived_near = matches!((y, r), (Some(y), Some(r)) if near(y, r));
+            assert!(
+                !perceived_near || near(obj, rf),
+                "seed {seed} frame {}: near too early",
+                s.frame
+            );
+            last_near = perceived_near;
+        }
+        ends_near += last_near as usize;
+    }
+    eprintln!(
+        "hard: {found} of {total} settled scenes perceive both roles where the world has them; \
+         {ends_near} of 10 demos end with them perceived near"
+    );
+    // Touching objects may merge into one blob in hard frames (perception's limit): most end near.
+    assert!(ends_near >= 7, "{ends_near} of 10");
 }
 
 #[test]

@@ -17,6 +17,8 @@ mod learn;
 mod logic;
 mod motor;
 mod perception;
+#[cfg(feature = "vision")]
+mod watch;
 mod world;
 
 /// An error that ends a command, with its exit status.
@@ -89,6 +91,10 @@ enum Command {
     /// Do a task in a new scene on the simulated arm: match, plan from the Action Space,
     /// check, execute, judge; or say why not and ask for a demonstration.
     Imitate(imitate::ImitateArgs),
+    /// Watch a video or a live frames directory: perceive the scene whenever it settles, fire
+    /// the rules' triggers once per binding (with their grounding), optionally execute.
+    #[cfg(feature = "vision")]
+    Watch(watch::WatchArgs),
 }
 
 /// Runs the command line; returns the process exit status.
@@ -111,6 +117,8 @@ pub fn main() -> i32 {
         Command::Query(a) => logic::run(a),
         Command::Triggers(a) => logic::run_triggers(a),
         Command::Imitate(a) => imitate::run(a),
+        #[cfg(feature = "vision")]
+        Command::Watch(a) => watch::run(a),
     };
     match result {
         Ok(code) => code,

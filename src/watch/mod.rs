@@ -5,12 +5,14 @@
 //! (trigger, binding) once, and optionally run the fired task in the simulated world.
 //!
 //! Pure Rust (builds without OpenCV): [`settle`] (when the scene has settled), [`track`]
-//! (identities across settled scenes) and [`event`] (the log). Behind `vision`: [`source`]
+//! (identities across settled scenes), [`event`] (the log) and [`triggers`] (the DSL's
+//! triggers at each settled scene, once per binding). Behind `vision`: [`source`]
 //! (video file or polled frames directory) and the loop [`watch`].
 
 pub mod event;
 pub mod settle;
 pub mod track;
+pub mod triggers;
 
 #[cfg(feature = "vision")]
 pub mod source;
