@@ -344,3 +344,82 @@ fn bad_rules_and_inputs_exit_2_with_a_clear_message() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("--out"), "{err}");
 }
+
+const SORT_TRIGGERS: &str = "
+anchored blue/1, green/1 in color.
+task tidy(X) :- object(X) => reach(X), grasp(X), transfer_absolute(X, 1.0, 0.65, 0).
+when red(X), in_zone(X, red_bin) => tidy(X).
+when blue(X), in_zone(X, blue_bin) => tidy(X).
+when green(X), in_zone(X, green_bin) => tidy(X).
+when yellow(X), in_zone(X, yellow_bin) => tidy(X).
+";
+
+/// The world's `sort_by_color` demos (zones in calibration.json): each object the teacher drops
+/// into the bin of its colour fires its colour's trigger once, for that object, at the first
+/// settled scene after it lies in the bin — no firing before, none for anything else.
+#[test]
+fn sorting_into_bins_fires_each_bin_trigger_once_when_the_object_lands() {
+    let s = setup(SORT_TRIGGERS);
+    let colours = ["red", "blue", "green", "yellow"];
+    for seed in [402, 405] {
+        let out = s.dir.join(format!("sort{seed}"));
+        let demo = Demo::new("sort_by_color", seed, Difficulty::Normal).unwrap();
+        mimesis::world::write_demo(&demo, &out, false).unwrap();
+        let truth: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("truth.json")).unwrap()).unwrap();
+        let calib = Calibration::load(&out.join("calibration.json")).unwrap();
+        let o = bin()
+            .args(["watch", "--json", "--rules"])
+            .arg(&s.rules)
+            .arg("--kb")
+            .arg(&s.kb)
+            .arg("--calib")
+            .arg(out.join("calibration.json"))
+            .arg(out.join("demo.avi"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        let ev = events(&o);
+        let fired: Vec<&Value> = ev.iter().filter(|e| e["event"] == "fired").collect();
+        let steps = truth["steps"].as_array().unwrap();
+        assert_eq!(fired.len(), steps.len(), "seed {seed}: {fired:?}");
+        for st in steps {
+            let zone_id = st["zone"].as_str().unwrap();
+            let zone = calib.zones.iter().find(|z| z.id == zone_id).unwrap();
+            let colour = zone_id.trim_end_matches("_bin");
+            let trigger = colours.iter().position(|c| *c == colour).unwrap();
+            let f: Vec<&&Value> = fired.iter().filter(|f| f["trigger"] == trigger).collect();
+            assert_eq!(f.len(), 1, "seed {seed}, {zone_id}: {f:?}");
+            let (f, id) = (f[0], st["object"].as_str().unwrap());
+            // The frame the object first lies in its bin, in the world.
+            let landed = (0..demo.frames())
+                .find(|&k| {
+                    demo.objects_at(k as f64)
+                        .iter()
+                        .any(|o| o.id == id && zone.contains(o.pose.x, o.pose.y))
+                })
+                .unwrap();
+            let frame = f["frame"].as_u64().unwrap() as usize;
+            assert!(frame >= landed, "seed {seed} {zone_id}: fired at {frame}, landed at {landed}");
+            let first_after = ev
+                .iter()
+                .filter(|e| e["event"] == "settled")
+                .map(|e| e["frame"].as_u64().unwrap() as usize)
+                .find(|&k| k >= landed)
+                .unwrap();
+            assert_eq!(frame, first_after, "seed {seed} {zone_id}");
+            // The fired object is the one the world moved there.
+            let settled = ev
+                .iter()
+                .find(|e| e["event"] == "settled" && e["frame"] == frame)
+                .unwrap();
+            let arg = f["args"][0].as_str().unwrap();
+            let p = settled["objects"].as_array().unwrap().iter().find(|o| o["id"] == arg).unwrap();
+            let t = demo.objects_at(frame as f64).into_iter().find(|o| o.id == id).unwrap();
+            let d = (p["pose"]["x"].as_f64().unwrap() - t.pose.x)
+                .hypot(p["pose"]["y"].as_f64().unwrap() - t.pose.y);
+            assert!(d < 0.03, "seed {seed} {zone_id}: {arg} is {d:.3} m from {id}");
+            assert_eq!(f["grounding"][0]["symbol"], colour);
+        }
+    }
+}
