@@ -186,11 +186,44 @@ fn kb_build_reproduces_the_committed_kb() {
     assert_eq!(r["version"], 1);
     let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("kb");
     for f in ["concepts/color.json", "concepts/shape.json", "actions.json"] {
-        assert!(
-            std::fs::read(d.path().join("kb").join(f)).unwrap()
-                == std::fs::read(committed.join(f)).unwrap(),
-            "{f}"
-        );
+        let read = |p: &Path| -> serde_json::Value {
+            serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+        };
+        let (built, kept) = (read(&d.path().join("kb").join(f)), read(&committed.join(f)));
+        if let Err(at) = same_up_to_rounding(&built, &kept, f) {
+            panic!("{at}");
+        }
+    }
+}
+
+/// Equal JSON, numbers to 1e-9 relative: the SVD and the k-means run on matrix kernels that
+/// the CPU's features choose, so the last bits differ from machine to machine.
+fn same_up_to_rounding(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    at: &str,
+) -> Result<(), String> {
+    use serde_json::Value as V;
+    match (a, b) {
+        (V::Number(x), V::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            if (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0) {
+                Ok(())
+            } else {
+                Err(format!("{at}: built {x}, committed {y}"))
+            }
+        }
+        (V::Array(x), V::Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .try_for_each(|(i, (u, v))| same_up_to_rounding(u, v, &format!("{at}[{i}]"))),
+        (V::Object(x), V::Object(y)) if x.len() == y.len() => x.iter().try_for_each(|(k, u)| {
+            let v = y.get(k).ok_or_else(|| format!("{at}: committed has no {k}"))?;
+            same_up_to_rounding(u, v, &format!("{at}/{k}"))
+        }),
+        _ if a == b => Ok(()),
+        _ => Err(format!("{at}: built {a}, committed {b}")),
     }
 }
 

@@ -189,7 +189,18 @@ impl ActionSpace {
             )));
         }
         let mean = pca.mean().to_vec();
-        let components: Vec<Vec<f64>> = pca.components().outer_iter().map(|r| r.to_vec()).collect();
+        // A principal direction's sign is arbitrary, and the SVD's rounding (its kernels
+        // depend on the CPU's features) decides it: fix it (largest entry positive) so the
+        // same motions give the same Action Space on every machine.
+        let components: Vec<Vec<f64>> = pca
+            .components()
+            .outer_iter()
+            .map(|r| {
+                let big =
+                    r.iter().copied().fold(0.0_f64, |m, v| if v.abs() > m.abs() { v } else { m });
+                r.iter().map(|v| if big < 0.0 { -v } else { *v }).collect()
+            })
+            .collect();
         let centred = &x - pca.mean();
         let total: f64 = centred.iter().map(|v| v * v).sum();
         let explained_variance = pca
