@@ -231,3 +231,36 @@ when object(X), in_zone(X, nowhere) => sort_into(X, blue_bin).\n",
     assert!(err.contains("unknown task `tt/1` in a trigger"), "{err}");
     assert!(err.contains("did you mean `t`?"), "{err}");
 }
+
+/// The shipped standing order (rules/sorting.rules): each colour's object outside its bin is
+/// carried there, where the bin exists; a bin the scene lacks makes its trigger dead, named.
+#[test]
+fn the_shipped_sorting_triggers_fire_only_where_the_bin_is() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let prog = Program::load_dirs(&root.join("rules"), &root.join("no-kb")).unwrap();
+    let c = concepts().with("color", "green", &[120.0, 0.85, 0.85], &[30.0, 0.4, 0.4]).with(
+        "color",
+        "yellow",
+        &[55.0, 0.85, 0.85],
+        &[15.0, 0.4, 0.4],
+    );
+    // A red object outside the red bin, a blue one inside the blue bin; no green bin.
+    let s = situation(
+        vec![obj("o1", 2.0, 0.5, 0.5), obj("o2", 220.0, 1.0, 0.6)],
+        vec![zone("red_bin", 0.2, 0.6), zone("blue_bin", 1.0, 0.6)],
+    );
+    let m = Model::build_for_triggers(&prog, &s, &c).unwrap();
+    let calls: Vec<String> = m.firings().iter().map(|f| f.call()).collect();
+    assert_eq!(calls, ["put_in_zone(o1, red_bin)"]);
+    let w = m.trigger_warnings();
+    let green = w.iter().find(|w| w.message.contains("green_bin"));
+    let green = green.unwrap_or_else(|| panic!("no warning names green_bin: {w:?}"));
+    assert!(
+        green.message.contains(
+            "can never fire in this scene: zone `green_bin` is not one of the scene's zones (red_bin, blue_bin)"
+        ),
+        "{}",
+        green.message
+    );
+    assert!(!w.iter().any(|w| w.message.contains("fires `put_in_zone`")), "{w:?}");
+}

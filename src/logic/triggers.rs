@@ -529,12 +529,21 @@ impl Model<'_> {
         depth: usize,
     ) -> Option<(String, Option<u32>)> {
         let in_zone = self.prog.pred_id("in_zone");
+        let zone = self.prog.pred_id("zone");
         for l in lits {
             if !matches!(l.kind, LitKind::Base | LitKind::Rec) {
                 continue;
             }
-            if Some(l.pred) == in_zone {
-                if let Arg::Const(z) = l.args[1] {
+            // `in_zone(_, z)` and `zone(z)` with a zone the scene lacks hold of nothing.
+            let zone_arg = if Some(l.pred) == in_zone {
+                Some(1)
+            } else if Some(l.pred) == zone {
+                Some(0)
+            } else {
+                None
+            };
+            if let Some(i) = zone_arg {
+                if let Arg::Const(z) = l.args[i] {
                     let name = self.syms.show(z);
                     let zones = &self.situation.scene.zones;
                     if !zones.iter().any(|x| x.id == name) {
