@@ -24,6 +24,9 @@ pub struct DemoArgs {
     /// Rules directory; the rules shipped in the binary when missing.
     #[arg(long, default_value = "rules")]
     rules: PathBuf,
+    /// Number of new scenes to imitate the task of several steps in (step by step).
+    #[arg(long, default_value_t = 2)]
+    composite_scenes: usize,
     /// Skip rendering the execution videos (faster).
     #[arg(long)]
     no_video: bool,
@@ -38,11 +41,16 @@ pub fn run_demo(a: DemoArgs) -> CliResult {
         out: a.out,
         seed: a.seed,
         scenes: a.scenes,
+        composite_scenes: a.composite_scenes,
         kb: Some(a.kb),
         rules: Some(a.rules),
         video: !a.no_video,
     };
     let s = run(&opts).map_err(CliError::bad_input)?;
-    let all = s.imitations.iter().all(|(_, ok)| *ok) && s.refused && s.after_teaching;
+    let m = &s.multistep;
+    let composite = m.segmented == m.demonstrated
+        && m.runs.iter().all(|r| r.goal_holds)
+        && m.refusal.as_ref().is_some_and(|r| r.nothing_moved && r.failed_step.is_some());
+    let all = s.imitations.iter().all(|(_, ok)| *ok) && s.refused && s.after_teaching && composite;
     Ok(if all { 0 } else { 1 })
 }

@@ -14,4 +14,7 @@
 
 mod story;
 
-pub use story::{run, DemoOptions, DemoSummary};
+pub use story::{
+    run, CompositeRefusal, CompositeRun, DemoOptions, DemoSummary, MultiStepSummary,
+    LEARNED_COMPOSITE,
+};

@@ -12,6 +12,10 @@ use crate::report::{Report, Section};
 use crate::scene::Scene;
 use crate::world::{generate_scene, task, Demo, Difficulty};
 
+mod multistep;
+
+pub use multistep::{CompositeRefusal, CompositeRun, MultiStepSummary, LEARNED_COMPOSITE};
+
 /// The name the demo gives the task it learns.
 pub const LEARNED_TASK: &str = "place_beside";
 
@@ -29,6 +33,8 @@ pub struct DemoOptions {
     pub kb: Option<PathBuf>,
     /// Rules directory; `None` or missing: the rules shipped in the binary.
     pub rules: Option<PathBuf>,
+    /// Number of new scenes the composite task of part 5 is imitated in, step by step.
+    pub composite_scenes: usize,
     /// Render the execution videos.
     pub video: bool,
 }
@@ -46,6 +52,9 @@ pub struct DemoSummary {
     pub refused: bool,
     /// Whether, after the second demonstration, the task was done in that scene.
     pub after_teaching: bool,
+    /// Part 5: the task of several steps learned, imitated step by step, and refused where a
+    /// later step cannot be done.
+    pub multistep: MultiStepSummary,
     /// Wall time, seconds.
     pub seconds: f64,
 }
@@ -396,11 +405,14 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
             .para(format!("Tried again in the same scene: goal holds = {}.", retry.goal_holds)),
     );
 
-    // 5. The conceptual spaces and the grounding of every symbol used.
+    // 5. A task of several steps.
+    let multistep = multistep::run(opts, &kb, &rules, &mut report.sections)?;
+
+    // 6. The conceptual spaces and the grounding of every symbol used.
     let ps_png = out.join("perceptual_space.png");
     let objs = first_scene.clone().unwrap_or_else(|| demo.scene().clone());
     crate::concepts::perceptual_space_png(&knowledge, &objs.objects, &ps_png)?;
-    let mut sec = Section::new("5. The conceptual spaces").figure(
+    let mut sec = Section::new("6. The conceptual spaces").figure(
         "perceptual_space.png",
         "The Perceptual Space: colour and shape concepts as convex regions with their member \
          points and prototypes; crosses are the objects of new scene 1 (paper Fig. 3).",
@@ -415,7 +427,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
         );
     }
     report.sections.push(sec);
-    let mut grounding = Section::new("6. Grounding: every symbol down to points and objects");
+    let mut grounding = Section::new("7. Grounding: every symbol down to points and objects");
     let mut drawn: Vec<(String, String)> = Vec::new();
     for (domain, name) in learned.task.roles.iter().flat_map(|r| r.concepts.iter()) {
         if drawn.contains(&(domain.clone(), name.clone())) {
@@ -441,9 +453,26 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
     let seconds = t0.elapsed().as_secs_f64();
     let done = imitations.iter().filter(|(_, ok)| *ok).count();
     println!(
-        "5. {done}/{} new scenes done; impossible scene refused: {refused}; after teaching: {}",
+        "6. {done}/{} new scenes done; impossible scene refused: {refused}; after teaching: {}",
         imitations.len(),
         retry.goal_holds
+    );
+    let m = &multistep;
+    println!(
+        "   several steps: {} of {} steps segmented; {}/{} new scenes sorted step by step \
+         ({}/{} steps' goals held); later step refused before moving: {}",
+        m.segmented,
+        m.demonstrated,
+        m.runs.iter().filter(|r| r.goal_holds).count(),
+        m.runs.len(),
+        m.runs.iter().flat_map(|r| &r.steps).filter(|(_, ok)| *ok).count(),
+        m.runs.iter().map(|r| r.steps.len()).sum::<usize>(),
+        m.refusal.as_ref().map_or("no scene found".to_string(), |r| {
+            match r.failed_step {
+                Some(k) if r.nothing_moved => format!("step {k}"),
+                _ => "no".to_string(),
+            }
+        })
     );
     println!("report: {}  ({seconds:.1} s)", index.display());
     Ok(DemoSummary {
@@ -452,6 +481,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
         imitations,
         refused,
         after_teaching: retry.goal_holds,
+        multistep,
         seconds,
     })
 }
