@@ -7,7 +7,11 @@
 //! 3. Imitation mode in several new scenes (other positions, orientations, distractors).
 //! 4. A scene where the task cannot be done (no red sponge): the system explains and asks for
 //!    a demonstration; the demo answers by generating one, the task is widened and tried again.
-//! 5. `OUT/index.html` with the figures.
+//! 5. A task of several steps: the teacher sorts three objects into their bins; observation
+//!    segments the video into its steps and writes one composite task; it is imitated step by
+//!    step in new scenes (perceiving again after each step), and refused before anything
+//!    moves in a scene where a later step cannot be done (the step and the literal named).
+//! 6. `OUT/index.html` with the figures (the trajectory plot of part 5 with its steps).
 //!
 //! This module uses the world (it is not an area: like the CLI it wires areas to the
 //! simulation).

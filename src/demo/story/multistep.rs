@@ -332,7 +332,7 @@ pub(super) fn run(
             .to_string();
         let nothing_moved = !run.outcome.can_do && !run.outcome.executed && run.plan.is_none();
         println!(
-            "5.{} a scene where the {what} ({object}) already lies in {zone} (seed {seed}): {message}",
+            "5.{} a scene where {object} ({what}) already lies in {zone} (seed {seed}): {message}",
             opts.composite_scenes + 1
         );
         println!(
@@ -340,7 +340,7 @@ pub(super) fn run(
             if nothing_moved { "nothing moved" } else { "it was NOT refused before moving" }
         );
         refusal_para = format!(
-            "A new scene (seed {seed}) where the {what} ({object}) already lies in {zone}. As \
+            "A new scene (seed {seed}) where {object} ({what}) already lies in {zone}. As \
              taught, step {step} puts an object into {zone} that is not in it yet. The composite's \
              own precondition holds (every role is filled), so each step is checked in turn on the \
              scene the conceptual simulation predicts after the steps before it — and before \
