@@ -83,5 +83,7 @@ fn the_demo_tells_the_whole_story_including_a_task_of_several_steps() {
     let html = std::fs::read_to_string(&s.report).unwrap();
     assert!(html.contains("multistep/trajectory_steps.png"));
     assert!(html.contains("5. A task of several steps"));
+    assert!(html.contains("5.2 When a later step cannot be done"));
+    assert!(html.contains("<th>placed</th>") && html.contains("<th>goal holds (seen)</th>"));
     assert!(html.contains(&format!("task {LEARNED_COMPOSITE}_step3(")));
 }

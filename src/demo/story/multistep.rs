@@ -355,27 +355,31 @@ pub(super) fn run(
         });
     }
 
-    let mut sec = Section::new("5. A task of several steps")
-        .para(format!(
-            "The teacher of seed {} sorts {n_steps} objects into the bins of their colours. \
-             Observation cuts the video into its simple tasks — a step is a run of key-frame \
-             intervals in which the same object moves, the hand near it — and reads each step's \
-             placement on the scene it left behind: into a zone, next to an object, or absolute. \
-             The demonstration is written as one composite task: one sub-task per step, and the \
-             composite calling them in order.",
-            opts.seed
-        ))
-        .figure(
-            "multistep/trajectory_steps.png",
-            "The hand's trajectory with its key-frames and, shaded, the steps segmented from it \
-             (frames from the rest before each reach to its release).",
-        )
-        .table(vec!["step".into(), "object".into(), "placed".into(), "frames".into()], seg_rows)
-        .code(learned.text.clone())
+    // One section per stage: a section holds one table, and its paragraphs come first.
+    sections.push(
+        Section::new("5. A task of several steps, observed and segmented")
+            .para(format!(
+                "The teacher of seed {} sorts {n_steps} objects into the bins of their colours. \
+                 Observation cuts the video into its simple tasks — a step is a run of key-frame \
+                 intervals in which the same object moves, the hand near it — and reads each \
+                 step's placement on the scene it left behind: into a zone, next to an object, \
+                 or absolute. The demonstration is written as one composite task (below): one \
+                 sub-task per step, and the composite calling them in order.",
+                opts.seed
+            ))
+            .code(learned.text.clone())
+            .table(vec!["step".into(), "object".into(), "placed".into(), "frames".into()], seg_rows)
+            .figure(
+                "multistep/trajectory_steps.png",
+                "The hand's trajectory with its key-frames and, shaded, the steps segmented from \
+                 it (frames from the rest before each reach to its release).",
+            ),
+    );
+    let mut sec = Section::new("5.1 The composite imitated step by step in new scenes")
         .para(
-            "Imitated in new scenes step by step: each step's trajectory runs on the simulated \
-             arm, then the camera's image of the table is perceived again (pixels only), the \
-             step's goal judged on what is seen, and the remaining steps planned again from it.",
+            "Each step's trajectory runs on the simulated arm, then the camera's image of the \
+             table is perceived again (pixels only), the step's goal judged on what is seen, and \
+             the remaining steps planned again from it.",
         )
         .table(
             vec![
@@ -394,7 +398,8 @@ pub(super) fn run(
         let rel = f.strip_prefix(out).unwrap_or(f).to_path_buf();
         sec = sec.figure(rel, format!("The arm sorting in new scene 1, still {} of {n}.", k + 1));
     }
-    sections.push(sec.para(refusal_para));
+    sections.push(sec);
+    sections.push(Section::new("5.2 When a later step cannot be done").para(refusal_para));
     Ok(MultiStepSummary {
         demonstrated: demo.step_truths().len(),
         segmented: learned.observed.len(),
