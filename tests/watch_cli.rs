@@ -366,8 +366,7 @@ fn sorting_into_bins_fires_each_bin_trigger_once_when_the_object_lands() {
         let demo = Demo::new("sort_by_color", seed, Difficulty::Normal).unwrap();
         mimesis::world::write_demo(&demo, &out, false).unwrap();
         let truth: Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("truth.json")).unwrap())
-                .unwrap();
+            serde_json::from_str(&std::fs::read_to_string(out.join("truth.json")).unwrap()).unwrap();
         let calib = Calibration::load(&out.join("calibration.json")).unwrap();
         let o = bin()
             .args(["watch", "--json", "--rules"])
@@ -410,8 +409,10 @@ fn sorting_into_bins_fires_each_bin_trigger_once_when_the_object_lands() {
                 .unwrap();
             assert_eq!(frame, first_after, "seed {seed} {zone_id}");
             // The fired object is the one the world moved there.
-            let settled =
-                ev.iter().find(|e| e["event"] == "settled" && e["frame"] == frame).unwrap();
+            let settled = ev
+                .iter()
+                .find(|e| e["event"] == "settled" && e["frame"] == frame)
+                .unwrap();
             let arg = f["args"][0].as_str().unwrap();
             let p = settled["objects"].as_array().unwrap().iter().find(|o| o["id"] == arg).unwrap();
             let t = demo.objects_at(frame as f64).into_iter().find(|o| o.id == id).unwrap();
