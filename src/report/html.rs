@@ -11,19 +11,26 @@ pub struct Figure {
     pub caption: String,
 }
 
-/// One section of the report.
+/// One part of a section, shown in the order it was added.
+#[derive(Debug, Clone)]
+pub enum Block {
+    /// A paragraph of plain text (escaped when written).
+    Para(String),
+    /// A preformatted block (rules, JSON), escaped when written.
+    Code(String),
+    /// A table: header row then rows, all plain text.
+    Table(Vec<String>, Vec<Vec<String>>),
+    /// A figure; consecutive figures sit side by side.
+    Figure(Figure),
+}
+
+/// One section of the report: a heading and its blocks, in order.
 #[derive(Debug, Clone, Default)]
 pub struct Section {
     /// Heading.
     pub heading: String,
-    /// Paragraphs of plain text (escaped when written).
-    pub paragraphs: Vec<String>,
-    /// Preformatted blocks (rules, JSON), escaped when written.
-    pub code: Vec<String>,
-    /// A table: header row then rows, all plain text.
-    pub table: Option<(Vec<String>, Vec<Vec<String>>)>,
-    /// Figures.
-    pub figures: Vec<Figure>,
+    /// Paragraphs, code, tables and figures, in the order they are shown.
+    pub blocks: Vec<Block>,
 }
 
 impl Section {
@@ -33,22 +40,22 @@ impl Section {
     }
     /// Adds a paragraph.
     pub fn para(mut self, text: impl Into<String>) -> Self {
-        self.paragraphs.push(text.into());
+        self.blocks.push(Block::Para(text.into()));
         self
     }
     /// Adds a preformatted block.
     pub fn code(mut self, text: impl Into<String>) -> Self {
-        self.code.push(text.into());
+        self.blocks.push(Block::Code(text.into()));
         self
     }
     /// Adds a figure.
     pub fn figure(mut self, path: impl Into<PathBuf>, caption: impl Into<String>) -> Self {
-        self.figures.push(Figure { path: path.into(), caption: caption.into() });
+        self.blocks.push(Block::Figure(Figure { path: path.into(), caption: caption.into() }));
         self
     }
-    /// Sets the table.
+    /// Adds a table (header, then rows).
     pub fn table(mut self, header: Vec<String>, rows: Vec<Vec<String>>) -> Self {
-        self.table = Some((header, rows));
+        self.blocks.push(Block::Table(header, rows));
         self
     }
 }
@@ -96,34 +103,34 @@ impl Report {
         h.push_str(&format!("<h1>{}</h1>\n", escape(&self.title)));
         for s in &self.sections {
             h.push_str(&format!("<h2>{}</h2>\n", escape(&s.heading)));
-            for p in &s.paragraphs {
-                h.push_str(&format!("<p>{}</p>\n", escape(p)));
-            }
-            for c in &s.code {
-                h.push_str(&format!("<pre>{}</pre>\n", escape(c)));
-            }
-            if let Some((head, rows)) = &s.table {
-                h.push_str("<table><tr>");
-                for c in head {
-                    h.push_str(&format!("<th>{}</th>", escape(c)));
-                }
-                h.push_str("</tr>\n");
-                for r in rows {
-                    h.push_str("<tr>");
-                    for c in r {
-                        h.push_str(&format!("<td>{}</td>", escape(c)));
+            for b in &s.blocks {
+                match b {
+                    Block::Para(p) => h.push_str(&format!("<p>{}</p>\n", escape(p))),
+                    Block::Code(c) => h.push_str(&format!("<pre>{}</pre>\n", escape(c))),
+                    Block::Table(head, rows) => {
+                        h.push_str("<table><tr>");
+                        for c in head {
+                            h.push_str(&format!("<th>{}</th>", escape(c)));
+                        }
+                        h.push_str("</tr>\n");
+                        for r in rows {
+                            h.push_str("<tr>");
+                            for c in r {
+                                h.push_str(&format!("<td>{}</td>", escape(c)));
+                            }
+                            h.push_str("</tr>\n");
+                        }
+                        h.push_str("</table>\n");
                     }
-                    h.push_str("</tr>\n");
+                    Block::Figure(f) => {
+                        let p = escape(&f.path.to_string_lossy());
+                        h.push_str(&format!(
+                            "<figure><a href=\"{p}\"><img src=\"{p}\" alt=\"{c}\"></a>\
+                             <figcaption>{c}</figcaption></figure>\n",
+                            c = escape(&f.caption)
+                        ));
+                    }
                 }
-                h.push_str("</table>\n");
-            }
-            for f in &s.figures {
-                let p = escape(&f.path.to_string_lossy());
-                h.push_str(&format!(
-                    "<figure><a href=\"{p}\"><img src=\"{p}\" alt=\"{c}\"></a>\
-                     <figcaption>{c}</figcaption></figure>\n",
-                    c = escape(&f.caption)
-                ));
             }
         }
         h.push_str("</body></html>\n");
@@ -151,5 +158,22 @@ mod tests {
         let h = r.to_html();
         assert!(h.contains("a &lt;b&gt;") && h.contains("x &amp; y"));
         assert!(h.contains("<img src=\"f.png\""));
+    }
+
+    #[test]
+    fn blocks_keep_their_order_and_every_table() {
+        let r = Report {
+            title: "t".into(),
+            sections: vec![Section::new("S")
+                .table(vec!["a".into()], vec![vec!["1".into()]])
+                .para("between")
+                .table(vec!["b".into()], vec![vec!["2".into()]])
+                .figure("f.png", "cap")
+                .code("end")],
+        };
+        let h = r.to_html();
+        let at = |x: &str| h.find(x).unwrap_or_else(|| panic!("{x} missing"));
+        assert!(at("<th>a</th>") < at("between") && at("between") < at("<th>b</th>"));
+        assert!(at("<th>b</th>") < at("f.png") && at("f.png") < at("<pre>end</pre>"));
     }
 }

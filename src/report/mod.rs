@@ -5,7 +5,7 @@
 
 mod html;
 
-pub use html::{escape, Figure, Report, Section};
+pub use html::{escape, Block, Figure, Report, Section};
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
