@@ -137,6 +137,18 @@ impl Score {
                 }
                 if d > 0.002 {
                     self.centre_bad += 1;
+                    self.notes.push(format!(
+                        "{name} kf {}: {} centre off by {:.1} mm (a {:.1} b {:.1} m {:.1} mm/mm/-, truth {:.1} {:.1} {:.1})",
+                        tk.frame,
+                        t.id,
+                        d * 1e3,
+                        o.shape.a * 1e3,
+                        o.shape.b * 1e3,
+                        o.shape.m,
+                        t.shape.a * 1e3,
+                        t.shape.b * 1e3,
+                        t.shape.m
+                    ));
                 }
                 let (ts, os) = (t.superellipse(), o.superellipse());
                 if (1.5..=5.0).contains(&t.shape.m) {
@@ -171,7 +183,13 @@ impl Score {
                     }
                 }
             }
-            self.phantoms += used.iter().filter(|u| !**u).count();
+            for (o, _) in ok.objects.iter().zip(&used).filter(|(_, u)| !**u) {
+                self.phantoms += 1;
+                self.notes.push(format!(
+                    "{name} kf {}: phantom {} at ({:.3}, {:.3})",
+                    ok.frame, o.id, o.pose.x, o.pose.y
+                ));
+            }
         }
     }
 

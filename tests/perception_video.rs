@@ -104,7 +104,12 @@ fn observes_a_synthetic_demo() {
     let path = dir.path().join("demo.avi");
     let (frames, truth) = demo_frames();
     write_video(&path, &frames);
-    let obs = observe(&path, &calibration()).unwrap();
+    let mut calib = calibration();
+    let bin =
+        mimesis::scene::Zone { id: "red_bin".into(), x: 0.9, y: 0.2, w: 0.16, h: 0.16, theta: 0.1 };
+    calib.zones.push(bin.clone());
+    let obs = observe(&path, &calib).unwrap();
+    assert_eq!(obs.zones, [bin], "the calibration's zones are carried");
     assert_eq!(obs.frames, frames.len());
     assert_eq!(obs.keyframes.len(), truth.len(), "{:?}", obs.keyframes);
     for (k, t) in obs.keyframes.iter().zip(&truth) {
@@ -129,9 +134,13 @@ fn observes_a_synthetic_demo() {
         "motions",
         "timing",
         "warnings",
+        "zones",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
+    assert_eq!(v["zones"][0]["id"], "red_bin");
+    let back: mimesis::perception::Observation = serde_json::from_str(&json).unwrap();
+    assert_eq!(back.zones, obs.zones);
     assert!(v["timing"]["frames_per_second"].as_f64().unwrap() > 0.0);
 }
 
@@ -143,6 +152,9 @@ fn a_video_without_hand_is_a_warning_not_an_error() {
     write_video(&path, &vec![f; 15]);
     let obs = observe(&path, &calibration()).unwrap();
     assert!(obs.warnings.iter().any(|w| w.contains("no hand")), "{:?}", obs.warnings);
+    // No zones in the calibration: no `zones` key (DESIGN.md §4's observation unchanged).
+    let v: serde_json::Value = serde_json::from_str(&obs.to_json_pretty()).unwrap();
+    assert!(v.get("zones").is_none());
     assert_eq!(obs.objects_at_keyframes.len(), 1);
     assert_eq!(obs.objects_at_keyframes[0].objects.len(), 2);
 }

@@ -187,7 +187,7 @@ pub fn refine_edges(
         .map(|(p, n)| {
             let at = |s: f64| sample(bgr, w, h, p[0] + s * n[0], p[1] + s * n[1]);
             let fallback = [p[0] + (0.5 - bias) * n[0], p[1] + (0.5 - bias) * n[1]];
-            let (Some(cin), Some(cout)) = (at(-1.5), at(2.5)) else { return fallback };
+            let (Some(cin), Some(cout)) = (at(-2.5), at(3.5)) else { return fallback };
             let d = [cin[0] - cout[0], cin[1] - cout[1], cin[2] - cout[2]];
             let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             if dd < 400.0 {
@@ -200,9 +200,9 @@ pub fn refine_edges(
                         / dd
                 })
             };
-            let mut prev = (-1.0, frac(-1.0).unwrap_or(1.0));
-            let mut s = -0.75;
-            while s <= 2.5 + 1e-9 {
+            let mut prev = (-2.0, frac(-2.0).unwrap_or(1.0));
+            let mut s = -1.75;
+            while s <= 3.5 + 1e-9 {
                 let Some(f) = frac(s) else { break };
                 if prev.1 >= 0.5 && f < 0.5 {
                     let t = (prev.1 - 0.5) / (prev.1 - f).max(1e-12);
@@ -348,8 +348,17 @@ pub fn detect_with_arm(
     let bgr = frame.data_bytes()?;
     let arm_b = arm_grown.data_bytes()?;
     let (wu, hu) = (w as usize, h as usize);
-    let mut out = Vec::new();
+    // Objects of different colours that touch (one just placed next to another) make one
+    // blob: split it by colour first.
+    let mut parts: Vector<Vector<Point>> = Vector::new();
     for c in contours.iter() {
+        match split_by_colour(frame, &clean, &c)? {
+            Some(split) => parts.extend(split),
+            None => parts.push(c),
+        }
+    }
+    let mut out = Vec::new();
+    for c in parts.iter() {
         let px: Vec<[f64; 2]> = c.iter().map(|p| [p.x as f64, p.y as f64]).collect();
         if px.len() < 8 {
             continue;
@@ -411,6 +420,121 @@ pub fn detect_with_arm(
         });
     }
     Ok(FrameObjects { objects: out, warnings, arm: arm_grown })
+}
+
+/// Whether two mean colours are different objects' rather than one object's body and its
+/// darker rim or shading: hues 30° apart (both saturated), a saturated colour against a
+/// grey, white or black one, or white against black.
+fn distinct_colours(p: &Hsv, q: &Hsv) -> bool {
+    let d = (p.h - q.h).rem_euclid(360.0);
+    let dh = d.min(360.0 - d);
+    let (lo, hi) = if p.s < q.s { (p, q) } else { (q, p) };
+    (lo.s > 0.25 && dh > 30.0)
+        || (lo.s < 0.15 && hi.s > 0.4)
+        || (hi.s < 0.15 && (p.v - q.v).abs() > 0.4)
+}
+
+/// A blob of two touching objects of distinct colours, split: 2-means on the BGR colours of
+/// its pixels; when the two means are [`distinct_colours`] and each part is at least 15 % of
+/// the blob, the contours of each part (pixels nearer its mean, opened 3×3). `None`: one
+/// object (or a split that does not hold).
+fn split_by_colour(
+    frame: &Mat,
+    mask: &Mat,
+    contour: &Vector<Point>,
+) -> opencv::Result<Option<Vec<Vector<Point>>>> {
+    let r = imgproc::bounding_rect(contour)?;
+    if r.width < 6 || r.height < 6 {
+        return Ok(None);
+    }
+    let mut fill =
+        Mat::new_rows_cols_with_default(r.height, r.width, core::CV_8UC1, Scalar::all(0.0))?;
+    let shifted: Vector<Point> = contour.iter().map(|p| Point::new(p.x - r.x, p.y - r.y)).collect();
+    imgproc::fill_poly_def(
+        &mut fill,
+        &Vector::<Vector<Point>>::from_iter([shifted]),
+        Scalar::all(255.0),
+    )?;
+    let mut comp = Mat::default();
+    core::bitwise_and_def(&fill, &Mat::roi(mask, r)?, &mut comp)?;
+    let roi = Mat::roi(frame, r)?.try_clone()?;
+    let (cb, pb) = (comp.data_bytes()?, roi.data_bytes()?);
+    let idx: Vec<usize> = (0..cb.len()).filter(|&i| cb[i] != 0).collect();
+    if idx.len() < 60 {
+        return Ok(None);
+    }
+    let px = |i: usize| [pb[3 * i] as f64, pb[3 * i + 1] as f64, pb[3 * i + 2] as f64];
+    let d2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+    // Seeds: the pixel farthest from the mean, then the one farthest from it.
+    let mean = idx.iter().fold([0.0; 3], |m, &i| {
+        let p = px(i);
+        [m[0] + p[0], m[1] + p[1], m[2] + p[2]]
+    });
+    let mean = mean.map(|v| v / idx.len() as f64);
+    let far = |from: [f64; 3]| {
+        idx.iter().map(|&i| px(i)).max_by(|a, b| d2(*a, from).total_cmp(&d2(*b, from)))
+    };
+    let Some(c0) = far(mean) else { return Ok(None) };
+    let Some(c1) = far(c0) else { return Ok(None) };
+    let mut centres = [c0, c1];
+    let mut side = vec![false; idx.len()];
+    for _ in 0..8 {
+        let mut sum = [[0.0; 3]; 2];
+        let mut n = [0usize; 2];
+        for (j, &i) in idx.iter().enumerate() {
+            let p = px(i);
+            let k = usize::from(d2(p, centres[1]) < d2(p, centres[0]));
+            side[j] = k == 1;
+            n[k] += 1;
+            for c in 0..3 {
+                sum[k][c] += p[c];
+            }
+        }
+        if n[0] == 0 || n[1] == 0 {
+            return Ok(None);
+        }
+        centres = [sum[0].map(|v| v / n[0] as f64), sum[1].map(|v| v / n[1] as f64)];
+    }
+    let n1 = side.iter().filter(|s| **s).count();
+    let small = n1.min(idx.len() - n1) as f64 / idx.len() as f64;
+    let hsv = centres.map(|c| bgr_to_hsv(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0));
+    if small < 0.15 || !distinct_colours(&hsv[0], &hsv[1]) {
+        return Ok(None);
+    }
+    let mut out = Vec::new();
+    let k3 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(3, 3))?;
+    for want in [false, true] {
+        let mut m =
+            Mat::new_rows_cols_with_default(r.height, r.width, core::CV_8UC1, Scalar::all(0.0))?;
+        {
+            let mb = m.data_bytes_mut()?;
+            for (j, &i) in idx.iter().enumerate() {
+                if side[j] == want {
+                    mb[i] = 255;
+                }
+            }
+        }
+        let mut opened = Mat::default();
+        imgproc::morphology_ex_def(&m, &mut opened, imgproc::MORPH_OPEN, &k3)?;
+        let mut cs: Vector<Vector<Point>> = Vector::new();
+        imgproc::find_contours(
+            &opened,
+            &mut cs,
+            imgproc::RETR_EXTERNAL,
+            imgproc::CHAIN_APPROX_NONE,
+            Point::new(r.x, r.y),
+        )?;
+        // The part's main piece (rim fragments of the other colour are left out).
+        let best = cs.iter().max_by(|a, b| {
+            let (ia, ib) = (imgproc::contour_area_def(a), imgproc::contour_area_def(b));
+            ia.unwrap_or(0.0).total_cmp(&ib.unwrap_or(0.0))
+        });
+        match best {
+            Some(c) if imgproc::contour_area_def(&c)? >= 0.1 * idx.len() as f64 => out.push(c),
+            _ => return Ok(None),
+        }
+    }
+    Ok(Some(out))
 }
 
 /// Mean colour of the region inside a contour, eroded by two pixels (the rim blends with the

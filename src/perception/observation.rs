@@ -1,10 +1,10 @@
 //! The observation JSON of DESIGN.md §4 (`mimesis observe VIDEO --calib CALIB --json`): the
 //! keys of `truth.json` (fps, frames, hand, keyframes, objects_at_keyframes) plus motions,
-//! timing and warnings. Metres and radians in the table frame.
+//! zones (when the calibration has any), timing and warnings. Metres and radians in the table frame.
 
 use serde::{Deserialize, Serialize};
 
-use crate::scene::{SceneObject, SCHEMA_VERSION};
+use crate::scene::{SceneObject, Zone, SCHEMA_VERSION};
 
 fn default_version() -> u32 {
     SCHEMA_VERSION
@@ -59,10 +59,12 @@ pub struct Timing {
     /// Wall time of the whole observation, seconds.
     #[serde(default)]
     pub seconds: f64,
-    /// Of which spent decoding the video, seconds.
+    /// Time spent decoding the video, seconds — on a second thread, overlapped with the
+    /// perception (so `seconds` is less than the sum of the two).
     #[serde(default)]
     pub decode_seconds: f64,
-    /// Frames per second of perception's own work (everything but decoding).
+    /// Frames per second of perception's own work (the wall time less its waits for decoded
+    /// frames).
     #[serde(default)]
     pub processing_frames_per_second: f64,
 }
@@ -85,6 +87,11 @@ pub struct Observation {
     pub objects_at_keyframes: Vec<KeyframeObjects>,
     /// The simple motions between consecutive key-frames.
     pub motions: Vec<Motion>,
+    /// The table's named zones (bins taped on the table), copied from the calibration's
+    /// `zones`: they belong to the setup, like the camera, and hold at every key-frame.
+    /// Omitted from the JSON when there are none (an extension of DESIGN.md §4).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub zones: Vec<Zone>,
     /// Speed of the run.
     pub timing: Timing,
     /// Problems met on the way; the rest of the observation is kept.

@@ -99,8 +99,9 @@ pub fn observe_with(
         return Err(video_err(video, "no such file"));
     }
     calib.check().map_err(CalibrateError::Degenerate)?;
-    // FFmpeg first (it reads the FFV1 demos; other back-ends only add noise on stderr when
-    // a file is corrupt), then whatever else OpenCV has.
+    // FFmpeg first (it reads the world's raw RGBA demos and any FFV1 or MJPG video; other
+    // back-ends only add noise on stderr when a file is corrupt), then whatever else OpenCV
+    // has.
     let mut cap = videoio::VideoCapture::from_file(video.as_os_str(), videoio::CAP_FFMPEG)?;
     if !cap.is_opened()? {
         cap = videoio::VideoCapture::from_file(video.as_os_str(), videoio::CAP_ANY)?;
@@ -137,6 +138,7 @@ pub fn observe_with(
     let td = Instant::now();
     let ok = cap.read(&mut frame)?;
     decode += td.elapsed();
+    let first_decode = decode;
     if !ok || frame.empty() {
         return Err(video_err(video, "no frame could be decoded (empty or corrupt video)"));
     }
@@ -161,33 +163,61 @@ pub fn observe_with(
     let mut views: Vec<Option<HandView>> = Vec::new();
     let mut kept: Vec<Option<Mat>> = Vec::new();
     let mut last: Option<(usize, [f64; 2])> = None;
-    loop {
-        let i = views.len();
-        let v = tracker.track(&frame)?;
-        // Keep the frames where the hand is slow or unseen: key-frames are rests.
-        let slow = match (&v, last) {
-            (Some(hv), Some((j, p))) => {
-                let dt = (i - j) as f64 / fps;
-                (hv.estimate.x - p[0]).hypot(hv.estimate.y - p[1]) / dt < 0.25
+    // Decode on a second thread while this one perceives: even a raw demo costs ≈ 2 ms a
+    // frame (reading 1.2 MB, RGBA → BGR), about as much as the tracking, so overlapping them
+    // nearly halves the wall time.
+    let (tx, rx) = std::sync::mpsc::sync_channel::<opencv::Result<Mat>>(8);
+    let mut waited = std::time::Duration::ZERO;
+    std::thread::scope(|scope| -> Result<(), PerceptionError> {
+        let decoder = scope.spawn(move || {
+            let mut spent = std::time::Duration::ZERO;
+            loop {
+                let mut m = Mat::default();
+                let td = Instant::now();
+                let r = cap.read(&mut m);
+                spent += td.elapsed();
+                let more = match r {
+                    Ok(true) if !m.empty() => tx.send(Ok(m)).is_ok(),
+                    Ok(_) => false,
+                    Err(e) => {
+                        let _ = tx.send(Err(e));
+                        false
+                    }
+                };
+                if !more {
+                    return spent;
+                }
             }
-            _ => true,
-        };
-        if let Some(hv) = &v {
-            last = Some((i, [hv.estimate.x, hv.estimate.y]));
-            if tracker.samples.len() < 4000 {
-                tracker.samples.push(hv.mean_hsv);
+        });
+        let mut next = Some(frame);
+        while let Some(frame) = next.take() {
+            let i = views.len();
+            let v = tracker.track(&frame)?;
+            // Keep the frames where the hand is slow or unseen: key-frames are rests.
+            let slow = match (&v, last) {
+                (Some(hv), Some((j, p))) => {
+                    let dt = (i - j) as f64 / fps;
+                    (hv.estimate.x - p[0]).hypot(hv.estimate.y - p[1]) / dt < 0.25
+                }
+                _ => true,
+            };
+            if let Some(hv) = &v {
+                last = Some((i, [hv.estimate.x, hv.estimate.y]));
+                if tracker.samples.len() < 4000 {
+                    tracker.samples.push(hv.mean_hsv);
+                }
             }
+            kept.push(slow.then_some(frame));
+            views.push(v);
+            bar.inc(1);
+            let tw = Instant::now();
+            next = rx.recv().ok().transpose()?;
+            waited += tw.elapsed();
         }
-        kept.push(if slow { Some(frame.clone()) } else { None });
-        views.push(v);
-        bar.inc(1);
-        let td = Instant::now();
-        let ok = cap.read(&mut frame)?;
-        decode += td.elapsed();
-        if !ok || frame.empty() {
-            break;
-        }
-    }
+        drop(rx);
+        decode += decoder.join().unwrap_or_default();
+        Ok(())
+    })?;
     bar.finish_and_clear();
     let n = views.len();
     let mut hand: Vec<HandSample> = views
@@ -256,11 +286,15 @@ pub fn observe_with(
         keyframes,
         objects_at_keyframes,
         hand,
+        zones: calib.zones.clone(),
         timing: Timing {
             frames_per_second: n as f64 / seconds.max(1e-9),
             seconds,
             decode_seconds: decode.as_secs_f64(),
-            processing_frames_per_second: n as f64 / (seconds - decode.as_secs_f64()).max(1e-9),
+            // This thread's own work: the wall time less its waits for the decoder (and the
+            // first frame's decoding, done before the decoder thread starts).
+            processing_frames_per_second: n as f64
+                / (seconds - waited.as_secs_f64() - first_decode.as_secs_f64()).max(1e-9),
         },
         warnings,
     })
@@ -363,7 +397,72 @@ fn resolve_identities(
             ));
             out[k].push(o);
         }
-        // Known objects wholly hidden by the arm.
+        // What is left: pieces of objects the arm cuts in two, or objects only ever seen in part.
+        for (pi, p) in partial[k].iter().enumerate() {
+            if used[pi] {
+                continue;
+            }
+            if out[k]
+                .iter()
+                .any(|q| position_distance(q, p) < q.superellipse().bounding_radius() + 0.01)
+            {
+                warnings.push(format!(
+                    "key-frame {}: a fragment at ({:.3}, {:.3}) m of an object the arm cuts, left out",
+                    keyframes[k], p.pose.x, p.pose.y
+                ));
+                continue;
+            }
+            // A piece of a known object that is not here whole (the arm hides the rest, the
+            // piece's fit is off by more than 3 cm): that object, taken whole.
+            let piece_of = ids
+                .iter()
+                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                .filter_map(|id| nearest_whole(&whole, id, k))
+                .filter(|(_, w)| {
+                    position_distance(w, p) < w.superellipse().bounding_radius() + 0.01
+                        && colour_distance(w, p) < 1.0
+                        && covered(k, w)
+                })
+                .min_by(|x, y| position_distance(&x.1, p).total_cmp(&position_distance(&y.1, p)));
+            if let Some((j, w)) = piece_of {
+                warnings.push(format!(
+                    "key-frame {}: {} partly hidden, taken from key-frame {} where it is whole",
+                    keyframes[k], w.id, keyframes[j]
+                ));
+                out[k].push(w);
+                continue;
+            }
+            let mut o = p.clone();
+            // Only ever seen in part here: the known object of the same colour that is not
+            // here (the moved one, under the hand) keeps its id; else a fresh one.
+            let same_colour = ids
+                .iter()
+                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                .filter_map(|id| {
+                    nearest_whole(&whole, id, k).map(|(_, w)| (colour_distance(&w, p), w))
+                })
+                .filter(|(d, _)| *d < 1.0)
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            o.id = match same_colour {
+                // Its shape is the whole appearance's (the visible part's fit is not trusted
+                // for it), its pose the visible part's.
+                Some((_, w)) => {
+                    o.shape = w.shape;
+                    w.id
+                }
+                None => {
+                    next_id += 1;
+                    format!("ps{}", next_id - 1)
+                }
+            };
+            warnings.push(format!(
+                "key-frame {}: {} partly hidden and not seen whole elsewhere: fitted on its visible outline",
+                keyframes[k], o.id
+            ));
+            out[k].push(o);
+        }
+        // Known objects wholly hidden by the arm (after the partial views: an object seen in
+        // part here — the moved one, in the hand — is not also carried from its old place).
         for id in &ids {
             if out[k].iter().any(|o| &o.id == id) {
                 continue;
@@ -381,45 +480,6 @@ fn resolve_identities(
                 ));
                 out[k].push(o);
             }
-        }
-        // What is left: pieces of objects the arm cuts in two, or objects only ever seen in part.
-        for (pi, p) in partial[k].iter().enumerate() {
-            if used[pi] {
-                continue;
-            }
-            if out[k]
-                .iter()
-                .any(|q| position_distance(q, p) < q.superellipse().bounding_radius() + 0.01)
-            {
-                warnings.push(format!(
-                    "key-frame {}: a fragment at ({:.3}, {:.3}) m of an object the arm cuts, left out",
-                    keyframes[k], p.pose.x, p.pose.y
-                ));
-                continue;
-            }
-            let mut o = p.clone();
-            // Only ever seen in part here: the known object of the same colour that is not
-            // here (the moved one, under the hand) keeps its id; else a fresh one.
-            let same_colour = ids
-                .iter()
-                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
-                .filter_map(|id| {
-                    nearest_whole(&whole, id, k).map(|(_, w)| (colour_distance(&w, p), id.clone()))
-                })
-                .filter(|(d, _)| *d < 1.0)
-                .min_by(|a, b| a.0.total_cmp(&b.0));
-            o.id = match same_colour {
-                Some((_, id)) => id,
-                None => {
-                    next_id += 1;
-                    format!("ps{}", next_id - 1)
-                }
-            };
-            warnings.push(format!(
-                "key-frame {}: {} partly hidden and not seen whole elsewhere: fitted on its visible outline",
-                keyframes[k], o.id
-            ));
-            out[k].push(o);
         }
         out[k].sort_by_key(|o| id_num(&o.id));
     }
