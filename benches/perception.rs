@@ -82,20 +82,24 @@ mod vision {
         b.bench(|| mimesis::perception::fit_contour(divan::black_box(&pts)).unwrap());
     }
 
-    /// A 10 s, 30 fps synthetic demo (FFV1), observed end to end.
-    #[divan::bench(sample_count = 3)]
-    fn whole_demo_synthetic(b: divan::Bencher) {
+    /// A 10 s, 30 fps synthetic demo, observed end to end (decoding included): in the
+    /// world's demo format (`raw`: uncompressed RGBA, [`mimesis::world::open_video`]), in
+    /// FFV1 (lossless; the world's format until it proved too slow to decode on noisy frames)
+    /// and in MJPG (a camera's). The synthetic frames are noise-free, so FFV1 decodes fast
+    /// here; a world demo (`whole_demo_world`) shows the real cost.
+    #[divan::bench(sample_count = 3, args = ["raw", "ffv1", "mjpg"])]
+    fn whole_demo_synthetic(b: divan::Bencher, codec: &str) {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("demo.avi");
-        let fourcc = videoio::VideoWriter::fourcc('F', 'F', 'V', '1').unwrap();
-        let mut w = videoio::VideoWriter::new(
-            path.to_str().unwrap(),
-            fourcc,
-            30.0,
-            opencv::core::Size::new(640, 480),
-            true,
-        )
-        .unwrap();
+        let mut w = if codec == "raw" {
+            mimesis::world::open_video(&path, [640, 480]).unwrap()
+        } else {
+            let c: Vec<char> = if codec == "ffv1" { "FFV1" } else { "MJPG" }.chars().collect();
+            let fourcc = videoio::VideoWriter::fourcc(c[0], c[1], c[2], c[3]).unwrap();
+            let size = opencv::core::Size::new(640, 480);
+            let api = videoio::CAP_FFMPEG;
+            videoio::VideoWriter::new_with_backend(&path, api, fourcc, 30.0, size, true).unwrap()
+        };
         let still = frame(0.0, true);
         let end = frame(1.0, true);
         for i in 0..300 {

@@ -596,7 +596,7 @@ pub fn render_frames(demo: &Demo) -> Result<Vec<Mat>, WorldError> {
 /// The files written by [`write_demo`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct DemoFiles {
-    /// `demo.avi` (FFV1, lossless).
+    /// `demo.avi` (uncompressed RGBA, lossless; see [`open_video`]).
     pub video: PathBuf,
     /// `calibration.json`.
     pub calibration: PathBuf,
@@ -610,7 +610,7 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> WorldError + '_ {
     move |source| WorldError::Io { path: path.to_path_buf(), source }
 }
 
-/// Writes a demonstration to `dir` (created if missing): `demo.avi` (FFV1, 30 fps, 640×480),
+/// Writes a demonstration to `dir` (created if missing): `demo.avi` (raw RGBA, 30 fps, 640×480),
 /// `calibration.json`, `scene.json`, `truth.json`. Shows a progress bar on stderr when
 /// `progress` is set. Checks that the video opens again through OpenCV's VideoCapture with
 /// the first frame bit-exact and the right frame count.
@@ -627,8 +627,7 @@ pub fn write_demo(demo: &Demo, dir: &Path, progress: bool) -> Result<DemoFiles, 
         indicatif::ProgressStyle::with_template("rendering {bar:40} {pos}/{len} frames {elapsed}")
             .expect("a valid template"),
     );
-    // Render on a second thread while this one encodes: FFV1 of noisy frames costs about as
-    // much as drawing them.
+    // Render on a second thread while this one converts and writes the frames.
     let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Mat, WorldError>>(4);
     let mut first = Mat::default();
     std::thread::scope(|scope| -> Result<(), WorldError> {
@@ -667,17 +666,26 @@ pub fn write_demo(demo: &Demo, dir: &Path, progress: bool) -> Result<DemoFiles, 
     Ok(DemoFiles { video, calibration, scene, truth })
 }
 
-/// Opens an FFV1 (lossless) AVI video writer at [`FPS`] for colour frames of `size`
+/// Opens a lossless AVI video writer at [`FPS`] for colour frames of `size`
 /// (`[width, height]`, pixels) — the format of `demo.avi`, for any video of the world (the
 /// simulated arm's imitation video too). Write BGR `CV_8UC3` frames of that size, then
 /// `release()` it.
+///
+/// The frames are stored uncompressed (raw RGBA, 4 bytes a pixel, 1.2 MB a 640×480 frame):
+/// the world's sensor noise makes lossless codecs slow to decode — FFV1 ≈ 40 ms a frame,
+/// HuffYUV ≈ 11 ms, against ≈ 2 ms for raw — and perception must observe a 10 s demo in
+/// under a second; MJPG (≈ 4 ms) blurs colour edges and costs perception its accuracy
+/// targets (see docs/perception.md).
 pub fn open_video(path: &Path, size: [u32; 2]) -> Result<videoio::VideoWriter, WorldError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
     }
-    let fourcc = videoio::VideoWriter::fourcc('F', 'F', 'V', '1').map_err(cv("video codec"))?;
-    let writer = videoio::VideoWriter::new(
+    // FFmpeg's writer: with fourcc RGBA it is the only one that stores RGB frames raw (any
+    // other raw fourcc is converted to YUV 4:2:0, which is lossy).
+    let fourcc = videoio::VideoWriter::fourcc('R', 'G', 'B', 'A').map_err(cv("video codec"))?;
+    let writer = videoio::VideoWriter::new_with_backend(
         path,
+        videoio::CAP_FFMPEG,
         fourcc,
         FPS as f64,
         Size::new(size[0] as i32, size[1] as i32),
@@ -687,7 +695,8 @@ pub fn open_video(path: &Path, size: [u32; 2]) -> Result<videoio::VideoWriter, W
     if !writer.is_opened().map_err(cv("opening the video writer"))? {
         return Err(WorldError::Vision {
             context: format!("writing {}", path.display()),
-            message: "OpenCV cannot open an FFV1 video writer (is FFmpeg support built in?)".into(),
+            message: "OpenCV cannot open a raw RGBA AVI writer (is FFmpeg support built in?)"
+                .into(),
         });
     }
     Ok(writer)
