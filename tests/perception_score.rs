@@ -48,6 +48,9 @@ pub struct Score {
     pub m_bad: usize,
     pub outline_n: usize,
     pub outline_bad: usize,
+    /// Cases beyond 0.5 mm once the fitted shape is put at the true pose: the shape's own
+    /// share of `outline_bad` (the rest is the centre's and θ's).
+    pub outline_shape_bad: usize,
     pub centre_bad: usize,
     pub theta_n: usize,
     pub theta_bad: usize,
@@ -160,6 +163,15 @@ impl Score {
                     }
                 } else {
                     let od = outline_distance(&ts, &os);
+                    let mut at_truth = o.clone();
+                    at_truth.pose = t.pose;
+                    let mut turned = at_truth.clone();
+                    turned.pose.theta += std::f64::consts::PI;
+                    let shape_only = outline_distance(&ts, &at_truth.superellipse())
+                        .min(outline_distance(&ts, &turned.superellipse()));
+                    if shape_only > 0.0005 {
+                        self.outline_shape_bad += 1;
+                    }
                     self.outline_n += 1;
                     self.outline_err.push(od);
                     if od > 0.0005 {
@@ -234,7 +246,7 @@ impl Score {
              a: {} of {} beyond 3 % (median {:.2} %, p95 {:.2} %, max {:.2} %)\n\
              b: {} beyond 3 % (median {:.2} %, p95 {:.2} %, max {:.2} %)\n\
              m: {} of {} beyond 10 % (median {:.1} %, p95 {:.1} %, max {:.1} %)\n\
-             outline (m outside [1.5, 5]): {} of {} beyond 0.5 mm (median {:.2} mm, p95 {:.2} mm, max {:.2} mm)\n\
+             outline (m outside [1.5, 5]): {} of {} beyond 0.5 mm (median {:.2} mm, p95 {:.2} mm, max {:.2} mm; {} with the true pose)\n\
              centre: {} beyond 2 mm (median {:.2} mm, p95 {:.2} mm, max {:.2} mm)\n\
              θ: {} of {} beyond 3° (median {:.2}°, p95 {:.2}°, max {:.2}°)",
             self.hand_rmse() * 1e3,
@@ -268,6 +280,7 @@ impl Score {
             o.0 * 1e3,
             o.1 * 1e3,
             o.2 * 1e3,
+            self.outline_shape_bad,
             self.centre_bad,
             c.0 * 1e3,
             c.1 * 1e3,
