@@ -284,6 +284,34 @@ pub struct Outcome {
     pub executed_trajectory: Option<JointTrajectory>,
 }
 
+impl Outcome {
+    /// The outcome of a ready plan before it runs: can do, nothing executed yet, the scene
+    /// the plan predicts, `duration` seconds of motion.
+    pub(crate) fn planned(plan: &ImitationPlan, duration: f64) -> Outcome {
+        Outcome {
+            version: SCHEMA_VERSION,
+            task: plan.task.clone(),
+            can_do: true,
+            executed: false,
+            goal_holds: false,
+            binding: plan.binding.clone(),
+            plan: plan.plan.clone(),
+            trajectory: None,
+            video: None,
+            final_scene: plan.predicted_scene.clone(),
+            explanation: None,
+            needs_demonstration: false,
+            score: Some(plan.score),
+            steps: Vec::new(),
+            motions: motion_summaries(plan),
+            duration: Some(duration),
+            warnings: Vec::new(),
+            subtasks: Vec::new(),
+            executed_trajectory: None,
+        }
+    }
+}
+
 /// A generated simple motion, in brief.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MotionSummary {
@@ -795,27 +823,7 @@ impl Imitator {
         arm: &mut A,
         scene_now: impl FnOnce(&A) -> Result<Scene, String>,
     ) -> Outcome {
-        let mut out = Outcome {
-            version: SCHEMA_VERSION,
-            task: plan.task.clone(),
-            can_do: true,
-            executed: false,
-            goal_holds: false,
-            binding: plan.binding.clone(),
-            plan: plan.plan.clone(),
-            trajectory: None,
-            video: None,
-            final_scene: plan.predicted_scene.clone(),
-            explanation: None,
-            needs_demonstration: false,
-            score: Some(plan.score),
-            steps: Vec::new(),
-            motions: motion_summaries(plan),
-            duration: Some(plan.trajectory.duration()),
-            warnings: Vec::new(),
-            subtasks: Vec::new(),
-            executed_trajectory: None,
-        };
+        let mut out = Outcome::planned(plan, plan.trajectory.duration());
         let run = arm.execute(&plan.trajectory);
         let seen = scene_now(arm);
         let scene = match seen {

@@ -11,14 +11,14 @@ use std::ops::Range;
 use serde::Serialize;
 
 use super::execute::{
-    arm_refused, concat, judge, message_json, miss_text, motion_summaries, ImitationPlan, Imitator,
-    Outcome, StepOutcome, StepPlan,
+    arm_refused, concat, judge, message_json, miss_text, ImitationPlan, Imitator, Outcome,
+    StepOutcome, StepPlan,
 };
 use crate::logic::concepts::Situation;
 use crate::logic::model::Model;
 use crate::logic::query::{Binding, Want};
 use crate::motor::{Arm, JointTrajectory};
-use crate::scene::{Scene, SceneObject, SCHEMA_VERSION};
+use crate::scene::{Scene, SceneObject};
 
 /// A call of another task in an instantiated plan: the step of a composite.
 #[derive(Debug, Clone, PartialEq)]
@@ -265,27 +265,7 @@ impl Imitator {
         if plan.calls.is_empty() {
             return self.execute(plan, arm, |a: &A| look(a));
         }
-        let mut out = Outcome {
-            version: SCHEMA_VERSION,
-            task: plan.task.clone(),
-            can_do: true,
-            executed: false,
-            goal_holds: false,
-            binding: plan.binding.clone(),
-            plan: plan.plan.clone(),
-            trajectory: None,
-            video: None,
-            final_scene: plan.predicted_scene.clone(),
-            explanation: None,
-            needs_demonstration: false,
-            score: Some(plan.score),
-            steps: Vec::new(),
-            motions: motion_summaries(plan),
-            duration: Some(0.0),
-            warnings: Vec::new(),
-            subtasks: Vec::new(),
-            executed_trajectory: None,
-        };
+        let mut out = Outcome::planned(plan, 0.0);
         let total = plan.calls.len();
         let mut steps: Vec<StepPlan> = plan.steps.clone();
         let mut calls: Vec<CallPlan> = plan.calls.clone();

@@ -82,8 +82,17 @@ pub fn assign_ids(frames: &mut [Vec<SceneObject>]) {
     }
 }
 
-fn id_number(id: &str) -> u64 {
+/// The number of a perceived id (`ps7` → 7); anything else sorts last.
+pub fn id_number(id: &str) -> u64 {
     id.trim_start_matches("ps").parse().unwrap_or(u64::MAX)
+}
+
+/// Colour difference in units of what perception's colours vary by (hue weighted by
+/// saturation; 20°, 0.15, 0.15) — size left out: a partly hidden object's fit is smaller.
+pub fn colour_distance(p: &SceneObject, q: &SceneObject) -> f64 {
+    let d = (p.color.h - q.color.h).rem_euclid(360.0);
+    let dh = d.min(360.0 - d) * p.color.s.min(q.color.s);
+    dh / 20.0 + (p.color.s - q.color.s).abs() / 0.15 + (p.color.v - q.color.v).abs() / 0.15
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@ use opencv::{imgcodecs, videoio};
 use super::bridge::bridge;
 use super::calibrate::{edge_bias, view_from_frame, CalibrateError, TableView};
 use super::hand::{HandTracker, HandView, SkinThresholds};
-use super::identity::{assign_ids, position_distance};
+use super::identity::{assign_ids, colour_distance, id_number, position_distance};
 use super::keyframes::{self, KeyframeParams};
 use super::objects::{self, Detected, ObjectParams, SceneContext};
 use super::observation::{HandSample, KeyframeObjects, Observation, Timing};
@@ -364,11 +364,11 @@ fn resolve_identities(
         };
     let ids: Vec<String> = {
         let mut v: Vec<String> = whole.iter().flatten().map(|o| o.id.clone()).collect();
-        v.sort_by_key(|id| id_num(id));
+        v.sort_by_key(|id| id_number(id));
         v.dedup();
         v
     };
-    let mut next_id = ids.iter().map(|id| id_num(id)).max().unwrap_or(0) + 1;
+    let mut next_id = ids.iter().map(|id| id_number(id)).max().unwrap_or(0) + 1;
     let mut out: Vec<Vec<SceneObject>> = whole.clone();
     for k in 0..nk {
         let present: Vec<String> = whole[k].iter().map(|o| o.id.clone()).collect();
@@ -481,24 +481,12 @@ fn resolve_identities(
                 out[k].push(o);
             }
         }
-        out[k].sort_by_key(|o| id_num(&o.id));
+        out[k].sort_by_key(|o| id_number(&o.id));
     }
     out.into_iter()
         .zip(keyframes)
         .map(|(objects, &frame)| KeyframeObjects { frame, objects })
         .collect()
-}
-
-/// Colour difference in units of what perception's colours vary by (hue weighted by
-/// saturation; 20°, 0.15, 0.15).
-fn colour_distance(p: &SceneObject, q: &SceneObject) -> f64 {
-    let d = (p.color.h - q.color.h).rem_euclid(360.0);
-    let dh = d.min(360.0 - d) * p.color.s.min(q.color.s);
-    dh / 20.0 + (p.color.s - q.color.s).abs() / 0.15 + (p.color.v - q.color.v).abs() / 0.15
-}
-
-fn id_num(id: &str) -> u64 {
-    id.trim_start_matches("ps").parse().unwrap_or(u64::MAX)
 }
 
 /// The objects of a single image (a scene is an image too): no hand, objects with `ps` ids.

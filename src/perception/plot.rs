@@ -154,6 +154,7 @@ mod tests {
             motions: Observation::motions_between(&keyframes),
             keyframes,
             objects_at_keyframes: Vec::new(),
+            zones: Vec::new(),
             timing: Timing {
                 frames_per_second: 0.0,
                 seconds: 0.0,

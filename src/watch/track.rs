@@ -11,7 +11,7 @@
 //! trigger must not fire on an object read from half its outline. A known object missing
 //! where the arm covers its place is carried over.
 
-use crate::perception::identity::{assign_ids, position_distance};
+use crate::perception::identity::{assign_ids, colour_distance, id_number, position_distance};
 use crate::scene::SceneObject;
 
 /// Partly hidden detections within this distance of a known object are that object, metres.
@@ -157,18 +157,6 @@ impl SceneTracker {
         }
         objs
     }
-}
-
-/// Colour difference in units of what perception's colours vary by (hue weighted by
-/// saturation; 20°, 0.15, 0.15) — size left out: a partly hidden object's fit is smaller.
-fn colour_distance(p: &SceneObject, q: &SceneObject) -> f64 {
-    let d = (p.color.h - q.color.h).rem_euclid(360.0);
-    let dh = d.min(360.0 - d) * p.color.s.min(q.color.s);
-    dh / 20.0 + (p.color.s - q.color.s).abs() / 0.15 + (p.color.v - q.color.v).abs() / 0.15
-}
-
-fn id_number(id: &str) -> u64 {
-    id.trim_start_matches("ps").parse().unwrap_or(u64::MAX)
 }
 
 #[cfg(test)]
