@@ -51,6 +51,9 @@ pub struct Score {
     /// Cases beyond 0.5 mm once the fitted shape is put at the true pose: the shape's own
     /// share of `outline_bad` (the rest is the centre's and θ's).
     pub outline_shape_bad: usize,
+    /// Cases beyond 0.5 mm from the fitted m alone (true a, b and pose): the target's
+    /// stand-in for "m within 10 %" where m is beyond 5 and barely changes the outline.
+    pub outline_m_bad: usize,
     pub centre_bad: usize,
     pub theta_n: usize,
     pub theta_bad: usize,
@@ -172,6 +175,11 @@ impl Score {
                     if shape_only > 0.0005 {
                         self.outline_shape_bad += 1;
                     }
+                    let mut m_only = t.clone();
+                    m_only.shape.m = o.shape.m;
+                    if outline_distance(&ts, &m_only.superellipse()) > 0.0005 {
+                        self.outline_m_bad += 1;
+                    }
                     self.outline_n += 1;
                     self.outline_err.push(od);
                     if od > 0.0005 {
@@ -246,7 +254,7 @@ impl Score {
              a: {} of {} beyond 3 % (median {:.2} %, p95 {:.2} %, max {:.2} %)\n\
              b: {} beyond 3 % (median {:.2} %, p95 {:.2} %, max {:.2} %)\n\
              m: {} of {} beyond 10 % (median {:.1} %, p95 {:.1} %, max {:.1} %)\n\
-             outline (m outside [1.5, 5]): {} of {} beyond 0.5 mm (median {:.2} mm, p95 {:.2} mm, max {:.2} mm; {} with the true pose)\n\
+             outline (m outside [1.5, 5]): {} of {} beyond 0.5 mm (median {:.2} mm, p95 {:.2} mm, max {:.2} mm; {} with the true pose, {} from m alone)\n\
              centre: {} beyond 2 mm (median {:.2} mm, p95 {:.2} mm, max {:.2} mm)\n\
              θ: {} of {} beyond 3° (median {:.2}°, p95 {:.2}°, max {:.2}°)",
             self.hand_rmse() * 1e3,
@@ -281,6 +289,7 @@ impl Score {
             o.1 * 1e3,
             o.2 * 1e3,
             self.outline_shape_bad,
+            self.outline_m_bad,
             self.centre_bad,
             c.0 * 1e3,
             c.1 * 1e3,
