@@ -207,19 +207,27 @@ fn frames_are_deterministic_per_seed() {
 fn demo_video_round_trips_losslessly_and_files_match_the_contract() {
     let dir = tempfile::tempdir().unwrap();
     let demo = Demo::new("place_next_to", 2, Difficulty::Normal).unwrap();
-    let files = world::write_demo(&demo, dir.path(), false).unwrap();
     let frames = render_frames(&demo).unwrap();
-    let mut cap = videoio::VideoCapture::from_file(&files.video, videoio::CAP_ANY).unwrap();
-    assert!(cap.is_opened().unwrap());
-    assert_eq!(cap.get(videoio::CAP_PROP_FPS).unwrap().round(), 30.0);
-    let mut n = 0;
-    let mut m = Mat::default();
-    while cap.read(&mut m).unwrap() {
-        assert_eq!((m.cols(), m.rows()), (640, 480));
-        assert_eq!(max_abs_diff(&m, &frames[n]).unwrap(), 0.0, "frame {n} changed in the video");
-        n += 1;
+    // Both codecs are lossless: the pixels read back are the pixels rendered.
+    let ffv1 = dir.path().join("ffv1");
+    world::write_demo_with(&demo, &ffv1, false, world::VideoCodec::Ffv1).unwrap();
+    let files = world::write_demo(&demo, dir.path(), false).unwrap();
+    for video in [files.video.clone(), ffv1.join("demo.avi")] {
+        let mut cap = videoio::VideoCapture::from_file(&video, videoio::CAP_ANY).unwrap();
+        assert!(cap.is_opened().unwrap());
+        assert_eq!(cap.get(videoio::CAP_PROP_FPS).unwrap().round(), 30.0);
+        let mut n = 0;
+        let mut m = Mat::default();
+        while cap.read(&mut m).unwrap() {
+            assert_eq!((m.cols(), m.rows()), (640, 480));
+            let d = max_abs_diff(&m, &frames[n]).unwrap();
+            assert_eq!(d, 0.0, "{}: frame {n} changed in the video", video.display());
+            n += 1;
+        }
+        assert_eq!(n, demo.frames(), "{}", video.display());
     }
-    assert_eq!(n, demo.frames());
+    let size = |p: &Path| std::fs::metadata(p).unwrap().len();
+    assert!(size(&ffv1.join("demo.avi")) < size(&files.video), "FFV1 is the smaller file");
     // truth.json: exactly the contract's fields first, the same bytes again for the same seed.
     let text = std::fs::read_to_string(&files.truth).unwrap();
     assert_eq!(text, Demo::new("place_next_to", 2, Difficulty::Normal).unwrap().truth_json());

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 
 use super::{CliError, CliResult};
-use crate::world::{self, Difficulty, WorldError};
+use crate::world::{self, Difficulty, VideoCodec, WorldError};
 
 /// Arguments of `mimesis world`.
 #[derive(Debug, Args)]
@@ -46,6 +46,10 @@ struct DemoArgs {
     /// How hard the pixels are for perception.
     #[arg(long, value_enum, default_value_t = Difficulty::Normal)]
     difficulty: Difficulty,
+    /// How demo.avi is stored, both lossless: raw (1.2 MB a frame, fast to read) or ffv1
+    /// (2.5x smaller, about 20x slower to decode).
+    #[arg(long, value_enum, default_value_t = VideoCodec::Raw)]
+    codec: VideoCodec,
 }
 
 /// Arguments of `mimesis world scene`.
@@ -128,7 +132,7 @@ fn demo(a: DemoArgs) -> CliResult {
 
 #[cfg(feature = "vision")]
 fn write_demo(d: &world::Demo, a: &DemoArgs) -> CliResult {
-    let files = world::write_demo(d, &a.out, true).map_err(map)?;
+    let files = world::write_demo_with(d, &a.out, true, a.codec).map_err(map)?;
     eprintln!(
         "{}: {} frames ({:.1} s) of task {} in {} step(s) by teacher {}, key-frames {:?}",
         files.video.display(),

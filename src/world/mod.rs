@@ -38,14 +38,27 @@ pub use teacher::{CarryStep, Plan, Style};
 
 #[cfg(feature = "vision")]
 pub use render::{
-    check_video, draw_arm, hsv_to_bgr, max_abs_diff, open_video, render_demo_frame, render_frames,
-    write_demo, write_png, write_scene, Actor, ArmPose, DemoFiles, Gripper, Renderer,
+    check_video, draw_arm, hsv_to_bgr, max_abs_diff, open_video, open_video_with,
+    render_demo_frame, render_frames, write_demo, write_demo_with, write_png, write_scene, Actor,
+    ArmPose, DemoFiles, Gripper, Renderer,
 };
 
 use std::path::PathBuf;
 
 /// Frames per second of every demonstration video.
 pub const FPS: u32 = 30;
+
+/// How `demo.avi` is stored. Both are lossless (perception sees the same pixels); they
+/// trade size against decoding time, measured on noisy 640×480 frames (docs/perception.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum VideoCodec {
+    /// Uncompressed RGBA: 1.2 MB a frame, ≈ 2 ms to decode (the default: a 10 s demo is
+    /// observed in about half a second).
+    #[default]
+    Raw,
+    /// FFV1: 0.48 MB a frame (2.5× smaller), ≈ 40 ms to decode.
+    Ffv1,
+}
 
 /// How hard the world makes perception's job.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]

@@ -21,7 +21,7 @@ use crate::world::camera::{Camera, FIDUCIALS, FIDUCIAL_RADIUS};
 use crate::world::demo::{hard_distractor, write_scene_json_files, Demo};
 use crate::world::generate::GeneratedScene;
 use crate::world::hand::{hand_polygons, HandLook, HandPose, Part};
-use crate::world::{Difficulty, WorldError, FPS};
+use crate::world::{Difficulty, VideoCodec, WorldError, FPS};
 
 /// Sub-pixel bits of every drawing call (coordinates in 1/16 pixel).
 const SHIFT: i32 = 4;
@@ -615,9 +615,19 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> WorldError + '_ {
 /// `progress` is set. Checks that the video opens again through OpenCV's VideoCapture with
 /// the first frame bit-exact and the right frame count.
 pub fn write_demo(demo: &Demo, dir: &Path, progress: bool) -> Result<DemoFiles, WorldError> {
+    write_demo_with(demo, dir, progress, VideoCodec::Raw)
+}
+
+/// [`write_demo`] with `demo.avi` stored in `codec` (both lossless).
+pub fn write_demo_with(
+    demo: &Demo,
+    dir: &Path,
+    progress: bool,
+    codec: VideoCodec,
+) -> Result<DemoFiles, WorldError> {
     let [calibration, scene, truth] = demo.write_json_files(dir)?;
     let video = dir.join("demo.avi");
-    let mut writer = open_video(&video, demo.camera.image_size)?;
+    let mut writer = open_video_with(&video, demo.camera.image_size, codec)?;
     let bar = if progress {
         indicatif::ProgressBar::new(demo.frames() as u64)
     } else {
@@ -677,12 +687,25 @@ pub fn write_demo(demo: &Demo, dir: &Path, progress: bool) -> Result<DemoFiles, 
 /// under a second; MJPG (≈ 4 ms) blurs colour edges and costs perception its accuracy
 /// targets (see docs/perception.md).
 pub fn open_video(path: &Path, size: [u32; 2]) -> Result<videoio::VideoWriter, WorldError> {
+    open_video_with(path, size, VideoCodec::Raw)
+}
+
+/// [`open_video`] storing the frames in `codec` (raw RGBA or FFV1, both lossless).
+pub fn open_video_with(
+    path: &Path,
+    size: [u32; 2],
+    codec: VideoCodec,
+) -> Result<videoio::VideoWriter, WorldError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
     }
     // FFmpeg's writer: with fourcc RGBA it is the only one that stores RGB frames raw (any
     // other raw fourcc is converted to YUV 4:2:0, which is lossy).
-    let fourcc = videoio::VideoWriter::fourcc('R', 'G', 'B', 'A').map_err(cv("video codec"))?;
+    let fourcc = match codec {
+        VideoCodec::Raw => videoio::VideoWriter::fourcc('R', 'G', 'B', 'A'),
+        VideoCodec::Ffv1 => videoio::VideoWriter::fourcc('F', 'F', 'V', '1'),
+    }
+    .map_err(cv("video codec"))?;
     let writer = videoio::VideoWriter::new_with_backend(
         path,
         videoio::CAP_FFMPEG,
@@ -695,8 +718,13 @@ pub fn open_video(path: &Path, size: [u32; 2]) -> Result<videoio::VideoWriter, W
     if !writer.is_opened().map_err(cv("opening the video writer"))? {
         return Err(WorldError::Vision {
             context: format!("writing {}", path.display()),
-            message: "OpenCV cannot open a raw RGBA AVI writer (is FFmpeg support built in?)"
-                .into(),
+            message: format!(
+                "OpenCV cannot open a {} AVI writer (is FFmpeg support built in?)",
+                match codec {
+                    VideoCodec::Raw => "raw RGBA",
+                    VideoCodec::Ffv1 => "FFV1",
+                }
+            ),
         });
     }
     Ok(writer)
