@@ -6,6 +6,8 @@ use std::process::{Command, Stdio};
 
 use mimesis::world::{generate_scene, task};
 
+mod support;
+
 fn mimesis(args: &[&str]) -> (i32, String, String) {
     // stdin is not a terminal here: the command must not prompt.
     let out = Command::new(env!("CARGO_BIN_EXE_mimesis"))
@@ -237,14 +239,8 @@ fn imitate_a_perceived_scene_image() {
 /// A kb with the repository's concepts and Action Space and `tasks/NAME.rules` (if any).
 fn kb_dir(dir: &Path, task: Option<(&str, &str)>) -> PathBuf {
     let kb = dir.join("kb");
-    let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("kb");
-    std::fs::create_dir_all(kb.join("concepts")).unwrap();
-    for f in ["color.json", "shape.json"] {
-        std::fs::copy(repo.join("concepts").join(f), kb.join("concepts").join(f)).unwrap();
-    }
-    std::fs::copy(repo.join("actions.json"), kb.join("actions.json")).unwrap();
+    support::copy_repo_kb(&kb);
     if let Some((name, text)) = task {
-        std::fs::create_dir_all(kb.join("tasks")).unwrap();
         std::fs::write(kb.join("tasks").join(format!("{name}.rules")), text).unwrap();
     }
     kb

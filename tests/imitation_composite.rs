@@ -22,21 +22,8 @@ use mimesis::scene::{Calibration, SceneObject};
 use mimesis::world::arm::SimArm;
 use mimesis::world::{generate_task_scene, task, Demo, Difficulty, Truth};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A fresh kb with the repository's concepts and Action Space (no tasks).
-fn fresh_kb() -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
-    let kb = root().join("kb");
-    std::fs::create_dir_all(dir.path().join("concepts")).unwrap();
-    for f in ["color.json", "shape.json"] {
-        std::fs::copy(kb.join("concepts").join(f), dir.path().join("concepts").join(f)).unwrap();
-    }
-    std::fs::copy(kb.join("actions.json"), dir.path().join("actions.json")).unwrap();
-    dir
-}
+mod support;
+use support::{fresh_kb, root};
 
 /// Renders the demo of `task_name` in `steps` steps by teacher `seed` into `dir/NAME`.
 fn demo(dir: &Path, task_name: &str, seed: u64, steps: usize) -> PathBuf {

@@ -4,7 +4,7 @@
 //! final scene. Targets (issue 7): goal holds in ≥ 98 % of the scenes; every failure is
 //! explained; an impossible scene is never executed.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use mimesis::imitation::execute::{Decision, Imitator, Outcome};
 use mimesis::motor::Arm;
@@ -12,26 +12,11 @@ use mimesis::scene::Scene;
 use mimesis::world::arm::SimArm;
 use mimesis::world::{generate_scene, task};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+mod support;
+use support::{kb_with_task, root};
 
 fn imitator(kb: &Path) -> Imitator {
     Imitator::load(&root().join("rules"), kb).expect("the repository's rules and kb load")
-}
-
-/// A kb with the repository's concepts and Action Space, plus `tasks/NAME.rules`.
-fn kb_with_task(name: &str, text: &str) -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
-    let kb = root().join("kb");
-    std::fs::create_dir_all(dir.path().join("concepts")).unwrap();
-    std::fs::create_dir_all(dir.path().join("tasks")).unwrap();
-    for f in ["color.json", "shape.json"] {
-        std::fs::copy(kb.join("concepts").join(f), dir.path().join("concepts").join(f)).unwrap();
-    }
-    std::fs::copy(kb.join("actions.json"), dir.path().join("actions.json")).unwrap();
-    std::fs::write(dir.path().join("tasks").join(format!("{name}.rules")), text).unwrap();
-    dir
 }
 
 fn run(im: &Imitator, task_name: &str, scene: &Scene) -> Outcome {
