@@ -23,8 +23,10 @@ fn main() {
         );
         let view = mimesis::perception::calibrate::view_from_calibration(&calib).unwrap();
         println!(
-            "edge bias {:?}",
-            mimesis::perception::calibrate::edge_bias(&frames[0], &calib, &view).unwrap()
+            "edge spread {:?}",
+            mimesis::perception::calibrate::step_response(&frames[0], &calib, &view)
+                .unwrap()
+                .map(|g| g.half_point())
         );
         let (scene, w) = mimesis::perception::perceive_scene_mat(&frames[0], &calib).unwrap();
         println!("{w:?}");
@@ -97,7 +99,7 @@ fn main() {
                         se.radial_distance(q[0], q[1]) / view.metres_per_pixel(q)
                     })
                     .collect();
-                let r = mimesis::perception::objects::refine_edges(bgr, 640, 480, &px, 0.0);
+                let r = mimesis::perception::edge::halfway_crossings(bgr, 640, 480, &px);
                 let d: Vec<f64> = r
                     .iter()
                     .map(|p| {

@@ -106,21 +106,6 @@ fn assert_targets(s: &score::Score) {
         s.centre_bad,
         s.obj_found
     );
-}
-
-#[test]
-fn four_held_out_demos_meet_the_targets() {
-    // Seeds 201–204 were never used for tuning; 4 demos keep this test about a minute long.
-    let s = score_seeds(201..=204, false);
-    assert!(s.obj_found > 0 && s.m_n > 0, "nothing to score: {}", s.report());
-    assert_targets(&s);
-}
-
-#[test]
-#[ignore = "generates 20 world demos (minutes); run with --ignored"]
-fn held_out_demos_meet_the_targets() {
-    let s = score_seeds(101..=120, false);
-    assert_targets(&s);
     assert_eq!(s.phantoms, 0, "phantom objects");
     assert!(
         within(s.outline_bad, s.outline_n) >= 0.95,
@@ -129,6 +114,21 @@ fn held_out_demos_meet_the_targets() {
         s.outline_n
     );
     assert!(within(s.theta_bad, s.theta_n) >= 0.95, "θ beyond 3°: {}/{}", s.theta_bad, s.theta_n);
+}
+
+#[test]
+fn four_held_out_demos_meet_the_targets() {
+    // Seeds 201–204 were never used for tuning; 4 demos keep this test about a minute long.
+    let s = score_seeds(201..=204, false);
+    assert!(s.obj_found > 0 && s.m_n > 0 && s.outline_n > 0, "nothing to score: {}", s.report());
+    assert_targets(&s);
+}
+
+#[test]
+#[ignore = "generates 20 world demos (minutes); run with --ignored"]
+fn held_out_demos_meet_the_targets() {
+    let s = score_seeds(101..=120, false);
+    assert_targets(&s);
 }
 
 #[test]

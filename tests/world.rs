@@ -34,13 +34,19 @@ fn hsv(p: Vec3b) -> Hsv {
 
 /// Mean colour of the 5×5 pixels around `p`, as HSV.
 fn colour_at(img: &Mat, p: [f64; 2]) -> Hsv {
+    colour_in(img, p, 2)
+}
+
+/// The mean colour of the 5 × (2·rows + 1) pixels around `p` (5 along the row).
+fn colour_in(img: &Mat, p: [f64; 2], rows: i32) -> Hsv {
     let (u, v) = (p[0].round() as i32, p[1].round() as i32);
     let mut acc = [0.0; 3];
-    for dv in -2..=2 {
+    let n = (5 * (2 * rows + 1)) as f64;
+    for dv in -rows..=rows {
         for du in -2..=2 {
             let px = *img.at_2d::<Vec3b>(v + dv, u + du).unwrap();
             for k in 0..3 {
-                acc[k] += px[k] as f64 / 25.0;
+                acc[k] += px[k] as f64 / n;
             }
         }
     }
@@ -297,11 +303,12 @@ fn zones_are_taped_faintly_and_never_perceived_as_objects() {
             r.set_zones(&g.scene.zones).unwrap();
             let img = r.render(0, &g.scene.objects, &Actor::None).unwrap();
             for z in &g.scene.zones {
-                // On the tape (the middle of the near and far strips): a faint grey, darker
-                // than the table just inside the zone.
+                // On the tape (the middle of the near and far strips, along the strip: it is
+                // 2.5–4 px wide in the image): a faint grey, darker than the table just
+                // inside the zone.
                 for dy in [-1.0, 1.0] {
                     let y = z.y + dy * (z.h / 2.0 - world::render::TAPE_WIDTH / 2.0);
-                    let tape = colour_at(&img, h.apply([z.x, y]).unwrap());
+                    let tape = colour_in(&img, h.apply([z.x, y]).unwrap(), 0);
                     let inside = colour_at(&img, h.apply([z.x, y - dy * 0.02]).unwrap());
                     assert!(tape.s < 0.15, "{difficulty} {} tape {tape:?}", z.id);
                     assert!(

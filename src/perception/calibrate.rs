@@ -8,6 +8,7 @@ use opencv::core::{self, Mat, Point2d, Point2f, Size, TermCriteria, Vector};
 use opencv::prelude::*;
 use opencv::{calib3d, imgproc};
 
+use super::edge::{self, StepResponse};
 use crate::geom::Homography;
 use crate::scene::{Calibration, SCHEMA_VERSION};
 
@@ -227,79 +228,59 @@ pub fn find_markers(
     Ok(Markers { found })
 }
 
-/// How far edges in this camera's images lie outside the true outline, pixels, measured on
-/// the calibration markers (discs of known radius): along 32 rays from each marker's centre,
-/// where the grey level crosses halfway between the disc and the table, minus where the
-/// homography puts the 12 mm rim. Optics and renderers spread edges (a blur, or OpenCV's
-/// anti-aliased `fillPoly`, which widens shapes by about 0.6 px); object outlines are moved
-/// back by this amount. `None` when no marker gives a clean profile.
-pub fn edge_bias(
+/// The camera's step response ([`super::edge::StepResponse`]), measured on the calibration
+/// markers (black discs of known radius, placed by the homography): the edge spread function
+/// of their pixels, pooled ([`super::edge::spread_profile`] around each projected rim). Optics and renderers spread edges (OpenCV's anti-aliased `fillPoly` widens
+/// shapes by about 0.7 px); object outlines are corrected by this response. `None` when fewer
+/// than two markers give a profile or their mean is not a plausible step.
+pub fn step_response(
     frame: &Mat,
     c: &Calibration,
     view: &TableView,
-) -> Result<Option<f64>, CalibrateError> {
-    let mut gray = Mat::default();
-    imgproc::cvt_color_def(frame, &mut gray, imgproc::COLOR_BGR2GRAY)?;
-    let (w, h) = (gray.cols() as usize, gray.rows() as usize);
-    let g = gray.data_bytes()?;
-    let at = |x: f64, y: f64| -> Option<f64> {
-        if !(x >= 0.0 && y >= 0.0 && x <= (w - 1) as f64 && y <= (h - 1) as f64) {
-            return None;
-        }
-        let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-        let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
-        let (fx, fy) = (x - x0 as f64, y - y0 as f64);
-        let p = |xx: usize, yy: usize| g[yy * w + xx] as f64;
-        Some(
-            (1.0 - fy) * ((1.0 - fx) * p(x0, y0) + fx * p(x1, y0))
-                + fy * ((1.0 - fx) * p(x0, y1) + fx * p(x1, y1)),
-        )
-    };
-    let mut offsets = Vec::new();
+) -> Result<Option<StepResponse>, CalibrateError> {
+    let (w, h) = (frame.cols() as usize, frame.rows() as usize);
+    let bgr = frame.data_bytes()?;
+    // The markers are small (a few hundred pixels near their rims each): their pixels are
+    // pooled, each marker's normalised by its own disc and table colours.
+    let mut pooled = edge::Esf::new();
+    let mut markers = 0usize;
     for t in &c.table_points {
-        let Some(centre) = view.to_image(*t) else { continue };
-        for k in 0..32 {
-            let phi = std::f64::consts::TAU * k as f64 / 32.0;
-            let Some(rim) =
+        let rim: Option<Vec<[f64; 2]>> = (0..256)
+            .map(|k| {
+                let phi = std::f64::consts::TAU * k as f64 / 256.0;
                 view.to_image([t[0] + MARKER_RADIUS * phi.cos(), t[1] + MARKER_RADIUS * phi.sin()])
-            else {
-                continue;
-            };
-            let (dx, dy) = (rim[0] - centre[0], rim[1] - centre[1]);
-            let r = dx.hypot(dy);
-            if r < 3.0 {
-                continue;
-            }
-            let (ux, uy) = (dx / r, dy / r);
-            let sample = |s: f64| at(rim[0] + s * ux, rim[1] + s * uy);
-            let (Some(inside), Some(outside)) = (sample(-0.55 * r), sample(3.0)) else { continue };
-            if outside - inside < 40.0 {
-                continue;
-            }
-            let half = 0.5 * (inside + outside);
-            let mut prev = (-0.5 * r, inside);
-            let mut s = -0.5 * r + 0.125;
-            let mut found = None;
-            while s <= 3.0 {
-                let Some(v) = sample(s) else { break };
-                if prev.1 < half && v >= half {
-                    found = Some(prev.0 + (half - prev.1) / (v - prev.1).max(1e-9) * (s - prev.0));
-                    break;
-                }
-                prev = (s, v);
-                s += 0.125;
-            }
-            if let Some(e) = found {
-                offsets.push(e);
-            }
+            })
+            .collect();
+        let Some(rim) = rim else { continue };
+        if let Some(esf) = edge::spread_profile(bgr, w, h, &rim, |_, _, _| false) {
+            pooled.add(&esf);
+            markers += 1;
         }
     }
-    if offsets.len() < 16 {
+    if markers < 2 {
         return Ok(None);
     }
-    offsets.sort_by(|a, b| a.total_cmp(b));
-    let mid = offsets.len() / 2;
-    Ok(Some(offsets[mid]))
+    Ok(pooled.profile().and_then(StepResponse::from_values))
+}
+
+/// [`step_response`], or the ideal camera's with a warning in `warnings` when the markers
+/// give none.
+pub fn step_response_or_ideal(
+    frame: &Mat,
+    c: &Calibration,
+    view: &TableView,
+    warnings: &mut Vec<String>,
+) -> Result<StepResponse, CalibrateError> {
+    Ok(match step_response(frame, c, view)? {
+        Some(g) => g,
+        None => {
+            warnings.push(
+                "no clean marker edge to measure how the camera spreads edges: outlines assume an ideal camera"
+                    .into(),
+            );
+            StepResponse::ideal()
+        }
+    })
 }
 
 /// The view from a calibration file's correspondences, checked against the markers found in

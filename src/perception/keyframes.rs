@@ -264,11 +264,18 @@ pub fn planned_extent(r: Rest, xy: &[[f64; 2]], p: &KeyframeParams) -> Rest {
 }
 
 /// The stretch around a rest where the hand stays within `radius` of its mean position
-/// (iterated from the rest's middle); zero-length stops stay as they are.
+/// (iterated from the rest's middle); zero-length stops stay as they are. A rest that reaches
+/// the start or the end of the video keeps that end: the hand is at rest there by the speed,
+/// and a drift of the size of its tremor over many frames must not cut the rest short (its
+/// middle would move by half the cut).
 pub fn still_extent(r: Rest, xy: &[[f64; 2]], radius: f64) -> Rest {
     if r.start == r.end || xy.is_empty() {
         return r;
     }
+    let pin = |out: Rest| Rest {
+        start: if r.start == 0 { 0 } else { out.start },
+        end: if r.end + 1 >= xy.len() { r.end } else { out.end },
+    };
     let mut cur = r;
     for _ in 0..4 {
         let n = (cur.end - cur.start + 1) as f64;
@@ -287,7 +294,7 @@ pub fn still_extent(r: Rest, xy: &[[f64; 2]], radius: f64) -> Rest {
         while e + 1 < xy.len() && near(e + 1) {
             e += 1;
         }
-        let next = Rest { start: s, end: e };
+        let next = pin(Rest { start: s, end: e });
         if next == cur {
             break;
         }
@@ -377,6 +384,20 @@ mod tests {
         for (f, t) in k.frames.iter().zip(&truth) {
             assert!(f.abs_diff(*t) <= 2, "{:?} vs {:?}", k.frames, truth);
         }
+    }
+
+    #[test]
+    fn a_rest_until_the_end_keeps_its_end_despite_a_slow_drift() {
+        // Moving until frame 30, then still to the end (frame 59) but drifting 1.5 mm.
+        let mut xy = min_jerk([0.1, 0.1], [0.3, 0.2], 31);
+        for i in 1..30 {
+            xy.push([0.3 + 0.0015 * i as f64 / 29.0, 0.2]);
+        }
+        let r = still_extent(Rest { start: 31, end: 59 }, &xy, 0.0007);
+        assert_eq!(r.end, 59, "{r:?}");
+        let kf = detect(&xy, 30.0, &KeyframeParams::default());
+        let last = *kf.frames.last().unwrap();
+        assert!((43..=47).contains(&last), "last key-frame {last}, rests {:?}", kf.rests);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Subconceptual Area, perception (paper §2.1): calibration, hand tracking, key-frames and
 //! superellipse objects from the pixels of a calibrated camera.
 //!
-//! The pure-math parts build without OpenCV: [`fit`] (robust superellipse fitting),
+//! The pure-math parts build without OpenCV: [`fit`] (robust superellipse fitting), [`edge`] (sub-pixel edges),
 //! [`keyframes`] (zero-phase filtering and zero-velocity detection), [`bridge`] (gaps in the
 //! hand track), [`moments`], [`identity`] (stable `ps` ids) and the [`observation`] JSON. The
 //! pixel work is behind the `vision` feature: [`calibrate`], [`hand`], [`objects`] and
@@ -9,6 +9,7 @@
 
 pub mod bridge;
 pub mod contour;
+pub mod edge;
 pub mod fit;
 pub mod hand_model;
 pub mod identity;

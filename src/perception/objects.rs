@@ -10,12 +10,14 @@
 //! lighting of the scene sets them.
 //!
 //! **Edges to a fraction of a pixel.** The contour from `findContours` runs through the
-//! centres of the outermost object pixels; each point is moved along its outward normal to
-//! where the colour profile crosses halfway between the object's and the table's colour
-//! (bilinear samples, ±2.5 px). With hard edges that is half a pixel out, with anti-aliased
-//! or blurred edges the true sub-pixel edge. The points are then mapped to the table and the
-//! superellipse is fitted there (Levenberg–Marquardt, [`super::fit`]); contour points next to
-//! the hand or the image border are left out of the fit (occlusion).
+//! centres of the outermost object pixels; each point moves to its halfway crossing
+//! ([`super::edge::halfway_crossings`]), the points are mapped to the table and a
+//! superellipse is fitted there (Levenberg–Marquardt, [`super::fit`]). Around that first
+//! outline the object's edge spread function is measured and fitted with the camera's step
+//! response and a possibly shaded rim ([`super::edge`]); the points move out to the outer
+//! edge it finds and are fitted again. Contour points next to the hand or the image border
+//! are left out of the fits, and the hand's and other objects' pixels out of the edge
+//! profile (occlusion).
 
 use opencv::core::{self, Mat, Point, Scalar, Vector};
 use opencv::imgproc;
@@ -23,6 +25,7 @@ use opencv::prelude::*;
 
 use super::calibrate::TableView;
 use super::contour::outward_normals;
+use super::edge::{fit_rim, halfway_crossings, spread_profile, StepResponse};
 use super::fit::fit_contour_masked;
 use super::hand::SkinThresholds;
 use crate::scene::{Hsv, Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
@@ -65,9 +68,9 @@ pub struct SceneContext {
     /// 255 where objects may be: inside the table, off the markers.
     table_mask: Mat,
     params: ObjectParams,
-    /// How far this camera's edges lie outside the true outlines, pixels (see
-    /// [`super::calibrate::edge_bias`]); contours are moved back by it.
-    pub edge_bias_px: f64,
+    /// How this camera spreads edges (see [`super::calibrate::step_response`]); the ideal
+    /// camera's until measured.
+    pub step: StepResponse,
 }
 
 impl SceneContext {
@@ -103,7 +106,7 @@ impl SceneContext {
             let polys: Vector<Vector<Point>> = Vector::from_iter([disc]);
             imgproc::fill_poly_def(&mut mask, &polys, Scalar::all(0.0))?;
         }
-        Ok(SceneContext { view, table_mask: mask, params, edge_bias_px: 0.0 })
+        Ok(SceneContext { view, table_mask: mask, params, step: StepResponse::ideal() })
     }
 
     /// The camera view.
@@ -151,70 +154,6 @@ fn percentile(v: &mut [u8], q: f64) -> f64 {
     }
     let k = ((v.len() - 1) as f64 * q).round() as usize;
     *v.select_nth_unstable(k).1 as f64
-}
-
-/// Bilinear sample of a BGR image (continuous, 3 bytes per pixel) at (x, y), pixels.
-fn sample(bgr: &[u8], w: usize, h: usize, x: f64, y: f64) -> Option<[f64; 3]> {
-    if !(x >= 0.0 && y >= 0.0 && x <= (w - 1) as f64 && y <= (h - 1) as f64) {
-        return None;
-    }
-    let (x0, y0) = (x.floor() as usize, y.floor() as usize);
-    let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
-    let (fx, fy) = (x - x0 as f64, y - y0 as f64);
-    let mut out = [0.0; 3];
-    for (k, o) in out.iter_mut().enumerate() {
-        let p = |xx: usize, yy: usize| bgr[3 * (yy * w + xx) + k] as f64;
-        *o = (1.0 - fy) * ((1.0 - fx) * p(x0, y0) + fx * p(x1, y0))
-            + fy * ((1.0 - fx) * p(x0, y1) + fx * p(x1, y1));
-    }
-    Some(out)
-}
-
-/// Moves contour points (pixel centres of the outermost object pixels) to the sub-pixel edge:
-/// along the outward normal, where the colour crosses halfway from inside to outside, less
-/// the camera's edge spread `bias` (pixels).
-pub fn refine_edges(
-    bgr: &[u8],
-    w: usize,
-    h: usize,
-    contour: &[[f64; 2]],
-    bias: f64,
-) -> Vec<[f64; 2]> {
-    let normals = outward_normals(contour, 2);
-    contour
-        .iter()
-        .zip(&normals)
-        .map(|(p, n)| {
-            let at = |s: f64| sample(bgr, w, h, p[0] + s * n[0], p[1] + s * n[1]);
-            let fallback = [p[0] + (0.5 - bias) * n[0], p[1] + (0.5 - bias) * n[1]];
-            let (Some(cin), Some(cout)) = (at(-2.5), at(3.5)) else { return fallback };
-            let d = [cin[0] - cout[0], cin[1] - cout[1], cin[2] - cout[2]];
-            let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            if dd < 400.0 {
-                return fallback; // too little contrast to locate the edge
-            }
-            // Fraction of "inside colour" along the profile, from −1 to +2.5 px.
-            let frac = |s: f64| {
-                at(s).map(|c| {
-                    ((c[0] - cout[0]) * d[0] + (c[1] - cout[1]) * d[1] + (c[2] - cout[2]) * d[2])
-                        / dd
-                })
-            };
-            let mut prev = (-2.0, frac(-2.0).unwrap_or(1.0));
-            let mut s = -1.75;
-            while s <= 3.5 + 1e-9 {
-                let Some(f) = frac(s) else { break };
-                if prev.1 >= 0.5 && f < 0.5 {
-                    let t = (prev.1 - 0.5) / (prev.1 - f).max(1e-12);
-                    let e = prev.0 + t * (s - prev.0) - bias;
-                    return [p[0] + e * n[0], p[1] + e * n[1]];
-                }
-                prev = (s, f);
-                s += 0.25;
-            }
-            fallback
-        })
-        .collect()
 }
 
 /// Finds and fits the objects in a BGR frame. `skin` masks the teacher's hand (the sleeve's
@@ -347,6 +286,11 @@ pub fn detect_with_arm(
     )?;
     let bgr = frame.data_bytes()?;
     let arm_b = arm_grown.data_bytes()?;
+    // What is not table: object candidates (any object, this one too: its own pixels never
+    // lie 1.5 px outside its outline) and the arm.
+    let mut not_table_m = Mat::default();
+    core::bitwise_or_def(&cand2, &arm_grown, &mut not_table_m)?;
+    let not_table = not_table_m.data_bytes()?;
     let (wu, hu) = (w as usize, h as usize);
     // Objects of different colours that touch (one just placed next to another) make one
     // blob: split it by colour first.
@@ -387,22 +331,45 @@ pub fn detect_with_arm(
                 near
             })
             .collect();
-        let refined = refine_edges(bgr, wu, hu, &px, ctx.edge_bias_px);
-        let mapped: Vec<Option<[f64; 2]>> = refined.iter().map(|p| ctx.view.to_table(*p)).collect();
-        if mapped.iter().any(|p| p.is_none()) {
-            continue;
-        }
-        let mapped: Vec<[f64; 2]> = mapped.into_iter().flatten().collect();
         let visible: Vec<bool> = hidden.iter().map(|h| !h).collect();
+        let halfway = halfway_crossings(bgr, wu, hu, &px);
+        let to_table = |pts: &[[f64; 2]]| -> Option<Vec<[f64; 2]>> {
+            pts.iter().map(|p| ctx.view.to_table(*p)).collect()
+        };
+        let Some(mapped) = to_table(&halfway) else { continue };
         let nvis = visible.iter().filter(|v| **v).count();
         let occluded = nvis < visible.len();
-        let fit = match fit_contour_masked(&mapped, Some(&visible)) {
+        let first = match fit_contour_masked(&mapped, Some(&visible)) {
             Ok(f) => f,
             Err(e) => {
                 warnings
                     .push(format!("object near ({:.3}, {:.3}) m not fitted: {e}", mom.cx, mom.cy));
                 continue;
             }
+        };
+        // The edge as this camera and the object's rim make it, measured around the first
+        // outline; the halfway points move out by where its outer edge lies, and are fitted
+        // again.
+        let around: Option<Vec<[f64; 2]>> =
+            first.shape.outline(256).iter().map(|p| ctx.view.to_image(*p)).collect();
+        let skip = |x: usize, y: usize, t: f64| {
+            let i = y * wu + x;
+            arm_b[i] != 0 || (t > 1.0 && not_table[i] != 0)
+        };
+        let shift = around
+            .and_then(|o| spread_profile(bgr, wu, hu, &o, skip))
+            .and_then(|esf| esf.profile())
+            .and_then(|esf| fit_rim(&esf, &ctx.step))
+            .map_or(-ctx.step.half_point(), |r| r.outer);
+        let normals = outward_normals(&px, 2);
+        let moved: Vec<[f64; 2]> = halfway
+            .iter()
+            .zip(&normals)
+            .map(|(p, n)| [p[0] + shift * n[0], p[1] + shift * n[1]])
+            .collect();
+        let fit = match to_table(&moved).map(|m| fit_contour_masked(&m, Some(&visible))) {
+            Some(Ok(f)) => f,
+            _ => first,
         };
         let colour = mean_colour(frame, &c, w, h)?;
         let s = fit.shape;

@@ -10,7 +10,7 @@ use opencv::prelude::*;
 use opencv::{imgcodecs, videoio};
 
 use super::bridge::bridge;
-use super::calibrate::{edge_bias, view_from_frame, CalibrateError, TableView};
+use super::calibrate::{step_response_or_ideal, view_from_frame, CalibrateError, TableView};
 use super::hand::{HandTracker, HandView, SkinThresholds};
 use super::identity::{assign_ids, colour_distance, id_number, position_distance};
 use super::keyframes::{self, KeyframeParams};
@@ -255,7 +255,7 @@ pub fn observe_with(
         &calib.table_points,
         opts.objects,
     )?;
-    ctx.edge_bias_px = edge_bias_or_warn(&first, calib, &view, &mut warnings)?;
+    ctx.step = step_response_or_ideal(&first, calib, &view, &mut warnings)?;
     let mut per_kf: Vec<Vec<Detected>> = Vec::new();
     let mut arms: Vec<Option<Mat>> = Vec::new();
     for &k in &keyframes {
@@ -297,31 +297,6 @@ pub fn observe_with(
                 / (seconds - waited.as_secs_f64() - first_decode.as_secs_f64()).max(1e-9),
         },
         warnings,
-    })
-}
-
-/// The edge spread measured on the markers, 0 with a warning when they give none.
-fn edge_bias_or_warn(
-    frame: &Mat,
-    calib: &Calibration,
-    view: &TableView,
-    warnings: &mut Vec<String>,
-) -> Result<f64, PerceptionError> {
-    Ok(match edge_bias(frame, calib, view)? {
-        Some(b) if b.abs() <= 2.0 => b,
-        Some(b) => {
-            warnings.push(format!(
-                "edge spread measured on the markers is {b:.2} px, implausible: not corrected"
-            ));
-            0.0
-        }
-        None => {
-            warnings.push(
-                "no clean marker edge to measure the camera's edge spread: outlines not corrected"
-                    .into(),
-            );
-            0.0
-        }
     })
 }
 
@@ -529,7 +504,7 @@ pub fn perceive_scene_mat(
         &calib.table_points,
         ObjectParams::default(),
     )?;
-    ctx.edge_bias_px = edge_bias_or_warn(m, calib, &view, &mut warnings)?;
+    ctx.step = step_response_or_ideal(m, calib, &view, &mut warnings)?;
     let (dets, w) = objects::detect(m, &ctx, &SkinThresholds::default())?;
     warnings.extend(w);
     let mut objs = vec![dets.into_iter().map(|d| d.object).collect::<Vec<_>>()];

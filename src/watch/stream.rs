@@ -12,7 +12,7 @@ use super::settle::{HandState, SettleDetector, Settled};
 use super::source::{Frame, Next, Source};
 use super::track::{SceneTracker, SnapshotObjects};
 use super::{OnSettled, Reaction, Snapshot, WatchError, WatchOptions};
-use crate::perception::calibrate::{edge_bias, view_from_frame, CalibrateError};
+use crate::perception::calibrate::{step_response_or_ideal, view_from_frame, CalibrateError};
 use crate::perception::hand::HandTracker;
 use crate::perception::objects::{self, SceneContext};
 use crate::scene::{Calibration, Scene, SceneObject, SCHEMA_VERSION};
@@ -57,18 +57,7 @@ impl Watcher {
             &calib.table_points,
             opts.objects,
         )?;
-        ctx.edge_bias_px = match edge_bias(first, calib, &view)? {
-            Some(b) if b.abs() <= 2.0 => b,
-            other => {
-                setup_warnings.push(match other {
-                    Some(b) => format!(
-                        "edge spread measured on the markers is {b:.2} px, implausible: outlines not corrected"
-                    ),
-                    None => "no clean marker edge to measure the camera's edge spread: outlines not corrected".into(),
-                });
-                0.0
-            }
-        };
+        ctx.step = step_response_or_ideal(first, calib, &view, &mut setup_warnings)?;
         Ok(Watcher {
             calib: calib.clone(),
             fps,
