@@ -99,7 +99,8 @@ fn main() {
                         se.radial_distance(q[0], q[1]) / view.metres_per_pixel(q)
                     })
                     .collect();
-                let r = mimesis::perception::edge::halfway_crossings(bgr, 640, 480, &px);
+                let normals = mimesis::perception::contour::outward_normals(&px, 2);
+                let r = mimesis::perception::edge::halfway_crossings(bgr, 640, 480, &px, &normals);
                 let d: Vec<f64> = r
                     .iter()
                     .map(|p| {

@@ -33,8 +33,6 @@
 //! away, enter an ESF: near a corner a pixel's coverage no longer follows its distance, and
 //! across another object's edge or the hand the profile is not this edge's.
 
-use super::contour::outward_normals;
-
 /// Bilinear sample of a BGR image (continuous, 3 bytes per pixel) at (x, y), pixels (pixel
 /// centres at integers). `None` outside the image.
 pub fn sample_bgr(bgr: &[u8], w: usize, h: usize, x: f64, y: f64) -> Option<[f64; 3]> {
@@ -189,17 +187,24 @@ pub fn halfway_crossing(frac: impl Fn(f64) -> Option<f64>) -> Option<f64> {
     None
 }
 
-/// Moves contour points (pixel centres of the outermost object pixels, either orientation)
-/// to their halfway crossings along the outward normal; points without enough contrast
-/// across the edge (or whose profile leaves the image) are put half a pixel out.
-pub fn halfway_crossings(bgr: &[u8], w: usize, h: usize, contour: &[[f64; 2]]) -> Vec<[f64; 2]> {
-    let normals = outward_normals(contour, 2);
+/// Moves contour points (pixel centres of the outermost object pixels) to their halfway
+/// crossings along their outward unit `normals` (e.g.
+/// [`super::contour::outward_normals`] with k = 2);
+/// points without enough contrast across the edge (or whose profile leaves the image) are put
+/// half a pixel out.
+pub fn halfway_crossings(
+    bgr: &[u8],
+    w: usize,
+    h: usize,
+    contour: &[[f64; 2]],
+    normals: &[[f64; 2]],
+) -> Vec<[f64; 2]> {
     let at = |p: &[f64; 2], n: &[f64; 2], s: f64| {
         sample_bgr(bgr, w, h, p[0] + s * n[0], p[1] + s * n[1])
     };
     contour
         .iter()
-        .zip(&normals)
+        .zip(normals)
         .map(|(p, n)| {
             let e = (|| {
                 let (cin, cout) = (at(p, n, -2.5)?, at(p, n, 3.5)?);
@@ -633,7 +638,8 @@ mod tests {
                 }
             })
             .collect();
-        let pts = halfway_crossings(&img, 80, 80, &contour);
+        let normals = crate::perception::contour::outward_normals(&contour, 2);
+        let pts = halfway_crossings(&img, 80, 80, &contour, &normals);
         let mean: f64 =
             pts.iter().map(|p| (p[0] - cx).hypot(p[1] - cy) - r).sum::<f64>() / pts.len() as f64;
         assert!(mean.abs() < 0.1, "mean radial error {mean:.3} px");

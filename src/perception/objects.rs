@@ -332,7 +332,8 @@ pub fn detect_with_arm(
             })
             .collect();
         let visible: Vec<bool> = hidden.iter().map(|h| !h).collect();
-        let halfway = halfway_crossings(bgr, wu, hu, &px);
+        let normals = outward_normals(&px, 2);
+        let halfway = halfway_crossings(bgr, wu, hu, &px, &normals);
         let to_table = |pts: &[[f64; 2]]| -> Option<Vec<[f64; 2]>> {
             pts.iter().map(|p| ctx.view.to_table(*p)).collect()
         };
@@ -361,7 +362,6 @@ pub fn detect_with_arm(
             .and_then(|esf| esf.profile())
             .and_then(|esf| fit_rim(&esf, &ctx.step))
             .map_or(-ctx.step.half_point(), |r| r.outer);
-        let normals = outward_normals(&px, 2);
         let moved: Vec<[f64; 2]> = halfway
             .iter()
             .zip(&normals)
