@@ -107,16 +107,43 @@ pub fn fit_contour_masked(contour: &[[f64; 2]], visible: Option<&[bool]>) -> Res
         return Err(FitError::TooFewPoints { found: used.len(), needed: MIN_POINTS });
     }
     let mom = PolygonMoments::of(contour).ok_or(FitError::NoArea { points: contour.len() })?;
-    let starts = initial_guesses(contour, &mom);
-    let mut best: Option<(f64, Fit)> = None;
-    for s in starts {
-        let (fit, cost) = levenberg_marquardt(&used, s);
-        if best.as_ref().map_or(true, |(c, _)| cost < *c) {
-            best = Some((cost, fit));
+    let fits: Vec<(Fit, f64)> =
+        initial_guesses(contour, &mom).into_iter().map(|s| levenberg_marquardt(&used, s)).collect();
+    let best = fits.iter().min_by(|a, b| a.1.total_cmp(&b.1)).expect("at least one start");
+    // A squarish outline fitted with a very large m is a sharp-cornered square, which is the
+    // outline of an m = 1 diamond turned by π/4: one shape, two parametrisations. The
+    // square's large m wins only by rounding its corners as the pixels round the diamond's,
+    // so the diamond's is the canonical one, refitted from the square (else a diamond's
+    // concept would depend on how its corners fell on the pixel grid). The cost bound only
+    // guards against a diamond fit that failed.
+    let squarish = |f: &Fit| f.shape.a < SAME_SIDES * f.shape.b;
+    if squarish(&best.0) && best.0.shape.m > SHARP_SQUARE_M {
+        let s = best.0.shape;
+        let start = Superellipse {
+            a: s.a * std::f64::consts::SQRT_2,
+            b: s.b * std::f64::consts::SQRT_2,
+            m: 1.0,
+            theta: s.theta + std::f64::consts::FRAC_PI_4,
+            ..s
+        };
+        let (f, c) = levenberg_marquardt(&used, start);
+        if squarish(&f) && f.shape.m < DIAMOND_M && c <= DIAMOND_COST * best.1 {
+            return Ok(f);
         }
     }
-    Ok(best.expect("at least one start").1)
+    Ok(best.0)
 }
+
+/// a/b below which an outline's sides count as equal (for [`SHARP_SQUARE_M`]).
+const SAME_SIDES: f64 = 1.1;
+/// m above which a squarish fit is a sharp-cornered square (the catalogue's squares have m up
+/// to 8).
+const SHARP_SQUARE_M: f64 = 10.0;
+/// m below which a squarish fit is a diamond.
+const DIAMOND_M: f64 = 1.6;
+/// How much more the diamond's fit may cost than the sharp square's and still be taken (it
+/// costs 2–5× on world outlines: it cannot round its corners).
+const DIAMOND_COST: f64 = 10.0;
 
 /// Initial guesses: from the principal axes, and for squarish outlines (no principal
 /// direction) from the minimal-area bounding box, also turned by π/4 (a square and an `m ≈ 1`
@@ -367,6 +394,28 @@ mod tests {
             );
             assert!((f.a - 0.03).abs() < 0.001 && (f.b - 0.03).abs() < 0.001);
         }
+    }
+
+    #[test]
+    fn a_diamond_with_rounded_corners_stays_a_diamond() {
+        // A diamond's outline whose corners the pixels rounded: a square of m ≈ 12 fits it a
+        // little better, but it is the diamond (m near 1, a = b, turned by π/4).
+        let d = Superellipse { a: 0.034, b: 0.034, m: 1.0, x: 0.4, y: 0.3, theta: 0.2 };
+        let pts: Vec<[f64; 2]> = d
+            .outline(400)
+            .into_iter()
+            .map(|p| {
+                // Pull points near the four corners inwards (rounding them by ≈ 0.6 mm).
+                let (u, v) = d.to_local(p[0], p[1]);
+                let c = (u.abs().max(v.abs()) / 0.034 - 0.9).max(0.0) / 0.1;
+                let k = 1.0 - 0.018 * c * c;
+                let (x, y) = d.to_frame(u * k, v * k);
+                [x, y]
+            })
+            .collect();
+        let f = fit_contour(&pts).unwrap();
+        assert!(f.shape.m < 1.6, "{:?}", f.shape);
+        assert!((f.shape.a - 0.034).abs() < 0.002, "{:?}", f.shape);
     }
 
     #[test]
