@@ -230,8 +230,9 @@ pub fn find_markers(
 
 /// The camera's step response ([`super::edge::StepResponse`]), measured on the calibration
 /// markers (black discs of known radius, placed by the homography): the edge spread function
-/// of their pixels, pooled ([`super::edge::spread_profile`] around each projected rim). Optics and renderers spread edges (OpenCV's anti-aliased `fillPoly` widens
-/// shapes by about 0.7 px); object outlines are corrected by this response. `None` when fewer
+/// of their pixels, pooled ([`super::edge::spread_profile`] around each projected rim).
+/// Optics and renderers spread edges (OpenCV's anti-aliased `fillPoly` widens shapes by about
+/// 0.7 px); object outlines are corrected by this response. `None` when fewer
 /// than two markers give a profile or their mean is not a plausible step.
 pub fn step_response(
     frame: &Mat,

@@ -98,6 +98,12 @@ impl StepResponse {
     /// An ideal camera: each pixel integrates the light over its square — the share of a unit
     /// square beyond a line at distance t from its centre, averaged over the line's direction.
     pub fn ideal() -> StepResponse {
+        // Computed once (≈ 1.6 M point tests): every scene context starts from it.
+        static IDEAL: std::sync::OnceLock<StepResponse> = std::sync::OnceLock::new();
+        IDEAL.get_or_init(Self::compute_ideal).clone()
+    }
+
+    fn compute_ideal() -> StepResponse {
         const DIRS: usize = 32;
         const SUB: usize = 32;
         let values = grid()
@@ -106,9 +112,8 @@ impl StepResponse {
                 for k in 0..DIRS {
                     let a = std::f64::consts::FRAC_PI_2 * (k as f64 + 0.5) / DIRS as f64;
                     let (c, s) = (a.cos(), a.sin());
-                    // The edge is the line u·(c, s) = t through the square's frame; inside is
-                    // u·(c, s) > t... measured from the pixel centre: a point q of the square
-                    // is inside the object when q·(c, s) < −t.
+                    // The pixel's centre lies t outside an edge of normal (c, s): a point q of
+                    // the pixel (from its centre) is inside the object when q·(c, s) < −t.
                     let mut inside = 0usize;
                     for i in 0..SUB {
                         for j in 0..SUB {
