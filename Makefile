@@ -27,12 +27,12 @@ demo: build
 
 # Numeric code is 50-70x slower in debug, so the suite runs in release.
 test: deps
-	$(CARGO) test --release
+	$(CARGO) test --release --workspace
 
 bench: deps
 	$(CARGO) bench
 
 lint: deps
 	$(CARGO) fmt --check
-	$(CARGO) clippy --all-targets -- -D warnings
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	$(CARGO) check --no-default-features

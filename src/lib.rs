@@ -19,16 +19,15 @@
 //! its origin at a table corner, x along the long side, y across, z up, θ from +x towards +y.
 
 pub mod cli;
-pub mod concepts;
 #[cfg(feature = "vision")]
 pub mod demo;
-pub mod geom;
-pub mod imitation;
-pub mod kb;
-pub mod logic;
-pub mod motor;
-pub mod perception;
-pub mod report;
-pub mod scene;
-pub mod watch;
-pub mod world;
+
+pub use mimesis_concepts as concepts;
+pub use mimesis_core::{catalog, geom, kb, scene};
+pub use mimesis_imitation as imitation;
+pub use mimesis_logic as logic;
+pub use mimesis_motor as motor;
+pub use mimesis_perception as perception;
+pub use mimesis_report as report;
+pub use mimesis_watch as watch;
+pub use mimesis_world as world;

@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
+use mimesis::catalog::COLORS;
 use mimesis::concepts::synthetic::teacher_reaches;
 use mimesis::concepts::{
     objects_to_csv, parse_objects_csv, parse_trajectory_csv, sample_objects, PerceptionNoise,
 };
-use mimesis::world::catalog::COLORS;
 use proptest::prelude::*;
 
 fn valid_trajectories() -> String {

@@ -1,12 +1,12 @@
 //! Perceptual concepts: accuracy on held-out objects with perception-like noise, untrained
 //! colours come out unknown, hue wraps, shape is independent of size and orientation.
 
+use mimesis::catalog::{COLORS, UNTRAINED_COLORS};
 use mimesis::concepts::{
     catalog_training_set, color_coords, learn_perceptual, perceptual::color_domain, sample_objects,
     shape_coords, PerceptionNoise, UNKNOWN,
 };
 use mimesis::scene::{Hsv, Shape};
-use mimesis::world::catalog::{COLORS, UNTRAINED_COLORS};
 
 #[test]
 fn held_out_objects_get_their_colour_and_shape() {

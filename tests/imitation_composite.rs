@@ -15,11 +15,11 @@
 use std::path::{Path, PathBuf};
 
 use mimesis::imitation::execute::{Decision, Imitator};
-use mimesis::imitation::eyes::SimEyes;
 use mimesis::imitation::learn::observed_steps;
 use mimesis::imitation::steps::associate;
 use mimesis::scene::{Calibration, SceneObject};
 use mimesis::world::arm::SimArm;
+use mimesis::world::sim::eyes::SimEyes;
 use mimesis::world::{generate_task_scene, task, Demo, Difficulty, Truth};
 
 mod support;

@@ -128,7 +128,7 @@ fn a_step_that_did_not_have_its_effect_stops_the_rest() {
 #[cfg(feature = "vision")]
 #[test]
 fn a_composite_runs_step_by_step_looking_again_after_each_step() {
-    use mimesis::imitation::eyes::SimEyes;
+    use mimesis::world::sim::eyes::SimEyes;
     let kb = kb_with_task("bins", BIN_RULES);
     let im = imitator(kb.path());
     let spec = task("place_next_to").unwrap();

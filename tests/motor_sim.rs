@@ -1,11 +1,11 @@
 //! End to end on the simulated arm: random scenes, random pick-and-place tasks anywhere on the
 //! table, table pose → planner → trajectory → `Arm::execute` → final scene.
 
+use mimesis::catalog::{COLORS, SHAPES};
 use mimesis::geom::angle_diff_mod;
 use mimesis::motor::{plan_pick_and_place, Arm, Robot, SamplingParams};
 use mimesis::scene::{Pose, Scene, SceneObject};
 use mimesis::world::arm::SimArm;
-use mimesis::world::catalog::{COLORS, SHAPES};
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;
 

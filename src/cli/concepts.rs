@@ -7,6 +7,7 @@ use serde::Serialize;
 use serde_json::json;
 
 use super::{CliError, CliResult};
+use crate::catalog::{COLORS, UNTRAINED_COLORS};
 use crate::concepts::synthetic::{recorded, teacher_reaches, world_like_reaches, Recording};
 use crate::concepts::{
     build_default_kb, learn_domain, objects_to_csv, plot_action_space, read_objects_csv,
@@ -14,7 +15,6 @@ use crate::concepts::{
     DefaultKbParams, Knowledge, PerceptionNoise, PerceptualSpace, SomParams, COLOR, SHAPE, UNKNOWN,
 };
 use crate::scene::{Scene, SCHEMA_VERSION};
-use crate::world::catalog::{COLORS, UNTRAINED_COLORS};
 
 /// Perceptual concepts (colour, shape): train, classify, list, inspect, sample.
 #[derive(Debug, clap::Args)]

@@ -5,7 +5,6 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::imitate::imitate_in_sim;
 use super::{CliError, CliResult};
 use crate::imitation::execute::Imitator;
 use crate::scene::{Calibration, Scene};
@@ -16,6 +15,7 @@ use crate::watch::{
     watch, EndReason, Event, OnSettled, Reaction, SettleParams, Snapshot, WatchError, WatchOptions,
     DEFAULT_IDLE_TIMEOUT,
 };
+use crate::world::sim::imitate_in_sim;
 
 /// Arguments of `mimesis watch`.
 #[derive(Debug, clap::Args)]
@@ -140,7 +140,7 @@ fn execute(im: &Imitator, fired: &FiredEvent, scene: &Scene, dir: &Path, video: 
             status: ExecutionStatus::Error,
             binding: Default::default(),
             plan: Vec::new(),
-            message: Some(e.message),
+            message: Some(e.to_string()),
             dir: dir.display().to_string(),
         },
     }

@@ -87,7 +87,7 @@ pub enum DemoError {
     Plot(#[from] crate::report::PlotError),
     /// The simulated imitation could not be run or written.
     #[error("{0}")]
-    Run(String),
+    Run(#[from] crate::world::sim::SimError),
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> DemoError + '_ {
@@ -170,8 +170,8 @@ fn imitate_in(
 ) -> Result<(Outcome, Vec<PathBuf>), DemoError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     scene.save(&dir.join("scene.json")).map_err(io(dir))?;
-    let run = crate::cli::imitate::imitate_in_sim(im, task, scene, dir, video)
-        .map_err(|e| DemoError::Run(e.message))?;
+    let run =
+        crate::world::sim::imitate_in_sim(im, task, scene, dir, video).map_err(DemoError::Run)?;
     Ok((run.outcome, run.files.stills))
 }
 

@@ -319,8 +319,8 @@ pub(super) fn run(
         let rdir = dir.join("step-already-done");
         std::fs::create_dir_all(&rdir).map_err(io(&rdir))?;
         scene.save(&rdir.join("scene.json")).map_err(io(&rdir))?;
-        let run = crate::cli::imitate::imitate_in_sim(&im, LEARNED_COMPOSITE, &scene, &rdir, false)
-            .map_err(|e| DemoError::Run(e.message))?;
+        let run = crate::world::sim::imitate_in_sim(&im, LEARNED_COMPOSITE, &scene, &rdir, false)
+            .map_err(DemoError::Run)?;
         let failed = run.cannot.as_ref().and_then(|c| c.failed_step.as_deref());
         let message = run
             .outcome

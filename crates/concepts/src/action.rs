@@ -1,0 +1,543 @@
+//! The Action Space (paper eq. 5–7): simple motions as points of their PCA coefficients,
+//! clustered into named action primitives, and new trajectories generated from them.
+//!
+//! A motion `[x(t), y(t), θ(t)]` is taken relative to its start, resampled at `samples`
+//! instants of normalised time and scaled: positions (x and y share one scale, so the
+//! geometry of a 2-D path is kept) by the RMS displacement over the training motions, θ by its
+//! own RMS. The units of a recording (pixels, millimetres, degrees) therefore cancel out, and
+//! neither positions nor angles dominate the PCA because of their units. PCA (linfa-reduction)
+//! of the stacked channels gives `k` basis functions φᵢ(τ); a motion is the point `c` of its
+//! `k` projection coefficients. Each label's points form one or more convex regions (k-means
+//! within the label when one region does not cover its motions); a motion is classified by the
+//! region it falls in, or rejected as unknown.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use linfa::traits::Fit;
+use linfa::DatasetBase;
+use linfa_reduction::Pca;
+use nalgebra::{DMatrix, DVector};
+use ndarray::Array2;
+use serde::{Deserialize, Serialize};
+
+use super::cluster::kmeans;
+use super::motion::{channel_names, CHANNELS};
+use super::som::{Som, SomParams};
+use super::{
+    Concept, ConceptError, ConceptSet, Domain, Judgement, Member, Motion, MotionSet, RegionParams,
+    ACTION,
+};
+use mimesis_core::scene::SCHEMA_VERSION;
+
+/// How the Action Space is trained.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActionParams {
+    /// Number of principal components (the paper's k = 6).
+    pub k: usize,
+    /// Resampled length of every motion (instants of normalised time).
+    pub samples: usize,
+    /// Most regions one label may be split into.
+    pub max_regions_per_label: usize,
+    /// A label is split while fewer than this fraction of its training motions fall in its
+    /// regions.
+    pub target_fit: f64,
+    /// Fewest training motions per region.
+    pub min_region_members: usize,
+    /// How regions are fitted (in scaled coefficient units).
+    pub region: RegionParams,
+    /// The self-organising map drawn beside k-means (`None`: no map).
+    pub som: Option<SomParams>,
+    /// Seed of k-means and the SOM.
+    pub seed: u64,
+    /// The residual limit as a multiple of the training residuals' 99th percentile.
+    pub residual_factor: f64,
+}
+
+impl Default for ActionParams {
+    fn default() -> Self {
+        ActionParams {
+            k: 6,
+            samples: 32,
+            max_regions_per_label: 4,
+            target_fit: 0.99,
+            min_region_members: 30,
+            region: RegionParams { coverage: 0.9999, shrinkage: 0.2, floor: 0.02 },
+            som: Some(SomParams::default()),
+            seed: 1,
+            residual_factor: 3.0,
+        }
+    }
+}
+
+/// A trained Action Space, stored as `kb/actions.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActionSpace {
+    /// Schema version (1).
+    pub version: u32,
+    /// The channels it was trained on, from `x`, `y`, `theta`.
+    pub channels: Vec<String>,
+    /// Resampled length of a motion.
+    pub samples: usize,
+    /// Scale of each channel `x, y, θ` in the data's units (x and y share theirs).
+    pub scales: [f64; 3],
+    /// Mean trajectory (scaled), channel after channel, `samples` values each.
+    pub mean: Vec<f64>,
+    /// The k basis functions φᵢ (scaled), each laid out like `mean`.
+    pub components: Vec<Vec<f64>>,
+    /// Fraction of the total variance of the training motions carried by each component.
+    pub explained_variance: Vec<f64>,
+    /// The action primitives: regions in the `action` domain (`c1` … `ck`).
+    pub concepts: ConceptSet,
+    /// Rejection off the subspace: a motion whose RMS reconstruction residual (scaled units
+    /// per feature) exceeds this is unknown whatever its coefficients — the basis cannot
+    /// express it (e.g. a circle among reaches). `residual_factor` × the 99th percentile of
+    /// the training residuals.
+    pub residual_limit: f64,
+    /// The self-organising map of the training points, if trained.
+    pub som: Option<Som>,
+    /// The parameters it was trained with.
+    pub params: ActionParams,
+}
+
+/// A generated trajectory: `samples` configurations `[x, y, θ]` at evenly spaced normalised
+/// times, in the units of the training data, from the start to the end configuration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Generated {
+    /// The primitive used.
+    pub primitive: String,
+    /// The region (index in `concepts.concepts`) whose prototype was followed.
+    pub region: usize,
+    /// The coefficients solved for.
+    pub coefficients: Vec<f64>,
+    /// Their typicality for the primitive's region.
+    pub typicality: f64,
+    /// The path, `[x, y, θ]` per instant (absent channels stay at the start value).
+    pub path: Vec<[f64; 3]>,
+}
+
+fn present(channels: &[String]) -> [bool; 3] {
+    let mut p = [false; 3];
+    for (c, name) in CHANNELS.iter().enumerate() {
+        p[c] = channels.iter().any(|n| n == name);
+    }
+    p
+}
+
+impl ActionSpace {
+    /// Trains PCA, the regions and the SOM on a set of motions. Unlabelled motions (empty
+    /// label) shape the basis but form no region.
+    pub fn train(set: &MotionSet, params: &ActionParams) -> Result<ActionSpace, ConceptError> {
+        let n = set.motions.len();
+        let nch = set.channels.iter().filter(|p| **p).count();
+        let f = nch * params.samples;
+        if params.samples < 2 {
+            return Err(ConceptError::BadParameter("samples must be at least 2".into()));
+        }
+        if params.k == 0 || params.k > f {
+            return Err(ConceptError::BadParameter(format!(
+                "k = {} must be between 1 and the {f} features of a motion ({nch} channel(s) × {} samples)",
+                params.k, params.samples
+            )));
+        }
+        if n <= params.k {
+            return Err(ConceptError::TooFewExamples {
+                what: format!("PCA with k = {}", params.k),
+                found: n,
+                needed: params.k + 1,
+            });
+        }
+        let resampled: Vec<[Vec<f64>; 3]> =
+            set.motions.iter().map(|m| m.resample(params.samples)).collect();
+        // Scales: RMS over all training samples, x and y pooled.
+        let rms = |chs: &[usize]| {
+            let (mut s, mut c) = (0.0, 0usize);
+            for r in &resampled {
+                for &ch in chs {
+                    s += r[ch].iter().map(|v| v * v).sum::<f64>();
+                    c += r[ch].len();
+                }
+            }
+            let v = (s / c.max(1) as f64).sqrt();
+            if v > 0.0 && v.is_finite() {
+                v
+            } else {
+                1.0
+            }
+        };
+        let pos: Vec<usize> = (0..2).filter(|&c| set.channels[c]).collect();
+        let pos_scale = rms(&pos);
+        let th_scale = if set.channels[2] { rms(&[2]) } else { 1.0 };
+        let scales = [pos_scale, pos_scale, th_scale];
+        let mut x = Array2::<f64>::zeros((n, f));
+        for (i, r) in resampled.iter().enumerate() {
+            let row = stack(r, &set.channels, &scales, params.samples);
+            for (j, v) in row.into_iter().enumerate() {
+                x[(i, j)] = v;
+            }
+        }
+        let pca = Pca::params(params.k)
+            .fit(&DatasetBase::from(x.clone()))
+            .map_err(|e| ConceptError::Numeric { what: "PCA".into(), message: e.to_string() })?;
+        let got = pca.components().nrows();
+        if got != params.k {
+            return Err(ConceptError::BadParameter(format!(
+                "the motions span only {got} independent direction(s) of the Action Space; k = {} needs more varied motions or a smaller k",
+                params.k
+            )));
+        }
+        let mean = pca.mean().to_vec();
+        // A principal direction's sign is arbitrary, and the SVD's rounding (its kernels
+        // depend on the CPU's features) decides it: fix it (largest entry positive) so the
+        // same motions give the same Action Space on every machine.
+        let components: Vec<Vec<f64>> = pca
+            .components()
+            .outer_iter()
+            .map(|r| {
+                let big =
+                    r.iter().copied().fold(0.0_f64, |m, v| if v.abs() > m.abs() { v } else { m });
+                r.iter().map(|v| if big < 0.0 { -v } else { *v }).collect()
+            })
+            .collect();
+        let centred = &x - pca.mean();
+        let total: f64 = centred.iter().map(|v| v * v).sum();
+        let explained_variance = pca
+            .singular_values()
+            .iter()
+            .map(|s| if total > 0.0 { s * s / total } else { 0.0 })
+            .collect();
+        let mut space = ActionSpace {
+            version: SCHEMA_VERSION,
+            channels: CHANNELS
+                .iter()
+                .zip(set.channels)
+                .filter(|(_, p)| *p)
+                .map(|(n, _)| n.to_string())
+                .collect(),
+            samples: params.samples,
+            scales,
+            mean,
+            components,
+            explained_variance,
+            concepts: ConceptSet::new(action_domain(params.k), params.region),
+            residual_limit: f64::INFINITY,
+            som: None,
+            params: *params,
+        };
+        let coeffs: Vec<Vec<f64>> =
+            (0..n).map(|i| space.project(x.row(i).as_slice().expect("standard layout"))).collect();
+        let mut residuals: Vec<f64> = (0..n)
+            .map(|i| space.residual(x.row(i).as_slice().expect("standard layout"), &coeffs[i]))
+            .collect();
+        residuals.sort_by(f64::total_cmp);
+        let q99 = residuals[((n as f64 * 0.99).ceil() as usize).min(n) - 1];
+        space.residual_limit = params.residual_factor * q99.max(1e-9);
+        let mut by_label: BTreeMap<&str, Vec<Member>> = BTreeMap::new();
+        for (m, c) in set.motions.iter().zip(&coeffs) {
+            if !m.label.is_empty() {
+                by_label
+                    .entry(m.label.as_str())
+                    .or_default()
+                    .push(Member { id: m.demo.clone(), point: c.clone() });
+            }
+        }
+        if by_label.is_empty() {
+            return Err(ConceptError::TooFewExamples {
+                what: "action primitives (labelled motions)".into(),
+                found: 0,
+                needed: 2,
+            });
+        }
+        space.concepts = fit_regions(&by_label, params)?;
+        if let Some(sp) = &params.som {
+            space.som = Some(Som::train(&coeffs, sp, params.seed)?);
+        }
+        Ok(space)
+    }
+
+    /// Which of `x, y, θ` the space was trained on.
+    pub fn present(&self) -> [bool; 3] {
+        present(&self.channels)
+    }
+
+    /// Number of principal components k.
+    pub fn k(&self) -> usize {
+        self.components.len()
+    }
+
+    /// Checks that a set of motions has the channels this space was trained on.
+    pub fn check_channels(&self, set: &MotionSet) -> Result<(), ConceptError> {
+        if set.channels != self.present() {
+            return Err(ConceptError::ChannelMismatch {
+                model: self.channels.join(","),
+                data: channel_names(&set.channels),
+            });
+        }
+        Ok(())
+    }
+
+    /// The scaled feature vector of a motion (relative to start, resampled).
+    pub fn features(&self, m: &Motion) -> Vec<f64> {
+        stack(&m.resample(self.samples), &self.present(), &self.scales, self.samples)
+    }
+
+    /// Projection coefficients of a feature vector: `cᵢ = φᵢ · (x − mean)`.
+    #[inline]
+    pub fn project(&self, features: &[f64]) -> Vec<f64> {
+        self.components
+            .iter()
+            .map(|phi| {
+                phi.iter().zip(features.iter().zip(&self.mean)).map(|(p, (x, m))| p * (x - m)).sum()
+            })
+            .collect()
+    }
+
+    /// RMS residual (scaled units per feature) of features `x` off the basis, given their
+    /// coefficients `c`.
+    pub fn residual(&self, x: &[f64], c: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for (j, xj) in x.iter().enumerate() {
+            let r = xj
+                - self.mean[j]
+                - self.components.iter().zip(c).map(|(phi, ci)| ci * phi[j]).sum::<f64>();
+            s += r * r;
+        }
+        (s / x.len().max(1) as f64).sqrt()
+    }
+
+    /// The Action Space point of a motion (paper eq. 6).
+    pub fn encode(&self, m: &Motion) -> Vec<f64> {
+        self.project(&self.features(m))
+    }
+
+    /// Classifies a motion: the primitive whose region holds its point, or unknown (also when
+    /// the motion lies too far off the basis, see [`ActionSpace::residual_limit`]).
+    pub fn classify(&self, m: &Motion) -> Judgement {
+        let x = self.features(m);
+        let c = self.project(&x);
+        let mut j = self.concepts.classify(&c).expect("points have k coordinates");
+        if self.residual(&x, &c) > self.residual_limit {
+            j.concept = None;
+        }
+        j
+    }
+
+    /// The trajectory of coefficients `c` (paper eq. 5), relative to its start, in data units:
+    /// `out[channel][j]`.
+    pub fn decode(&self, c: &[f64]) -> [Vec<f64>; 3] {
+        let mut out: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; self.samples]);
+        let mut off = 0;
+        for (ch, p) in self.present().iter().enumerate() {
+            if !*p {
+                continue;
+            }
+            let value = |j: usize| {
+                self.mean[off + j]
+                    + self.components.iter().zip(c).map(|(phi, ci)| ci * phi[off + j]).sum::<f64>()
+            };
+            let v0 = value(0);
+            for (j, o) in out[ch].iter_mut().enumerate() {
+                *o = self.scales[ch] * (value(j) - v0);
+            }
+            off += self.samples;
+        }
+        out
+    }
+
+    /// Generates a trajectory of `primitive` from `start` to `end` (paper eq. 7): the
+    /// coefficients closest to the primitive's prototype (least squares) among those meeting
+    /// both configurations. Starting at `start` holds by construction (motions are relative to
+    /// their start); the end gives one linear equation per channel, solved with the
+    /// pseudo-inverse. With several regions, the one whose prototype's own displacement is
+    /// nearest the requested one is followed.
+    pub fn generate(
+        &self,
+        primitive: &str,
+        start: [f64; 3],
+        end: [f64; 3],
+    ) -> Result<Generated, ConceptError> {
+        let present = self.present();
+        for c in 0..3 {
+            if !present[c] && (end[c] - start[c]).abs() > 1e-12 {
+                return Err(ConceptError::Unreachable {
+                    channel: CHANNELS[c].into(),
+                    residual: end[c] - start[c],
+                });
+            }
+        }
+        let idx: Vec<usize> = (0..3).filter(|&c| present[c]).collect();
+        let k = self.k();
+        let last = self.samples - 1;
+        let mut a = DMatrix::<f64>::zeros(idx.len(), k);
+        let mut b = DVector::<f64>::zeros(idx.len());
+        for (r, _) in idx.iter().enumerate() {
+            let off = r * self.samples;
+            for i in 0..k {
+                a[(r, i)] = self.components[i][off + last] - self.components[i][off];
+            }
+        }
+        for (r, &c) in idx.iter().enumerate() {
+            let off = r * self.samples;
+            b[r] = (end[c] - start[c]) / self.scales[c] - (self.mean[off + last] - self.mean[off]);
+        }
+        let regions: Vec<(usize, &Concept)> = self
+            .concepts
+            .concepts
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.name == primitive)
+            .collect();
+        if regions.is_empty() {
+            self.concepts.require(primitive)?;
+        }
+        // The region whose prototype's end displacement is nearest the requested one.
+        let (region, proto) = regions
+            .iter()
+            .map(|(i, c)| {
+                let p = DVector::from_column_slice(&c.prototype);
+                let miss = (&a * &p - &b).norm_squared();
+                (*i, p, miss)
+            })
+            .min_by(|x, y| x.2.total_cmp(&y.2))
+            .map(|(i, p, _)| (i, p))
+            .expect("at least one region");
+        let residual = &b - &a * &proto;
+        let svd = a.clone().svd(true, true);
+        let delta = svd
+            .solve(&residual, 1e-12)
+            .map_err(|e| ConceptError::Numeric { what: "generation".into(), message: e.into() })?;
+        let coeffs = proto + delta;
+        let miss = &a * &coeffs - &b;
+        for (r, &c) in idx.iter().enumerate() {
+            let err = miss[r] * self.scales[c];
+            if err.abs() > 1e-9 {
+                return Err(ConceptError::Unreachable {
+                    channel: CHANNELS[c].into(),
+                    residual: err,
+                });
+            }
+        }
+        let coefficients: Vec<f64> = coeffs.iter().copied().collect();
+        let rel = self.decode(&coefficients);
+        let path =
+            (0..self.samples).map(|j| std::array::from_fn(|c| start[c] + rel[c][j])).collect();
+        Ok(Generated {
+            primitive: primitive.to_string(),
+            region,
+            typicality: self.concepts.concepts[region].typicality(&coefficients),
+            coefficients,
+            path,
+        })
+    }
+
+    /// `KB/actions.json`.
+    pub fn file(kb: &Path) -> PathBuf {
+        kb.join("actions.json")
+    }
+
+    /// Writes `KB/actions.json` atomically.
+    pub fn save(&self, kb: &Path) -> Result<(), ConceptError> {
+        Ok(mimesis_core::kb::save_json(&Self::file(kb), self)?)
+    }
+
+    /// Reads `KB/actions.json`, checking version and shapes.
+    pub fn load(kb: &Path) -> Result<ActionSpace, ConceptError> {
+        let path = Self::file(kb);
+        let s: ActionSpace = mimesis_core::kb::load_json(&path)?;
+        let f = s.channels.len() * s.samples;
+        let ok = !s.channels.is_empty()
+            && s.channels.iter().all(|c| CHANNELS.contains(&c.as_str()))
+            && s.samples >= 2
+            && s.mean.len() == f
+            && !s.components.is_empty()
+            && s.components.iter().all(|c| c.len() == f)
+            && s.concepts.domain.len() == s.components.len()
+            && s.scales.iter().all(|v| *v > 0.0)
+            && s.residual_limit > 0.0;
+        if !ok {
+            return Err(mimesis_core::kb::KbError::Corrupt {
+                path,
+                line: 0,
+                column: 0,
+                message: "the basis, mean, channels and domain do not agree in size".into(),
+            }
+            .into());
+        }
+        s.concepts.check_consistent(&path)?;
+        Ok(s)
+    }
+}
+
+/// The `action` domain of k coefficients `c1` … `ck` (equal weights; similarity sensitivity 1
+/// per unit of scaled coefficient).
+pub fn action_domain(k: usize) -> Domain {
+    let names: Vec<String> = (1..=k).map(|i| format!("c{i}")).collect();
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    Domain::new(ACTION, &refs, 1.0)
+}
+
+fn stack(r: &[Vec<f64>; 3], present: &[bool; 3], scales: &[f64; 3], n: usize) -> Vec<f64> {
+    let mut v = Vec::with_capacity(3 * n);
+    for c in 0..3 {
+        if present[c] {
+            v.extend(r[c].iter().map(|x| x / scales[c]));
+        }
+    }
+    v
+}
+
+/// Fits each label's regions, splitting a label by k-means while too few of its training
+/// points fall in its regions.
+fn fit_regions(
+    by_label: &BTreeMap<&str, Vec<Member>>,
+    params: &ActionParams,
+) -> Result<ConceptSet, ConceptError> {
+    let dim = params.k;
+    let domain = action_domain(dim);
+    let sw: Vec<f64> = domain.dimensions.iter().map(|d| d.weight.sqrt()).collect();
+    let mut splits: BTreeMap<&str, usize> = by_label.keys().map(|l| (*l, 1)).collect();
+    loop {
+        let mut set = ConceptSet::new(domain.clone(), params.region);
+        for (label, members) in by_label {
+            let kl = splits[label];
+            if kl == 1 {
+                set.add(Concept::fit(label, members.clone(), &params.region)?);
+                continue;
+            }
+            let scaled: Vec<Vec<f64>> = members
+                .iter()
+                .map(|m| m.point.iter().zip(&sw).map(|(x, w)| x * w).collect())
+                .collect();
+            let refs: Vec<&[f64]> = scaled.iter().map(|p| p.as_slice()).collect();
+            let (_, assign) = kmeans(&refs, dim, kl, params.seed)?;
+            let mut groups = vec![Vec::new(); kl];
+            for (m, g) in members.iter().zip(assign) {
+                groups[g].push(m.clone());
+            }
+            for g in groups.into_iter().filter(|g| g.len() >= 2) {
+                set.add(Concept::fit(label, g, &params.region)?);
+            }
+        }
+        let mut changed = false;
+        for (label, members) in by_label {
+            let hits = members
+                .iter()
+                .filter(|m| set.classify(&m.point).map(|j| j.label() == *label).unwrap_or(false))
+                .count();
+            let fit = hits as f64 / members.len() as f64;
+            let kl = splits[label];
+            if fit < params.target_fit
+                && kl < params.max_regions_per_label
+                && members.len() >= (kl + 1) * params.min_region_members
+            {
+                splits.insert(label, kl + 1);
+                changed = true;
+            }
+        }
+        if !changed {
+            return Ok(set);
+        }
+    }
+}

@@ -1,0 +1,98 @@
+//! The default knowledge base, produced deterministically from a seed:
+//! `mimesis kb build --seed 1 --kb kb/` writes `kb/concepts/color.json`,
+//! `kb/concepts/shape.json` and `kb/actions.json`.
+//!
+//! Perceptual concepts are learned from objects sampled from the world's classes
+//! (`world::catalog::{COLORS, SHAPES}`) with perception-like noise ([`super::PerceptionNoise`]);
+//! the action primitives (`move_forward`, `move_back`, `move_left`, `move_right`, the world's
+//! labels) from synthetic minimum-jerk reaches of 20 teachers
+//! ([`super::synthetic::world_like_reaches`], 6 per label each). Teachers and samples are
+//! drawn from seeds derived from `seed` (teachers `1000·seed + 1 … 1000·seed + 20`), so
+//! held-out tests use other seeds.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::synthetic::world_like_reaches;
+use super::{catalog_training_set, learn_perceptual, ActionParams, ActionSpace, ConceptError};
+use mimesis_core::scene::SCHEMA_VERSION;
+
+/// What the default kb is built from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultKbParams {
+    /// The seed everything is derived from.
+    pub seed: u64,
+    /// Training objects: 40 × this (balanced over 8 colours and 5 shapes).
+    pub objects_per_40: usize,
+    /// Number of teachers of the reaches.
+    pub teachers: u64,
+    /// Reaches per direction per teacher.
+    pub reps: usize,
+    /// Action Space parameters.
+    pub action: ActionParams,
+}
+
+impl DefaultKbParams {
+    /// The defaults for `seed`.
+    pub fn new(seed: u64) -> DefaultKbParams {
+        DefaultKbParams {
+            seed,
+            objects_per_40: 10,
+            teachers: 20,
+            reps: 6,
+            action: ActionParams { seed, ..ActionParams::default() },
+        }
+    }
+
+    /// The teacher seeds used for training.
+    pub fn teacher_seeds(&self) -> std::ops::RangeInclusive<u64> {
+        1000 * self.seed + 1..=1000 * self.seed + self.teachers
+    }
+}
+
+/// What was built.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BuildReport {
+    /// Schema version (1).
+    pub version: u32,
+    /// Files written.
+    pub files: Vec<String>,
+    /// Training objects.
+    pub objects: usize,
+    /// Training motions.
+    pub motions: usize,
+    /// Colour concepts.
+    pub colors: Vec<String>,
+    /// Shape concepts.
+    pub shapes: Vec<String>,
+    /// Action primitives.
+    pub actions: Vec<String>,
+    /// Explained variance of each principal component.
+    pub explained_variance: Vec<f64>,
+}
+
+/// Builds the default kb under `kb` (all learning first, then the three atomic writes).
+pub fn build_default_kb(p: &DefaultKbParams, kb: &Path) -> Result<BuildReport, ConceptError> {
+    let objects = catalog_training_set(p.seed, p.objects_per_40);
+    let perceptual = learn_perceptual(&objects)?;
+    let motions = world_like_reaches(p.teacher_seeds(), p.reps);
+    let actions = ActionSpace::train(&motions, &p.action)?;
+    perceptual.save(kb)?;
+    actions.save(kb)?;
+    let names = |s: &super::ConceptSet| s.names().into_iter().map(String::from).collect();
+    Ok(BuildReport {
+        version: SCHEMA_VERSION,
+        files: vec![
+            super::PerceptualSpace::file(kb, super::COLOR).display().to_string(),
+            super::PerceptualSpace::file(kb, super::SHAPE).display().to_string(),
+            ActionSpace::file(kb).display().to_string(),
+        ],
+        objects: objects.len(),
+        motions: motions.motions.len(),
+        colors: names(&perceptual.color),
+        shapes: names(&perceptual.shape),
+        actions: names(&actions.concepts),
+        explained_variance: actions.explained_variance.clone(),
+    })
+}

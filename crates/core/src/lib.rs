@@ -1,0 +1,14 @@
+//! # mimesis-core
+//!
+//! The data every area of mimesis speaks of, with no area logic: the scene and calibration
+//! contract of `docs/formats.md` ([`scene`]), the vocabulary of colour and shape classes
+//! ([`catalog`]), geometry ([`geom`]: superellipses, homographies, angles) and versioned,
+//! atomically written knowledge files ([`kb`]).
+//!
+//! Conventions everywhere: metres, radians (degrees only for hue), seconds; the table frame has
+//! its origin at a table corner, x along the long side, y across, z up, θ from +x towards +y.
+
+pub mod catalog;
+pub mod geom;
+pub mod kb;
+pub mod scene;

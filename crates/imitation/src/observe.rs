@@ -1,0 +1,220 @@
+//! Observation mode (paper §4): a demonstration video → perception → the Perceptual Space
+//! points of the objects at each key-frame and the Action Space points of the simple motions
+//! between them → a symbolic task, written as DSL text to `KB/tasks/NAME.rules`.
+
+use std::path::{Path, PathBuf};
+
+use super::learn::{describe, observed_steps, ConceptNamer, LearnError};
+use super::task::{LearnedTask, TaskError, TaskStore};
+use mimesis_concepts::{ActionSpace, Knowledge, Motion as ActionMotion, COLOR, SHAPE};
+use mimesis_core::scene::{SceneObject, Zone};
+use mimesis_perception::Observation;
+
+/// Why a demonstration could not be learned.
+#[derive(Debug, thiserror::Error)]
+pub enum ObserveError {
+    /// The demonstration directory lacks a file.
+    #[error("{0}: missing (a demonstration directory holds demo.avi and calibration.json)")]
+    Missing(PathBuf),
+    /// The calibration is unusable.
+    #[error(transparent)]
+    Calibration(#[from] mimesis_core::scene::CalibrationError),
+    /// Perception failed on the video.
+    #[cfg(feature = "vision")]
+    #[error(transparent)]
+    Perception(#[from] mimesis_perception::PerceptionError),
+    /// No task could be read from what was seen.
+    #[error("{dir}: {source}")]
+    Learn {
+        /// The demonstration.
+        dir: PathBuf,
+        /// Why.
+        source: LearnError,
+    },
+    /// The knowledge base's concepts could not be read.
+    #[error(transparent)]
+    Concepts(#[from] mimesis_concepts::ConceptError),
+    /// The task name or file.
+    #[error(transparent)]
+    Task(#[from] TaskError),
+    /// The new demonstration cannot be merged with the task already learned under its name.
+    #[error(transparent)]
+    Widen(#[from] super::widen::WidenError),
+    /// The generated rule text does not load (a bug: it is refused rather than written).
+    #[error("the learned task does not load as rules:\n{0}")]
+    Rules(String),
+}
+
+/// The concepts of the knowledge base name objects: the colour and the shape concept whose
+/// regions hold the object's point (none for a domain where it falls in no region).
+impl ConceptNamer for Knowledge {
+    fn concepts_of(&self, o: &SceneObject) -> Vec<(String, String)> {
+        let j = self.perceptual.classify(o);
+        let mut out = Vec::new();
+        if let Some(c) = j.color.concept {
+            out.push((COLOR.to_string(), c));
+        }
+        if let Some(c) = j.shape.concept {
+            out.push((SHAPE.to_string(), c));
+        }
+        out
+    }
+}
+
+/// Labels every simple motion of an observation with its Action Space primitive (or leaves
+/// it unlabelled when it falls in no region, or has fewer than two samples).
+pub fn classify_motions(obs: &mut Observation, actions: &ActionSpace) {
+    let trajectories: Vec<Vec<[f64; 4]>> =
+        obs.motions.iter().map(|m| obs.motion_trajectory(m)).collect();
+    for (m, tr) in obs.motions.iter_mut().zip(trajectories) {
+        m.primitive = None;
+        m.typicality = None;
+        if tr.len() < 2 {
+            continue;
+        }
+        let motion = ActionMotion {
+            label: String::new(),
+            demo: format!("{}-{}", m.from, m.to),
+            line: 0,
+            t: tr.iter().map(|r| r[0]).collect(),
+            q: [0, 1, 2].map(|k| tr.iter().map(|r| r[k + 1]).collect()),
+        };
+        let j = actions.classify(&motion);
+        if let Some(c) = j.concept {
+            m.primitive = Some(c);
+            m.typicality = Some(j.typicality);
+        }
+    }
+}
+
+/// Reads the task of an observation: its steps ([`observed_steps`]: segmented at the
+/// key-frames, each with the object moved and where it went — into one of `zones`, relative
+/// to what, or absolute), and the concepts each role's object falls in (as first seen).
+pub fn task_from_observation(
+    name: &str,
+    obs: &Observation,
+    zones: &[Zone],
+    knowledge: &Knowledge,
+    provenance: &str,
+) -> Result<LearnedTask, LearnError> {
+    let steps = observed_steps(&obs.objects_at_keyframes, &obs.hand, zones)?;
+    let mut initial: Vec<SceneObject> = Vec::new();
+    for k in &obs.objects_at_keyframes {
+        for o in &k.objects {
+            if !initial.iter().any(|q| q.id == o.id) {
+                initial.push(o.clone());
+            }
+        }
+    }
+    Ok(describe(name, &steps, &initial, knowledge, provenance))
+}
+
+/// What was learned from a demonstration.
+#[derive(Debug, Clone)]
+pub struct Learned {
+    /// The task.
+    pub task: LearnedTask,
+    /// Its DSL text, as written.
+    pub text: String,
+    /// The file it was written to.
+    pub path: PathBuf,
+    /// The observation it was read from (motions classified).
+    pub observation: Observation,
+    /// The table's zones the placements were judged against.
+    pub zones: Vec<Zone>,
+    /// The steps the demonstration was segmented into (ids of the observation).
+    pub observed: Vec<super::learn::ObservedStep>,
+    /// Whether a task of that name existed and was widened to cover this demonstration too.
+    pub widened: bool,
+}
+
+/// Checks that a learned task's text loads as rules, so that nothing unusable reaches kb/.
+pub fn check_loads(task: &LearnedTask, text: &str) -> Result<(), ObserveError> {
+    mimesis_logic::program::Program::from_sources(&[(
+        format!("tasks/{}.rules", task.name),
+        text.to_string(),
+    )])
+    .map(|_| ())
+    .map_err(|d| ObserveError::Rules(d.to_string()))
+}
+
+/// Writes a learned task to `KB/tasks/NAME.rules` (atomically) after checking it loads.
+pub fn save_task(task: &LearnedTask, kb: &Path) -> Result<(PathBuf, String), ObserveError> {
+    let text = task.to_dsl();
+    check_loads(task, &text)?;
+    let path = TaskStore::new(kb).write(task)?;
+    Ok((path, text))
+}
+
+/// Observes a demonstration directory (`DIR/demo.avi` and `DIR/calibration.json`; never
+/// `truth.json`), classifying its simple motions with the kb's Action Space when it has one.
+#[cfg(feature = "vision")]
+pub fn observe_demo(
+    dir: &Path,
+    knowledge: &Knowledge,
+    progress: bool,
+) -> Result<Observation, ObserveError> {
+    observe_demo_zones(dir, knowledge, progress).map(|(o, _)| o)
+}
+
+/// [`observe_demo`] with the table's zones (the calibration's: the bins belong to the setup).
+#[cfg(feature = "vision")]
+pub fn observe_demo_zones(
+    dir: &Path,
+    knowledge: &Knowledge,
+    progress: bool,
+) -> Result<(Observation, Vec<Zone>), ObserveError> {
+    let video = dir.join("demo.avi");
+    let calib = dir.join("calibration.json");
+    for p in [&video, &calib] {
+        if !p.is_file() {
+            return Err(ObserveError::Missing(p.clone()));
+        }
+    }
+    let calibration = mimesis_core::scene::Calibration::load(&calib)?;
+    let opts = mimesis_perception::ObserveOptions { progress, ..Default::default() };
+    let mut obs = mimesis_perception::observe_with(&video, &calibration, &opts)?;
+    if let Some(actions) = &knowledge.actions {
+        classify_motions(&mut obs, actions);
+    }
+    Ok((obs, calibration.zones))
+}
+
+/// Learns task `name` from the demonstration in `dir` and writes it to `KB/tasks/NAME.rules`.
+/// When the kb already has a task of that name, it is widened to cover both demonstrations
+/// (see [`super::widen`]). The name is checked first and nothing is written unless the whole
+/// chain succeeds.
+#[cfg(feature = "vision")]
+pub fn learn_demo(dir: &Path, name: &str, kb: &Path) -> Result<Learned, ObserveError> {
+    learn_demo_with(dir, name, kb, false)
+}
+
+/// [`learn_demo`] with a progress bar on stderr when `progress`.
+#[cfg(feature = "vision")]
+pub fn learn_demo_with(
+    dir: &Path,
+    name: &str,
+    kb: &Path,
+    progress: bool,
+) -> Result<Learned, ObserveError> {
+    super::task::check_name(name)?;
+    let knowledge = Knowledge::load(kb)?;
+    let (observation, zones) = observe_demo_zones(dir, &knowledge, progress)?;
+    let task =
+        task_from_observation(name, &observation, &zones, &knowledge, &dir.display().to_string())
+            .map_err(|source| ObserveError::Learn { dir: dir.to_path_buf(), source })?;
+    // Learning a known task again widens it to what both demonstrations share.
+    let store = TaskStore::new(kb);
+    let (task, widened) = match store.read(name) {
+        Ok(old_text) => {
+            let old = super::widen::parse_learned(name, &old_text)?;
+            (super::widen::widen(&old, &task)?, true)
+        }
+        Err(TaskError::Unknown { .. }) => (task, false),
+        Err(e) => return Err(e.into()),
+    };
+    let (path, text) = save_task(&task, kb)?;
+    let observed = observed_steps(&observation.objects_at_keyframes, &observation.hand, &zones)
+        .unwrap_or_default();
+    Ok(Learned { task, text, path, observation, zones, observed, widened })
+}

@@ -1,0 +1,250 @@
+//! A plain Rust reference evaluator: naive bottom-up, every built-in materialised, bodies
+//! joined in source order by scanning whole relations. Slow and obviously right; the property
+//! tests check the crepe engine against it on random rule sets and scenes.
+
+use std::collections::BTreeMap;
+
+use super::ast::CmpOp;
+use super::builtin::{measure, metric, on_holds, pair_holds, Builtin, NEAR_GAP};
+use super::concepts::{Concepts, Situation};
+use super::model::{compare, instantiate, unify, EMPTY_ENV};
+use super::program::{Arg, CLit, CRule, Domain, LitKind, PredKind, Program};
+use super::value::{Env, Symbols, Tuple, Val, MAX_ARITY};
+
+/// What the reference computes: every fact of every predicate with its score, and every
+/// task's bindings (task parameters in order) with their score. Values shown by name.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Reference {
+    /// Predicate name → tuple → score.
+    pub facts: BTreeMap<String, BTreeMap<Vec<String>, f64>>,
+    /// Task name → binding of its parameters → score.
+    pub tasks: BTreeMap<String, BTreeMap<Vec<String>, f64>>,
+}
+
+/// Evaluates the program on the situation from scratch.
+pub fn evaluate(prog: &Program, sit: &Situation, concepts: &dyn Concepts) -> Reference {
+    let mut syms: Symbols = prog.symbols.clone();
+    let objs: Vec<(Val, mimesis_core::geom::Superellipse)> = sit
+        .scene
+        .objects
+        .iter()
+        .map(|o| (Val::sym(syms.intern(&o.id)), o.superellipse()))
+        .collect();
+    let mut facts: Vec<BTreeMap<Tuple, f64>> = vec![BTreeMap::new(); prog.preds.len()];
+    let t = |v: &[Val]| {
+        let mut t = [Val::NONE; MAX_ARITY];
+        t[..v.len()].copy_from_slice(v);
+        t
+    };
+    let zones: Vec<Val> = sit.scene.zones.iter().map(|z| Val::sym(syms.intern(&z.id))).collect();
+    let motions: Vec<Val> = sit.motions.iter().map(|m| Val::sym(syms.intern(&m.id))).collect();
+    for (p, pred) in prog.preds.iter().enumerate() {
+        let f = &mut facts[p];
+        match pred.kind {
+            PredKind::Builtin(b) => match b {
+                Builtin::Object => objs.iter().for_each(|o| {
+                    f.insert(t(&[o.0]), 1.0);
+                }),
+                Builtin::Motion => motions.iter().for_each(|m| {
+                    f.insert(t(&[*m]), 1.0);
+                }),
+                Builtin::Before => {
+                    for i in 0..motions.len() {
+                        for j in i + 1..motions.len() {
+                            f.insert(t(&[motions[i], motions[j]]), 1.0);
+                        }
+                    }
+                }
+                Builtin::InZone => {
+                    for o in &objs {
+                        for (z, zone) in zones.iter().zip(&sit.scene.zones) {
+                            if zone.contains(o.1.x, o.1.y) {
+                                f.insert(t(&[o.0, *z]), 1.0);
+                            }
+                        }
+                    }
+                }
+                Builtin::Width | Builtin::Length => objs.iter().for_each(|o| {
+                    f.insert(t(&[o.0, Val::num(measure(b, &o.1))]), 1.0);
+                }),
+                _ => {
+                    for x in &objs {
+                        for y in &objs {
+                            if x.0 == y.0 {
+                                continue;
+                            }
+                            let holds = match b {
+                                Builtin::Near => x.1.gap(&y.1) < NEAR_GAP,
+                                Builtin::On => x.1.gap(&y.1) < NEAR_GAP && on_holds(&x.1, &y.1),
+                                Builtin::Distance | Builtin::Gap => {
+                                    f.insert(t(&[x.0, y.0, Val::num(metric(b, &x.1, &y.1))]), 1.0);
+                                    false
+                                }
+                                Builtin::Offset => {
+                                    f.insert(
+                                        t(&[
+                                            x.0,
+                                            y.0,
+                                            Val::num(y.1.x - x.1.x),
+                                            Val::num(y.1.y - x.1.y),
+                                        ]),
+                                        1.0,
+                                    );
+                                    false
+                                }
+                                _ => pair_holds(b, &x.1, &y.1),
+                            };
+                            if holds {
+                                f.insert(t(&[x.0, y.0]), 1.0);
+                            }
+                        }
+                    }
+                }
+            },
+            PredKind::Anchored(d) => {
+                if !concepts.has(d.name(), &pred.name) {
+                    continue;
+                }
+                if d == Domain::Action {
+                    for (m, mp) in motions.iter().zip(&sit.motions) {
+                        if let Some(ty) = concepts
+                            .motion_membership(&pred.name, mp)
+                            .filter(|x| x.is_finite() && *x > 0.0)
+                        {
+                            f.insert(t(&[*m]), ty.min(1.0));
+                        }
+                    }
+                } else {
+                    for (o, so) in objs.iter().zip(&sit.scene.objects) {
+                        if let Some(ty) = concepts
+                            .membership(d.name(), &pred.name, so)
+                            .filter(|x| x.is_finite() && *x > 0.0)
+                        {
+                            f.insert(t(&[o.0]), ty.min(1.0));
+                        }
+                    }
+                }
+            }
+            PredKind::Derived => {}
+        }
+    }
+    for stratum in &prog.strata {
+        loop {
+            let mut changed = false;
+            for &rid in stratum {
+                let r = &prog.rules[rid as usize];
+                for (env, s) in bindings(r, &facts) {
+                    let h = instantiate(&r.head, &env);
+                    let e = facts[r.head_pred as usize].entry(h).or_insert(0.0);
+                    if s > *e + 1e-12 {
+                        *e = s;
+                        changed = true;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+    }
+    let mut out = Reference::default();
+    for (p, pred) in prog.preds.iter().enumerate() {
+        if pred.kind == PredKind::Derived {
+            let m = facts[p]
+                .iter()
+                .map(|(t, s)| (t[..pred.arity].iter().map(|v| syms.show(*v)).collect(), *s))
+                .collect();
+            out.facts.insert(pred.name.clone(), m);
+        }
+    }
+    for task in &prog.tasks {
+        let mut m: BTreeMap<Vec<String>, f64> = BTreeMap::new();
+        for (env, s) in bindings(&task.rule, &facts) {
+            let key: Vec<String> = task.rule.head[..task.rule.head_arity]
+                .iter()
+                .map(|a| match a {
+                    Arg::Var(v) => syms.show(env[*v as usize]),
+                    Arg::Const(c) => syms.show(*c),
+                    Arg::Any => "_".into(),
+                })
+                .collect();
+            let e = m.entry(key).or_insert(0.0);
+            if s > *e {
+                *e = s;
+            }
+        }
+        out.tasks.insert(task.name.clone(), m);
+    }
+    out
+}
+
+fn positive(l: &CLit) -> bool {
+    matches!(l.kind, LitKind::Base | LitKind::Rec | LitKind::Lazy(_))
+}
+
+/// Every complete binding of a body, with the product of its positive facts' scores.
+fn bindings(r: &CRule, facts: &[BTreeMap<Tuple, f64>]) -> Vec<(Env, f64)> {
+    let mut envs: Vec<(Env, f64)> = vec![(EMPTY_ENV, 1.0)];
+    for l in r.src_lits.iter().filter(|l| positive(l)) {
+        let mut next = Vec::new();
+        for (env, s) in &envs {
+            for (t, fs) in &facts[l.pred as usize] {
+                if let Some(e) = unify(l, env, t) {
+                    next.push((e, s * fs));
+                }
+            }
+        }
+        envs = next;
+    }
+    let tests: Vec<&CLit> = r.src_lits.iter().filter(|l| !positive(l)).collect();
+    let mut out: BTreeMap<Env, f64> = BTreeMap::new();
+    'env: for (mut env, s) in envs {
+        // `=` binds an unbound side; repeat until nothing more binds.
+        loop {
+            let mut bound = false;
+            for l in &tests {
+                if l.kind == LitKind::Cmp(CmpOp::Eq) {
+                    let val = |a: &Arg, e: &Env| match a {
+                        Arg::Var(v) => e[*v as usize],
+                        Arg::Const(c) => *c,
+                        Arg::Any => Val::NONE,
+                    };
+                    let (a, b) = (val(&l.args[0], &env), val(&l.args[1], &env));
+                    if let (Arg::Var(v), true, false) = (l.args[0], a.is_none(), b.is_none()) {
+                        env[v as usize] = b;
+                        bound = true;
+                    } else if let (Arg::Var(v), true, false) = (l.args[1], b.is_none(), a.is_none())
+                    {
+                        env[v as usize] = a;
+                        bound = true;
+                    }
+                }
+            }
+            if !bound {
+                break;
+            }
+        }
+        for l in &tests {
+            let ok = match l.kind {
+                LitKind::Cmp(op) => {
+                    let val = |a: &Arg| match a {
+                        Arg::Var(v) => env[*v as usize],
+                        Arg::Const(c) => *c,
+                        Arg::Any => Val::NONE,
+                    };
+                    let (a, b) = (val(&l.args[0]), val(&l.args[1]));
+                    !a.is_none() && !b.is_none() && compare(op, a, b)
+                }
+                _ => !facts[l.pred as usize].keys().any(|t| unify(l, &env, t).is_some()),
+            };
+            if !ok {
+                continue 'env;
+            }
+        }
+        let e = out.entry(env).or_insert(0.0);
+        if s > *e {
+            *e = s;
+        }
+    }
+    out.into_iter().collect()
+}

@@ -1,0 +1,216 @@
+//! Batch IK (`mimesis ik --batch POSES.json`, DESIGN.md §4): a file of flange poses in the
+//! robot's base frame (no base pose, no tool) → every distinct solution of every pose, with
+//! per-pose errors that do not stop the others.
+//!
+//! Input `{"poses":[{"pose_index":0, "T":[[r11,r12,r13,px],…,[0,0,0,1]]}]}` (`"version"`
+//! optional, 1); output `{"version":1, "solutions":[{"pose_index", "q", "within_limits"}],
+//! "errors":[{"pose_index", "error"}]}`.
+
+use nalgebra::Matrix4;
+use serde::Serialize;
+use serde_json::Value;
+
+use super::robot::{Config, Robot};
+use mimesis_core::scene::SCHEMA_VERSION;
+
+/// Why a poses file is unusable as a whole (exit status 2).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PosesFileError {
+    /// Not JSON.
+    #[error("line {line}, column {column}: not JSON: {message}")]
+    Json {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// The parser's message.
+        message: String,
+    },
+    /// The document's structure is wrong.
+    #[error("{0}")]
+    Structure(String),
+    /// An unsupported version.
+    #[error("version {0} is not supported (this program reads version {SCHEMA_VERSION})")]
+    Version(String),
+}
+
+/// One pose of the file: its index and its matrix, or what is wrong with this entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseInput {
+    /// `pose_index` as given (or the entry's position in `poses` when it is missing or bad).
+    pub pose_index: u64,
+    /// The 4×4 matrix, or why this entry has none.
+    pub matrix: Result<Matrix4<f64>, String>,
+}
+
+/// Parses a poses document. Whole-file problems are errors; per-entry problems are kept in
+/// [`PoseInput::matrix`] so the other poses are still solved.
+pub fn parse_poses(text: &str) -> Result<Vec<PoseInput>, PosesFileError> {
+    let doc: Value = serde_json::from_str(text).map_err(|e| PosesFileError::Json {
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })?;
+    let obj = doc.as_object().ok_or_else(|| {
+        PosesFileError::Structure(
+            "the document must be a JSON object with a \"poses\" array".into(),
+        )
+    })?;
+    if let Some(v) = obj.get("version") {
+        if v.as_u64() != Some(u64::from(SCHEMA_VERSION)) {
+            return Err(PosesFileError::Version(v.to_string()));
+        }
+    }
+    let poses = obj
+        .get("poses")
+        .ok_or_else(|| PosesFileError::Structure("missing the \"poses\" array".into()))?
+        .as_array()
+        .ok_or_else(|| PosesFileError::Structure("\"poses\" must be an array".into()))?;
+    Ok(poses.iter().enumerate().map(|(i, p)| parse_entry(i, p)).collect())
+}
+
+fn parse_entry(i: usize, p: &Value) -> PoseInput {
+    let fallback = i as u64;
+    let Some(o) = p.as_object() else {
+        return PoseInput {
+            pose_index: fallback,
+            matrix: Err(format!("poses[{i}] is not an object")),
+        };
+    };
+    let pose_index = match o.get("pose_index") {
+        Some(v) => match v.as_u64() {
+            Some(n) => n,
+            None => {
+                return PoseInput {
+                    pose_index: fallback,
+                    matrix: Err(format!(
+                        "poses[{i}].pose_index = {v} is not a non-negative integer"
+                    )),
+                }
+            }
+        },
+        None => {
+            return PoseInput {
+                pose_index: fallback,
+                matrix: Err(format!("poses[{i}] has no pose_index")),
+            }
+        }
+    };
+    PoseInput { pose_index, matrix: parse_matrix(o.get("T"), i) }
+}
+
+fn parse_matrix(t: Option<&Value>, i: usize) -> Result<Matrix4<f64>, String> {
+    let t = t.ok_or_else(|| format!("poses[{i}] has no T"))?;
+    let rows = t
+        .as_array()
+        .filter(|r| r.len() == 4)
+        .ok_or_else(|| format!("poses[{i}].T must be 4 rows of 4 numbers"))?;
+    let mut m = Matrix4::zeros();
+    for (r, row) in rows.iter().enumerate() {
+        let row = row
+            .as_array()
+            .filter(|c| c.len() == 4)
+            .ok_or_else(|| format!("poses[{i}].T[{r}] must be a row of 4 numbers"))?;
+        for (c, v) in row.iter().enumerate() {
+            m[(r, c)] = v
+                .as_f64()
+                .ok_or_else(|| format!("poses[{i}].T[{r}][{c}] = {v} is not a number"))?;
+        }
+    }
+    Ok(m)
+}
+
+/// One solution in the output.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BatchSolution {
+    /// The pose it solves.
+    pub pose_index: u64,
+    /// Joint angles, radians.
+    pub q: Config,
+    /// Whether every joint lies within its limits.
+    pub within_limits: bool,
+}
+
+/// One failed pose in the output.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BatchError {
+    /// The pose.
+    pub pose_index: u64,
+    /// Why it has no solution.
+    pub error: String,
+}
+
+/// The output document of `mimesis ik --batch`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BatchReport {
+    /// Schema version (1).
+    pub version: u32,
+    /// Every distinct solution of every solved pose, in input order.
+    pub solutions: Vec<BatchSolution>,
+    /// One entry per pose that could not be solved.
+    pub errors: Vec<BatchError>,
+}
+
+/// Solves every pose (seed: the zero configuration, which picks each joint's representative
+/// nearest 0 and θ4 = 0 at a wrist singularity).
+pub fn solve_batch(robot: &Robot, poses: &[PoseInput]) -> BatchReport {
+    let mut report =
+        BatchReport { version: SCHEMA_VERSION, solutions: Vec::new(), errors: Vec::new() };
+    for p in poses {
+        let result = match &p.matrix {
+            Ok(m) => robot.ik_matrix(m, &[0.0; 6]).map_err(|e| e.to_string()),
+            Err(e) => Err(e.clone()),
+        };
+        match result {
+            Ok(sols) => report.solutions.extend(sols.iter().map(|s| BatchSolution {
+                pose_index: p.pose_index,
+                q: s.q,
+                within_limits: s.within_limits,
+            })),
+            Err(error) => report.errors.push(BatchError { pose_index: p.pose_index, error }),
+        }
+    }
+    report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn per_pose_errors_do_not_stop_the_others() {
+        let r = Robot::puma560();
+        let good = r.fk(&[0.1, 0.2, -0.3, 0.4, 0.5, 0.6]).to_homogeneous();
+        let rows: Vec<Vec<f64>> = (0..4).map(|i| (0..4).map(|j| good[(i, j)]).collect()).collect();
+        let doc = serde_json::json!({"poses": [
+            {"pose_index": 0, "T": rows},
+            {"pose_index": 1, "T": [[1,0,0,5],[0,1,0,0],[0,0,1,0],[0,0,0,1]]},
+            {"pose_index": 2, "T": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]},
+            {"pose_index": 3, "T": [[1,0,0],[0,1,0,0]]},
+            {"T": rows},
+            {"pose_index": 5, "T": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,"x",1]]}
+        ]});
+        let poses = parse_poses(&doc.to_string()).unwrap();
+        let rep = solve_batch(&r, &poses);
+        assert_eq!(rep.solutions.iter().filter(|s| s.pose_index == 0).count(), 8);
+        let errs: Vec<_> = rep.errors.iter().map(|e| (e.pose_index, e.error.as_str())).collect();
+        assert_eq!(errs.len(), 5, "{errs:?}");
+        assert!(errs[0].1.contains("beyond the arm's reach"));
+        assert!(errs[1].1.contains("not orthonormal"));
+        assert!(errs[2].1.contains("4 rows"));
+        assert!(errs[3].1.contains("poses[4] has no pose_index"));
+        assert!(errs[4].1.contains("T[3][2]"));
+    }
+
+    #[test]
+    fn unusable_files() {
+        assert!(matches!(parse_poses("[1, 2"), Err(PosesFileError::Json { .. })));
+        assert!(matches!(parse_poses("[]"), Err(PosesFileError::Structure(_))));
+        assert!(matches!(parse_poses("{\"poses\": 3}"), Err(PosesFileError::Structure(_))));
+        assert!(matches!(
+            parse_poses("{\"version\": 2, \"poses\": []}"),
+            Err(PosesFileError::Version(_))
+        ));
+        assert_eq!(parse_poses("{\"poses\": []}").unwrap(), vec![]);
+    }
+}

@@ -1,0 +1,49 @@
+//! Subconceptual Area, robot control (paper §2.1.1, §4): the DH model of the PUMA arm, forward
+//! and closed-form inverse kinematics, table poses to tool poses, the manipulation primitives
+//! as Cartesian segments, joint trajectories at the control rate, and the [`Arm`] trait a
+//! simulated or real arm implements.
+//!
+//! How imitation drives the arm (see `docs/motor.md`):
+//!
+//! ```
+//! use mimesis_motor::{plan_trajectory, primitives, Robot, SamplingParams};
+//! use mimesis_core::scene::Pose;
+//! let robot = Robot::puma560();
+//! let q0 = robot.home();
+//! let plan = primitives::pick_and_place(
+//!     robot.tool_pose(&q0),
+//!     &Pose { x: 0.3, y: 0.2, theta: 0.5 },  // the object, table frame
+//!     &Pose { x: 0.8, y: 0.5, theta: 1.2 },  // where it goes
+//!     robot.gripper(),
+//!     &primitives::MotionParams::default(),
+//! );
+//! let trajectory = plan_trajectory(&robot, &q0, &plan, &SamplingParams::default()).unwrap();
+//! assert_eq!(trajectory.gripper_events.len(), 2);
+//! // then: arm.execute(&trajectory) on any `Arm` (world::arm::SimArm in the simulation).
+//! ```
+
+pub mod arm;
+pub mod batch;
+pub mod fk;
+pub mod ik;
+pub mod planner;
+pub mod predict;
+pub mod primitives;
+pub mod rigid;
+pub mod robot;
+pub mod table;
+pub mod trajectory;
+
+pub use arm::{check_trajectory, Arm, ArmError, ArmState, Execution, GripperOutcome};
+pub use fk::Frame;
+pub use ik::{Branch, Elbow, IkError, IkSolution, Shoulder, Solutions, Wrist};
+pub use planner::{plan_pick_and_place, PlannedMotion};
+pub use predict::{predict_placement, Placement};
+pub use primitives::{GripperCommand, MotionParams, Primitive, Segment};
+pub use rigid::{pose_from_xyz_rpy, rigid_from_matrix, rigid_from_rows, PoseError};
+pub use robot::{Config, GripperSpec, JointSpec, Origin, Robot, RobotError, RobotModel, JOINTS};
+pub use table::ToolPose;
+pub use trajectory::{
+    plan_trajectory, GripperEvent, JointTrajectory, RosDuration, SamplingParams, TrajectoryError,
+    TrajectoryPoint,
+};

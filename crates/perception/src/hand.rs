@@ -1,0 +1,393 @@
+//! Hand tracking, every frame (paper §2.1.1): skin segmentation in HSV, morphology, the hand
+//! blob, its moments in the table plane and the pose through the hand model.
+//!
+//! **Skin** (OpenCV 8-bit HSV: H in 0–180 = degrees / 2, S and V in 0–255 = fraction × 255):
+//! by default H 0–18 (0–36°), S 40–190 (0.16–0.75), V 70–255 (0.27–1). The contract's skin is
+//! hue 5–25°, saturation 0.3–0.6, value 0.45–0.95; the margins take the anti-aliased rim of the
+//! hand and shading. The trained object colours stay out: red and orange are more saturated
+//! (≥ 0.75), the rest far in hue; the sleeve (≈ 220°) is not skin. [`SkinThresholds::estimate`]
+//! narrows the box to the skin actually seen in the video (mean ± 3.5 σ of the blob's core),
+//! which keeps near-skin clutter out.
+//!
+//! **Speed**: after the first detection only a window around the last position is processed
+//! (the hand moves at most a few centimetres a frame); the full frame only when it is lost.
+//!
+//! **Table frame**: every blob pixel is mapped through the homography with its area element
+//! (the Jacobian of the image → table map), so the centroid and second moments are those of
+//! the hand on the table, and the orientation goes through the homography, not the pixels.
+
+use opencv::core::{self, Mat, Rect, Scalar};
+use opencv::imgproc;
+use opencv::prelude::*;
+
+use super::calibrate::TableView;
+use super::hand_model::{standard_template, HandEstimate, HandTemplate};
+use super::moments::PolygonMoments;
+
+/// Skin thresholds in OpenCV's 8-bit HSV (H 0–180, S and V 0–255).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SkinThresholds {
+    /// Lowest hue, OpenCV units (degrees / 2).
+    pub h_lo: f64,
+    /// Highest hue.
+    pub h_hi: f64,
+    /// Lowest saturation, 0–255.
+    pub s_lo: f64,
+    /// Highest saturation.
+    pub s_hi: f64,
+    /// Lowest value, 0–255.
+    pub v_lo: f64,
+    /// Highest value.
+    pub v_hi: f64,
+}
+
+impl Default for SkinThresholds {
+    fn default() -> Self {
+        SkinThresholds { h_lo: 0.0, h_hi: 18.0, s_lo: 40.0, s_hi: 190.0, v_lo: 70.0, v_hi: 255.0 }
+    }
+}
+
+impl SkinThresholds {
+    fn lower(&self) -> Scalar {
+        Scalar::new(self.h_lo, self.s_lo, self.v_lo, 0.0)
+    }
+    fn upper(&self) -> Scalar {
+        Scalar::new(self.h_hi, self.s_hi, self.v_hi, 0.0)
+    }
+
+    /// Thresholds fitted to skin samples `[h, s, v]` (OpenCV units): mean ± 3.5 σ per channel,
+    /// widened to at least ±4 (H) and ±25 (S, V) for the rim, and kept inside the default box.
+    pub fn estimate(samples: &[[f64; 3]]) -> Option<SkinThresholds> {
+        if samples.len() < 50 {
+            return None;
+        }
+        let n = samples.len() as f64;
+        let mut out = SkinThresholds::default();
+        let d = SkinThresholds::default();
+        for k in 0..3 {
+            let mean = samples.iter().map(|s| s[k]).sum::<f64>() / n;
+            let sd = (samples.iter().map(|s| (s[k] - mean).powi(2)).sum::<f64>() / n).sqrt();
+            let half = (3.5 * sd).max(if k == 0 { 4.0 } else { 25.0 });
+            let (lo, hi) = (mean - half, mean + half);
+            match k {
+                0 => (out.h_lo, out.h_hi) = (lo.max(d.h_lo), hi.min(d.h_hi)),
+                // Low side of S and V: the rim blends with the table; keep the default floor.
+                1 => {
+                    (out.s_lo, out.s_hi) = (
+                        d.s_lo.max(lo - 30.0).min(d.s_lo + 20.0),
+                        hi.min(255.0).max(d.s_hi.min(hi)),
+                    )
+                }
+                _ => (out.v_lo, out.v_hi) = ((lo - 30.0).max(d.v_lo), 255.0),
+            }
+        }
+        Some(out)
+    }
+}
+
+/// Sleeve colour box (OpenCV units): hue 190–250°, saturation 0.15–0.6, value 0.1–0.5.
+const SLEEVE_LO: (f64, f64, f64) = (95.0, 38.0, 25.0);
+const SLEEVE_HI: (f64, f64, f64) = (125.0, 153.0, 128.0);
+
+/// The hand as seen in one frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandView {
+    /// Moments of the blob (palm, fingers, thumb; wrist cut off) in the table frame.
+    pub moments: PolygonMoments,
+    /// Principal axis of the blob, signed towards the fingers, radians (table frame).
+    pub axis: f64,
+    /// The pose through the hand model, with the size measured in this frame.
+    pub estimate: HandEstimate,
+    /// Blob size, pixels.
+    pub pixels: usize,
+    /// Bounding box of the blob in the image (x, y, w, h), pixels.
+    pub bbox: [i32; 4],
+    /// Mean HSV of the blob's pixels (OpenCV units), for threshold estimation.
+    pub mean_hsv: [f64; 3],
+}
+
+/// A frame-to-frame hand tracker.
+pub struct HandTracker {
+    view: TableView,
+    template: HandTemplate,
+    /// The skin thresholds in use.
+    pub skin: SkinThresholds,
+    last_px: Option<[f64; 2]>,
+    last_axis: Option<f64>,
+    /// Half-size of the search window around the last position, pixels.
+    pub window: i32,
+    /// Smallest blob taken as the hand, pixels.
+    pub min_pixels: usize,
+    /// Smallest blob taken as the hand, as a fraction of the model hand's area on the table.
+    pub min_area_fraction: f64,
+    hsv: Mat,
+    mask: Mat,
+    tmp: Mat,
+    kernel: Mat,
+    labels: Mat,
+    stats: Mat,
+    cents: Mat,
+    pts: Vec<[f64; 3]>,
+    /// Samples of skin colour collected from tracked blobs (OpenCV HSV), for re-estimation.
+    pub samples: Vec<[f64; 3]>,
+}
+
+impl HandTracker {
+    /// A tracker for images seen through `view`.
+    pub fn new(view: TableView) -> opencv::Result<HandTracker> {
+        Ok(HandTracker {
+            view,
+            template: *standard_template(),
+            skin: SkinThresholds::default(),
+            last_px: None,
+            last_axis: None,
+            window: 130,
+            min_pixels: 300,
+            min_area_fraction: 0.45,
+            hsv: Mat::default(),
+            mask: Mat::default(),
+            tmp: Mat::default(),
+            kernel: imgproc::get_structuring_element_def(
+                imgproc::MORPH_ELLIPSE,
+                core::Size::new(3, 3),
+            )?,
+            labels: Mat::default(),
+            stats: Mat::default(),
+            cents: Mat::default(),
+            pts: Vec::new(),
+            samples: Vec::new(),
+        })
+    }
+
+    /// Forgets the last position (the next frame is searched whole).
+    pub fn reset(&mut self) {
+        self.last_px = None;
+        self.last_axis = None;
+    }
+
+    /// Finds the hand in a BGR frame; `None` when no skin blob of hand size is there.
+    pub fn track(&mut self, frame: &Mat) -> opencv::Result<Option<HandView>> {
+        let (w, h) = (frame.cols(), frame.rows());
+        if let Some(p) = self.last_px {
+            let r = self.window;
+            let x0 = (p[0] as i32 - r).clamp(0, w - 1);
+            let y0 = (p[1] as i32 - r).clamp(0, h - 1);
+            let x1 = (p[0] as i32 + r).clamp(0, w);
+            let y1 = (p[1] as i32 + r).clamp(0, h);
+            if x1 - x0 > 8 && y1 - y0 > 8 {
+                let rect = Rect::new(x0, y0, x1 - x0, y1 - y0);
+                if let Some(v) = self.track_in(frame, rect)? {
+                    // A blob cut by the window's edge (not the image's) may be incomplete.
+                    let b = v.bbox;
+                    let cut = (b[0] <= x0 && x0 > 0)
+                        || (b[1] <= y0 && y0 > 0)
+                        || (b[0] + b[2] >= x1 && x1 < w)
+                        || (b[1] + b[3] >= y1 && y1 < h);
+                    if !cut {
+                        return Ok(Some(v));
+                    }
+                }
+            }
+        }
+        let full = Rect::new(0, 0, w, h);
+        let v = self.track_in(frame, full)?;
+        if v.is_none() {
+            self.reset();
+        }
+        Ok(v)
+    }
+
+    fn track_in(&mut self, frame: &Mat, rect: Rect) -> opencv::Result<Option<HandView>> {
+        let roi = Mat::roi(frame, rect)?;
+        imgproc::cvt_color_def(&roi, &mut self.hsv, imgproc::COLOR_BGR2HSV)?;
+        core::in_range(&self.hsv, &self.skin.lower(), &self.skin.upper(), &mut self.tmp)?;
+        imgproc::morphology_ex_def(&self.tmp, &mut self.mask, imgproc::MORPH_OPEN, &self.kernel)?;
+        let n = imgproc::connected_components_with_stats(
+            &self.mask,
+            &mut self.labels,
+            &mut self.stats,
+            &mut self.cents,
+            8,
+            core::CV_32S,
+        )?;
+        let mut best = (0, 0);
+        for l in 1..n {
+            let a = *self.stats.at_2d::<i32>(l, imgproc::CC_STAT_AREA)?;
+            if a > best.1 {
+                best = (l, a);
+            }
+        }
+        if (best.1 as usize) < self.min_pixels {
+            return Ok(None);
+        }
+        let l = best.0;
+        let bx = *self.stats.at_2d::<i32>(l, imgproc::CC_STAT_LEFT)?;
+        let by = *self.stats.at_2d::<i32>(l, imgproc::CC_STAT_TOP)?;
+        let bw = *self.stats.at_2d::<i32>(l, imgproc::CC_STAT_WIDTH)?;
+        let bh = *self.stats.at_2d::<i32>(l, imgproc::CC_STAT_HEIGHT)?;
+        // Blob pixels on the table, with their area elements; mean colour on the way.
+        let hm = self.view.image_to_table.h;
+        let det = hm.determinant().abs();
+        self.pts.clear();
+        let labels = self.labels.data_typed::<i32>()?;
+        let hsv = self.hsv.data_bytes()?;
+        let cols = self.labels.cols() as usize;
+        let mut hsv_sum = [0.0f64; 3];
+        for r in by..by + bh {
+            let row = r as usize * cols;
+            let v = (r + rect.y) as f64;
+            for c in bx..bx + bw {
+                let idx = row + c as usize;
+                if labels[idx] != l {
+                    continue;
+                }
+                let u = (c + rect.x) as f64;
+                let wq = hm[(2, 0)] * u + hm[(2, 1)] * v + hm[(2, 2)];
+                let x = (hm[(0, 0)] * u + hm[(0, 1)] * v + hm[(0, 2)]) / wq;
+                let y = (hm[(1, 0)] * u + hm[(1, 1)] * v + hm[(1, 2)]) / wq;
+                self.pts.push([x, y, det / wq.abs().powi(3)]);
+                for k in 0..3 {
+                    hsv_sum[k] += hsv[3 * idx + k] as f64;
+                }
+            }
+        }
+        let npx = self.pts.len();
+        let mean_hsv = [hsv_sum[0] / npx as f64, hsv_sum[1] / npx as f64, hsv_sum[2] / npx as f64];
+        // Sleeve centroid near the blob (on the table): the fingers point away from it.
+        let sleeve = self.sleeve_centroid(rect, [bx, by, bw, bh])?;
+        let all = weighted_moments(&self.pts, |_| true)
+            .ok_or_else(|| opencv::Error::new(core::StsError, "hand blob with no area"))?;
+        // A skin-coloured blob much smaller than a hand (a fragment of it at the image's
+        // edge, or skin-coloured clutter on the table) is not the hand.
+        if all.area < self.min_area_fraction * self.template.area {
+            return Ok(None);
+        }
+        let mut axis = all.orientation();
+        axis = signed_axis(axis, &all, sleeve, self.last_axis);
+        let mut est = self.template.pose(&all, axis, None);
+        let mut mom = all;
+        // Cut the bare wrist (skin behind the palm) and re-measure, a few times.
+        for _ in 0..3 {
+            let (s, c) = est.theta.sin_cos();
+            let back = self.template.back * est.scale;
+            let (px, py) = (est.x, est.y);
+            let Some(m) =
+                weighted_moments(&self.pts, |p| (p[0] - px) * c + (p[1] - py) * s >= -back)
+            else {
+                break;
+            };
+            mom = m;
+            let ax = m.orientation();
+            // Keep the sign next to the current estimate.
+            let ax =
+                if mimesis_core::geom::wrap_angle(ax - axis).abs() > std::f64::consts::FRAC_PI_2 {
+                    mimesis_core::geom::wrap_angle(ax + std::f64::consts::PI)
+                } else {
+                    ax
+                };
+            axis = ax;
+            est = self.template.pose(&mom, axis, None);
+        }
+        // The palm: the centroid of the skin inside the palm's box, re-centred a few times
+        // (mean shift). The palm is symmetric, so this leans little on the fingers, whose
+        // rendered width (rims, blur) would bias the whole blob's centroid.
+        let k = est.scale;
+        let pb = self.template.palm_box;
+        let (ulo, uhi, hw) = (pb[0] * k, pb[1] * k, pb[2] * k);
+        for _ in 0..5 {
+            let (s, c) = est.theta.sin_cos();
+            let (px, py) = (est.x, est.y);
+            let inside = |p: &[f64; 3]| {
+                let (dx, dy) = (p[0] - px, p[1] - py);
+                let u = dx * c + dy * s;
+                u >= ulo && u <= uhi && (-dx * s + dy * c).abs() <= hw
+            };
+            let Some(m) = weighted_moments(&self.pts, inside) else { break };
+            let (du, dv) = (self.template.box_offset[0] * k, self.template.box_offset[1] * k);
+            est.x = m.cx - (c * du - s * dv);
+            est.y = m.cy - (s * du + c * dv);
+        }
+        if let Some(p) = self.view.to_image([mom.cx, mom.cy]) {
+            self.last_px = Some(p);
+        }
+        self.last_axis = Some(axis);
+        Ok(Some(HandView {
+            moments: mom,
+            axis,
+            estimate: est,
+            pixels: npx,
+            bbox: [bx + rect.x, by + rect.y, bw, bh],
+            mean_hsv,
+        }))
+    }
+
+    /// Centroid (table frame) of the sleeve pixels in a band around the blob's box.
+    fn sleeve_centroid(&mut self, rect: Rect, b: [i32; 4]) -> opencv::Result<Option<[f64; 2]>> {
+        let pad = 25;
+        let (x0, y0) = ((b[0] - pad).max(0), (b[1] - pad).max(0));
+        let x1 = (b[0] + b[2] + pad).min(rect.width);
+        let y1 = (b[1] + b[3] + pad).min(rect.height);
+        let sub = Mat::roi(&self.hsv, Rect::new(x0, y0, x1 - x0, y1 - y0))?;
+        let mut m = Mat::default();
+        core::in_range(
+            &sub,
+            &Scalar::new(SLEEVE_LO.0, SLEEVE_LO.1, SLEEVE_LO.2, 0.0),
+            &Scalar::new(SLEEVE_HI.0, SLEEVE_HI.1, SLEEVE_HI.2, 0.0),
+            &mut m,
+        )?;
+        let mo = imgproc::moments(&m, true)?;
+        if mo.m00 < 40.0 {
+            return Ok(None);
+        }
+        let u = mo.m10 / mo.m00 + (x0 + rect.x) as f64;
+        let v = mo.m01 / mo.m00 + (y0 + rect.y) as f64;
+        Ok(self.view.to_table([u, v]))
+    }
+}
+
+/// The principal axis `axis` (defined modulo π) signed towards the fingers: away from the
+/// sleeve when it is seen, else next to the previous frame's direction.
+fn signed_axis(axis: f64, c: &PolygonMoments, sleeve: Option<[f64; 2]>, prev: Option<f64>) -> f64 {
+    let (s, co) = axis.sin_cos();
+    let forward = match sleeve {
+        Some(sv) if (sv[0] - c.cx).hypot(sv[1] - c.cy) > 0.02 => {
+            (c.cx - sv[0]) * co + (c.cy - sv[1]) * s >= 0.0
+        }
+        _ => !prev.is_some_and(|p| {
+            mimesis_core::geom::wrap_angle(axis - p).abs() > std::f64::consts::FRAC_PI_2
+        }),
+    };
+    if forward {
+        axis
+    } else {
+        mimesis_core::geom::wrap_angle(axis + std::f64::consts::PI)
+    }
+}
+
+/// Area-weighted moments of table points `[x, y, dA]` passing `keep`.
+fn weighted_moments(pts: &[[f64; 3]], keep: impl Fn(&[f64; 3]) -> bool) -> Option<PolygonMoments> {
+    let first = pts.first()?;
+    let (ox, oy) = (first[0], first[1]);
+    let (mut s, mut sx, mut sy, mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for p in pts.iter().filter(|p| keep(p)) {
+        let (x, y, w) = (p[0] - ox, p[1] - oy, p[2]);
+        s += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
+        syy += w * y * y;
+    }
+    if s <= 0.0 {
+        return None;
+    }
+    let (cx, cy) = (sx / s, sy / s);
+    Some(PolygonMoments {
+        area: s,
+        cx: cx + ox,
+        cy: cy + oy,
+        mu20: sxx / s - cx * cx,
+        mu11: sxy / s - cx * cy,
+        mu02: syy / s - cy * cy,
+    })
+}

@@ -1,0 +1,529 @@
+//! Scene reconstruction (paper §2.1.2): colour segmentation of the objects, their contours,
+//! a superellipse per object in table coordinates, and its mean colour.
+//!
+//! **What is an object pixel.** Inside the table polygon (the floor beyond is not the table),
+//! away from the calibration markers, not skin and not sleeve (the teacher's arm), and unlike
+//! the table: the table is a low-saturation mid-value grey, so a pixel is an object's when its
+//! saturation is above the table's (95th percentile + 25, in 45–90 of 255), or its value above
+//! (white objects: 95th percentile + 25, in 180–225) or below (black objects: 55 % of the 5th
+//! percentile, in 40–90) the table's. The percentiles are measured on the frame itself, so the
+//! lighting of the scene sets them.
+//!
+//! **Edges to a fraction of a pixel.** The contour from `findContours` runs through the
+//! centres of the outermost object pixels; each point moves to its halfway crossing
+//! ([`super::edge::halfway_crossings`]), the points are mapped to the table and a
+//! superellipse is fitted there (Levenberg–Marquardt, [`super::fit`]). Around that first
+//! outline the object's edge spread function is measured and fitted with the camera's step
+//! response and a possibly shaded rim ([`super::edge`]); the points move out to the outer
+//! edge it finds and are fitted again. Contour points next to the hand or the image border
+//! are left out of the fits, and the hand's and other objects' pixels out of the edge
+//! profile (occlusion).
+
+use opencv::core::{self, Mat, Point, Scalar, Vector};
+use opencv::imgproc;
+use opencv::prelude::*;
+
+use super::calibrate::TableView;
+use super::contour::outward_normals;
+use super::edge::{fit_rim, halfway_crossings, spread_profile, StepResponse};
+use super::fit::fit_contour_masked;
+use super::hand::SkinThresholds;
+use mimesis_core::scene::{Hsv, Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
+
+/// Tunables of object detection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectParams {
+    /// Smallest object kept, m² on the table (the smallest catalogue object is ~19 cm²).
+    pub min_area: f64,
+    /// Margin kept free around each calibration marker, metres (beyond its 12 mm radius).
+    pub marker_margin: f64,
+    /// Margin inside the table's edge ignored, metres.
+    pub edge_margin: f64,
+}
+
+impl Default for ObjectParams {
+    fn default() -> Self {
+        ObjectParams { min_area: 4.0e-4, marker_margin: 0.008, edge_margin: 0.008 }
+    }
+}
+
+/// One object found in an image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detected {
+    /// The object (id empty until identities are assigned).
+    pub object: SceneObject,
+    /// RMS radial distance of the fitted contour points, metres.
+    pub rms: f64,
+    /// Whether part of its outline is hidden (by the hand, the sleeve or the image border).
+    pub occluded: bool,
+    /// Fraction of the contour that entered the fit.
+    pub visible_fraction: f64,
+    /// Area of the segmented region on the table, m².
+    pub area: f64,
+}
+
+/// What stays the same for every frame of one camera: the table mask.
+pub struct SceneContext {
+    view: TableView,
+    /// 255 where objects may be: inside the table, off the markers.
+    table_mask: Mat,
+    params: ObjectParams,
+    /// How this camera spreads edges (see [`super::calibrate::step_response`]); the ideal
+    /// camera's until measured.
+    pub step: StepResponse,
+}
+
+impl SceneContext {
+    /// The context for a camera `view`, image `size` (w, h), with the calibration markers'
+    /// table positions.
+    pub fn new(
+        view: TableView,
+        size: (i32, i32),
+        markers: &[[f64; 2]],
+        params: ObjectParams,
+    ) -> opencv::Result<SceneContext> {
+        let mut mask =
+            Mat::new_rows_cols_with_default(size.1, size.0, core::CV_8UC1, Scalar::all(0.0))?;
+        let e = params.edge_margin;
+        let corners = [
+            [e, e],
+            [TABLE_LENGTH - e, e],
+            [TABLE_LENGTH - e, TABLE_WIDTH - e],
+            [e, TABLE_WIDTH - e],
+        ];
+        let table: Vector<Point> = table_polygon(&view, &corners, 40);
+        let polys: Vector<Vector<Point>> = Vector::from_iter([table]);
+        imgproc::fill_poly_def(&mut mask, &polys, Scalar::all(255.0))?;
+        for m in markers {
+            let r = super::calibrate::MARKER_RADIUS + params.marker_margin;
+            let disc: Vector<Point> = (0..32)
+                .filter_map(|i| {
+                    let t = std::f64::consts::TAU * i as f64 / 32.0;
+                    view.to_image([m[0] + r * t.cos(), m[1] + r * t.sin()])
+                })
+                .map(|p| Point::new(p[0].round() as i32, p[1].round() as i32))
+                .collect();
+            let polys: Vector<Vector<Point>> = Vector::from_iter([disc]);
+            imgproc::fill_poly_def(&mut mask, &polys, Scalar::all(0.0))?;
+        }
+        Ok(SceneContext { view, table_mask: mask, params, step: StepResponse::ideal() })
+    }
+
+    /// The camera view.
+    pub fn view(&self) -> &TableView {
+        &self.view
+    }
+}
+
+/// The table outline (a polygon through `corners`, table frame) in the image, each side
+/// sampled `n` times (straight in the image too, but sampling keeps it inside the frame).
+fn table_polygon(view: &TableView, corners: &[[f64; 2]; 4], n: usize) -> Vector<Point> {
+    let mut out = Vector::new();
+    for k in 0..4 {
+        let (p, q) = (corners[k], corners[(k + 1) % 4]);
+        for i in 0..n {
+            let t = i as f64 / n as f64;
+            if let Some(px) = view.to_image([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]) {
+                out.push(Point::new(px[0].round() as i32, px[1].round() as i32));
+            }
+        }
+    }
+    out
+}
+
+/// Exact HSV of a BGR colour given as fractions in [0, 1]: hue in degrees.
+pub fn bgr_to_hsv(b: f64, g: f64, r: f64) -> Hsv {
+    let max = r.max(g).max(b);
+    let min = r.min(g).min(b);
+    let d = max - min;
+    let h = if d <= 1e-12 {
+        0.0
+    } else if max == r {
+        60.0 * ((g - b) / d).rem_euclid(6.0)
+    } else if max == g {
+        60.0 * ((b - r) / d + 2.0)
+    } else {
+        60.0 * ((r - g) / d + 4.0)
+    };
+    Hsv { h: h.rem_euclid(360.0), s: if max > 0.0 { d / max } else { 0.0 }, v: max }
+}
+
+fn percentile(v: &mut [u8], q: f64) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let k = ((v.len() - 1) as f64 * q).round() as usize;
+    *v.select_nth_unstable(k).1 as f64
+}
+
+/// Finds and fits the objects in a BGR frame. `skin` masks the teacher's hand (the sleeve's
+/// colour box is fixed); the warnings name what was left out.
+pub fn detect(
+    frame: &Mat,
+    ctx: &SceneContext,
+    skin: &SkinThresholds,
+) -> opencv::Result<(Vec<Detected>, Vec<String>)> {
+    detect_with_arm(frame, ctx, skin).map(|f| (f.objects, f.warnings))
+}
+
+/// The objects of a frame, with the mask of the teacher's arm that may hide some of them.
+pub struct FrameObjects {
+    /// The objects found.
+    pub objects: Vec<Detected>,
+    /// What was left out.
+    pub warnings: Vec<String>,
+    /// 255 where the arm (skin or sleeve, grown by 3 px) is, 8-bit, image size.
+    pub arm: Mat,
+}
+
+/// Whether the arm mask covers a table-frame shape: its centre or at least 3 of 8 outline
+/// points.
+pub fn covered_by(arm: &Mat, view: &TableView, s: &mimesis_core::geom::Superellipse) -> bool {
+    let Ok(bytes) = arm.data_bytes() else { return false };
+    let (w, h) = (arm.cols() as i64, arm.rows() as i64);
+    let hit = |p: [f64; 2]| {
+        view.to_image(p).is_some_and(|q| {
+            let (x, y) = (q[0].round() as i64, q[1].round() as i64);
+            x >= 0 && y >= 0 && x < w && y < h && bytes[(y * w + x) as usize] != 0
+        })
+    };
+    if hit([s.x, s.y]) {
+        return true;
+    }
+    s.outline(8).iter().filter(|p| hit(**p)).count() >= 3
+}
+
+/// [`detect`], also returning the arm mask.
+pub fn detect_with_arm(
+    frame: &Mat,
+    ctx: &SceneContext,
+    skin: &SkinThresholds,
+) -> opencv::Result<FrameObjects> {
+    let mut warnings = Vec::new();
+    let (w, h) = (frame.cols(), frame.rows());
+    let mut hsv = Mat::default();
+    imgproc::cvt_color_def(frame, &mut hsv, imgproc::COLOR_BGR2HSV)?;
+    // Table statistics inside the table mask (objects are a small part of it).
+    let (mut ss, mut vs) = (Vec::new(), Vec::new());
+    {
+        let hb = hsv.data_bytes()?;
+        let mb = ctx.table_mask.data_bytes()?;
+        for i in (0..mb.len()).step_by(3) {
+            if mb[i] != 0 {
+                ss.push(hb[3 * i + 1]);
+                vs.push(hb[3 * i + 2]);
+            }
+        }
+    }
+    let s_thr = (percentile(&mut ss, 0.90) + 25.0).clamp(45.0, 90.0);
+    let v_hi = (percentile(&mut vs, 0.95) + 25.0).clamp(180.0, 225.0);
+    let v_lo = (0.55 * percentile(&mut vs, 0.05)).clamp(40.0, 90.0);
+    // Object candidates.
+    let mut sat = Mat::default();
+    core::in_range(
+        &hsv,
+        &Scalar::new(0.0, s_thr, 0.0, 0.0),
+        &Scalar::new(180.0, 255.0, 255.0, 0.0),
+        &mut sat,
+    )?;
+    let mut bright = Mat::default();
+    core::in_range(
+        &hsv,
+        &Scalar::new(0.0, 0.0, v_hi, 0.0),
+        &Scalar::new(180.0, 255.0, 255.0, 0.0),
+        &mut bright,
+    )?;
+    let mut dark = Mat::default();
+    core::in_range(
+        &hsv,
+        &Scalar::new(0.0, 0.0, 0.0, 0.0),
+        &Scalar::new(180.0, 255.0, v_lo, 0.0),
+        &mut dark,
+    )?;
+    let mut cand = Mat::default();
+    core::bitwise_or_def(&sat, &bright, &mut cand)?;
+    let mut cand2 = Mat::default();
+    core::bitwise_or_def(&cand, &dark, &mut cand2)?;
+    // The teacher's arm: skin and sleeve, grown by a few pixels for their rims.
+    let mut skin_m = Mat::default();
+    core::in_range(
+        &hsv,
+        &Scalar::new(skin.h_lo, skin.s_lo, skin.v_lo, 0.0),
+        &Scalar::new(skin.h_hi, skin.s_hi, skin.v_hi, 0.0),
+        &mut skin_m,
+    )?;
+    let mut sleeve = Mat::default();
+    core::in_range(
+        &hsv,
+        &Scalar::new(95.0, 50.0, 25.0, 0.0),
+        &Scalar::new(125.0, 153.0, 128.0, 0.0),
+        &mut sleeve,
+    )?;
+    let mut arm = Mat::default();
+    core::bitwise_or_def(&skin_m, &sleeve, &mut arm)?;
+    // Only arm blobs of some size count (a few skin-like pixels on an object's rim do not).
+    let mut arm_open = Mat::default();
+    let k3 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(5, 5))?;
+    imgproc::morphology_ex_def(&arm, &mut arm_open, imgproc::MORPH_OPEN, &k3)?;
+    let mut arm_grown = Mat::default();
+    let k7 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(7, 7))?;
+    imgproc::dilate_def(&arm_open, &mut arm_grown, &k7)?;
+    let mut not_arm = Mat::default();
+    core::bitwise_not_def(&arm_grown, &mut not_arm)?;
+    let mut obj = Mat::default();
+    core::bitwise_and_def(&cand2, &not_arm, &mut obj)?;
+    let mut obj2 = Mat::default();
+    core::bitwise_and_def(&obj, &ctx.table_mask, &mut obj2)?;
+    let mut clean = Mat::default();
+    let k3b = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(3, 3))?;
+    imgproc::morphology_ex_def(&obj2, &mut clean, imgproc::MORPH_OPEN, &k3b)?;
+    let mut contours: Vector<Vector<Point>> = Vector::new();
+    imgproc::find_contours_def(
+        &clean,
+        &mut contours,
+        imgproc::RETR_EXTERNAL,
+        imgproc::CHAIN_APPROX_NONE,
+    )?;
+    let bgr = frame.data_bytes()?;
+    let arm_b = arm_grown.data_bytes()?;
+    // What is not table: object candidates (any object, this one too: its own pixels never
+    // lie 1.5 px outside its outline) and the arm.
+    let mut not_table_m = Mat::default();
+    core::bitwise_or_def(&cand2, &arm_grown, &mut not_table_m)?;
+    let not_table = not_table_m.data_bytes()?;
+    let (wu, hu) = (w as usize, h as usize);
+    // Objects of different colours that touch (one just placed next to another) make one
+    // blob: split it by colour first.
+    let mut parts: Vector<Vector<Point>> = Vector::new();
+    for c in contours.iter() {
+        match split_by_colour(frame, &clean, &c)? {
+            Some(split) => parts.extend(split),
+            None => parts.push(c),
+        }
+    }
+    let mut out = Vec::new();
+    for c in parts.iter() {
+        let px: Vec<[f64; 2]> = c.iter().map(|p| [p.x as f64, p.y as f64]).collect();
+        if px.len() < 8 {
+            continue;
+        }
+        let table_pts: Vec<[f64; 2]> = px.iter().filter_map(|p| ctx.view.to_table(*p)).collect();
+        let Some(mom) = super::moments::PolygonMoments::of(&table_pts) else { continue };
+        if mom.area < ctx.params.min_area {
+            continue;
+        }
+        // Hidden contour points: next to the arm (within 3 px) or the image border.
+        let hidden: Vec<bool> = c
+            .iter()
+            .map(|p| {
+                if p.x <= 1 || p.y <= 1 || p.x >= w - 2 || p.y >= h - 2 {
+                    return true;
+                }
+                let mut near = false;
+                for dy in -3..=3 {
+                    for dx in -3..=3 {
+                        let (x, y) = (p.x + dx, p.y + dy);
+                        if x >= 0 && y >= 0 && x < w && y < h && arm_b[(y * w + x) as usize] != 0 {
+                            near = true;
+                        }
+                    }
+                }
+                near
+            })
+            .collect();
+        let visible: Vec<bool> = hidden.iter().map(|h| !h).collect();
+        let normals = outward_normals(&px, 2);
+        let halfway = halfway_crossings(bgr, wu, hu, &px, &normals);
+        let to_table = |pts: &[[f64; 2]]| -> Option<Vec<[f64; 2]>> {
+            pts.iter().map(|p| ctx.view.to_table(*p)).collect()
+        };
+        let Some(mapped) = to_table(&halfway) else { continue };
+        let nvis = visible.iter().filter(|v| **v).count();
+        let occluded = nvis < visible.len();
+        let first = match fit_contour_masked(&mapped, Some(&visible)) {
+            Ok(f) => f,
+            Err(e) => {
+                warnings
+                    .push(format!("object near ({:.3}, {:.3}) m not fitted: {e}", mom.cx, mom.cy));
+                continue;
+            }
+        };
+        // The edge as this camera and the object's rim make it, measured around the first
+        // outline; the halfway points move out by where its outer edge lies, and are fitted
+        // again.
+        let around: Option<Vec<[f64; 2]>> =
+            first.shape.outline(256).iter().map(|p| ctx.view.to_image(*p)).collect();
+        let skip = |x: usize, y: usize, t: f64| {
+            let i = y * wu + x;
+            arm_b[i] != 0 || (t > 1.0 && not_table[i] != 0)
+        };
+        let shift = around
+            .and_then(|o| spread_profile(bgr, wu, hu, &o, skip))
+            .and_then(|esf| esf.profile())
+            .and_then(|esf| fit_rim(&esf, &ctx.step))
+            .map_or(-ctx.step.half_point(), |r| r.outer);
+        let moved: Vec<[f64; 2]> = halfway
+            .iter()
+            .zip(&normals)
+            .map(|(p, n)| [p[0] + shift * n[0], p[1] + shift * n[1]])
+            .collect();
+        let fit = match to_table(&moved).map(|m| fit_contour_masked(&m, Some(&visible))) {
+            Some(Ok(f)) => f,
+            _ => first,
+        };
+        let colour = mean_colour(frame, &c, w, h)?;
+        let s = fit.shape;
+        out.push(Detected {
+            object: SceneObject {
+                id: String::new(),
+                shape: Shape { a: s.a, b: s.b, m: s.m },
+                pose: Pose { x: s.x, y: s.y, theta: s.theta },
+                color: colour,
+            },
+            rms: fit.rms,
+            occluded,
+            visible_fraction: nvis as f64 / visible.len() as f64,
+            area: mom.area,
+        });
+    }
+    Ok(FrameObjects { objects: out, warnings, arm: arm_grown })
+}
+
+/// Whether two mean colours are different objects' rather than one object's body and its
+/// darker rim or shading: hues 30° apart (both saturated), a saturated colour against a
+/// grey, white or black one, or white against black.
+fn distinct_colours(p: &Hsv, q: &Hsv) -> bool {
+    let d = (p.h - q.h).rem_euclid(360.0);
+    let dh = d.min(360.0 - d);
+    let (lo, hi) = if p.s < q.s { (p, q) } else { (q, p) };
+    (lo.s > 0.25 && dh > 30.0)
+        || (lo.s < 0.15 && hi.s > 0.4)
+        || (hi.s < 0.15 && (p.v - q.v).abs() > 0.4)
+}
+
+/// A blob of two touching objects of distinct colours, split: 2-means on the BGR colours of
+/// its pixels; when the two means are [`distinct_colours`] and each part is at least 15 % of
+/// the blob, the contours of each part (pixels nearer its mean, opened 3×3). `None`: one
+/// object (or a split that does not hold).
+fn split_by_colour(
+    frame: &Mat,
+    mask: &Mat,
+    contour: &Vector<Point>,
+) -> opencv::Result<Option<Vec<Vector<Point>>>> {
+    let r = imgproc::bounding_rect(contour)?;
+    if r.width < 6 || r.height < 6 {
+        return Ok(None);
+    }
+    let mut fill =
+        Mat::new_rows_cols_with_default(r.height, r.width, core::CV_8UC1, Scalar::all(0.0))?;
+    let shifted: Vector<Point> = contour.iter().map(|p| Point::new(p.x - r.x, p.y - r.y)).collect();
+    imgproc::fill_poly_def(
+        &mut fill,
+        &Vector::<Vector<Point>>::from_iter([shifted]),
+        Scalar::all(255.0),
+    )?;
+    let mut comp = Mat::default();
+    core::bitwise_and_def(&fill, &Mat::roi(mask, r)?, &mut comp)?;
+    let roi = Mat::roi(frame, r)?.try_clone()?;
+    let (cb, pb) = (comp.data_bytes()?, roi.data_bytes()?);
+    let idx: Vec<usize> = (0..cb.len()).filter(|&i| cb[i] != 0).collect();
+    if idx.len() < 60 {
+        return Ok(None);
+    }
+    let px = |i: usize| [pb[3 * i] as f64, pb[3 * i + 1] as f64, pb[3 * i + 2] as f64];
+    let d2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+    // Seeds: the pixel farthest from the mean, then the one farthest from it.
+    let mean = idx.iter().fold([0.0; 3], |m, &i| {
+        let p = px(i);
+        [m[0] + p[0], m[1] + p[1], m[2] + p[2]]
+    });
+    let mean = mean.map(|v| v / idx.len() as f64);
+    let far = |from: [f64; 3]| {
+        idx.iter().map(|&i| px(i)).max_by(|a, b| d2(*a, from).total_cmp(&d2(*b, from)))
+    };
+    let Some(c0) = far(mean) else { return Ok(None) };
+    let Some(c1) = far(c0) else { return Ok(None) };
+    let mut centres = [c0, c1];
+    let mut side = vec![false; idx.len()];
+    for _ in 0..8 {
+        let mut sum = [[0.0; 3]; 2];
+        let mut n = [0usize; 2];
+        for (j, &i) in idx.iter().enumerate() {
+            let p = px(i);
+            let k = usize::from(d2(p, centres[1]) < d2(p, centres[0]));
+            side[j] = k == 1;
+            n[k] += 1;
+            for c in 0..3 {
+                sum[k][c] += p[c];
+            }
+        }
+        if n[0] == 0 || n[1] == 0 {
+            return Ok(None);
+        }
+        centres = [sum[0].map(|v| v / n[0] as f64), sum[1].map(|v| v / n[1] as f64)];
+    }
+    let n1 = side.iter().filter(|s| **s).count();
+    let small = n1.min(idx.len() - n1) as f64 / idx.len() as f64;
+    let hsv = centres.map(|c| bgr_to_hsv(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0));
+    if small < 0.15 || !distinct_colours(&hsv[0], &hsv[1]) {
+        return Ok(None);
+    }
+    let mut out = Vec::new();
+    let k3 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(3, 3))?;
+    for want in [false, true] {
+        let mut m =
+            Mat::new_rows_cols_with_default(r.height, r.width, core::CV_8UC1, Scalar::all(0.0))?;
+        {
+            let mb = m.data_bytes_mut()?;
+            for (j, &i) in idx.iter().enumerate() {
+                if side[j] == want {
+                    mb[i] = 255;
+                }
+            }
+        }
+        let mut opened = Mat::default();
+        imgproc::morphology_ex_def(&m, &mut opened, imgproc::MORPH_OPEN, &k3)?;
+        let mut cs: Vector<Vector<Point>> = Vector::new();
+        imgproc::find_contours(
+            &opened,
+            &mut cs,
+            imgproc::RETR_EXTERNAL,
+            imgproc::CHAIN_APPROX_NONE,
+            Point::new(r.x, r.y),
+        )?;
+        // The part's main piece (rim fragments of the other colour are left out).
+        let best = cs.iter().max_by(|a, b| {
+            let (ia, ib) = (imgproc::contour_area_def(a), imgproc::contour_area_def(b));
+            ia.unwrap_or(0.0).total_cmp(&ib.unwrap_or(0.0))
+        });
+        match best {
+            Some(c) if imgproc::contour_area_def(&c)? >= 0.1 * idx.len() as f64 => out.push(c),
+            _ => return Ok(None),
+        }
+    }
+    Ok(Some(out))
+}
+
+/// Mean colour of the region inside a contour, eroded by two pixels (the rim blends with the
+/// table), converted to HSV exactly.
+fn mean_colour(frame: &Mat, contour: &Vector<Point>, w: i32, h: i32) -> opencv::Result<Hsv> {
+    let r = imgproc::bounding_rect(contour)?;
+    let pad = 2;
+    let x0 = (r.x - pad).max(0);
+    let y0 = (r.y - pad).max(0);
+    let x1 = (r.x + r.width + pad).min(w);
+    let y1 = (r.y + r.height + pad).min(h);
+    let rect = core::Rect::new(x0, y0, x1 - x0, y1 - y0);
+    let mut mask =
+        Mat::new_rows_cols_with_default(rect.height, rect.width, core::CV_8UC1, Scalar::all(0.0))?;
+    let shifted: Vector<Point> = contour.iter().map(|p| Point::new(p.x - x0, p.y - y0)).collect();
+    let polys: Vector<Vector<Point>> = Vector::from_iter([shifted]);
+    imgproc::fill_poly_def(&mut mask, &polys, Scalar::all(255.0))?;
+    let mut inner = Mat::default();
+    let k = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(5, 5))?;
+    imgproc::erode_def(&mask, &mut inner, &k)?;
+    let use_mask = if core::count_non_zero(&inner)? >= 4 { inner } else { mask };
+    let roi = Mat::roi(frame, rect)?;
+    let m = core::mean(&roi, &use_mask)?;
+    Ok(bgr_to_hsv(m[0] / 255.0, m[1] / 255.0, m[2] / 255.0))
+}

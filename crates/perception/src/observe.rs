@@ -1,0 +1,520 @@
+//! The observation mode's perception, end to end: video + calibration → [`Observation`]
+//! (hand trajectory, key-frames, objects at key-frames with stable `ps` ids, motions), and a
+//! single image + calibration → [`Scene`].
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use opencv::core::Mat;
+use opencv::prelude::*;
+use opencv::{imgcodecs, videoio};
+
+use super::bridge::bridge;
+use super::calibrate::{step_response_or_ideal, view_from_frame, CalibrateError, TableView};
+use super::hand::{HandTracker, HandView, SkinThresholds};
+use super::identity::{assign_ids, colour_distance, id_number, position_distance};
+use super::keyframes::{self, KeyframeParams};
+use super::objects::{self, Detected, ObjectParams, SceneContext};
+use super::observation::{HandSample, KeyframeObjects, Observation, Timing};
+use mimesis_core::scene::{Calibration, Scene, SceneObject, SCHEMA_VERSION};
+
+/// Why perception could not run at all (problems it can work around are warnings instead).
+#[derive(Debug, thiserror::Error)]
+pub enum PerceptionError {
+    /// The video is missing, unreadable or has no frames.
+    #[error("{path}: {reason}")]
+    Video {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The image is missing or unreadable.
+    #[error("{path}: cannot read it as an image (missing, or a format OpenCV cannot decode)")]
+    Image {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The calibration does not give a usable homography.
+    #[error("calibration: {0}")]
+    Calibration(#[from] CalibrateError),
+    /// The frame size differs from the calibration's image size.
+    #[error("{path}: frames are {got:?} pixels but the calibration is for {want:?}")]
+    SizeMismatch {
+        /// The video or image.
+        path: PathBuf,
+        /// Frame size found.
+        got: [u32; 2],
+        /// Calibration's image size.
+        want: [u32; 2],
+    },
+    /// OpenCV failed.
+    #[error("OpenCV: {0}")]
+    OpenCv(#[from] opencv::Error),
+}
+
+/// Options of [`observe_with`].
+#[derive(Debug, Clone)]
+pub struct ObserveOptions {
+    /// Key-frame detection.
+    pub keyframes: KeyframeParams,
+    /// Object detection.
+    pub objects: ObjectParams,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+    /// Markers found in the first frame refine the calibration only when within this many
+    /// pixels of the calibration's image points.
+    pub marker_tolerance_px: f64,
+}
+
+impl Default for ObserveOptions {
+    fn default() -> Self {
+        ObserveOptions {
+            keyframes: KeyframeParams::default(),
+            objects: ObjectParams::default(),
+            progress: false,
+            marker_tolerance_px: 4.0,
+        }
+    }
+}
+
+/// Observes a demonstration video with default options. Reads only the video and the
+/// calibration.
+pub fn observe(video: &Path, calib: &Calibration) -> Result<Observation, PerceptionError> {
+    observe_with(video, calib, &ObserveOptions::default())
+}
+
+fn video_err(path: &Path, reason: impl Into<String>) -> PerceptionError {
+    PerceptionError::Video { path: path.to_path_buf(), reason: reason.into() }
+}
+
+/// Observes a demonstration video.
+pub fn observe_with(
+    video: &Path,
+    calib: &Calibration,
+    opts: &ObserveOptions,
+) -> Result<Observation, PerceptionError> {
+    let t0 = Instant::now();
+    if !video.is_file() {
+        return Err(video_err(video, "no such file"));
+    }
+    calib.check().map_err(CalibrateError::Degenerate)?;
+    // FFmpeg first (it reads the world's raw RGBA demos and any FFV1 or MJPG video; other
+    // back-ends only add noise on stderr when a file is corrupt), then whatever else OpenCV
+    // has.
+    let mut cap = videoio::VideoCapture::from_file(video.as_os_str(), videoio::CAP_FFMPEG)?;
+    if !cap.is_opened()? {
+        cap = videoio::VideoCapture::from_file(video.as_os_str(), videoio::CAP_ANY)?;
+    }
+    if !cap.is_opened()? {
+        return Err(video_err(
+            video,
+            "cannot open it as a video (corrupt, or a codec OpenCV lacks)",
+        ));
+    }
+    let mut warnings = Vec::new();
+    let mut fps = cap.get(videoio::CAP_PROP_FPS)?;
+    if !(fps.is_finite() && fps > 0.0) {
+        warnings.push("the video does not say its frame rate: 30 fps assumed".to_string());
+        fps = 30.0;
+    }
+    let expected = cap.get(videoio::CAP_PROP_FRAME_COUNT)?.max(0.0) as u64;
+    let bar = if opts.progress {
+        let b = indicatif::ProgressBar::new(expected.max(1));
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{prefix} [{bar:40}] {pos}/{len} frames {per_sec}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        b.set_prefix("observe");
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let mut frame = Mat::default();
+    let mut decode = std::time::Duration::ZERO;
+    let td = Instant::now();
+    let ok = cap.read(&mut frame)?;
+    decode += td.elapsed();
+    let first_decode = decode;
+    if !ok || frame.empty() {
+        return Err(video_err(video, "no frame could be decoded (empty or corrupt video)"));
+    }
+    let size = [frame.cols() as u32, frame.rows() as u32];
+    if size != calib.image_size {
+        return Err(PerceptionError::SizeMismatch {
+            path: video.to_path_buf(),
+            got: size,
+            want: calib.image_size,
+        });
+    }
+    let (view, w) = view_from_frame(&frame, calib, opts.marker_tolerance_px)?;
+    let first = frame.clone();
+    warnings.extend(w);
+    if view.max_px > 2.0 {
+        warnings.push(format!(
+            "calibration reprojection error up to {:.2} px (rms {:.2}): positions may be off",
+            view.max_px, view.rms_px
+        ));
+    }
+    let mut tracker = HandTracker::new(view)?;
+    let mut views: Vec<Option<HandView>> = Vec::new();
+    let mut kept: Vec<Option<Mat>> = Vec::new();
+    let mut last: Option<(usize, [f64; 2])> = None;
+    // Decode on a second thread while this one perceives: even a raw demo costs ≈ 2 ms a
+    // frame (reading 1.2 MB, RGBA → BGR), about as much as the tracking, so overlapping them
+    // nearly halves the wall time.
+    let (tx, rx) = std::sync::mpsc::sync_channel::<opencv::Result<Mat>>(8);
+    let mut waited = std::time::Duration::ZERO;
+    std::thread::scope(|scope| -> Result<(), PerceptionError> {
+        let decoder = scope.spawn(move || {
+            let mut spent = std::time::Duration::ZERO;
+            loop {
+                let mut m = Mat::default();
+                let td = Instant::now();
+                let r = cap.read(&mut m);
+                spent += td.elapsed();
+                let more = match r {
+                    Ok(true) if !m.empty() => tx.send(Ok(m)).is_ok(),
+                    Ok(_) => false,
+                    Err(e) => {
+                        let _ = tx.send(Err(e));
+                        false
+                    }
+                };
+                if !more {
+                    return spent;
+                }
+            }
+        });
+        let mut next = Some(frame);
+        while let Some(frame) = next.take() {
+            let i = views.len();
+            let v = tracker.track(&frame)?;
+            // Keep the frames where the hand is slow or unseen: key-frames are rests.
+            let slow = match (&v, last) {
+                (Some(hv), Some((j, p))) => {
+                    let dt = (i - j) as f64 / fps;
+                    (hv.estimate.x - p[0]).hypot(hv.estimate.y - p[1]) / dt < 0.25
+                }
+                _ => true,
+            };
+            if let Some(hv) = &v {
+                last = Some((i, [hv.estimate.x, hv.estimate.y]));
+                if tracker.samples.len() < 4000 {
+                    tracker.samples.push(hv.mean_hsv);
+                }
+            }
+            kept.push(slow.then_some(frame));
+            views.push(v);
+            bar.inc(1);
+            let tw = Instant::now();
+            next = rx.recv().ok().transpose()?;
+            waited += tw.elapsed();
+        }
+        drop(rx);
+        decode += decoder.join().unwrap_or_default();
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    let n = views.len();
+    let mut hand: Vec<HandSample> = views
+        .iter()
+        .enumerate()
+        .map(|(i, v)| match v {
+            Some(hv) => {
+                let e = hv.estimate;
+                HandSample { frame: i, x: e.x, y: e.y, theta: e.theta, visible: true }
+            }
+            None => HandSample { frame: i, x: 0.0, y: 0.0, theta: 0.0, visible: false },
+        })
+        .collect();
+    let seen = bridge(&mut hand);
+    let unseen = n - seen;
+    let keyframes: Vec<usize> = if seen == 0 {
+        warnings.push(
+            "no hand was seen in the video: no motion, the scene is read at the middle frame"
+                .into(),
+        );
+        hand.clear();
+        vec![n / 2]
+    } else {
+        if unseen > 0 {
+            warnings.push(format!(
+                "the hand was not seen in {unseen} of {n} frames: bridged by interpolation"
+            ));
+        }
+        let xy: Vec<[f64; 2]> = hand.iter().map(|h| [h.x, h.y]).collect();
+        keyframes::detect(&xy, fps, &opts.keyframes).frames
+    };
+    let mut ctx = SceneContext::new(
+        view,
+        (size[0] as i32, size[1] as i32),
+        &calib.table_points,
+        opts.objects,
+    )?;
+    ctx.step = step_response_or_ideal(&first, calib, &view, &mut warnings)?;
+    let mut per_kf: Vec<Vec<Detected>> = Vec::new();
+    let mut arms: Vec<Option<Mat>> = Vec::new();
+    for &k in &keyframes {
+        match nearest_kept(&kept, k) {
+            Some(m) => {
+                let f = objects::detect_with_arm(m, &ctx, &tracker.skin)?;
+                warnings.extend(f.warnings.into_iter().map(|s| format!("key-frame {k}: {s}")));
+                per_kf.push(f.objects);
+                arms.push(Some(f.arm));
+            }
+            None => {
+                warnings.push(format!("key-frame {k}: frame not kept, objects not read"));
+                per_kf.push(Vec::new());
+                arms.push(None);
+            }
+        }
+    }
+    let covered = |k: usize, o: &SceneObject| {
+        arms[k].as_ref().is_some_and(|a| objects::covered_by(a, &view, &o.superellipse()))
+    };
+    let objects_at_keyframes = resolve_identities(&keyframes, per_kf, &covered, &mut warnings);
+    let seconds = t0.elapsed().as_secs_f64();
+    Ok(Observation {
+        version: SCHEMA_VERSION,
+        fps,
+        frames: n,
+        motions: Observation::motions_between(&keyframes),
+        keyframes,
+        objects_at_keyframes,
+        hand,
+        zones: calib.zones.clone(),
+        timing: Timing {
+            frames_per_second: n as f64 / seconds.max(1e-9),
+            seconds,
+            decode_seconds: decode.as_secs_f64(),
+            // This thread's own work: the wall time less its waits for the decoder (and the
+            // first frame's decoding, done before the decoder thread starts).
+            processing_frames_per_second: n as f64
+                / (seconds - waited.as_secs_f64() - first_decode.as_secs_f64()).max(1e-9),
+        },
+        warnings,
+    })
+}
+
+fn nearest_kept(kept: &[Option<Mat>], k: usize) -> Option<&Mat> {
+    (0..=5).find_map(|d| {
+        kept.get(k + d)
+            .and_then(|m| m.as_ref())
+            .or_else(|| k.checked_sub(d).and_then(|j| kept[j].as_ref()))
+    })
+}
+
+/// Ids across key-frames, with occlusion. The whole objects (outline nowhere against the arm
+/// or the image border) get their ids first ([`assign_ids`]). A partly hidden object is then
+/// the known object whose whole appearance at the nearest key-frame lies within 3 cm (the
+/// visible part's fit is not trusted for shape or pose), taken from there; failing that it
+/// keeps the fit of its visible outline, with a warning. A known object missing at a
+/// key-frame where the arm covers its place is carried over from the nearest key-frame.
+fn resolve_identities(
+    keyframes: &[usize],
+    per_kf: Vec<Vec<Detected>>,
+    covered: &dyn Fn(usize, &SceneObject) -> bool,
+    warnings: &mut Vec<String>,
+) -> Vec<KeyframeObjects> {
+    let nk = per_kf.len();
+    let mut whole: Vec<Vec<SceneObject>> = Vec::with_capacity(nk);
+    let mut partial: Vec<Vec<SceneObject>> = Vec::with_capacity(nk);
+    for dets in per_kf {
+        let (w, p): (Vec<Detected>, Vec<Detected>) = dets.into_iter().partition(|d| !d.occluded);
+        whole.push(w.into_iter().map(|d| d.object).collect());
+        partial.push(p.into_iter().map(|d| d.object).collect());
+    }
+    assign_ids(&mut whole);
+    // The nearest key-frame (other than k) where `id` is seen whole.
+    let nearest_whole =
+        |whole: &[Vec<SceneObject>], id: &str, k: usize| -> Option<(usize, SceneObject)> {
+            (0..nk)
+                .filter(|&j| j != k)
+                .filter_map(|j| whole[j].iter().find(|o| o.id == id).map(|o| (j, o.clone())))
+                .min_by_key(|(j, _)| j.abs_diff(k))
+        };
+    let ids: Vec<String> = {
+        let mut v: Vec<String> = whole.iter().flatten().map(|o| o.id.clone()).collect();
+        v.sort_by_key(|id| id_number(id));
+        v.dedup();
+        v
+    };
+    let mut next_id = ids.iter().map(|id| id_number(id)).max().unwrap_or(0) + 1;
+    let mut out: Vec<Vec<SceneObject>> = whole.clone();
+    for k in 0..nk {
+        let present: Vec<String> = whole[k].iter().map(|o| o.id.clone()).collect();
+        // Partly hidden detections ↔ known objects not seen whole here, closest pairs first.
+        let mut pairs: Vec<(f64, usize, usize, SceneObject)> = Vec::new();
+        for (pi, p) in partial[k].iter().enumerate() {
+            for id in ids.iter().filter(|id| !present.contains(id)) {
+                if let Some((j, o)) = nearest_whole(&whole, id, k) {
+                    let d = position_distance(&o, p);
+                    if d < 0.03 {
+                        pairs.push((d, pi, j, o));
+                    }
+                }
+            }
+        }
+        pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut used = vec![false; partial[k].len()];
+        for (_, pi, j, o) in pairs {
+            if used[pi] || out[k].iter().any(|q| q.id == o.id) {
+                continue;
+            }
+            used[pi] = true;
+            warnings.push(format!(
+                "key-frame {}: {} partly hidden, taken from key-frame {} where it is whole",
+                keyframes[k], o.id, keyframes[j]
+            ));
+            out[k].push(o);
+        }
+        // What is left: pieces of objects the arm cuts in two, or objects only ever seen in part.
+        for (pi, p) in partial[k].iter().enumerate() {
+            if used[pi] {
+                continue;
+            }
+            if out[k]
+                .iter()
+                .any(|q| position_distance(q, p) < q.superellipse().bounding_radius() + 0.01)
+            {
+                warnings.push(format!(
+                    "key-frame {}: a fragment at ({:.3}, {:.3}) m of an object the arm cuts, left out",
+                    keyframes[k], p.pose.x, p.pose.y
+                ));
+                continue;
+            }
+            // A piece of a known object that is not here whole (the arm hides the rest, the
+            // piece's fit is off by more than 3 cm): that object, taken whole.
+            let piece_of = ids
+                .iter()
+                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                .filter_map(|id| nearest_whole(&whole, id, k))
+                .filter(|(_, w)| {
+                    position_distance(w, p) < w.superellipse().bounding_radius() + 0.01
+                        && colour_distance(w, p) < 1.0
+                        && covered(k, w)
+                })
+                .min_by(|x, y| position_distance(&x.1, p).total_cmp(&position_distance(&y.1, p)));
+            if let Some((j, w)) = piece_of {
+                warnings.push(format!(
+                    "key-frame {}: {} partly hidden, taken from key-frame {} where it is whole",
+                    keyframes[k], w.id, keyframes[j]
+                ));
+                out[k].push(w);
+                continue;
+            }
+            let mut o = p.clone();
+            // Only ever seen in part here: the known object of the same colour that is not
+            // here (the moved one, under the hand) keeps its id; else a fresh one.
+            let same_colour = ids
+                .iter()
+                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                .filter_map(|id| {
+                    nearest_whole(&whole, id, k).map(|(_, w)| (colour_distance(&w, p), w))
+                })
+                .filter(|(d, _)| *d < 1.0)
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            o.id = match same_colour {
+                // Its shape is the whole appearance's (the visible part's fit is not trusted
+                // for it), its pose the visible part's.
+                Some((_, w)) => {
+                    o.shape = w.shape;
+                    w.id
+                }
+                None => {
+                    next_id += 1;
+                    format!("ps{}", next_id - 1)
+                }
+            };
+            warnings.push(format!(
+                "key-frame {}: {} partly hidden and not seen whole elsewhere: fitted on its visible outline",
+                keyframes[k], o.id
+            ));
+            out[k].push(o);
+        }
+        // Known objects wholly hidden by the arm (after the partial views: an object seen in
+        // part here — the moved one, in the hand — is not also carried from its old place).
+        for id in &ids {
+            if out[k].iter().any(|o| &o.id == id) {
+                continue;
+            }
+            let Some((j, o)) = nearest_whole(&whole, id, k) else { continue };
+            // Seen whole at the same place before and after: it did not go anywhere.
+            let before = (0..k).rev().find_map(|i| whole[i].iter().find(|q| &q.id == id));
+            let after = (k + 1..nk).find_map(|i| whole[i].iter().find(|q| &q.id == id));
+            let stayed =
+                matches!((before, after), (Some(b), Some(a)) if position_distance(a, b) < 0.01);
+            if covered(k, &o) || stayed {
+                warnings.push(format!(
+                    "key-frame {}: {} hidden by the arm, taken from key-frame {}",
+                    keyframes[k], id, keyframes[j]
+                ));
+                out[k].push(o);
+            }
+        }
+        out[k].sort_by_key(|o| id_number(&o.id));
+    }
+    out.into_iter()
+        .zip(keyframes)
+        .map(|(objects, &frame)| KeyframeObjects { frame, objects })
+        .collect()
+}
+
+/// The objects of a single image (a scene is an image too): no hand, objects with `ps` ids.
+pub fn perceive_scene(image: &Path, calib: &Calibration) -> Result<Scene, PerceptionError> {
+    perceive_scene_report(image, calib).map(|(s, _)| s)
+}
+
+/// [`perceive_scene`] with the warnings (objects that could not be fitted, calibration).
+pub fn perceive_scene_report(
+    image: &Path,
+    calib: &Calibration,
+) -> Result<(Scene, Vec<String>), PerceptionError> {
+    let m = imgcodecs::imread(image.as_os_str(), imgcodecs::IMREAD_COLOR)
+        .map_err(|_| PerceptionError::Image { path: image.to_path_buf() })?;
+    if m.empty() {
+        return Err(PerceptionError::Image { path: image.to_path_buf() });
+    }
+    let size = [m.cols() as u32, m.rows() as u32];
+    if size != calib.image_size {
+        return Err(PerceptionError::SizeMismatch {
+            path: image.to_path_buf(),
+            got: size,
+            want: calib.image_size,
+        });
+    }
+    perceive_scene_mat(&m, calib)
+}
+
+/// The objects of a BGR image.
+pub fn perceive_scene_mat(
+    m: &Mat,
+    calib: &Calibration,
+) -> Result<(Scene, Vec<String>), PerceptionError> {
+    calib.check().map_err(CalibrateError::Degenerate)?;
+    let (view, w): (TableView, Option<String>) = view_from_frame(m, calib, 4.0)?;
+    let mut warnings: Vec<String> = w.into_iter().collect();
+    let mut ctx = SceneContext::new(
+        view,
+        (m.cols(), m.rows()),
+        &calib.table_points,
+        ObjectParams::default(),
+    )?;
+    ctx.step = step_response_or_ideal(m, calib, &view, &mut warnings)?;
+    let (dets, w) = objects::detect(m, &ctx, &SkinThresholds::default())?;
+    warnings.extend(w);
+    let mut objs = vec![dets.into_iter().map(|d| d.object).collect::<Vec<_>>()];
+    assign_ids(&mut objs);
+    Ok((
+        Scene {
+            version: SCHEMA_VERSION,
+            objects: objs.pop().unwrap_or_default(),
+            zones: calib.zones.clone(),
+        },
+        warnings,
+    ))
+}

@@ -1,0 +1,149 @@
+//! The simulated runner: a task imitated on the simulated arm in a scene, with the robot's
+//! eyes on the world's camera ([`eyes`]) and the execution video ([`video`]), writing the
+//! files of `mimesis imitate` (docs/formats.md). What `mimesis imitate`, `mimesis watch
+//! --execute` and `mimesis demo` run.
+
+#[cfg(feature = "vision")]
+pub mod eyes;
+#[cfg(feature = "vision")]
+pub mod video;
+
+use std::path::{Path, PathBuf};
+
+use mimesis_core::kb::KbError;
+use mimesis_core::scene::Scene;
+use mimesis_imitation::execute::{
+    cannot_outcome, Cannot, Decision, ImitationPlan, Imitator, Outcome,
+};
+use mimesis_imitation::ImitationError;
+
+use crate::arm::SimArm;
+use crate::WorldError;
+
+/// What stopped a simulated imitation (a "cannot" is not an error: it is an [`Outcome`]).
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The task could not be planned (unknown task, rules, kb).
+    #[error("{0}")]
+    Imitation(#[from] ImitationError),
+    /// A file of the run could not be written.
+    #[error("{0}")]
+    Kb(#[from] KbError),
+    /// The world could not render (eyes or video).
+    #[error("{0}")]
+    World(#[from] WorldError),
+    /// A directory or file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        /// The directory or file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+/// The files an imitation wrote.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ImitateFiles {
+    /// `DIR/trajectory.json`, when executed.
+    pub trajectory: Option<PathBuf>,
+    /// `DIR/imitation.avi`, when executed and rendered.
+    pub video: Option<PathBuf>,
+    /// `DIR/stills/still_K.png`: six evenly spaced frames of the video (start to end).
+    pub stills: Vec<PathBuf>,
+    /// `DIR/plan.json`, when a plan passed the checks.
+    pub plan: Option<PathBuf>,
+    /// `DIR/outcome.json`.
+    pub outcome: PathBuf,
+}
+
+/// The result of [`imitate_in_sim`].
+#[derive(Debug, Clone)]
+pub struct ImitateRun {
+    /// The imitate JSON (paths filled in).
+    pub outcome: Outcome,
+    /// The checked plan, when one passed (trajectory, targets, generated motions).
+    pub plan: Option<Box<ImitationPlan>>,
+    /// Why not, when it cannot.
+    pub cannot: Option<Cannot>,
+    /// The files written.
+    pub files: ImitateFiles,
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
+    move |source| SimError::Io { path: path.to_path_buf(), source }
+}
+
+/// Imitates `task` in `scene` on a simulated arm starting at the robot's home configuration,
+/// writing into `out` (created): `trajectory.json`, `imitation.avi` (when `video` and the
+/// `vision` feature), `plan.json`, `outcome.json` — each complete or absent. "Cannot" is a
+/// result (`outcome.can_do == false`, only `outcome.json` written); bad input is an error.
+/// This is what `mimesis demo` calls for every scene.
+pub fn imitate_in_sim(
+    im: &Imitator,
+    task: &str,
+    scene: &Scene,
+    out: &Path,
+    video: bool,
+) -> Result<ImitateRun, SimError> {
+    let robot = im.robot.clone();
+    let home = robot.home();
+    let decision = im.plan(task, scene, &home)?;
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let mut files = ImitateFiles { outcome: out.join("outcome.json"), ..Default::default() };
+    match decision {
+        Decision::Cannot(c) => {
+            let outcome = cannot_outcome(&c, scene);
+            mimesis_core::kb::save_json(&files.outcome, &outcome)?;
+            Ok(ImitateRun { outcome, plan: None, cannot: Some(c), files })
+        }
+        Decision::Ready(plan) => {
+            let mut arm = SimArm::new(robot, home, scene.clone());
+            let mut outcome = if plan.calls.is_empty() {
+                im.execute(&plan, &mut arm, |a: &SimArm| Ok(a.scene().clone()))
+            } else {
+                // A composite goes step by step, looking again after each step.
+                #[cfg(feature = "vision")]
+                {
+                    let mut eyes = eyes::SimEyes::new(scene.zones.clone(), 1)?;
+                    let mut o =
+                        im.execute_steps(&plan, &mut arm, |a: &SimArm| eyes.look(a.scene()));
+                    o.warnings.extend(eyes.warnings);
+                    o
+                }
+                #[cfg(not(feature = "vision"))]
+                {
+                    let mut o =
+                        im.execute_steps(&plan, &mut arm, |a: &SimArm| Ok(a.scene().clone()));
+                    o.warnings.push(
+                        "built without the vision feature: each step was judged on the simulated \
+                         arm's scene, not on a perceived image"
+                            .into(),
+                    );
+                    o
+                }
+            };
+            let traj = out.join("trajectory.json");
+            // What the arm ran: a composite's steps as replanned after each look.
+            outcome.executed_trajectory.as_ref().unwrap_or(&plan.trajectory).save(&traj)?;
+            outcome.trajectory = Some(traj.display().to_string());
+            files.trajectory = Some(traj);
+            let plan_file = out.join("plan.json");
+            mimesis_core::kb::save_json(&plan_file, &*plan)?;
+            files.plan = Some(plan_file);
+            if video && outcome.executed {
+                #[cfg(feature = "vision")]
+                {
+                    let v = out.join("imitation.avi");
+                    files.stills = video::write(&v, &out.join("stills"), scene, &arm)?;
+                    outcome.video = Some(v.display().to_string());
+                    files.video = Some(v);
+                }
+                #[cfg(not(feature = "vision"))]
+                outcome.warnings.push("built without the vision feature: no video".into());
+            }
+            mimesis_core::kb::save_json(&files.outcome, &outcome)?;
+            Ok(ImitateRun { outcome, plan: Some(plan), cannot: None, files })
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! The execution video: the world camera's view of the table, the objects and the arm.
+
+use std::path::Path;
+
+use opencv::core::Size;
+use opencv::prelude::*;
+use opencv::videoio;
+
+use crate::arm::SimArm;
+use crate::render::{Actor, ArmPose, Gripper, Renderer};
+use crate::{Camera, Difficulty, WorldError, FPS};
+use mimesis_core::scene::Scene;
+
+/// Radius of the arm's links as drawn, metres.
+const LINK_RADIUS: f64 = 0.02;
+/// Jaw length as drawn, metres (the jaws hang from this far above the tool centre point).
+const JAW_LENGTH: f64 = 0.05;
+/// Still frames before and after the motion, seconds.
+const HOLD: f64 = 0.5;
+
+fn cv(context: &'static str) -> impl Fn(opencv::Error) -> WorldError {
+    move |e| WorldError::Vision { context: context.into(), message: e.to_string() }
+}
+
+/// Number of stills written beside the video.
+pub const STILLS: usize = 6;
+
+/// Renders `arm`'s executed samples over `initial` at 30 fps into `path` (MJPG: the video
+/// is for people, and the sensor noise of the world's frames makes lossless FFV1 files
+/// ~0.5 MB a frame), through a temporary file renamed into place; writes [`STILLS`]
+/// evenly spaced frames as PNGs into `stills` and returns their paths.
+pub fn write(
+    path: &Path,
+    stills: &Path,
+    initial: &Scene,
+    arm: &SimArm,
+) -> Result<Vec<std::path::PathBuf>, WorldError> {
+    let camera = Camera::standard();
+    let mut r = Renderer::new(&camera, Difficulty::Normal, 1)?;
+    let tmp = path.with_file_name(format!(
+        ".{}.partial.avi",
+        path.file_stem().and_then(|s| s.to_str()).unwrap_or("imitation")
+    ));
+    let fourcc = videoio::VideoWriter::fourcc('M', 'J', 'P', 'G').map_err(cv("video codec"))?;
+    let [w, h] = camera.image_size;
+    let mut writer = videoio::VideoWriter::new(
+        tmp.as_path(),
+        fourcc,
+        FPS as f64,
+        Size::new(w as i32, h as i32),
+        true,
+    )
+    .map_err(cv("opening the video writer"))?;
+    if !writer.is_opened().map_err(cv("opening the video writer"))? {
+        return Err(WorldError::Vision {
+            context: format!("opening an MJPG video writer for {}", tmp.display()),
+            message: "no MJPG encoder".into(),
+        });
+    }
+    let samples = arm.samples();
+    // Each trajectory the arm ran (one per step of a composite) counts its time from its
+    // own start: one time line for the video.
+    let mut times: Vec<f64> = Vec::with_capacity(samples.len());
+    let (mut offset, mut prev) = (0.0, 0.0);
+    for s in samples {
+        if s.time + 1e-9 < prev {
+            offset += prev;
+        }
+        prev = s.time;
+        times.push(s.time + offset);
+    }
+    let mut objects = initial.objects.clone();
+    let mut frame = 0usize;
+    let duration = times.last().copied().unwrap_or(0.0);
+    let still_at: Vec<usize> = (0..STILLS)
+        .map(|k| {
+            let t = duration * k as f64 / (STILLS - 1) as f64;
+            (HOLD * FPS as f64).round() as usize + (t * FPS as f64).round() as usize
+        })
+        .collect();
+    std::fs::create_dir_all(stills)
+        .map_err(|source| WorldError::Io { path: stills.to_path_buf(), source })?;
+    let mut written = Vec::new();
+    let mut write_frame = |objects: &[mimesis_core::scene::SceneObject],
+                           s: Option<&crate::arm::SimSample>|
+     -> Result<(), WorldError> {
+        let actor = match s {
+            Some(s) => {
+                let mut points = s.links.clone();
+                if let Some(tcp) = points.pop() {
+                    points.push([tcp[0], tcp[1], tcp[2] + JAW_LENGTH]);
+                }
+                Actor::Arm(ArmPose {
+                    points,
+                    radius: LINK_RADIUS,
+                    gripper: Some(Gripper {
+                        yaw: s.tool.theta - std::f64::consts::FRAC_PI_2,
+                        opening: s.gripper_width.max(0.01),
+                        length: JAW_LENGTH,
+                    }),
+                })
+            }
+            None => Actor::None,
+        };
+        let img = r.render(frame, objects, &actor)?;
+        writer.write(&img).map_err(cv("writing a video frame"))?;
+        if let Some(k) = still_at.iter().position(|&f| f == frame) {
+            let p = stills.join(format!("still_{k}.png"));
+            crate::render::write_png(&p, &img)?;
+            written.push(p);
+        }
+        frame += 1;
+        Ok(())
+    };
+    let hold = (HOLD * FPS as f64).round() as usize;
+    for _ in 0..hold {
+        write_frame(&objects, samples.first())?;
+    }
+    let mut next = 0.0;
+    for (s, &t) in samples.iter().zip(&times) {
+        if let Some((id, pose)) = &s.held {
+            for o in objects.iter_mut().filter(|o| o.id == *id) {
+                o.pose = *pose;
+            }
+        }
+        if t + 1e-9 >= next {
+            write_frame(&objects, Some(s))?;
+            next += 1.0 / FPS as f64;
+        }
+    }
+    for _ in 0..hold {
+        write_frame(&objects, samples.last())?;
+    }
+    writer.release().map_err(cv("closing the video"))?;
+    std::fs::rename(&tmp, path)
+        .map_err(|source| WorldError::Io { path: path.to_path_buf(), source })?;
+    Ok(written)
+}
