@@ -1,21 +1,18 @@
 //! Scores `mimesis observe` against world demos: `perception_score DEMO_DIR...` (each with
 //! demo.avi, calibration.json and truth.json). Prints the pooled figures of issue 3.
-#[path = "../tests/perception_score.rs"]
-#[allow(dead_code)]
-mod score;
 
 fn main() {
     #[cfg(feature = "vision")]
     {
-        let mut total = score::Score::default();
+        let mut total = mimesis::world::score::Score::default();
         for dir in std::env::args().skip(1) {
             let d = std::path::Path::new(&dir);
             let calib = mimesis::scene::Calibration::load(&d.join("calibration.json")).unwrap();
             let obs = mimesis::perception::observe(&d.join("demo.avi"), &calib).unwrap();
-            let truth: score::Truth =
+            let truth: mimesis::world::Truth =
                 serde_json::from_str(&std::fs::read_to_string(d.join("truth.json")).unwrap())
                     .unwrap();
-            let mut one = score::Score::default();
+            let mut one = mimesis::world::score::Score::default();
             one.add(&dir, &obs, &truth);
             println!(
                 "{dir}: hand {:.2} mm θ {:.2}° kf {:?} vs {:?}; {:.1} fps; warnings {:?}",

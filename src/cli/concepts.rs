@@ -67,7 +67,7 @@ struct ConceptsClassifyArgs {
     /// An objects CSV (labels, if present, give the accuracy).
     #[arg(long, conflicts_with = "scene", required_unless_present = "scene")]
     csv: Option<PathBuf>,
-    /// A scene JSON (DESIGN.md §4).
+    /// A scene JSON (docs/formats.md).
     #[arg(long)]
     scene: Option<PathBuf>,
     /// The knowledge base directory.
@@ -187,7 +187,7 @@ struct ActionsClassifyArgs {
     /// The knowledge base directory.
     #[arg(long, default_value = "kb")]
     kb: PathBuf,
-    /// JSON on stdout (DESIGN.md §4).
+    /// JSON on stdout (docs/formats.md).
     #[arg(long)]
     json: bool,
 }
@@ -671,7 +671,7 @@ fn actions_train(a: ActionsTrainArgs) -> CliResult {
     Ok(0)
 }
 
-/// The output of `actions classify --json` (DESIGN.md §4).
+/// The output of `actions classify --json` (docs/formats.md).
 #[derive(Serialize)]
 struct ClassifyOutput<P> {
     version: u32,

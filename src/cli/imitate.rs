@@ -16,7 +16,7 @@ use crate::world::sim::{imitate_in_sim, ImitateRun};
 JointTrajectory shape), imitation.avi (the world camera's view of the arm, MJPG, 30 fps), stills/*.png (six \
 frames of it), \
 plan.json (binding, targets, Action Space motions, motor segments) and outcome.json (the \
-imitate JSON of DESIGN.md §4, also printed with --json). A composite task (one whose plan \
+imitate JSON of docs/formats.md, also printed with --json). A composite task (one whose plan \
 calls other tasks, e.g. a learned NAME calling NAME_step1, NAME_step2) is checked step by step \
 on the scenes predicted after the earlier steps before anything moves (a step that would fail \
 is named with its literal: explanation.failed_step), then executed one step at a time, the \
@@ -44,7 +44,7 @@ pub struct ImitateArgs {
     /// Output directory (created if missing).
     #[arg(long)]
     out: PathBuf,
-    /// Print the imitate JSON of DESIGN.md §4 (stdout carries only it).
+    /// Print the imitate JSON of docs/formats.md (stdout carries only it).
     #[arg(long)]
     json: bool,
     /// Never ask for a demonstration: exit 1 with needs_demonstration when nothing matches.

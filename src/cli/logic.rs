@@ -30,7 +30,7 @@ pub struct QueryArgs {
     /// The camera calibration, when --scene is an image.
     #[arg(long)]
     calib: Option<PathBuf>,
-    /// Print the answer as the JSON document of DESIGN.md §4 (stdout carries only it).
+    /// Print the answer as the JSON document of docs/formats.md (stdout carries only it).
     #[arg(long)]
     json: bool,
     /// Only the N best bindings (found without enumerating the others).

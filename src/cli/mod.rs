@@ -63,7 +63,7 @@ enum Command {
     Demo(demo::DemoArgs),
     /// What a symbol means: its region, prototype, points, and the objects it holds for.
     Ground(ground::GroundArgs),
-    /// Check a scene or calibration file against the formats of DESIGN.md §4.
+    /// Check a scene or calibration file against the formats of docs/formats.md.
     Check(check::CheckArgs),
     /// Perceptual concepts (colour, shape): train, classify, list, show, sample.
     Concepts(concepts::ConceptsArgs),

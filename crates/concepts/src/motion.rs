@@ -1,4 +1,4 @@
-//! Simple motions and the trajectory CSV (DESIGN.md §4), the way in for demonstrations
+//! Simple motions and the trajectory CSV (docs/formats.md), the way in for demonstrations
 //! recorded anywhere.
 //!
 //! **Trajectory CSV**: header `label,demo,t,x,y,theta` (any column order; `y` and `theta` may

@@ -1,4 +1,4 @@
-//! The scene: objects on the table, as the scene JSON of DESIGN.md §4 (a contract other
+//! The scene: objects on the table, as the scene JSON of docs/formats.md (a contract other
 //! programs rely on).
 //!
 //! Units and frame: metres and radians in the table frame (origin at a table corner, x along
@@ -355,7 +355,7 @@ impl Scene {
     }
 }
 
-/// Calibration correspondences between image pixels and table points (DESIGN.md §4).
+/// Calibration correspondences between image pixels and table points (docs/formats.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Calibration {

@@ -233,7 +233,7 @@ pub struct StepOutcome {
     pub zone: Option<String>,
 }
 
-/// The result of imitation mode: the imitate JSON of DESIGN.md §4 (paths filled in by the
+/// The result of imitation mode: the imitate JSON of docs/formats.md (paths filled in by the
 /// caller that writes the files), with extensions.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Outcome {

@@ -248,7 +248,7 @@ pub struct Answer {
 }
 
 impl Answer {
-    /// The answer as the pretty JSON document of DESIGN.md §4.
+    /// The answer as the pretty JSON document of docs/formats.md.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_else(|_| "{}".to_string())
     }
@@ -807,7 +807,7 @@ fn evaluable(prefix: &[CLit], nvars: usize) -> Vec<usize> {
 }
 
 impl Model<'_> {
-    /// Grounding inspection of a symbol (DESIGN.md §4 `ground`): its domain, what the concept
+    /// Grounding inspection of a symbol (docs/formats.md `ground`): its domain, what the concept
     /// knowledge says of it (prototype, region, points — via [`super::concepts::Concepts::describe`])
     /// and the scene objects or motions it holds for, with their typicality. `None` if the
     /// symbol is not an anchored predicate of the program.

@@ -1,4 +1,4 @@
-//! Batch IK (`mimesis ik --batch POSES.json`, DESIGN.md §4): a file of flange poses in the
+//! Batch IK (`mimesis ik --batch POSES.json`, docs/formats.md): a file of flange poses in the
 //! robot's base frame (no base pose, no tool) → every distinct solution of every pose, with
 //! per-pose errors that do not stop the others.
 //!

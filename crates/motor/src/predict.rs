@@ -1,5 +1,5 @@
 //! Predicting what a trajectory does to the object it grasps, from forward kinematics alone —
-//! what imitation checks before handing the plan to an arm (DESIGN.md §1, the paper's future
+//! what imitation checks before handing the plan to an arm (the paper's future
 //! work: simulate an action before executing it). No world, no rendering: the tool pose at the
 //! close event and at the open event, and the object carried rigidly in between.
 

@@ -166,7 +166,7 @@ const ALPHA: [f64; JOINTS] = [FRAC_PI_2, 0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2,
 const GEOMETRY_TOL: f64 = 1e-12;
 
 impl Robot {
-    /// The default robot: the PUMA 560 of DESIGN.md §5 (`kb/robots/puma560.json`, built in).
+    /// The default robot: the PUMA 560 of docs/motor.md (`kb/robots/puma560.json`, built in).
     pub fn puma560() -> Robot {
         Robot::from_json_str(PUMA560_JSON, Path::new("kb/robots/puma560.json"))
             .expect("the built-in PUMA 560 file is valid")

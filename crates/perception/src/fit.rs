@@ -3,7 +3,7 @@
 //! for large `m`), with Huber weights re-estimated from the residuals (IRLS), so that contour
 //! points that do not belong to the object — where the hand hides part of it — count little.
 //!
-//! Initialisation from moments (DESIGN.md §7): centre and axis direction from the polygon's
+//! Initialisation from moments (docs/perception.md): centre and axis direction from the polygon's
 //! second moments, semi-axes from the extents along the principal axes, and the first `m` from
 //! the area ratio `A / 4ab = Γ(1 + 1/m)² / Γ(1 + 2/m)`. Squarish outlines have no principal
 //! direction; their orientation starts from the minimal-area bounding box. Pure Rust, in

@@ -1,6 +1,6 @@
 //! Key-frames from the hand trajectory (paper §2.1.1, Fig. 2): a zero-phase low-pass filter,
 //! the speed, and zero-velocity detection within a threshold. One key-frame per rest, its
-//! middle frame (DESIGN.md §4): a rest is a stretch where the hand is still (start, grasp,
+//! middle frame (docs/formats.md): a rest is a stretch where the hand is still (start, grasp,
 //! release, end) or the speed dips to zero where a motion changes direction.
 //!
 //! The filter is a 2nd-order Butterworth low-pass run forwards and backwards (filtfilt, with

@@ -1,4 +1,4 @@
-//! The observation JSON of DESIGN.md §4 (`mimesis observe VIDEO --calib CALIB --json`): the
+//! The observation JSON of docs/formats.md (`mimesis observe VIDEO --calib CALIB --json`): the
 //! keys of `truth.json` (fps, frames, hand, keyframes, objects_at_keyframes) plus motions,
 //! zones (when the calibration has any), timing and warnings. Metres and radians in the table frame.
 
@@ -69,7 +69,7 @@ pub struct Timing {
     pub processing_frames_per_second: f64,
 }
 
-/// What perception saw in a demonstration video (DESIGN.md §4).
+/// What perception saw in a demonstration video (docs/formats.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Observation {
     /// Schema version (1).
@@ -89,7 +89,7 @@ pub struct Observation {
     pub motions: Vec<Motion>,
     /// The table's named zones (bins taped on the table), copied from the calibration's
     /// `zones`: they belong to the setup, like the camera, and hold at every key-frame.
-    /// Omitted from the JSON when there are none (an extension of DESIGN.md §4).
+    /// Omitted from the JSON when there are none (an extension of docs/formats.md).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub zones: Vec<Zone>,
     /// Speed of the run.

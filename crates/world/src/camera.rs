@@ -142,7 +142,7 @@ impl Camera {
             && p[1] <= self.image_size[1] as f64 - 1.0
     }
 
-    /// The calibration of DESIGN.md §4: the fiducial centres and their exact projections.
+    /// The calibration of docs/formats.md: the fiducial centres and their exact projections.
     pub fn calibration(&self) -> Calibration {
         let h = self.table_to_image();
         Calibration {

@@ -1,5 +1,5 @@
 //! A whole demonstration: the scene, the teacher's plan, and the ground truth of `truth.json`
-//! (DESIGN.md §4, with extensions). No pixels here: see `world::render` for the video.
+//! (docs/formats.md, with extensions). No pixels here: see `world::render` for the video.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -91,7 +91,7 @@ pub struct StepTruth {
     pub target: Pose,
 }
 
-/// `truth.json`: the fields of DESIGN.md §4 first, then extensions.
+/// `truth.json`: the fields of docs/formats.md first, then extensions.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Truth {
     /// Schema version (1).

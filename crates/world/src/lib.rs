@@ -27,6 +27,7 @@ pub mod hand;
 pub mod motions;
 #[cfg(feature = "vision")]
 pub mod render;
+pub mod score;
 pub mod sim;
 pub mod task;
 pub mod teacher;

@@ -1,5 +1,5 @@
 //! Labelled simple motions for training the Action Space, as the trajectory CSV of
-//! DESIGN.md §4 (`label,demo,t,x,y,theta`).
+//! docs/formats.md (`label,demo,t,x,y,theta`).
 
 use std::fmt::Write;
 use std::ops::RangeInclusive;

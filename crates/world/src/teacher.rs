@@ -8,7 +8,7 @@
 //! happen at the start, at the grasp, at the release, at the end and, for some teachers, where
 //! a motion changes direction (a stop, possibly of zero length: one frame).
 //!
-//! Key-frames follow DESIGN.md §4: the middle frame of each rest (`start + (len − 1) / 2`).
+//! Key-frames follow docs/formats.md: the middle frame of each rest (`start + (len − 1) / 2`).
 //!
 //! Motion labels are given in the teacher's view: the teacher stands at the far edge (y = 0.8)
 //! facing the robot (−y). `move_forward` is away from the teacher's body (−y), `move_back`

@@ -1,4 +1,4 @@
-//! `mimesis imitate` end to end: the imitate JSON of DESIGN.md §4, the files it writes, exit
+//! `mimesis imitate` end to end: the imitate JSON of docs/formats.md, the files it writes, exit
 //! status 0 done / 1 cannot (explained) / 2 bad input, nothing half-written, never a panic.
 
 use std::path::{Path, PathBuf};
@@ -6,7 +6,7 @@ use std::process::{Command, Stdio};
 
 use mimesis::world::{generate_scene, task};
 
-mod support;
+use crate::support;
 
 fn mimesis(args: &[&str]) -> (i32, String, String) {
     // stdin is not a terminal here: the command must not prompt.

@@ -9,7 +9,7 @@
 //!   step and in the simulated world's truth.
 //!
 //! CI-sized by default (4 demos: line_up and sort_by_color in 2, 3 and 4 steps; 20 scenes); the `#[ignore]`d variants run 40 demos and 100
-//! scenes: `cargo test --release --test imitation_composite -- --ignored --nocapture`.
+//! scenes: `cargo test --release --test imitation -- composite:: --ignored --nocapture`.
 #![cfg(feature = "vision")]
 
 use std::path::{Path, PathBuf};
@@ -22,7 +22,7 @@ use mimesis::world::arm::SimArm;
 use mimesis::world::sim::eyes::SimEyes;
 use mimesis::world::{generate_task_scene, task, Demo, Difficulty, Truth};
 
-mod support;
+use crate::support;
 use support::{fresh_kb, root};
 
 /// Renders the demo of `task_name` in `steps` steps by teacher `seed` into `dir/NAME`.

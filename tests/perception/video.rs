@@ -152,7 +152,7 @@ fn a_video_without_hand_is_a_warning_not_an_error() {
     write_video(&path, &vec![f; 15]);
     let obs = observe(&path, &calibration()).unwrap();
     assert!(obs.warnings.iter().any(|w| w.contains("no hand")), "{:?}", obs.warnings);
-    // No zones in the calibration: no `zones` key (DESIGN.md §4's observation unchanged).
+    // No zones in the calibration: no `zones` key (docs/formats.md's observation unchanged).
     let v: serde_json::Value = serde_json::from_str(&obs.to_json_pretty()).unwrap();
     assert!(v.get("zones").is_none());
     assert_eq!(obs.objects_at_keyframes.len(), 1);

@@ -12,7 +12,7 @@ use mimesis::scene::Scene;
 use mimesis::world::arm::SimArm;
 use mimesis::world::{generate_scene, task};
 
-mod support;
+use crate::support;
 use support::{kb_with_task, root};
 
 fn imitator(kb: &Path) -> Imitator {

@@ -4,14 +4,10 @@
 //!
 //! A CI-sized test runs 4 demos (seeds 201–204) by default. Generating 20 demos (seeds
 //! 101–120) takes minutes, so those tests are `#[ignore]`d:
-//! `cargo test --release --test perception_world -- --ignored --nocapture`.
+//! `cargo test --release --test perception -- world:: --ignored --nocapture`.
 //! `MIMESIS_DEMOS=DIR` keeps the generated demos in DIR (reused when present);
 //! `MIMESIS_WORLD_BIN` runs that `mimesis` binary's `world demo` instead of the world's Rust API.
 #![cfg(feature = "vision")]
-
-#[path = "perception_score.rs"]
-#[allow(dead_code)]
-mod score;
 
 use mimesis::world::Difficulty;
 use std::path::{Path, PathBuf};
@@ -39,19 +35,19 @@ fn demo(dir: &Path, seed: u64, hard: bool) -> PathBuf {
     out
 }
 
-fn score_seeds(seeds: impl Iterator<Item = u64>, hard: bool) -> score::Score {
+fn score_seeds(seeds: impl Iterator<Item = u64>, hard: bool) -> mimesis::world::score::Score {
     let keep = std::env::var("MIMESIS_DEMOS").ok().map(PathBuf::from);
     let tmp = tempfile::tempdir().unwrap();
     let dir = keep.unwrap_or_else(|| tmp.path().to_path_buf());
     std::fs::create_dir_all(&dir).unwrap();
-    let mut total = score::Score::default();
+    let mut total = mimesis::world::score::Score::default();
     let mut fps = Vec::new();
     for seed in seeds {
         let d = demo(&dir, seed, hard);
         let calib = mimesis::scene::Calibration::load(&d.join("calibration.json")).unwrap();
         let obs = mimesis::perception::observe(&d.join("demo.avi"), &calib).unwrap();
         fps.push((obs.timing.frames_per_second, obs.timing.processing_frames_per_second));
-        let truth: score::Truth =
+        let truth: mimesis::world::Truth =
             serde_json::from_str(&std::fs::read_to_string(d.join("truth.json")).unwrap()).unwrap();
         total.add(&d.display().to_string(), &obs, &truth);
     }
@@ -76,7 +72,7 @@ fn within(bad: usize, n: usize) -> f64 {
 
 /// Issue 3's targets for normal demos. "Within" targets are per object at each key-frame,
 /// allowing 5 % of cases outside.
-fn assert_targets(s: &score::Score) {
+fn assert_targets(s: &mimesis::world::score::Score) {
     println!(
         "within: a {:.3}, b {:.3}, centre {:.3}, m {:.3} (of {}/{}/{}/{} cases)",
         within(s.a_bad, s.obj_found),

@@ -1,52 +1,49 @@
-//! Scoring an observation against a world demo's `truth.json` (used by the world tests and
-//! the `perception_score` example). Perception never reads truth.json; only this scorer does.
+//! Scoring an observation against a world demo's `truth.json`: perception's accuracy figures
+//! (hand, key-frames, objects, shapes, outlines), pooled over demos. Used by the perception
+//! tests and the `perception_score` example. Perception never reads truth.json; only this
+//! scorer does.
 
-use mimesis::geom::{angle_diff_mod, wrap_angle};
-use mimesis::perception::Observation;
-use serde::Deserialize;
+use mimesis_core::geom::{angle_diff_mod, wrap_angle, Superellipse};
+use mimesis_perception::Observation;
 
-/// The parts of truth.json the scorer needs.
-#[derive(Debug, Clone, Deserialize)]
-pub struct Truth {
-    pub hand: Vec<TruthHand>,
-    pub keyframes: Vec<usize>,
-    pub objects_at_keyframes: Vec<TruthObjects>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-pub struct TruthHand {
-    pub frame: usize,
-    pub x: f64,
-    pub y: f64,
-    pub theta: f64,
-    pub visible: bool,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-pub struct TruthObjects {
-    pub frame: usize,
-    pub objects: Vec<mimesis::scene::SceneObject>,
-}
+use crate::demo::Truth;
 
 /// Pooled error tallies.
 #[derive(Debug, Clone, Default)]
 pub struct Score {
+    /// Sum of squared hand position errors over visible frames, m².
     pub hand_sq: f64,
+    /// Visible frames scored for the hand.
     pub hand_n: usize,
+    /// Sum of squared hand orientation errors, rad².
     pub theta_sq: f64,
+    /// Worst hand position error, m.
     pub hand_worst: f64,
+    /// True key-frames.
     pub kf_truth: usize,
+    /// True key-frames with a perceived one within tolerance (recall's numerator).
     pub kf_found: usize,
+    /// Perceived key-frames.
     pub kf_pred: usize,
+    /// Perceived key-frames near a true one (precision's numerator).
     pub kf_correct: usize,
+    /// True objects at the matched key-frames.
     pub obj_truth: usize,
+    /// True objects matched by a perceived one.
     pub obj_found: usize,
+    /// Perceived objects matching no true one.
     pub phantoms: usize,
+    /// Objects whose semi-axis a is off by more than 3 %.
     pub a_bad: usize,
+    /// Objects whose semi-axis b is off by more than 3 %.
     pub b_bad: usize,
+    /// Objects with a true m in [1.5, 5], where m is scored directly.
     pub m_n: usize,
+    /// Of those, m off by more than 10 %.
     pub m_bad: usize,
+    /// Objects with a true m outside [1.5, 5], scored by their outline.
     pub outline_n: usize,
+    /// Of those, an outline more than 0.5 mm off.
     pub outline_bad: usize,
     /// Cases beyond 0.5 mm once the fitted shape is put at the true pose: the shape's own
     /// share of `outline_bad` (the rest is the centre's and θ's).
@@ -54,20 +51,30 @@ pub struct Score {
     /// Cases beyond 0.5 mm from the fitted m alone (true a, b and pose): the target's
     /// stand-in for "m within 10 %" where m is beyond 5 and barely changes the outline.
     pub outline_m_bad: usize,
+    /// Objects whose centre is more than 2 mm off.
     pub centre_bad: usize,
+    /// Objects with a defined orientation (not round), scored for θ.
     pub theta_n: usize,
+    /// Of those, θ off by more than 3° (modulo the shape's symmetry).
     pub theta_bad: usize,
+    /// Relative errors of a, one per matched object.
     pub a_err: Vec<f64>,
+    /// Relative errors of b.
     pub b_err: Vec<f64>,
+    /// Relative errors of m (m in [1.5, 5]).
     pub m_err: Vec<f64>,
+    /// Centre errors, m.
     pub centre_err: Vec<f64>,
+    /// Orientation errors, rad.
     pub theta_err: Vec<f64>,
+    /// Outline distances, m.
     pub outline_err: Vec<f64>,
+    /// Outliers worth a look, one line each (demo, key-frame, object, what).
     pub notes: Vec<String>,
 }
 
 /// Largest distance from the true outline's points to the fitted outline (radially), metres.
-pub fn outline_distance(t: &mimesis::geom::Superellipse, f: &mimesis::geom::Superellipse) -> f64 {
+pub fn outline_distance(t: &Superellipse, f: &Superellipse) -> f64 {
     t.outline(360).iter().map(|p| f.radial_distance(p[0], p[1]).abs()).fold(0.0, f64::max)
 }
 

@@ -1,5 +1,5 @@
 //! Accuracy of the closed-form IK over random configurations, and reachability of the whole
-//! table with the tool pointing down (run in release: `cargo test --release --test motor_ik`).
+//! table with the tool pointing down (run in release: `cargo test --release --test motor -- ik`).
 
 use mimesis::geom::wrap_angle;
 use mimesis::motor::{Config, Robot, ToolPose};

@@ -1,0 +1,10 @@
+//! Integration tests of the imitation area: one test binary, one module per concern.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod cli;
+mod composite;
+mod demo;
+mod sim;
+mod steps;

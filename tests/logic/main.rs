@@ -1,0 +1,10 @@
+//! Integration tests of the logic area: one test binary, one module per concern.
+
+mod cli;
+mod composite_props;
+mod engine;
+mod examples;
+mod fuzz;
+mod props;
+mod trigger_props;
+mod triggers;

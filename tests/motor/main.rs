@@ -1,0 +1,6 @@
+//! Integration tests of the motor area: one test binary, one module per concern.
+
+mod cli;
+mod ik;
+mod props;
+mod sim;

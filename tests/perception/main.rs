@@ -1,0 +1,5 @@
+//! Integration tests of the perception area: one test binary, one module per concern.
+
+mod synthetic;
+mod video;
+mod world;
