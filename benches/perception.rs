@@ -15,8 +15,6 @@ mod vision {
     use mimesis::perception::synth::{oblique_camera, Canvas, MARKERS};
     use mimesis::scene::Calibration;
     use opencv::core::Mat;
-    use opencv::prelude::*;
-    use opencv::videoio;
 
     fn calibration() -> Calibration {
         let h = oblique_camera();
@@ -94,11 +92,8 @@ mod vision {
         let mut w = if codec == "raw" {
             mimesis::world::open_video(&path, [640, 480]).unwrap()
         } else {
-            let c: Vec<char> = if codec == "ffv1" { "FFV1" } else { "MJPG" }.chars().collect();
-            let fourcc = videoio::VideoWriter::fourcc(c[0], c[1], c[2], c[3]).unwrap();
-            let size = opencv::core::Size::new(640, 480);
-            let api = videoio::CAP_FFMPEG;
-            videoio::VideoWriter::new_with_backend(&path, api, fourcc, 30.0, size, true).unwrap()
+            let fourcc = if codec == "ffv1" { *b"FFV1" } else { *b"MJPG" };
+            mimesis::media::VideoWriter::create(&path, fourcc, 30.0, [640, 480]).unwrap()
         };
         let still = frame(0.0, true);
         let end = frame(1.0, true);
@@ -112,7 +107,7 @@ mod vision {
             };
             w.write(&f).unwrap();
         }
-        w.release().unwrap();
+        w.finish().unwrap();
         let calib = calibration();
         b.bench(|| mimesis::perception::observe(&path, &calib).unwrap());
     }

@@ -3,15 +3,14 @@ fn main() {
     #[cfg(feature = "vision")]
     {
         use opencv::prelude::*;
-        use opencv::videoio;
         let args: Vec<String> = std::env::args().collect();
         let video = &args[1];
         let calib = mimesis::scene::Calibration::load(std::path::Path::new(&args[2])).unwrap();
         let t = std::time::Instant::now();
-        let mut cap = videoio::VideoCapture::from_file(video, videoio::CAP_ANY).unwrap();
+        let mut cap = mimesis::media::VideoReader::open(video.as_ref()).unwrap();
         let mut frames = Vec::new();
         let mut f = opencv::core::Mat::default();
-        while cap.read(&mut f).unwrap() && !f.empty() {
+        while cap.read(&mut f).unwrap() {
             frames.push(f.clone());
         }
         let dec = t.elapsed().as_secs_f64();

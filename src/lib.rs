@@ -26,6 +26,8 @@ pub use mimesis_concepts as concepts;
 pub use mimesis_core::{catalog, geom, kb, scene};
 pub use mimesis_imitation as imitation;
 pub use mimesis_logic as logic;
+#[cfg(feature = "vision")]
+pub use mimesis_media as media;
 pub use mimesis_motor as motor;
 pub use mimesis_perception as perception;
 pub use mimesis_report as report;

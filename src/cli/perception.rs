@@ -118,8 +118,6 @@ mod vision {
 mod vision {
     use super::*;
     use crate::perception::{calibrate as cal, labels};
-    use opencv::imgcodecs;
-    use opencv::prelude::*;
     use serde_json::json;
 
     pub fn calibrate(a: CalibrateArgs) -> CliResult {
@@ -130,10 +128,11 @@ mod vision {
             )));
         }
         let path = a.image.display().to_string();
-        let img = imgcodecs::imread(&path, imgcodecs::IMREAD_COLOR).map_err(CliError::bad_input)?;
-        if img.empty() {
-            return Err(CliError::bad_input(format!("cannot read {path} as an image")));
-        }
+        let img = match mimesis_media::read_image(&a.image, mimesis_media::ImageMode::Color) {
+            Ok(img) => img,
+            Err(e @ mimesis_media::MediaError::Load(_)) => return Err(CliError::cannot(e)),
+            Err(_) => return Err(CliError::bad_input(format!("cannot read {path} as an image"))),
+        };
         let (cols, rows) = a.chessboard;
         let c = cal::chessboard(&img, cols, rows, a.square, &path).map_err(|e| match e {
             cal::CalibrateError::OpenCv(_) => CliError::cannot(e),

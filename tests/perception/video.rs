@@ -10,9 +10,7 @@ use mimesis::perception::hand_model::HandModel;
 use mimesis::perception::synth::{oblique_camera, Canvas, MARKERS};
 use mimesis::perception::{observe, PerceptionError};
 use mimesis::scene::Calibration;
-use opencv::core::{Mat, Size};
-use opencv::prelude::*;
-use opencv::videoio;
+use opencv::core::Mat;
 
 fn calibration() -> Calibration {
     let h = oblique_camera();
@@ -64,14 +62,11 @@ fn tracks_the_model_hand_in_the_table_frame() {
 }
 
 fn write_video(path: &std::path::Path, frames: &[Mat]) {
-    let fourcc = videoio::VideoWriter::fourcc('F', 'F', 'V', '1').unwrap();
-    let mut w =
-        videoio::VideoWriter::new(path.to_str().unwrap(), fourcc, 30.0, Size::new(640, 480), true)
-            .unwrap();
+    let mut w = mimesis::media::VideoWriter::create(path, *b"FFV1", 30.0, [640, 480]).unwrap();
     for f in frames {
         w.write(f).unwrap();
     }
-    w.release().unwrap();
+    w.finish().unwrap();
 }
 
 /// Rest at A (frames 0–19), minimum-jerk move to B (20–49), rest at B (50–74).

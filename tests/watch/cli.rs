@@ -272,21 +272,16 @@ fn execute_runs_the_fired_task_and_a_failing_run_stops_the_watch() {
 
 #[test]
 fn a_stalled_frames_directory_stops_with_a_message() {
-    use opencv::prelude::*;
     let s = setup(TRIGGERS);
     let frames = s.dir.join("frames");
     std::fs::create_dir_all(&frames).unwrap();
-    let mut cap = opencv::videoio::VideoCapture::from_file(
-        s.video.to_str().unwrap(),
-        opencv::videoio::CAP_FFMPEG,
-    )
-    .unwrap();
+    let mut cap = mimesis::media::VideoReader::open(&s.video).unwrap();
     let mut m = opencv::core::Mat::default();
     // The first 20 frames (the start rest): then the camera stops.
     for i in 0..20 {
         assert!(cap.read(&mut m).unwrap());
         let p = frames.join(format!("f{i:04}.png"));
-        assert!(opencv::imgcodecs::imwrite_def(p.to_str().unwrap(), &m).unwrap());
+        mimesis::media::write_image(&p, &m).unwrap();
     }
     let t0 = std::time::Instant::now();
     let o = watch(&s, &frames, &["--json", "--idle-timeout", "0.8"]);

@@ -175,16 +175,13 @@ fn settled_scenes_of_a_video_follow_the_demo() {
 /// would (a temporary name, then renamed into place), `pause` apart.
 fn feed_frames(video: &Path, dir: &Path, stride: usize, pause: Duration) -> usize {
     use opencv::prelude::*;
-    let mut cap =
-        opencv::videoio::VideoCapture::from_file(video.as_os_str(), opencv::videoio::CAP_FFMPEG)
-            .unwrap();
+    let mut cap = mimesis::media::VideoReader::open(video).unwrap();
     let mut m = opencv::core::Mat::default();
     let (mut i, mut n) = (0, 0);
     while cap.read(&mut m).unwrap() && !m.empty() {
         if i % stride == 0 {
             let tmp = dir.join(format!(".frame_{i:06}.part.png"));
-            let ok = opencv::imgcodecs::imwrite_def(tmp.to_str().unwrap(), &m).unwrap();
-            assert!(ok);
+            mimesis::media::write_image(&tmp, &m).unwrap();
             // A name starting with `.` is never read: the frame appears whole.
             std::fs::rename(&tmp, dir.join(format!("frame_{i:06}.png"))).unwrap();
             n += 1;

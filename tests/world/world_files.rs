@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
+use mimesis::media::VideoReader;
 use opencv::core::{Mat, Vec3b};
 use opencv::prelude::*;
-use opencv::videoio;
 
 use mimesis::geom::Homography;
 use mimesis::scene::{Calibration, Hsv, Scene, Strictness};
@@ -219,9 +219,8 @@ fn demo_video_round_trips_losslessly_and_files_match_the_contract() {
     world::write_demo_with(&demo, &ffv1, false, world::VideoCodec::Ffv1).unwrap();
     let files = world::write_demo(&demo, dir.path(), false).unwrap();
     for video in [files.video.clone(), ffv1.join("demo.avi")] {
-        let mut cap = videoio::VideoCapture::from_file(&video, videoio::CAP_ANY).unwrap();
-        assert!(cap.is_opened().unwrap());
-        assert_eq!(cap.get(videoio::CAP_PROP_FPS).unwrap().round(), 30.0);
+        let mut cap = VideoReader::open(&video).unwrap();
+        assert_eq!(cap.fps().round(), 30.0);
         let mut n = 0;
         let mut m = Mat::default();
         while cap.read(&mut m).unwrap() {

@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use opencv::core::{self, Mat, Point, Vector};
+use opencv::imgproc;
 use opencv::prelude::*;
-use opencv::{imgcodecs, imgproc};
 use serde::Serialize;
 
 use super::contour::offset_outward;
@@ -53,6 +53,9 @@ pub enum LabelsError {
     /// OpenCV failed.
     #[error("OpenCV: {0}")]
     OpenCv(#[from] opencv::Error),
+    /// OpenCV's image-file module could not be loaded.
+    #[error("{0}")]
+    Media(mimesis_media::MediaError),
 }
 
 /// The fits and the labels that could not be fitted (with the reason).
@@ -67,11 +70,11 @@ pub struct LabelFits {
 /// Reads a label image (8- or 16-bit; colour images only when all channels are equal).
 pub fn read_labels(path: &Path) -> Result<Mat, LabelsError> {
     let p = path.display().to_string();
-    let img = imgcodecs::imread(&p, imgcodecs::IMREAD_UNCHANGED)
-        .map_err(|_| LabelsError::Unreadable { path: p.clone() })?;
-    if img.empty() {
-        return Err(LabelsError::Unreadable { path: p });
-    }
+    let img = match mimesis_media::read_image(path, mimesis_media::ImageMode::Unchanged) {
+        Ok(img) => img,
+        Err(e @ mimesis_media::MediaError::Load(_)) => return Err(LabelsError::Media(e)),
+        Err(_) => return Err(LabelsError::Unreadable { path: p }),
+    };
     let ch = img.channels();
     let single = if ch == 1 {
         img

@@ -5,9 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use mimesis_media::{ImageMode, MediaError, VideoReader};
 use opencv::core::Mat;
 use opencv::prelude::*;
-use opencv::{imgcodecs, videoio};
 
 use super::bridge::bridge;
 use super::calibrate::{step_response_or_ideal, view_from_frame, CalibrateError, TableView};
@@ -51,6 +51,9 @@ pub enum PerceptionError {
     /// OpenCV failed.
     #[error("OpenCV: {0}")]
     OpenCv(#[from] opencv::Error),
+    /// OpenCV's video and image-file modules could not be loaded, or a frame not decoded.
+    #[error("{0}")]
+    Media(#[from] MediaError),
 }
 
 /// Options of [`observe_with`].
@@ -102,23 +105,23 @@ pub fn observe_with(
     // FFmpeg first (it reads the world's raw RGBA demos and any FFV1 or MJPG video; other
     // back-ends only add noise on stderr when a file is corrupt), then whatever else OpenCV
     // has.
-    let mut cap = videoio::VideoCapture::from_file(video.as_os_str(), videoio::CAP_FFMPEG)?;
-    if !cap.is_opened()? {
-        cap = videoio::VideoCapture::from_file(video.as_os_str(), videoio::CAP_ANY)?;
-    }
-    if !cap.is_opened()? {
-        return Err(video_err(
-            video,
-            "cannot open it as a video (corrupt, or a codec OpenCV lacks)",
-        ));
-    }
+    let mut cap = match VideoReader::open(video) {
+        Ok(cap) => cap,
+        Err(e @ MediaError::Load(_)) => return Err(e.into()),
+        Err(_) => {
+            return Err(video_err(
+                video,
+                "cannot open it as a video (corrupt, or a codec OpenCV lacks)",
+            ))
+        }
+    };
     let mut warnings = Vec::new();
-    let mut fps = cap.get(videoio::CAP_PROP_FPS)?;
+    let mut fps = cap.fps();
     if !(fps.is_finite() && fps > 0.0) {
         warnings.push("the video does not say its frame rate: 30 fps assumed".to_string());
         fps = 30.0;
     }
-    let expected = cap.get(videoio::CAP_PROP_FRAME_COUNT)?.max(0.0) as u64;
+    let expected = cap.frame_count().unwrap_or(0);
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::new(expected.max(1));
         b.set_style(
@@ -166,7 +169,7 @@ pub fn observe_with(
     // Decode on a second thread while this one perceives: even a raw demo costs ≈ 2 ms a
     // frame (reading 1.2 MB, RGBA → BGR), about as much as the tracking, so overlapping them
     // nearly halves the wall time.
-    let (tx, rx) = std::sync::mpsc::sync_channel::<opencv::Result<Mat>>(8);
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Mat, MediaError>>(8);
     let mut waited = std::time::Duration::ZERO;
     std::thread::scope(|scope| -> Result<(), PerceptionError> {
         let decoder = scope.spawn(move || {
@@ -474,11 +477,11 @@ pub fn perceive_scene_report(
     image: &Path,
     calib: &Calibration,
 ) -> Result<(Scene, Vec<String>), PerceptionError> {
-    let m = imgcodecs::imread(image.as_os_str(), imgcodecs::IMREAD_COLOR)
-        .map_err(|_| PerceptionError::Image { path: image.to_path_buf() })?;
-    if m.empty() {
-        return Err(PerceptionError::Image { path: image.to_path_buf() });
-    }
+    let m = match mimesis_media::read_image(image, ImageMode::Color) {
+        Ok(m) => m,
+        Err(e @ MediaError::Load(_)) => return Err(e.into()),
+        Err(_) => return Err(PerceptionError::Image { path: image.to_path_buf() }),
+    };
     let size = [m.cols() as u32, m.rows() as u32];
     if size != calib.image_size {
         return Err(PerceptionError::SizeMismatch {

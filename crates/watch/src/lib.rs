@@ -163,4 +163,8 @@ pub enum WatchError {
     #[cfg(feature = "vision")]
     #[error("OpenCV: {0}")]
     OpenCv(#[from] opencv::Error),
+    /// OpenCV's video and image-file modules could not be loaded.
+    #[cfg(feature = "vision")]
+    #[error("{0}")]
+    Media(#[from] mimesis_media::MediaError),
 }

@@ -13,9 +13,9 @@ use std::collections::{BTreeSet, VecDeque};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use mimesis_media::{ImageMode, MediaError, VideoReader};
 use opencv::core::Mat;
 use opencv::prelude::*;
-use opencv::{imgcodecs, videoio};
 
 use super::WatchError;
 
@@ -58,7 +58,7 @@ pub enum Source {
 /// A video file.
 pub struct VideoSource {
     path: PathBuf,
-    cap: videoio::VideoCapture,
+    cap: VideoReader,
     fps: Option<f64>,
     next: usize,
 }
@@ -116,17 +116,17 @@ impl Source {
             });
         }
         // FFmpeg first (it reads the FFV1 demos), then whatever else OpenCV has.
-        let mut cap = videoio::VideoCapture::from_file(path.as_os_str(), videoio::CAP_FFMPEG)?;
-        if !cap.is_opened()? {
-            cap = videoio::VideoCapture::from_file(path.as_os_str(), videoio::CAP_ANY)?;
-        }
-        if !cap.is_opened()? {
-            return Err(WatchError::Input {
-                path: path.to_path_buf(),
-                reason: "cannot open it as a video (corrupt, or a codec OpenCV lacks)".into(),
-            });
-        }
-        let fps = cap.get(videoio::CAP_PROP_FPS)?;
+        let cap = match VideoReader::open(path) {
+            Ok(cap) => cap,
+            Err(e @ MediaError::Load(_)) => return Err(e.into()),
+            Err(_) => {
+                return Err(WatchError::Input {
+                    path: path.to_path_buf(),
+                    reason: "cannot open it as a video (corrupt, or a codec OpenCV lacks)".into(),
+                })
+            }
+        };
+        let fps = cap.fps();
         let fps = (fps.is_finite() && fps > 0.0).then_some(fps);
         Ok(Source::Video(VideoSource { path: path.to_path_buf(), cap, fps, next: 0 }))
     }
@@ -221,8 +221,11 @@ impl DirSource {
         loop {
             if let Some(name) = self.queue.front().cloned() {
                 let path = self.dir.join(&name);
-                let m = imgcodecs::imread(path.as_os_str(), imgcodecs::IMREAD_COLOR)
-                    .unwrap_or_default();
+                let m = match mimesis_media::read_image(&path, ImageMode::Color) {
+                    Ok(m) => m,
+                    Err(e @ MediaError::Load(_)) => return Err(e.into()),
+                    Err(_) => Mat::default(),
+                };
                 if m.empty() {
                     self.attempts += 1;
                     if self.attempts < DECODE_ATTEMPTS {

@@ -371,7 +371,7 @@ impl Demo {
                 }
             };
             targets.push(target);
-            Ok((moved, target))
+            Ok::<_, WorldError>((moved, target))
         };
         let demonstration = Demonstration::plan_steps(&style, &mut rng, objects, steps, target_of)?;
         let steps = plan_steps

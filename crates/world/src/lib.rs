@@ -139,6 +139,10 @@ pub enum WorldError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A video or image file could not be read or written.
+    #[cfg(feature = "vision")]
+    #[error("{0}")]
+    Media(#[from] mimesis_media::MediaError),
     /// OpenCV failed (drawing, encoding or video).
     #[error("{context}: {message}")]
     Vision {

@@ -2,9 +2,7 @@
 
 use std::path::Path;
 
-use opencv::core::Size;
-use opencv::prelude::*;
-use opencv::videoio;
+use mimesis_media::VideoWriter;
 
 use crate::arm::SimArm;
 use crate::render::{Actor, ArmPose, Gripper, Renderer};
@@ -17,10 +15,6 @@ const LINK_RADIUS: f64 = 0.02;
 const JAW_LENGTH: f64 = 0.05;
 /// Still frames before and after the motion, seconds.
 const HOLD: f64 = 0.5;
-
-fn cv(context: &'static str) -> impl Fn(opencv::Error) -> WorldError {
-    move |e| WorldError::Vision { context: context.into(), message: e.to_string() }
-}
 
 /// Number of stills written beside the video.
 pub const STILLS: usize = 6;
@@ -41,22 +35,8 @@ pub fn write(
         ".{}.partial.avi",
         path.file_stem().and_then(|s| s.to_str()).unwrap_or("imitation")
     ));
-    let fourcc = videoio::VideoWriter::fourcc('M', 'J', 'P', 'G').map_err(cv("video codec"))?;
     let [w, h] = camera.image_size;
-    let mut writer = videoio::VideoWriter::new(
-        tmp.as_path(),
-        fourcc,
-        FPS as f64,
-        Size::new(w as i32, h as i32),
-        true,
-    )
-    .map_err(cv("opening the video writer"))?;
-    if !writer.is_opened().map_err(cv("opening the video writer"))? {
-        return Err(WorldError::Vision {
-            context: format!("opening an MJPG video writer for {}", tmp.display()),
-            message: "no MJPG encoder".into(),
-        });
-    }
+    let mut writer = VideoWriter::create(&tmp, *b"MJPG", FPS as f64, [w, h])?;
     let samples = arm.samples();
     // Each trajectory the arm ran (one per step of a composite) counts its time from its
     // own start: one time line for the video.
@@ -103,7 +83,7 @@ pub fn write(
             None => Actor::None,
         };
         let img = r.render(frame, objects, &actor)?;
-        writer.write(&img).map_err(cv("writing a video frame"))?;
+        writer.write(&img)?;
         if let Some(k) = still_at.iter().position(|&f| f == frame) {
             let p = stills.join(format!("still_{k}.png"));
             crate::render::write_png(&p, &img)?;
@@ -131,7 +111,7 @@ pub fn write(
     for _ in 0..hold {
         write_frame(&objects, samples.last())?;
     }
-    writer.release().map_err(cv("closing the video"))?;
+    writer.finish()?;
     std::fs::rename(&tmp, path)
         .map_err(|source| WorldError::Io { path: path.to_path_buf(), source })?;
     Ok(written)
