@@ -9,17 +9,24 @@
 //! skin-tone drift, JPEG compression noise and a near-skin-coloured static distractor. The
 //! colours follow the rendering contract of docs/world.md.
 
-use std::path::{Path, PathBuf};
+mod files;
+mod raster;
 
-use opencv::core::{self, Mat, Point, Scalar, Size, Vector, CV_32FC3, CV_8UC3};
+use raster::{fill, line, outline, shrink, to_px};
+
+pub use files::{
+    check_video, max_abs_diff, open_video, open_video_with, write_demo, write_demo_with, write_png,
+    write_scene, DemoFiles,
+};
+
+use opencv::core::{self, Mat, Scalar, Size, CV_32FC3, CV_8UC3};
+use opencv::imgproc;
 use opencv::prelude::*;
-use opencv::{imgcodecs, imgproc, videoio};
 
 use crate::camera::{Camera, FIDUCIALS, FIDUCIAL_RADIUS};
-use crate::demo::{hard_distractor, write_scene_json_files, Demo};
-use crate::generate::GeneratedScene;
+use crate::demo::{hard_distractor, Demo};
 use crate::hand::{hand_polygons, HandLook, HandPose, Part};
-use crate::{Difficulty, VideoCodec, WorldError, FPS};
+use crate::{Difficulty, WorldError, FPS};
 use mimesis_core::geom::Homography;
 use mimesis_core::scene::{Hsv, SceneObject, Zone, TABLE_LENGTH, TABLE_WIDTH};
 
@@ -112,10 +119,6 @@ pub struct Renderer {
     distractor: Option<SceneObject>,
     drift_phase: [f64; 4],
     noise: Mat,
-}
-
-fn to_px(p: [f64; 2]) -> Point {
-    Point::new((p[0] * 16.0).round() as i32, (p[1] * 16.0).round() as i32)
 }
 
 impl Renderer {
@@ -377,11 +380,8 @@ impl Renderer {
         core::add(&lit, &self.noise, &mut out, &core::no_array(), core::CV_8U)
             .map_err(cv("noise"))?;
         if self.hard() {
-            let mut buf = Vector::<u8>::new();
-            let params = Vector::from_slice(&[imgcodecs::IMWRITE_JPEG_QUALITY, 62]);
-            imgcodecs::imencode(".jpg", &out, &mut buf, &params).map_err(cv("JPEG encoding"))?;
-            out =
-                imgcodecs::imdecode(&buf, imgcodecs::IMREAD_COLOR).map_err(cv("JPEG decoding"))?;
+            let jpeg = mimesis_media::encode_jpeg(&out, 62)?;
+            out = mimesis_media::decode_image(&jpeg, mimesis_media::ImageMode::Color)?;
         }
         Ok(out)
     }
@@ -443,143 +443,6 @@ fn tape_strips(z: &Zone) -> Vec<Vec<[f64; 2]>> {
 
 fn project_all(h: &Homography, pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
     pts.iter().filter_map(|p| h.apply(*p)).collect()
-}
-
-/// Fills a polygon (pixels, pixel centres at integers) with `color` weighted by the exact
-/// share of each pixel it covers, as a camera integrates light over its pixels. OpenCV's own
-/// LINE_AA fill anti-aliases along x only: it snaps horizontal edges to scanlines (up to
-/// ±0.5 px off in y), widens shapes by ≈ 0.7 px a side and moves them 0.09 px down on average
-/// — which no camera does, and which showed up as a 0.12 mm bias in perceived object
-/// positions. The coverage comes from `ab_glyph_rasterizer` (signed-area accumulation, as
-/// font renderers do), in the polygon's bounding box.
-fn fill(img: &mut Mat, pts: &[[f64; 2]], color: Scalar) -> Result<(), WorldError> {
-    if pts.len() < 3 || pts.iter().any(|p| !p[0].is_finite() || !p[1].is_finite()) {
-        return Ok(());
-    }
-    let (w, h) = (img.cols() as i64, img.rows() as i64);
-    let lo = |k: usize| pts.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
-    let hi = |k: usize| pts.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max);
-    let x0 = ((lo(0) - 1.0).floor() as i64).clamp(0, w);
-    let y0 = ((lo(1) - 1.0).floor() as i64).clamp(0, h);
-    let x1 = ((hi(0) + 2.0).ceil() as i64).clamp(0, w);
-    let y1 = ((hi(1) + 2.0).ceil() as i64).clamp(0, h);
-    if x1 <= x0 || y1 <= y0 {
-        return Ok(());
-    }
-    let (bw, bh) = ((x1 - x0) as usize, (y1 - y0) as usize);
-    // The rasterizer's cell i spans [i, i + 1]; pixel k of the image spans [k − ½, k + ½].
-    // It wraps lines beyond its width into the next row, so the polygon (which may reach out
-    // of the image) is clipped to the box first.
-    let local: Vec<[f64; 2]> =
-        pts.iter().map(|p| [p[0] - x0 as f64 + 0.5, p[1] - y0 as f64 + 0.5]).collect();
-    let clipped = clip_to_box(&local, bw as f64, bh as f64);
-    if clipped.len() < 3 {
-        return Ok(());
-    }
-    let mut r = ab_glyph_rasterizer::Rasterizer::new(bw, bh);
-    let pt = |p: [f64; 2]| ab_glyph_rasterizer::point(p[0] as f32, p[1] as f32);
-    for (i, p) in clipped.iter().enumerate() {
-        r.draw_line(pt(*p), pt(clipped[(i + 1) % clipped.len()]));
-    }
-    let cn = img.channels() as usize;
-    let data = img.data_bytes_mut().map_err(cv("drawing"))?;
-    let stride = w as usize * cn;
-    r.for_each_pixel_2d(|x, y, a| {
-        let f = a.clamp(0.0, 1.0) as f64;
-        if f <= 0.0 {
-            return;
-        }
-        let at = (y0 as usize + y as usize) * stride + (x0 as usize + x as usize) * cn;
-        for (k, v) in data[at..at + cn].iter_mut().enumerate() {
-            *v = (*v as f64 + (color[k.min(3)] - *v as f64) * f).round().clamp(0.0, 255.0) as u8;
-        }
-    });
-    Ok(())
-}
-
-/// A closed polygon clipped to the box [0, w] × [0, h] (Sutherland–Hodgman, one side at a
-/// time; right for the covered area of any polygon, convex or not).
-fn clip_to_box(pts: &[[f64; 2]], w: f64, h: f64) -> Vec<[f64; 2]> {
-    // Each side: (axis, bound, keep where coordinate ≥ bound?).
-    let sides = [(0, 0.0, true), (0, w, false), (1, 0.0, true), (1, h, false)];
-    let mut poly = pts.to_vec();
-    for (k, b, above) in sides {
-        let inside = |p: &[f64; 2]| if above { p[k] >= b } else { p[k] <= b };
-        let mut out = Vec::with_capacity(poly.len() + 4);
-        for i in 0..poly.len() {
-            let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
-            let (pi, qi) = (inside(&p), inside(&q));
-            if pi {
-                out.push(p);
-            }
-            if pi != qi {
-                let t = (b - p[k]) / (q[k] - p[k]);
-                out.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
-            }
-        }
-        poly = out;
-        if poly.is_empty() {
-            break;
-        }
-    }
-    poly
-}
-
-/// `pts` (a closed polygon in pixels, either orientation) with every vertex moved `d` pixels
-/// inwards along the bisector of its two edges' normals.
-fn shrink(pts: &[[f64; 2]], d: f64) -> Vec<[f64; 2]> {
-    let n = pts.len();
-    if n < 3 {
-        return pts.to_vec();
-    }
-    let twice_area: f64 = (0..n)
-        .map(|i| {
-            let (p, q) = (pts[i], pts[(i + 1) % n]);
-            p[0] * q[1] - q[0] * p[1]
-        })
-        .sum();
-    // Inward normal of edge p→q: left of it for a counter-clockwise polygon (positive area in
-    // these coordinates), right of it otherwise.
-    let side = twice_area.signum();
-    let normal = |p: [f64; 2], q: [f64; 2]| {
-        let (ex, ey) = (q[0] - p[0], q[1] - p[1]);
-        let l = ex.hypot(ey).max(1e-12);
-        [-ey / l * side, ex / l * side]
-    };
-    (0..n)
-        .map(|i| {
-            let (prev, p, next) = (pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
-            let (n0, n1) = (normal(prev, p), normal(p, next));
-            let (bx, by) = (n0[0] + n1[0], n0[1] + n1[1]);
-            // Mitre: the bisector scaled so that both edges move by d (capped at sharp corners).
-            let cos = ((bx * n0[0] + by * n0[1]) / bx.hypot(by).max(1e-12)).max(0.25);
-            let l = bx.hypot(by).max(1e-12);
-            [p[0] + bx / l * d / cos, p[1] + by / l * d / cos]
-        })
-        .collect()
-}
-
-fn outline(
-    img: &mut Mat,
-    pts: &[[f64; 2]],
-    color: Scalar,
-    thickness: i32,
-) -> Result<(), WorldError> {
-    let poly: Vector<Point> = pts.iter().map(|p| to_px(*p)).collect();
-    let polys: Vector<Vector<Point>> = Vector::from_iter([poly]);
-    imgproc::polylines(img, &polys, true, color, thickness, imgproc::LINE_AA, SHIFT)
-        .map_err(cv("drawing"))
-}
-
-fn line(
-    img: &mut Mat,
-    a: [f64; 2],
-    b: [f64; 2],
-    color: Scalar,
-    thickness: i32,
-) -> Result<(), WorldError> {
-    imgproc::line(img, to_px(a), to_px(b), color, thickness.max(1), imgproc::LINE_AA, SHIFT)
-        .map_err(cv("drawing"))
 }
 
 /// Draws the robot arm into `img`: thick links through `arm.points` (table frame, metres,
@@ -660,284 +523,4 @@ pub fn render_demo_frame(
 pub fn render_frames(demo: &Demo) -> Result<Vec<Mat>, WorldError> {
     let mut r = Renderer::for_demo(demo)?;
     (0..demo.frames()).map(|k| render_demo_frame(demo, &mut r, k)).collect()
-}
-
-/// The files written by [`write_demo`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct DemoFiles {
-    /// `demo.avi` (uncompressed RGBA, lossless; see [`open_video`]).
-    pub video: PathBuf,
-    /// `calibration.json`.
-    pub calibration: PathBuf,
-    /// `scene.json` (the initial scene).
-    pub scene: PathBuf,
-    /// `truth.json`.
-    pub truth: PathBuf,
-}
-
-fn io(path: &Path) -> impl Fn(std::io::Error) -> WorldError + '_ {
-    move |source| WorldError::Io { path: path.to_path_buf(), source }
-}
-
-/// Writes a demonstration to `dir` (created if missing): `demo.avi` (raw RGBA, 30 fps, 640×480),
-/// `calibration.json`, `scene.json`, `truth.json`. Shows a progress bar on stderr when
-/// `progress` is set. Checks that the video opens again through OpenCV's VideoCapture with
-/// the first frame bit-exact and the right frame count.
-pub fn write_demo(demo: &Demo, dir: &Path, progress: bool) -> Result<DemoFiles, WorldError> {
-    write_demo_with(demo, dir, progress, VideoCodec::Raw)
-}
-
-/// [`write_demo`] with `demo.avi` stored in `codec` (both lossless).
-pub fn write_demo_with(
-    demo: &Demo,
-    dir: &Path,
-    progress: bool,
-    codec: VideoCodec,
-) -> Result<DemoFiles, WorldError> {
-    let [calibration, scene, truth] = demo.write_json_files(dir)?;
-    let video = dir.join("demo.avi");
-    let mut writer = open_video_with(&video, demo.camera.image_size, codec)?;
-    let bar = if progress {
-        indicatif::ProgressBar::new(demo.frames() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("rendering {bar:40} {pos}/{len} frames {elapsed}")
-            .expect("a valid template"),
-    );
-    // Render on a second thread while this one converts and writes the frames.
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Mat, WorldError>>(4);
-    let mut first = Mat::default();
-    std::thread::scope(|scope| -> Result<(), WorldError> {
-        scope.spawn(move || {
-            let mut r = match Renderer::for_demo(demo) {
-                Ok(r) => r,
-                Err(e) => {
-                    let _ = tx.send(Err(e));
-                    return;
-                }
-            };
-            for k in 0..demo.frames() {
-                let f = render_demo_frame(demo, &mut r, k);
-                let failed = f.is_err();
-                if tx.send(f).is_err() || failed {
-                    return;
-                }
-            }
-        });
-        for k in 0..demo.frames() {
-            let frame = rx.recv().map_err(|_| WorldError::Vision {
-                context: "rendering".into(),
-                message: "the rendering thread stopped".into(),
-            })??;
-            writer.write(&frame).map_err(cv("writing a video frame"))?;
-            if k == 0 {
-                first = frame;
-            }
-            bar.inc(1);
-        }
-        Ok(())
-    })?;
-    writer.release().map_err(cv("closing the video"))?;
-    bar.finish_and_clear();
-    check_video(&video, &first, demo.frames())?;
-    Ok(DemoFiles { video, calibration, scene, truth })
-}
-
-/// Opens a lossless AVI video writer at [`FPS`] for colour frames of `size`
-/// (`[width, height]`, pixels) — the format of `demo.avi`, for any video of the world (the
-/// simulated arm's imitation video too). Write BGR `CV_8UC3` frames of that size, then
-/// `release()` it.
-///
-/// The frames are stored uncompressed (raw RGBA, 4 bytes a pixel, 1.2 MB a 640×480 frame):
-/// the world's sensor noise makes lossless codecs slow to decode — FFV1 ≈ 40 ms a frame,
-/// HuffYUV ≈ 11 ms, against ≈ 2 ms for raw — and perception must observe a 10 s demo in
-/// under a second; MJPG (≈ 4 ms) blurs colour edges and costs perception its accuracy
-/// targets (see docs/perception.md).
-pub fn open_video(path: &Path, size: [u32; 2]) -> Result<videoio::VideoWriter, WorldError> {
-    open_video_with(path, size, VideoCodec::Raw)
-}
-
-/// [`open_video`] storing the frames in `codec` (raw RGBA or FFV1, both lossless).
-pub fn open_video_with(
-    path: &Path,
-    size: [u32; 2],
-    codec: VideoCodec,
-) -> Result<videoio::VideoWriter, WorldError> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
-    }
-    // FFmpeg's writer: with fourcc RGBA it is the only one that stores RGB frames raw (any
-    // other raw fourcc is converted to YUV 4:2:0, which is lossy).
-    let fourcc = match codec {
-        VideoCodec::Raw => videoio::VideoWriter::fourcc('R', 'G', 'B', 'A'),
-        VideoCodec::Ffv1 => videoio::VideoWriter::fourcc('F', 'F', 'V', '1'),
-    }
-    .map_err(cv("video codec"))?;
-    let writer = videoio::VideoWriter::new_with_backend(
-        path,
-        videoio::CAP_FFMPEG,
-        fourcc,
-        FPS as f64,
-        Size::new(size[0] as i32, size[1] as i32),
-        true,
-    )
-    .map_err(cv("opening the video writer"))?;
-    if !writer.is_opened().map_err(cv("opening the video writer"))? {
-        return Err(WorldError::Vision {
-            context: format!("writing {}", path.display()),
-            message: format!(
-                "OpenCV cannot open a {} AVI writer (is FFmpeg support built in?)",
-                match codec {
-                    VideoCodec::Raw => "raw RGBA",
-                    VideoCodec::Ffv1 => "FFV1",
-                }
-            ),
-        });
-    }
-    Ok(writer)
-}
-
-/// Reads a video back: the frame count in the container, the first frame equal to `first`.
-pub fn check_video(video: &Path, first: &Mat, frames: usize) -> Result<(), WorldError> {
-    let bad = |m: String| WorldError::Vision {
-        context: format!("reading back {}", video.display()),
-        message: m,
-    };
-    let mut cap = videoio::VideoCapture::from_file(video, videoio::CAP_ANY)
-        .map_err(cv("reading the video back"))?;
-    if !cap.is_opened().map_err(cv("reading the video back"))? {
-        return Err(bad("VideoCapture cannot open it".into()));
-    }
-    let mut m = Mat::default();
-    if !cap.read(&mut m).map_err(cv("reading the video back"))? {
-        return Err(bad("no frame can be read".into()));
-    }
-    let diff = max_abs_diff(&m, first)?;
-    if diff != 0.0 {
-        return Err(bad(format!("first frame differs by up to {diff} after the round trip")));
-    }
-    let n = cap.get(videoio::CAP_PROP_FRAME_COUNT).map_err(cv("reading the video back"))?;
-    if n.round() as usize != frames {
-        return Err(bad(format!("{n} frames in the file, {frames} written")));
-    }
-    Ok(())
-}
-
-/// The largest absolute difference between two images of the same size and type.
-pub fn max_abs_diff(a: &Mat, b: &Mat) -> Result<f64, WorldError> {
-    let mut d = Mat::default();
-    core::absdiff(a, b, &mut d).map_err(cv("comparing images"))?;
-    let flat = d.reshape(1, 0).map_err(cv("comparing images"))?;
-    let mut max = 0.0;
-    core::min_max_loc(&flat, None, Some(&mut max), None, None, &core::no_array())
-        .map_err(cv("comparing images"))?;
-    Ok(max)
-}
-
-/// Writes `DIR/scene.png` (the scene rendered without a hand, its zones taped on the table),
-/// `DIR/scene.json` and `DIR/calibration.json` (both with the zones).
-pub fn write_scene(
-    generated: &GeneratedScene,
-    dir: &Path,
-    difficulty: Difficulty,
-    seed: u64,
-) -> Result<PathBuf, WorldError> {
-    let camera = Camera::standard();
-    write_scene_json_files(dir, &camera, &generated.scene)?;
-    let mut r = Renderer::new(&camera, difficulty, seed)?;
-    r.set_zones(&generated.scene.zones)?;
-    let img = r.render(0, &generated.scene.objects, &Actor::None)?;
-    let png = dir.join("scene.png");
-    write_png(&png, &img)?;
-    Ok(png)
-}
-
-/// Writes an image as PNG.
-pub fn write_png(path: &Path, img: &Mat) -> Result<(), WorldError> {
-    let ok = imgcodecs::imwrite(path, img, &Vector::new()).map_err(cv("writing a PNG"))?;
-    if !ok {
-        return Err(WorldError::Vision {
-            context: format!("writing {}", path.display()),
-            message: "imwrite failed".into(),
-        });
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{fill, shrink};
-    use opencv::core::{Mat, Scalar, CV_8UC1};
-    use opencv::prelude::*;
-
-    /// Where `fill` puts each edge of an axis-aligned rectangle: the covered area summed
-    /// across the edge, along the middle row and column.
-    #[test]
-    fn fill_puts_edges_where_the_polygon_is_in_x_and_y() {
-        for off in [0.0, 0.125, 0.3, 0.5, 0.71, 0.9] {
-            let mut img =
-                Mat::new_rows_cols_with_default(120, 120, CV_8UC1, Scalar::all(0.0)).unwrap();
-            let (x0, y0, x1, y1) = (20.0 + off, 30.0 + off * 0.7, 90.0 + off * 0.3, 80.0 + off);
-            fill(&mut img, &[[x0, y0], [x1, y0], [x1, y1], [x0, y1]], Scalar::all(255.0)).unwrap();
-            let at = |x: i32, y: i32| *img.at_2d::<u8>(y, x).unwrap() as f64 / 255.0;
-            let left = 54.5 - (10..55).map(|x| at(x, 55)).sum::<f64>();
-            let right = 54.5 + (55..100).map(|x| at(x, 55)).sum::<f64>();
-            let top = 54.5 - (20..55).map(|y| at(55, y)).sum::<f64>();
-            let bottom = 54.5 + (55..90).map(|y| at(55, y)).sum::<f64>();
-            for (got, want) in [(left, x0), (right, x1), (top, y0), (bottom, y1)] {
-                assert!((got - want).abs() < 0.01, "offset {off}: edge at {got:.3}, not {want:.3}");
-            }
-        }
-    }
-
-    /// A polygon reaching out of the image covers exactly its part inside, and nothing wraps
-    /// into other rows.
-    #[test]
-    fn fill_clips_polygons_at_the_image_border() {
-        let mut img = Mat::new_rows_cols_with_default(40, 50, CV_8UC1, Scalar::all(0.0)).unwrap();
-        fill(
-            &mut img,
-            &[[-30.0, 10.0], [20.25, 10.0], [20.25, 80.0], [-30.0, 80.0]],
-            Scalar::all(255.0),
-        )
-        .unwrap();
-        for y in 0..40 {
-            for x in 0..50 {
-                let v = *img.at_2d::<u8>(y, x).unwrap();
-                // Pixel (x, y) spans [x − ½, x + ½]: rows from y = 10 (half covered at 10),
-                // columns up to x = 20 (three quarters covered at 20).
-                let cx = if x < 20 {
-                    1.0
-                } else if x == 20 {
-                    0.75
-                } else {
-                    0.0
-                };
-                let cy = if y > 10 {
-                    1.0
-                } else if y == 10 {
-                    0.5
-                } else {
-                    0.0
-                };
-                let want = (255.0f64 * cx * cy).round();
-                assert!((v as f64 - want).abs() <= 1.0, "pixel ({x}, {y}) = {v}, not {want}");
-            }
-        }
-    }
-
-    #[test]
-    fn shrink_moves_edges_inwards_in_either_orientation() {
-        let ccw = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
-        let cw: Vec<[f64; 2]> = ccw.iter().rev().copied().collect();
-        for poly in [ccw.to_vec(), cw] {
-            for p in shrink(&poly, 0.5) {
-                for c in p {
-                    assert!((c - 0.5).abs() < 1e-9 || (c - 9.5).abs() < 1e-9, "{p:?}");
-                }
-            }
-        }
-    }
 }
