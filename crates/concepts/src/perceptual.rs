@@ -107,6 +107,27 @@ pub struct ObjectJudgement {
 }
 
 /// The Perceptual Space's concepts: colour and shape, as stored in `kb/concepts/`.
+///
+/// An object is a point `[a, b, m, h, s, v]` (semi-axes in metres, squareness, HSV with hue
+/// in degrees); each domain's concepts are convex regions with a prototype, and an object
+/// outside every region is `unknown`.
+///
+/// ```
+/// use mimesis_concepts::PerceptualSpace;
+/// use mimesis_core::scene::{Hsv, Pose, SceneObject, Shape};
+///
+/// let ps = PerceptualSpace::load("../../kb".as_ref())?;
+/// let sponge = SceneObject {
+///     id: "o1".into(),
+///     shape: Shape { a: 0.04, b: 0.025, m: 4.0 },
+///     pose: Pose { x: 0.5, y: 0.6, theta: 0.3 },
+///     color: Hsv { h: 2.0, s: 0.85, v: 0.8 },
+/// };
+/// let j = ps.classify(&sponge);
+/// assert_eq!(j.color.concept.as_deref(), Some("red"));
+/// assert!(j.color.typicality > 0.0 && j.color.typicality <= 1.0);
+/// # Ok::<(), mimesis_concepts::ConceptError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct PerceptualSpace {
     /// The `color` domain's concepts.

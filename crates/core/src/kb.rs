@@ -8,7 +8,9 @@ use serde::{de::DeserializeOwned, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::scene::SCHEMA_VERSION;
+/// The schema version every JSON document of mimesis carries (`"version": 1`): files of a
+/// newer version are refused, never misread.
+pub const SCHEMA_VERSION: u32 = 1;
 
 /// What went wrong reading or writing a knowledge file.
 #[derive(Debug, thiserror::Error)]

@@ -10,8 +10,7 @@ use std::path::{Path, PathBuf};
 
 use crate::geom::Superellipse;
 
-/// The schema version every JSON document of this crate carries.
-pub const SCHEMA_VERSION: u32 = 1;
+pub use crate::kb::SCHEMA_VERSION;
 
 /// Length of the table along x, in metres.
 pub const TABLE_LENGTH: f64 = 1.2;

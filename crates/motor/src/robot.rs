@@ -148,6 +148,24 @@ pub(crate) struct Dh {
 }
 
 /// A validated robot: DH chain, limits, base and tool. Cheap to clone.
+///
+/// Joint angles are radians ([`Config`]); poses are isometries in metres: the flange (frame 6)
+/// in the base frame for [`Robot::fk`]/[`Robot::ik`], the tool in the table frame for
+/// [`Robot::fk_tool`].
+///
+/// ```
+/// use mimesis_motor::Robot;
+///
+/// let robot = Robot::puma560();
+/// let q = [0.1, 0.5, -0.8, 0.2, 0.6, 0.3];
+/// assert!(robot.within_limits(&q, 0.0));
+/// let flange = robot.fk(&q);
+/// // Closed-form IK gives every branch that reaches the pose; one of them is q again.
+/// let solutions = robot.ik(&flange, &q).unwrap();
+/// assert!(solutions.len() <= 8);
+/// let back = solutions.nearest_to(&q).unwrap();
+/// assert!(mimesis_motor::ik::distance2(&back.q, &q) < 1e-18);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Robot {
     model: RobotModel,
