@@ -13,7 +13,8 @@
 //!
 //! [`imitation`] joins them; [`world`] is the simulated table, camera, teacher and arm.
 //! Shared data lives in [`scene`] (the scene JSON contract), [`geom`] (superellipses,
-//! homographies) and [`kb`] (versioned, atomically written knowledge files).
+//! homographies), [`motion`] (the minimum-jerk profile of a move) and [`kb`] (versioned,
+//! atomically written knowledge files).
 //!
 //! Conventions everywhere: metres, radians (degrees only for hue), seconds; the table frame has
 //! its origin at a table corner, x along the long side, y across, z up, θ from +x towards +y.
@@ -23,7 +24,7 @@ pub mod cli;
 pub mod demo;
 
 pub use mimesis_concepts as concepts;
-pub use mimesis_core::{catalog, geom, kb, scene};
+pub use mimesis_core::{catalog, geom, kb, motion, scene};
 pub use mimesis_imitation as imitation;
 pub use mimesis_logic as logic;
 pub use mimesis_motor as motor;

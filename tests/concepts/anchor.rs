@@ -49,8 +49,7 @@ fn anchoring_through_the_logic_trait() {
     // A reach to the teacher's left (+x: the teacher faces −y from the far side), 30 Hz.
     let samples: Vec<[f64; 4]> = (0..30)
         .map(|i| {
-            let tau = i as f64 / 29.0;
-            let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+            let s = mimesis::motion::min_jerk(i as f64 / 29.0);
             [i as f64 / 30.0, 0.4 + 0.2 * s, 0.4, 0.1]
         })
         .collect();

@@ -84,8 +84,7 @@ fn demo_frames() -> (Vec<Mat>, Vec<usize>) {
         frames.push(still_a.clone());
     }
     for i in 1..=30 {
-        let t = i as f64 / 30.0;
-        let s = 10.0 * t.powi(3) - 15.0 * t.powi(4) + 6.0 * t.powi(5);
+        let s = mimesis::motion::min_jerk(i as f64 / 30.0);
         frames.push(frame(Some((
             a.0 + s * (b.0 - a.0),
             a.1 + s * (b.1 - a.1),

@@ -13,6 +13,7 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
 use super::{Motion, MotionSet};
+use mimesis_core::motion::min_jerk;
 
 /// The eight reach labels with their directions in the table frame (radians from +x).
 pub const EIGHT_DIRECTIONS: [(&str, f64); 8] = [
@@ -76,12 +77,6 @@ impl TeacherStyle {
             shoulder: None,
         }
     }
-}
-
-/// Minimum-jerk profile `10τ³ − 15τ⁴ + 6τ⁵`.
-pub fn min_jerk(tau: f64) -> f64 {
-    let t = tau.clamp(0.0, 1.0);
-    t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
 }
 
 /// One reach of `style` in direction `dir` (radians), length `len` (metres), starting at

@@ -2,8 +2,9 @@
 //!
 //! The data every area of mimesis speaks of, with no area logic: the scene and calibration
 //! contract of `docs/formats.md` ([`scene`]), the vocabulary of colour and shape classes
-//! ([`catalog`]), geometry ([`geom`]: superellipses, homographies, angles) and versioned,
-//! atomically written knowledge files ([`kb`]).
+//! ([`catalog`]), geometry ([`geom`]: superellipses, homographies, angles), the timing of a
+//! move from rest to rest ([`motion`]: the minimum-jerk profile) and versioned, atomically
+//! written knowledge files ([`kb`]).
 //!
 //! Conventions everywhere: metres, radians (degrees only for hue), seconds; the table frame has
 //! its origin at a table corner, x along the long side, y across, z up, θ from +x towards +y.
@@ -11,4 +12,5 @@
 pub mod catalog;
 pub mod geom;
 pub mod kb;
+pub mod motion;
 pub mod scene;

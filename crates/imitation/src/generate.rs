@@ -35,6 +35,7 @@ use serde::Serialize;
 use nalgebra::{DMatrix, DVector};
 
 use mimesis_concepts::{ActionSpace, ConceptError, Motion, CHANNELS};
+use mimesis_core::motion::min_jerk;
 
 /// Longest straight leg a generated path is cut into, metres.
 pub const MAX_LEG: f64 = 0.05;
@@ -77,10 +78,6 @@ pub struct GeneratedMotion {
     /// The path cut into legs: the waypoints handed to the motor (first = `from`,
     /// last = `to`).
     pub waypoints: Vec<[f64; 3]>,
-}
-
-fn min_jerk(t: f64) -> f64 {
-    t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
 }
 
 /// The straight line from `from` to `to`, timed like a human move, as a motion to classify.

@@ -2,12 +2,13 @@
 //! positions on one IK branch, time-scaled so that no joint exceeds its speed limit, written
 //! in the shape of ROS `trajectory_msgs/JointTrajectory` plus the gripper events.
 //!
-//! Each straight leg between two waypoints follows a minimum-jerk profile
-//! `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` (at rest at both ends; peak speed 1.875× the mean), position
-//! interpolated linearly and yaw linearly in angle. Every sample is solved by IK for the
-//! solution nearest the previous sample; a sample whose nearest solution lies on another
-//! branch (shoulder, elbow, or a wrist flip away from the wrist singularity) is refused. A leg
-//! whose finite-difference joint speeds exceed a limit is stretched in time and solved again.
+//! Each straight leg between two waypoints follows the minimum-jerk profile
+//! ([`mimesis_core::motion::min_jerk`], `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵`: at rest at both ends;
+//! peak speed 1.875× the mean), position interpolated linearly and yaw linearly in angle.
+//! Every sample is solved by IK for the solution nearest the previous sample; a sample whose
+//! nearest solution lies on another branch (shoulder, elbow, or a wrist flip away from the
+//! wrist singularity) is refused. A leg whose finite-difference joint speeds exceed a limit is
+//! stretched in time and solved again.
 
 use serde::{Deserialize, Serialize};
 
@@ -16,6 +17,7 @@ use super::primitives::{GripperCommand, MotionParams, Primitive, Segment};
 use super::robot::{Config, Robot, JOINTS};
 use super::table::ToolPose;
 use mimesis_core::geom::wrap_angle;
+use mimesis_core::motion::{min_jerk, MIN_JERK_PEAK_RATE};
 use mimesis_core::scene::SCHEMA_VERSION;
 
 /// Default control rate, Hz.
@@ -258,10 +260,6 @@ fn lerp_pose(a: &ToolPose, b: &ToolPose, s: f64) -> ToolPose {
     }
 }
 
-fn min_jerk(tau: f64) -> f64 {
-    tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
-}
-
 struct Tracker<'a> {
     robot: &'a Robot,
     q: Config,
@@ -429,8 +427,9 @@ fn sample_leg(
         return Ok(Vec::new());
     }
     let m = &params.motion;
-    let mut duration =
-        (1.875 * dist / m.max_speed).max(1.875 * turn / m.max_yaw_rate).max(MIN_LEG_DURATION);
+    let mut duration = (MIN_JERK_PEAK_RATE * dist / m.max_speed)
+        .max(MIN_JERK_PEAK_RATE * turn / m.max_yaw_rate)
+        .max(MIN_LEG_DURATION);
     let mut factor = 1.0;
     for _attempt in 0..12 {
         let steps = (duration / dt).ceil().max(1.0) as usize;

@@ -330,11 +330,10 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     /// A minimum-jerk move from `p` to `q` over `n` frames.
-    fn min_jerk(p: [f64; 2], q: [f64; 2], n: usize) -> Vec<[f64; 2]> {
+    fn min_jerk_move(p: [f64; 2], q: [f64; 2], n: usize) -> Vec<[f64; 2]> {
         (1..=n)
             .map(|i| {
-                let t = i as f64 / n as f64;
-                let s = 10.0 * t.powi(3) - 15.0 * t.powi(4) + 6.0 * t.powi(5);
+                let s = mimesis_core::motion::min_jerk(i as f64 / n as f64);
                 [p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])]
             })
             .collect()
@@ -360,18 +359,18 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let mut xy = vec![[0.3, 0.6]; 20]; // start rest: frames 0..=19, key-frame 9
         let mut truth = vec![9];
-        xy.extend(min_jerk([0.3, 0.6], [0.5, 0.3], 30)); // 20..=49
+        xy.extend(min_jerk_move([0.3, 0.6], [0.5, 0.3], 30)); // 20..=49
         let s = xy.len();
         xy.extend(vec![[0.5, 0.3]; 12]); // grasp rest 50..=61
         truth.push((s + xy.len() - 1) / 2);
-        xy.extend(min_jerk([0.5, 0.3], [0.7, 0.3], 25));
+        xy.extend(min_jerk_move([0.5, 0.3], [0.7, 0.3], 25));
         let stop = xy.len() - 1; // a zero-length stop with a change of direction
         truth.push(stop);
-        xy.extend(min_jerk([0.7, 0.3], [0.7, 0.5], 25));
+        xy.extend(min_jerk_move([0.7, 0.3], [0.7, 0.5], 25));
         let s = xy.len();
         xy.extend(vec![[0.7, 0.5]; 15]);
         truth.push((s + xy.len() - 1) / 2);
-        xy.extend(min_jerk([0.7, 0.5], [0.4, 0.7], 30));
+        xy.extend(min_jerk_move([0.7, 0.5], [0.4, 0.7], 30));
         let s = xy.len();
         xy.extend(vec![[0.4, 0.7]; 20]);
         truth.push((s + xy.len() - 1) / 2);
@@ -389,7 +388,7 @@ mod tests {
     #[test]
     fn a_rest_until_the_end_keeps_its_end_despite_a_slow_drift() {
         // Moving until frame 30, then still to the end (frame 59) but drifting 1.5 mm.
-        let mut xy = min_jerk([0.1, 0.1], [0.3, 0.2], 31);
+        let mut xy = min_jerk_move([0.1, 0.1], [0.3, 0.2], 31);
         for i in 1..30 {
             xy.push([0.3 + 0.0015 * i as f64 / 29.0, 0.2]);
         }

@@ -21,6 +21,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::hand::{grasp_offset, hand_box, HandLook, HandPose};
 use crate::FPS;
 use mimesis_core::geom::wrap_angle;
+use mimesis_core::motion::min_jerk;
 use mimesis_core::scene::{Hsv, Pose, SceneObject};
 
 /// The motion labels, in the teacher's view (see the module docs).
@@ -185,11 +186,6 @@ pub struct Move {
     pub curvature: f64,
     /// Overshoot vector, metres (corrected before the end).
     pub overshoot: [f64; 2],
-}
-
-fn min_jerk(t: f64) -> f64 {
-    let t = t.clamp(0.0, 1.0);
-    t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
 }
 
 /// Progress fraction of the primary sub-movement's end and of the correction's start.
