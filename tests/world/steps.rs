@@ -3,7 +3,6 @@
 //! this builds without OpenCV.
 
 use std::collections::BTreeSet;
-use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
 use mimesis::geom::angle_diff_mod;
@@ -11,20 +10,6 @@ use mimesis::scene::{Calibration, Scene, SceneObject, Strictness, TABLE_LENGTH, 
 use mimesis::world::generate::{inside_zone, REACH_X, REACH_Y};
 use mimesis::world::teacher::RestKind;
 use mimesis::world::{self, Demo, Difficulty, Truth};
-
-/// The rotational symmetry period of an object's shape (0: a circle).
-fn period(o: &SceneObject) -> f64 {
-    let s = o.shape;
-    if (s.a - s.b).abs() < 1e-9 {
-        if (s.m - 2.0).abs() < 1e-9 {
-            0.0
-        } else {
-            FRAC_PI_2
-        }
-    } else {
-        PI
-    }
-}
 
 /// Checks the steps of a demo's truth against its plan; returns the truth.
 fn check_steps(d: &Demo) -> Truth {
@@ -73,8 +58,7 @@ fn check_steps(d: &Demo) -> Truth {
         // It ends at the target within the teacher's error (3 mm, 0.03 rad) and tremor.
         let err = (put.x - s.target.x).hypot(put.y - s.target.y);
         assert!(err < 0.006, "{name} step {i}: {err} m from the target");
-        let p = period(end);
-        if p > 0.0 {
+        if let Some(p) = end.superellipse().symmetry_period() {
             let dth = angle_diff_mod(put.theta, s.target.theta, p);
             assert!(dth < 0.05, "{name} step {i}: {dth} rad off the target");
         }

@@ -25,8 +25,7 @@ use serde::Serialize;
 use super::generate::{generate_motion, Choice, GeneratedMotion};
 use super::learn::resolve_offset;
 use super::plan::{
-    default_offset, goal_holds, in_zone, orientation_period, predict, zone_spots, Action,
-    GOAL_TOLERANCE, NEXT_TO_GAP,
+    default_offset, goal_holds, in_zone, predict, zone_spots, Action, GOAL_TOLERANCE, NEXT_TO_GAP,
 };
 use super::steps::{calls_of, CallPlan, CallSpan, FailedStep, Failure, Planned, SubtaskOutcome};
 use mimesis_concepts::{ActionSpace, ConceptError, Knowledge};
@@ -1163,7 +1162,7 @@ pub fn equivalent_offsets(
     use std::f64::consts::{FRAC_PI_4, TAU};
     let mut out: Vec<[f64; 3]> = match offset {
         Some(o) => {
-            let period = orientation_period(reference).unwrap_or(FRAC_PI_4);
+            let period = reference.superellipse().symmetry_period().unwrap_or(FRAC_PI_4);
             let n = (TAU / period).round().max(1.0) as usize;
             let mut v = Vec::with_capacity(2 * n);
             for mirror in [false, true] {
@@ -1237,8 +1236,8 @@ mod tests {
             rt in -3.0f64..3.0, dir in -3.2f64..3.2, dist in 0.09f64..0.2, dt in -1.5f64..1.5,
         ) {
             let a = if elongated { b * aspect } else { b };
-            // a = b: a true circle (m = 2) or a square (m ≥ 2.6); orientation_period treats
-            // m within 0.3 of 2 as a circle, whose π/4 steps are then only nearly symmetries.
+            // a = b: a true circle (m = 2) or a square (m ≥ 2.6); symmetry_period treats m
+            // within 0.3 of 2 as a circle, whose π/4 steps are then only nearly symmetries.
             let m = if !elongated && m < 2.6 { 2.0 } else { m };
             let r = obj("r", a, b, m, 0.6, 0.4, rt);
             let o = obj("o", ob * oaspect, ob, 6.0, 0.3, 0.2, 0.0);

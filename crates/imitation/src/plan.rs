@@ -126,7 +126,7 @@ pub fn fits_in_zone(obj: &SceneObject, pose: Pose, z: &Zone) -> bool {
 pub fn zone_spots(scene: &Scene, obj: &SceneObject, z: &Zone) -> Vec<Pose> {
     use std::f64::consts::FRAC_PI_2;
     let mut thetas = vec![obj.pose.theta];
-    let period = orientation_period(obj).unwrap_or(std::f64::consts::TAU);
+    let period = obj.superellipse().symmetry_period().unwrap_or(std::f64::consts::TAU);
     let mut axes: Vec<f64> = (0..4).map(|k| z.theta + k as f64 * FRAC_PI_2).collect();
     axes.sort_by(|a, b| {
         angle_diff_mod(*a, obj.pose.theta, period).total_cmp(&angle_diff_mod(
@@ -435,21 +435,6 @@ pub fn predict(scene: &Scene, plan: &[Action]) -> Result<Prediction, PlanError> 
     Ok(Prediction { transfers, scenes })
 }
 
-/// The period (radians) of a shape's orientation: π for elongated shapes, π/2 for squarish
-/// ones, `None` for circles (orientation undefined).
-pub fn orientation_period(o: &SceneObject) -> Option<f64> {
-    let s = o.shape;
-    if s.a / s.b < 1.15 {
-        if (s.m - 2.0).abs() < 0.3 {
-            None
-        } else {
-            Some(std::f64::consts::FRAC_PI_2)
-        }
-    } else {
-        Some(std::f64::consts::PI)
-    }
-}
-
 /// Position (metres) and orientation (radians) tolerances of the goal check.
 pub const GOAL_TOLERANCE: (f64, f64) = (0.01, 10.0 * std::f64::consts::PI / 180.0);
 
@@ -458,8 +443,10 @@ pub const GOAL_TOLERANCE: (f64, f64) = (0.01, 10.0 * std::f64::consts::PI / 180.
 pub fn goal_holds(scene: &Scene, id: &str, target: Pose) -> Option<(bool, f64, f64)> {
     let o = scene.object(id)?;
     let d = (o.pose.x - target.x).hypot(o.pose.y - target.y);
-    let r =
-        orientation_period(o).map(|p| angle_diff_mod(o.pose.theta, target.theta, p)).unwrap_or(0.0);
+    let r = o
+        .superellipse()
+        .symmetry_period()
+        .map_or(0.0, |p| angle_diff_mod(o.pose.theta, target.theta, p));
     Some((d <= GOAL_TOLERANCE.0 && r <= GOAL_TOLERANCE.1, d, r))
 }
 

@@ -50,7 +50,9 @@ pub struct Segment {
 /// perception may report either between two key-frames).
 pub fn moved(a: &SceneObject, b: &SceneObject) -> bool {
     let d = (a.pose.x - b.pose.x).hypot(a.pose.y - b.pose.y);
-    let rot = super::plan::orientation_period(a)
+    let rot = a
+        .superellipse()
+        .symmetry_period()
         .map_or(0.0, |p| mimesis_core::geom::angle_diff_mod(a.pose.theta, b.pose.theta, p));
     d > MOVED_DISTANCE || rot > MOVED_ROTATION
 }

@@ -15,7 +15,7 @@ use crate::generate::{
 };
 use crate::hand::{HandLook, HandPose};
 use crate::task::{task, Goal, TaskSpec};
-use crate::teacher::{symmetry_period, Demonstration, Phase, Piece, Plan, RestKind, Style};
+use crate::teacher::{Demonstration, Phase, Piece, Plan, RestKind, Style};
 use crate::{Difficulty, WorldError, FPS};
 use mimesis_core::geom::{angle_diff_mod, wrap_angle, Superellipse};
 use mimesis_core::scene::{
@@ -221,10 +221,10 @@ fn pick_spot(
     mut c: Vec<Pose>,
 ) -> Option<Pose> {
     let o = obj.pose;
-    let period = symmetry_period(obj);
+    let period = obj.superellipse().symmetry_period();
     let cost = |p: &Pose| {
         let turn = style.natural_theta(p.x, p.y) - style.natural_theta(o.x, o.y);
-        let dev = if period == 0.0 { 0.0 } else { angle_diff_mod(p.theta, o.theta + turn, period) };
+        let dev = period.map_or(0.0, |period| angle_diff_mod(p.theta, o.theta + turn, period));
         (p.x - o.x).hypot(p.y - o.y) + 0.08 * dev
     };
     c.sort_by(|a, b| cost(a).total_cmp(&cost(b)));

@@ -193,15 +193,7 @@ impl Score {
                         self.outline_bad += 1;
                     }
                 }
-                let ratio = t.shape.a / t.shape.b;
-                let period = if ratio >= 1.3 {
-                    Some(std::f64::consts::PI)
-                } else if t.shape.m >= 3.0 {
-                    Some(std::f64::consts::FRAC_PI_2)
-                } else {
-                    None
-                };
-                if let Some(p) = period {
+                if let Some(p) = t.superellipse().symmetry_period() {
                     let e = angle_diff_mod(o.pose.theta, t.pose.theta, p);
                     self.theta_n += 1;
                     self.theta_err.push(e);

@@ -444,20 +444,6 @@ impl<'a> Builder<'a> {
     }
 }
 
-/// Rotational symmetry period of a shape, radians (0: any rotation, a circle).
-pub fn symmetry_period(o: &SceneObject) -> f64 {
-    let s = o.shape;
-    if (s.a - s.b).abs() < 1e-9 {
-        if (s.m - 2.0).abs() < 1e-9 {
-            0.0
-        } else {
-            std::f64::consts::FRAC_PI_2
-        }
-    } else {
-        std::f64::consts::PI
-    }
-}
-
 /// One pick-and-place step of a [`Demonstration`]: which object the hand carried, how, and
 /// when.
 #[derive(Debug, Clone, PartialEq)]
@@ -630,16 +616,16 @@ impl Demonstration {
         ];
         let tx = target.x + err[0];
         let ty = target.y + err[1];
-        let period = symmetry_period(obj);
         let natural = style.natural_theta(tx, ty);
-        let obj_theta = if period == 0.0 {
-            natural + grip[2]
-        } else {
-            // Choose target.theta + k·period closest to the natural object direction.
-            let want = natural + grip[2];
-            let base = target.theta + err[2];
-            let k = ((want - base) / period).round();
-            base + k * period
+        let obj_theta = match obj.superellipse().symmetry_period() {
+            None => natural + grip[2],
+            Some(period) => {
+                // Choose target.theta + k·period closest to the natural object direction.
+                let want = natural + grip[2];
+                let base = target.theta + err[2];
+                let k = ((want - base) / period).round();
+                base + k * period
+            }
         };
         let hand_theta = obj_theta - grip[2];
         let (s, c) = hand_theta.sin_cos();

@@ -22,7 +22,42 @@ pub struct Superellipse {
     pub theta: f64,
 }
 
+/// `max(a, b) / min(a, b)` below which a superellipse's semi-axes count as equal for its
+/// symmetry ([`Superellipse::symmetry_period`]): wide enough for perception's fits of a square
+/// or a circle (a few per cent per axis), far below the catalogue's elongated classes
+/// (aspect ≥ 1.5).
+pub const EQUAL_AXES_RATIO: f64 = 1.15;
+
+/// `|m − 2|` below which a superellipse with equal semi-axes counts as a circle
+/// ([`Superellipse::symmetry_period`]): wide enough for perception's fits of a circle, far
+/// from the catalogue's squares (m ≥ 4.5) and diamonds (m ≤ 1.4).
+pub const CIRCLE_M_TOLERANCE: f64 = 0.3;
+
 impl Superellipse {
+    /// The period of the shape's rotational symmetry, radians: the smallest turn about its
+    /// centre that maps the outline onto itself, so that orientations `θ` and `θ + period`
+    /// are the same placement (compare them with [`super::angle_diff_mod`]).
+    ///
+    /// * `Some(π)` when the semi-axes differ, whatever `m` (ellipses, rectangles, elongated
+    ///   diamonds: symmetric about both axes);
+    /// * `Some(π/2)` when they are equal and `m ≠ 2` (squares, `m > 2`; diamonds, `m < 2`,
+    ///   `m = 1` being the square turned by π/4);
+    /// * `None` for a circle (equal semi-axes, `m = 2`): every turn, no orientation.
+    ///
+    /// "Equal" within [`EQUAL_AXES_RATIO`] and [`CIRCLE_M_TOLERANCE`], so that a perceived
+    /// square or circle has the symmetry of the one it was fitted to; the world's exact
+    /// shapes fall on the same side of both.
+    pub fn symmetry_period(&self) -> Option<f64> {
+        let (long, short) = (self.a.max(self.b), self.a.min(self.b));
+        if long >= EQUAL_AXES_RATIO * short {
+            Some(std::f64::consts::PI)
+        } else if (self.m - 2.0).abs() < CIRCLE_M_TOLERANCE {
+            None
+        } else {
+            Some(std::f64::consts::FRAC_PI_2)
+        }
+    }
+
     /// A point of the frame in the shape's own coordinates `(u, v)`.
     pub fn to_local(&self, x: f64, y: f64) -> (f64, f64) {
         let (s, c) = self.theta.sin_cos();
@@ -184,6 +219,49 @@ mod tests {
         assert!((a.gap(&b) - 0.04).abs() < 1e-4);
         let c = se(0.03, 0.03, 2.0, 0.05, 0.0, 0.0);
         assert_eq!(a.gap(&c), 0.0);
+    }
+
+    /// For exact shapes the period is a symmetry of the outline (the same radius in every
+    /// direction once turned by it) and a half turn's period has no quarter-turn symmetry;
+    /// fitted shapes, a little off, take the period of the shape they were fitted to.
+    #[test]
+    fn symmetry_period_turns_the_outline_onto_itself() {
+        use std::f64::consts::{FRAC_PI_2, PI, TAU};
+        let exact = [
+            (0.04, 0.04, 2.0, None),              // circle
+            (0.04, 0.04, 6.0, Some(FRAC_PI_2)),   // square
+            (0.035, 0.035, 1.0, Some(FRAC_PI_2)), // diamond
+            (0.035, 0.035, 1.4, Some(FRAC_PI_2)), // rounded diamond
+            (0.05, 0.03, 2.0, Some(PI)),          // ellipse
+            (0.05, 0.03, 6.0, Some(PI)),          // rectangle
+            (0.03, 0.05, 6.0, Some(PI)),          // b > a: the same rectangle turned
+            (0.05, 0.03, 1.0, Some(PI)),          // elongated diamond
+        ];
+        for (a, b, m, want) in exact {
+            let s = se(a, b, m, 0.0, 0.0, 0.0);
+            assert_eq!(s.symmetry_period(), want, "a={a} b={b} m={m}");
+            let same = |turn: f64| {
+                (0..90).all(|i| {
+                    let phi = TAU * i as f64 / 90.0;
+                    (s.radius(phi) - s.radius(phi - turn)).abs() < 1e-12
+                })
+            };
+            match want {
+                Some(p) if p > FRAC_PI_2 => assert!(same(p) && !same(FRAC_PI_2), "a={a} b={b}"),
+                Some(p) => assert!(same(p), "a={a} b={b} m={m}"),
+                None => assert!(same(0.3) && same(1.1)),
+            }
+        }
+        let fitted = [
+            (0.04, 0.04, 2.2, None),              // a circle
+            (0.0405, 0.04, 1.85, None),           // a circle
+            (0.041, 0.04, 6.0, Some(FRAC_PI_2)),  // a square
+            (0.035, 0.036, 1.3, Some(FRAC_PI_2)), // a diamond
+            (0.045, 0.03, 2.1, Some(PI)),         // an ellipse
+        ];
+        for (a, b, m, want) in fitted {
+            assert_eq!(se(a, b, m, 0.0, 0.0, 0.0).symmetry_period(), want, "a={a} b={b} m={m}");
+        }
     }
 
     #[test]
