@@ -85,9 +85,19 @@ impl SkinThresholds {
     }
 }
 
-/// Sleeve colour box (OpenCV units): hue 190–250°, saturation 0.15–0.6, value 0.1–0.5.
-const SLEEVE_LO: (f64, f64, f64) = (95.0, 38.0, 25.0);
-const SLEEVE_HI: (f64, f64, f64) = (125.0, 153.0, 128.0);
+/// The teacher's sleeve colour box in OpenCV's 8-bit HSV (H 0–180 = degrees / 2, S and V
+/// 0–255), lower and upper corners `[h, s, v]`, inclusive: hue 190–250°, saturation 0.2–0.6,
+/// value 0.1–0.5 (the world's sleeves are ≈ 220°, 0.31–0.39, 0.27–0.33). The hand tracker
+/// finds the sleeve with it (which way the fingers point) and object detection leaves it out
+/// (the teacher's arm is no object). Saturation from 0.2, not 0.15: on the hard world demos
+/// 0.15 lost an object and found a phantom, and the hand tracks the same with either.
+pub const SLEEVE_HSV: ([f64; 3], [f64; 3]) = ([95.0, 50.0, 25.0], [125.0, 153.0, 128.0]);
+
+/// Marks with 255 (else 0) the pixels of an 8-bit HSV image inside [`SLEEVE_HSV`].
+pub fn sleeve_mask(hsv: &impl core::ToInputArray, mask: &mut Mat) -> opencv::Result<()> {
+    let ([h0, s0, v0], [h1, s1, v1]) = SLEEVE_HSV;
+    core::in_range(hsv, &Scalar::new(h0, s0, v0, 0.0), &Scalar::new(h1, s1, v1, 0.0), mask)
+}
 
 /// The hand as seen in one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -329,12 +339,7 @@ impl HandTracker {
         let y1 = (b[1] + b[3] + pad).min(rect.height);
         let sub = Mat::roi(&self.hsv, Rect::new(x0, y0, x1 - x0, y1 - y0))?;
         let mut m = Mat::default();
-        core::in_range(
-            &sub,
-            &Scalar::new(SLEEVE_LO.0, SLEEVE_LO.1, SLEEVE_LO.2, 0.0),
-            &Scalar::new(SLEEVE_HI.0, SLEEVE_HI.1, SLEEVE_HI.2, 0.0),
-            &mut m,
-        )?;
+        sleeve_mask(&sub, &mut m)?;
         let mo = imgproc::moments(&m, true)?;
         if mo.m00 < 40.0 {
             return Ok(None);

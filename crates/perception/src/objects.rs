@@ -27,7 +27,7 @@ use super::calibrate::TableView;
 use super::contour::outward_normals;
 use super::edge::{fit_rim, halfway_crossings, spread_profile, StepResponse};
 use super::fit::fit_contour_masked;
-use super::hand::SkinThresholds;
+use super::hand::{sleeve_mask, SkinThresholds};
 use mimesis_core::scene::{Hsv, Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
 
 /// Tunables of object detection.
@@ -157,7 +157,7 @@ fn percentile(v: &mut [u8], q: f64) -> f64 {
 }
 
 /// Finds and fits the objects in a BGR frame. `skin` masks the teacher's hand (the sleeve's
-/// colour box is fixed); the warnings name what was left out.
+/// colour box is fixed: [`super::hand::SLEEVE_HSV`]); the warnings name what was left out.
 pub fn detect(
     frame: &Mat,
     ctx: &SceneContext,
@@ -253,12 +253,7 @@ pub fn detect_with_arm(
         &mut skin_m,
     )?;
     let mut sleeve = Mat::default();
-    core::in_range(
-        &hsv,
-        &Scalar::new(95.0, 50.0, 25.0, 0.0),
-        &Scalar::new(125.0, 153.0, 128.0, 0.0),
-        &mut sleeve,
-    )?;
+    sleeve_mask(&hsv, &mut sleeve)?;
     let mut arm = Mat::default();
     core::bitwise_or_def(&skin_m, &sleeve, &mut arm)?;
     // Only arm blobs of some size count (a few skin-like pixels on an object's rim do not).
