@@ -346,41 +346,69 @@ impl ActionSpace {
         out
     }
 
-    /// Generates a trajectory of `primitive` from `start` to `end` (paper eq. 7): the
-    /// coefficients closest to the primitive's prototype (least squares) among those meeting
-    /// both configurations. Starting at `start` holds by construction (motions are relative to
-    /// their start); the end gives one linear equation per channel, solved with the
-    /// pseudo-inverse. With several regions, the one whose prototype's own displacement is
-    /// nearest the requested one is followed.
+    /// Generates a trajectory of `primitive` from `start` to `end` (paper eq. 7; `[x, y, θ]`
+    /// in the units of the training data): the most typical motion of the primitive with these
+    /// ends. Every channel the space has is held to `end`; see
+    /// [`ActionSpace::generate_constrained`] for the method and the errors.
     pub fn generate(
         &self,
         primitive: &str,
         start: [f64; 3],
         end: [f64; 3],
     ) -> Result<Generated, ConceptError> {
+        self.generate_constrained(primitive, start, end, [true; 3])
+    }
+
+    /// Paper eq. 7 in the primitive's own metric. Starting at `start` holds by construction
+    /// (motions are relative to their start); each channel `constrain` selects (of `x, y, θ`)
+    /// gives one linear equation `A c = b` on the coefficients `c`: the decoded end
+    /// displacement is `end − start`. An unconstrained channel ends where the typical motion
+    /// takes it. Among the coefficients meeting the equations, the ones closest to the
+    /// prototype `p` of a region of `primitive` in that region's Mahalanobis distance
+    /// `(c − p)ᵀ Σ⁻¹ (c − p)`: `c = p + Σ Aᵀ (A Σ Aᵀ)⁻¹ (b − A p)`. With several regions, the
+    /// one needing the least such correction.
+    ///
+    /// Why the region's metric and not the least-norm correction in raw coefficients: the
+    /// latter weighs the last components (a few per cent of the variance, wiggles in the
+    /// motion's interior) as cheaply as the main ones; on the default kb its paths between
+    /// random robot configurations strayed up to 9.6× their length off the straight line,
+    /// these stay within 0.11× (docs/imitation.md).
+    ///
+    /// Errors: an unknown primitive; [`ConceptError::Unreachable`] for a displacement asked
+    /// in a constrained channel the space was not trained on, or an end the basis cannot meet
+    /// to 1e-9; [`ConceptError::Numeric`] when the solve fails.
+    pub fn generate_constrained(
+        &self,
+        primitive: &str,
+        start: [f64; 3],
+        end: [f64; 3],
+        constrain: [bool; 3],
+    ) -> Result<Generated, ConceptError> {
         let present = self.present();
         for c in 0..3 {
-            if !present[c] && (end[c] - start[c]).abs() > 1e-12 {
+            if constrain[c] && !present[c] && (end[c] - start[c]).abs() > 1e-12 {
                 return Err(ConceptError::Unreachable {
                     channel: CHANNELS[c].into(),
                     residual: end[c] - start[c],
                 });
             }
         }
-        let idx: Vec<usize> = (0..3).filter(|&c| present[c]).collect();
+        // Offsets of the present channels in the feature layout, and the constrained ones.
+        let n = self.samples;
+        let rows: Vec<(usize, usize)> = (0..3)
+            .filter(|&c| present[c])
+            .enumerate()
+            .map(|(r, c)| (c, r * n))
+            .filter(|&(c, _)| constrain[c])
+            .collect();
         let k = self.k();
-        let last = self.samples - 1;
-        let mut a = DMatrix::<f64>::zeros(idx.len(), k);
-        let mut b = DVector::<f64>::zeros(idx.len());
-        for (r, _) in idx.iter().enumerate() {
-            let off = r * self.samples;
+        let mut a = DMatrix::<f64>::zeros(rows.len(), k);
+        let mut b = DVector::<f64>::zeros(rows.len());
+        for (r, &(c, off)) in rows.iter().enumerate() {
             for i in 0..k {
-                a[(r, i)] = self.components[i][off + last] - self.components[i][off];
+                a[(r, i)] = self.components[i][off + n - 1] - self.components[i][off];
             }
-        }
-        for (r, &c) in idx.iter().enumerate() {
-            let off = r * self.samples;
-            b[r] = (end[c] - start[c]) / self.scales[c] - (self.mean[off + last] - self.mean[off]);
+            b[r] = (end[c] - start[c]) / self.scales[c] - (self.mean[off + n - 1] - self.mean[off]);
         }
         let regions: Vec<(usize, &Concept)> = self
             .concepts
@@ -392,37 +420,38 @@ impl ActionSpace {
         if regions.is_empty() {
             self.concepts.require(primitive)?;
         }
-        // The region whose prototype's end displacement is nearest the requested one.
-        let (region, proto) = regions
-            .iter()
-            .map(|(i, c)| {
-                let p = DVector::from_column_slice(&c.prototype);
-                let miss = (&a * &p - &b).norm_squared();
-                (*i, p, miss)
-            })
-            .min_by(|x, y| x.2.total_cmp(&y.2))
-            .map(|(i, p, _)| (i, p))
-            .expect("at least one region");
-        let residual = &b - &a * &proto;
-        let svd = a.clone().svd(true, true);
-        let delta = svd
-            .solve(&residual, 1e-12)
-            .map_err(|e| ConceptError::Numeric { what: "generation".into(), message: e.into() })?;
-        let coeffs = proto + delta;
-        let miss = &a * &coeffs - &b;
-        for (r, &c) in idx.iter().enumerate() {
-            let err = miss[r] * self.scales[c];
+        let mut best: Option<(f64, usize, DVector<f64>)> = None;
+        for &(ri, region) in &regions {
+            let p = DVector::from_column_slice(&region.prototype);
+            let sigma = DMatrix::from_fn(k, k, |i, j| region.covariance[i][j]);
+            let m = &a * &sigma * a.transpose();
+            let rhs = &b - &a * &p;
+            let y = match m.clone().cholesky() {
+                Some(ch) => ch.solve(&rhs),
+                None => m.svd(true, true).solve(&rhs, 1e-12).map_err(|e| {
+                    ConceptError::Numeric { what: "generation".into(), message: e.into() }
+                })?,
+            };
+            let cost = y.dot(&(&a * &sigma * a.transpose() * &y));
+            let c = p + &sigma * a.transpose() * y;
+            if best.as_ref().map_or(true, |(bc, _, _)| cost < *bc) {
+                best = Some((cost, ri, c));
+            }
+        }
+        let (_, region, c) = best.expect("at least one region");
+        let miss = &a * &c - &b;
+        for (r, &(ch, _)) in rows.iter().enumerate() {
+            let err = miss[r] * self.scales[ch];
             if err.abs() > 1e-9 {
                 return Err(ConceptError::Unreachable {
-                    channel: CHANNELS[c].into(),
+                    channel: CHANNELS[ch].into(),
                     residual: err,
                 });
             }
         }
-        let coefficients: Vec<f64> = coeffs.iter().copied().collect();
+        let coefficients: Vec<f64> = c.iter().copied().collect();
         let rel = self.decode(&coefficients);
-        let path =
-            (0..self.samples).map(|j| std::array::from_fn(|c| start[c] + rel[c][j])).collect();
+        let path = (0..n).map(|j| std::array::from_fn(|ch| start[ch] + rel[ch][j])).collect();
         Ok(Generated {
             primitive: primitive.to_string(),
             region,
