@@ -10,7 +10,8 @@ fn default_version() -> u32 {
     SCHEMA_VERSION
 }
 
-/// The hand in one frame: palm centre and the direction palm → fingers.
+/// The hand in one frame: palm centre and the direction palm → fingers. An entry of an
+/// observation's `hand`, and of the world's `truth.json` (the same keys).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HandSample {
     /// Frame index, from 0.
@@ -21,17 +22,20 @@ pub struct HandSample {
     pub y: f64,
     /// Direction palm → fingers, radians from +x towards +y, in `(-π, π]`.
     pub theta: f64,
-    /// Whether the hand was seen in this frame; `false`: the values are bridged
-    /// (interpolated between the nearest frames where it was seen).
+    /// Whether the hand is in view in this frame. Perceived: it was seen; `false`: the values
+    /// are bridged (interpolated between the nearest frames where it was seen). In truth.json:
+    /// the palm centre is inside the image.
     pub visible: bool,
 }
 
-/// The objects seen at one key-frame.
+/// The objects at one key-frame: an entry of `objects_at_keyframes`, in an observation and in
+/// the world's `truth.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct KeyframeObjects {
     /// The key-frame.
     pub frame: usize,
-    /// Objects with `ps<N>` ids, stable across key-frames.
+    /// Every object with its pose at that frame. Perceived: `ps<N>` ids, stable across
+    /// key-frames; in truth.json the scene's own ids.
     pub objects: Vec<SceneObject>,
 }
 

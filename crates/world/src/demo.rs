@@ -22,29 +22,9 @@ use mimesis_core::scene::{
     Calibration, Hsv, Pose, Scene, SceneObject, Shape, Zone, SCHEMA_VERSION,
 };
 
-/// The hand at one frame (truth.json's `hand`).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct HandSample {
-    /// Frame index.
-    pub frame: usize,
-    /// Palm centre, metres, table frame.
-    pub x: f64,
-    /// Palm centre, metres, table frame.
-    pub y: f64,
-    /// Direction palm → fingers, radians.
-    pub theta: f64,
-    /// Whether the palm centre is inside the image.
-    pub visible: bool,
-}
-
-/// The objects at one key-frame.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct KeyframeObjects {
-    /// The key-frame.
-    pub frame: usize,
-    /// Every object with its pose at that frame.
-    pub objects: Vec<SceneObject>,
-}
+// truth.json's `hand` and `objects_at_keyframes` entries are those of an observation (the
+// formats share these keys, so truth and perception compare field by field).
+pub use mimesis_perception::{HandSample, KeyframeObjects};
 
 /// A rest of the planned hand speed (extension of truth.json).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
