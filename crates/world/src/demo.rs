@@ -15,36 +15,16 @@ use crate::generate::{
 };
 use crate::hand::{HandLook, HandPose};
 use crate::task::{task, Goal, TaskSpec};
-use crate::teacher::{symmetry_period, Demonstration, Phase, Piece, Plan, RestKind, Style};
+use crate::teacher::{Demonstration, Phase, Piece, Plan, RestKind, Style};
 use crate::{Difficulty, WorldError, FPS};
 use mimesis_core::geom::{angle_diff_mod, wrap_angle, Superellipse};
 use mimesis_core::scene::{
     Calibration, Hsv, Pose, Scene, SceneObject, Shape, Zone, SCHEMA_VERSION,
 };
 
-/// The hand at one frame (truth.json's `hand`).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct HandSample {
-    /// Frame index.
-    pub frame: usize,
-    /// Palm centre, metres, table frame.
-    pub x: f64,
-    /// Palm centre, metres, table frame.
-    pub y: f64,
-    /// Direction palm → fingers, radians.
-    pub theta: f64,
-    /// Whether the palm centre is inside the image.
-    pub visible: bool,
-}
-
-/// The objects at one key-frame.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct KeyframeObjects {
-    /// The key-frame.
-    pub frame: usize,
-    /// Every object with its pose at that frame.
-    pub objects: Vec<SceneObject>,
-}
+// truth.json's `hand` and `objects_at_keyframes` entries are those of an observation (the
+// formats share these keys, so truth and perception compare field by field).
+pub use mimesis_perception::{HandSample, KeyframeObjects};
 
 /// A rest of the planned hand speed (extension of truth.json).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -221,10 +201,10 @@ fn pick_spot(
     mut c: Vec<Pose>,
 ) -> Option<Pose> {
     let o = obj.pose;
-    let period = symmetry_period(obj);
+    let period = obj.superellipse().symmetry_period();
     let cost = |p: &Pose| {
         let turn = style.natural_theta(p.x, p.y) - style.natural_theta(o.x, o.y);
-        let dev = if period == 0.0 { 0.0 } else { angle_diff_mod(p.theta, o.theta + turn, period) };
+        let dev = period.map_or(0.0, |period| angle_diff_mod(p.theta, o.theta + turn, period));
         (p.x - o.x).hypot(p.y - o.y) + 0.08 * dev
     };
     c.sort_by(|a, b| cost(a).total_cmp(&cost(b)));
