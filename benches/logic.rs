@@ -10,11 +10,12 @@
 
 use divan::{black_box, Bencher};
 use mimesis::logic::builtin::on_holds;
-use mimesis::logic::concepts::{Concepts, Situation};
-use mimesis::logic::model::{near_pairs, Model, ObjGeom};
+use mimesis::logic::model::Model;
+use mimesis::logic::near::{near_pairs, ObjGeom};
 use mimesis::logic::program::Program;
 use mimesis::logic::query::Want;
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::situation::{Concepts, Situation};
 use mimesis::logic::triggers::TriggerMonitor;
 use mimesis::logic::value::Val;
 use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape, Zone};
@@ -188,7 +189,7 @@ fn direct_inputs(sit: &Situation, c: &EllipsoidConcepts) -> direct::Crepe {
         .objects
         .iter()
         .enumerate()
-        .map(|(i, o)| ObjGeom { sym: Val::sym(i as u32), se: o.superellipse() })
+        .map(|(i, o)| ObjGeom::new(Val::sym(i as u32), o.superellipse()))
         .collect();
     rt.extend((0..objs.len() as u32).map(direct::Obj));
     let names: Vec<(&str, &str)> = COLORS
@@ -202,7 +203,7 @@ fn direct_inputs(sit: &Situation, c: &EllipsoidConcepts) -> direct::Crepe {
                 rt.extend([direct::Anch(k as u8, i as u32)]);
             }
         }
-        let se = &objs[i].se;
+        let se = objs[i].outline();
         rt.extend([direct::Width(i as u32, Val::num(2.0 * se.a.min(se.b)).as_fixed().unwrap())]);
         rt.extend([direct::Pos(
             i as u32,
@@ -212,10 +213,10 @@ fn direct_inputs(sit: &Situation, c: &EllipsoidConcepts) -> direct::Crepe {
     }
     for (i, j) in near_pairs(&objs) {
         rt.extend([direct::Near(i as u32, j as u32), direct::Near(j as u32, i as u32)]);
-        if on_holds(&objs[i].se, &objs[j].se) {
+        if on_holds(objs[i].outline(), objs[j].outline()) {
             rt.extend([direct::On(i as u32, j as u32)]);
         }
-        if on_holds(&objs[j].se, &objs[i].se) {
+        if on_holds(objs[j].outline(), objs[i].outline()) {
             rt.extend([direct::On(j as u32, i as u32)]);
         }
     }
@@ -243,14 +244,14 @@ fn meta_counts(prog: &Program, sit: &Situation, c: &EllipsoidConcepts) -> [usize
     let mut m = Model::build(prog, sit, c).unwrap();
     let mut out = [0; 10];
     for (k, t) in TASKS.iter().enumerate() {
-        let vars = if prog.task(t).unwrap().params.len() == 1 { "(A)" } else { "(A, B)" };
+        let vars = if prog.task(t).unwrap().params().len() == 1 { "(A)" } else { "(A, B)" };
         out[k] = m.query(&format!("{t}{vars}"), Want::All).unwrap().bindings.len();
     }
     out
 }
 
 fn query_text(prog: &Program, t: &str) -> String {
-    let vars = if prog.task(t).unwrap().params.len() == 1 { "(A)" } else { "(A, B)" };
+    let vars = if prog.task(t).unwrap().params().len() == 1 { "(A)" } else { "(A, B)" };
     format!("{t}{vars}")
 }
 
@@ -271,8 +272,8 @@ fn meta_engine(b: Bencher, n: usize) {
     b.bench(|| {
         let m = Model::build(&prog, &sit, &c).unwrap();
         let mut k = 0;
-        for t in &prog.tasks {
-            k += m.solve(&t.rule, Want::All).len();
+        for t in prog.tasks() {
+            k += m.solve(t.rule(), Want::All).len();
         }
         black_box(k)
     });
@@ -286,8 +287,8 @@ fn meta_engine_crepe_tasks(b: Bencher, n: usize) {
     b.bench(|| {
         let m = Model::build(&prog, &sit, &c).unwrap();
         let mut k = 0;
-        for t in &prog.tasks {
-            k += mimesis::logic::meta::run(&m, &[&t.rule]).len();
+        for t in prog.tasks() {
+            k += mimesis::logic::meta::run(&m, &[t.rule()]).len();
         }
         black_box(k)
     });
@@ -315,7 +316,7 @@ fn meta_one_task(b: Bencher, n: usize) {
 #[divan::bench(args = SIZES, sample_count = 20)]
 fn meta_derive(b: Bencher, n: usize) {
     let (prog, sit, c) = (program(), scene(n), concepts());
-    b.bench(|| black_box(Model::build(&prog, &sit, &c).unwrap().facts.len()));
+    b.bench(|| black_box(Model::build(&prog, &sit, &c).unwrap().fact_count()));
 }
 
 /// The ten queries on a derived scene.

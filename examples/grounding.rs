@@ -5,10 +5,10 @@
 //! `cargo run --release --example grounding`
 
 use mimesis::concepts::{color_coords, Knowledge, COLOR};
-use mimesis::logic::concepts::Situation;
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
 use mimesis::logic::query::Want;
+use mimesis::logic::situation::Situation;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));

@@ -3,11 +3,11 @@
 
 use std::time::Instant;
 
-use mimesis::logic::concepts::Situation;
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
 use mimesis::logic::query::Want;
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::situation::Situation;
 use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape};
 use rand::{Rng, SeedableRng};
 
@@ -57,24 +57,25 @@ fn main() {
         })
         .collect();
     let sit = Situation { scene: Scene { objects, ..Scene::default() }, motions: Vec::new() };
-    let objs: Vec<mimesis::logic::model::ObjGeom> = sit
+    let objs: Vec<mimesis::logic::near::ObjGeom> = sit
         .scene
         .objects
         .iter()
-        .map(|o| mimesis::logic::model::ObjGeom {
-            sym: mimesis::logic::value::Val::sym(0),
-            se: o.superellipse(),
+        .map(|o| {
+            mimesis::logic::near::ObjGeom::new(mimesis::logic::value::Val::sym(0), o.superellipse())
         })
         .collect();
     let t0 = Instant::now();
-    let np = mimesis::logic::model::near_pairs(&objs);
+    let np = mimesis::logic::near::near_pairs(&objs);
     println!("near pairs: {} in {:.3} ms", np.len(), t0.elapsed().as_secs_f64() * 1e3);
     let t0 = Instant::now();
     let mut calls = 0;
     for i in 0..objs.len() {
         for j in i + 1..objs.len() {
-            let d = (objs[i].se.x - objs[j].se.x).hypot(objs[i].se.y - objs[j].se.y);
-            if d - objs[i].se.bounding_radius() - objs[j].se.bounding_radius() < 0.05 {
+            let d = (objs[i].outline().x - objs[j].outline().x)
+                .hypot(objs[i].outline().y - objs[j].outline().y);
+            if d - objs[i].outline().bounding_radius() - objs[j].outline().bounding_radius() < 0.05
+            {
                 calls += 1;
             }
         }
@@ -85,46 +86,46 @@ fn main() {
         let t0 = Instant::now();
         let m = Model::build(&prog, &sit, &c).unwrap();
         best = best.min(t0.elapsed().as_secs_f64() * 1e3);
-        std::hint::black_box(m.facts.len());
+        std::hint::black_box(m.fact_count());
     }
     println!("derive (best of 20): {best:.3} ms");
     let mut best = f64::INFINITY;
     for _ in 0..20 {
         let t0 = Instant::now();
-        std::hint::black_box(mimesis::logic::model::near_pairs(&objs).len());
+        std::hint::black_box(mimesis::logic::near::near_pairs(&objs).len());
         best = best.min(t0.elapsed().as_secs_f64() * 1e3);
     }
     println!("near pairs (best of 20): {best:.3} ms");
     let mut m = Model::build(&prog, &sit, &c).unwrap();
     let qs: Vec<String> = prog
-        .tasks
+        .tasks()
         .iter()
-        .map(|t| format!("{}({})", t.name, if t.params.len() == 1 { "A" } else { "A, B" }))
+        .map(|t| format!("{}({})", t.name(), if t.params().len() == 1 { "A" } else { "A, B" }))
         .collect();
     for (label, answers) in [("solve only", false), ("full answers", true)] {
         let mut best = f64::INFINITY;
         for _ in 0..20 {
             let t0 = Instant::now();
-            for (q, t) in qs.iter().zip(&prog.tasks) {
+            for (q, t) in qs.iter().zip(prog.tasks()) {
                 if answers {
                     std::hint::black_box(m.query(q, Want::All).unwrap().bindings.len());
                 } else {
-                    std::hint::black_box(m.solve(&t.rule, Want::All).len());
+                    std::hint::black_box(m.solve(t.rule(), Want::All).len());
                 }
             }
             best = best.min(t0.elapsed().as_secs_f64() * 1e3);
         }
         println!("ten tasks, {label} (best of 20): {best:.3} ms");
     }
-    for t in &prog.tasks {
+    for t in prog.tasks() {
         let t0 = Instant::now();
-        let k = mimesis::logic::meta::run(&m, &[&t.rule]).len();
+        let k = mimesis::logic::meta::run(&m, &[t.rule()]).len();
         println!(
             "{:24} crepe run: {:.3} ms, {k} complete",
-            t.name,
+            t.name(),
             t0.elapsed().as_secs_f64() * 1e3
         );
-        let q = format!("{}({})", t.name, if t.params.len() == 1 { "A" } else { "A, B" });
+        let q = format!("{}({})", t.name(), if t.params().len() == 1 { "A" } else { "A, B" });
         for want in [Want::All, Want::Exists] {
             let t0 = Instant::now();
             let a = m.query(&q, want).unwrap();

@@ -6,10 +6,10 @@
 //! built-ins (`near`, `left_of`, `width`, …) and a derived predicate of their own.
 
 use mimesis::concepts::Knowledge;
-use mimesis::logic::concepts::Situation;
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
 use mimesis::logic::query::Want;
+use mimesis::logic::situation::Situation;
 
 const RULES: &str = r#"
 % Anchored predicates mean regions of the conceptual spaces in kb/.

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use mimesis::concepts::{Knowledge, Motion};
-use mimesis::logic::concepts::{Concepts, MotionPoint};
+use mimesis::logic::situation::{Concepts, MotionPoint};
 use mimesis::scene::{Hsv, Pose, SceneObject, Shape};
 
 struct Kb(Knowledge);

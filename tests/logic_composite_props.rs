@@ -3,11 +3,11 @@
 //! that came from it (their `via` starts with the call), and asking the called task with the
 //! call's arguments (what imitation does on the predicted scene) gives those same steps.
 
-use mimesis::logic::concepts::Situation;
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
 use mimesis::logic::query::Want;
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::situation::Situation;
 use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape, Zone};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};

@@ -1,10 +1,10 @@
 //! End-to-end checks of the logic engine on small programs and scenes.
 
-use mimesis::logic::concepts::Situation;
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
 use mimesis::logic::query::{facts_of, Want};
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::situation::Situation;
 use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape};
 
 fn obj(id: &str, x: f64, y: f64, h: f64, a: f64, b: f64, m: f64) -> SceneObject {

@@ -14,11 +14,11 @@
 
 use std::path::{Path, PathBuf};
 
-use mimesis::logic::concepts::{MotionPoint, Situation};
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
 use mimesis::logic::query::{facts_of, Want};
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::situation::{MotionPoint, Situation};
 use mimesis::scene::Scene;
 
 fn concepts() -> EllipsoidConcepts {

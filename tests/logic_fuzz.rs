@@ -1,11 +1,11 @@
 //! Random and mutated rule files never make the loader (or a query, or trigger evaluation, on
 //! what loads) panic, and every diagnostic renders with a location inside its file.
 
-use mimesis::logic::concepts::Situation;
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
 use mimesis::logic::query::Want;
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::situation::Situation;
 use mimesis::scene::Scene;
 use proptest::prelude::*;
 
@@ -35,10 +35,13 @@ fn check(text: &str) -> Result<(), TestCaseError> {
                 &[20.0, 0.5, 0.5],
             );
             let mut m = Model::build(&prog, &Situation { scene, motions: Vec::new() }, &c).unwrap();
-            for t in prog.tasks.clone() {
-                let args = t.params.iter().map(|_| "_").collect::<Vec<_>>().join(", ");
-                let q =
-                    if args.is_empty() { t.name.clone() } else { format!("{}({args})", t.name) };
+            for t in prog.tasks().to_vec() {
+                let args = t.params().iter().map(|_| "_").collect::<Vec<_>>().join(", ");
+                let q = if args.is_empty() {
+                    t.name().to_string()
+                } else {
+                    format!("{}({args})", t.name())
+                };
                 for w in [Want::All, Want::Exists] {
                     let _ = m.query(&q, w);
                 }

@@ -1,12 +1,12 @@
 //! Property tests: the crepe meta-interpreter (all bindings), the top-down search (`--exists`,
 //! `--limit`) and the plain reference evaluator agree on random rule sets and scenes.
 
-use mimesis::logic::concepts::Situation;
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
-use mimesis::logic::query::{facts_of, Want};
+use mimesis::logic::query::{facts_of, TaskEngine, Want};
 use mimesis::logic::reference::evaluate;
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::situation::Situation;
 use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -141,9 +141,7 @@ proptest! {
             prop_assert!(want.get(&key).is_some_and(|s| (s - b.score).abs() < 1e-9), "{:?}\n{}", key, text);
         }
         // The crepe run of the precondition gives the same bindings and scores.
-        model.task_engine = mimesis::logic::query::TaskEngine::Crepe;
-        let via_crepe = model.query("t(A, B)", Want::All).unwrap();
-        model.task_engine = mimesis::logic::query::TaskEngine::TopDown;
+        let via_crepe = model.query_with("t(A, B)", Want::All, TaskEngine::Crepe).unwrap();
         prop_assert_eq!(&via_crepe.bindings, &all.bindings, "{}", text);
         let mut scores: Vec<f64> = want.values().copied().collect();
         scores.sort_by(|a, b| b.total_cmp(a));

@@ -6,13 +6,13 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use mimesis::logic::ast::Item;
-use mimesis::logic::concepts::Situation;
 use mimesis::logic::diag::DiagKind;
 use mimesis::logic::model::Model;
 use mimesis::logic::parse::parse_file;
 use mimesis::logic::program::Program;
 use mimesis::logic::query::Want;
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::situation::Situation;
 use mimesis::logic::triggers::TriggerMonitor;
 use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape, Zone};
 use proptest::prelude::*;
@@ -204,7 +204,7 @@ proptest! {
                 prop_assert!(f.source.starts_with("when ") && f.source.ends_with('.'));
                 prop_assert!(f.location.starts_with("random.rules:"));
                 // The fired call is a query of the called task the same model answers.
-                prop_assert!(lean.prog.task(&f.task).is_some());
+                prop_assert!(lean.program().task(&f.task).is_some());
                 let mut m = Model::build_for_triggers(&prog, &sit, &c).unwrap();
                 prop_assert!(m.query(&f.call(), Want::Exists).is_ok(), "{}", f.call());
             }

@@ -5,11 +5,11 @@
 use std::path::Path;
 use std::process::Command;
 
-use mimesis::logic::concepts::Situation;
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
 use mimesis::logic::query::Want;
 use mimesis::logic::regions::EllipsoidConcepts;
+use mimesis::logic::situation::Situation;
 use mimesis::logic::triggers::TriggerMonitor;
 use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape, Zone};
 
@@ -54,7 +54,7 @@ fn zones() -> Vec<Zone> {
 fn each_binding_fires_once_over_a_sequence_of_scenes() {
     let prog = Program::from_sources(&[("sort.rules".into(), RULES.into())]).unwrap();
     assert_eq!(prog.triggers().len(), 2);
-    assert_eq!(prog.triggers()[0].task, "sort_into");
+    assert_eq!(prog.triggers()[0].task(), "sort_into");
     let c = concepts();
     let mut monitor = TriggerMonitor::new();
     // 1: a red object on the table and a blue one in the inbox: both fire.

@@ -4,10 +4,10 @@
 use std::path::PathBuf;
 
 use super::{CliError, CliResult};
-use crate::logic::concepts::{Concepts, NoConcepts};
 use crate::logic::model::Model;
 use crate::logic::program::Program;
 use crate::logic::query::{Answer, QueryError, Want};
+use crate::logic::situation::{Concepts, NoConcepts};
 use crate::logic::triggers::{Firing, TriggerMonitor, TriggerWarning};
 
 /// Arguments of `mimesis query`.

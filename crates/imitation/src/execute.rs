@@ -32,10 +32,11 @@ use super::steps::{calls_of, CallPlan, CallSpan, FailedStep, Failure, Planned, S
 use mimesis_concepts::{ActionSpace, ConceptError, Knowledge};
 use mimesis_core::geom::angle_diff_mod;
 use mimesis_core::scene::{Pose, Scene, SceneObject, SCHEMA_VERSION};
-use mimesis_logic::concepts::{Concepts, NoConcepts, Situation};
+use mimesis_logic::load::LoadError;
 use mimesis_logic::model::{Model, ModelError};
-use mimesis_logic::program::{LoadError, Program};
-use mimesis_logic::query::{Explanation, Grounding, QueryError, Want};
+use mimesis_logic::program::Program;
+use mimesis_logic::query::{AnchoredFact, Explanation, QueryError, Want};
+use mimesis_logic::situation::{Concepts, NoConcepts, Situation};
 use mimesis_motor::primitives::{self, grasp_yaw, least_turn, Primitive, Segment};
 use mimesis_motor::{
     check_trajectory, plan_trajectory, predict_placement, Arm, ArmError, Config, JointTrajectory,
@@ -167,7 +168,7 @@ pub struct ImitationPlan {
     /// The plan in primitive actions, as the logic instantiated it.
     pub plan: Vec<String>,
     /// The anchored facts the binding rests on.
-    pub grounding: Vec<Grounding>,
+    pub grounding: Vec<AnchoredFact>,
     /// Each pick-and-place.
     pub steps: Vec<StepPlan>,
     /// The joint trajectory of the whole plan, from `start`.
@@ -384,7 +385,7 @@ impl Imitator {
 
     /// The task's parameters, or the unknown-task error listing the known tasks.
     pub fn task_params(&self, task: &str) -> Result<Vec<String>, ImitationError> {
-        self.program.task(task).map(|t| t.params.clone()).ok_or_else(|| {
+        self.program.task(task).map(|t| t.params().to_vec()).ok_or_else(|| {
             ImitationError::UnknownTask {
                 name: task.to_string(),
                 known: self.program.task_names().iter().map(|s| s.to_string()).collect(),
@@ -1066,18 +1067,13 @@ pub fn cannot_sentence(
         return format!("I can't do {task} here: no binding of its variables satisfies it");
     };
     let (name, args) = split_atom(&e.literal);
-    let anchored_domain = |pred: &str| {
-        im.program.pred_id(pred).and_then(|id| match im.program.preds[id as usize].kind {
-            mimesis_logic::program::PredKind::Anchored(d) => Some(d.name()),
-            _ => None,
-        })
-    };
+    let anchored_domain = |pred: &str| im.program.anchored_domain(pred).map(|d| d.name());
     let mut reason = match (anchored_domain(name), args.as_slice()) {
         (Some(_), [var]) => {
             // Every anchored property the task asks of the same variable.
             let mut props: Vec<String> = Vec::new();
             if let Some(t) = im.program.task(task) {
-                for text in &t.rule.lit_text {
+                for text in t.precondition() {
                     let (n, a) = split_atom(text);
                     if a.len() == 1 && a[0] == *var && anchored_domain(n).is_some() {
                         let n = n.to_string();

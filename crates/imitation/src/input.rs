@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use mimesis_core::scene::{Scene, SceneError};
-use mimesis_logic::concepts::{MotionPoint, Situation};
+use mimesis_logic::situation::{MotionPoint, Situation};
 use mimesis_perception::Observation;
 
 /// Why a scene could not be read.

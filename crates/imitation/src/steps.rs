@@ -15,9 +15,9 @@ use super::execute::{
     StepOutcome, StepPlan,
 };
 use mimesis_core::scene::{Scene, SceneObject};
-use mimesis_logic::concepts::Situation;
 use mimesis_logic::model::Model;
 use mimesis_logic::query::{Binding, Want};
+use mimesis_logic::situation::Situation;
 use mimesis_motor::{Arm, JointTrajectory};
 
 /// A call of another task in an instantiated plan: the step of a composite.

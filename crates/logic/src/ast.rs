@@ -25,6 +25,15 @@ impl Term {
             Term::Var(_, s) | Term::Wild(s) | Term::Sym(_, s) | Term::Num(_, s) => s.clone(),
         }
     }
+
+    /// The term as written: the variable's or symbol's name, `_`, or the number.
+    pub fn text(&self) -> String {
+        match self {
+            Term::Var(n, _) | Term::Sym(n, _) => n.clone(),
+            Term::Wild(_) => "_".into(),
+            Term::Num(x, _) => x.to_string(),
+        }
+    }
 }
 
 /// An atom `name(args)`.

@@ -141,6 +141,9 @@ impl fmt::Display for Diagnostics {
     }
 }
 
+/// Diagnostics are the error of loading rules or parsing a query.
+impl std::error::Error for Diagnostics {}
+
 /// Edit distance, for did-you-mean hints.
 pub fn levenshtein(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();

@@ -2,7 +2,7 @@
 //! [`Concepts`]. An anchored predicate holds of an object when the object's point lies in the
 //! concept's convex region; its typicality is kept for ranking and explanations.
 
-use super::concepts::{Concepts, MotionPoint};
+use super::situation::{Concepts, MotionPoint};
 use mimesis_concepts::{Knowledge, Motion, ACTION};
 use mimesis_core::scene::SceneObject;
 

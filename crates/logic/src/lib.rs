@@ -1,19 +1,91 @@
 //! Linguistic Area (paper §2.3): the task-rule DSL, its crepe engine, anchoring, explanations
 //! and grounding.
+//!
+//! Rules are loaded into a [`Program`] (parsed, checked, compiled, stratified); a [`Model`]
+//! applies it to one [`Situation`] — the scene's built-in facts, the anchored concepts (from
+//! any [`Concepts`]), every derived predicate — and answers queries "can you do task X here?"
+//! with ranked [`Binding`]s (plan instantiated, grounded down to the anchored facts), or with
+//! an [`Explanation`] when it cannot. Triggers (`when … => task(…).`) fire from a model
+//! ([`Model::firings`], [`TriggerMonitor`]).
+//!
+//! ```
+//! use mimesis_core::scene::{Hsv, Pose, Scene, SceneObject, Shape};
+//! use mimesis_logic::{EllipsoidConcepts, Model, Program, Situation, Want};
+//!
+//! let rules = "anchored red/1 in color.\n\
+//!              task pick_red(X) :- red(X) => reach(X), grasp(X).\n";
+//! let program = Program::from_sources(&[("demo.rules".into(), rules.into())])?;
+//! let red = EllipsoidConcepts::default().with("color", "red", &[0.0, 0.85, 0.9], &[20.0, 0.4, 0.4]);
+//! let object = |id: &str, h: f64| SceneObject {
+//!     id: id.into(),
+//!     shape: Shape { a: 0.04, b: 0.02, m: 4.0 },
+//!     pose: Pose { x: 0.5, y: 0.3, theta: 0.0 },
+//!     color: Hsv { h, s: 0.85, v: 0.9 },
+//! };
+//! let scene = Scene { objects: vec![object("o1", 200.0), object("o2", 5.0)], ..Scene::default() };
+//! let situation = Situation { scene, motions: Vec::new() };
+//!
+//! let mut model = Model::build(&program, &situation, &red)?;
+//! let answer = model.query("pick_red(X)", Want::All)?;
+//! assert!(answer.can_do);
+//! assert_eq!(answer.bindings[0].vars, vec![("X".to_string(), "o2".to_string())]);
+//! assert_eq!(answer.bindings[0].plan, vec!["reach(o2)", "grasp(o2)"]);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # Layers
+//!
+//! Each file uses only files of lower layers (its `use super::…` lines), so the file graph is
+//! acyclic:
+//!
+//! 0. `value`, `ast`, `diag`, `builtin`, `situation`, `answer` — values, syntax trees,
+//!    diagnostics, built-ins, the input (scene, concepts) and the output (answers) as data;
+//! 1. `ir` (the compiled program's types), `parse`, `near`, `knowledge`, `regions`;
+//! 2. `bind` (unification), `plan` (strata, join order, safety), `program` (its lookups);
+//! 3. `compile` (loader state, one rule compiled), `model` (a scene's facts, indexes, the step
+//!    function), `reference` (the naive evaluator);
+//! 4. `declare` (predicates), `expand` (composites, task calls, plans), `meta` (the crepe
+//!    meta-interpreter), `topdown` (search);
+//! 5. `compile_trigger`, `derive` (a model built stratum by stratum), `solve`, `explain`;
+//! 6. `load` (files, directories, the whole load), `query`, `triggers`.
 
+pub mod answer;
 pub mod ast;
+mod bind;
 pub mod builtin;
-pub mod concepts;
+mod compile;
+mod compile_trigger;
+mod declare;
+mod derive;
 pub mod diag;
+mod expand;
+mod explain;
+pub mod ir;
 pub mod knowledge;
+pub mod load;
 pub mod meta;
 pub mod model;
+pub mod near;
 pub mod parse;
-pub mod plan;
+mod plan;
 pub mod program;
 pub mod query;
 pub mod reference;
 pub mod regions;
-pub mod topdown;
+pub mod situation;
+mod solve;
+mod topdown;
 pub mod triggers;
 pub mod value;
+
+pub use answer::{AnchoredFact, Answer, Binding, Explanation, NearMiss, PrimitiveStep, StepArg};
+pub use diag::{DiagKind, Diagnostic, Diagnostics};
+pub use ir::{AnchorDomain, PredKind, Task, Trigger};
+pub use load::LoadError;
+pub use model::{Model, ModelError};
+pub use program::Program;
+pub use query::QueryError;
+pub use regions::EllipsoidConcepts;
+pub use situation::{Concepts, MotionPoint, NoConcepts, Situation};
+pub use solve::{TaskEngine, Want};
+pub use triggers::{Firing, TriggerMonitor, TriggerWarning};

@@ -5,20 +5,22 @@
 //! negations, comparisons and dense built-ins are evaluated by the model's step function
 //! through its Fx-hashed indexes; literals on the stratum's own predicates (recursion) join
 //! inside crepe on `Idx`, which crepe indexes by (predicate, lookup shape, key). A rule that
-//! reaches full depth derives its head. Each call runs one stratum (or one task).
+//! reaches full depth derives its head. Each call runs one stratum (`derive.rs`) or one task's
+//! precondition (`solve.rs`).
 
 use std::hash::{Hash, Hasher};
 
 use crepe::crepe;
 use rustc_hash::FxBuildHasher;
 
-use super::model::{instantiate, key_of, project, unify, Model, EMPTY_ENV};
-use super::program::{Arg, CLit, CRule, LitKind};
+use super::bind::{instantiate, key_of, project, unify, EMPTY_ENV};
+use super::ir::{Arg, CLit, CRule, LitKind};
+use super::model::Model;
 use super::value::{Env, Tuple, MAX_ARITY};
 
 /// A reference to the model, compared and hashed by address (there is one per run).
 #[derive(Clone, Copy)]
-pub struct ModelRef<'a>(pub &'a Model<'a>);
+pub(crate) struct ModelRef<'a>(&'a Model<'a>);
 
 impl PartialEq for ModelRef<'_> {
     fn eq(&self, o: &Self) -> bool {

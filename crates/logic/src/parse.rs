@@ -4,7 +4,7 @@
 use chumsky::prelude::*;
 
 use super::ast::{Atom, CmpOp, Item, Literal, Span, Term};
-use super::diag::{DiagKind, Diagnostic};
+use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
 
 type Ex<'a> = extra::Err<Rich<'a, char>>;
 
@@ -239,27 +239,34 @@ pub fn parse_file(text: &str, file: usize) -> (Vec<Item>, Vec<Diagnostic>) {
 }
 
 /// Parses a query such as `place_next_to(A, B)` or `place_next_to(o3, B)`: one atom, no
-/// final dot needed. Errors are diagnostics against the query text (file index 0).
-pub fn parse_query(text: &str) -> Result<Atom, Vec<Diagnostic>> {
+/// final dot needed. Errors are diagnostics against the query text (shown as `<query>`).
+pub fn parse_query(text: &str) -> Result<Atom, Diagnostics> {
     let p = ws().ignore_then(atom()).then_ignore(sym(".").or_not()).then_ignore(end());
     let (a, errs) = p.parse(text).into_output_errors();
     match a {
         Some(a) if errs.is_empty() => Ok(a),
-        _ => Err(errs
-            .into_iter()
-            .map(|e| Diagnostic {
-                kind: DiagKind::Syntax,
-                file: 0,
-                span: range(*e.span()),
-                message: "a query is one task atom, e.g. `place_next_to(A, B)`".into(),
-                label: format!(
-                    "unexpected {}",
-                    e.found().map_or("end of input".to_string(), |c| format!("`{c}`"))
-                ),
-                hint: None,
-            })
-            .collect()),
+        _ => Err(query_diagnostics(
+            text,
+            errs.into_iter()
+                .map(|e| Diagnostic {
+                    kind: DiagKind::Syntax,
+                    file: 0,
+                    span: range(*e.span()),
+                    message: "a query is one task atom, e.g. `place_next_to(A, B)`".into(),
+                    label: format!(
+                        "unexpected {}",
+                        e.found().map_or("end of input".to_string(), |c| format!("`{c}`"))
+                    ),
+                    hint: None,
+                })
+                .collect(),
+        )),
     }
+}
+
+/// A diagnostic list against a query's own text (file 0, shown as `<query>`).
+pub fn query_diagnostics(text: &str, items: Vec<Diagnostic>) -> Diagnostics {
+    Diagnostics { sources: vec![SourceFile { name: "<query>".into(), text: text.into() }], items }
 }
 
 #[cfg(test)]

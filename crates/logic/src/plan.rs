@@ -1,8 +1,9 @@
-//! Load-time planning: strata of the user's predicates and the join order of each body.
+//! Load-time planning: strata of the user's predicates, the join order of each body, and
+//! which variables a conjunction binds (safety).
 
 use super::ast::CmpOp;
 use super::diag::{DiagKind, Diagnostic};
-use super::program::{Arg, CRule, LitKind, Pred, PredKind};
+use super::ir::{Arg, CLit, CRule, LitKind, Pred, PredKind};
 
 /// Assigns each derived predicate a stratum (negation only on strictly lower strata, as few
 /// strata as possible), marks same-stratum positive literals as recursive, and groups the rule
@@ -146,56 +147,10 @@ pub fn order_body(r: &mut CRule, preds: &[Pred]) {
     let mut bound = vec![false; r.var_names.len()];
     let mut left: Vec<usize> = (0..r.src_lits.len()).collect();
     let mut out = Vec::with_capacity(left.len());
-    let is_bound = |a: &Arg, bound: &[bool]| match a {
-        Arg::Var(v) => bound[*v as usize],
-        _ => true,
-    };
     while !left.is_empty() {
         let mut best: Option<(u32, usize, usize)> = None;
         for (k, &i) in left.iter().enumerate() {
-            let l = &r.src_lits[i];
-            let args = &l.args[..l.arity as usize];
-            let nb = args.iter().filter(|a| is_bound(a, &bound)).count();
-            let all = nb == args.len();
-            let cost = match l.kind {
-                LitKind::Neg | LitKind::NegLazy(_) => {
-                    if args.iter().all(|a| matches!(a, Arg::Any) || is_bound(a, &bound)) {
-                        0
-                    } else {
-                        continue;
-                    }
-                }
-                LitKind::Cmp(op) => {
-                    if all {
-                        0
-                    } else if op == CmpOp::Eq && nb == 1 {
-                        1
-                    } else {
-                        continue;
-                    }
-                }
-                LitKind::Base | LitKind::Rec => {
-                    if all {
-                        1
-                    } else if nb > 0 {
-                        10 + (args.len() - nb) as u32
-                    } else {
-                        // Unbound: small relations (anchored unary) first.
-                        let unary =
-                            matches!(preds[l.pred as usize].kind, PredKind::Anchored(_)) as u32;
-                        30 + (args.len() as u32) * 2 - unary
-                    }
-                }
-                LitKind::Lazy(_) => {
-                    if all {
-                        1
-                    } else if nb > 0 {
-                        50 + (args.len() - nb) as u32
-                    } else {
-                        80
-                    }
-                }
-            };
+            let Some(cost) = join_cost(&r.src_lits[i], &bound, preds) else { continue };
             if best.map_or(true, |b| (cost, i) < (b.0, b.1)) {
                 best = Some((cost, i, k));
             }
@@ -224,4 +179,96 @@ pub fn order_body(r: &mut CRule, preds: &[Pred]) {
         out.push(l);
     }
     r.lits = out;
+}
+
+/// Whether an argument is bound (a constant, `_`, or a bound variable).
+fn is_bound(a: &Arg, bound: &[bool]) -> bool {
+    match a {
+        Arg::Var(v) => bound[*v as usize],
+        _ => true,
+    }
+}
+
+/// The cost of joining literal `l` next, given the bound variables (lower first); `None`
+/// when it cannot be placed yet (a test with an unbound variable).
+fn join_cost(l: &CLit, bound: &[bool], preds: &[Pred]) -> Option<u32> {
+    let args = &l.args[..l.arity as usize];
+    let nb = args.iter().filter(|a| is_bound(a, bound)).count();
+    let all = nb == args.len();
+    let cost = match l.kind {
+        LitKind::Neg | LitKind::NegLazy(_) => {
+            if args.iter().all(|a| matches!(a, Arg::Any) || is_bound(a, bound)) {
+                0
+            } else {
+                return None;
+            }
+        }
+        LitKind::Cmp(op) => {
+            if all {
+                0
+            } else if op == CmpOp::Eq && nb == 1 {
+                1
+            } else {
+                return None;
+            }
+        }
+        LitKind::Base | LitKind::Rec => {
+            if all {
+                1
+            } else if nb > 0 {
+                10 + (args.len() - nb) as u32
+            } else {
+                // Unbound: small relations (anchored unary) first.
+                let unary = matches!(preds[l.pred as usize].kind, PredKind::Anchored(_)) as u32;
+                30 + (args.len() as u32) * 2 - unary
+            }
+        }
+        LitKind::Lazy(_) => {
+            if all {
+                1
+            } else if nb > 0 {
+                50 + (args.len() - nb) as u32
+            } else {
+                80
+            }
+        }
+    };
+    Some(cost)
+}
+
+/// Which of `nvars` variables the literals bind: those of positive literals, then, to a
+/// fixpoint, the other side of an `=` whose one side is bound.
+pub fn bound_vars(lits: &[CLit], nvars: usize) -> Vec<bool> {
+    let mut bound = vec![false; nvars];
+    for l in lits {
+        if matches!(l.kind, LitKind::Base | LitKind::Rec | LitKind::Lazy(_)) {
+            for a in &l.args[..l.arity as usize] {
+                if let Arg::Var(v) = a {
+                    bound[*v as usize] = true;
+                }
+            }
+        }
+    }
+    loop {
+        let mut changed = false;
+        for l in lits {
+            if l.kind == LitKind::Cmp(CmpOp::Eq) {
+                let b = |a: &Arg, bound: &[bool]| match a {
+                    Arg::Var(v) => bound[*v as usize],
+                    _ => true,
+                };
+                if b(&l.args[0], &bound) != b(&l.args[1], &bound) {
+                    for a in &l.args[..2] {
+                        if let Arg::Var(v) = a {
+                            bound[*v as usize] = true;
+                        }
+                    }
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return bound;
+        }
+    }
 }

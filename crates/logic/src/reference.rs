@@ -5,11 +5,13 @@
 use std::collections::BTreeMap;
 
 use super::ast::CmpOp;
+use super::bind::{compare, instantiate, unify, EMPTY_ENV};
 use super::builtin::{measure, metric, on_holds, pair_holds, Builtin, NEAR_GAP};
-use super::concepts::{Concepts, Situation};
-use super::model::{compare, instantiate, unify, EMPTY_ENV};
-use super::program::{Arg, CLit, CRule, Domain, LitKind, PredKind, Program};
+use super::ir::{AnchorDomain, Arg, CLit, CRule, LitKind, PredKind};
+use super::program::Program;
+use super::situation::{Concepts, Situation};
 use super::value::{Env, Symbols, Tuple, Val, MAX_ARITY};
+use mimesis_core::geom::Superellipse;
 
 /// What the reference computes: every fact of every predicate with its score, and every
 /// task's bindings (task parameters in order) with their score. Values shown by name.
@@ -24,116 +26,140 @@ pub struct Reference {
 /// Evaluates the program on the situation from scratch.
 pub fn evaluate(prog: &Program, sit: &Situation, concepts: &dyn Concepts) -> Reference {
     let mut syms: Symbols = prog.symbols.clone();
-    let objs: Vec<(Val, mimesis_core::geom::Superellipse)> = sit
-        .scene
-        .objects
-        .iter()
-        .map(|o| (Val::sym(syms.intern(&o.id)), o.superellipse()))
-        .collect();
-    let mut facts: Vec<BTreeMap<Tuple, f64>> = vec![BTreeMap::new(); prog.preds.len()];
-    let t = |v: &[Val]| {
-        let mut t = [Val::NONE; MAX_ARITY];
-        t[..v.len()].copy_from_slice(v);
-        t
+    let scene = SceneSyms {
+        objs: sit
+            .scene
+            .objects
+            .iter()
+            .map(|o| (Val::sym(syms.intern(&o.id)), o.superellipse()))
+            .collect(),
+        zones: sit.scene.zones.iter().map(|z| Val::sym(syms.intern(&z.id))).collect(),
+        motions: sit.motions.iter().map(|m| Val::sym(syms.intern(&m.id))).collect(),
     };
-    let zones: Vec<Val> = sit.scene.zones.iter().map(|z| Val::sym(syms.intern(&z.id))).collect();
-    let motions: Vec<Val> = sit.motions.iter().map(|m| Val::sym(syms.intern(&m.id))).collect();
+    let mut facts: Vec<BTreeMap<Tuple, f64>> = vec![BTreeMap::new(); prog.preds.len()];
     for (p, pred) in prog.preds.iter().enumerate() {
         let f = &mut facts[p];
         match pred.kind {
-            PredKind::Builtin(b) => match b {
-                Builtin::Object => objs.iter().for_each(|o| {
-                    f.insert(t(&[o.0]), 1.0);
-                }),
-                Builtin::Motion => motions.iter().for_each(|m| {
-                    f.insert(t(&[*m]), 1.0);
-                }),
-                Builtin::Before => {
-                    for i in 0..motions.len() {
-                        for j in i + 1..motions.len() {
-                            f.insert(t(&[motions[i], motions[j]]), 1.0);
-                        }
-                    }
-                }
-                Builtin::InZone => {
-                    for o in &objs {
-                        for (z, zone) in zones.iter().zip(&sit.scene.zones) {
-                            if zone.contains(o.1.x, o.1.y) {
-                                f.insert(t(&[o.0, *z]), 1.0);
-                            }
-                        }
-                    }
-                }
-                Builtin::Width | Builtin::Length => objs.iter().for_each(|o| {
-                    f.insert(t(&[o.0, Val::num(measure(b, &o.1))]), 1.0);
-                }),
-                _ => {
-                    for x in &objs {
-                        for y in &objs {
-                            if x.0 == y.0 {
-                                continue;
-                            }
-                            let holds = match b {
-                                Builtin::Near => x.1.gap(&y.1) < NEAR_GAP,
-                                Builtin::On => x.1.gap(&y.1) < NEAR_GAP && on_holds(&x.1, &y.1),
-                                Builtin::Distance | Builtin::Gap => {
-                                    f.insert(t(&[x.0, y.0, Val::num(metric(b, &x.1, &y.1))]), 1.0);
-                                    false
-                                }
-                                Builtin::Offset => {
-                                    f.insert(
-                                        t(&[
-                                            x.0,
-                                            y.0,
-                                            Val::num(y.1.x - x.1.x),
-                                            Val::num(y.1.y - x.1.y),
-                                        ]),
-                                        1.0,
-                                    );
-                                    false
-                                }
-                                _ => pair_holds(b, &x.1, &y.1),
-                            };
-                            if holds {
-                                f.insert(t(&[x.0, y.0]), 1.0);
-                            }
-                        }
-                    }
-                }
-            },
-            PredKind::Anchored(d) => {
-                if !concepts.has(d.name(), &pred.name) {
-                    continue;
-                }
-                if d == Domain::Action {
-                    for (m, mp) in motions.iter().zip(&sit.motions) {
-                        if let Some(ty) = concepts
-                            .motion_membership(&pred.name, mp)
-                            .filter(|x| x.is_finite() && *x > 0.0)
-                        {
-                            f.insert(t(&[*m]), ty.min(1.0));
-                        }
-                    }
-                } else {
-                    for (o, so) in objs.iter().zip(&sit.scene.objects) {
-                        if let Some(ty) = concepts
-                            .membership(d.name(), &pred.name, so)
-                            .filter(|x| x.is_finite() && *x > 0.0)
-                        {
-                            f.insert(t(&[o.0]), ty.min(1.0));
-                        }
-                    }
-                }
-            }
+            PredKind::Builtin(b) => builtin_facts(b, &scene, sit, f),
+            PredKind::Anchored(d) => anchored_facts(d, &pred.name, &scene, sit, concepts, f),
             PredKind::Derived => {}
         }
     }
+    derive(prog, &mut facts);
+    report(prog, &facts, &syms)
+}
+
+/// The scene's objects (symbol, outline), zones and motions as symbols.
+struct SceneSyms {
+    objs: Vec<(Val, Superellipse)>,
+    zones: Vec<Val>,
+    motions: Vec<Val>,
+}
+
+/// A tuple of these values, the other slots `NONE`.
+fn tuple(v: &[Val]) -> Tuple {
+    let mut t = [Val::NONE; MAX_ARITY];
+    t[..v.len()].copy_from_slice(v);
+    t
+}
+
+/// Every fact of a built-in, dense ones included.
+fn builtin_facts(b: Builtin, sc: &SceneSyms, sit: &Situation, f: &mut BTreeMap<Tuple, f64>) {
+    let (objs, motions) = (&sc.objs, &sc.motions);
+    match b {
+        Builtin::Object => objs.iter().for_each(|o| {
+            f.insert(tuple(&[o.0]), 1.0);
+        }),
+        Builtin::Motion => motions.iter().for_each(|m| {
+            f.insert(tuple(&[*m]), 1.0);
+        }),
+        Builtin::Before => {
+            for i in 0..motions.len() {
+                for j in i + 1..motions.len() {
+                    f.insert(tuple(&[motions[i], motions[j]]), 1.0);
+                }
+            }
+        }
+        Builtin::InZone => {
+            for o in objs {
+                for (z, zone) in sc.zones.iter().zip(&sit.scene.zones) {
+                    if zone.contains(o.1.x, o.1.y) {
+                        f.insert(tuple(&[o.0, *z]), 1.0);
+                    }
+                }
+            }
+        }
+        Builtin::Width | Builtin::Length => objs.iter().for_each(|o| {
+            f.insert(tuple(&[o.0, Val::num(measure(b, &o.1))]), 1.0);
+        }),
+        _ => pair_facts(b, objs, f),
+    }
+}
+
+/// Every fact of a built-in over two distinct objects.
+fn pair_facts(b: Builtin, objs: &[(Val, Superellipse)], f: &mut BTreeMap<Tuple, f64>) {
+    for x in objs {
+        for y in objs {
+            if x.0 == y.0 {
+                continue;
+            }
+            let holds = match b {
+                Builtin::Near => x.1.gap(&y.1) < NEAR_GAP,
+                Builtin::On => x.1.gap(&y.1) < NEAR_GAP && on_holds(&x.1, &y.1),
+                Builtin::Distance | Builtin::Gap => {
+                    f.insert(tuple(&[x.0, y.0, Val::num(metric(b, &x.1, &y.1))]), 1.0);
+                    false
+                }
+                Builtin::Offset => {
+                    let (dx, dy) = (Val::num(y.1.x - x.1.x), Val::num(y.1.y - x.1.y));
+                    f.insert(tuple(&[x.0, y.0, dx, dy]), 1.0);
+                    false
+                }
+                _ => pair_holds(b, &x.1, &y.1),
+            };
+            if holds {
+                f.insert(tuple(&[x.0, y.0]), 1.0);
+            }
+        }
+    }
+}
+
+/// The facts of an anchored predicate: the objects (motions) in its concept's region.
+fn anchored_facts(
+    d: AnchorDomain,
+    name: &str,
+    sc: &SceneSyms,
+    sit: &Situation,
+    concepts: &dyn Concepts,
+    f: &mut BTreeMap<Tuple, f64>,
+) {
+    if !concepts.has(d.name(), name) {
+        return;
+    }
+    let valid = |x: &f64| x.is_finite() && *x > 0.0;
+    if d == AnchorDomain::Action {
+        for (m, mp) in sc.motions.iter().zip(&sit.motions) {
+            if let Some(ty) = concepts.motion_membership(name, mp).filter(valid) {
+                f.insert(tuple(&[*m]), ty.min(1.0));
+            }
+        }
+    } else {
+        for (o, so) in sc.objs.iter().zip(&sit.scene.objects) {
+            if let Some(ty) = concepts.membership(d.name(), name, so).filter(valid) {
+                f.insert(tuple(&[o.0]), ty.min(1.0));
+            }
+        }
+    }
+}
+
+/// The derived facts, stratum by stratum, each to its fixpoint (best score per fact).
+fn derive(prog: &Program, facts: &mut [BTreeMap<Tuple, f64>]) {
     for stratum in &prog.strata {
         loop {
             let mut changed = false;
             for &rid in stratum {
                 let r = &prog.rules[rid as usize];
-                for (env, s) in bindings(r, &facts) {
+                for (env, s) in bindings(r, facts) {
                     let h = instantiate(&r.head, &env);
                     let e = facts[r.head_pred as usize].entry(h).or_insert(0.0);
                     if s > *e + 1e-12 {
@@ -147,6 +173,10 @@ pub fn evaluate(prog: &Program, sit: &Situation, concepts: &dyn Concepts) -> Ref
             }
         }
     }
+}
+
+/// The derived predicates' facts and the tasks' bindings, shown by name.
+fn report(prog: &Program, facts: &[BTreeMap<Tuple, f64>], syms: &Symbols) -> Reference {
     let mut out = Reference::default();
     for (p, pred) in prog.preds.iter().enumerate() {
         if pred.kind == PredKind::Derived {
@@ -159,7 +189,7 @@ pub fn evaluate(prog: &Program, sit: &Situation, concepts: &dyn Concepts) -> Ref
     }
     for task in &prog.tasks {
         let mut m: BTreeMap<Vec<String>, f64> = BTreeMap::new();
-        for (env, s) in bindings(&task.rule, &facts) {
+        for (env, s) in bindings(&task.rule, facts) {
             let key: Vec<String> = task.rule.head[..task.rule.head_arity]
                 .iter()
                 .map(|a| match a {

@@ -2,12 +2,12 @@
 //! prototype in each domain's coordinates — for tests, benchmarks and examples, until (and
 //! beside) the conceptual-spaces knowledge base.
 
-use super::concepts::{Concepts, MotionPoint};
+use super::situation::{Concepts, MotionPoint};
 use mimesis_core::scene::SceneObject;
 
 /// One concept: a prototype and the half-widths of its region along each coordinate.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Region {
+pub struct EllipsoidRegion {
     /// The concept's name.
     pub name: String,
     /// `shape`, `color` or `action`.
@@ -24,13 +24,13 @@ pub struct Region {
 #[derive(Debug, Clone, Default)]
 pub struct EllipsoidConcepts {
     /// The regions.
-    pub regions: Vec<Region>,
+    pub regions: Vec<EllipsoidRegion>,
 }
 
 impl EllipsoidConcepts {
     /// Adds a region.
     pub fn with(mut self, domain: &str, name: &str, prototype: &[f64], radii: &[f64]) -> Self {
-        self.regions.push(Region {
+        self.regions.push(EllipsoidRegion {
             name: name.into(),
             domain: domain.into(),
             prototype: prototype.to_vec(),
@@ -39,11 +39,11 @@ impl EllipsoidConcepts {
         self
     }
 
-    fn region(&self, domain: &str, name: &str) -> Option<&Region> {
+    fn region(&self, domain: &str, name: &str) -> Option<&EllipsoidRegion> {
         self.regions.iter().find(|r| r.domain == domain && r.name == name)
     }
 
-    fn typicality(r: &Region, p: &[f64], circular_first: bool) -> Option<f64> {
+    fn typicality(r: &EllipsoidRegion, p: &[f64], circular_first: bool) -> Option<f64> {
         let mut d2 = 0.0;
         for (i, (x, c)) in p.iter().zip(&r.prototype).enumerate() {
             let mut d = x - c;

@@ -5,8 +5,9 @@
 
 use std::ops::ControlFlow;
 
+use super::bind::EMPTY_ENV;
+use super::ir::{CLit, LitKind};
 use super::model::Model;
-use super::program::CLit;
 use super::value::Env;
 
 /// Calls `visit` for every complete binding (env, score) of `lits` from `env`, depth first.
@@ -36,7 +37,7 @@ pub fn search(
         let sc = score * s;
         if sc <= *floor {
             // Candidates come best first: the rest cannot do better.
-            if matches!(l.kind, super::program::LitKind::Base) {
+            if matches!(l.kind, LitKind::Base) {
                 break;
             }
             continue;
@@ -50,7 +51,7 @@ pub fn search(
 pub fn count(model: &Model<'_>, lits: &[CLit], cap: u64) -> u64 {
     let mut n = 0u64;
     let mut floor = -1.0;
-    let _ = search(model, lits, &super::model::EMPTY_ENV, 1.0, &mut floor, &mut |_, _| {
+    let _ = search(model, lits, &EMPTY_ENV, 1.0, &mut floor, &mut |_, _| {
         n += 1;
         if n >= cap {
             ControlFlow::Break(())

@@ -1,346 +1,36 @@
 //! Triggers (paper §2.3: a task "triggered by a known stimulus in the external world"):
-//! `when BODY => task(args).` Loading checks the call (the task exists, its arity, every
-//! variable bound by the body) and refuses a trigger that can never fire whatever the scene;
-//! in a scene, [`Model::firings`] lists every binding of every trigger with its grounding,
-//! [`Model::trigger_warnings`] says which triggers cannot fire *in this scene* (a zone it
-//! names is not there, a concept it rests on is not in the kb), and [`TriggerMonitor`] keeps
-//! only the firings not seen before: each (trigger, arguments) fires once.
+//! `when BODY => task(args).` Loading checks the call and refuses a trigger that can never
+//! fire whatever the scene (`compile_trigger.rs`); in a scene, [`Model::firings`] lists every
+//! binding of every trigger with its grounding, [`Model::trigger_warnings`] says which
+//! triggers cannot fire *in this scene* (a zone it names is not there, a concept it rests on
+//! is not in the kb), and [`TriggerMonitor`] keeps only the firings not seen before: each
+//! (trigger, arguments) fires once.
 
 use rustc_hash::{FxHashMap, FxHashSet};
 use serde::Serialize;
 
-use super::ast::{Atom, CmpOp, Literal, Span, Term};
-use super::diag::{did_you_mean, DiagKind};
-use super::model::{compare, Model};
-use super::program::{
-    compile_rule, Arg, CLit, CRule, HeadRole, LitKind, Loader, PlanArg, PredKind, Program, TaskDecl,
-};
-use super::query::{Grounding, Want};
-use super::value::{Env, Val};
-
-/// A trigger of the program, compiled.
-#[derive(Debug, Clone)]
-pub struct Trigger {
-    /// Its index in [`Program::triggers`] (file order, then source order).
-    pub index: usize,
-    /// The task it calls.
-    pub task: String,
-    /// The call's arguments: variables of [`Trigger::rule`] or constants.
-    pub args: Vec<PlanArg>,
-    /// The condition, as a rule whose head holds the call's distinct variables.
-    pub rule: CRule,
-    /// The trigger's source text, e.g. `when red(X), in_zone(X, inbox) => sort_red(X).`
-    pub text: String,
-    /// The file it is in (index into [`Program::sources`]).
-    pub file: usize,
-    /// Its span in that file.
-    pub span: Span,
-    /// The predicates its condition rests on, transitively.
-    pub deps: Vec<u32>,
-}
-
-/// Compiles `when body => call.`; `None` (with diagnostics) when it is wrong.
-pub(super) fn compile(
-    ld: &mut Loader,
-    file: usize,
-    index: usize,
-    body: &[Literal],
-    call: &Atom,
-    span: &Span,
-    tasks: &FxHashMap<String, TaskDecl>,
-) -> Option<Trigger> {
-    let before = ld.diags.len();
-    match tasks.get(&call.name) {
-        None => {
-            let mut names: Vec<&str> = tasks.keys().map(String::as_str).collect();
-            names.sort_unstable();
-            let hint = match did_you_mean(&call.name, names.iter().copied()) {
-                Some(n) => format!("did you mean `{n}`?"),
-                None if names.is_empty() => format!(
-                    "no task is defined; define it: `task {}(…) :- … => … .` or learn it from a demonstration",
-                    call.name
-                ),
-                None => format!("the tasks are: {}", names.join(", ")),
-            };
-            ld.err(
-                DiagKind::Plan,
-                file,
-                call.name_span.clone(),
-                format!("unknown task `{}/{}` in a trigger", call.name, call.args.len()),
-                "not a task",
-                Some(hint),
-            );
-        }
-        Some(td) if td.params.len() != call.args.len() => {
-            let n = td.params.len();
-            ld.err(
-                DiagKind::Arity,
-                file,
-                call.span.clone(),
-                format!(
-                    "task `{}` takes {n} argument{}, {} given",
-                    call.name,
-                    if n == 1 { "" } else { "s" },
-                    call.args.len()
-                ),
-                "wrong number of arguments",
-                Some(format!(
-                    "`{}({})` is defined at {}:{}",
-                    call.name,
-                    td.params.join(", "),
-                    ld.sources[td.at.0].name,
-                    ld.sources[td.at.0].line_col(td.at.1.start).0
-                )),
-            );
-        }
-        Some(_) => {}
-    }
-    let mut head_args: Vec<Term> = Vec::new();
-    for t in &call.args {
-        match t {
-            Term::Wild(s) => ld.err(
-                DiagKind::UnsafeVariable,
-                file,
-                s.clone(),
-                "`_` in a trigger's task call".into(),
-                "anonymous",
-                Some(
-                    "the call needs definite arguments: a variable of the condition or a constant"
-                        .into(),
-                ),
-            ),
-            Term::Var(n, _)
-                if !head_args.iter().any(|h| matches!(h, Term::Var(m, _) if m == n)) =>
-            {
-                head_args.push(t.clone());
-            }
-            _ => {}
-        }
-    }
-    let head = Atom {
-        name: call.name.clone(),
-        name_span: call.name_span.clone(),
-        args: head_args,
-        span: call.span.clone(),
-    };
-    let rule = compile_rule(ld, file, &head, body, span, HeadRole::Trigger);
-    if ld.diags.len() > before {
-        return None;
-    }
-    let rule = rule?;
-    never_fires(ld, file, body);
-    if ld.diags.len() > before {
-        return None;
-    }
-    let args = call
-        .args
-        .iter()
-        .map(|t| match t {
-            Term::Var(n, _) => {
-                PlanArg::Var(rule.var_names.iter().position(|x| x == n).unwrap_or_default() as u8)
-            }
-            Term::Sym(s, _) => PlanArg::Const(Val::sym(ld.symbols.intern(s))),
-            Term::Num(x, _) => PlanArg::Const(Val::num(*x)),
-            Term::Wild(_) => PlanArg::Const(Val::NONE),
-        })
-        .collect();
-    let text = ld.sources[file].text.get(span.clone()).unwrap_or("").trim().to_string();
-    Some(Trigger {
-        index,
-        task: call.name.clone(),
-        args,
-        rule,
-        text,
-        file,
-        span: span.clone(),
-        deps: Vec::new(),
-    })
-}
-
-/// One side of a comparison after `=` propagation.
-#[derive(Debug, Clone, PartialEq)]
-enum Side {
-    /// A known value (a constant, or a variable equated to one).
-    Known(Val, bool),
-    /// A variable's equality class (its representative's name).
-    Class(String),
-}
-
-/// Load-time "can never fire": a comparison false for its constants (after propagating the
-/// body's `=`), a variable compared with itself by `!=`, `<` or `>`, a variable equated to two
-/// different constants, an ordering with a symbol.
-fn never_fires(ld: &mut Loader, file: usize, body: &[Literal]) {
-    let mut parent: FxHashMap<String, String> = FxHashMap::default();
-    fn find(p: &mut FxHashMap<String, String>, x: &str) -> String {
-        let mut r = x.to_string();
-        while let Some(q) = p.get(&r) {
-            if *q == r {
-                break;
-            }
-            r = q.clone();
-        }
-        r
-    }
-    for l in body {
-        if let Literal::Cmp(Term::Var(a, _), CmpOp::Eq, Term::Var(b, _), _) = l {
-            let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-            if ra != rb {
-                parent.insert(ra, rb);
-            }
-        }
-    }
-    let konst = |ld: &mut Loader, t: &Term| -> Option<(Val, bool)> {
-        match t {
-            Term::Sym(s, _) => Some((Val::sym(ld.symbols.intern(s)), true)),
-            Term::Num(x, _) => Some((Val::num(*x), false)),
-            _ => None,
-        }
-    };
-    let text = |ld: &Loader, s: &Span| {
-        ld.sources[file].text.get(s.clone()).unwrap_or("").trim().to_string()
-    };
-    // Each equality class's constant, from the first `Var = const` (in source order).
-    let mut values: FxHashMap<String, (Val, bool, String)> = FxHashMap::default();
-    let mut reported = false;
-    for l in body {
-        let Literal::Cmp(a, CmpOp::Eq, b, sp) = l else { continue };
-        let (var, c) = match (a, b) {
-            (Term::Var(v, _), t) | (t, Term::Var(v, _)) if !matches!(t, Term::Var(..)) => (v, t),
-            _ => continue,
-        };
-        let Some((val, is_sym)) = konst(ld, c) else { continue };
-        let root = find(&mut parent, var);
-        match values.get(&root) {
-            Some((v0, _, t0)) if *v0 != val => {
-                let (t0, now) = (t0.clone(), text(ld, sp));
-                ld.err(
-                    DiagKind::Unsatisfiable,
-                    file,
-                    sp.clone(),
-                    format!("trigger can never fire: `{now}` contradicts `{t0}`"),
-                    "conflicting value",
-                    Some(format!("`{var}` cannot have two values; remove one of the two")),
-                );
-                reported = true;
-            }
-            Some(_) => {}
-            None => {
-                values.insert(root, (val, is_sym, text(ld, sp)));
-            }
-        }
-    }
-    if reported {
-        return;
-    }
-    for l in body {
-        let Literal::Cmp(a, op, b, sp) = l else { continue };
-        // `X = c` defined the class constant (checked above).
-        if *op == CmpOp::Eq && (matches!(a, Term::Var(..)) != matches!(b, Term::Var(..))) {
-            continue;
-        }
-        let mut side = |t: &Term| -> Option<Side> {
-            match t {
-                Term::Var(v, _) => {
-                    let r = find(&mut parent, v);
-                    Some(match values.get(&r) {
-                        Some((x, s, _)) => Side::Known(*x, *s),
-                        None => Side::Class(r),
-                    })
-                }
-                Term::Wild(_) => None,
-                other => konst(ld, other).map(|(x, s)| Side::Known(x, s)),
-            }
-        };
-        let (Some(sa), Some(sb)) = (side(a), side(b)) else { continue };
-        let ordering = !matches!(op, CmpOp::Eq | CmpOp::Ne);
-        let why = match (&sa, &sb) {
-            (Side::Known(_, true), _) | (_, Side::Known(_, true)) if ordering => Some(format!(
-                "`{}` holds only between numbers, and a symbol is compared here",
-                op.text()
-            )),
-            (Side::Known(x, _), Side::Known(y, _)) if !compare(*op, *x, *y) => {
-                Some("the comparison is false for these values, whatever the scene".to_string())
-            }
-            (Side::Class(p), Side::Class(q))
-                if p == q && matches!(op, CmpOp::Ne | CmpOp::Lt | CmpOp::Gt) =>
-            {
-                Some(
-                    "both sides are the same value (one variable, or variables made equal by `=`)"
-                        .to_string(),
-                )
-            }
-            _ => None,
-        };
-        if let Some(hint) = why {
-            let t = text(ld, sp);
-            ld.err(
-                DiagKind::Unsatisfiable,
-                file,
-                sp.clone(),
-                format!("trigger can never fire: `{t}` is always false"),
-                "always false",
-                Some(hint),
-            );
-        }
-    }
-}
-
-impl Program {
-    /// The triggers, in file and source order (a [`Firing::trigger`] indexes this).
-    pub fn triggers(&self) -> &[Trigger] {
-        &self.triggers
-    }
-
-    /// `file:line:col` of a trigger.
-    pub fn trigger_location(&self, t: &Trigger) -> String {
-        match self.sources.get(t.file) {
-            Some(s) => {
-                let (l, c) = s.line_col(t.span.start);
-                format!("{}:{l}:{c}", s.name)
-            }
-            None => "<unknown>".into(),
-        }
-    }
-
-    /// The predicates the triggers' conditions rest on and those of the tasks they call: what a
-    /// model must derive to evaluate the triggers and then query the fired tasks.
-    pub fn trigger_needs(&self) -> FxHashSet<u32> {
-        let mut out: FxHashSet<u32> = FxHashSet::default();
-        for t in &self.triggers {
-            out.extend(t.deps.iter().copied());
-            if let Some(task) = self.task(&t.task) {
-                out.extend(self.task_dependencies(task));
-            }
-        }
-        out
-    }
-
-    pub(super) fn with_trigger_dependencies(mut self) -> Program {
-        let deps: Vec<Vec<u32>> =
-            self.triggers.iter().map(|t| self.rule_dependencies(&t.rule)).collect();
-        for (t, d) in self.triggers.iter_mut().zip(deps) {
-            t.deps = d;
-        }
-        self
-    }
-}
+use super::answer::{call_text, ser_vars, AnchoredFact};
+use super::ir::{Arg, CLit, LitKind, PlanArg, PredKind, Trigger};
+use super::model::Model;
+use super::solve::Want;
+use super::value::Env;
 
 /// A trigger that holds for a binding: the task to fire, with its arguments and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Firing {
-    /// Index of the trigger in [`Program::triggers`].
+    /// Index of the trigger in [`crate::Program::triggers`].
     pub trigger: usize,
     /// The task to fire.
     pub task: String,
     /// The call's arguments, instantiated (object or zone ids; numbers as text).
     pub args: Vec<String>,
     /// The trigger's named variables and their values, in order of appearance.
-    #[serde(serialize_with = "super::query::ser_vars")]
+    #[serde(serialize_with = "ser_vars")]
     pub vars: Vec<(String, String)>,
     /// Product of the typicalities of the anchored facts the binding rests on (1 if none).
     pub score: f64,
     /// The anchored facts it rests on (best derivation), each traced to its object or motion.
-    pub grounding: Vec<Grounding>,
+    pub grounding: Vec<AnchoredFact>,
     /// The trigger's source text.
     pub source: String,
     /// Where the trigger is: `file:line:col`.
@@ -351,14 +41,14 @@ impl Firing {
     /// The task call as a query text, e.g. `sort_red(o3)`: ask it (`Model::query`) for the
     /// plan; symbols that are not plain names are quoted.
     pub fn call(&self) -> String {
-        super::query::call_text(&self.task, &self.args)
+        call_text(&self.task, &self.args)
     }
 }
 
 /// Why a trigger cannot fire in this scene, or rests on something the kb lacks.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TriggerWarning {
-    /// Index of the trigger in [`Program::triggers`].
+    /// Index of the trigger in [`crate::Program::triggers`].
     pub trigger: usize,
     /// Where the trigger is: `file:line:col`.
     pub location: String,

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::settle::HandState;
 use mimesis_core::scene::{SceneObject, Zone, SCHEMA_VERSION};
-use mimesis_logic::query::Grounding;
+use mimesis_logic::query::AnchoredFact;
 
 /// One event of the watch log.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -71,7 +71,7 @@ pub struct FiredEvent {
     /// Product of the typicalities of the anchored facts it rests on.
     pub score: f64,
     /// The anchored facts it rests on: concept, domain, object, typicality.
-    pub grounding: Vec<Grounding>,
+    pub grounding: Vec<AnchoredFact>,
     /// The execution in the simulated world, with `--execute`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub execution: Option<Execution>,

@@ -7,9 +7,9 @@ use std::collections::BTreeSet;
 use super::event::{Event, Execution, ExecutionStatus, FiredEvent, WarningEvent};
 use super::{EndReason, OnSettled, Reaction, Snapshot};
 use mimesis_core::scene::Scene;
-use mimesis_logic::concepts::{Concepts, Situation};
 use mimesis_logic::model::Model;
 use mimesis_logic::program::Program;
+use mimesis_logic::situation::{Concepts, Situation};
 use mimesis_logic::triggers::{Firing, TriggerMonitor};
 
 /// Why the triggers cannot be watched for.
@@ -67,7 +67,7 @@ impl<'a> TriggerWatch<'a> {
             .trigger_warnings()
             .into_iter()
             .map(|w| {
-                let rule = self.program.triggers().get(w.trigger).map(|t| t.text.as_str());
+                let rule = self.program.triggers().get(w.trigger).map(|t| t.text());
                 format!(
                     "trigger {} ({}) {}: {}",
                     w.trigger,

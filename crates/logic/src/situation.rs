@@ -1,6 +1,7 @@
-//! What logic needs of the conceptual spaces: whether a concept exists, and whether (and how
-//! typically) an object or a motion falls in its region. `src/concepts/` implements it for the
-//! knowledge base; tests build their own regions.
+//! The situation a query is asked in (the scene, the observed motions) and what logic needs
+//! of the conceptual spaces: whether a concept exists, and whether (and how typically) an
+//! object or a motion falls in its region. `knowledge.rs` implements [`Concepts`] for the
+//! Conceptual Area's knowledge base; `regions.rs` gives explicit regions for tests.
 
 use mimesis_core::scene::SceneObject;
 

@@ -1,0 +1,98 @@
+//! Bindings of a rule's variables against tuples: the value of an argument, a literal
+//! instantiated, a lookup key, unification with a fact, comparisons. Shared by the engines
+//! (model, meta-interpreter, top-down search) and the reference evaluator.
+
+#![allow(clippy::needless_range_loop)] // fixed-size arrays indexed in step with an arity
+
+use super::ast::CmpOp;
+use super::ir::{Arg, CLit};
+use super::value::{Env, Tuple, Val, MAX_ARITY, MAX_VARS};
+
+/// A partial binding with nothing bound.
+pub const EMPTY_ENV: Env = [Val::NONE; MAX_VARS];
+
+/// The value an argument has under a binding (`NONE` if unbound or `_`).
+#[inline]
+pub fn arg_val(a: &Arg, env: &Env) -> Val {
+    match a {
+        Arg::Var(v) => env[*v as usize],
+        Arg::Const(c) => *c,
+        Arg::Any => Val::NONE,
+    }
+}
+
+/// The literal's arguments under a binding, as a tuple.
+#[inline]
+pub fn instantiate(args: &[Arg; MAX_ARITY], env: &Env) -> Tuple {
+    let mut t = [Val::NONE; MAX_ARITY];
+    for i in 0..MAX_ARITY {
+        t[i] = arg_val(&args[i], env);
+    }
+    t
+}
+
+/// The lookup key of a literal: its bound arguments (per its mask), the others `NONE`.
+#[inline]
+pub fn key_of(l: &CLit, env: &Env) -> Tuple {
+    let mut t = [Val::NONE; MAX_ARITY];
+    for i in 0..l.arity as usize {
+        if l.mask & (1 << i) != 0 {
+            t[i] = arg_val(&l.args[i], env);
+        }
+    }
+    t
+}
+
+/// A tuple restricted to the positions of `mask`.
+#[inline]
+pub fn project(t: &Tuple, mask: u8) -> Tuple {
+    let mut k = [Val::NONE; MAX_ARITY];
+    for i in 0..MAX_ARITY {
+        if mask & (1 << i) != 0 {
+            k[i] = t[i];
+        }
+    }
+    k
+}
+
+/// Extends `env` so that the literal's arguments equal `t`, if consistent.
+#[inline]
+pub fn unify(l: &CLit, env: &Env, t: &Tuple) -> Option<Env> {
+    let mut e = *env;
+    for i in 0..l.arity as usize {
+        match l.args[i] {
+            Arg::Var(v) => {
+                let cur = e[v as usize];
+                if cur.is_none() {
+                    e[v as usize] = t[i];
+                } else if cur != t[i] {
+                    return None;
+                }
+            }
+            Arg::Const(c) => {
+                if c != t[i] {
+                    return None;
+                }
+            }
+            Arg::Any => {}
+        }
+    }
+    Some(e)
+}
+
+/// Compares two values: `=`/`!=` on any values, orderings on numbers only (false otherwise).
+pub fn compare(op: CmpOp, a: Val, b: Val) -> bool {
+    match op {
+        CmpOp::Eq => a == b,
+        CmpOp::Ne => a != b,
+        _ => match (a.as_fixed(), b.as_fixed()) {
+            (Some(x), Some(y)) => match op {
+                CmpOp::Lt => x < y,
+                CmpOp::Le => x <= y,
+                CmpOp::Gt => x > y,
+                _ => x >= y,
+            },
+            _ => false,
+        },
+    }
+}

@@ -1,0 +1,87 @@
+//! Deriving a scene's model: the scene's facts and the anchored concepts first, then each
+//! stratum's rules run on crepe (the meta-interpreter, `meta.rs`), lowest stratum first, each
+//! run's bindings folded into scored facts before the next stratum reads them.
+
+use rustc_hash::FxHashSet;
+
+use super::ir::CRule;
+use super::meta;
+use super::model::{Model, ModelError};
+use super::program::Program;
+use super::situation::{Concepts, Situation};
+
+impl<'p> Model<'p> {
+    /// Builds the scene's facts and derives every predicate of the program (one crepe run per
+    /// stratum). Anchored predicates whose concept `concepts` lacks hold of nothing and are
+    /// listed by [`Model::missing_concepts`].
+    pub fn build(
+        prog: &'p Program,
+        situation: &Situation,
+        concepts: &dyn Concepts,
+    ) -> Result<Model<'p>, ModelError> {
+        Self::build_for(prog, situation, concepts, None)
+    }
+
+    /// Like [`Model::build`], but derives only the predicates the named tasks rest on (all
+    /// of them with `None`): the per-scene work for a query about one task. Unknown names
+    /// are ignored (the query reports them).
+    pub fn build_for(
+        prog: &'p Program,
+        situation: &Situation,
+        concepts: &dyn Concepts,
+        tasks: Option<&[&str]>,
+    ) -> Result<Model<'p>, ModelError> {
+        let needed: Option<FxHashSet<u32>> = tasks.map(|names| {
+            names
+                .iter()
+                .filter_map(|n| prog.task(n))
+                .flat_map(|t| prog.task_dependencies(t))
+                .collect()
+        });
+        Self::build_needed(prog, situation, concepts, needed)
+    }
+
+    /// Like [`Model::build`], but derives only what the program's triggers rest on and what
+    /// the tasks they call rest on: the per-scene work of evaluating the triggers
+    /// ([`Model::firings`]) and querying the fired tasks.
+    pub fn build_for_triggers(
+        prog: &'p Program,
+        situation: &Situation,
+        concepts: &dyn Concepts,
+    ) -> Result<Model<'p>, ModelError> {
+        Self::build_needed(prog, situation, concepts, Some(prog.trigger_needs()))
+    }
+
+    fn build_needed(
+        prog: &'p Program,
+        situation: &Situation,
+        concepts: &dyn Concepts,
+        needed: Option<FxHashSet<u32>>,
+    ) -> Result<Model<'p>, ModelError> {
+        let mut model = Model::new(prog, situation, needed)?;
+        model.scene_facts();
+        model.anchor(concepts);
+        for stratum in &prog.strata {
+            let rules: Vec<&CRule> = stratum
+                .iter()
+                .map(|&r| &prog.rules[r as usize])
+                .filter(|r| model.needed_preds().map_or(true, |n| n.contains(&r.head_pred)))
+                .collect();
+            if rules.is_empty() {
+                continue;
+            }
+            for r in &rules {
+                model.ensure_indexes(r);
+            }
+            let complete = meta::run(&model, &rules);
+            model.absorb(&rules, complete);
+        }
+        for t in &prog.tasks {
+            model.ensure_indexes(&t.rule);
+        }
+        for t in &prog.triggers {
+            model.ensure_indexes(&t.rule);
+        }
+        Ok(model)
+    }
+}

@@ -1,0 +1,283 @@
+//! The compiled form of a rule program: predicates, literals and rules as the engines run them,
+//! tasks with their expanded plans, composite actions and triggers. Built by the loader
+//! (`load.rs`), read by everything after it; the fields are the crate's own.
+
+use std::ops::Range;
+
+use super::ast::{Atom, CmpOp, Span};
+use super::builtin::Builtin;
+use super::value::{Val, MAX_ARITY};
+
+/// The conceptual domain an anchored predicate lives in (`anchored p/1 in DOMAIN.`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum AnchorDomain {
+    /// The Perceptual Space's shape domain (objects).
+    Shape,
+    /// The Perceptual Space's colour domain (objects).
+    Color,
+    /// The Action Space (simple motions).
+    Action,
+}
+
+impl AnchorDomain {
+    /// The domain's name as written in rules, kb and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            AnchorDomain::Shape => "shape",
+            AnchorDomain::Color => "color",
+            AnchorDomain::Action => "action",
+        }
+    }
+
+    /// The domain of this name, if any.
+    pub(crate) fn parse(s: &str) -> Option<AnchorDomain> {
+        match s {
+            "shape" => Some(AnchorDomain::Shape),
+            "color" => Some(AnchorDomain::Color),
+            "action" => Some(AnchorDomain::Action),
+            _ => None,
+        }
+    }
+}
+
+/// What a predicate is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PredKind {
+    /// One of the engine's built-ins.
+    Builtin(Builtin),
+    /// Anchored in a conceptual domain: holds where the concept's region does.
+    Anchored(AnchorDomain),
+    /// Defined by the user's rules and facts.
+    Derived,
+}
+
+/// A predicate of the program.
+#[derive(Debug, Clone)]
+pub struct Pred {
+    /// Its name.
+    pub(crate) name: String,
+    /// Its arity.
+    pub(crate) arity: usize,
+    /// What it is.
+    pub(crate) kind: PredKind,
+    /// Its stratum (derived predicates; 0 for the others, which are input to every stratum).
+    pub(crate) stratum: usize,
+    /// Where it is first declared or defined: file index and span.
+    pub(crate) defined_at: Option<(usize, Span)>,
+}
+
+impl Pred {
+    /// Its name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Its number of arguments.
+    pub fn arity(&self) -> usize {
+        self.arity
+    }
+
+    /// What it is: built-in, anchored (in which domain) or derived.
+    pub fn kind(&self) -> PredKind {
+        self.kind
+    }
+}
+
+/// An argument of a compiled literal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Arg {
+    /// Variable number `n` of the rule.
+    Var(u8),
+    /// A constant.
+    Const(Val),
+    /// `_` in a negated literal: any value.
+    Any,
+}
+
+/// How a literal is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LitKind {
+    /// A positive literal on facts complete before this stratum (lower strata, anchored,
+    /// materialised built-ins): an index join.
+    Base,
+    /// A positive literal on a predicate of the same stratum (recursion): a join inside crepe.
+    Rec,
+    /// A dense built-in (left_of, distance, …) computed from poses when reached.
+    Lazy(Builtin),
+    /// `not p(…)` on complete facts.
+    Neg,
+    /// `not b(…)` on a dense built-in.
+    NegLazy(Builtin),
+    /// A comparison; `=` binds an unbound side.
+    Cmp(CmpOp),
+}
+
+/// A body literal, compiled: Copy, so crepe can hold it as data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct CLit {
+    /// How it is evaluated.
+    pub(crate) kind: LitKind,
+    /// The predicate id (0 for comparisons).
+    pub(crate) pred: u32,
+    /// Number of arguments used.
+    pub(crate) arity: u8,
+    /// The arguments (comparisons: `args[0] op args[1]`).
+    pub(crate) args: [Arg; MAX_ARITY],
+    /// Bit i set: argument i is bound (constant or bound variable) when this literal is reached
+    /// in the planned order — the lookup shape of its index.
+    pub(crate) mask: u8,
+    /// Position of the literal in the source body.
+    pub(crate) src: u8,
+}
+
+/// A rule (or fact, or task precondition, or trigger condition), compiled.
+#[derive(Debug, Clone)]
+pub struct CRule {
+    /// Index in the program's rules.
+    pub(crate) id: u32,
+    /// The head predicate (tasks: `u32::MAX`).
+    pub(crate) head_pred: u32,
+    /// The head arguments (variables or constants).
+    pub(crate) head: [Arg; MAX_ARITY],
+    /// Head arity.
+    pub(crate) head_arity: usize,
+    /// Body literals in the planned join order.
+    pub(crate) lits: Vec<CLit>,
+    /// Body literals in source order (for explanations, independent of the plan).
+    pub(crate) src_lits: Vec<CLit>,
+    /// Variable names, by number (`_` occurrences get names `_1`, `_2`, …).
+    pub(crate) var_names: Vec<String>,
+    /// Source text of each body literal, in source order.
+    pub(crate) lit_text: Vec<String>,
+    /// Span of each body literal, in source order.
+    pub(crate) lit_spans: Vec<Span>,
+    /// The stratum the rule runs in.
+    pub(crate) stratum: usize,
+    /// Where it is.
+    pub(crate) file: usize,
+    /// Its span.
+    pub(crate) span: Span,
+}
+
+/// An argument of a plan step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlanArg {
+    /// A variable of the task rule.
+    Var(u8),
+    /// A constant.
+    Const(Val),
+}
+
+/// A primitive step of a plan, composites already expanded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanStep {
+    /// The primitive action.
+    pub(crate) action: &'static str,
+    /// Its arguments.
+    pub(crate) args: Vec<PlanArg>,
+    /// The composite actions it came from, outermost first (empty for a written primitive).
+    pub(crate) via: Vec<String>,
+}
+
+/// A call of another task in a task's plan (a composite task), expanded inline.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskCall {
+    /// The called task.
+    pub(crate) task: String,
+    /// The call's arguments: variables of the calling task's rule, or constants.
+    pub(crate) args: Vec<PlanArg>,
+    /// The primitive steps of the calling task's plan the call expanded into.
+    pub(crate) steps: Range<usize>,
+}
+
+/// A task: a precondition rule and a plan.
+#[derive(Debug, Clone)]
+pub struct Task {
+    /// The task's name.
+    pub(crate) name: String,
+    /// The precondition; head arguments are the task's variables.
+    pub(crate) rule: CRule,
+    /// The task's variable names (head order).
+    pub(crate) params: Vec<String>,
+    /// The plan in primitive actions (called tasks and composite actions expanded).
+    pub(crate) plan: Vec<PlanStep>,
+    /// The tasks the plan calls directly, in plan order, with the steps each expanded into
+    /// (empty for a task whose plan holds only actions).
+    pub(crate) calls: Vec<TaskCall>,
+}
+
+impl Task {
+    /// The task's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Its parameters' names, in head order.
+    pub fn params(&self) -> &[String] {
+        &self.params
+    }
+
+    /// The precondition, compiled (what [`crate::Model::solve`] runs).
+    pub fn rule(&self) -> &CRule {
+        &self.rule
+    }
+
+    /// The precondition's literals as written, in source order (e.g. `red(X)`).
+    pub fn precondition(&self) -> &[String] {
+        &self.rule.lit_text
+    }
+}
+
+/// A composite action: parameters and steps (other composites or primitives).
+#[derive(Debug, Clone)]
+pub struct Composite {
+    /// Parameter names.
+    pub(crate) params: Vec<String>,
+    /// The steps as written.
+    pub(crate) steps: Vec<Atom>,
+    /// File and span.
+    pub(crate) at: (usize, Span),
+}
+
+/// A trigger of the program (`when body => task(args).`), compiled.
+#[derive(Debug, Clone)]
+pub struct Trigger {
+    /// Its index in the program's triggers (file order, then source order).
+    pub(crate) index: usize,
+    /// The task it calls.
+    pub(crate) task: String,
+    /// The call's arguments: variables of [`Trigger::rule`] or constants.
+    pub(crate) args: Vec<PlanArg>,
+    /// The condition, as a rule whose head holds the call's distinct variables.
+    pub(crate) rule: CRule,
+    /// The trigger's source text, e.g. `when red(X), in_zone(X, inbox) => sort_red(X).`
+    pub(crate) text: String,
+    /// The file it is in (index into the program's sources).
+    pub(crate) file: usize,
+    /// Its span in that file.
+    pub(crate) span: Span,
+    /// The predicates its condition rests on, transitively.
+    pub(crate) deps: Vec<u32>,
+}
+
+impl Trigger {
+    /// Its index in [`crate::Program::triggers`].
+    pub fn index(&self) -> usize {
+        self.index
+    }
+
+    /// The task it calls.
+    pub fn task(&self) -> &str {
+        &self.task
+    }
+
+    /// Its source text, e.g. `when red(X), in_zone(X, inbox) => sort_red(X).`
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// The condition, compiled.
+    pub fn rule(&self) -> &CRule {
+        &self.rule
+    }
+}

@@ -1,0 +1,213 @@
+//! Loading a program: rule files read from a directory (and the knowledge base's learned
+//! tasks), parsed, every predicate, composite action and task declared, then each rule, task
+//! and trigger compiled, strata computed and bodies ordered. Every fault is a diagnostic;
+//! loading never panics.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use rustc_hash::FxHashSet;
+
+use super::ast::{Atom, Item, Literal, Span};
+use super::builtin::BUILTINS;
+use super::compile::{compile_rule, HeadRole, Loader};
+use super::compile_trigger::{self, TriggerItem};
+use super::declare::{declare_anchored, declare_heads};
+use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
+use super::expand::{compile_plan, declare_composites, declare_tasks, Expander};
+use super::ir::{CRule, PredKind, Task, Trigger};
+use super::parse::parse_file;
+use super::plan::{order_body, stratify};
+use super::program::Program;
+
+/// Why a program could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// A file or directory could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The rules have errors (rendered with their source lines).
+    #[error("{0}")]
+    Rules(Diagnostics),
+}
+
+/// Every `*.rules` file directly in `dir`, sorted by name; a missing directory gives none.
+pub fn rule_files(dir: &Path) -> Result<Vec<PathBuf>, LoadError> {
+    if !dir.exists() {
+        return Ok(Vec::new());
+    }
+    let rd = std::fs::read_dir(dir)
+        .map_err(|source| LoadError::Io { path: dir.to_path_buf(), source })?;
+    let mut out = Vec::new();
+    for e in rd {
+        let e = e.map_err(|source| LoadError::Io { path: dir.to_path_buf(), source })?;
+        let p = e.path();
+        if p.extension().is_some_and(|x| x == "rules") && p.is_file() {
+            out.push(p);
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+impl Program {
+    /// Loads every `*.rules` file of `rules_dir` and of `kb_dir/tasks/` (the learned tasks).
+    pub fn load_dirs(rules_dir: &Path, kb_dir: &Path) -> Result<Program, LoadError> {
+        if !rules_dir.is_dir() {
+            return Err(LoadError::Io {
+                path: rules_dir.to_path_buf(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "not a directory"),
+            });
+        }
+        let mut files = rule_files(rules_dir)?;
+        files.extend(rule_files(&kb_dir.join("tasks"))?);
+        Self::load_files(&files)
+    }
+
+    /// Loads these rule files.
+    pub fn load_files(files: &[PathBuf]) -> Result<Program, LoadError> {
+        let mut srcs = Vec::new();
+        for p in files {
+            let text = std::fs::read_to_string(p)
+                .map_err(|source| LoadError::Io { path: p.clone(), source })?;
+            srcs.push((p.display().to_string(), text));
+        }
+        Self::from_sources(&srcs).map_err(LoadError::Rules)
+    }
+
+    /// Loads rule texts given as `(name, text)` pairs: parses, resolves, checks (arity,
+    /// safety, stratification, plans, caps), orders bodies. Never panics.
+    pub fn from_sources(files: &[(String, String)]) -> Result<Program, Diagnostics> {
+        let sources: Vec<SourceFile> = files
+            .iter()
+            .map(|(n, t)| SourceFile { name: Arc::from(n.as_str()), text: Arc::from(t.as_str()) })
+            .collect();
+        let mut ld = Loader::new(sources.clone());
+        let mut items: Vec<(usize, Item)> = Vec::new();
+        for (i, (_, text)) in files.iter().enumerate() {
+            let (its, ds) = parse_file(text, i);
+            ld.diags.extend(ds);
+            items.extend(its.into_iter().map(|it| (i, it)));
+        }
+        for (b, name, arity) in BUILTINS {
+            ld.add_pred(name, arity, PredKind::Builtin(b), None);
+        }
+        let anchored = declare_anchored(&mut ld, &items);
+        declare_heads(&mut ld, &items);
+        let composites = declare_composites(&mut ld, &items);
+        let task_decls = declare_tasks(&mut ld, &items, &composites);
+        let ex = Expander { comps: &composites, tasks: &task_decls };
+        let Compiled { mut rules, mut tasks, mut triggers } = compile_items(&mut ld, &items, &ex);
+        let strata = match stratify(&mut ld.preds, &mut rules) {
+            Ok(s) => s,
+            Err(d) => {
+                ld.diags.push(d);
+                Vec::new()
+            }
+        };
+        for r in rules.iter_mut() {
+            order_body(r, &ld.preds);
+        }
+        // Tasks and triggers run after every stratum, on complete facts.
+        for r in
+            tasks.iter_mut().map(|t| &mut t.rule).chain(triggers.iter_mut().map(|t| &mut t.rule))
+        {
+            r.stratum = strata.len();
+            order_body(r, &ld.preds);
+        }
+        if !ld.diags.is_empty() {
+            return Err(Diagnostics { sources, items: sorted_once(ld.diags) });
+        }
+        Ok(Program {
+            sources,
+            preds: ld.preds,
+            pred_ids: ld.pred_ids,
+            rules,
+            strata,
+            tasks,
+            triggers,
+            symbols: ld.symbols,
+            anchored,
+        }
+        .with_trigger_dependencies())
+    }
+}
+
+/// Diagnostics in file and position order, each once (a called task's fault is found once per
+/// call).
+fn sorted_once(mut items: Vec<Diagnostic>) -> Vec<Diagnostic> {
+    items.sort_by_key(|d| (d.file, d.span.start));
+    let mut seen = FxHashSet::default();
+    items.retain(|d| seen.insert((d.file, d.span.clone(), d.message.clone())));
+    items
+}
+
+/// The compiled rules, tasks and triggers, in file and source order.
+struct Compiled {
+    rules: Vec<CRule>,
+    tasks: Vec<Task>,
+    triggers: Vec<Trigger>,
+}
+
+/// Compiles every rule, task and trigger of the items.
+fn compile_items(ld: &mut Loader, items: &[(usize, Item)], ex: &Expander<'_>) -> Compiled {
+    let mut out = Compiled { rules: Vec::new(), tasks: Vec::new(), triggers: Vec::new() };
+    for (file, it) in items {
+        match it {
+            Item::Rule { head, body, span } => {
+                let id = out.rules.len() as u32;
+                if let Some(r) = compile_rule(ld, *file, head, body, span, HeadRole::Rule) {
+                    out.rules.push(CRule { id, ..r });
+                }
+            }
+            Item::Task { head, body, plan, span } => {
+                if let Some(t) = compile_task(ld, *file, (head, body, plan, span), &out.tasks, ex) {
+                    out.tasks.push(t);
+                }
+            }
+            Item::Trigger { body, call, more, span } => {
+                let item = TriggerItem { body, call, more, span };
+                let index = out.triggers.len();
+                if let Some(t) = compile_trigger::compile(ld, *file, index, &item, ex.tasks) {
+                    out.triggers.push(t);
+                }
+            }
+            Item::Anchored { .. } | Item::Action { .. } => {}
+        }
+    }
+    out
+}
+
+/// Compiles `task head :- body => plan.`; a second task of the same name is refused.
+fn compile_task(
+    ld: &mut Loader,
+    file: usize,
+    (head, body, plan, span): (&Atom, &[Literal], &[Atom], &Span),
+    done: &[Task],
+    ex: &Expander<'_>,
+) -> Option<Task> {
+    if let Some(t) = done.iter().find(|t| t.name == head.name) {
+        let hint = Some(format!(
+            "first defined at {}; rename one of them",
+            ld.line_of(t.rule.file, &t.rule.span)
+        ));
+        ld.err(
+            DiagKind::Duplicate,
+            file,
+            head.name_span.clone(),
+            format!("task `{}` is defined twice", head.name),
+            "second definition",
+            hint,
+        );
+        return None;
+    }
+    let rule = compile_rule(ld, file, head, body, span, HeadRole::Task)?;
+    let (plan, calls) = compile_plan(ld, file, &rule, &head.name, plan, ex)?;
+    let params = head.args.iter().map(|t| t.text()).collect();
+    Some(Task { name: head.name.clone(), rule, params, plan, calls })
+}

@@ -1,0 +1,198 @@
+//! Solving a rule (a task's precondition, a trigger's condition) in a model: its distinct
+//! head bindings ranked by score — all of them, the best few, or whether there is one — and
+//! the anchored facts a binding rests on.
+
+use std::ops::ControlFlow;
+
+use rustc_hash::FxHashMap;
+
+use super::answer::AnchoredFact;
+use super::bind::{instantiate, EMPTY_ENV};
+use super::ir::{Arg, CRule, LitKind};
+use super::meta;
+use super::model::{FactOrigin, Model};
+use super::topdown::search;
+use super::value::{Env, Val, MAX_ARITY};
+
+/// How many bindings a query asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Want {
+    /// Every binding (by the [`TaskEngine`] asked for).
+    All,
+    /// The `n` best bindings (top-down search with branch and bound; ties at the cut resolved
+    /// in search order).
+    Limit(usize),
+    /// Whether there is one: the first binding found.
+    Exists,
+}
+
+/// Which engine enumerates all bindings of a task's precondition (both give the same
+/// answers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TaskEngine {
+    /// Top-down search over the planned body (the default: a precondition is one
+    /// non-recursive conjunctive query, and this stores no partial bindings).
+    #[default]
+    TopDown,
+    /// One run of the crepe meta-interpreter on the precondition.
+    Crepe,
+}
+
+/// The best binding found so far of each distinct instantiation of a rule's head.
+struct Best {
+    head_vars: Vec<u8>,
+    by_head: FxHashMap<[Val; MAX_ARITY], (Env, f64)>,
+}
+
+impl Best {
+    fn new(rule: &CRule) -> Best {
+        let head_vars = rule.head[..rule.head_arity]
+            .iter()
+            .filter_map(|a| if let Arg::Var(v) = a { Some(*v) } else { None })
+            .collect();
+        Best { head_vars, by_head: FxHashMap::default() }
+    }
+
+    fn key(&self, e: &Env) -> [Val; MAX_ARITY] {
+        let mut k = [Val::NONE; MAX_ARITY];
+        for (i, &v) in self.head_vars.iter().enumerate() {
+            k[i] = e[v as usize];
+        }
+        k
+    }
+
+    /// Keeps `env` if it is its head's best binding so far.
+    fn offer(&mut self, env: &Env, s: f64) {
+        let e = self.by_head.entry(self.key(env)).or_insert((*env, s));
+        if s > e.1 {
+            *e = (*env, s);
+        }
+    }
+
+    /// The lowest score kept.
+    fn lowest(&self) -> f64 {
+        self.by_head.values().map(|x| x.1).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Drops the worst binding.
+    fn drop_worst(&mut self) {
+        let worst = self.by_head.iter().min_by(|a, b| a.1 .1.total_cmp(&b.1 .1)).map(|(k, _)| *k);
+        if let Some(w) = worst {
+            self.by_head.remove(&w);
+        }
+    }
+}
+
+impl Model<'_> {
+    /// The distinct bindings of the rule's head, best score first (ties by values), every
+    /// binding enumerated by the default [`TaskEngine`].
+    pub fn solve(&self, rule: &CRule, want: Want) -> Vec<(Env, f64)> {
+        self.solve_with(rule, want, TaskEngine::default())
+    }
+
+    /// Like [`Model::solve`], with `engine` enumerating every binding for [`Want::All`].
+    pub fn solve_with(&self, rule: &CRule, want: Want, engine: TaskEngine) -> Vec<(Env, f64)> {
+        let mut best = Best::new(rule);
+        match (want, engine) {
+            (Want::All, TaskEngine::Crepe) => {
+                for (_, env) in meta::run(self, &[rule]) {
+                    best.offer(&env, self.env_score(rule, &env));
+                }
+            }
+            (Want::All, TaskEngine::TopDown) => {
+                // A task's precondition is one conjunctive query over complete facts (tasks
+                // are not predicates, so never recursive): enumerate it top-down, storing no
+                // partial bindings.
+                let mut floor = -1.0;
+                let _ = search(self, &rule.lits, &EMPTY_ENV, 1.0, &mut floor, &mut |env, s| {
+                    best.offer(env, s);
+                    ControlFlow::Continue(-1.0)
+                });
+            }
+            (Want::Exists, _) => self.search_best(rule, 1, true, &mut best),
+            (Want::Limit(0), _) => return Vec::new(),
+            (Want::Limit(k), _) => self.search_best(rule, k, false, &mut best),
+        }
+        // Best score first; ties in the order of the values' names (computed once each).
+        let mut out: Vec<(Vec<String>, Env, f64)> = best
+            .by_head
+            .into_values()
+            .map(|(e, s)| {
+                (best.head_vars.iter().map(|&v| self.syms.show(e[v as usize])).collect(), e, s)
+            })
+            .collect();
+        out.sort_by(|a, b| b.2.total_cmp(&a.2).then_with(|| a.0.cmp(&b.0)));
+        if let Want::Limit(n) = want {
+            out.truncate(n);
+        }
+        out.into_iter().map(|(_, e, s)| (e, s)).collect()
+    }
+
+    /// The `k` best bindings by branch and bound (the first one found if `first`).
+    fn search_best(&self, rule: &CRule, k: usize, first: bool, best: &mut Best) {
+        let mut floor = 0.0;
+        let _ = search(self, &rule.lits, &EMPTY_ENV, 1.0, &mut floor, &mut |env, s| {
+            best.offer(env, s);
+            if first {
+                return ControlFlow::Break(());
+            }
+            if best.by_head.len() > k {
+                // Drop the worst; the k-th best is the new floor.
+                best.drop_worst();
+            }
+            if best.by_head.len() >= k {
+                ControlFlow::Continue(best.lowest())
+            } else {
+                ControlFlow::Continue(0.0)
+            }
+        });
+    }
+
+    /// Score of a complete binding: product of the scores of its positive facts.
+    pub(crate) fn env_score(&self, rule: &CRule, env: &Env) -> f64 {
+        rule.lits
+            .iter()
+            .filter(|l| l.kind == LitKind::Base)
+            .map(|l| {
+                self.facts[l.pred as usize].get(&instantiate(&l.args, env)).copied().unwrap_or(0.0)
+            })
+            .product()
+    }
+
+    /// The anchored facts a complete binding of `rule` rests on, through the best derivation
+    /// of every derived fact it uses.
+    pub(crate) fn ground_rule(
+        &self,
+        rule: &CRule,
+        env: &Env,
+        depth: usize,
+        out: &mut Vec<AnchoredFact>,
+    ) {
+        if depth > 64 {
+            return;
+        }
+        for l in &rule.src_lits {
+            if !matches!(l.kind, LitKind::Base | LitKind::Rec) {
+                continue;
+            }
+            let t = instantiate(&l.args, env);
+            match self.origin.get(&(l.pred, t)) {
+                Some(FactOrigin::Anchored { domain, typicality }) => {
+                    let g = AnchoredFact {
+                        symbol: self.prog.preds[l.pred as usize].name.clone(),
+                        domain: domain.name().to_string(),
+                        object: self.syms.show(t[0]),
+                        typicality: *typicality,
+                    };
+                    if !out.contains(&g) {
+                        out.push(g);
+                    }
+                }
+                Some(FactOrigin::Derived { rule, env }) => {
+                    self.ground_rule(&self.prog.rules[*rule as usize], env, depth + 1, out);
+                }
+                _ => {}
+            }
+        }
+    }
+}
