@@ -16,14 +16,15 @@
 //!              task pick_red(X) :- red(X) => reach(X), grasp(X).\n";
 //! let program = Program::from_sources(&[("demo.rules".into(), rules.into())])?;
 //! let red = EllipsoidConcepts::default().with("color", "red", &[0.0, 0.85, 0.9], &[20.0, 0.4, 0.4]);
-//! let object = |id: &str, h: f64| SceneObject {
+//! // Two objects on the table (metres, table frame): a blue one and a red one.
+//! let object = |id: &str, x: f64, hue: f64| SceneObject {
 //!     id: id.into(),
 //!     shape: Shape { a: 0.04, b: 0.02, m: 4.0 },
-//!     pose: Pose { x: 0.5, y: 0.3, theta: 0.0 },
-//!     color: Hsv { h, s: 0.85, v: 0.9 },
+//!     pose: Pose { x, y: 0.3, theta: 0.0 },
+//!     color: Hsv { h: hue, s: 0.85, v: 0.9 },
 //! };
-//! let scene = Scene { objects: vec![object("o1", 200.0), object("o2", 5.0)], ..Scene::default() };
-//! let situation = Situation { scene, motions: Vec::new() };
+//! let objects = vec![object("o1", 0.3, 220.0), object("o2", 0.6, 5.0)];
+//! let situation = Situation { scene: Scene { objects, ..Scene::default() }, motions: Vec::new() };
 //!
 //! let mut model = Model::build(&program, &situation, &red)?;
 //! let answer = model.query("pick_red(X)", Want::All)?;

@@ -9,7 +9,8 @@ use super::ir::{AnchorDomain, CRule, LitKind, Pred, PredKind, Task, Trigger};
 use super::situation::Concepts;
 use super::value::Symbols;
 
-/// A loaded, checked program: rules, tasks, composite actions and triggers, compiled.
+/// A loaded, checked program: rules, tasks (their plans expanded into primitives) and
+/// triggers, compiled.
 ///
 /// ```
 /// use mimesis_logic::Program;
