@@ -36,10 +36,10 @@ use mimesis_logic::concepts::{Concepts, NoConcepts, Situation};
 use mimesis_logic::model::{Model, ModelError};
 use mimesis_logic::program::{LoadError, Program};
 use mimesis_logic::query::{Explanation, Grounding, QueryError, Want};
-use mimesis_motor::primitives::{self, grasp_yaw, least_turn, Primitive, Segment};
+use mimesis_motor::primitives::{self, Primitive, Segment};
 use mimesis_motor::{
-    check_trajectory, plan_trajectory, predict_placement, Arm, ArmError, Config, JointTrajectory,
-    Robot, RobotError, SamplingParams, ToolPose, TrajectoryError,
+    check_trajectory, grasp_choices, plan_trajectory, predict_placement, Arm, ArmError, Config,
+    GraspChoice, JointTrajectory, Robot, RobotError, SamplingParams, ToolPose, TrajectoryError,
 };
 
 /// Tunables of imitation mode.
@@ -658,9 +658,8 @@ impl Imitator {
     }
 
     /// One pick-and-place of `obj` to `target` from configuration `start`, with its simple
-    /// motions from the Action Space; tries the grasp yaws θ and θ + π and both turning
-    /// directions (least rotation first), like the motor's planner; checked as the module
-    /// docs say.
+    /// motions from the Action Space; tries the motor's [`grasp_choices`] in turn (least
+    /// rotation first), as its planner does; checked as the module docs say.
     fn plan_step(
         &self,
         scene: &Scene,
@@ -678,20 +677,8 @@ impl Imitator {
             ));
         }
         let from = self.robot.tool_pose(start);
-        let g0 = grasp_yaw(obj.pose.theta, from.theta);
-        let t0 = least_turn(obj.pose.theta, target.theta);
-        let other_turn =
-            if t0 > 0.0 { t0 - std::f64::consts::PI } else { t0 + std::f64::consts::PI };
-        let other_grasp =
-            if g0 > from.theta { g0 - std::f64::consts::PI } else { g0 + std::f64::consts::PI };
-        let mut choices =
-            [(g0, t0), (g0, other_turn), (other_grasp, t0), (other_grasp, other_turn)];
-        choices.sort_by(|a, b| {
-            let cost = |c: &(f64, f64)| (c.0 - from.theta).abs() + c.1.abs();
-            cost(a).total_cmp(&cost(b))
-        });
         let mut first_error: Option<String> = None;
-        for (yaw, turn) in choices {
+        for GraspChoice { yaw, turn } in grasp_choices(from.theta, obj.pose.theta, target.theta) {
             let (segments, motions) =
                 self.segments(from, &obj.pose, &target, yaw, turn).map_err(|e| {
                     format!("generating the motions of {} from the Action Space: {e}", obj.id)

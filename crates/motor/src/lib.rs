@@ -37,7 +37,7 @@ pub mod trajectory;
 pub use arm::{check_trajectory, Arm, ArmError, ArmState, Execution, GripperOutcome};
 pub use fk::Frame;
 pub use ik::{Branch, Elbow, IkError, IkSolution, Shoulder, Solutions, Wrist};
-pub use planner::{plan_pick_and_place, PlannedMotion};
+pub use planner::{grasp_choices, plan_pick_and_place, GraspChoice, PlannedMotion};
 pub use predict::{predict_placement, Placement};
 pub use primitives::{GripperCommand, MotionParams, Primitive, Segment};
 pub use rigid::{pose_from_xyz_rpy, rigid_from_matrix, rigid_from_rows, PoseError};
