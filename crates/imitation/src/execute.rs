@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use super::generate::{generate_motion, Choice, GeneratedMotion};
-use super::learn::resolve_offset;
+use super::geometry::resolve_offset;
 use super::plan::{
     default_offset, goal_holds, in_zone, orientation_period, predict, zone_spots, Action,
     GOAL_TOLERANCE, NEXT_TO_GAP,

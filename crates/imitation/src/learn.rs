@@ -7,18 +7,15 @@
 //! near another object (outline gap under [`NEAR_GAP`]) was placed relative to it, with the
 //! offset expressed in the reference object's frame; otherwise the placement is absolute.
 
-use mimesis_core::geom::wrap_angle;
+use super::geometry::relative_offset;
+use super::segment::{segment, HandSample};
+pub use super::segment::{LearnError, MOVED_DISTANCE, MOVED_ROTATION};
 use mimesis_core::scene::{SceneObject, Zone};
 pub use mimesis_perception::KeyframeObjects;
 
 /// Outline gap under which a placed object counts as placed next to another (metres); the
 /// same 5 cm as the logic's `near/2`.
 pub const NEAR_GAP: f64 = 0.05;
-/// Displacement above which an object counts as moved (metres).
-pub const MOVED_DISTANCE: f64 = 0.02;
-/// Rotation above which an object counts as moved (radians), for symmetric-safe comparison
-/// the shape's symmetry is not used: a pure rotation in place of more than this is a move.
-pub const MOVED_ROTATION: f64 = 0.35;
 
 /// One step found in a demonstration.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,30 +37,6 @@ pub struct ObservedStep {
     pub to: usize,
 }
 
-/// Why no task could be read from a demonstration.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum LearnError {
-    /// Fewer than two key-frames carry objects.
-    #[error("the demonstration has {0} key-frame(s) with objects: at least a first and a last are needed to see what changed")]
-    TooFewKeyframes(usize),
-    /// Nothing moved.
-    #[error("no detectable task: no object moved by more than {:.0} mm or {:.0}° between the first and the last key-frame (did the hand ever grasp?)", MOVED_DISTANCE * 1000.0, MOVED_ROTATION.to_degrees())]
-    NothingMoved,
-}
-
-/// The offset of `obj` in the frame of `reference`: `(dx, dy, dθ)`.
-pub fn relative_offset(obj: &SceneObject, reference: &SceneObject) -> [f64; 3] {
-    let r = reference.superellipse();
-    let (dx, dy) = r.to_local(obj.pose.x, obj.pose.y);
-    [dx, dy, wrap_angle(obj.pose.theta - reference.pose.theta)]
-}
-
-/// The table pose `(x, y, θ)` an offset relative to `reference` stands for.
-pub fn resolve_offset(reference: &SceneObject, offset: [f64; 3]) -> (f64, f64, f64) {
-    let (x, y) = reference.superellipse().to_frame(offset[0], offset[1]);
-    (x, y, wrap_angle(reference.pose.theta + offset[2]))
-}
-
 /// Reads the steps of a demonstration from the objects at its key-frames (no hand, no
 /// zones): see [`observed_steps`].
 pub fn steps_from_keyframes(kfs: &[KeyframeObjects]) -> Result<Vec<ObservedStep>, LearnError> {
@@ -76,10 +49,10 @@ pub fn steps_from_keyframes(kfs: &[KeyframeObjects]) -> Result<Vec<ObservedStep>
 /// [`NEAR_GAP`] of its outline; else absolute.
 pub fn observed_steps(
     kfs: &[KeyframeObjects],
-    hand: &[super::segment::HandSample],
+    hand: &[HandSample],
     zones: &[Zone],
 ) -> Result<Vec<ObservedStep>, LearnError> {
-    let segments = super::segment::segment(kfs, hand)?;
+    let segments = segment(kfs, hand)?;
     Ok(segments
         .into_iter()
         .map(|s| {
@@ -159,7 +132,7 @@ mod tests {
         assert_eq!(steps[0].moved_at, 90);
         let (r, off) = steps[0].reference.clone().unwrap();
         assert_eq!(r, "ps2");
-        let (x, y, t) = resolve_offset(&kfs[2].objects[1], off);
+        let (x, y, t) = crate::geometry::resolve_offset(&kfs[2].objects[1], off);
         assert!((x - 0.78).abs() < 1e-12 && (y - 0.47).abs() < 1e-12 && (t - 0.6).abs() < 1e-12);
     }
 

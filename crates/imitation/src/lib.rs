@@ -8,6 +8,7 @@
 
 pub mod execute;
 pub mod generate;
+pub mod geometry;
 pub mod input;
 pub mod learn;
 pub mod observe;

@@ -6,7 +6,7 @@ use std::fmt;
 use mimesis_core::geom::angle_diff_mod;
 use mimesis_core::scene::{Pose, Scene, SceneObject, Zone, TABLE_LENGTH, TABLE_WIDTH};
 
-use super::learn::resolve_offset;
+use super::geometry::resolve_offset;
 
 /// A primitive action of a plan, with its arguments resolved to object ids and numbers.
 #[derive(Debug, Clone, PartialEq)]

@@ -14,7 +14,6 @@
 //! the rest before the step's reach (the start rest or the previous step's release), `to` the
 //! key-frame where the object is first seen at its new place (the release).
 
-use super::learn::{LearnError, MOVED_DISTANCE, MOVED_ROTATION};
 use mimesis_core::scene::SceneObject;
 pub use mimesis_perception::{HandSample, KeyframeObjects};
 
@@ -22,6 +21,23 @@ pub use mimesis_perception::{HandSample, KeyframeObjects};
 /// some frame of its step: the palm holds the object from behind, its centre 12–16 cm from
 /// the object's in the world's demos, so this leaves a margin.
 pub const HAND_REACH: f64 = 0.22;
+
+/// Displacement above which an object counts as moved (metres).
+pub const MOVED_DISTANCE: f64 = 0.02;
+/// Rotation above which an object counts as moved (radians), for symmetric-safe comparison
+/// the shape's symmetry is not used: a pure rotation in place of more than this is a move.
+pub const MOVED_ROTATION: f64 = 0.35;
+
+/// Why no task could be read from a demonstration.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LearnError {
+    /// Fewer than two key-frames carry objects.
+    #[error("the demonstration has {0} key-frame(s) with objects: at least a first and a last are needed to see what changed")]
+    TooFewKeyframes(usize),
+    /// Nothing moved.
+    #[error("no detectable task: no object moved by more than {:.0} mm or {:.0}° between the first and the last key-frame (did the hand ever grasp?)", MOVED_DISTANCE * 1000.0, MOVED_ROTATION.to_degrees())]
+    NothingMoved,
+}
 
 /// One simple task of a demonstration.
 #[derive(Debug, Clone, PartialEq)]
