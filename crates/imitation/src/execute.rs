@@ -164,8 +164,11 @@ pub struct ImitationPlan {
     pub binding: Vec<(String, String)>,
     /// Its score (product of typicalities).
     pub score: f64,
-    /// The plan in primitive actions, as the logic instantiated it.
+    /// The plan in primitive actions, as the logic instantiated it (text, as shown).
     pub plan: Vec<String>,
+    /// The same plan as data: what is planned and replanned.
+    #[serde(skip)]
+    pub actions: Vec<Action>,
     /// The anchored facts the binding rests on.
     pub grounding: Vec<AnchoredFact>,
     /// Each pick-and-place.
@@ -422,14 +425,25 @@ impl Imitator {
         let mut rejected = Vec::new();
         for b in &answer.bindings {
             let calls = calls_of(b);
-            match self.plan_binding(scene, start, &b.plan, &calls) {
-                Ok(Planned { steps, trajectory, predicted_scene, calls }) => {
+            let planned = b
+                .steps
+                .iter()
+                .map(Action::try_from)
+                .collect::<Result<Vec<Action>, _>>()
+                .map_err(|e| Failure::from(e.to_string()))
+                .and_then(|actions| {
+                    let p = self.plan_binding(scene, start, &actions, &calls)?;
+                    Ok((actions, p))
+                });
+            match planned {
+                Ok((actions, Planned { steps, trajectory, predicted_scene, calls })) => {
                     return Ok(Decision::Ready(Box::new(ImitationPlan {
                         version: SCHEMA_VERSION,
                         task: task.to_string(),
                         binding: b.vars.clone(),
                         score: b.score,
                         plan: b.plan.clone(),
+                        actions,
                         grounding: b.grounding.clone(),
                         steps,
                         trajectory,
@@ -481,14 +495,9 @@ impl Imitator {
         &self,
         scene: &Scene,
         start: &Config,
-        plan: &[String],
+        actions: &[Action],
         calls: &[CallSpan],
     ) -> Result<Planned, Failure> {
-        let actions: Vec<Action> = plan
-            .iter()
-            .map(|s| s.parse::<Action>())
-            .collect::<Result<_, _>>()
-            .map_err(|e| Failure::from(e.to_string()))?;
         let mut resolved: Vec<Action> = Vec::new();
         let mut cur = scene.clone();
         let mut q = *start;

@@ -7,6 +7,7 @@ use mimesis_core::geom::angle_diff_mod;
 use mimesis_core::scene::{Pose, Scene, SceneObject, Zone, TABLE_LENGTH, TABLE_WIDTH};
 
 use super::geometry::resolve_offset;
+use mimesis_logic::answer::{PrimitiveStep, StepArg};
 
 /// A primitive action of a plan, with its arguments resolved to object ids and numbers.
 #[derive(Debug, Clone, PartialEq)]
@@ -586,59 +587,103 @@ mod tests {
     }
 }
 
-/// Why an instantiated plan step could not be read as a primitive action.
+/// Why a step of the logic's instantiated plan is not a primitive action imitation can run
+/// (the logic checks the primitives' names and arities when it loads the rules; the kinds of
+/// the arguments are known only once they are bound).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("plan step {text:?}: {reason}")]
-pub struct ActionParseError {
-    /// The step as the logic wrote it.
+#[error("plan step {text:?}: {problem}")]
+pub struct ActionError {
+    /// The step as text, e.g. `transfer_absolute(o1, o2, 0.4, 0)`.
     pub text: String,
-    /// What is wrong.
-    pub reason: String,
+    /// What is wrong with it.
+    pub problem: ActionProblem,
 }
 
-impl std::str::FromStr for Action {
-    type Err = ActionParseError;
+/// What is wrong with a plan step (see [`ActionError`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ActionProblem {
+    /// The step names no primitive action.
+    #[error("not a primitive action (reach, grasp, release, transfer_relative, transfer_absolute, transfer_zone)")]
+    NotPrimitive,
+    /// The primitive takes another number of arguments.
+    #[error("{action} takes {expected:?} arguments, found {found}")]
+    Arity {
+        /// The primitive.
+        action: &'static str,
+        /// The numbers of arguments it takes.
+        expected: &'static [usize],
+        /// The number given.
+        found: usize,
+    },
+    /// An argument that must name an object (or a zone) is a number.
+    #[error("argument {} must be an object id, found {found:?}", index + 1)]
+    NotSymbol {
+        /// 0-based argument index.
+        index: usize,
+        /// The argument as text.
+        found: String,
+    },
+    /// An argument that must be a number (metres, radians) is a symbol or not finite.
+    #[error("argument {} must be a finite number, found {found:?}", index + 1)]
+    NotNumber {
+        /// 0-based argument index.
+        index: usize,
+        /// The argument as text.
+        found: String,
+    },
+}
 
-    /// Reads an instantiated primitive action as the logic writes it, e.g. `reach(o1)`,
-    /// `transfer_relative(o1, o2)`, `transfer_relative(o1, o2, 0.0, 0.08, 0.0)`,
-    /// `transfer_absolute(o1, 0.5, 0.4, 1.57)`, `release(o1)`.
-    fn from_str(text: &str) -> Result<Action, ActionParseError> {
-        let err = |reason: &str| ActionParseError { text: text.to_string(), reason: reason.into() };
-        let t = text.trim();
-        let open = t.find('(').ok_or_else(|| err("expected name(arguments)"))?;
-        if !t.ends_with(')') {
-            return Err(err("expected a closing parenthesis at the end"));
-        }
-        let name = t[..open].trim();
-        let args: Vec<&str> = t[open + 1..t.len() - 1].split(',').map(str::trim).collect();
-        let id = |i: usize| -> Result<String, ActionParseError> {
-            let a = args.get(i).copied().unwrap_or("");
-            let ok = !a.is_empty() && a.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-            if ok {
-                Ok(a.to_string())
-            } else {
-                Err(err(&format!("argument {} must be an object id, found {a:?}", i + 1)))
-            }
+fn arg_text(a: &StepArg) -> String {
+    match a {
+        StepArg::Symbol(s) => s.clone(),
+        StepArg::Number(x) => x.to_string(),
+    }
+}
+
+impl TryFrom<&PrimitiveStep> for Action {
+    type Error = ActionError;
+
+    /// The primitive action of a step of the logic's typed plan ([`Binding::steps`]), e.g.
+    /// `reach(o1)`, `transfer_relative(o1, o2)`, `transfer_relative(o1, o2, 0.0, 0.08, 0.0)`,
+    /// `transfer_absolute(o1, 0.5, 0.4, 1.57)`, `transfer_zone(o1, red_bin)`, `release(o1)`.
+    ///
+    /// [`Binding::steps`]: mimesis_logic::answer::Binding::steps
+    fn try_from(step: &PrimitiveStep) -> Result<Action, ActionError> {
+        let err = |problem: ActionProblem| ActionError {
+            text: format!(
+                "{}({})",
+                step.action,
+                step.args.iter().map(arg_text).collect::<Vec<_>>().join(", ")
+            ),
+            problem,
         };
-        let num = |i: usize| -> Result<f64, ActionParseError> {
-            let a = args.get(i).copied().unwrap_or("");
-            match a.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => Err(err(&format!("argument {} must be a finite number, found {a:?}", i + 1))),
-            }
+        let args = &step.args;
+        let id = |i: usize| match args.get(i) {
+            Some(StepArg::Symbol(s)) => Ok(s.clone()),
+            a => Err(err(ActionProblem::NotSymbol {
+                index: i,
+                found: a.map(arg_text).unwrap_or_default(),
+            })),
         };
-        let arity = |n: &[usize]| {
-            if n.contains(&args.len()) {
+        let num = |i: usize| match args.get(i) {
+            Some(StepArg::Number(x)) if x.is_finite() => Ok(*x),
+            a => Err(err(ActionProblem::NotNumber {
+                index: i,
+                found: a.map(arg_text).unwrap_or_default(),
+            })),
+        };
+        let arity = |expected: &'static [usize]| {
+            if expected.contains(&args.len()) {
                 Ok(())
             } else {
-                Err(err(&format!("{name} takes {n:?} arguments, found {}", args.len())))
+                Err(err(ActionProblem::Arity { action: step.action, expected, found: args.len() }))
             }
         };
-        match name {
+        match step.action {
             "reach" | "grasp" | "release" => {
                 arity(&[1])?;
                 let o = id(0)?;
-                Ok(match name {
+                Ok(match step.action {
                     "reach" => Action::Reach(o),
                     "grasp" => Action::Grasp(o),
                     _ => Action::Release(o),
@@ -669,64 +714,82 @@ impl std::str::FromStr for Action {
                     pose: Pose { x: num(1)?, y: num(2)?, theta },
                 })
             }
-            _ => Err(err(
-                "not a primitive action (reach, grasp, release, transfer_relative, transfer_absolute, transfer_zone)",
-            )),
+            _ => Err(err(ActionProblem::NotPrimitive)),
         }
     }
 }
 
 #[cfg(test)]
-mod parse_tests {
+mod step_tests {
     use super::*;
-    use proptest::prelude::*;
+
+    fn step(action: &'static str, args: &[&str]) -> PrimitiveStep {
+        let args = args
+            .iter()
+            .map(|a| match a.parse::<f64>() {
+                Ok(x) => StepArg::Number(x),
+                Err(_) => StepArg::Symbol(a.to_string()),
+            })
+            .collect();
+        PrimitiveStep { action, args, via: Vec::new() }
+    }
 
     #[test]
     fn reads_the_primitives() {
-        assert_eq!("reach(o1)".parse::<Action>().unwrap(), Action::Reach("o1".into()));
-        let a: Action = "transfer_relative(o1, o2, 0.0, 0.085, -0.1)".parse().unwrap();
+        assert_eq!(Action::try_from(&step("reach", &["o1"])).unwrap(), Action::Reach("o1".into()));
+        let a = Action::try_from(&step("transfer_relative", &["o1", "o2", "0.0", "0.085", "-0.1"]));
         assert_eq!(
-            a,
+            a.unwrap(),
             Action::TransferRelative {
                 object: "o1".into(),
                 reference: "o2".into(),
                 offset: Some([0.0, 0.085, -0.1])
             }
         );
-        let a: Action = "transfer_absolute(ps1, 0.5, 0.4, 1.5)".parse().unwrap();
-        assert!(matches!(a, Action::TransferAbsolute { pose: Pose { x, .. }, .. } if x == 0.5));
-        for bad in [
-            "reach",
-            "reach(o1",
-            "fly(o1)",
-            "reach(o1, o2)",
-            "transfer_absolute(o1, a, 0.4)",
-            "reach()",
-        ] {
-            assert!(bad.parse::<Action>().is_err(), "{bad}");
+        let a = Action::try_from(&step("transfer_absolute", &["ps1", "0.5", "0.4", "1.5"]));
+        assert!(matches!(a, Ok(Action::TransferAbsolute { pose: Pose { x, .. }, .. }) if x == 0.5));
+        let a = Action::try_from(&step("transfer_zone", &["o1", "red_bin"])).unwrap();
+        assert_eq!(a.to_string(), "transfer_zone(o1, red_bin)");
+    }
+
+    #[test]
+    fn refuses_what_is_no_primitive_action() {
+        let bad = [
+            (step("fly", &["o1"]), "not a primitive action"),
+            (step("reach", &["o1", "o2"]), "reach takes [1] arguments, found 2"),
+            (step("reach", &["0.5"]), "argument 1 must be an object id, found \"0.5\""),
+            (
+                step("transfer_absolute", &["o1", "o2", "0.4", "0"]),
+                "plan step \"transfer_absolute(o1, o2, 0.4, 0)\": argument 2 must be a finite number, found \"o2\"",
+            ),
+            (step("transfer_absolute", &["o1", "inf", "0.4"]), "must be a finite number"),
+        ];
+        for (s, expect) in bad {
+            let e = Action::try_from(&s).unwrap_err().to_string();
+            assert!(e.contains(expect), "{e}");
         }
     }
 
     #[test]
-    fn display_round_trips() {
-        for t in [
-            "reach(o1)",
-            "transfer_relative(o1, o2)",
-            "transfer_absolute(o1, 0.500, 0.400, 1.000)",
-            "transfer_zone(o1, red_bin)",
-        ] {
-            assert_eq!(t.parse::<Action>().unwrap().to_string(), t);
-        }
-    }
-
-    proptest! {
-        #[test]
-        fn never_panics(s in "\\PC{0,40}") {
-            let _ = s.parse::<Action>();
-        }
-        #[test]
-        fn never_panics_on_near_misses(name in "(reach|grasp|release|transfer_relative|transfer_absolute|transfer_zone)", args in proptest::collection::vec("[a-z0-9_.\\-]{0,6}", 0..6)) {
-            let _ = format!("{name}({})", args.join(", ")).parse::<Action>();
+    fn display_writes_the_plan_language() {
+        let o = || "o1".to_string();
+        let cases = [
+            (Action::Reach(o()), "reach(o1)"),
+            (
+                Action::TransferRelative { object: o(), reference: "o2".into(), offset: None },
+                "transfer_relative(o1, o2)",
+            ),
+            (
+                Action::TransferAbsolute { object: o(), pose: Pose { x: 0.5, y: 0.4, theta: 1.0 } },
+                "transfer_absolute(o1, 0.500, 0.400, 1.000)",
+            ),
+            (
+                Action::TransferZone { object: o(), zone: "red_bin".into(), pose: None },
+                "transfer_zone(o1, red_bin)",
+            ),
+        ];
+        for (a, t) in cases {
+            assert_eq!(a.to_string(), t);
         }
     }
 }

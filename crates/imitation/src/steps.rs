@@ -358,7 +358,7 @@ impl Imitator {
                     actions: c.actions[0] - off..c.actions[1] - off,
                 })
                 .collect();
-            match self.plan_binding(&seen, &arm.current(), &plan.plan[off..], &rest_calls) {
+            match self.plan_binding(&seen, &arm.current(), &plan.actions[off..], &rest_calls) {
                 Ok(p) => {
                     steps = p.steps;
                     calls = p.calls;
