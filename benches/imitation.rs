@@ -4,7 +4,7 @@
 //! video is timed through the CLI: see docs/imitation.md.)
 
 use divan::black_box;
-use mimesis::imitation::execute::Imitator;
+use mimesis::imitation::Imitator;
 use mimesis::world::arm::SimArm;
 use mimesis::world::{generate_scene, task};
 
@@ -36,7 +36,7 @@ fn imitate_place_next_to(b: divan::Bencher) {
         let (o, _) = im
             .imitate("place_next_to", &scene, &mut arm, |a: &SimArm| Ok(a.scene().clone()))
             .unwrap();
-        assert!(o.goal_holds);
+        assert!(o.goal_holds());
         black_box(o)
     });
 }

@@ -41,10 +41,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (outcome, _plan) = im.imitate("put_beside", &scene, &mut arm, |a| Ok(a.scene().clone()))?;
     println!(
         "in the new scene: can do {}, executed {}, goal holds {} — plan {}",
-        outcome.can_do,
-        outcome.executed,
-        outcome.goal_holds,
-        outcome.plan.join(", ")
+        outcome.can_do(),
+        outcome.executed(),
+        outcome.goal_holds(),
+        outcome.plan().join(", ")
     );
     Ok(())
 }

@@ -201,7 +201,7 @@ fn find_cycle(graph: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) -> Option<Ve
 
 /// Crates whose files are known to be in a circle, being untangled; the test fails when one
 /// of them is clean (so the entry goes) or when any other crate has a circle.
-const KNOWN_CIRCLES: &[&str] = &["mimesis-imitation"];
+const KNOWN_CIRCLES: &[&str] = &[];
 
 #[test]
 fn no_crate_has_a_circle_between_its_files() {

@@ -6,7 +6,7 @@ use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 use super::{CliError, CliResult};
-use crate::imitation::execute::Imitator;
+use crate::imitation::{Imitator, Outcome};
 use crate::scene::Scene;
 use crate::world::sim::{imitate_in_sim, ImitateRun};
 
@@ -104,8 +104,8 @@ pub fn run(a: ImitateArgs) -> CliResult {
         imitate_in_sim(&im, &a.task, &scene, &a.out, !a.no_video).map_err(CliError::bad_input)?;
     let interactive =
         !a.no_prompt && std::io::stdin().is_terminal() && std::io::stderr().is_terminal();
-    if run.outcome.needs_demonstration && interactive {
-        let message = run.cannot.as_ref().map(|c| c.message.clone()).unwrap_or_default();
+    if run.outcome.needs_demonstration() && interactive {
+        let message = run.outcome.message().unwrap_or_default();
         if let Some(demo) = ask(&message) {
             // Learn, then try the query once more with what was learned.
             match learn_demo(&demo, &a.task, &a.kb) {
@@ -114,11 +114,11 @@ pub fn run(a: ImitateArgs) -> CliResult {
                     run = imitate_in_sim(&im, &a.task, &scene, &a.out, !a.no_video)
                         .map_err(CliError::bad_input)?;
                 }
-                Err(e) => run.outcome.warnings.push(e),
+                Err(e) => run.outcome.warnings_mut().push(e),
             }
         }
     }
-    for w in &run.outcome.warnings {
+    for w in run.outcome.warnings() {
         eprintln!("warning: {w}");
     }
     if a.json {
@@ -126,7 +126,7 @@ pub fn run(a: ImitateArgs) -> CliResult {
     } else {
         print!("{}", human(&run));
     }
-    Ok(if run.outcome.goal_holds { 0 } else { 1 })
+    Ok(if run.outcome.goal_holds() { 0 } else { 1 })
 }
 
 /// Observes a demonstration directory (demo.avi + calibration.json) and learns it as task
@@ -155,55 +155,43 @@ fn learn_demo(demo: &Path, task: &str, kb: &Path) -> Result<(), String> {
 
 /// The outcome for people.
 pub fn human(run: &ImitateRun) -> String {
-    let o = &run.outcome;
-    let mut s = String::new();
-    let vars: Vec<String> = o.binding.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-    let subtasks = || {
-        let mut t = String::new();
-        for st in &o.subtasks {
-            t += &format!(
-                "  step {} {}{}: {}\n",
-                st.index,
-                st.call,
-                if st.replanned { " (replanned from the scene seen)" } else { "" },
-                if st.goal_holds {
-                    "done, its goal holds on the scene seen after it"
-                } else {
-                    &st.message
-                }
-            );
+    let r = match &run.outcome {
+        Outcome::Cannot(c) => {
+            let mut s = format!("{}\n", c.cannot);
+            if c.cannot.needs_demonstration() {
+                s +=
+                    "  needs a demonstration: mimesis learn DEMO_DIR --name TASK, then try again\n";
+            }
+            s += &format!("  nothing was executed; see {}\n", run.files.outcome.display());
+            return s;
         }
-        t
+        Outcome::Ran(r) => r,
     };
-    if !o.can_do {
-        let msg = o
-            .explanation
-            .as_ref()
-            .and_then(|e| e["message"].as_str())
-            .unwrap_or("it cannot be done here");
-        s += &format!("{msg}\n");
-        if o.needs_demonstration {
-            s += "  needs a demonstration: mimesis learn DEMO_DIR --name TASK, then try again\n";
-        }
-        s += &format!("  nothing was executed; see {}\n", run.files.outcome.display());
-        return s;
-    }
-    let verdict = if o.goal_holds {
+    let mut s = String::new();
+    let vars: Vec<String> = r.binding.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    let verdict = if r.goal_holds() {
         "done, the goal holds"
-    } else if o.executed {
+    } else if r.executed() {
         "executed, but the goal does not hold"
     } else {
         "not executed"
     };
-    s += &format!(
-        "{}: {verdict} ({}, score {:.3})\n",
-        o.task,
-        vars.join(", "),
-        o.score.unwrap_or(0.0)
-    );
-    s += &format!("  plan: {}\n", o.plan.join(", "));
-    s += &subtasks();
-    for m in &o.motions {
+    s += &format!("{}: {verdict} ({}, score {:.3})\n", r.task, vars.join(", "), r.score);
+    s += &format!("  plan: {}\n", r.plan.join(", "));
+    for st in &r.subtasks {
+        s += &format!(
+            "  step {} {}{}: {}\n",
+            st.index,
+            st.call,
+            if st.replanned { " (replanned from the scene seen)" } else { "" },
+            if st.goal_holds() {
+                "done, its goal holds on the scene seen after it".to_string()
+            } else {
+                st.message()
+            }
+        );
+    }
+    for m in &r.motions {
         s += &format!(
             "  {} of {}: {} ({}, typicality {:.2}), {} leg{}\n",
             m.role,
@@ -218,10 +206,10 @@ pub fn human(run: &ImitateRun) -> String {
             if m.legs == 1 { "" } else { "s" }
         );
     }
-    for st in &o.steps {
+    for st in &r.steps {
         let t = st.target;
         match (st.position_error, st.orientation_error) {
-            (Some(d), Some(r)) => {
+            (Some(d), Some(e)) => {
                 s += &format!(
                     "  {} → ({:.3}, {:.3}, {:.2} rad): ended {:.1} mm and {:.1}° off ({})\n",
                     st.object,
@@ -229,20 +217,20 @@ pub fn human(run: &ImitateRun) -> String {
                     t.y,
                     t.theta,
                     d * 1000.0,
-                    r.to_degrees(),
+                    e.to_degrees(),
                     if st.holds { "holds" } else { "does not hold" }
                 )
             }
             _ => s += &format!("  {}: no longer in the scene\n", st.object),
         }
     }
-    if let Some(e) = o.explanation.as_ref().and_then(|e| e["message"].as_str()) {
+    if let Some(e) = r.message() {
         s += &format!("  {e}\n");
     }
-    if let Some(t) = &o.trajectory {
-        s += &format!("  trajectory: {t} ({:.1} s)\n", o.duration.unwrap_or(0.0));
+    if let Some(t) = &r.trajectory {
+        s += &format!("  trajectory: {t} ({:.1} s)\n", r.duration);
     }
-    if let Some(v) = &o.video {
+    if let Some(v) = &r.video {
         s += &format!("  video: {v}\n");
     }
     s += &format!("  outcome: {}\n", run.files.outcome.display());

@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use super::{CliError, CliResult};
-use crate::imitation::execute::Imitator;
+use crate::imitation::Imitator;
 use crate::scene::{Calibration, Scene};
 use crate::watch::event::{Execution, ExecutionStatus, FiredEvent};
 use crate::watch::source::Source;
@@ -106,18 +106,16 @@ fn execute(im: &Imitator, fired: &FiredEvent, scene: &Scene, dir: &Path, video: 
     match imitate_in_sim(im, &fired.task, scene, dir, video) {
         Ok(run) => {
             let o = &run.outcome;
-            let status = if !o.can_do || !o.executed {
+            let status = if !o.executed() {
                 ExecutionStatus::Cannot
-            } else if o.goal_holds {
+            } else if o.goal_holds() {
                 ExecutionStatus::Done
             } else {
                 ExecutionStatus::GoalNotHeld
             };
-            let mut message = run.cannot.as_ref().map(|c| c.message.clone()).or_else(|| {
-                o.explanation.as_ref().and_then(|e| e["message"].as_str().map(String::from))
-            });
-            let values: Vec<&str> = o.binding.iter().map(|(_, v)| v.as_str()).collect();
-            if o.can_do && values != fired.args.iter().map(String::as_str).collect::<Vec<_>>() {
+            let mut message = o.message();
+            let values: Vec<&str> = o.binding().iter().map(|(_, v)| v.as_str()).collect();
+            if o.can_do() && values != fired.args.iter().map(String::as_str).collect::<Vec<_>>() {
                 let note = format!(
                     "imitation executed its best binding ({}), not the trigger's ({})",
                     values.join(", "),
@@ -130,8 +128,8 @@ fn execute(im: &Imitator, fired: &FiredEvent, scene: &Scene, dir: &Path, video: 
             }
             Execution {
                 status,
-                binding: o.binding.iter().cloned().collect(),
-                plan: o.plan.clone(),
+                binding: o.binding().iter().cloned().collect(),
+                plan: o.plan().to_vec(),
                 message,
                 dir: dir.display().to_string(),
             }

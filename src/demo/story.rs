@@ -6,8 +6,9 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::concepts::{build_default_kb, DefaultKbParams, Knowledge};
-use crate::imitation::execute::{cannot_sentence, Imitator, Outcome};
 use crate::imitation::observe::{learn_demo_with, Learned, ObserveError};
+use crate::imitation::unmatched::cannot_sentence;
+use crate::imitation::{Imitator, Outcome};
 use crate::report::{Report, Section};
 use crate::scene::Scene;
 use crate::world::{generate_scene, task, Demo, Difficulty};
@@ -81,7 +82,7 @@ pub enum DemoError {
     Concepts(#[from] crate::concepts::ConceptError),
     /// Imitation mode failed on bad input.
     #[error(transparent)]
-    Imitation(#[from] crate::imitation::execute::ImitationError),
+    Imitation(#[from] crate::imitation::ImitationError),
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] crate::report::PlotError),
@@ -308,21 +309,24 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
             "3.{} new scene (seed {seed}, {} objects): {}{}",
             i + 1,
             g.scene.objects.len(),
-            match (o.can_do, o.executed, o.goal_holds) {
+            match (o.can_do(), o.executed(), o.goal_holds()) {
                 (true, true, true) => "done, goal holds",
                 (true, true, false) => "executed, but the goal does not hold",
                 (true, false, _) => "planned, not executed",
                 _ => "cannot",
             },
-            o.plan.first().map(|_| format!(" — plan {}", o.plan.join(", "))).unwrap_or_default()
+            o.plan()
+                .first()
+                .map(|_| format!(" — plan {}", o.plan().join(", ")))
+                .unwrap_or_default()
         );
-        imitations.push((seed, o.goal_holds));
+        imitations.push((seed, o.goal_holds()));
         rows.push(vec![
             format!("{}", i + 1),
             seed.to_string(),
             g.scene.objects.len().to_string(),
-            o.binding.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", "),
-            o.goal_holds.to_string(),
+            o.binding().iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", "),
+            o.goal_holds().to_string(),
         ]);
         if first_scene.is_none() {
             first_scene = Some(g.scene.clone());
@@ -364,15 +368,10 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
     let second = scene_without_red(opts.seed * 1000 + 500)?;
     let hard_dir = out.join("no-red-sponge");
     let (first_try, _) = imitate_in(&im, LEARNED_TASK, second.scene(), &hard_dir, false)?;
-    let refused = !first_try.can_do && !first_try.executed;
-    let sentence = cannot_sentence(&im, LEARNED_TASK, second.scene(), None);
+    let refused = !first_try.can_do() && !first_try.executed();
     let said = first_try
-        .explanation
-        .as_ref()
-        .and_then(|e| e.get("message"))
-        .and_then(|m| m.as_str())
-        .map(String::from)
-        .unwrap_or(sentence);
+        .message()
+        .unwrap_or_else(|| cannot_sentence(&im, LEARNED_TASK, second.scene(), None));
     println!("4. a scene without a red sponge: {said}");
     println!("   Show me a demonstration (path to a demo directory), or press Enter to skip:");
     let teach_dir = out.join("second-demonstration");
@@ -391,7 +390,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
         imitate_in(&im2, LEARNED_TASK, second.scene(), &out.join("after-teaching"), opts.video)?;
     println!(
         "   tried again: {}",
-        if retry.goal_holds { "done, goal holds" } else { "still cannot" }
+        if retry.goal_holds() { "done, goal holds" } else { "still cannot" }
     );
     report.sections.push(
         Section::new("4. When the task cannot be done")
@@ -402,7 +401,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
                  again widens each role to the concepts both demonstrations share.",
             )
             .code(widened.text.clone())
-            .para(format!("Tried again in the same scene: goal holds = {}.", retry.goal_holds)),
+            .para(format!("Tried again in the same scene: goal holds = {}.", retry.goal_holds())),
     );
 
     // 5. A task of several steps.
@@ -455,7 +454,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
     println!(
         "6. {done}/{} new scenes done; impossible scene refused: {refused}; after teaching: {}",
         imitations.len(),
-        retry.goal_holds
+        retry.goal_holds()
     );
     let m = &multistep;
     println!(
@@ -480,7 +479,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
         learned: learned.text,
         imitations,
         refused,
-        after_teaching: retry.goal_holds,
+        after_teaching: retry.goal_holds(),
         multistep,
         seconds,
     })

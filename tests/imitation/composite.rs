@@ -14,9 +14,9 @@
 
 use std::path::{Path, PathBuf};
 
-use mimesis::imitation::execute::{Decision, Imitator};
+use mimesis::imitation::composite::associate;
 use mimesis::imitation::learn::observed_steps;
-use mimesis::imitation::steps::associate;
+use mimesis::imitation::{Decision, Imitator, LookError};
 use mimesis::scene::{Calibration, SceneObject};
 use mimesis::world::arm::SimArm;
 use mimesis::world::sim::eyes::SimEyes;
@@ -186,29 +186,31 @@ fn sort3_in_new_scenes(scenes: std::ops::Range<u64>) -> (usize, usize, Vec<Strin
         let plan = match im.plan("sort3", &seen, &robot.home()).unwrap() {
             Decision::Ready(p) => p,
             Decision::Cannot(c) => {
-                failures.push(format!("seed {seed}: {}", c.message));
+                failures.push(format!("seed {seed}: {c}"));
                 continue;
             }
         };
         let mut arm = SimArm::new(robot.clone(), robot.home(), g.scene.clone());
-        let o = im.execute_steps(&plan, &mut arm, |a: &SimArm| eyes.look(a.scene()));
+        let o = im.execute_steps(&plan, &mut arm, |a: &SimArm| {
+            eyes.look(a.scene()).map_err(LookError::new)
+        });
         // Every step's goal on what was seen, and in the world's truth.
         let truth_ok = o.steps.len() == 3
             && o.steps.iter().all(|s| {
                 let z = s.zone.as_deref().unwrap_or("");
                 mimesis::imitation::plan::in_zone(arm.scene(), &s.object, z) == Some(true)
             });
-        if o.goal_holds
+        if o.goal_holds()
             && o.subtasks.len() == 3
-            && o.subtasks.iter().all(|s| s.goal_holds)
+            && o.subtasks.iter().all(|s| s.goal_holds())
             && truth_ok
         {
             done += 1;
         } else {
             failures.push(format!(
                 "seed {seed}: goal_holds {}, truth {truth_ok}: {:?}",
-                o.goal_holds,
-                o.explanation.as_ref().map(|e| e["message"].clone())
+                o.goal_holds(),
+                o.message()
             ));
         }
     }

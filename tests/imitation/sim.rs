@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use mimesis::imitation::execute::{Decision, Imitator, Outcome};
+use mimesis::imitation::{Decision, Imitator, Outcome};
 use mimesis::motor::Arm;
 use mimesis::scene::Scene;
 use mimesis::world::arm::SimArm;
@@ -43,18 +43,15 @@ fn campaign(
         let distractors = 2 + (seed % 5) as usize;
         let g = generate_scene(seed, distractors, Some(spec)).unwrap();
         let o = run(im, task_name, &g.scene);
-        if o.goal_holds {
-            assert!(o.can_do && o.executed);
+        if o.goal_holds() {
+            assert!(o.can_do() && o.executed());
             // The binding is the task's own variable names, onto the world's role objects.
-            assert_eq!(o.binding[0].1, g.role("Obj").unwrap(), "seed {seed}");
+            assert_eq!(o.binding()[0].1, g.role("Obj").unwrap(), "seed {seed}");
             ok += 1;
         } else {
             let why = o
-                .explanation
-                .as_ref()
-                .and_then(|e| e["message"].as_str())
-                .unwrap_or_else(|| panic!("seed {seed}: a failure without an explanation"))
-                .to_string();
+                .message()
+                .unwrap_or_else(|| panic!("seed {seed}: a failure without an explanation"));
             assert!(!why.is_empty());
             failures.push(format!("seed {seed}: {why}"));
         }
@@ -111,11 +108,14 @@ fn an_impossible_scene_is_never_executed() {
             .imitate("place_next_to", &g.scene, &mut arm, |a: &SimArm| Ok(a.scene().clone()))
             .unwrap();
         assert!(plan.is_none());
-        assert!(!o.can_do && !o.executed && !o.goal_holds && o.needs_demonstration, "{o:?}");
+        assert!(
+            !o.can_do() && !o.executed() && !o.goal_holds() && o.needs_demonstration(),
+            "{o:?}"
+        );
         assert_eq!(arm.current(), robot.home(), "the arm must not have moved");
         assert!(arm.samples().is_empty());
         assert_eq!(arm.scene(), &g.scene);
-        let msg = o.explanation.as_ref().unwrap()["message"].as_str().unwrap().to_string();
+        let msg = o.message().unwrap();
         assert!(msg.starts_with("I can't do place_next_to here: no object is red"), "{msg}");
         if recolour {
             // The orange rectangle is a near miss: the nearest one is named with what it is
@@ -148,8 +148,8 @@ fn bad_input_is_named_and_an_unreachable_target_is_explained() {
     let im = imitator(kb.path());
     match im.plan("off_table", &g.scene, &im.robot.home()).unwrap() {
         Decision::Cannot(c) => {
-            assert!(!c.needs_demonstration && c.rejected.len() == 1);
-            assert!(c.message.contains("off the table"), "{}", c.message);
+            assert!(!c.needs_demonstration() && c.rejected().len() == 1);
+            assert!(c.to_string().contains("off the table"), "{c}");
         }
         Decision::Ready(p) => panic!("planned an off-table target: {:?}", p.steps[0].target),
     }
@@ -172,8 +172,8 @@ fn bad_input_is_named_and_an_unreachable_target_is_explained() {
     let mut arm = SimArm::new(robot.clone(), robot.home(), g.scene.clone());
     let (o, plan) =
         im.imitate("far_corner", &g.scene, &mut arm, |a: &SimArm| Ok(a.scene().clone())).unwrap();
-    assert!(plan.is_none() && !o.can_do && !o.executed && !o.needs_demonstration);
-    let msg = o.explanation.as_ref().unwrap()["message"].as_str().unwrap().to_string();
+    assert!(plan.is_none() && !o.can_do() && !o.executed() && !o.needs_demonstration());
+    let msg = o.message().unwrap();
     // Near the edge of this arm's workspace: out of reach, or reachable only by switching
     // arm configuration mid-path; either way the segment and the reason are named.
     assert!(msg.contains("can't reach") || msg.contains("on one arm configuration"), "{msg}");
@@ -197,17 +197,17 @@ fn a_two_step_task_chains_its_pick_and_places() {
     for seed in 900..910u64 {
         let g = generate_scene(seed, 2, Some(spec)).unwrap();
         let o = run(&im, "two_steps", &g.scene);
-        if !o.goal_holds {
-            assert!(o.explanation.is_some(), "seed {seed}: unexplained failure");
+        if !o.goal_holds() {
+            assert!(o.message().is_some(), "seed {seed}: unexplained failure");
             continue;
         }
         done += 1;
-        assert_eq!(o.steps.len(), 2);
-        let a = o.final_scene.object(&o.binding[0].1).unwrap().pose;
+        assert_eq!(o.steps().len(), 2);
+        let a = o.final_scene().object(&o.binding()[0].1).unwrap().pose;
         assert!((a.x - 0.30).abs() < 0.01 && (a.y - 0.60).abs() < 0.01, "{a:?}");
         // Each step's object ended where its own target says, the second relative to the
         // first object's new place.
-        for s in &o.steps {
+        for s in o.steps() {
             assert!(s.holds && s.position_error.unwrap() < 0.01);
         }
     }

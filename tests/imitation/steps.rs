@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use mimesis::imitation::execute::{Decision, Imitator};
+use mimesis::imitation::{Decision, Imitator};
 use mimesis::motor::Arm;
 use mimesis::scene::{Scene, Zone};
 use mimesis::world::arm::SimArm;
@@ -64,9 +64,10 @@ fn a_later_step_that_becomes_impossible_is_refused_before_anything_moves() {
         let (o, plan) =
             im.imitate("fill_bin", &scene, &mut arm, |a: &SimArm| Ok(a.scene().clone())).unwrap();
         assert!(plan.is_none(), "seed {seed}: planned a second object into a full bin");
-        assert!(!o.can_do && !o.executed && !o.needs_demonstration, "seed {seed}: {o:?}");
+        assert!(!o.can_do() && !o.executed() && !o.needs_demonstration(), "seed {seed}: {o:?}");
         assert!(arm.samples().is_empty() && arm.current() == robot.home(), "the arm moved");
-        let e = o.explanation.as_ref().unwrap();
+        let json = serde_json::to_value(&o).unwrap();
+        let e = &json["explanation"];
         let f = &e["failed_step"];
         assert_eq!(f["index"], 2, "{e:#}");
         assert_eq!(f["task"], "into_empty_bin", "{e:#}");
@@ -88,7 +89,7 @@ fn a_later_step_that_becomes_impossible_is_refused_before_anything_moves() {
                 assert_eq!(a.zone.as_deref(), Some("bin"));
                 assert!(scene.zones[0].contains(a.target.x, a.target.y));
             }
-            Decision::Cannot(c) => panic!("seed {seed}: {}", c.message),
+            Decision::Cannot(c) => panic!("seed {seed}: {c}"),
         }
     }
     assert!(tried >= 8, "only {tried} scenes had room for the bin");
@@ -107,10 +108,10 @@ fn a_step_that_did_not_have_its_effect_stops_the_rest() {
     let mut arm = SimArm::new(robot.clone(), robot.home(), scene.clone());
     // Eyes that still see the scene as it was: as if the object had slipped back.
     let o = im.execute_steps(&plan, &mut arm, |_: &SimArm| Ok(scene.clone()));
-    assert!(o.executed && !o.goal_holds);
+    assert!(o.executed() && !o.goal_holds());
     assert_eq!(o.subtasks.len(), 1, "{:?}", o.subtasks);
-    assert!(o.subtasks[0].executed && !o.subtasks[0].goal_holds);
-    let msg = o.explanation.as_ref().unwrap()["message"].as_str().unwrap();
+    assert!(o.subtasks[0].executed() && !o.subtasks[0].goal_holds());
+    let msg = o.message().unwrap();
     assert!(
         msg.contains("step 1 of 2")
             && msg.contains("did not have its effect")
@@ -128,6 +129,7 @@ fn a_step_that_did_not_have_its_effect_stops_the_rest() {
 #[cfg(feature = "vision")]
 #[test]
 fn a_composite_runs_step_by_step_looking_again_after_each_step() {
+    use mimesis::imitation::LookError;
     use mimesis::world::sim::eyes::SimEyes;
     let kb = kb_with_task("bins", BIN_RULES);
     let im = imitator(kb.path());
@@ -148,14 +150,16 @@ fn a_composite_runs_step_by_step_looking_again_after_each_step() {
         };
         let mut arm = SimArm::new(robot.clone(), robot.home(), scene.clone());
         let mut eyes = SimEyes::new(scene.zones.clone(), seed).unwrap();
-        let o = im.execute_steps(&plan, &mut arm, |a: &SimArm| eyes.look(a.scene()));
-        if !o.goal_holds {
-            failures.push(format!("seed {seed}: {:?}", o.explanation));
+        let o = im.execute_steps(&plan, &mut arm, |a: &SimArm| {
+            eyes.look(a.scene()).map_err(LookError::new)
+        });
+        if !o.goal_holds() {
+            failures.push(format!("seed {seed}: {:?}", o.message()));
             continue;
         }
         assert_eq!(o.subtasks.len(), 2);
         assert!(!o.subtasks[0].replanned && o.subtasks[1].replanned);
-        assert!(o.subtasks.iter().all(|s| s.executed && s.goal_holds));
+        assert!(o.subtasks.iter().all(|s| s.executed() && s.goal_holds()));
         // The truth agrees with what was seen: A inside the bin, B beside A.
         let (a, b) = (&plan.binding[0].1, &plan.binding[1].1);
         let truth = arm.scene();

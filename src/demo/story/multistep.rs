@@ -232,7 +232,7 @@ pub(super) fn run(
     trajectory_png_with_steps(&learned.observation, &spans, &png)?;
 
     // Imitation, step by step, in new scenes.
-    let im = crate::imitation::execute::Imitator::load(rules, kb)?;
+    let im = crate::imitation::Imitator::load(rules, kb)?;
     let spec = task(world_task)?;
     let mut runs = Vec::new();
     let mut step_rows = Vec::new();
@@ -252,24 +252,18 @@ pub(super) fn run(
             stills = st;
         }
         let steps: Vec<(String, bool)> =
-            o.subtasks.iter().map(|s| (s.call.clone(), s.goal_holds)).collect();
+            o.subtasks().iter().map(|s| (s.call.clone(), s.goal_holds())).collect();
         let held = steps.iter().filter(|(_, ok)| *ok).count();
-        let why = o
-            .explanation
-            .as_ref()
-            .and_then(|e| e.get("message"))
-            .and_then(|m| m.as_str())
-            .map(|m| format!(" — {m}"))
-            .unwrap_or_default();
+        let why = o.message().map(|m| format!(" — {m}")).unwrap_or_default();
         println!(
             "5.{} new scene (seed {seed}, {} objects), step by step, looking after each: {held}/{} \
              steps' goals hold{}",
             i + 1,
             g.scene.objects.len(),
             learned.task.steps.len(),
-            if o.goal_holds { String::new() } else { why }
+            if o.goal_holds() { String::new() } else { why }
         );
-        for s in &o.subtasks {
+        for s in o.subtasks() {
             let target = s
                 .steps
                 .iter()
@@ -286,14 +280,14 @@ pub(super) fn run(
                 s.call.clone(),
                 target,
                 if s.replanned { "yes".into() } else { "no".into() },
-                s.goal_holds.to_string(),
+                s.goal_holds().to_string(),
             ]);
         }
         runs.push(CompositeRun {
             seed,
             objects: g.scene.objects.len(),
             steps,
-            goal_holds: o.goal_holds,
+            goal_holds: o.goal_holds(),
         });
     }
 
@@ -321,16 +315,9 @@ pub(super) fn run(
         scene.save(&rdir.join("scene.json")).map_err(io(&rdir))?;
         let run = crate::world::sim::imitate_in_sim(&im, LEARNED_COMPOSITE, &scene, &rdir, false)
             .map_err(DemoError::Run)?;
-        let failed = run.cannot.as_ref().and_then(|c| c.failed_step.as_deref());
-        let message = run
-            .outcome
-            .explanation
-            .as_ref()
-            .and_then(|e| e.get("message"))
-            .and_then(|m| m.as_str())
-            .unwrap_or("it was done")
-            .to_string();
-        let nothing_moved = !run.outcome.can_do && !run.outcome.executed && run.plan.is_none();
+        let failed = run.outcome.cannot_reason().and_then(|c| c.failed_step());
+        let message = run.outcome.message().unwrap_or_else(|| "it was done".to_string());
+        let nothing_moved = !run.outcome.can_do() && !run.outcome.executed() && run.plan.is_none();
         println!(
             "5.{} a scene where {object} ({what}) already lies in {zone} (seed {seed}): {message}",
             opts.composite_scenes + 1
@@ -350,7 +337,7 @@ pub(super) fn run(
             seed,
             message,
             failed_step: failed.map(|f| f.index),
-            literal: failed.and_then(|f| f.literal.clone()),
+            literal: failed.and_then(|f| f.literal().map(String::from)),
             nothing_moved,
         });
     }

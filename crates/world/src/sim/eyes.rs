@@ -5,7 +5,18 @@
 use crate::render::{Actor, Renderer};
 use crate::{Camera, Difficulty, WorldError};
 use mimesis_core::scene::{Calibration, Scene, Zone};
-use mimesis_perception::perceive_scene_mat;
+use mimesis_perception::{perceive_scene_mat, PerceptionError};
+
+/// Why the eyes could not see the table.
+#[derive(Debug, thiserror::Error)]
+pub enum EyesError {
+    /// The world could not render the camera's view.
+    #[error("rendering the camera's view: {0}")]
+    Render(WorldError),
+    /// Perception failed on the rendered image.
+    #[error("perceiving the camera's view: {0}")]
+    Perceive(PerceptionError),
+}
 
 /// Renders the world camera's view of a scene and perceives it.
 pub struct SimEyes {
@@ -32,14 +43,14 @@ impl SimEyes {
     /// zones taped (the arm withdrawn out of view, as it is after a pick-and-place) and
     /// perceived from the image; objects get perception's `ps` ids, zones come from the
     /// calibration.
-    pub fn look(&mut self, truth: &Scene) -> Result<Scene, String> {
+    pub fn look(&mut self, truth: &Scene) -> Result<Scene, EyesError> {
         let img = self
             .renderer
             .render(self.frame, &truth.objects, &Actor::None)
-            .map_err(|e| format!("rendering the camera's view: {e}"))?;
+            .map_err(EyesError::Render)?;
         self.frame += 1;
-        let (seen, warnings) = perceive_scene_mat(&img, &self.calibration)
-            .map_err(|e| format!("perceiving the camera's view: {e}"))?;
+        let (seen, warnings) =
+            perceive_scene_mat(&img, &self.calibration).map_err(EyesError::Perceive)?;
         let n = self.frame;
         self.warnings.extend(warnings.into_iter().map(|w| format!("look {n}: {w}")));
         Ok(seen)

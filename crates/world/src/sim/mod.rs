@@ -12,10 +12,7 @@ use std::path::{Path, PathBuf};
 
 use mimesis_core::kb::KbError;
 use mimesis_core::scene::Scene;
-use mimesis_imitation::execute::{
-    cannot_outcome, Cannot, Decision, ImitationPlan, Imitator, Outcome,
-};
-use mimesis_imitation::ImitationError;
+use mimesis_imitation::{Decision, ImitationError, ImitationPlan, Imitator, Outcome};
 
 use crate::arm::SimArm;
 use crate::WorldError;
@@ -64,8 +61,6 @@ pub struct ImitateRun {
     pub outcome: Outcome,
     /// The checked plan, when one passed (trajectory, targets, generated motions).
     pub plan: Option<Box<ImitationPlan>>,
-    /// Why not, when it cannot.
-    pub cannot: Option<Cannot>,
     /// The files written.
     pub files: ImitateFiles,
 }
@@ -77,7 +72,7 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
 /// Imitates `task` in `scene` on a simulated arm starting at the robot's home configuration,
 /// writing into `out` (created): `trajectory.json`, `imitation.avi` (when `video` and the
 /// `vision` feature), `plan.json`, `outcome.json` — each complete or absent. "Cannot" is a
-/// result (`outcome.can_do == false`, only `outcome.json` written); bad input is an error.
+/// result ([`Outcome::Cannot`], only `outcome.json` written); bad input is an error.
 /// This is what `mimesis demo` calls for every scene.
 pub fn imitate_in_sim(
     im: &Imitator,
@@ -93,57 +88,59 @@ pub fn imitate_in_sim(
     let mut files = ImitateFiles { outcome: out.join("outcome.json"), ..Default::default() };
     match decision {
         Decision::Cannot(c) => {
-            let outcome = cannot_outcome(&c, scene);
+            let outcome = Outcome::cannot(c, scene.clone());
             mimesis_core::kb::save_json(&files.outcome, &outcome)?;
-            Ok(ImitateRun { outcome, plan: None, cannot: Some(c), files })
+            Ok(ImitateRun { outcome, plan: None, files })
         }
         Decision::Ready(plan) => {
             let mut arm = SimArm::new(robot, home, scene.clone());
-            let mut outcome = if plan.calls.is_empty() {
+            let mut run = if plan.calls.is_empty() {
                 im.execute(&plan, &mut arm, |a: &SimArm| Ok(a.scene().clone()))
             } else {
                 // A composite goes step by step, looking again after each step.
                 #[cfg(feature = "vision")]
                 {
                     let mut eyes = eyes::SimEyes::new(scene.zones.clone(), 1)?;
-                    let mut o =
-                        im.execute_steps(&plan, &mut arm, |a: &SimArm| eyes.look(a.scene()));
-                    o.warnings.extend(eyes.warnings);
-                    o
+                    let mut r = im.execute_steps(&plan, &mut arm, |a: &SimArm| {
+                        eyes.look(a.scene()).map_err(mimesis_imitation::LookError::new)
+                    });
+                    r.warnings.extend(eyes.warnings);
+                    r
                 }
                 #[cfg(not(feature = "vision"))]
                 {
-                    let mut o =
+                    let mut r =
                         im.execute_steps(&plan, &mut arm, |a: &SimArm| Ok(a.scene().clone()));
-                    o.warnings.push(
+                    r.warnings.push(
                         "built without the vision feature: each step was judged on the simulated \
                          arm's scene, not on a perceived image"
                             .into(),
                     );
-                    o
+                    r
                 }
             };
             let traj = out.join("trajectory.json");
             // What the arm ran: a composite's steps as replanned after each look.
-            outcome.executed_trajectory.as_ref().unwrap_or(&plan.trajectory).save(&traj)?;
-            outcome.trajectory = Some(traj.display().to_string());
+            run.executed_trajectory.as_ref().unwrap_or(&plan.trajectory).save(&traj)?;
+            run.trajectory = Some(traj.display().to_string());
             files.trajectory = Some(traj);
             let plan_file = out.join("plan.json");
             mimesis_core::kb::save_json(&plan_file, &*plan)?;
             files.plan = Some(plan_file);
-            if video && outcome.executed {
+            if video && run.executed() {
                 #[cfg(feature = "vision")]
                 {
                     let v = out.join("imitation.avi");
                     files.stills = video::write(&v, &out.join("stills"), scene, &arm)?;
-                    outcome.video = Some(v.display().to_string());
+                    run.video = Some(v.display().to_string());
                     files.video = Some(v);
                 }
                 #[cfg(not(feature = "vision"))]
-                outcome.warnings.push("built without the vision feature: no video".into());
+                run.warnings.push("built without the vision feature: no video".into());
             }
+            let outcome = Outcome::Ran(Box::new(run));
             mimesis_core::kb::save_json(&files.outcome, &outcome)?;
-            Ok(ImitateRun { outcome, plan: Some(plan), cannot: None, files })
+            Ok(ImitateRun { outcome, plan: Some(plan), files })
         }
     }
 }
