@@ -59,11 +59,11 @@ pub fn run(a: LearnArgs) -> CliResult {
             .map(|(i, st)| {
                 let seen = learned.observed.get(i);
                 let (reference, zone) = match &st.placement {
-                    crate::imitation::Placement::Relative { reference, .. } => {
+                    crate::imitation::Destination::Relative { reference, .. } => {
                         (Some(role(*reference)), None)
                     }
-                    crate::imitation::Placement::Zone { zone } => (None, Some(zone.clone())),
-                    crate::imitation::Placement::Absolute { .. } => (None, None),
+                    crate::imitation::Destination::Zone { zone } => (None, Some(zone.clone())),
+                    crate::imitation::Destination::Absolute { .. } => (None, None),
                 };
                 serde_json::json!({
                     "task": if t.is_composite() { t.step_name(i) } else { t.name.clone() },

@@ -17,9 +17,9 @@ pub use mimesis_perception::KeyframeObjects;
 /// same 5 cm as the logic's `near/2`.
 pub const NEAR_GAP: f64 = 0.05;
 
-/// One step found in a demonstration.
+/// One pick-and-place found in a demonstration, with where it put its object.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ObservedStep {
+pub struct ObservedPickPlace {
     /// Id of the object moved.
     pub object: String,
     /// First key-frame at which the object is seen at its new place.
@@ -39,7 +39,7 @@ pub struct ObservedStep {
 
 /// Reads the steps of a demonstration from the objects at its key-frames (no hand, no
 /// zones): see [`observed_steps`].
-pub fn steps_from_keyframes(kfs: &[KeyframeObjects]) -> Result<Vec<ObservedStep>, LearnError> {
+pub fn steps_from_keyframes(kfs: &[KeyframeObjects]) -> Result<Vec<ObservedPickPlace>, LearnError> {
     observed_steps(kfs, &[], &[])
 }
 
@@ -51,7 +51,7 @@ pub fn observed_steps(
     kfs: &[KeyframeObjects],
     hand: &[HandSample],
     zones: &[Zone],
-) -> Result<Vec<ObservedStep>, LearnError> {
+) -> Result<Vec<ObservedPickPlace>, LearnError> {
     let segments = segment(kfs, hand)?;
     Ok(segments
         .into_iter()
@@ -70,7 +70,7 @@ pub fn observed_steps(
                 .filter(|(g, _)| *g < NEAR_GAP)
                 .min_by(|a, b| a.0.total_cmp(&b.0))
                 .map(|(_, r)| (r.id.clone(), relative_offset(&s.final_object, r)));
-            ObservedStep {
+            ObservedPickPlace {
                 object: s.object,
                 moved_at: s.to,
                 final_object: s.final_object,
@@ -164,12 +164,12 @@ pub trait ConceptNamer {
 /// to B).
 pub fn describe(
     name: &str,
-    steps: &[ObservedStep],
+    steps: &[ObservedPickPlace],
     initial: &[SceneObject],
     namer: &dyn ConceptNamer,
     provenance: &str,
 ) -> super::LearnedTask {
-    use super::task::{Placement, Role, Step};
+    use super::task::{Destination, LearnedRole, PickPlace};
     let mut ids: Vec<String> = Vec::new();
     let role_of = |id: &str, ids: &mut Vec<String>| match ids.iter().position(|x| x == id) {
         Some(i) => i,
@@ -188,20 +188,20 @@ pub fn describe(
         }
         let object = role_of(&s.object, &mut ids);
         let placement = match (&s.zone, &s.reference) {
-            (Some(zone), _) => Placement::Zone { zone: zone.clone() },
-            (None, Some((r, off))) => Placement::Relative {
+            (Some(zone), _) => Destination::Zone { zone: zone.clone() },
+            (None, Some((r, off))) => Destination::Relative {
                 reference: role_of(r, &mut ids),
                 dx: off[0],
                 dy: off[1],
                 dtheta: off[2],
             },
-            (None, None) => Placement::Absolute {
+            (None, None) => Destination::Absolute {
                 x: s.final_object.pose.x,
                 y: s.final_object.pose.y,
                 theta: s.final_object.pose.theta,
             },
         };
-        out_steps.push(Step { object, placement });
+        out_steps.push(PickPlace { object, placement });
     }
     let simple = steps.len() == 1 && ids.len() <= 2;
     let roles = ids
@@ -223,7 +223,7 @@ pub fn describe(
                 .find(|o| o.id == *id)
                 .map(|o| namer.concepts_of(o))
                 .unwrap_or_default();
-            Role { var, concepts, learned_from: id.clone() }
+            LearnedRole { var, concepts, learned_from: id.clone() }
         })
         .collect();
     super::LearnedTask {
@@ -262,7 +262,7 @@ mod describe_tests {
         let b = obj("ps2", 0.0, 0.6);
         let c = obj("ps3", 55.0, 0.9);
         let steps = vec![
-            ObservedStep {
+            ObservedPickPlace {
                 object: "ps1".into(),
                 moved_at: 10,
                 final_object: a.clone(),
@@ -271,7 +271,7 @@ mod describe_tests {
                 from: 0,
                 to: 10,
             },
-            ObservedStep {
+            ObservedPickPlace {
                 object: "ps3".into(),
                 moved_at: 50,
                 final_object: c.clone(),
@@ -287,7 +287,7 @@ mod describe_tests {
         let from: Vec<&str> = t.roles.iter().map(|r| r.learned_from.as_str()).collect();
         assert_eq!(from, ["ps2", "ps1", "ps3"]);
         assert_eq!(t.steps[1].object, 2);
-        assert!(matches!(t.steps[1].placement, crate::Placement::Relative { reference: 1, .. }));
+        assert!(matches!(t.steps[1].placement, crate::Destination::Relative { reference: 1, .. }));
         let dsl = t.to_dsl();
         assert!(dsl.contains("task line_up_step1(B, A) :-"), "{dsl}");
         assert!(dsl.contains("task line_up_step2(C, B) :-"), "{dsl}");

@@ -32,4 +32,4 @@ pub use imitator::{ImitationError, ImitationParams, Imitator};
 pub use outcome::{Outcome, Run};
 pub use reason::{Cannot, LookError, Reason};
 pub use search::{Decision, ImitationPlan};
-pub use task::{LearnedTask, Placement, Role, Step, TaskError, TaskStore};
+pub use task::{Destination, LearnedRole, LearnedTask, PickPlace, TaskError, TaskStore};

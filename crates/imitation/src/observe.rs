@@ -123,7 +123,7 @@ pub struct Learned {
     /// The table's zones the placements were judged against.
     pub zones: Vec<Zone>,
     /// The steps the demonstration was segmented into (ids of the observation).
-    pub observed: Vec<super::learn::ObservedStep>,
+    pub observed: Vec<super::learn::ObservedPickPlace>,
     /// Whether a task of that name existed and was widened to cover this demonstration too.
     pub widened: bool,
 }

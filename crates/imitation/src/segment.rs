@@ -39,9 +39,10 @@ pub enum LearnError {
     NothingMoved,
 }
 
-/// One simple task of a demonstration.
+/// One simple task of a demonstration: a pick-and-place as the key-frames show it (not the
+/// motor's Cartesian `Segment`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Segment {
+pub struct DemoSegment {
     /// Id of the object carried.
     pub object: String,
     /// Key-frame of the rest before the step's reach.
@@ -110,7 +111,10 @@ fn hand_came_near(
 
 /// The steps of a demonstration, in the order they were done (see the module docs). Key-frames
 /// without objects are ignored; `hand` may be empty.
-pub fn segment(kfs: &[KeyframeObjects], hand: &[HandSample]) -> Result<Vec<Segment>, LearnError> {
+pub fn segment(
+    kfs: &[KeyframeObjects],
+    hand: &[HandSample],
+) -> Result<Vec<DemoSegment>, LearnError> {
     let kfs: Vec<&KeyframeObjects> = kfs.iter().filter(|k| !k.objects.is_empty()).collect();
     if kfs.len() < 2 {
         return Err(LearnError::TooFewKeyframes(kfs.len()));
@@ -169,7 +173,7 @@ pub fn segment(kfs: &[KeyframeObjects], hand: &[HandSample]) -> Result<Vec<Segme
     let mut out = Vec::with_capacity(events.len());
     let mut prev_to = 0usize;
     for e in events {
-        out.push(Segment {
+        out.push(DemoSegment {
             object: e.object.clone(),
             from: kfs[prev_to.min(e.a)].frame,
             to: kfs[e.b].frame,

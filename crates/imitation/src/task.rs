@@ -2,10 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
-/// A role of a task: a variable of the task and the concepts its object fell in when the
-/// task was demonstrated (e.g. `Obj`: yellow ∧ rectangle).
+/// A role of a learned task: a variable of the task and the concepts its object fell in when
+/// the task was demonstrated (e.g. `Obj`: yellow ∧ rectangle).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Role {
+pub struct LearnedRole {
     /// The task's variable name (capitalised, e.g. `Obj`).
     pub var: String,
     /// `(domain, concept)` pairs the object must fall in, e.g. `("color", "yellow")`.
@@ -14,9 +14,10 @@ pub struct Role {
     pub learned_from: String,
 }
 
-/// Where a step puts its object.
+/// Where a pick-and-place puts its object (a learned task's destination; not the motor's
+/// FK-predicted `Placement`).
 #[derive(Debug, Clone, PartialEq)]
-pub enum Placement {
+pub enum Destination {
     /// Next to the object of another role: offset `(dx, dy)` metres in the reference
     /// object's frame and `dtheta` radians relative to its orientation.
     Relative {
@@ -45,13 +46,13 @@ pub enum Placement {
     },
 }
 
-/// One pick-and-place step: reach, grasp, transfer, release.
+/// One pick-and-place of a learned task: reach, grasp, transfer, release.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Step {
+pub struct PickPlace {
     /// Index of the role whose object is moved.
     pub object: usize,
     /// Where it goes.
-    pub placement: Placement,
+    pub placement: Destination,
 }
 
 /// A task learned from a demonstration.
@@ -60,9 +61,9 @@ pub struct LearnedTask {
     /// The task's name, a plain identifier.
     pub name: String,
     /// Its roles (the task's variables, in order).
-    pub roles: Vec<Role>,
-    /// Its steps, in order.
-    pub steps: Vec<Step>,
+    pub roles: Vec<LearnedRole>,
+    /// Its pick-and-places, in order (a composite calls one sub-task per pick-and-place).
+    pub steps: Vec<PickPlace>,
     /// Where it was learned from, written as a comment.
     pub provenance: String,
 }
@@ -116,12 +117,12 @@ fn num(v: f64) -> String {
     }
 }
 
-impl Step {
+impl PickPlace {
     /// The roles a step involves: the object moved, then the reference of a relative
     /// placement.
     pub fn roles(&self) -> Vec<usize> {
         match &self.placement {
-            Placement::Relative { reference, .. } => vec![self.object, *reference],
+            Destination::Relative { reference, .. } => vec![self.object, *reference],
             _ => vec![self.object],
         }
     }
@@ -130,17 +131,17 @@ impl Step {
     pub fn actions(&self, vars: &[&str]) -> Vec<String> {
         let o = vars[self.object];
         let transfer = match &self.placement {
-            Placement::Relative { reference, dx, dy, dtheta } => format!(
+            Destination::Relative { reference, dx, dy, dtheta } => format!(
                 "transfer_relative({o}, {}, {}, {}, {})",
                 vars[*reference],
                 num(*dx),
                 num(*dy),
                 num(*dtheta)
             ),
-            Placement::Absolute { x, y, theta } => {
+            Destination::Absolute { x, y, theta } => {
                 format!("transfer_absolute({o}, {}, {}, {})", num(*x), num(*y), num(*theta))
             }
-            Placement::Zone { zone } => format!("transfer_zone({o}, {zone})"),
+            Destination::Zone { zone } => format!("transfer_zone({o}, {zone})"),
         };
         vec![format!("reach({o})"), format!("grasp({o})"), transfer, format!("release({o})")]
     }
@@ -217,7 +218,7 @@ impl LearnedTask {
             let mut body = self.body_of(&all);
             let mut plan = Vec::new();
             for s in &self.steps {
-                if let Placement::Zone { zone } = &s.placement {
+                if let Destination::Zone { zone } = &s.placement {
                     body.push(format!("not in_zone({}, {zone})", vars[s.object]));
                 }
                 plan.extend(s.actions(&vars));
@@ -231,7 +232,7 @@ impl LearnedTask {
             let args: Vec<&str> = roles.iter().map(|&r| vars[r]).collect();
             let head = format!("{}({})", self.step_name(i), args.join(", "));
             let mut body = self.body_of(&roles);
-            if let Placement::Zone { zone } = &s.placement {
+            if let Destination::Zone { zone } = &s.placement {
                 body.push(format!("not in_zone({}, {zone})", vars[s.object]));
             }
             out.push_str(&format!("% step {} of {}\n", i + 1, self.steps.len()));
@@ -338,7 +339,7 @@ mod tests {
         LearnedTask {
             name: "place_next_to".into(),
             roles: vec![
-                Role {
+                LearnedRole {
                     var: "Obj".into(),
                     concepts: vec![
                         ("color".into(), "yellow".into()),
@@ -346,7 +347,7 @@ mod tests {
                     ],
                     learned_from: "ps1".into(),
                 },
-                Role {
+                LearnedRole {
                     var: "Ref".into(),
                     concepts: vec![
                         ("color".into(), "red".into()),
@@ -355,9 +356,9 @@ mod tests {
                     learned_from: "ps2".into(),
                 },
             ],
-            steps: vec![Step {
+            steps: vec![PickPlace {
                 object: 0,
-                placement: Placement::Relative { reference: 1, dx: 0.0, dy: 0.085, dtheta: -0.0 },
+                placement: Destination::Relative { reference: 1, dx: 0.0, dy: 0.085, dtheta: -0.0 },
             }],
             provenance: "demo/".into(),
         }

@@ -9,7 +9,7 @@
 //! colour domain. The plan keeps the first demonstration's placement. Two demonstrations whose
 //! structure differs (other steps, other references) are not the same task and are refused.
 
-use super::task::{LearnedTask, Placement, Role, Step};
+use super::task::{Destination, LearnedRole, LearnedTask, PickPlace};
 use mimesis_logic::ast::{Item, Literal, Term};
 
 /// Why a learned task's text could not be read back, or two demonstrations not merged.
@@ -73,9 +73,9 @@ pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> 
         head.args.iter().map(|t| var(t).map(String::from)).collect::<Option<_>>().ok_or_else(
             || WidenError::NotLearned(format!("task {name} has a non-variable parameter")),
         )?;
-    let mut roles: Vec<Role> = vars
+    let mut roles: Vec<LearnedRole> = vars
         .iter()
-        .map(|v| Role { var: v.clone(), concepts: Vec::new(), learned_from: String::new() })
+        .map(|v| LearnedRole { var: v.clone(), concepts: Vec::new(), learned_from: String::new() })
         .collect();
     for lit in body {
         if let Literal::Pos(a) = lit {
@@ -140,7 +140,7 @@ fn primitive_steps(
     name: &str,
     plan: &[mimesis_logic::ast::Atom],
     role: &dyn Fn(&Term) -> Option<usize>,
-) -> Result<Vec<Step>, WidenError> {
+) -> Result<Vec<PickPlace>, WidenError> {
     let mut steps = Vec::new();
     for a in plan {
         let bad = || {
@@ -155,9 +155,9 @@ fn primitive_steps(
                 let r = role(&a.args[1]).ok_or_else(bad)?;
                 let n: Vec<f64> =
                     a.args[2..].iter().map(num).collect::<Option<_>>().ok_or_else(bad)?;
-                steps.push(Step {
+                steps.push(PickPlace {
                     object: o,
-                    placement: Placement::Relative {
+                    placement: Destination::Relative {
                         reference: r,
                         dx: n[0],
                         dy: n[1],
@@ -169,15 +169,18 @@ fn primitive_steps(
                 let o = role(&a.args[0]).ok_or_else(bad)?;
                 let n: Vec<f64> =
                     a.args[1..].iter().map(num).collect::<Option<_>>().ok_or_else(bad)?;
-                steps.push(Step {
+                steps.push(PickPlace {
                     object: o,
-                    placement: Placement::Absolute { x: n[0], y: n[1], theta: n[2] },
+                    placement: Destination::Absolute { x: n[0], y: n[1], theta: n[2] },
                 });
             }
             "transfer_zone" if a.args.len() == 2 => {
                 let o = role(&a.args[0]).ok_or_else(bad)?;
                 let Term::Sym(zone, _) = &a.args[1] else { return Err(bad()) };
-                steps.push(Step { object: o, placement: Placement::Zone { zone: zone.clone() } });
+                steps.push(PickPlace {
+                    object: o,
+                    placement: Destination::Zone { zone: zone.clone() },
+                });
             }
             "reach" | "grasp" | "release" => {}
             _ => return Err(bad()),
@@ -194,10 +197,10 @@ fn same_structure(a: &LearnedTask, b: &LearnedTask) -> Result<(), String> {
         return Err(format!("{} steps before, {} now", a.steps.len(), b.steps.len()));
     }
     for (i, (x, y)) in a.steps.iter().zip(&b.steps).enumerate() {
-        let kind = |p: &Placement| match p {
-            Placement::Relative { reference, .. } => format!("next to role {reference}"),
-            Placement::Zone { zone } => format!("into {zone}"),
-            Placement::Absolute { .. } => "at a pose".to_string(),
+        let kind = |p: &Destination| match p {
+            Destination::Relative { reference, .. } => format!("next to role {reference}"),
+            Destination::Zone { zone } => format!("into {zone}"),
+            Destination::Absolute { .. } => "at a pose".to_string(),
         };
         if x.object != y.object || kind(&x.placement) != kind(&y.placement) {
             return Err(format!("step {} moves or places differently", i + 1));
@@ -215,7 +218,7 @@ pub fn widen(old: &LearnedTask, new: &LearnedTask) -> Result<LearnedTask, WidenE
         .roles
         .iter()
         .zip(&new.roles)
-        .map(|(a, b)| Role {
+        .map(|(a, b)| LearnedRole {
             var: a.var.clone(),
             concepts: a.concepts.iter().filter(|c| b.concepts.contains(c)).cloned().collect(),
             learned_from: [a.learned_from.as_str(), b.learned_from.as_str()]
@@ -242,7 +245,7 @@ mod tests {
         LearnedTask {
             name: "put".into(),
             roles: vec![
-                Role {
+                LearnedRole {
                     var: "Obj".into(),
                     concepts: vec![
                         ("color".into(), "yellow".into()),
@@ -250,7 +253,7 @@ mod tests {
                     ],
                     learned_from: "ps1".into(),
                 },
-                Role {
+                LearnedRole {
                     var: "Ref".into(),
                     concepts: vec![
                         ("color".into(), ref_color.into()),
@@ -259,9 +262,9 @@ mod tests {
                     learned_from: "ps2".into(),
                 },
             ],
-            steps: vec![Step {
+            steps: vec![PickPlace {
                 object: 0,
-                placement: Placement::Relative { reference: 1, dx: 0.0, dy: 0.09, dtheta: -1.5 },
+                placement: Destination::Relative { reference: 1, dx: 0.0, dy: 0.09, dtheta: -1.5 },
             }],
             provenance: "demo-a".into(),
         }
@@ -286,12 +289,12 @@ mod tests {
         assert_eq!(w.roles[0].concepts.len(), 2);
         assert!(w.to_dsl().contains("rectangle(Ref)") && !w.to_dsl().contains("red(Ref)"));
         let mut other = task("orange");
-        other.steps[0].placement = Placement::Absolute { x: 0.5, y: 0.4, theta: 0.0 };
+        other.steps[0].placement = Destination::Absolute { x: 0.5, y: 0.4, theta: 0.0 };
         assert!(matches!(widen(&task("red"), &other), Err(WidenError::Different { .. })));
     }
 
-    fn role(var: &str, color: &str, shape: &str, from: &str) -> Role {
-        Role {
+    fn role(var: &str, color: &str, shape: &str, from: &str) -> LearnedRole {
+        LearnedRole {
             var: var.into(),
             concepts: vec![("color".into(), color.into()), ("shape".into(), shape.into())],
             learned_from: from.into(),
@@ -308,15 +311,25 @@ mod tests {
                 role("C", "blue", "circle", "ps3"),
             ],
             steps: vec![
-                Step {
+                PickPlace {
                     object: 1,
-                    placement: Placement::Relative { reference: 0, dx: 0.09, dy: 0.0, dtheta: 0.0 },
+                    placement: Destination::Relative {
+                        reference: 0,
+                        dx: 0.09,
+                        dy: 0.0,
+                        dtheta: 0.0,
+                    },
                 },
-                Step {
+                PickPlace {
                     object: 2,
-                    placement: Placement::Relative { reference: 1, dx: 0.09, dy: 0.0, dtheta: 0.0 },
+                    placement: Destination::Relative {
+                        reference: 1,
+                        dx: 0.09,
+                        dy: 0.0,
+                        dtheta: 0.0,
+                    },
                 },
-                Step { object: 0, placement: Placement::Zone { zone: "red_bin".into() } },
+                PickPlace { object: 0, placement: Destination::Zone { zone: "red_bin".into() } },
             ],
             provenance: "demo-a".into(),
         }
@@ -352,7 +365,7 @@ mod tests {
             .unwrap_or_else(|d| panic!("{d}\n{wt}"));
         // Other steps: not the same task.
         let mut other = composite("circle");
-        other.steps[2].placement = Placement::Zone { zone: "blue_bin".into() };
+        other.steps[2].placement = Destination::Zone { zone: "blue_bin".into() };
         assert!(matches!(widen(&back, &other), Err(WidenError::Different { .. })));
         other.steps.pop();
         assert!(matches!(widen(&back, &other), Err(WidenError::Different { .. })));

@@ -8,9 +8,9 @@ use std::path::Path;
 
 use super::{imitate_in, io, spinner, DemoError, DemoOptions};
 use crate::concepts::Knowledge;
-use crate::imitation::learn::ObservedStep;
+use crate::imitation::learn::ObservedPickPlace;
 use crate::imitation::observe::{learn_demo_with, Learned};
-use crate::imitation::task::{LearnedTask, Placement};
+use crate::imitation::task::{Destination, LearnedTask};
 use crate::perception::plot::{trajectory_png_with_steps, StepSpan};
 use crate::report::Section;
 use crate::scene::{Pose, Scene};
@@ -68,7 +68,7 @@ pub struct MultiStepSummary {
 }
 
 /// A step as text: `ps3 → red_bin`, `ps2 → next to ps1`, `ps1 → (0.52, 0.40)`.
-fn step_text(s: &ObservedStep) -> String {
+fn step_text(s: &ObservedPickPlace) -> String {
     let to = match (&s.zone, &s.reference) {
         (Some(z), _) => z.clone(),
         (None, Some((r, _))) => format!("next to {r}"),
@@ -131,7 +131,7 @@ fn scene_with_a_step_done(
 ) -> Result<Option<(u64, Scene, usize, String)>, DemoError> {
     let Some((si, zone)) =
         learned.steps.iter().enumerate().skip(1).rev().find_map(|(i, s)| match &s.placement {
-            Placement::Zone { zone } => Some((i, zone.clone())),
+            Destination::Zone { zone } => Some((i, zone.clone())),
             _ => None,
         })
     else {
@@ -307,7 +307,7 @@ pub(super) fn run(
             .collect::<Vec<_>>()
             .join(" ∧ ");
         let zone = match &learned.task.steps[step - 1].placement {
-            Placement::Zone { zone } => zone.clone(),
+            Destination::Zone { zone } => zone.clone(),
             _ => String::new(),
         };
         let rdir = dir.join("step-already-done");
