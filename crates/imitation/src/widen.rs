@@ -10,7 +10,7 @@
 //! structure differs (other steps, other references) are not the same task and are refused.
 
 use super::task::{Destination, LearnedRole, LearnedTask, PickPlace};
-use mimesis_logic::ast::{Item, Literal, Term};
+use mimesis_logic::ast::{Atom, Item, Literal, Term};
 
 /// Why a learned task's text could not be read back, or two demonstrations not merged.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -24,7 +24,34 @@ pub enum WidenError {
         /// The task.
         name: String,
         /// What differs.
-        reason: String,
+        reason: Difference,
+    },
+}
+
+/// How two demonstrations of a task differ in structure.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum Difference {
+    /// Another number of roles.
+    #[error("{before} roles before, {now} now")]
+    Roles {
+        /// The learned task's.
+        before: usize,
+        /// The new demonstration's.
+        now: usize,
+    },
+    /// Another number of pick-and-places.
+    #[error("{before} steps before, {now} now")]
+    Steps {
+        /// The learned task's.
+        before: usize,
+        /// The new demonstration's.
+        now: usize,
+    },
+    /// A pick-and-place moves another role, or puts it elsewhere in kind.
+    #[error("step {} moves or places differently", index + 1)]
+    Step {
+        /// The pick-and-place, from 0.
+        index: usize,
     },
 }
 
@@ -52,16 +79,7 @@ pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> 
             diags.len()
         )));
     }
-    let mut domain_of: Vec<(String, String)> = Vec::new();
-    for it in &items {
-        if let Item::Anchored { preds, domain, .. } = it {
-            for (p, arity, _) in preds {
-                if *arity == 1 {
-                    domain_of.push((p.clone(), domain.clone()));
-                }
-            }
-        }
-    }
+    let domain_of = anchored_unary(&items);
     let (head, body, plan) = items
         .iter()
         .find_map(|it| match it {
@@ -73,6 +91,35 @@ pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> 
         head.args.iter().map(|t| var(t).map(String::from)).collect::<Option<_>>().ok_or_else(
             || WidenError::NotLearned(format!("task {name} has a non-variable parameter")),
         )?;
+    let roles = roles_of(&vars, body, &domain_of);
+    let steps = learned_steps(name, plan, &items, &vars)?;
+    let provenance = text
+        .lines()
+        .next()
+        .and_then(|l| l.split_once(" from "))
+        .map(|(_, p)| p.trim().to_string())
+        .unwrap_or_default();
+    Ok(LearnedTask { name: name.to_string(), roles, steps, provenance })
+}
+
+/// The anchored unary predicates the items declare, with their domains.
+fn anchored_unary(items: &[Item]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for it in items {
+        if let Item::Anchored { preds, domain, .. } = it {
+            for (p, arity, _) in preds {
+                if *arity == 1 {
+                    out.push((p.clone(), domain.clone()));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The roles of the task variables `vars`: the anchored unary concepts (`domain_of`) its
+/// precondition `body` asks of each.
+fn roles_of(vars: &[String], body: &[Literal], domain_of: &[(String, String)]) -> Vec<LearnedRole> {
     let mut roles: Vec<LearnedRole> = vars
         .iter()
         .map(|v| LearnedRole { var: v.clone(), concepts: Vec::new(), learned_from: String::new() })
@@ -88,8 +135,20 @@ pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> 
             }
         }
     }
+    roles
+}
+
+/// The pick-and-places of task `name`'s plan, its roles the variables `vars`: a composite's
+/// plan calls its step tasks (same file, among `items`), read with the step's parameters
+/// mapped onto the composite's variables through the call.
+fn learned_steps(
+    name: &str,
+    plan: &[Atom],
+    items: &[Item],
+    vars: &[String],
+) -> Result<Vec<PickPlace>, WidenError> {
     let role = |t: &Term| var(t).and_then(|v| vars.iter().position(|x| x == v));
-    let tasks: Vec<(&mimesis_logic::ast::Atom, &Vec<mimesis_logic::ast::Atom>)> = items
+    let tasks: Vec<(&Atom, &Vec<Atom>)> = items
         .iter()
         .filter_map(|it| match it {
             Item::Task { head, plan, .. } => Some((head, plan)),
@@ -98,47 +157,38 @@ pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> 
         .collect();
     let mut steps = Vec::new();
     for a in plan {
-        // A composite's plan calls its step tasks (same file): their primitives, with the
-        // step's parameters mapped onto the composite's variables through the call.
-        if let Some((sub_head, sub_plan)) =
+        let Some((sub_head, sub_plan)) =
             tasks.iter().find(|(h, _)| h.name == a.name && h.name != name)
-        {
-            if sub_head.args.len() != a.args.len() {
-                return Err(WidenError::NotLearned(format!(
-                    "{name} calls {} with {} argument(s), it has {}",
-                    a.name,
-                    a.args.len(),
-                    sub_head.args.len()
-                )));
-            }
-            let map: Vec<(String, Option<usize>)> = sub_head
-                .args
-                .iter()
-                .zip(&a.args)
-                .map(|(p, arg)| (var(p).unwrap_or("").to_string(), role(arg)))
-                .collect();
-            let sub_role = |t: &Term| {
-                var(t).and_then(|v| map.iter().find(|(p, _)| p == v).and_then(|(_, r)| *r))
-            };
-            steps.extend(primitive_steps(name, sub_plan, &sub_role)?);
-        } else {
+        else {
             steps.extend(primitive_steps(name, std::slice::from_ref(a), &role)?);
+            continue;
+        };
+        if sub_head.args.len() != a.args.len() {
+            return Err(WidenError::NotLearned(format!(
+                "{name} calls {} with {} argument(s), it has {}",
+                a.name,
+                a.args.len(),
+                sub_head.args.len()
+            )));
         }
+        let map: Vec<(String, Option<usize>)> = sub_head
+            .args
+            .iter()
+            .zip(&a.args)
+            .map(|(p, arg)| (var(p).unwrap_or("").to_string(), role(arg)))
+            .collect();
+        let sub_role =
+            |t: &Term| var(t).and_then(|v| map.iter().find(|(p, _)| p == v).and_then(|(_, r)| *r));
+        steps.extend(primitive_steps(name, sub_plan, &sub_role)?);
     }
-    let provenance = text
-        .lines()
-        .next()
-        .and_then(|l| l.split_once(" from "))
-        .map(|(_, p)| p.trim().to_string())
-        .unwrap_or_default();
-    Ok(LearnedTask { name: name.to_string(), roles, steps, provenance })
+    Ok(steps)
 }
 
 /// The pick-and-place steps of a plan in the learned form (`reach`, `grasp`, one transfer,
 /// `release` per step), roles read through `role`.
 fn primitive_steps(
     name: &str,
-    plan: &[mimesis_logic::ast::Atom],
+    plan: &[Atom],
     role: &dyn Fn(&Term) -> Option<usize>,
 ) -> Result<Vec<PickPlace>, WidenError> {
     let mut steps = Vec::new();
@@ -189,12 +239,12 @@ fn primitive_steps(
     Ok(steps)
 }
 
-fn same_structure(a: &LearnedTask, b: &LearnedTask) -> Result<(), String> {
+fn same_structure(a: &LearnedTask, b: &LearnedTask) -> Result<(), Difference> {
     if a.roles.len() != b.roles.len() {
-        return Err(format!("{} roles before, {} now", a.roles.len(), b.roles.len()));
+        return Err(Difference::Roles { before: a.roles.len(), now: b.roles.len() });
     }
     if a.steps.len() != b.steps.len() {
-        return Err(format!("{} steps before, {} now", a.steps.len(), b.steps.len()));
+        return Err(Difference::Steps { before: a.steps.len(), now: b.steps.len() });
     }
     for (i, (x, y)) in a.steps.iter().zip(&b.steps).enumerate() {
         let kind = |p: &Destination| match p {
@@ -203,7 +253,7 @@ fn same_structure(a: &LearnedTask, b: &LearnedTask) -> Result<(), String> {
             Destination::Absolute { .. } => "at a pose".to_string(),
         };
         if x.object != y.object || kind(&x.placement) != kind(&y.placement) {
-            return Err(format!("step {} moves or places differently", i + 1));
+            return Err(Difference::Step { index: i });
         }
     }
     Ok(())
