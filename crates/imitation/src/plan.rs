@@ -314,6 +314,94 @@ fn find<'a>(
     })
 }
 
+/// Where transfer `a` (step `step`, 1-based) of `obj` goes in the scene `cur` the plan has
+/// reached: a relative offset resolved against the reference as it is there, an absolute pose,
+/// or a zone's given spot (which must hold the object inside the zone) or first free spot.
+fn transfer_target(
+    cur: &Scene,
+    obj: &SceneObject,
+    a: &Action,
+    step: usize,
+) -> Result<Pose, PlanError> {
+    match a {
+        Action::TransferRelative { reference, offset, .. } => {
+            let r = find(cur, reference, step, a)?;
+            let off = offset.unwrap_or_else(|| default_offset(obj, r));
+            let (x, y, theta) = resolve_offset(r, off);
+            Ok(Pose { x, y, theta })
+        }
+        Action::TransferAbsolute { pose, .. } => Ok(*pose),
+        Action::TransferZone { object, zone, pose } => {
+            let z =
+                cur.zones.iter().find(|z| z.id == *zone).ok_or_else(|| PlanError::UnknownZone {
+                    step,
+                    action: a.to_string(),
+                    zone: zone.clone(),
+                    known: zone_list(cur),
+                })?;
+            match pose {
+                Some(p) if !fits_in_zone(obj, *p, z) => Err(PlanError::OutsideZone {
+                    step,
+                    action: a.to_string(),
+                    object: object.clone(),
+                    zone: zone.clone(),
+                    x: p.x,
+                    y: p.y,
+                }),
+                Some(p) => Ok(*p),
+                None => {
+                    zone_spots(cur, obj, z).into_iter().next().ok_or_else(|| PlanError::ZoneFull {
+                        step,
+                        action: a.to_string(),
+                        object: object.clone(),
+                        zone: zone.clone(),
+                    })
+                }
+            }
+        }
+        Action::Reach(_) | Action::Grasp(_) | Action::Release(_) => {
+            unreachable!("only transfers have a target")
+        }
+    }
+}
+
+/// Checks that `obj` set down at `to` (by action `a`, step `step`) lies on the table and
+/// [`PLACEMENT_CLEARANCE`] clear of every other object of `cur`.
+fn check_placement(
+    cur: &Scene,
+    obj: &SceneObject,
+    to: Pose,
+    a: &Action,
+    step: usize,
+) -> Result<(), PlanError> {
+    let mut placed = obj.clone();
+    placed.pose = to;
+    let (lo, hi) = placed.superellipse().bounding_box();
+    if lo[0] < 0.0 || lo[1] < 0.0 || hi[0] > TABLE_LENGTH || hi[1] > TABLE_WIDTH {
+        return Err(PlanError::OffTable {
+            step,
+            action: a.to_string(),
+            object: obj.id.clone(),
+            x: to.x,
+            y: to.y,
+        });
+    }
+    let se = placed.superellipse();
+    for other in cur.objects.iter().filter(|o| o.id != obj.id) {
+        let gap = se.gap(&other.superellipse());
+        if gap < PLACEMENT_CLEARANCE {
+            return Err(PlanError::Collision {
+                step,
+                action: a.to_string(),
+                object: obj.id.clone(),
+                other: other.id.clone(),
+                gap_mm: gap * 1000.0,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Simulates a plan on a scene in the conceptual space: checks that each action applies to
 /// what the hand holds (a plan ending with the object still held releases it at its target), that every placement stays on the table and clear of other objects,
 /// and returns the predicted scenes. Nothing moves in the world.
@@ -353,75 +441,8 @@ pub fn predict(scene: &Scene, plan: &[Action]) -> Result<Prediction, PlanError> 
                 if held.as_deref() != Some(object) {
                     return Err(seq(format!("the hand does not hold {object}")));
                 }
-                let to =
-                    match a {
-                        Action::TransferRelative { reference, offset, .. } => {
-                            let r = find(&cur, reference, step, a)?;
-                            let off = offset.unwrap_or_else(|| default_offset(&obj, r));
-                            let (x, y, theta) = resolve_offset(r, off);
-                            Pose { x, y, theta }
-                        }
-                        Action::TransferAbsolute { pose, .. } => *pose,
-                        Action::TransferZone { zone, pose, .. } => {
-                            let z = cur.zones.iter().find(|z| z.id == *zone).ok_or_else(|| {
-                                PlanError::UnknownZone {
-                                    step,
-                                    action: a.to_string(),
-                                    zone: zone.clone(),
-                                    known: zone_list(&cur),
-                                }
-                            })?;
-                            match pose {
-                                Some(p) => {
-                                    if !fits_in_zone(&obj, *p, z) {
-                                        return Err(PlanError::OutsideZone {
-                                            step,
-                                            action: a.to_string(),
-                                            object: object.clone(),
-                                            zone: zone.clone(),
-                                            x: p.x,
-                                            y: p.y,
-                                        });
-                                    }
-                                    *p
-                                }
-                                None => zone_spots(&cur, &obj, z).into_iter().next().ok_or_else(
-                                    || PlanError::ZoneFull {
-                                        step,
-                                        action: a.to_string(),
-                                        object: object.clone(),
-                                        zone: zone.clone(),
-                                    },
-                                )?,
-                            }
-                        }
-                        _ => unreachable!("matched above"),
-                    };
-                let mut placed = obj.clone();
-                placed.pose = to;
-                let (lo, hi) = placed.superellipse().bounding_box();
-                if lo[0] < 0.0 || lo[1] < 0.0 || hi[0] > TABLE_LENGTH || hi[1] > TABLE_WIDTH {
-                    return Err(PlanError::OffTable {
-                        step,
-                        action: a.to_string(),
-                        object: object.clone(),
-                        x: to.x,
-                        y: to.y,
-                    });
-                }
-                let se = placed.superellipse();
-                for other in cur.objects.iter().filter(|o| o.id != *object) {
-                    let gap = se.gap(&other.superellipse());
-                    if gap < PLACEMENT_CLEARANCE {
-                        return Err(PlanError::Collision {
-                            step,
-                            action: a.to_string(),
-                            object: object.clone(),
-                            other: other.id.clone(),
-                            gap_mm: gap * 1000.0,
-                        });
-                    }
-                }
+                let to = transfer_target(&cur, &obj, a, step)?;
+                check_placement(&cur, &obj, to, a, step)?;
                 transfers.push(Transfer { object: object.clone(), from: obj.pose, to });
                 for o in cur.objects.iter_mut().filter(|o| o.id == *object) {
                     o.pose = to;
