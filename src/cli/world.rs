@@ -46,9 +46,10 @@ struct DemoArgs {
     /// How hard the pixels are for perception.
     #[arg(long, value_enum, default_value_t = Difficulty::Normal)]
     difficulty: Difficulty,
-    /// How demo.avi is stored, both lossless: raw (1.2 MB a frame, fast to read) or ffv1
-    /// (2.5x smaller, about 20x slower to decode).
-    #[arg(long, value_enum, default_value_t = VideoCodec::Raw)]
+    /// How demo.avi is stored: h264 (as a phone or camera writes it: CRF 23, YUV 4:2:0, about
+    /// 30 KB for a 10 s demo), mjpg (a webcam's: JPEG quality 90), or lossless: raw (1.2 MB a
+    /// frame, fastest to read) or ffv1 (2.5x smaller than raw, about 20x slower to decode).
+    #[arg(long, value_enum, default_value_t = VideoCodec::H264)]
     codec: VideoCodec,
 }
 

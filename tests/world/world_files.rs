@@ -214,25 +214,48 @@ fn demo_video_round_trips_losslessly_and_files_match_the_contract() {
     let dir = tempfile::tempdir().unwrap();
     let demo = Demo::new("place_next_to", 2, Difficulty::Normal).unwrap();
     let frames = render_frames(&demo).unwrap();
-    // Both codecs are lossless: the pixels read back are the pixels rendered.
-    let ffv1 = dir.path().join("ffv1");
+    // Raw and FFV1 are lossless: the pixels read back are the pixels rendered.
+    let (raw, ffv1, h264, mjpg) = (
+        dir.path().join("raw"),
+        dir.path().join("ffv1"),
+        dir.path().join("h264"),
+        dir.path().join("mjpg"),
+    );
+    world::write_demo_with(&demo, &raw, false, world::VideoCodec::Raw).unwrap();
     world::write_demo_with(&demo, &ffv1, false, world::VideoCodec::Ffv1).unwrap();
-    let files = world::write_demo(&demo, dir.path(), false).unwrap();
-    for video in [files.video.clone(), ffv1.join("demo.avi")] {
+    world::write_demo_with(&demo, &mjpg, false, world::VideoCodec::Mjpg).unwrap();
+    let files = world::write_demo(&demo, &h264, false).unwrap();
+    assert_eq!(files.video, h264.join("demo.avi"), "the default is H.264 in demo.avi");
+    for dir in [&raw, &ffv1, &h264, &mjpg] {
+        let video = dir.join("demo.avi");
+        let lossless = dir == &raw || dir == &ffv1;
         let mut cap = VideoReader::open(&video).unwrap();
         assert_eq!(cap.fps().round(), 30.0);
         let mut n = 0;
         let mut m = Mat::default();
         while cap.read(&mut m).unwrap() {
             assert_eq!((m.cols(), m.rows()), (640, 480));
-            let d = max_abs_diff(&m, &frames[n]).unwrap();
-            assert_eq!(d, 0.0, "{}: frame {n} changed in the video", video.display());
+            if lossless {
+                let d = max_abs_diff(&m, &frames[n]).unwrap();
+                assert_eq!(d, 0.0, "{}: frame {n} changed in the video", video.display());
+            } else {
+                // As a camera gives it: close to the frames rendered, not equal.
+                let psnr = opencv::core::psnr(&m, &frames[n], 255.0).unwrap();
+                assert!(
+                    psnr >= world::LOSSY_MIN_PSNR,
+                    "{}: frame {n} at {psnr:.1} dB",
+                    video.display()
+                );
+            }
             n += 1;
         }
         assert_eq!(n, demo.frames(), "{}", video.display());
     }
-    let size = |p: &Path| std::fs::metadata(p).unwrap().len();
-    assert!(size(&ffv1.join("demo.avi")) < size(&files.video), "FFV1 is the smaller file");
+    let size = |d: &Path| std::fs::metadata(d.join("demo.avi")).unwrap().len();
+    assert!(size(&ffv1) < size(&raw), "FFV1 is smaller than raw");
+    assert!(size(&mjpg) < size(&ffv1), "MJPG is smaller than FFV1");
+    // A camera's H.264: a 10 s demo in well under a megabyte (raw: 200 MB and more).
+    assert!(size(&h264) < 1_000_000, "H.264 demo of {} bytes", size(&h264));
     // truth.json: exactly the contract's fields first, the same bytes again for the same seed.
     let text = std::fs::read_to_string(&files.truth).unwrap();
     assert_eq!(text, Demo::new("place_next_to", 2, Difficulty::Normal).unwrap().truth_json());

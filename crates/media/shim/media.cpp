@@ -87,14 +87,27 @@ void mm_capture_close(void *cap) {
   }
 }
 
-// Opens a writer through FFmpeg for frames of `width` × `height` pixels at `fps`, in the
-// codec `fourcc` (four ASCII letters); NULL when it cannot.
+// Opens a writer for frames of `width` × `height` pixels at `fps`, in the codec `fourcc`
+// (four ASCII letters); NULL when it cannot. FFmpeg writes every codec; MJPG with a `quality`
+// in 0–100 goes through OpenCV's own MJPEG writer, the one that honours a JPEG quality
+// (FFmpeg's is driven by a bit rate instead). A negative `quality` keeps the codec's default.
 void *mm_writer_open(const char *path, const char *fourcc, double fps, int width, int height,
-                     int color, char *err) {
+                     int color, int quality, char *err) {
   try {
     int cc = cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]);
-    auto *w = new cv::VideoWriter(path, cv::CAP_FFMPEG, cc, fps, cv::Size(width, height),
-                                  color != 0);
+    cv::VideoWriter *w;
+    if (quality >= 0 && cc == cv::VideoWriter::fourcc('M', 'J', 'P', 'G')) {
+      std::vector<int> params{cv::VIDEOWRITER_PROP_QUALITY, quality};
+      if (color == 0) {
+        params.push_back(cv::VIDEOWRITER_PROP_IS_COLOR);
+        params.push_back(0);
+      }
+      w = new cv::VideoWriter(path, cv::CAP_OPENCV_MJPEG, cc, fps, cv::Size(width, height),
+                              params);
+    } else {
+      w = new cv::VideoWriter(path, cv::CAP_FFMPEG, cc, fps, cv::Size(width, height),
+                              color != 0);
+    }
     if (!w->isOpened()) {
       delete w;
       set_err(err, "no encoder for this codec and container");

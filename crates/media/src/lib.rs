@@ -173,12 +173,26 @@ unsafe impl Send for VideoWriter {}
 
 impl VideoWriter {
     /// Creates `path` for colour frames of `size` `[width, height]` pixels at `fps` frames
-    /// per second, in the codec `fourcc` (e.g. `*b"MJPG"`, `*b"FFV1"`, `*b"RGBA"` for raw).
+    /// per second, in the codec `fourcc` (e.g. `*b"avc1"` for H.264 — FFmpeg's libx264 at
+    /// CRF 23, YUV 4:2:0 —, `*b"MJPG"`, `*b"FFV1"`, `*b"RGBA"` for raw), with the codec's
+    /// default quality.
     pub fn create(
         path: &Path,
         fourcc: [u8; 4],
         fps: f64,
         size: [u32; 2],
+    ) -> Result<VideoWriter, MediaError> {
+        Self::create_with_quality(path, fourcc, fps, size, None)
+    }
+
+    /// [`VideoWriter::create`] with a JPEG `quality` (0–100) for `MJPG`; other codecs
+    /// ignore it.
+    pub fn create_with_quality(
+        path: &Path,
+        fourcc: [u8; 4],
+        fps: f64,
+        size: [u32; 2],
+        quality: Option<u8>,
     ) -> Result<VideoWriter, MediaError> {
         let api = api()?;
         let cpath = c_path(path)?;
@@ -192,6 +206,7 @@ impl VideoWriter {
                 size[0] as i32,
                 size[1] as i32,
                 1,
+                quality.map_or(-1, |q| i32::from(q.min(100))),
                 err.ptr(),
             )
         };
@@ -376,6 +391,39 @@ mod tests {
             n += 1;
         }
         assert_eq!(n, 5);
+    }
+
+    /// The largest per-channel difference between two frames.
+    fn max_diff(a: &Mat, b: &Mat) -> u8 {
+        let (a, b) = (a.data_bytes().unwrap(), b.data_bytes().unwrap());
+        a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
+    }
+
+    #[test]
+    fn camera_codecs_write_what_ffmpeg_reads_back_close_to_the_frames() {
+        // H.264 in MP4 and in AVI (phones, dash-cams), and MJPG at a JPEG quality (webcams).
+        let dir = tempfile::tempdir().unwrap();
+        let frames: Vec<Mat> = (0..8).map(|i| frame(20.0 * i as f64)).collect();
+        for (name, cc, q) in
+            [("v.mp4", *b"avc1", None), ("v.avi", *b"H264", None), ("m.avi", *b"MJPG", Some(90))]
+        {
+            let path = dir.path().join(name);
+            let mut w = VideoWriter::create_with_quality(&path, cc, 30.0, [64, 48], q).unwrap();
+            for f in &frames {
+                w.write(f).unwrap();
+            }
+            w.finish().unwrap();
+            let mut r = VideoReader::open(&path).unwrap();
+            assert_eq!(r.size(), [64, 48], "{name}");
+            let mut m = Mat::default();
+            let mut n = 0;
+            while r.read(&mut m).unwrap() {
+                // Flat colours survive lossy coding within a few levels.
+                assert!(max_diff(&m, &frames[n]) <= 12, "{name} frame {n}");
+                n += 1;
+            }
+            assert_eq!(n, frames.len(), "{name}");
+        }
     }
 
     #[test]

@@ -46,6 +46,7 @@ type WriterOpenFn = unsafe extern "C" fn(
     c_int,
     c_int,
     c_int,
+    c_int,
     *mut c_char,
 ) -> *mut c_void;
 type WriterWriteFn = unsafe extern "C" fn(*mut c_void, *const c_void, *mut c_char) -> c_int;

@@ -80,6 +80,9 @@ const RIM_MIN_WIDTH: f64 = 0.6;
 /// of it (the simpler model wins otherwise).
 const RIM_GAIN: f64 = 0.7;
 
+/// BT.601 luma weights of B, G and R (they sum to 1).
+const LUMA_BGR: [f64; 3] = [0.114, 0.587, 0.299];
+
 /// The offsets of the profile grid, pixels (−3 … +3 in steps of 1/8).
 pub fn grid() -> impl Iterator<Item = f64> {
     (0..G_LEN).map(|i| G_START + GRID * i as f64)
@@ -144,6 +147,55 @@ impl StepResponse {
         }
         let g = StepResponse { values };
         (g.half_point().abs() <= 2.0).then_some(g)
+    }
+
+    /// The variance of the spread this response describes, pixels²: of the line spread
+    /// function −dG/dt about its mean (1/12 for the ideal camera's box pixels).
+    pub fn variance(&self) -> f64 {
+        let (mut w, mut m1, mut m2) = (0.0, 0.0, 0.0);
+        for (i, t) in grid().enumerate().skip(1) {
+            let l = (self.values[i - 1] - self.values[i]).max(0.0);
+            let tc = t - 0.5 * GRID;
+            w += l;
+            m1 += l * tc;
+            m2 += l * tc * tc;
+        }
+        if w <= 0.0 {
+            return 0.0;
+        }
+        let mean = m1 / w;
+        (m2 / w - mean * mean).max(0.0)
+    }
+
+    /// This response seen through a further Gaussian blur of `sigma` pixels across the edge
+    /// (e.g. the interpolation of chroma stored at half resolution); itself for `sigma` ≤ 0.
+    pub fn blurred(&self, sigma: f64) -> StepResponse {
+        if sigma.is_nan() || sigma <= 0.0 {
+            return self.clone();
+        }
+        // The kernel on a grid 8× finer than the profile's (G is linear in between).
+        let step = GRID / 8.0;
+        let reach = (4.0 * sigma / step).ceil() as i64;
+        let kernel: Vec<(f64, f64)> = (-reach..=reach)
+            .map(|k| {
+                let u = k as f64 * step;
+                (u, (-0.5 * (u / sigma).powi(2)).exp())
+            })
+            .collect();
+        let total: f64 = kernel.iter().map(|(_, w)| w).sum();
+        let values = grid()
+            .map(|t| kernel.iter().map(|(u, w)| w * self.at(t - u)).sum::<f64>() / total)
+            .collect();
+        StepResponse { values }
+    }
+
+    /// The response of an edge whose contrast is `luma_share` luma seen through `self` and
+    /// the rest chroma seen through `chroma` (a weighted mean of the two).
+    pub fn mixed(&self, chroma: &StepResponse, luma_share: f64) -> StepResponse {
+        let a = luma_share.clamp(0.0, 1.0);
+        let values =
+            self.values.iter().zip(&chroma.values).map(|(y, c)| a * y + (1.0 - a) * c).collect();
+        StepResponse { values }
     }
 
     /// G(t), linear between grid points, constant beyond them.
@@ -308,7 +360,7 @@ pub fn spread_profile(
     }
     // Each pixel is shared between the two grid points either side of its distance, in
     // proportion to how near it is to each.
-    let mut esf = Esf { sum: vec![0.0; G_LEN], weight: vec![0.0; G_LEN] };
+    let mut esf = Esf { sum: vec![0.0; G_LEN], weight: vec![0.0; G_LEN], contrast: d };
     for (t, c) in band {
         let u = (t - G_START) / GRID;
         let (k, f) = (u.floor(), u - u.floor());
@@ -329,12 +381,30 @@ pub fn spread_profile(
 pub struct Esf {
     sum: Vec<f64>,
     weight: Vec<f64>,
+    /// Inside minus outside colour (B, G, R levels) of the pixels it was measured on; zero
+    /// for a pool of several edges.
+    contrast: [f64; 3],
 }
 
 impl Esf {
     /// An empty one.
     pub fn new() -> Esf {
-        Esf { sum: vec![0.0; G_LEN], weight: vec![0.0; G_LEN] }
+        Esf { sum: vec![0.0; G_LEN], weight: vec![0.0; G_LEN], contrast: [0.0; 3] }
+    }
+
+    /// The share of this edge's contrast, as its profile measures it, that is a change of
+    /// luma (BT.601 Y) rather than of chroma, in [0, 1]; 1 for a pool of several edges. A
+    /// video that stores chroma at a lower resolution than luma spreads the two parts of an
+    /// edge differently ([`StepResponse::mixed`]).
+    pub fn luma_share(&self) -> f64 {
+        let d = self.contrast;
+        let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        if dd <= 0.0 {
+            return 1.0;
+        }
+        // A change of luma alone moves B, G and R alike; its part of the projection on d.
+        let y = LUMA_BGR[0] * d[0] + LUMA_BGR[1] * d[1] + LUMA_BGR[2] * d[2];
+        (y * (d[0] + d[1] + d[2]) / dd).clamp(0.0, 1.0)
     }
 
     /// Pools another edge's pixels into this one (e.g. all calibration markers').
@@ -343,6 +413,7 @@ impl Esf {
             self.sum[k] += other.sum[k];
             self.weight[k] += other.weight[k];
         }
+        self.contrast = [0.0; 3];
     }
 
     /// The mean fraction per grid point. An outline that meets the pixel grid at few phases
@@ -409,6 +480,53 @@ fn inside(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
         }
     }
     c
+}
+
+/// Largest correction [`blur_shifts`] makes, pixels: near a corner sharper than the blur the
+/// first-order law no longer holds, and a larger move would overshoot.
+const MAX_BLUR_SHIFT: f64 = 0.6;
+
+/// How far a blur of variance `sigma2` (pixels²) pulls the halfway contour of a shape in
+/// from its outline, at each of `points`: κσ²/2 where the outline (a closed polygon in
+/// pixels, e.g. a fitted superellipse's, vertices ≈ 1 px apart) is convex with curvature κ
+/// (px⁻¹) nearest the point, 0 on straight or concave stretches, at most
+/// [`MAX_BLUR_SHIFT`]. A Gaussian blur moves the level sets of a shape's indicator by mean
+/// curvature flow to first order: corners are cut, straight edges stay. Moving measured
+/// edge points out by this much undoes the cut, so that a box's squareness (its exponent m)
+/// survives chroma blur.
+pub fn blur_shifts(outline: &[[f64; 2]], points: &[[f64; 2]], sigma2: f64) -> Vec<f64> {
+    let n = outline.len();
+    if n < 8 || !(sigma2 > 0.0) {
+        return vec![0.0; points.len()];
+    }
+    // Signed curvature at each vertex from its neighbours 2 apart (the circle through three
+    // points), positive where the polygon turns the way it runs overall (convex).
+    let area2: f64 = (0..n)
+        .map(|i| {
+            let (p, q) = (outline[i], outline[(i + 1) % n]);
+            p[0] * q[1] - q[0] * p[1]
+        })
+        .sum();
+    let orient = if area2 >= 0.0 { 1.0 } else { -1.0 };
+    let kappa: Vec<f64> = (0..n)
+        .map(|i| {
+            let (a, b, c) = (outline[(i + n - 2) % n], outline[i], outline[(i + 2) % n]);
+            let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+            let den = dist(a, b) * dist(b, c) * dist(a, c);
+            if den > 1e-12 {
+                orient * 2.0 * cross / den
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    points
+        .iter()
+        .map(|p| {
+            let (_, i) = nearest(outline, *p);
+            (0.5 * kappa[i].max(0.0) * sigma2).min(MAX_BLUR_SHIFT)
+        })
+        .collect()
 }
 
 /// An object's edge as fitted by [`fit_rim`].

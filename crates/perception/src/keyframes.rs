@@ -33,6 +33,11 @@ pub struct KeyframeParams {
     pub extrapolate_hi: f64,
     /// The extrapolated boundary stays within this many frames of the still stretch's.
     pub extrapolate_max_shift: usize,
+    /// Two rests are one when the smoothed hand stays within this distance of the first
+    /// one's mean position from its start to the second one's end, metres: a lossy codec
+    /// makes a resting hand's measured position drift by millimetres as the fingers close,
+    /// a motion between two key-frames moves it by centimetres.
+    pub merge_radius: f64,
 }
 
 impl Default for KeyframeParams {
@@ -48,6 +53,7 @@ impl Default for KeyframeParams {
             extrapolate_lo: 0.002,
             extrapolate_hi: 0.025,
             extrapolate_max_shift: 8,
+            merge_radius: 0.004,
         }
     }
 }
@@ -152,13 +158,28 @@ pub fn detect(xy: &[[f64; 2]], fps: f64, p: &KeyframeParams) -> Keyframes {
     let mut merged: Vec<Rest> = Vec::new();
     for r in rests {
         match merged.last_mut() {
-            Some(last) if r.start <= last.end + 1 => last.end = last.end.max(r.end),
+            Some(last)
+                if r.start <= last.end + 1
+                    || stays_near(&smoothed, *last, r.end, p.merge_radius) =>
+            {
+                last.end = last.end.max(r.end)
+            }
             _ => merged.push(r),
         }
     }
     let rests: Vec<Rest> = merged.into_iter().map(|r| planned_extent(r, xy, p)).collect();
     let frames = rests.iter().map(Rest::middle).collect();
     Keyframes { smoothed, speed, rests, frames }
+}
+
+/// Whether the positions `xy` from `rest.start` to `end` all lie within `radius` of the
+/// rest's mean position.
+fn stays_near(xy: &[[f64; 2]], rest: Rest, end: usize, radius: f64) -> bool {
+    let Some(own) = xy.get(rest.start..=rest.end) else { return false };
+    let n = own.len() as f64;
+    let c = own.iter().fold([0.0, 0.0], |a, q| [a[0] + q[0] / n, a[1] + q[1] / n]);
+    xy.get(rest.start..=end)
+        .is_some_and(|span| span.iter().all(|q| (q[0] - c[0]).hypot(q[1] - c[1]) <= radius))
 }
 
 /// Rests of a speed signal: runs below `rest_speed` of at least `min_rest_frames` (runs at

@@ -21,6 +21,8 @@ pub mod plot;
 #[cfg(feature = "vision")]
 pub mod calibrate;
 #[cfg(feature = "vision")]
+pub mod chroma;
+#[cfg(feature = "vision")]
 pub mod hand;
 #[cfg(feature = "vision")]
 pub mod labels;

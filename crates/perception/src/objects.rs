@@ -24,8 +24,9 @@ use opencv::imgproc;
 use opencv::prelude::*;
 
 use super::calibrate::TableView;
+use super::chroma::CHROMA_420_SIGMA;
 use super::contour::outward_normals;
-use super::edge::{fit_rim, halfway_crossings, spread_profile, StepResponse};
+use super::edge::{blur_shifts, fit_rim, halfway_crossings, spread_profile, StepResponse};
 use super::fit::fit_contour_masked;
 use super::hand::{sleeve_mask, SkinThresholds};
 use mimesis_core::scene::{Hsv, Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
@@ -71,6 +72,33 @@ pub struct SceneContext {
     /// How this camera spreads edges (see [`super::calibrate::step_response`]); the ideal
     /// camera's until measured.
     pub step: StepResponse,
+    /// How it spreads the chroma part of edges when its chroma is stored at a lower
+    /// resolution ([`super::chroma::chroma_response`]); `None`: as `step`.
+    pub chroma_step: Option<StepResponse>,
+}
+
+impl SceneContext {
+    /// The step response of an edge with this contrast (`luma_share`, see
+    /// [`super::edge::Esf::luma_share`]).
+    pub fn step_for(&self, luma_share: f64) -> std::borrow::Cow<'_, StepResponse> {
+        match &self.chroma_step {
+            Some(c) => std::borrow::Cow::Owned(self.step.mixed(c, luma_share)),
+            None => std::borrow::Cow::Borrowed(&self.step),
+        }
+    }
+
+    /// The variance (pixels²) of the blur that cuts the corners of an edge with this
+    /// `luma_share`, beyond what pixels themselves do: the camera's (its step response's
+    /// variance over the ideal camera's) and, where chroma is stored at a lower resolution,
+    /// the chroma part's ([`super::chroma::CHROMA_420_SIGMA`]).
+    pub fn corner_blur_variance(&self, luma_share: f64) -> f64 {
+        let camera = (self.step.variance() - StepResponse::ideal().variance()).max(0.0);
+        let chroma = match self.chroma_step {
+            Some(_) => (1.0 - luma_share.clamp(0.0, 1.0)) * CHROMA_420_SIGMA.powi(2),
+            None => 0.0,
+        };
+        camera + chroma
+    }
 }
 
 impl SceneContext {
@@ -106,7 +134,13 @@ impl SceneContext {
             let polys: Vector<Vector<Point>> = Vector::from_iter([disc]);
             imgproc::fill_poly_def(&mut mask, &polys, Scalar::all(0.0))?;
         }
-        Ok(SceneContext { view, table_mask: mask, params, step: StepResponse::ideal() })
+        Ok(SceneContext {
+            view,
+            table_mask: mask,
+            params,
+            step: StepResponse::ideal(),
+            chroma_step: None,
+        })
     }
 
     /// The camera view.
@@ -352,20 +386,42 @@ pub fn detect_with_arm(
             let i = y * wu + x;
             arm_b[i] != 0 || (t > 1.0 && not_table[i] != 0)
         };
-        let shift = around
-            .and_then(|o| spread_profile(bgr, wu, hu, &o, skip))
+        let esf = around.and_then(|o| spread_profile(bgr, wu, hu, &o, skip));
+        let luma = esf.as_ref().map_or(1.0, |e| e.luma_share());
+        let shift = esf
             .and_then(|esf| esf.profile())
-            .and_then(|esf| fit_rim(&esf, &ctx.step))
+            .and_then(|esf| fit_rim(&esf, &ctx.step_for(luma)))
             .map_or(-ctx.step.half_point(), |r| r.outer);
         let moved: Vec<[f64; 2]> = halfway
             .iter()
             .zip(&normals)
             .map(|(p, n)| [p[0] + shift * n[0], p[1] + shift * n[1]])
             .collect();
-        let fit = match to_table(&moved).map(|m| fit_contour_masked(&m, Some(&visible))) {
+        let mut fit = match to_table(&moved).map(|m| fit_contour_masked(&m, Some(&visible))) {
             Some(Ok(f)) => f,
             _ => first,
         };
+        // Blur — the optics', and chroma interpolated from half resolution — cuts the
+        // corners of the halfway contour (a box's m comes out low): the points move back out
+        // by the cut, and are fitted again.
+        let sigma2 = ctx.corner_blur_variance(luma);
+        if sigma2 > 0.0 {
+            let outline: Option<Vec<[f64; 2]>> =
+                fit.shape.outline(512).iter().map(|p| ctx.view.to_image(*p)).collect();
+            if let Some(outline) = outline {
+                let shifts = blur_shifts(&outline, &moved, sigma2);
+                let out: Vec<[f64; 2]> = moved
+                    .iter()
+                    .zip(&normals)
+                    .zip(&shifts)
+                    .map(|((p, n), s)| [p[0] + s * n[0], p[1] + s * n[1]])
+                    .collect();
+                if let Some(Ok(f)) = to_table(&out).map(|m| fit_contour_masked(&m, Some(&visible)))
+                {
+                    fit = f;
+                }
+            }
+        }
         let colour = mean_colour(frame, &c, w, h)?;
         let s = fit.shape;
         out.push(Detected {

@@ -11,6 +11,7 @@ use opencv::prelude::*;
 
 use super::bridge::bridge;
 use super::calibrate::{step_response_or_ideal, view_from_frame, CalibrateError, TableView};
+use super::chroma::chroma_response;
 use super::hand::{HandTracker, HandView, SkinThresholds};
 use super::identity::{assign_ids, colour_distance, id_number, position_distance};
 use super::keyframes::{self, KeyframeParams};
@@ -259,6 +260,7 @@ pub fn observe_with(
         opts.objects,
     )?;
     ctx.step = step_response_or_ideal(&first, calib, &view, &mut warnings)?;
+    ctx.chroma_step = chroma_response(&first, &ctx.step)?;
     let mut per_kf: Vec<Vec<Detected>> = Vec::new();
     let mut arms: Vec<Option<Mat>> = Vec::new();
     for &k in &keyframes {
@@ -508,6 +510,7 @@ pub fn perceive_scene_mat(
         ObjectParams::default(),
     )?;
     ctx.step = step_response_or_ideal(m, calib, &view, &mut warnings)?;
+    ctx.chroma_step = chroma_response(m, &ctx.step)?;
     let (dets, w) = objects::detect(m, &ctx, &SkinThresholds::default())?;
     warnings.extend(w);
     let mut objs = vec![dets.into_iter().map(|d| d.object).collect::<Vec<_>>()];

@@ -41,9 +41,9 @@ pub use teacher::{CarryStep, Plan, Style};
 
 #[cfg(feature = "vision")]
 pub use render::{
-    check_video, draw_arm, hsv_to_bgr, max_abs_diff, open_video, open_video_with,
+    check_video, check_video_with, draw_arm, hsv_to_bgr, max_abs_diff, open_video, open_video_with,
     render_demo_frame, render_frames, write_demo, write_demo_with, write_png, write_scene, Actor,
-    ArmPose, DemoFiles, Gripper, Renderer,
+    ArmPose, DemoFiles, Gripper, Renderer, LOSSY_MIN_PSNR,
 };
 
 use std::path::PathBuf;
@@ -51,16 +51,50 @@ use std::path::PathBuf;
 /// Frames per second of every demonstration video.
 pub const FPS: u32 = 30;
 
-/// How `demo.avi` is stored. Both are lossless (perception sees the same pixels); they
-/// trade size against decoding time, measured on noisy 640×480 frames (docs/perception.md).
+/// How `demo.avi` is stored: as a camera gives it (H.264 or MJPG, lossy) or lossless for
+/// exact pixels. Sizes and decoding times are measured on noisy 640×480 frames
+/// (docs/perception.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum VideoCodec {
-    /// Uncompressed RGBA: 1.2 MB a frame, ≈ 2 ms to decode (the default: a 10 s demo is
-    /// observed in about half a second).
+    /// H.264 (FFmpeg's libx264 at CRF 23, YUV 4:2:0), what phones and most cameras write
+    /// (the default: tens of KB a second of video).
     #[default]
+    H264,
+    /// Motion JPEG at JPEG quality 90, what webcams write.
+    Mjpg,
+    /// Uncompressed RGBA, lossless: 1.2 MB a frame, ≈ 2 ms to decode.
     Raw,
-    /// FFV1: 0.48 MB a frame (2.5× smaller), ≈ 40 ms to decode.
+    /// FFV1, lossless: 0.48 MB a frame (2.5× smaller than raw), ≈ 40 ms to decode.
     Ffv1,
+}
+
+impl VideoCodec {
+    /// Whether perception sees exactly the rendered pixels.
+    pub fn lossless(self) -> bool {
+        matches!(self, VideoCodec::Raw | VideoCodec::Ffv1)
+    }
+
+    /// The FourCC code and the JPEG quality handed to the video writer.
+    pub fn fourcc(self) -> ([u8; 4], Option<u8>) {
+        match self {
+            // FFmpeg's writer: with fourcc RGBA it is the only one that stores RGB frames raw
+            // (any other raw fourcc is converted to YUV 4:2:0, which is lossy).
+            VideoCodec::Raw => (*b"RGBA", None),
+            VideoCodec::Ffv1 => (*b"FFV1", None),
+            VideoCodec::H264 => (*b"H264", None),
+            VideoCodec::Mjpg => (*b"MJPG", Some(90)),
+        }
+    }
+
+    /// The name used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            VideoCodec::H264 => "h264",
+            VideoCodec::Mjpg => "mjpg",
+            VideoCodec::Raw => "raw",
+            VideoCodec::Ffv1 => "ffv1",
+        }
+    }
 }
 
 /// How hard the world makes perception's job.

@@ -1,4 +1,5 @@
-//! The world's files: a demonstration's `demo.avi` (raw RGBA or FFV1, read back and checked),
+//! The world's files: a demonstration's `demo.avi` (H.264 as a camera writes it, MJPG, or
+//! lossless; read back and checked),
 //! its JSON files, a scene's `scene.png`, and PNG stills.
 
 use std::path::{Path, PathBuf};
@@ -16,7 +17,7 @@ use crate::{Difficulty, VideoCodec, WorldError, FPS};
 /// The files written by [`write_demo`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct DemoFiles {
-    /// `demo.avi` (uncompressed RGBA, lossless; see [`open_video`]).
+    /// `demo.avi` (in the codec asked for; see [`VideoCodec`]).
     pub video: PathBuf,
     /// `calibration.json`.
     pub calibration: PathBuf,
@@ -30,15 +31,16 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> WorldError + '_ {
     move |source| WorldError::Io { path: path.to_path_buf(), source }
 }
 
-/// Writes a demonstration to `dir` (created if missing): `demo.avi` (raw RGBA, 30 fps, 640×480),
-/// `calibration.json`, `scene.json`, `truth.json`. Shows a progress bar on stderr when
-/// `progress` is set. Checks that the video opens again through OpenCV's VideoCapture with
-/// the first frame bit-exact and the right frame count.
+/// Writes a demonstration to `dir` (created if missing): `demo.avi` (H.264 as a camera gives
+/// it, 30 fps, 640×480), `calibration.json`, `scene.json`, `truth.json`. Shows a progress bar
+/// on stderr when `progress` is set. Checks that the video opens again through OpenCV's
+/// VideoCapture with the right frame count and the first frame as written (bit-exact for a
+/// lossless codec, within [`LOSSY_MIN_PSNR`] for a lossy one).
 pub fn write_demo(demo: &Demo, dir: &Path, progress: bool) -> Result<DemoFiles, WorldError> {
-    write_demo_with(demo, dir, progress, VideoCodec::Raw)
+    write_demo_with(demo, dir, progress, VideoCodec::default())
 }
 
-/// [`write_demo`] with `demo.avi` stored in `codec` (both lossless).
+/// [`write_demo`] with `demo.avi` stored in `codec`.
 pub fn write_demo_with(
     demo: &Demo,
     dir: &Path,
@@ -92,25 +94,22 @@ pub fn write_demo_with(
     })?;
     writer.finish()?;
     bar.finish_and_clear();
-    check_video(&video, &first, demo.frames())?;
+    check_video_with(&video, &first, demo.frames(), codec)?;
     Ok(DemoFiles { video, calibration, scene, truth })
 }
 
 /// Opens a lossless AVI video writer at [`FPS`] for colour frames of `size`
-/// (`[width, height]`, pixels) — the format of `demo.avi`, for any video of the world (the
-/// simulated arm's imitation video too). Write BGR `CV_8UC3` frames of that size, then
-/// `finish()` it.
+/// (`[width, height]`, pixels), for any video of the world that must keep its pixels exact.
+/// Write BGR `CV_8UC3` frames of that size, then `finish()` it.
 ///
 /// The frames are stored uncompressed (raw RGBA, 4 bytes a pixel, 1.2 MB a 640×480 frame):
 /// the world's sensor noise makes lossless codecs slow to decode — FFV1 ≈ 40 ms a frame,
-/// HuffYUV ≈ 11 ms, against ≈ 2 ms for raw — and perception must observe a 10 s demo in
-/// under a second; MJPG (≈ 4 ms) blurs colour edges and costs perception its accuracy
-/// targets (see docs/perception.md).
+/// HuffYUV ≈ 11 ms, against ≈ 2 ms for raw.
 pub fn open_video(path: &Path, size: [u32; 2]) -> Result<VideoWriter, WorldError> {
     open_video_with(path, size, VideoCodec::Raw)
 }
 
-/// [`open_video`] storing the frames in `codec` (raw RGBA or FFV1, both lossless).
+/// An AVI video writer at [`FPS`] for colour frames of `size` storing them in `codec`.
 pub fn open_video_with(
     path: &Path,
     size: [u32; 2],
@@ -119,17 +118,28 @@ pub fn open_video_with(
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
     }
-    // FFmpeg's writer: with fourcc RGBA it is the only one that stores RGB frames raw (any
-    // other raw fourcc is converted to YUV 4:2:0, which is lossy).
-    let fourcc = match codec {
-        VideoCodec::Raw => *b"RGBA",
-        VideoCodec::Ffv1 => *b"FFV1",
-    };
-    Ok(VideoWriter::create(path, fourcc, FPS as f64, size)?)
+    let (fourcc, quality) = codec.fourcc();
+    Ok(VideoWriter::create_with_quality(path, fourcc, FPS as f64, size, quality)?)
 }
 
-/// Reads a video back: the frame count in the container, the first frame equal to `first`.
+/// The least peak signal-to-noise ratio, dB, of a lossy video's first frame against the frame
+/// written (CRF 23 H.264 and quality-90 MJPG give 35–45 dB on the world's frames).
+pub const LOSSY_MIN_PSNR: f64 = 30.0;
+
+/// Reads a lossless video back: the frame count in the container, the first frame equal to
+/// `first`.
 pub fn check_video(video: &Path, first: &Mat, frames: usize) -> Result<(), WorldError> {
+    check_video_with(video, first, frames, VideoCodec::Raw)
+}
+
+/// Reads a video written in `codec` back: the frame count in the container, the first frame
+/// equal to `first` (lossless) or within [`LOSSY_MIN_PSNR`] of it.
+pub fn check_video_with(
+    video: &Path,
+    first: &Mat,
+    frames: usize,
+    codec: VideoCodec,
+) -> Result<(), WorldError> {
     let bad = |m: String| WorldError::Vision {
         context: format!("reading back {}", video.display()),
         message: m,
@@ -139,9 +149,19 @@ pub fn check_video(video: &Path, first: &Mat, frames: usize) -> Result<(), World
     if !cap.read(&mut m)? {
         return Err(bad("no frame can be read".into()));
     }
-    let diff = max_abs_diff(&m, first)?;
-    if diff != 0.0 {
-        return Err(bad(format!("first frame differs by up to {diff} after the round trip")));
+    if codec.lossless() {
+        let diff = max_abs_diff(&m, first)?;
+        if diff != 0.0 {
+            return Err(bad(format!("first frame differs by up to {diff} after the round trip")));
+        }
+    } else {
+        let psnr = opencv::core::psnr(&m, first, 255.0).map_err(cv("comparing images"))?;
+        if psnr < LOSSY_MIN_PSNR {
+            return Err(bad(format!(
+                "first frame at {psnr:.1} dB after {} coding (at least {LOSSY_MIN_PSNR} dB expected)",
+                codec.name()
+            )));
+        }
     }
     let n = cap.frame_count().unwrap_or(0);
     if n as usize != frames {

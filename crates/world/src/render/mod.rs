@@ -15,8 +15,8 @@ mod raster;
 use raster::{fill, line, outline, shrink, to_px};
 
 pub use files::{
-    check_video, max_abs_diff, open_video, open_video_with, write_demo, write_demo_with, write_png,
-    write_scene, DemoFiles,
+    check_video, check_video_with, max_abs_diff, open_video, open_video_with, write_demo,
+    write_demo_with, write_png, write_scene, DemoFiles, LOSSY_MIN_PSNR,
 };
 
 use opencv::core::{self, Mat, Scalar, Size, CV_32FC3, CV_8UC3};
