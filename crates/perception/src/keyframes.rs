@@ -38,6 +38,10 @@ pub struct KeyframeParams {
     /// makes a resting hand's measured position drift by millimetres as the fingers close,
     /// a motion between two key-frames moves it by centimetres.
     pub merge_radius: f64,
+    /// The still stretch may trim a rest found by speed by at most this many frames at each
+    /// end: an approach's slow tail is a few frames long, a trim beyond that is a lossy
+    /// codec's drift of the measured hand, and the speed's boundary is kept.
+    pub still_max_trim: usize,
 }
 
 impl Default for KeyframeParams {
@@ -54,6 +58,7 @@ impl Default for KeyframeParams {
             extrapolate_hi: 0.025,
             extrapolate_max_shift: 8,
             merge_radius: 0.004,
+            still_max_trim: 8,
         }
     }
 }
@@ -153,8 +158,17 @@ pub fn detect(xy: &[[f64; 2]], fps: f64, p: &KeyframeParams) -> Keyframes {
             (fx[hi] - fx[lo]).hypot(fy[hi] - fy[lo]) / dt
         })
         .collect();
-    let rests: Vec<Rest> =
-        rests(&speed, p).into_iter().map(|r| still_extent(r, &smoothed, p.still_radius)).collect();
+    let rests: Vec<Rest> = rests(&speed, p)
+        .into_iter()
+        .map(|r| {
+            let s = still_extent(r, &smoothed, p.still_radius);
+            let trim = p.still_max_trim;
+            Rest {
+                start: if s.start > r.start + trim { r.start } else { s.start },
+                end: if s.end + trim < r.end { r.end } else { s.end },
+            }
+        })
+        .collect();
     let mut merged: Vec<Rest> = Vec::new();
     for r in rests {
         match merged.last_mut() {
