@@ -4,7 +4,8 @@
 //! The pure-math parts build without OpenCV: [`fit`] (robust superellipse fitting), [`edge`] (sub-pixel edges),
 //! [`keyframes`] (zero-phase filtering and zero-velocity detection), [`bridge`] (gaps in the
 //! hand track), [`moments`], [`identity`] (stable `ps` ids) and the [`observation`] JSON. The
-//! pixel work is behind the `vision` feature: [`calibrate`], [`hand`], [`objects`] and
+//! pixel work is behind the `vision` feature: [`calibrate`], [`hand`], [`objects`] (with
+//! [`background`] and [`photo`], the table learned from a photo without markers) and
 //! [`observe()`].
 
 pub mod bridge;
@@ -16,10 +17,15 @@ pub mod identity;
 pub mod keyframes;
 pub mod moments;
 pub mod observation;
+pub mod partial;
 pub mod plot;
 
 #[cfg(feature = "vision")]
+pub mod background;
+#[cfg(feature = "vision")]
 pub mod calibrate;
+#[cfg(feature = "vision")]
+pub mod colour;
 #[cfg(feature = "vision")]
 pub mod hand;
 #[cfg(feature = "vision")]
@@ -28,6 +34,10 @@ pub mod labels;
 pub mod objects;
 #[cfg(feature = "vision")]
 mod observe;
+#[cfg(feature = "vision")]
+pub mod photo;
+#[cfg(feature = "vision")]
+pub mod split;
 #[cfg(feature = "vision")]
 pub mod synth;
 

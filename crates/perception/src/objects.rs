@@ -7,7 +7,9 @@
 //! saturation is above the table's (95th percentile + 25, in 45–90 of 255), or its value above
 //! (white objects: 95th percentile + 25, in 180–225) or below (black objects: 55 % of the 5th
 //! percentile, in 40–90) the table's. The percentiles are measured on the frame itself, so the
-//! lighting of the scene sets them.
+//! lighting of the scene sets them. That is the simulator's marked table ([`Surface::Marked`]);
+//! a photo without markers ([`Surface::Photo`]) learns its table from the image instead
+//! ([`super::background`], [`super::photo`]).
 //!
 //! **Edges to a fraction of a pixel.** The contour from `findContours` runs through the
 //! centres of the outermost object pixels; each point moves to its halfway crossing
@@ -27,14 +29,24 @@ use super::calibrate::TableView;
 use super::contour::outward_normals;
 use super::edge::{fit_rim, halfway_crossings, spread_profile, StepResponse};
 use super::fit::fit_contour_masked;
+use super::background::TableModel;
+use super::colour::mean_colour;
 use super::hand::{sleeve_mask, SkinThresholds};
-use mimesis_core::scene::{Hsv, Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
+use super::split::{split_at_necks, split_by_colour};
+use mimesis_core::scene::{Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
+
+pub use super::colour::bgr_to_hsv;
 
 /// Tunables of object detection.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObjectParams {
-    /// Smallest object kept, m² on the table (the smallest catalogue object is ~19 cm²).
+    /// Smallest object kept on the simulator's marked table, m² on the table (the smallest
+    /// catalogue object is ~19 cm²).
     pub min_area: f64,
+    /// Smallest object kept in a photo, pixels of segmented area: a photo's calibration is
+    /// often a guess at its scale, so its limit is in pixels (a 2 cm coin 40 px across is
+    /// 1250 px; noise specks that survive the 3×3 opening are a few tens).
+    pub min_area_px: f64,
     /// Margin kept free around each calibration marker, metres (beyond its 12 mm radius).
     pub marker_margin: f64,
     /// Margin inside the table's edge ignored, metres.
@@ -43,7 +55,12 @@ pub struct ObjectParams {
 
 impl Default for ObjectParams {
     fn default() -> Self {
-        ObjectParams { min_area: 4.0e-4, marker_margin: 0.008, edge_margin: 0.008 }
+        ObjectParams {
+            min_area: 4.0e-4,
+            min_area_px: 80.0,
+            marker_margin: 0.008,
+            edge_margin: 0.008,
+        }
     }
 }
 
@@ -62,6 +79,18 @@ pub struct Detected {
     pub area: f64,
 }
 
+/// What the objects lie on, and so how they are told from it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Surface {
+    /// The simulator's marked table (calibration markers found): a low-saturation grey,
+    /// objects are pixels beyond its percentiles; a teacher's arm may be in view.
+    Marked,
+    /// A photo without markers: the table model learned from the image; no teacher's arm
+    /// (the skin colour box is the simulator's, and would take wood or a pink object for
+    /// skin).
+    Photo(TableModel),
+}
+
 /// What stays the same for every frame of one camera: the table mask.
 pub struct SceneContext {
     view: TableView,
@@ -71,6 +100,8 @@ pub struct SceneContext {
     /// How this camera spreads edges (see [`super::calibrate::step_response`]); the ideal
     /// camera's until measured.
     pub step: StepResponse,
+    /// What the objects lie on ([`Surface::Marked`] until set).
+    pub surface: Surface,
 }
 
 impl SceneContext {
@@ -106,12 +137,23 @@ impl SceneContext {
             let polys: Vector<Vector<Point>> = Vector::from_iter([disc]);
             imgproc::fill_poly_def(&mut mask, &polys, Scalar::all(0.0))?;
         }
-        Ok(SceneContext { view, table_mask: mask, params, step: StepResponse::ideal() })
+        Ok(SceneContext {
+            view,
+            table_mask: mask,
+            params,
+            step: StepResponse::ideal(),
+            surface: Surface::Marked,
+        })
     }
 
     /// The camera view.
     pub fn view(&self) -> &TableView {
         &self.view
+    }
+
+    /// 255 where objects may be (inside the table, off the markers), 8-bit, image size.
+    pub fn table_mask(&self) -> &Mat {
+        &self.table_mask
     }
 }
 
@@ -129,23 +171,6 @@ fn table_polygon(view: &TableView, corners: &[[f64; 2]; 4], n: usize) -> Vector<
         }
     }
     out
-}
-
-/// Exact HSV of a BGR colour given as fractions in [0, 1]: hue in degrees.
-pub fn bgr_to_hsv(b: f64, g: f64, r: f64) -> Hsv {
-    let max = r.max(g).max(b);
-    let min = r.min(g).min(b);
-    let d = max - min;
-    let h = if d <= 1e-12 {
-        0.0
-    } else if max == r {
-        60.0 * ((g - b) / d).rem_euclid(6.0)
-    } else if max == g {
-        60.0 * ((b - r) / d + 2.0)
-    } else {
-        60.0 * ((r - g) / d + 4.0)
-    };
-    Hsv { h: h.rem_euclid(360.0), s: if max > 0.0 { d / max } else { 0.0 }, v: max }
 }
 
 fn percentile(v: &mut [u8], q: f64) -> f64 {
@@ -193,14 +218,18 @@ pub fn covered_by(arm: &Mat, view: &TableView, s: &mimesis_core::geom::Superelli
     s.outline(8).iter().filter(|p| hit(**p)).count() >= 3
 }
 
-/// [`detect`], also returning the arm mask.
-pub fn detect_with_arm(
-    frame: &Mat,
-    ctx: &SceneContext,
-    skin: &SkinThresholds,
-) -> opencv::Result<FrameObjects> {
-    let mut warnings = Vec::new();
-    let (w, h) = (frame.cols(), frame.rows());
+/// The masks of the marked table: 255 where the table is unlike its percentiles (object
+/// candidates), where the arm is (grown by 3 px), and the candidates off the arm, opened 3×3
+/// (the objects).
+struct Masks {
+    candidates: Mat,
+    arm: Mat,
+    objects: Mat,
+    /// The pixels to tell touching objects' colours by (photos; the objects' otherwise).
+    colour_sample: Option<Mat>,
+}
+
+fn marked_masks(frame: &Mat, ctx: &SceneContext, skin: &SkinThresholds) -> opencv::Result<Masks> {
     let mut hsv = Mat::default();
     imgproc::cvt_color_def(frame, &mut hsv, imgproc::COLOR_BGR2HSV)?;
     // Table statistics inside the table mask (objects are a small part of it).
@@ -272,6 +301,36 @@ pub fn detect_with_arm(
     let mut clean = Mat::default();
     let k3b = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(3, 3))?;
     imgproc::morphology_ex_def(&obj2, &mut clean, imgproc::MORPH_OPEN, &k3b)?;
+    Ok(Masks { candidates: cand2, arm: arm_grown, objects: clean, colour_sample: None })
+}
+
+/// The masks of a photo: the objects' ([`super::photo::objects_mask`]) are the candidates,
+/// and there is no arm.
+fn photo_masks(frame: &Mat, ctx: &SceneContext, model: &TableModel) -> opencv::Result<Masks> {
+    let (objects, sure) =
+        super::photo::objects_mask(frame, &ctx.table_mask, model, ctx.params.min_area_px)?;
+    let arm = Mat::new_rows_cols_with_default(
+        frame.rows(),
+        frame.cols(),
+        core::CV_8UC1,
+        Scalar::all(0.0),
+    )?;
+    Ok(Masks { candidates: objects.clone(), arm, objects, colour_sample: Some(sure) })
+}
+
+/// [`detect`], also returning the arm mask.
+pub fn detect_with_arm(
+    frame: &Mat,
+    ctx: &SceneContext,
+    skin: &SkinThresholds,
+) -> opencv::Result<FrameObjects> {
+    let mut warnings = Vec::new();
+    let (w, h) = (frame.cols(), frame.rows());
+    let photo = matches!(ctx.surface, Surface::Photo(_));
+    let Masks { candidates: cand2, arm: arm_grown, objects: clean, colour_sample } = match &ctx.surface {
+        Surface::Marked => marked_masks(frame, ctx, skin)?,
+        Surface::Photo(model) => photo_masks(frame, ctx, model)?,
+    };
     let mut contours: Vector<Vector<Point>> = Vector::new();
     imgproc::find_contours_def(
         &clean,
@@ -291,7 +350,19 @@ pub fn detect_with_arm(
     // blob: split it by colour first.
     let mut parts: Vector<Vector<Point>> = Vector::new();
     for c in contours.iter() {
-        match split_by_colour(frame, &clean, &c)? {
+        if photo {
+            // At the necks first, then each part by colour (a red and a brown sweet pressed
+            // together meet along a wide contact).
+            let pieces = split_at_necks(&clean, &c)?.unwrap_or_else(|| vec![c]);
+            for p in pieces {
+                match split_by_colour(frame, &clean, &p, photo, colour_sample.as_ref())? {
+                    Some(split) => parts.extend(split),
+                    None => parts.push(p),
+                }
+            }
+            continue;
+        }
+        match split_by_colour(frame, &clean, &c, photo, None)? {
             Some(split) => parts.extend(split),
             None => parts.push(c),
         }
@@ -304,7 +375,13 @@ pub fn detect_with_arm(
         }
         let table_pts: Vec<[f64; 2]> = px.iter().filter_map(|p| ctx.view.to_table(*p)).collect();
         let Some(mom) = super::moments::PolygonMoments::of(&table_pts) else { continue };
-        if mom.area < ctx.params.min_area {
+        // The area limit: in pixels in a photo (its scale is a guess), on the table otherwise.
+        let small = if photo {
+            imgproc::contour_area_def(&c)? < ctx.params.min_area_px
+        } else {
+            mom.area < ctx.params.min_area
+        };
+        if small {
             continue;
         }
         // Hidden contour points: next to the arm (within 3 px) or the image border.
@@ -366,6 +443,17 @@ pub fn detect_with_arm(
             Some(Ok(f)) => f,
             _ => first,
         };
+        // Cut by the image border in a photo: the simplest outline of what is visible.
+        let cut = c.iter().any(|p| p.x <= 1 || p.y <= 1 || p.x >= w - 2 || p.y >= h - 2);
+        let fit = match to_table(&moved) {
+            Some(m) if photo && cut => {
+                let seen: Vec<[f64; 2]> =
+                    m.iter().zip(&visible).filter(|(_, v)| **v).map(|(p, _)| *p).collect();
+                let px_m = ctx.view.metres_per_pixel([mom.cx, mom.cy]);
+                super::partial::simplest(&seen, fit, px_m)
+            }
+            _ => fit,
+        };
         let colour = mean_colour(frame, &c, w, h)?;
         let s = fit.shape;
         out.push(Detected {
@@ -384,141 +472,3 @@ pub fn detect_with_arm(
     Ok(FrameObjects { objects: out, warnings, arm: arm_grown })
 }
 
-/// Whether two mean colours are different objects' rather than one object's body and its
-/// darker rim or shading: hues 30° apart (both saturated), a saturated colour against a
-/// grey, white or black one, or white against black.
-fn distinct_colours(p: &Hsv, q: &Hsv) -> bool {
-    let d = (p.h - q.h).rem_euclid(360.0);
-    let dh = d.min(360.0 - d);
-    let (lo, hi) = if p.s < q.s { (p, q) } else { (q, p) };
-    (lo.s > 0.25 && dh > 30.0)
-        || (lo.s < 0.15 && hi.s > 0.4)
-        || (hi.s < 0.15 && (p.v - q.v).abs() > 0.4)
-}
-
-/// A blob of two touching objects of distinct colours, split: 2-means on the BGR colours of
-/// its pixels; when the two means are [`distinct_colours`] and each part is at least 15 % of
-/// the blob, the contours of each part (pixels nearer its mean, opened 3×3). `None`: one
-/// object (or a split that does not hold).
-fn split_by_colour(
-    frame: &Mat,
-    mask: &Mat,
-    contour: &Vector<Point>,
-) -> opencv::Result<Option<Vec<Vector<Point>>>> {
-    let r = imgproc::bounding_rect(contour)?;
-    if r.width < 6 || r.height < 6 {
-        return Ok(None);
-    }
-    let mut fill =
-        Mat::new_rows_cols_with_default(r.height, r.width, core::CV_8UC1, Scalar::all(0.0))?;
-    let shifted: Vector<Point> = contour.iter().map(|p| Point::new(p.x - r.x, p.y - r.y)).collect();
-    imgproc::fill_poly_def(
-        &mut fill,
-        &Vector::<Vector<Point>>::from_iter([shifted]),
-        Scalar::all(255.0),
-    )?;
-    let mut comp = Mat::default();
-    core::bitwise_and_def(&fill, &Mat::roi(mask, r)?, &mut comp)?;
-    let roi = Mat::roi(frame, r)?.try_clone()?;
-    let (cb, pb) = (comp.data_bytes()?, roi.data_bytes()?);
-    let idx: Vec<usize> = (0..cb.len()).filter(|&i| cb[i] != 0).collect();
-    if idx.len() < 60 {
-        return Ok(None);
-    }
-    let px = |i: usize| [pb[3 * i] as f64, pb[3 * i + 1] as f64, pb[3 * i + 2] as f64];
-    let d2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
-    // Seeds: the pixel farthest from the mean, then the one farthest from it.
-    let mean = idx.iter().fold([0.0; 3], |m, &i| {
-        let p = px(i);
-        [m[0] + p[0], m[1] + p[1], m[2] + p[2]]
-    });
-    let mean = mean.map(|v| v / idx.len() as f64);
-    let far = |from: [f64; 3]| {
-        idx.iter().map(|&i| px(i)).max_by(|a, b| d2(*a, from).total_cmp(&d2(*b, from)))
-    };
-    let Some(c0) = far(mean) else { return Ok(None) };
-    let Some(c1) = far(c0) else { return Ok(None) };
-    let mut centres = [c0, c1];
-    let mut side = vec![false; idx.len()];
-    for _ in 0..8 {
-        let mut sum = [[0.0; 3]; 2];
-        let mut n = [0usize; 2];
-        for (j, &i) in idx.iter().enumerate() {
-            let p = px(i);
-            let k = usize::from(d2(p, centres[1]) < d2(p, centres[0]));
-            side[j] = k == 1;
-            n[k] += 1;
-            for c in 0..3 {
-                sum[k][c] += p[c];
-            }
-        }
-        if n[0] == 0 || n[1] == 0 {
-            return Ok(None);
-        }
-        centres = [sum[0].map(|v| v / n[0] as f64), sum[1].map(|v| v / n[1] as f64)];
-    }
-    let n1 = side.iter().filter(|s| **s).count();
-    let small = n1.min(idx.len() - n1) as f64 / idx.len() as f64;
-    let hsv = centres.map(|c| bgr_to_hsv(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0));
-    if small < 0.15 || !distinct_colours(&hsv[0], &hsv[1]) {
-        return Ok(None);
-    }
-    let mut out = Vec::new();
-    let k3 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(3, 3))?;
-    for want in [false, true] {
-        let mut m =
-            Mat::new_rows_cols_with_default(r.height, r.width, core::CV_8UC1, Scalar::all(0.0))?;
-        {
-            let mb = m.data_bytes_mut()?;
-            for (j, &i) in idx.iter().enumerate() {
-                if side[j] == want {
-                    mb[i] = 255;
-                }
-            }
-        }
-        let mut opened = Mat::default();
-        imgproc::morphology_ex_def(&m, &mut opened, imgproc::MORPH_OPEN, &k3)?;
-        let mut cs: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours(
-            &opened,
-            &mut cs,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-            Point::new(r.x, r.y),
-        )?;
-        // The part's main piece (rim fragments of the other colour are left out).
-        let best = cs.iter().max_by(|a, b| {
-            let (ia, ib) = (imgproc::contour_area_def(a), imgproc::contour_area_def(b));
-            ia.unwrap_or(0.0).total_cmp(&ib.unwrap_or(0.0))
-        });
-        match best {
-            Some(c) if imgproc::contour_area_def(&c)? >= 0.1 * idx.len() as f64 => out.push(c),
-            _ => return Ok(None),
-        }
-    }
-    Ok(Some(out))
-}
-
-/// Mean colour of the region inside a contour, eroded by two pixels (the rim blends with the
-/// table), converted to HSV exactly.
-fn mean_colour(frame: &Mat, contour: &Vector<Point>, w: i32, h: i32) -> opencv::Result<Hsv> {
-    let r = imgproc::bounding_rect(contour)?;
-    let pad = 2;
-    let x0 = (r.x - pad).max(0);
-    let y0 = (r.y - pad).max(0);
-    let x1 = (r.x + r.width + pad).min(w);
-    let y1 = (r.y + r.height + pad).min(h);
-    let rect = core::Rect::new(x0, y0, x1 - x0, y1 - y0);
-    let mut mask =
-        Mat::new_rows_cols_with_default(rect.height, rect.width, core::CV_8UC1, Scalar::all(0.0))?;
-    let shifted: Vector<Point> = contour.iter().map(|p| Point::new(p.x - x0, p.y - y0)).collect();
-    let polys: Vector<Vector<Point>> = Vector::from_iter([shifted]);
-    imgproc::fill_poly_def(&mut mask, &polys, Scalar::all(255.0))?;
-    let mut inner = Mat::default();
-    let k = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(5, 5))?;
-    imgproc::erode_def(&mask, &mut inner, &k)?;
-    let use_mask = if core::count_non_zero(&inner)? >= 4 { inner } else { mask };
-    let roi = Mat::roi(frame, rect)?;
-    let m = core::mean(&roi, &use_mask)?;
-    Ok(bgr_to_hsv(m[0] / 255.0, m[1] / 255.0, m[2] / 255.0))
-}

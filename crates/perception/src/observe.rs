@@ -9,12 +9,16 @@ use mimesis_media::{ImageMode, MediaError, VideoReader};
 use opencv::core::Mat;
 use opencv::prelude::*;
 
+use super::background::{BackgroundError, NoTable, TableModel, MIN_IMAGE_SIDE};
 use super::bridge::bridge;
-use super::calibrate::{step_response_or_ideal, view_from_frame, CalibrateError, TableView};
+use super::calibrate::{
+    find_markers, step_response, step_response_or_ideal, view_from_frame, CalibrateError,
+    TableView,
+};
 use super::hand::{HandTracker, HandView, SkinThresholds};
 use super::identity::{assign_ids, colour_distance, id_number, position_distance};
 use super::keyframes::{self, KeyframeParams};
-use super::objects::{self, Detected, ObjectParams, SceneContext};
+use super::objects::{self, Detected, ObjectParams, SceneContext, Surface};
 use super::observation::{HandSample, KeyframeObjects, Observation, Timing};
 use mimesis_core::scene::{Calibration, Scene, SceneObject, SCHEMA_VERSION};
 
@@ -47,6 +51,15 @@ pub enum PerceptionError {
         got: [u32; 2],
         /// Calibration's image size.
         want: [u32; 2],
+    },
+    /// The image holds no table to find objects on (too small, black, or no dominant smooth
+    /// surface: a photo of something else).
+    #[error("{}: {reason}", .path.as_ref().map_or("the image".to_string(), |p| p.display().to_string()))]
+    NoTable {
+        /// The file, when the image came from one.
+        path: Option<PathBuf>,
+        /// Why.
+        reason: NoTable,
     },
     /// OpenCV failed.
     #[error("OpenCV: {0}")]
@@ -472,7 +485,8 @@ pub fn perceive_scene(image: &Path, calib: &Calibration) -> Result<Scene, Percep
     perceive_scene_report(image, calib).map(|(s, _)| s)
 }
 
-/// [`perceive_scene`] with the warnings (objects that could not be fitted, calibration).
+/// [`perceive_scene`] with the warnings (objects that could not be fitted, calibration, a
+/// photo without markers).
 pub fn perceive_scene_report(
     image: &Path,
     calib: &Calibration,
@@ -482,6 +496,14 @@ pub fn perceive_scene_report(
         Err(e @ MediaError::Load(_)) => return Err(e.into()),
         Err(_) => return Err(PerceptionError::Image { path: image.to_path_buf() }),
     };
+    let named = |e: PerceptionError| match e {
+        PerceptionError::NoTable { path: None, reason } => {
+            PerceptionError::NoTable { path: Some(image.to_path_buf()), reason }
+        }
+        e => e,
+    };
+    // Too small to be a photo of a table says more than "not the calibration's size".
+    check_size(&m).map_err(named)?;
     let size = [m.cols() as u32, m.rows() as u32];
     if size != calib.image_size {
         return Err(PerceptionError::SizeMismatch {
@@ -490,24 +512,58 @@ pub fn perceive_scene_report(
             want: calib.image_size,
         });
     }
-    perceive_scene_mat(&m, calib)
+    perceive_scene_mat(&m, calib).map_err(named)
 }
 
-/// The objects of a BGR image.
+fn check_size(m: &Mat) -> Result<(), PerceptionError> {
+    let (w, h) = (m.cols(), m.rows());
+    if w < MIN_IMAGE_SIDE || h < MIN_IMAGE_SIDE {
+        return Err(PerceptionError::NoTable {
+            path: None,
+            reason: NoTable::TooSmall { w, h, min: MIN_IMAGE_SIDE },
+        });
+    }
+    Ok(())
+}
+
+/// The objects of a BGR image. Which table they lie on is chosen by evidence: where the
+/// calibration's markers are found (at least 4, or clean edges on 2), the simulator's marked
+/// table; otherwise a photo, whose table is learned from the image ([`Surface::Photo`]), with
+/// a warning. A photo with no table in it is a [`PerceptionError::NoTable`].
 pub fn perceive_scene_mat(
     m: &Mat,
     calib: &Calibration,
 ) -> Result<(Scene, Vec<String>), PerceptionError> {
+    check_size(m)?;
     calib.check().map_err(CalibrateError::Degenerate)?;
     let (view, w): (TableView, Option<String>) = view_from_frame(m, calib, 4.0)?;
-    let mut warnings: Vec<String> = w.into_iter().collect();
-    let mut ctx = SceneContext::new(
-        view,
-        (m.cols(), m.rows()),
-        &calib.table_points,
-        ObjectParams::default(),
-    )?;
-    ctx.step = step_response_or_ideal(m, calib, &view, &mut warnings)?;
+    let found = find_markers(m, calib, &view)?.found.iter().flatten().count();
+    let step = step_response(m, calib, &view)?;
+    let mut warnings: Vec<String> = Vec::new();
+    let params = ObjectParams::default();
+    let size = (m.cols(), m.rows());
+    let ctx = if found < 4 && step.is_none() {
+        warnings.push(format!(
+            "no calibration markers in the image ({found} of {} found): read as a photo, the table learned from the image; positions rest on the calibration's points alone",
+            calib.table_points.len()
+        ));
+        // The calibration's points are not markers here: nothing is cut out around them.
+        let mut ctx = SceneContext::new(view, size, &[], params)?;
+        let model = TableModel::fit(m, ctx.table_mask()).map_err(|e| match e {
+            BackgroundError::NoTable(reason) => PerceptionError::NoTable { path: None, reason },
+            BackgroundError::OpenCv(e) => PerceptionError::OpenCv(e),
+        })?;
+        ctx.surface = Surface::Photo(model);
+        ctx
+    } else {
+        warnings.extend(w);
+        let mut ctx = SceneContext::new(view, size, &calib.table_points, params)?;
+        ctx.step = match step {
+            Some(g) => g,
+            None => step_response_or_ideal(m, calib, &view, &mut warnings)?,
+        };
+        ctx
+    };
     let (dets, w) = objects::detect(m, &ctx, &SkinThresholds::default())?;
     warnings.extend(w);
     let mut objs = vec![dets.into_iter().map(|d| d.object).collect::<Vec<_>>()];

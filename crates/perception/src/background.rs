@@ -1,0 +1,449 @@
+//! The table learned from the image itself (photo mode): a photo has no calibration markers and
+//! no known table colour, so the table is the image's dominant smooth surface. Its colour is a
+//! cubic polynomial of the pixel position per BGR channel, fitted robustly on a reduced copy of
+//! the image, so uneven light and vignetting are part of the table and not objects.
+//!
+//! **Comparison where shading divides out.** A pixel is compared with the table's colour at its
+//! place by two numbers: the ratio of its brightness (B + G + R) to the table's there, and the
+//! distance of its chromaticity (b, g over the sum) from the table's. A shadow or a vignetted
+//! corner darkens all channels alike, so its ratio falls but its chromaticity stays; wood grain
+//! and JPEG noise move both a little. An object pixel is much darker (a black cap: ratio
+//! ≈ 0.3, a shadow ≈ 0.7), much brighter (a white ball on pale wood ≈ 1.4) or of another
+//! chromaticity (a pink lighter) — thresholds scaled by the spread measured on the table.
+//!
+//! **Which surface.** The fit starts from the most common colour of the image (coarse bins of
+//! brightness and chromaticity) and is refitted on the pixels that agree with it, so it locks
+//! on the dominant surface, not on an average of table and background (a back-lit panel in a
+//! dark room). When too little of the image agrees with any smooth surface (a close-up of
+//! fruit), there is no table and perception stops with [`NoTable`].
+
+use std::collections::HashMap;
+
+use opencv::core::{self, Mat, Scalar, Size};
+use opencv::imgproc;
+use opencv::prelude::*;
+
+/// Smallest image side perception accepts, pixels: below it there is no telling a table from
+/// the objects on it.
+pub const MIN_IMAGE_SIDE: i32 = 16;
+
+/// Longest side of the reduced image the table model is fitted on, pixels (more only costs
+/// time: the model is smooth).
+const FIT_SIDE: f64 = 160.0;
+
+/// Terms of the cubic polynomial in (x, y): 1, y, y², y³, x, xy, xy², x², x²y, x³.
+const TERMS: usize = 10;
+
+/// Least share of the table area whose colour must lie within [`SURFACE_LUMA`] and
+/// [`SURFACE_CHROMA`] of the model for there to be a table at all. Photos of a table are
+/// 40–90 % table; a close-up of fruit or a textured scene 10–15 %.
+pub const MIN_SURFACE_FRACTION: f64 = 0.3;
+
+/// Tolerance of "on the table surface" for [`MIN_SURFACE_FRACTION`]: |ln(brightness ratio)|.
+const SURFACE_LUMA: f64 = 0.15;
+/// Tolerance of "on the table surface": chromaticity distance.
+const SURFACE_CHROMA: f64 = 0.03;
+
+/// A pixel darker than this fraction of the table's brightness is an object's (shadows and
+/// vignetting keep 0.6–0.9 of it; black objects ≈ 0.3).
+const DARK_RATIO: f64 = 0.55;
+
+/// Why an image has no table to find objects on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NoTable {
+    /// The image is too small to tell a table from objects.
+    #[error("the image is {w}×{h} pixels: at least {min}×{min} are needed")]
+    TooSmall {
+        /// Width, pixels.
+        w: i32,
+        /// Height, pixels.
+        h: i32,
+        /// Smallest side accepted, pixels.
+        min: i32,
+    },
+    /// The image is black: nothing is lit.
+    #[error("the image is black (median brightness {median} of 255): no lit table in it")]
+    Black {
+        /// Median of the brightest channel over the table area, 0–255.
+        median: u8,
+    },
+    /// No smooth surface dominates the image.
+    #[error(
+        "no table in the image: only {:.0} % of it agrees with a smooth surface (at least {:.0} % needed)",
+        100.0 * fraction, 100.0 * needed
+    )]
+    NoSurface {
+        /// Share of the table area within tolerance of the best smooth surface, in [0, 1].
+        fraction: f64,
+        /// Least share accepted ([`MIN_SURFACE_FRACTION`]).
+        needed: f64,
+    },
+    /// The image is not 8-bit BGR.
+    #[error("the image has {channels} channels of type {depth}: 8-bit BGR expected")]
+    Format {
+        /// Number of channels.
+        channels: i32,
+        /// OpenCV depth code.
+        depth: i32,
+    },
+}
+
+/// Why the table model could not be fitted: no table, or OpenCV failed.
+#[derive(Debug, thiserror::Error)]
+pub enum BackgroundError {
+    /// The image has no table.
+    #[error(transparent)]
+    NoTable(#[from] NoTable),
+    /// OpenCV failed.
+    #[error("OpenCV: {0}")]
+    OpenCv(#[from] opencv::Error),
+}
+
+/// The table's colour over the image: per BGR channel (0–255) a cubic in the pixel position
+/// normalised to [−1, 1] across the image, and how much the table itself varies about it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableModel {
+    /// Polynomial coefficients, `[term][channel]`, channels B, G, R.
+    coef: [[f64; 3]; TERMS],
+    /// Image width, pixels.
+    w: f64,
+    /// Image height, pixels.
+    h: f64,
+    /// Robust spread (σ from the median absolute deviation) of ln(brightness ratio) on the
+    /// table: grain, texture and what the cubic does not follow.
+    pub luma_sigma: f64,
+    /// Robust spread of the chromaticity distance on the table.
+    pub chroma_sigma: f64,
+    /// Share of the table area within tolerance of the model, in [0, 1].
+    pub surface_fraction: f64,
+    /// The table's median brightness (B + G + R, 0–765): the unit of contrast.
+    pub luma: f64,
+}
+
+fn terms(x: f64, y: f64) -> [f64; TERMS] {
+    [1.0, y, y * y, y * y * y, x, x * y, x * y * y, x * x, x * x * y, x * x * x]
+}
+
+/// Brightness (B + G + R, +1 so black stays finite) and the (b, g) chromaticity of a colour.
+fn luma_chroma(c: [f64; 3]) -> (f64, [f64; 2]) {
+    let l = c[0] + c[1] + c[2] + 1.0;
+    (l, [c[0] / l, c[1] / l])
+}
+
+fn robust_sigma(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let k = v.len() / 2;
+    1.4826 * *v.select_nth_unstable_by(k, f64::total_cmp).1
+}
+
+impl TableModel {
+    /// Fits the table model to a BGR frame, using only the pixels where `mask` (8-bit, the
+    /// frame's size) is non-zero: the table polygon of the calibration.
+    pub fn fit(frame: &Mat, mask: &Mat) -> Result<TableModel, BackgroundError> {
+        let (w, h) = (frame.cols(), frame.rows());
+        if w < MIN_IMAGE_SIDE || h < MIN_IMAGE_SIDE {
+            return Err(NoTable::TooSmall { w, h, min: MIN_IMAGE_SIDE }.into());
+        }
+        if frame.typ() != core::CV_8UC3 {
+            return Err(NoTable::Format { channels: frame.channels(), depth: frame.depth() }.into());
+        }
+        let f = (w.max(h) as f64 / FIT_SIDE).round().max(1.0);
+        let size = Size::new(((w as f64 / f) as i32).max(4), ((h as f64 / f) as i32).max(4));
+        let (mut small, mut small_mask) = (Mat::default(), Mat::default());
+        imgproc::resize(frame, &mut small, size, 0.0, 0.0, imgproc::INTER_AREA)?;
+        imgproc::resize(mask, &mut small_mask, size, 0.0, 0.0, imgproc::INTER_AREA)?;
+        let (sb, mb) = (small.data_bytes()?, small_mask.data_bytes()?);
+        let (sw, sh) = (size.width as usize, size.height as usize);
+        let mut pos = Vec::new();
+        let mut col = Vec::new();
+        for y in 0..sh {
+            for x in 0..sw {
+                let i = y * sw + x;
+                // Only cells wholly inside the table area.
+                if mb[i] < 250 {
+                    continue;
+                }
+                let u = ((x as f64 + 0.5) * w as f64 / sw as f64) / w as f64 * 2.0 - 1.0;
+                let v = ((y as f64 + 0.5) * h as f64 / sh as f64) / h as f64 * 2.0 - 1.0;
+                pos.push(terms(u, v));
+                col.push([sb[3 * i] as f64, sb[3 * i + 1] as f64, sb[3 * i + 2] as f64]);
+            }
+        }
+        if col.len() < 4 * TERMS {
+            return Err(NoTable::NoSurface { fraction: 0.0, needed: MIN_SURFACE_FRACTION }.into());
+        }
+        let mut brightest: Vec<u8> =
+            col.iter().map(|c| c[0].max(c[1]).max(c[2]).round() as u8).collect();
+        let mid = brightest.len() / 2;
+        let median = *brightest.select_nth_unstable(mid).1;
+        if median < 10 {
+            return Err(NoTable::Black { median }.into());
+        }
+        // Start from the most common colour: coarse bins of ln brightness and chromaticity.
+        let lc: Vec<(f64, [f64; 2])> = col.iter().map(|c| luma_chroma(*c)).collect();
+        let bin = |(l, c): &(f64, [f64; 2])| {
+            ((l.ln() / 0.1).round() as i32, (c[0] / 0.02).round() as i32, (c[1] / 0.02).round() as i32)
+        };
+        let mut counts: HashMap<(i32, i32, i32), usize> = HashMap::new();
+        for p in &lc {
+            *counts.entry(bin(p)).or_default() += 1;
+        }
+        let mode = counts.iter().max_by_key(|(k, n)| (**n, **k)).map(|(k, _)| *k);
+        let mut inlier: Vec<bool> = lc.iter().map(|p| Some(bin(p)) == mode).collect();
+        let mut coef = [[0.0; 3]; TERMS];
+        {
+            let n = inlier.iter().filter(|b| **b).count().max(1) as f64;
+            for (c, _) in col.iter().zip(&inlier).filter(|(_, b)| **b) {
+                for k in 0..3 {
+                    coef[0][k] += c[k] / n;
+                }
+            }
+        }
+        let (mut sq, mut sc): (f64, f64) = (0.1, 0.02);
+        for it in 0..8 {
+            // Wide bands first, then bands set by the table's own spread (bounded, so a
+            // textured image cannot widen them into accepting everything).
+            let (bq, bc) = if it < 3 {
+                (0.25, 0.04)
+            } else {
+                ((4.0 * sq).clamp(0.08, 0.25), (4.0 * sc).clamp(0.012, 0.04))
+            };
+            let (dq, dcs) = residuals(&coef, &pos, &lc);
+            for i in 0..col.len() {
+                inlier[i] = dq[i].abs() < bq && dcs[i] < bc;
+            }
+            let mut aq: Vec<f64> = dq.iter().zip(&inlier).filter(|x| *x.1).map(|x| *x.0).collect();
+            let med = {
+                let mut t = aq.clone();
+                let k = t.len() / 2;
+                if t.is_empty() {
+                    0.0
+                } else {
+                    *t.select_nth_unstable_by(k, f64::total_cmp).1
+                }
+            };
+            for v in aq.iter_mut() {
+                *v = (*v - med).abs();
+            }
+            let mut ac: Vec<f64> =
+                dcs.iter().zip(&inlier).filter(|x| *x.1).map(|x| *x.0).collect();
+            sq = robust_sigma(&mut aq).max(0.005);
+            sc = robust_sigma(&mut ac).max(0.001);
+            match solve(&pos, &col, &inlier) {
+                Some(c) => coef = c,
+                None => {
+                    return Err(NoTable::NoSurface {
+                        fraction: 0.0,
+                        needed: MIN_SURFACE_FRACTION,
+                    }
+                    .into())
+                }
+            }
+        }
+        let (dq, dcs) = residuals(&coef, &pos, &lc);
+        let on = dq.iter().zip(&dcs).filter(|(q, c)| q.abs() < SURFACE_LUMA && **c < SURFACE_CHROMA);
+        let fraction = on.count() as f64 / col.len() as f64;
+        if fraction < MIN_SURFACE_FRACTION {
+            return Err(NoTable::NoSurface { fraction, needed: MIN_SURFACE_FRACTION }.into());
+        }
+        let mut on_luma: Vec<f64> =
+            lc.iter().zip(&inlier).filter(|x| *x.1).map(|x| x.0 .0).collect();
+        let luma = if on_luma.is_empty() {
+            1.0
+        } else {
+            let k = on_luma.len() / 2;
+            *on_luma.select_nth_unstable_by(k, f64::total_cmp).1
+        };
+        Ok(TableModel {
+            luma,
+            coef,
+            w: w as f64,
+            h: h as f64,
+            luma_sigma: sq,
+            chroma_sigma: sc,
+            surface_fraction: fraction,
+        })
+    }
+
+    /// The table's BGR colour (0–255) at pixel (u = column, v = row).
+    pub fn at(&self, u: f64, v: f64) -> [f64; 3] {
+        let t = terms((u + 0.5) / self.w * 2.0 - 1.0, (v + 0.5) / self.h * 2.0 - 1.0);
+        let mut c = [0.0; 3];
+        for (tk, ck) in t.iter().zip(&self.coef) {
+            for k in 0..3 {
+                c[k] += tk * ck[k];
+            }
+        }
+        c
+    }
+
+    /// The pixels unlike the table, and each pixel's contrast with the table. The mask
+    /// is 255 where a pixel of `frame` inside `mask` is much darker ([`DARK_RATIO`]), much
+    /// brighter (beyond 4 σ of the table's own spread, at least 16 %) or of another
+    /// chromaticity (beyond 8 σ, at least 0.03; not judged on near-black pixels, whose
+    /// chromaticity is noise) than the table at its place (8-bit); the ratio image is
+    /// ln(brightness / the table's brightness there) (32-bit float, 0 outside `mask`). Both
+    /// the frame's size.
+    pub fn unlike(&self, frame: &Mat, mask: &Mat) -> opencv::Result<(Mat, Mat)> {
+        let (w, h) = (frame.cols() as usize, frame.rows() as usize);
+        let mut out = Mat::new_rows_cols_with_default(
+            h as i32,
+            w as i32,
+            core::CV_8UC1,
+            Scalar::all(0.0),
+        )?;
+        let mut contrast = Mat::new_rows_cols_with_default(
+            h as i32,
+            w as i32,
+            core::CV_32FC1,
+            Scalar::all(0.0),
+        )?;
+        let bright = (4.0 * self.luma_sigma).max(0.15).exp();
+        let chroma = (8.0 * self.chroma_sigma).max(0.03);
+        let (fb, mb) = (frame.data_bytes()?, mask.data_bytes()?);
+        let ob = out.data_bytes_mut()?;
+        let rb = contrast.data_typed_mut::<f32>()?;
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                if mb[i] == 0 {
+                    continue;
+                }
+                let p = [fb[3 * i] as f64, fb[3 * i + 1] as f64, fb[3 * i + 2] as f64];
+                let (l, c) = luma_chroma(p);
+                let (lt, ct) = luma_chroma(self.at(x as f64, y as f64).map(|v| v.max(0.0)));
+                let q = l / lt;
+                rb[i] = ((l - lt) / self.luma) as f32;
+                let dc = (c[0] - ct[0]).hypot(c[1] - ct[1]);
+                if q < DARK_RATIO || q > bright || (q > 0.3 && dc > chroma) {
+                    ob[i] = 255;
+                }
+            }
+        }
+        Ok((out, contrast))
+    }
+}
+
+/// ln(brightness ratio) and chromaticity distance of each sample from the model.
+fn residuals(
+    coef: &[[f64; 3]; TERMS],
+    pos: &[[f64; TERMS]],
+    lc: &[(f64, [f64; 2])],
+) -> (Vec<f64>, Vec<f64>) {
+    pos.iter()
+        .zip(lc)
+        .map(|(t, (l, c))| {
+            let mut m = [0.0; 3];
+            for (tk, ck) in t.iter().zip(coef) {
+                for k in 0..3 {
+                    m[k] += tk * ck[k];
+                }
+            }
+            let (lm, cm) = luma_chroma(m.map(|v| v.max(0.0)));
+            ((l / lm).ln(), (c[0] - cm[0]).hypot(c[1] - cm[1]))
+        })
+        .unzip()
+}
+
+/// Least squares of the cubic on the inlier samples, all three channels at once; `None` when
+/// too few inliers determine it.
+fn solve(pos: &[[f64; TERMS]], col: &[[f64; 3]], inlier: &[bool]) -> Option<[[f64; 3]; TERMS]> {
+    let mut ata = nalgebra::SMatrix::<f64, TERMS, TERMS>::zeros();
+    let mut atb = nalgebra::SMatrix::<f64, TERMS, 3>::zeros();
+    let mut n = 0usize;
+    for ((t, c), _) in pos.iter().zip(col).zip(inlier).filter(|x| *x.1) {
+        n += 1;
+        for i in 0..TERMS {
+            for j in 0..TERMS {
+                ata[(i, j)] += t[i] * t[j];
+            }
+            for k in 0..3 {
+                atb[(i, k)] += t[i] * c[k];
+            }
+        }
+    }
+    if n < 3 * TERMS {
+        return None;
+    }
+    // A little ridge: a surface seen only in part of the image leaves high-order terms
+    // unconstrained there.
+    for i in 1..TERMS {
+        ata[(i, i)] += 1e-3 * n as f64;
+    }
+    let x = ata.cholesky()?.solve(&atb);
+    let mut out = [[0.0; 3]; TERMS];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (k, v) in row.iter_mut().enumerate() {
+            *v = x[(i, k)];
+        }
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(w: i32, h: i32, px: impl Fn(i32, i32) -> [u8; 3]) -> Mat {
+        let mut m = Mat::new_rows_cols_with_default(h, w, core::CV_8UC3, Scalar::all(0.0)).unwrap();
+        let b = m.data_bytes_mut().unwrap();
+        for y in 0..h {
+            for x in 0..w {
+                let i = 3 * (y * w + x) as usize;
+                b[i..i + 3].copy_from_slice(&px(x, y));
+            }
+        }
+        m
+    }
+
+    fn full(w: i32, h: i32) -> Mat {
+        Mat::new_rows_cols_with_default(h, w, core::CV_8UC1, Scalar::all(255.0)).unwrap()
+    }
+
+    #[test]
+    fn a_vignetted_table_is_table_and_a_dark_disc_on_it_is_not() {
+        let (w, h) = (200, 150);
+        let img = frame(w, h, |x, y| {
+            let (dx, dy) = ((x - 100) as f64 / 100.0, (y - 75) as f64 / 100.0);
+            let shade = 1.0 - 0.45 * (dx * dx + dy * dy); // dark corners
+            if (x - 60).pow(2) + (y - 60).pow(2) < 15 * 15 {
+                [30, 30, 35]
+            } else {
+                [(150.0 * shade) as u8, (160.0 * shade) as u8, (175.0 * shade) as u8]
+            }
+        });
+        let mask = full(w, h);
+        let m = TableModel::fit(&img, &mask).unwrap();
+        let (u, _) = m.unlike(&img, &mask).unwrap();
+        let b = u.data_bytes().unwrap();
+        assert_eq!(b[(60 * w + 60) as usize], 255, "the disc");
+        for (x, y) in [(1, 1), (198, 148), (100, 75), (198, 2)] {
+            assert_eq!(b[(y * w + x) as usize], 0, "table at ({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn bad_images_say_why() {
+        let mask = full(8, 8);
+        assert!(matches!(
+            TableModel::fit(&frame(8, 8, |_, _| [100; 3]), &mask),
+            Err(BackgroundError::NoTable(NoTable::TooSmall { w: 8, h: 8, .. }))
+        ));
+        let mask = full(64, 64);
+        assert!(matches!(
+            TableModel::fit(&frame(64, 64, |_, _| [0; 3]), &mask),
+            Err(BackgroundError::NoTable(NoTable::Black { median: 0 }))
+        ));
+        // Random colours everywhere: no smooth surface.
+        let noise = frame(64, 64, |x, y| {
+            let v = ((x * 7919 + y * 104729) % 251) as u8;
+            [v, v.wrapping_mul(3), v.wrapping_mul(7)]
+        });
+        assert!(matches!(
+            TableModel::fit(&noise, &mask),
+            Err(BackgroundError::NoTable(NoTable::NoSurface { .. }))
+        ));
+    }
+}
