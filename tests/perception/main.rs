@@ -1,5 +1,9 @@
 //! Integration tests of the perception area: one test binary, one module per concern.
 
+#[path = "../support/mod.rs"]
+mod support;
+
+mod photos;
 mod synthetic;
 mod video;
 mod world;

@@ -45,8 +45,8 @@ const SURFACE_LUMA: f64 = 0.15;
 const SURFACE_CHROMA: f64 = 0.03;
 
 /// A pixel darker than this fraction of the table's brightness is an object's (shadows and
-/// vignetting keep 0.6–0.9 of it; black objects ≈ 0.3).
-const DARK_RATIO: f64 = 0.55;
+/// vignetting keep 0.5–0.9 of it; black and brown objects 0.1–0.35).
+const DARK_RATIO: f64 = 0.45;
 
 /// Why an image has no table to find objects on.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -184,7 +184,11 @@ impl TableModel {
         // Start from the most common colour: coarse bins of ln brightness and chromaticity.
         let lc: Vec<(f64, [f64; 2])> = col.iter().map(|c| luma_chroma(*c)).collect();
         let bin = |(l, c): &(f64, [f64; 2])| {
-            ((l.ln() / 0.1).round() as i32, (c[0] / 0.02).round() as i32, (c[1] / 0.02).round() as i32)
+            (
+                (l.ln() / 0.1).round() as i32,
+                (c[0] / 0.02).round() as i32,
+                (c[1] / 0.02).round() as i32,
+            )
         };
         let mut counts: HashMap<(i32, i32, i32), usize> = HashMap::new();
         for p in &lc {
@@ -227,23 +231,21 @@ impl TableModel {
             for v in aq.iter_mut() {
                 *v = (*v - med).abs();
             }
-            let mut ac: Vec<f64> =
-                dcs.iter().zip(&inlier).filter(|x| *x.1).map(|x| *x.0).collect();
+            let mut ac: Vec<f64> = dcs.iter().zip(&inlier).filter(|x| *x.1).map(|x| *x.0).collect();
             sq = robust_sigma(&mut aq).max(0.005);
             sc = robust_sigma(&mut ac).max(0.001);
             match solve(&pos, &col, &inlier) {
                 Some(c) => coef = c,
                 None => {
-                    return Err(NoTable::NoSurface {
-                        fraction: 0.0,
-                        needed: MIN_SURFACE_FRACTION,
-                    }
-                    .into())
+                    return Err(
+                        NoTable::NoSurface { fraction: 0.0, needed: MIN_SURFACE_FRACTION }.into()
+                    )
                 }
             }
         }
         let (dq, dcs) = residuals(&coef, &pos, &lc);
-        let on = dq.iter().zip(&dcs).filter(|(q, c)| q.abs() < SURFACE_LUMA && **c < SURFACE_CHROMA);
+        let on =
+            dq.iter().zip(&dcs).filter(|(q, c)| q.abs() < SURFACE_LUMA && **c < SURFACE_CHROMA);
         let fraction = on.count() as f64 / col.len() as f64;
         if fraction < MIN_SURFACE_FRACTION {
             return Err(NoTable::NoSurface { fraction, needed: MIN_SURFACE_FRACTION }.into());
@@ -288,18 +290,10 @@ impl TableModel {
     /// the frame's size.
     pub fn unlike(&self, frame: &Mat, mask: &Mat) -> opencv::Result<(Mat, Mat)> {
         let (w, h) = (frame.cols() as usize, frame.rows() as usize);
-        let mut out = Mat::new_rows_cols_with_default(
-            h as i32,
-            w as i32,
-            core::CV_8UC1,
-            Scalar::all(0.0),
-        )?;
-        let mut contrast = Mat::new_rows_cols_with_default(
-            h as i32,
-            w as i32,
-            core::CV_32FC1,
-            Scalar::all(0.0),
-        )?;
+        let mut out =
+            Mat::new_rows_cols_with_default(h as i32, w as i32, core::CV_8UC1, Scalar::all(0.0))?;
+        let mut contrast =
+            Mat::new_rows_cols_with_default(h as i32, w as i32, core::CV_32FC1, Scalar::all(0.0))?;
         let bright = (4.0 * self.luma_sigma).max(0.15).exp();
         let chroma = (8.0 * self.chroma_sigma).max(0.03);
         let (fb, mb) = (frame.data_bytes()?, mask.data_bytes()?);
@@ -317,7 +311,10 @@ impl TableModel {
                 let q = l / lt;
                 rb[i] = ((l - lt) / self.luma) as f32;
                 let dc = (c[0] - ct[0]).hypot(c[1] - ct[1]);
-                if q < DARK_RATIO || q > bright || (q > 0.3 && dc > chroma) {
+                // In shade the table's chromaticity drifts (light bounced off a coloured
+                // object, noise over less light): the darker, the more drift allowed.
+                let drift = 1.0 + 2.0 * (1.0 - q).max(0.0);
+                if q < DARK_RATIO || q > bright || (q > 0.3 && dc > chroma * drift) {
                     ob[i] = 255;
                 }
             }

@@ -25,12 +25,12 @@ use opencv::core::{self, Mat, Point, Scalar, Vector};
 use opencv::imgproc;
 use opencv::prelude::*;
 
+use super::background::TableModel;
 use super::calibrate::TableView;
+use super::colour::mean_colour;
 use super::contour::outward_normals;
 use super::edge::{fit_rim, halfway_crossings, spread_profile, StepResponse};
 use super::fit::fit_contour_masked;
-use super::background::TableModel;
-use super::colour::mean_colour;
 use super::hand::{sleeve_mask, SkinThresholds};
 use super::split::{split_at_necks, split_by_colour};
 use mimesis_core::scene::{Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
@@ -327,10 +327,11 @@ pub fn detect_with_arm(
     let mut warnings = Vec::new();
     let (w, h) = (frame.cols(), frame.rows());
     let photo = matches!(ctx.surface, Surface::Photo(_));
-    let Masks { candidates: cand2, arm: arm_grown, objects: clean, colour_sample } = match &ctx.surface {
-        Surface::Marked => marked_masks(frame, ctx, skin)?,
-        Surface::Photo(model) => photo_masks(frame, ctx, model)?,
-    };
+    let Masks { candidates: cand2, arm: arm_grown, objects: clean, colour_sample } =
+        match &ctx.surface {
+            Surface::Marked => marked_masks(frame, ctx, skin)?,
+            Surface::Photo(model) => photo_masks(frame, ctx, model)?,
+        };
     let mut contours: Vector<Vector<Point>> = Vector::new();
     imgproc::find_contours_def(
         &clean,
@@ -471,4 +472,3 @@ pub fn detect_with_arm(
     }
     Ok(FrameObjects { objects: out, warnings, arm: arm_grown })
 }
-

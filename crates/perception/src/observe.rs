@@ -12,8 +12,7 @@ use opencv::prelude::*;
 use super::background::{BackgroundError, NoTable, TableModel, MIN_IMAGE_SIDE};
 use super::bridge::bridge;
 use super::calibrate::{
-    find_markers, step_response, step_response_or_ideal, view_from_frame, CalibrateError,
-    TableView,
+    find_markers, step_response, step_response_or_ideal, view_from_frame, CalibrateError, TableView,
 };
 use super::hand::{HandTracker, HandView, SkinThresholds};
 use super::identity::{assign_ids, colour_distance, id_number, position_distance};

@@ -116,8 +116,11 @@ pub fn split_by_colour(
     if small < 0.15 || !distinct_colours(&hsv[0], &hsv[1], photo) {
         return Ok(None);
     }
-    // Every pixel of the blob to the nearer mean.
-    let side: Vec<bool> = all.iter().map(|&i| d2(px(i), centres[1]) < d2(px(i), centres[0])).collect();
+    // Every pixel of the blob to the nearer mean (without a sample, the 2-means' own last
+    // assignment: all its pixels were in it).
+    if sampled.is_some() {
+        side = all.iter().map(|&i| d2(px(i), centres[1]) < d2(px(i), centres[0])).collect();
+    }
     let mut out = Vec::new();
     let k3 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(3, 3))?;
     for want in [false, true] {
@@ -153,7 +156,6 @@ pub fn split_by_colour(
     }
     Ok(Some(out))
 }
-
 
 /// Touching objects of one colour, split where they meet: objects that touch meet at a point
 /// or a short contact, so the blob has a neck much narrower than either body. Seeds are the

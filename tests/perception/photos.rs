@@ -1,0 +1,280 @@
+//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md): every
+//! hand-marked object found, none invented, each centre within max(10 px, 5 % of the object's
+//! size) of its mark, each colour named by the default kb's concepts as marked. And photos
+//! perception must refuse, through the CLI: no table in it, a black frame, a 1×1 image —
+//! exit 2, the file named, nothing on stdout.
+#![cfg(feature = "vision")]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use mimesis::concepts::PerceptualSpace;
+use mimesis::perception::calibrate::view_from_calibration;
+use mimesis::perception::perceive_scene_report;
+use mimesis::scene::{Calibration, SceneObject};
+use opencv::core::{Mat, Scalar, CV_8UC3};
+use opencv::prelude::*;
+use serde::Deserialize;
+
+use crate::support;
+
+fn photos() -> PathBuf {
+    support::root().join("tests/data/photos")
+}
+
+/// A photo's hand-marked truth (`<stem>.truth.json`).
+#[derive(Debug, Deserialize)]
+struct Truth {
+    image: String,
+    held_out: bool,
+    objects: Vec<Marked>,
+}
+
+/// One marked object: centre and longest extent in pixels, the colour a person names.
+#[derive(Debug, Deserialize)]
+struct Marked {
+    name: String,
+    centre_px: [f64; 2],
+    size_px: f64,
+    color: String,
+    #[serde(default)]
+    cut: bool,
+}
+
+/// What one photo scored.
+#[derive(Debug)]
+struct Score {
+    image: String,
+    held_out: bool,
+    marked: usize,
+    found: usize,
+    phantoms: usize,
+    worst_centre_px: f64,
+    /// Marks whose colour the default kb has a concept for, and how many of them it names so.
+    colours_named: usize,
+    colours_right: usize,
+    /// Marked colours the default kb has no concept for.
+    missing_concepts: Vec<String>,
+    failures: Vec<String>,
+}
+
+fn score(stem: &str) -> Score {
+    let dir = photos();
+    let truth: Truth = serde_json::from_str(
+        &std::fs::read_to_string(dir.join(format!("{stem}.truth.json"))).unwrap(),
+    )
+    .unwrap();
+    let calib = Calibration::load(&dir.join(format!("{stem}.calibration.json"))).unwrap();
+    let (scene, warnings) = perceive_scene_report(&dir.join(&truth.image), &calib).unwrap();
+    // A photo has no markers: that is said, and is no error.
+    assert!(warnings.iter().any(|w| w.contains("no calibration markers")), "{warnings:?}");
+    let view = view_from_calibration(&calib).unwrap();
+    let at = |o: &SceneObject| view.to_image([o.pose.x, o.pose.y]).unwrap();
+    let kb = PerceptualSpace::load(&support::root().join("kb")).unwrap();
+    let concepts: Vec<String> = kb.color.concepts.iter().map(|c| c.name.clone()).collect();
+    // Marks and detections, nearest pairs first, each used once.
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, m) in truth.objects.iter().enumerate() {
+        for (j, o) in scene.objects.iter().enumerate() {
+            let p = at(o);
+            pairs.push(((p[0] - m.centre_px[0]).hypot(p[1] - m.centre_px[1]), i, j));
+        }
+    }
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (mut mark_of, mut used) =
+        (vec![None; truth.objects.len()], vec![false; scene.objects.len()]);
+    for (d, i, j) in pairs {
+        let m = &truth.objects[i];
+        if mark_of[i].is_none() && !used[j] && d <= 10f64.max(0.05 * m.size_px) {
+            mark_of[i] = Some((j, d));
+            used[j] = true;
+        }
+    }
+    let mut s = Score {
+        image: truth.image.clone(),
+        held_out: truth.held_out,
+        marked: truth.objects.len(),
+        found: 0,
+        phantoms: used.iter().filter(|u| !**u).count(),
+        worst_centre_px: 0.0,
+        colours_named: 0,
+        colours_right: 0,
+        missing_concepts: Vec::new(),
+        failures: Vec::new(),
+    };
+    for (m, got) in truth.objects.iter().zip(&mark_of) {
+        let cut = if m.cut { " (cut by the border)" } else { "" };
+        let Some((j, d)) = got else {
+            let near = scene
+                .objects
+                .iter()
+                .map(|o| {
+                    let p = at(o);
+                    (p[0] - m.centre_px[0]).hypot(p[1] - m.centre_px[1])
+                })
+                .fold(f64::INFINITY, f64::min);
+            s.failures.push(format!(
+                "{}: {}{cut} at {:?} not found (nearest detection {near:.1} px)",
+                truth.image, m.name, m.centre_px
+            ));
+            continue;
+        };
+        s.found += 1;
+        s.worst_centre_px = s.worst_centre_px.max(*d);
+        if !concepts.contains(&m.color) {
+            s.missing_concepts.push(m.color.clone());
+            continue;
+        }
+        s.colours_named += 1;
+        let o = &scene.objects[*j];
+        let named = kb.classify(o).color.label().to_string();
+        if named == m.color {
+            s.colours_right += 1;
+        } else {
+            s.failures.push(format!(
+                "{}: {} named {named}, marked {} (hsv {:.0}°, {:.2}, {:.2})",
+                truth.image, m.name, m.color, o.color.h, o.color.s, o.color.v
+            ));
+        }
+    }
+    for (j, o) in scene.objects.iter().enumerate().filter(|(j, _)| !used[*j]) {
+        let p = at(o);
+        s.failures.push(format!(
+            "{}: phantom {j} at ({:.1}, {:.1}) px, a = {:.1} mm",
+            truth.image,
+            p[0],
+            p[1],
+            1e3 * o.shape.a
+        ));
+    }
+    s.missing_concepts.sort();
+    s.missing_concepts.dedup();
+    eprintln!(
+        "{}{}: found {}/{}, phantoms {}, centre error max {:.1} px, colours right {}/{} (no kb concept: {:?})",
+        s.image,
+        if s.held_out { " (held out)" } else { "" },
+        s.found,
+        s.marked,
+        s.phantoms,
+        s.worst_centre_px,
+        s.colours_right,
+        s.colours_named,
+        s.missing_concepts
+    );
+    for f in &s.failures {
+        eprintln!("  {f}");
+    }
+    s
+}
+
+/// Objects found, none invented, centres on their marks: the targets, on every photo.
+fn assert_found(s: &Score) {
+    assert_eq!(s.found, s.marked, "{}: {:#?}", s.image, s.failures);
+    assert_eq!(s.phantoms, 0, "{}: {:#?}", s.image, s.failures);
+}
+
+#[test]
+fn stuff_five_things_on_a_wooden_table() {
+    let s = score("stuff");
+    assert_found(&s);
+    // Black and white are kb concepts; grey (the coin) and pink (the lighter) are not.
+    assert_eq!(s.missing_concepts, ["grey", "pink"]);
+    assert!(s.colours_right >= COLOURS_RIGHT_STUFF, "{:#?}", s.failures);
+}
+
+#[test]
+fn smarties_fourteen_sweets_on_a_white_table() {
+    let s = score("smarties");
+    assert_found(&s);
+    assert_eq!(s.missing_concepts, ["brown"]);
+    assert!(s.colours_right >= COLOURS_RIGHT_SMARTIES, "{:#?}", s.failures);
+}
+
+/// Held out: never looked at while tuning (tests/data/photos/SOURCES.md).
+#[test]
+fn pca_test1_six_blades_on_a_back_lit_panel_held_out() {
+    let s = score("pca_test1");
+    assert!(s.held_out);
+    assert_found(&s);
+    assert!(s.colours_right >= COLOURS_RIGHT_PCA, "{:#?}", s.failures);
+}
+
+/// Colours the default kb names as a person does, per photo, as measured on 17 December
+/// 2026 (docs/perception.md): the kb is learned from the simulator's palette, so real
+/// photos' colours fall partly outside its regions. A floor, so that a regression fails.
+const COLOURS_RIGHT_STUFF: usize = 1;
+const COLOURS_RIGHT_SMARTIES: usize = 8;
+const COLOURS_RIGHT_PCA: usize = 0;
+
+fn mimesis(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mimesis")).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+/// A calibration of a photo of `w × h` pixels: its four corners, inset, on a table seen from
+/// above at 0.5 mm a pixel.
+fn photo_calibration(dir: &Path, w: u32, h: u32) -> PathBuf {
+    let inset = (w.min(h) as f64 / 4.0).min(40.0);
+    let px = [
+        [inset, inset],
+        [w as f64 - inset, inset],
+        [w as f64 - inset, h as f64 - inset],
+        [inset, h as f64 - inset],
+    ];
+    let c = Calibration {
+        version: 1,
+        table_points: px.iter().map(|p| [0.3 + 5e-4 * p[0], 0.6 - 5e-4 * p[1]]).collect(),
+        image_points: px.to_vec(),
+        image_size: [w, h],
+        zones: Vec::new(),
+    };
+    let p = dir.join(format!("calibration_{w}x{h}.json"));
+    c.save(&p).unwrap();
+    p
+}
+
+fn write_png(dir: &Path, name: &str, w: i32, h: i32, grey: f64) -> PathBuf {
+    let m = Mat::new_rows_cols_with_default(h, w, CV_8UC3, Scalar::all(grey)).unwrap();
+    assert_eq!(m.cols(), w);
+    let p = dir.join(name);
+    mimesis::media::write_image(&p, &m).unwrap();
+    p
+}
+
+#[test]
+fn photos_with_no_table_are_refused_with_the_reason_and_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fruits = photos().join("fruits.jpg");
+    let black = write_png(tmp.path(), "black.png", 640, 480, 0.0);
+    let dot = write_png(tmp.path(), "dot.png", 1, 1, 128.0);
+    let cases: [(PathBuf, PathBuf, &str); 3] = [
+        (fruits.clone(), photos().join("fruits.calibration.json"), "no table in the image"),
+        (black.clone(), photo_calibration(tmp.path(), 640, 480), "the image is black"),
+        // The 1×1 image with a calibration for its size: too small, not a size mismatch.
+        (dot.clone(), photo_calibration(tmp.path(), 1, 1), "1×1 pixels"),
+    ];
+    for (image, calib, why) in cases {
+        let (code, out, err) =
+            mimesis(&["observe", "--scene", &s(&image), "--calib", &s(&calib), "--json"]);
+        assert_eq!(code, 2, "{}: {err}", image.display());
+        assert!(out.is_empty(), "{}: nothing on stdout, got {out}", image.display());
+        assert!(err.contains(&s(&image)), "the file is named: {err}");
+        assert!(err.contains(why), "{}: `{why}` expected in {err}", image.display());
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // Nothing was written next to the inputs.
+    let mut files: Vec<String> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files, ["black.png", "calibration_1x1.json", "calibration_640x480.json", "dot.png"]);
+}
