@@ -34,12 +34,13 @@ pub fn objects_mask(
 ) -> opencv::Result<(Mat, Mat)> {
     let (unlike, contrast) = model.unlike(frame, table_mask)?;
     let edges = ContrastEdges::of(&contrast, table_mask)?;
-    let mut raw = Mat::default();
-    core::bitwise_or_def(&unlike, &edges.mask, &mut raw)?;
+    // The opening is for the unlike pixels' specks; edges are thin by nature and join after.
     let mut opened = Mat::default();
-    imgproc::morphology_ex_def(&raw, &mut opened, imgproc::MORPH_OPEN, &ellipse(3)?)?;
+    imgproc::morphology_ex_def(&unlike, &mut opened, imgproc::MORPH_OPEN, &ellipse(3)?)?;
+    let mut raw = Mat::default();
+    core::bitwise_or_def(&opened, &edges.mask, &mut raw)?;
     let mut closed = Mat::default();
-    imgproc::morphology_ex_def(&opened, &mut closed, imgproc::MORPH_CLOSE, &ellipse(5)?)?;
+    imgproc::morphology_ex_def(&raw, &mut closed, imgproc::MORPH_CLOSE, &ellipse(5)?)?;
     let support = table_support(&closed, table_mask)?;
     let support_area = core::count_non_zero(&support)? as f64;
     let (mut labels, mut stats, mut centroids) = (Mat::default(), Mat::default(), Mat::default());
@@ -120,7 +121,7 @@ pub fn objects_mask(
 
 /// The edges of the contrast with the table ([`TableModel::unlike`]): its gradient
 /// magnitude per pixel (Sobel on a copy smoothed by σ = 1 px), and where that is beyond 6
-/// robust σ of the gradients over the table and at least 0.1 (a tenth of the table's
+/// robust σ of the gradients over the table and at least 0.05 (a twentieth of the table's
 /// brightness per pixel). Edges outline what differs from the table only at its rim (a white
 /// ball on a pale table, a lighter's metal head); shading and vignetting change slowly and
 /// give none; the 6 σ keeps the table's grain out. The contrast is a difference, not a
@@ -163,7 +164,7 @@ impl ContrastEdges {
         let k = g.len() / 2;
         // Most of the image is table: the median gradient magnitude is the table's scale.
         let med = *g.select_nth_unstable_by(k, f32::total_cmp).1;
-        let threshold = (6.0 * 1.4826 * med).max(0.1);
+        let threshold = (6.0 * 1.4826 * med).max(0.05);
         let ob = mask.data_bytes_mut()?;
         for (i, v) in magnitude.iter().enumerate() {
             if ib[i] != 0 && *v > threshold {
@@ -228,4 +229,67 @@ fn table_support(objects: &Mat, table_mask: &Mat) -> opencv::Result<Mat> {
         imgproc::fill_convex_poly_def(&mut support, &hull, Scalar::all(255.0))?;
     }
     Ok(support)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A vignetted off-white table (a 20 % fall-off to the corners) with, on it, a white disc
+    /// barely brighter than the table (by 6 %: no brightness or colour test takes it) whose
+    /// rim is shaded, as a real ball's is, and a grey shadow beside it.
+    fn white_on_white() -> Mat {
+        let (w, h) = (240, 180);
+        let mut m = Mat::new_rows_cols_with_default(h, w, core::CV_8UC3, Scalar::all(0.0)).unwrap();
+        let b = m.data_bytes_mut().unwrap();
+        for y in 0..h {
+            for x in 0..w {
+                let (dx, dy) = ((x - 120) as f64 / 120.0, (y - 90) as f64 / 120.0);
+                let shade = 1.0 - 0.2 * (dx * dx + dy * dy);
+                let r = ((x - 100) as f64).hypot((y - 80) as f64);
+                // A soft shadow: its penumbra 8 px wide.
+                let ds = ((x - 114) as f64).hypot((y - 94) as f64);
+                let dark = 1.0 - 0.25 * ((34.0 - ds) / 8.0).clamp(0.0, 1.0);
+                let v = if r < 25.0 {
+                    // Face and a 4 px rim shaded down to 70 %.
+                    245.0 * (1.0 - 0.3 * ((r - 21.0) / 4.0).clamp(0.0, 1.0))
+                } else {
+                    230.0 * shade * dark
+                };
+                let i = 3 * (y * w + x) as usize;
+                b[i..i + 3].copy_from_slice(&[v as u8, v as u8, (v * 0.98) as u8]);
+            }
+        }
+        m
+    }
+
+    #[test]
+    fn a_white_ball_on_a_white_table_is_found_whole_by_its_rim_and_its_shadow_is_not() {
+        let img = white_on_white();
+        let full = Mat::new_rows_cols_with_default(
+            img.rows(),
+            img.cols(),
+            core::CV_8UC1,
+            Scalar::all(255.0),
+        )
+        .unwrap();
+        let model = TableModel::fit(&img, &full).unwrap();
+        let (mask, _) = objects_mask(&img, &full, &model, 80.0).unwrap();
+        let mut cs: Vector<Vector<Point>> = Vector::new();
+        imgproc::find_contours_def(
+            &mask,
+            &mut cs,
+            imgproc::RETR_EXTERNAL,
+            imgproc::CHAIN_APPROX_NONE,
+        )
+        .unwrap();
+        assert_eq!(cs.len(), 1, "one object");
+        let r = imgproc::bounding_rect(&cs.get(0).unwrap()).unwrap();
+        // The disc spans 75–125 × 55–105: found whole (its face filled, not just its rim),
+        // the shadow (to x = 148, y = 128) left out. Within 4 px: where the rim's two slopes
+        // differ the mask follows the steeper, here the inner one (the sub-pixel edge step
+        // that follows in `objects` places the outline).
+        assert!((r.x - 75).abs() <= 4 && (r.y - 55).abs() <= 4, "{r:?}");
+        assert!((r.x + r.width - 125).abs() <= 4 && (r.y + r.height - 105).abs() <= 4, "{r:?}");
+    }
 }
