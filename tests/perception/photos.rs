@@ -196,7 +196,9 @@ fn pca_test1_six_blades_on_a_back_lit_panel_held_out() {
     let s = score("pca_test1");
     assert!(s.held_out);
     assert_found(&s);
-    assert!(s.colours_right >= COLOURS_RIGHT_PCA, "{:#?}", s.failures);
+    // All six are black, a kb concept; none is named so yet (v 0.03–0.06, darker than the
+    // kb's black: docs/perception.md), so there is no floor to hold.
+    assert_eq!((s.colours_named, s.missing_concepts.len()), (6, 0));
 }
 
 /// Colours the default kb names as a person does, per photo, as measured on 17 December
@@ -204,7 +206,6 @@ fn pca_test1_six_blades_on_a_back_lit_panel_held_out() {
 /// photos' colours fall partly outside its regions. A floor, so that a regression fails.
 const COLOURS_RIGHT_STUFF: usize = 1;
 const COLOURS_RIGHT_SMARTIES: usize = 8;
-const COLOURS_RIGHT_PCA: usize = 0;
 
 fn mimesis(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_mimesis")).args(args).output().unwrap();

@@ -88,7 +88,7 @@ pub enum Surface {
     /// A photo without markers: the table model learned from the image; no teacher's arm
     /// (the skin colour box is the simulator's, and would take wood or a pink object for
     /// skin).
-    Photo(TableModel),
+    Photo(Box<TableModel>),
 }
 
 /// What stays the same for every frame of one camera: the table mask.

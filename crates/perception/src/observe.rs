@@ -552,7 +552,7 @@ pub fn perceive_scene_mat(
             BackgroundError::NoTable(reason) => PerceptionError::NoTable { path: None, reason },
             BackgroundError::OpenCv(e) => PerceptionError::OpenCv(e),
         })?;
-        ctx.surface = Surface::Photo(model);
+        ctx.surface = Surface::Photo(Box::new(model));
         ctx
     } else {
         warnings.extend(w);
