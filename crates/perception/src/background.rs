@@ -61,11 +61,14 @@ pub enum NoTable {
         /// Smallest side accepted, pixels.
         min: i32,
     },
-    /// The image is black: nothing is lit.
-    #[error("the image is black (median brightness {median} of 255): no lit table in it")]
+    /// The image is black: nothing in it is lit (a table may be black, but then the objects
+    /// on it are not).
+    #[error(
+        "the image is black (its brightest pixels reach {brightest} of 255): nothing in it is lit"
+    )]
     Black {
-        /// Median of the brightest channel over the table area, 0–255.
-        median: u8,
+        /// The 99.5th percentile of the brightest channel over the table area, 0–255.
+        brightest: u8,
     },
     /// No smooth surface dominates the image.
     #[error(
@@ -176,10 +179,10 @@ impl TableModel {
         }
         let mut brightest: Vec<u8> =
             col.iter().map(|c| c[0].max(c[1]).max(c[2]).round() as u8).collect();
-        let mid = brightest.len() / 2;
-        let median = *brightest.select_nth_unstable(mid).1;
-        if median < 10 {
-            return Err(NoTable::Black { median }.into());
+        let top = (brightest.len() - 1) * 995 / 1000;
+        let lit = *brightest.select_nth_unstable(top).1;
+        if lit < 16 {
+            return Err(NoTable::Black { brightest: lit }.into());
         }
         // Start from the most common colour: coarse bins of ln brightness and chromaticity.
         let lc: Vec<(f64, [f64; 2])> = col.iter().map(|c| luma_chroma(*c)).collect();
@@ -431,7 +434,7 @@ mod tests {
         let mask = full(64, 64);
         assert!(matches!(
             TableModel::fit(&frame(64, 64, |_, _| [0; 3]), &mask),
-            Err(BackgroundError::NoTable(NoTable::Black { median: 0 }))
+            Err(BackgroundError::NoTable(NoTable::Black { brightest: 0 }))
         ));
         // Random colours everywhere: no smooth surface.
         let noise = frame(64, 64, |x, y| {
