@@ -1,4 +1,5 @@
-//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md): every
+//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md; two of
+//! them held out of the tuning: pca_test1 and coins): every
 //! hand-marked object found, none invented, each centre within max(10 px, 5 % of the object's
 //! size) of its mark, each colour named by the default kb's concepts as marked. And photos
 //! perception must refuse, through the CLI: no table in it, a black frame, a 1×1 image —
@@ -199,6 +200,16 @@ fn pca_test1_six_blades_on_a_back_lit_panel_held_out() {
     // All six are black, a kb concept; none is named so yet (v 0.03–0.06, darker than the
     // kb's black: docs/perception.md), so there is no floor to hold.
     assert_eq!((s.colours_named, s.missing_concepts.len()), (6, 0));
+}
+
+/// Held out: never looked at while tuning (tests/data/photos/SOURCES.md).
+#[test]
+fn coins_twenty_four_on_a_grey_cloth_held_out() {
+    let s = score("coins");
+    assert!(s.held_out);
+    assert_found(&s);
+    // Grey has no concept in the default kb.
+    assert_eq!((s.colours_named, s.missing_concepts), (0, vec!["grey".to_string()]));
 }
 
 /// Colours the default kb names as a person does, per photo, as measured on 17 December
