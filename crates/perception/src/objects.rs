@@ -218,17 +218,21 @@ pub fn covered_by(arm: &Mat, view: &TableView, s: &mimesis_core::geom::Superelli
     s.outline(8).iter().filter(|p| hit(**p)).count() >= 3
 }
 
-/// The masks of the marked table: 255 where the table is unlike its percentiles (object
-/// candidates), where the arm is (grown by 3 px), and the candidates off the arm, opened 3×3
-/// (the objects).
+/// An image's masks (8-bit, 255 = yes): what is not table (object candidates), the arm, the
+/// objects.
 struct Masks {
+    /// Unlike the table (any object's pixels, and the arm's).
     candidates: Mat,
+    /// The teacher's arm, grown by 3 px (none in a photo).
     arm: Mat,
+    /// The objects: candidates off the arm, cleaned.
     objects: Mat,
     /// The pixels to tell touching objects' colours by (photos; the objects' otherwise).
     colour_sample: Option<Mat>,
 }
 
+/// The masks of the marked table: unlike its percentiles, the arm from the skin and sleeve
+/// colours, the objects opened 3×3.
 fn marked_masks(frame: &Mat, ctx: &SceneContext, skin: &SkinThresholds) -> opencv::Result<Masks> {
     let mut hsv = Mat::default();
     imgproc::cvt_color_def(frame, &mut hsv, imgproc::COLOR_BGR2HSV)?;
