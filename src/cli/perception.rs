@@ -17,7 +17,9 @@ pub enum PerceptionCommand {
     Fit(FitArgs),
     /// Observe a demonstration video: hand trajectory, key-frames, objects at key-frames.
     ///
-    /// With --scene IMAGE instead of VIDEO: the objects of a single image (a scene JSON).
+    /// With --scene IMAGE instead of VIDEO: the objects of a single image (a scene JSON) — a
+    /// render of the simulator or a photo: without calibration markers in it, the table is
+    /// learned from the image (a warning says so). Exit 2 for an image with no table in it.
     Observe(ObserveArgs),
 }
 
@@ -56,7 +58,8 @@ pub struct ObserveArgs {
     /// The demonstration video (e.g. demo.avi).
     #[arg(required_unless_present = "scene", conflicts_with = "scene")]
     pub video: Option<PathBuf>,
-    /// Perceive a single image instead: objects only, as a scene JSON.
+    /// Perceive a single image instead (a render, or a photo without markers): objects only,
+    /// as a scene JSON.
     #[arg(long)]
     pub scene: Option<PathBuf>,
     /// The calibration JSON (image/table point pairs).

@@ -8,8 +8,10 @@ use opencv::prelude::*;
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let calib = mimesis_core::scene::Calibration::load(std::path::Path::new(&a[2])).unwrap();
+    let t0 = std::time::Instant::now();
     let (scene, warnings) =
         mimesis_perception::perceive_scene_report(std::path::Path::new(&a[1]), &calib).unwrap();
+    eprintln!("perceive_scene_report: {:.3} s", t0.elapsed().as_secs_f64());
     let view = view_from_calibration(&calib).unwrap();
     let mut img =
         mimesis_media::read_image(std::path::Path::new(&a[1]), mimesis_media::ImageMode::Color)
@@ -59,12 +61,16 @@ fn main() {
         let frame =
             mimesis_media::read_image(std::path::Path::new(&a[1]), mimesis_media::ImageMode::Color)
                 .unwrap();
+        let t1 = std::time::Instant::now();
         let model = mimesis_perception::background::TableModel::fit(&frame, &full).unwrap();
+        eprintln!("TableModel::fit: {:.3} s", t1.elapsed().as_secs_f64());
+        let t2 = std::time::Instant::now();
         eprintln!(
             "model: luma σ {:.4} chroma σ {:.4} surface {:.2}",
             model.luma_sigma, model.chroma_sigma, model.surface_fraction
         );
         let (m, _) = mimesis_perception::photo::objects_mask(&frame, &full, &model, 80.0).unwrap();
+        eprintln!("objects_mask: {:.3} s", t2.elapsed().as_secs_f64());
         mimesis_media::write_image(std::path::Path::new(out), &m).unwrap();
     }
     mimesis_media::write_image(std::path::Path::new(&a[3]), &img).unwrap();
