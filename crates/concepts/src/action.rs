@@ -22,11 +22,12 @@ use ndarray::Array2;
 use serde::{Deserialize, Serialize};
 
 use super::cluster::kmeans;
-use super::motion::{channel_names, CHANNELS};
+use super::motion::{channel_names, Parametrisation, Preprocess, CHANNELS};
+use super::region::{pooled_covariance, predictive_radius, PooledPrior};
 use super::som::{Som, SomParams};
 use super::{
-    Concept, ConceptError, ConceptSet, Domain, Judgement, Member, Motion, MotionSet, RegionParams,
-    ACTION,
+    chi_radius, Concept, ConceptError, ConceptSet, Domain, Judgement, Member, Motion, MotionSet,
+    RegionParams, ACTION,
 };
 use mimesis_core::scene::SCHEMA_VERSION;
 
@@ -53,6 +54,25 @@ pub struct ActionParams {
     pub seed: u64,
     /// The residual limit as a multiple of the training residuals' 99th percentile.
     pub residual_factor: f64,
+    /// How a motion's samples are spread over the `samples` instants (files without it:
+    /// time, as before it existed).
+    #[serde(default)]
+    pub parametrisation: Parametrisation,
+    /// Rest trimmed at the ends, as a fraction of the motion's extent (see
+    /// [`Preprocess::rest`]; files without it: 0, nothing trimmed).
+    #[serde(default)]
+    pub rest: f64,
+    /// Weight ν (in members) of the pooled within-region covariance each region's covariance
+    /// is shrunk towards, and whose inverse is the metric of the cells' boundaries (see
+    /// [`PooledPrior`], [`ConceptSet::metric`]); 0: each region on its own (files without it).
+    #[serde(default)]
+    pub pooled_prior: f64,
+    /// Calibrate the extent of the regions and the residual limit on held-out training data
+    /// instead of trusting the fit: the radius from the regions' leave-one-out Mahalanobis
+    /// distances, the residual limit from 10-fold cross-validated residuals (files without
+    /// it: false, χ² radius and training residuals).
+    #[serde(default)]
+    pub calibrate: bool,
 }
 
 impl Default for ActionParams {
@@ -63,11 +83,22 @@ impl Default for ActionParams {
             max_regions_per_label: 4,
             target_fit: 0.99,
             min_region_members: 30,
-            region: RegionParams { coverage: 0.9999, shrinkage: 0.2, floor: 0.02 },
+            region: RegionParams { coverage: 0.999, shrinkage: 0.2, floor: 0.02 },
             som: Some(SomParams::default()),
             seed: 1,
             residual_factor: 3.0,
+            parametrisation: Parametrisation::Time,
+            rest: 0.05,
+            pooled_prior: 8.0,
+            calibrate: true,
         }
+    }
+}
+
+impl ActionParams {
+    /// How motions are preprocessed for these parameters.
+    pub fn preprocess(&self) -> Preprocess {
+        Preprocess { samples: self.samples, parametrisation: self.parametrisation, rest: self.rest }
     }
 }
 
@@ -149,8 +180,15 @@ impl ActionSpace {
                 needed: params.k + 1,
             });
         }
+        if !(params.rest >= 0.0 && params.rest < 0.5) || !(params.pooled_prior >= 0.0) {
+            return Err(ConceptError::BadParameter(format!(
+                "rest = {} must be in [0, 0.5) and pooled_prior = {} at least 0",
+                params.rest, params.pooled_prior
+            )));
+        }
+        let pre = params.preprocess();
         let resampled: Vec<[Vec<f64>; 3]> =
-            set.motions.iter().map(|m| m.resample(params.samples)).collect();
+            set.motions.iter().map(|m| m.preprocess(&pre)).collect();
         // Scales: RMS over all training samples, x and y pooled.
         let rms = |chs: &[usize]| {
             let (mut s, mut c) = (0.0, 0usize);
@@ -177,6 +215,14 @@ impl ActionSpace {
             for (j, v) in row.into_iter().enumerate() {
                 x[(i, j)] = v;
             }
+        }
+        // Values are bounded when read (motion::MAX_MAGNITUDE), but a motion built in memory
+        // may not be: the eigen-solver panics on NaN, so refuse them here.
+        if let Some(i) = (0..n).find(|&i| x.row(i).iter().any(|v| !v.is_finite())) {
+            return Err(ConceptError::Numeric {
+                what: format!("features of motion `{}`", set.motions[i].demo),
+                message: "not finite (a value too large for the scale of the others)".into(),
+            });
         }
         let pca = Pca::params(params.k)
             .fit(&DatasetBase::from(x.clone()))
@@ -228,9 +274,13 @@ impl ActionSpace {
         };
         let coeffs: Vec<Vec<f64>> =
             (0..n).map(|i| space.project(x.row(i).as_slice().expect("standard layout"))).collect();
-        let mut residuals: Vec<f64> = (0..n)
-            .map(|i| space.residual(x.row(i).as_slice().expect("standard layout"), &coeffs[i]))
-            .collect();
+        let mut residuals: Vec<f64> = if params.calibrate {
+            cross_validated_residuals(&x, params.k)?
+        } else {
+            (0..n)
+                .map(|i| space.residual(x.row(i).as_slice().expect("standard layout"), &coeffs[i]))
+                .collect()
+        };
         residuals.sort_by(f64::total_cmp);
         let q99 = residuals[((n as f64 * 0.99).ceil() as usize).min(n) - 1];
         space.residual_limit = params.residual_factor * q99.max(1e-9);
@@ -278,9 +328,11 @@ impl ActionSpace {
         Ok(())
     }
 
-    /// The scaled feature vector of a motion (relative to start, resampled).
+    /// The scaled feature vector of a motion (rest trimmed, relative to start, resampled as
+    /// the space was trained: [`ActionParams::preprocess`]).
     pub fn features(&self, m: &Motion) -> Vec<f64> {
-        stack(&m.resample(self.samples), &self.present(), &self.scales, self.samples)
+        let pre = Preprocess { samples: self.samples, ..self.params.preprocess() };
+        stack(&m.preprocess(&pre), &self.present(), &self.scales, self.samples)
     }
 
     /// Projection coefficients of a feature vector: `cᵢ = φᵢ · (x − mean)`.
@@ -517,52 +569,216 @@ fn stack(r: &[Vec<f64>; 3], present: &[bool; 3], scales: &[f64; 3], n: usize) ->
     v
 }
 
+/// RMS residuals off the basis of motions the basis was not fitted to: 10-fold (or
+/// leave-one-out below 10 motions) cross-validation of the PCA. A new motion lies further off
+/// a basis than the motions it was fitted to; with few motions per label, much further.
+fn cross_validated_residuals(x: &Array2<f64>, k: usize) -> Result<Vec<f64>, ConceptError> {
+    let (n, f) = x.dim();
+    let folds = n.min(10);
+    let mut out = vec![0.0; n];
+    for fold in 0..folds {
+        let rest: Vec<usize> = (0..n).filter(|i| i % folds != fold).collect();
+        // The fold's basis by nalgebra's SVD (linfa's truncated solver, fitted on a subset
+        // of ~10 motions, can fail to converge): the same subspace the full PCA finds.
+        let mut mean = DVector::<f64>::zeros(f);
+        for &i in &rest {
+            mean += DVector::from_iterator(f, x.row(i).iter().copied());
+        }
+        mean /= rest.len() as f64;
+        let centred = DMatrix::from_fn(rest.len(), f, |r, c| x[(rest[r], c)] - mean[c]);
+        let svd = centred.svd(false, true);
+        let vt = svd.v_t.ok_or_else(|| ConceptError::Numeric {
+            what: "PCA (cross-validation)".into(),
+            message: "the SVD did not converge".into(),
+        })?;
+        // Singular values come sorted by nalgebra? Not guaranteed: order them.
+        let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+        order.sort_by(|a, b| svd.singular_values[*b].total_cmp(&svd.singular_values[*a]));
+        let basis: Vec<usize> = order.into_iter().take(k).collect();
+        for i in (0..n).filter(|i| i % folds == fold) {
+            let e = DVector::from_iterator(f, x.row(i).iter().copied()) - &mean;
+            let mut r = e.clone();
+            for &b in &basis {
+                let phi = vt.row(b).transpose();
+                r -= &phi * phi.dot(&e);
+            }
+            out[i] = (r.norm_squared() / f.max(1) as f64).sqrt();
+        }
+    }
+    Ok(out)
+}
+
+/// Fits the regions of `groups` (label, members) in the action domain: with a pooled prior
+/// (`params.pooled_prior > 0`) each covariance is shrunk towards the pooled within-region one,
+/// whose inverse becomes the cells' metric; with `params.calibrate` every radius is the χ
+/// quantile at the coverage scaled by how much the leave-one-out distances exceed the χ
+/// distribution (their median over its median): one scale for the whole space, because a
+/// region of 4 members says little about its own tail.
+fn fit_set(
+    groups: Vec<(&str, Vec<Member>)>,
+    params: &ActionParams,
+) -> Result<(ConceptSet, Option<PooledPrior>), ConceptError> {
+    let dim = params.k;
+    let mut set = ConceptSet::new(action_domain(dim), params.region);
+    let prior = if params.pooled_prior > 0.0 {
+        let pts: Vec<Vec<&[f64]>> =
+            groups.iter().map(|(_, g)| g.iter().map(|m| m.point.as_slice()).collect()).collect();
+        pooled_covariance(&pts, dim)
+            .map(|(c, dof)| (PooledPrior { covariance: c, weight: params.pooled_prior }, dof))
+    } else {
+        None
+    };
+    let (prior, pooled_dof) = match prior {
+        Some((p, d)) => (Some(p), d as f64),
+        None => (None, 0.0),
+    };
+    for (label, members) in groups {
+        set.add(Concept::fit_with_prior(label, members, &params.region, prior.as_ref())?);
+    }
+    if let Some(p) = &prior {
+        let mut m = p.covariance.clone();
+        for i in 0..dim {
+            m[(i, i)] += params.region.floor * params.region.floor;
+        }
+        let inv = m.try_inverse().ok_or_else(|| ConceptError::Numeric {
+            what: "inverting the pooled covariance".into(),
+            message: "singular matrix (raise the floor)".into(),
+        })?;
+        set.metric = Some((0..dim).map(|i| inv.row(i).iter().copied().collect()).collect());
+    }
+    if params.calibrate {
+        let mut loo: Vec<f64> = set
+            .concepts
+            .iter()
+            .flat_map(|c| c.leave_one_out(&params.region, prior.as_ref()))
+            .filter(|d| d.is_finite())
+            .collect();
+        if !loo.is_empty() {
+            loo.sort_by(f64::total_cmp);
+            let median = loo[loo.len() / 2];
+            let inflation = (median / chi_radius(dim, 0.5)).max(1.0);
+            for c in &mut set.concepts {
+                let n = c.members.len();
+                // The covariance's degrees of freedom: its own members' and, through the
+                // prior, the pooled estimate's.
+                let dof = (n as f64 - 1.0) + if prior.is_some() { pooled_dof } else { 0.0 };
+                c.radius = predictive_radius(dim, n, dof, params.region.coverage) * inflation;
+            }
+        }
+    }
+    Ok((set, prior))
+}
+
+/// The regions of a label split into `kl` groups by k-means (on √weight-scaled coordinates);
+/// groups of fewer than 2 members are dropped.
+fn split_label(
+    members: &[Member],
+    kl: usize,
+    params: &ActionParams,
+) -> Result<Vec<Vec<Member>>, ConceptError> {
+    if kl == 1 {
+        return Ok(vec![members.to_vec()]);
+    }
+    let domain = action_domain(params.k);
+    let sw: Vec<f64> = domain.dimensions.iter().map(|d| d.weight.sqrt()).collect();
+    let scaled: Vec<Vec<f64>> =
+        members.iter().map(|m| m.point.iter().zip(&sw).map(|(x, w)| x * w).collect()).collect();
+    let refs: Vec<&[f64]> = scaled.iter().map(|p| p.as_slice()).collect();
+    let (_, assign) = kmeans(&refs, params.k, kl, params.seed)?;
+    let mut groups = vec![Vec::new(); kl];
+    for (m, g) in members.iter().zip(assign) {
+        groups[g].push(m.clone());
+    }
+    Ok(groups.into_iter().filter(|g| g.len() >= 2).collect())
+}
+
+/// How many of `label`'s training points fall in their own label's region: in-sample for a
+/// large label; for a small one (fewer than 2 × `min_region_members`), leave-one-out — each
+/// member judged by the cells with its region refitted without it — because with a handful
+/// of members every member sits inside the region it shaped.
+fn label_hits(
+    set: &ConceptSet,
+    label: &str,
+    members: &[Member],
+    params: &ActionParams,
+    prior: Option<&PooledPrior>,
+) -> Result<usize, ConceptError> {
+    if members.len() >= 2 * params.min_region_members {
+        return Ok(members
+            .iter()
+            .filter(|m| set.classify(&m.point).map(|j| j.label() == label).unwrap_or(false))
+            .count());
+    }
+    let mut hits = 0;
+    for (ri, region) in set.concepts.iter().enumerate().filter(|(_, c)| c.name == label) {
+        for (i, m) in region.members.iter().enumerate() {
+            let rest: Vec<Member> = region
+                .members
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, m)| m.clone())
+                .collect();
+            let mut loo = set.clone();
+            if rest.len() >= 2 {
+                loo.concepts[ri] = Concept::fit_with_prior(label, rest, &params.region, prior)?;
+            } else {
+                loo.concepts.remove(ri);
+            }
+            if loo.cell(&m.point).is_some_and(|c| loo.concepts[c].name == label) {
+                hits += 1;
+            }
+        }
+    }
+    Ok(hits)
+}
+
 /// Fits each label's regions, splitting a label by k-means while too few of its training
 /// points fall in its regions.
 fn fit_regions(
     by_label: &BTreeMap<&str, Vec<Member>>,
     params: &ActionParams,
 ) -> Result<ConceptSet, ConceptError> {
-    let dim = params.k;
-    let domain = action_domain(dim);
-    let sw: Vec<f64> = domain.dimensions.iter().map(|d| d.weight.sqrt()).collect();
     let mut splits: BTreeMap<&str, usize> = by_label.keys().map(|l| (*l, 1)).collect();
-    loop {
-        let mut set = ConceptSet::new(domain.clone(), params.region);
+    let build = |splits: &BTreeMap<&str, usize>| -> Result<(ConceptSet, Option<PooledPrior>), ConceptError> {
+        let mut groups: Vec<(&str, Vec<Member>)> = Vec::new();
         for (label, members) in by_label {
-            let kl = splits[label];
-            if kl == 1 {
-                set.add(Concept::fit(label, members.clone(), &params.region)?);
-                continue;
-            }
-            let scaled: Vec<Vec<f64>> = members
-                .iter()
-                .map(|m| m.point.iter().zip(&sw).map(|(x, w)| x * w).collect())
-                .collect();
-            let refs: Vec<&[f64]> = scaled.iter().map(|p| p.as_slice()).collect();
-            let (_, assign) = kmeans(&refs, dim, kl, params.seed)?;
-            let mut groups = vec![Vec::new(); kl];
-            for (m, g) in members.iter().zip(assign) {
-                groups[g].push(m.clone());
-            }
-            for g in groups.into_iter().filter(|g| g.len() >= 2) {
-                set.add(Concept::fit(label, g, &params.region)?);
+            for g in split_label(members, splits[label], params)? {
+                groups.push((label, g));
             }
         }
+        fit_set(groups, params)
+    };
+    let (mut set, mut prior) = build(&splits)?;
+    loop {
         let mut changed = false;
         for (label, members) in by_label {
-            let hits = members
-                .iter()
-                .filter(|m| set.classify(&m.point).map(|j| j.label() == *label).unwrap_or(false))
-                .count();
-            let fit = hits as f64 / members.len() as f64;
             let kl = splits[label];
-            if fit < params.target_fit
-                && kl < params.max_regions_per_label
-                && members.len() >= (kl + 1) * params.min_region_members
-            {
-                splits.insert(label, kl + 1);
-                changed = true;
+            if kl >= params.max_regions_per_label {
+                continue;
+            }
+            let hits = label_hits(&set, label, members, params, prior.as_ref())?;
+            if (hits as f64) >= params.target_fit * members.len() as f64 {
+                continue;
+            }
+            if members.len() >= 2 * params.min_region_members {
+                // A large label: split while it does not fit (its regions are well estimated).
+                if members.len() >= (kl + 1) * params.min_region_members {
+                    splits.insert(label, kl + 1);
+                    (set, prior) = build(&splits)?;
+                    changed = true;
+                }
+            } else if members.len() >= 2 * (kl + 1) {
+                // A small one (a few demonstrations, perhaps by different people): split only
+                // when more of its members are then recognised without having shaped their
+                // own region.
+                let mut trial = splits.clone();
+                trial.insert(label, kl + 1);
+                let (s2, p2) = build(&trial)?;
+                if label_hits(&s2, label, members, params, p2.as_ref())? > hits {
+                    (splits, set, prior) = (trial, s2, p2);
+                    changed = true;
+                }
             }
         }
         if !changed {

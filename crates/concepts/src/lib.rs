@@ -47,7 +47,8 @@ pub use domain::{space_distance, space_similarity, Dimension, Domain, ACTION, CO
 pub use error::{ConceptError, CsvError, CsvErrorKind};
 pub use kb_build::{build_default_kb, BuildReport, DefaultKbParams};
 pub use motion::{
-    channel_names, parse_trajectory_csv, read_trajectory_csv, Motion, MotionSet, CHANNELS,
+    channel_names, parse_trajectory_csv, read_trajectory_csv, Motion, MotionSet, Parametrisation,
+    Preprocess, CHANNELS, MAX_MAGNITUDE,
 };
 pub use objects::{
     catalog_training_set, learn_domain, learn_perceptual, objects_to_csv, parse_objects_csv,
@@ -59,6 +60,6 @@ pub use perceptual::{
 };
 pub use plot::plot_action_space;
 pub use plot_perceptual::{concept_png, perceptual_space_png};
-pub use region::{chi_radius, Concept, Member, RegionParams};
+pub use region::{chi_radius, pooled_covariance, Concept, Member, PooledPrior, RegionParams};
 pub use set::{ConceptSet, Judgement, Membership, UNKNOWN};
 pub use som::{Som, SomParams};

@@ -10,11 +10,45 @@
 
 use std::path::Path;
 
+use serde::{Deserialize, Serialize};
+
 use super::csv_util::{Header, Rows};
 use super::{ConceptError, CsvError, CsvErrorKind};
 
 /// Channel names, in order.
 pub const CHANNELS: [&str; 3] = ["x", "y", "theta"];
+
+/// The largest magnitude a trajectory value may have. Variances square the values, and a
+/// value beyond 1e100 (in any unit) would overflow them to infinity; no recording needs it.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
+/// How a motion's samples are spread over the resampled instants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Parametrisation {
+    /// Evenly in normalised time `τ = (t − t₀)/(t_f − t₀)`: how fast each part was done is
+    /// part of the motion.
+    #[default]
+    Time,
+    /// Evenly along the arc length of the hand's path in `x, y` (θ follows): the same path
+    /// drawn slower here and faster there gives the same samples, so a person's speed
+    /// profile does not decide the class. A motion that does not move falls back to time.
+    ArcLength,
+}
+
+/// How a motion becomes the fixed-length path the Action Space sees (see
+/// [`Motion::preprocess`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Preprocess {
+    /// Resampled length (instants), at least 2.
+    pub samples: usize,
+    /// How the instants are spread.
+    pub parametrisation: Parametrisation,
+    /// Rest at the ends is trimmed: leading samples within `rest × extent` of the first
+    /// position and trailing ones within `rest × extent` of the last (extent: the largest
+    /// distance of any sample from either end, in `x, y`). 0 keeps every sample.
+    pub rest: f64,
+}
 
 /// One labelled simple motion: samples of `[x(t), y(t), θ(t)]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,6 +90,12 @@ impl Motion {
         if let Some(i) = samples.iter().position(|s| s.iter().any(|v| !v.is_finite())) {
             return Err(bad(format!("sample {i} is not finite")));
         }
+        if let Some(i) = samples.iter().position(|s| s.iter().any(|v| v.abs() > MAX_MAGNITUDE)) {
+            return Err(bad(format!(
+                "sample {i} has a value beyond ±{MAX_MAGNITUDE:e}: {:?}",
+                samples[i]
+            )));
+        }
         if let Some(i) = samples.windows(2).position(|w| w[1][0] <= w[0][0]) {
             return Err(bad(format!("time of sample {} does not increase", i + 1)));
         }
@@ -70,22 +110,78 @@ impl Motion {
 
     /// The motion relative to its start, resampled at `n ≥ 2` instants evenly spaced in
     /// normalised time `τ = (t − t₀)/(t_f − t₀) ∈ [0, 1]` by linear interpolation: `out[c][j]`.
-    #[allow(clippy::needless_range_loop)] // j and c index several arrays in step
     pub fn resample(&self, n: usize) -> [Vec<f64>; 3] {
-        let t0 = self.t[0];
-        let span = self.t[self.t.len() - 1] - t0;
+        self.preprocess(&Preprocess { samples: n, ..Preprocess::default() })
+    }
+
+    /// The samples `first..=last` that remain once rest at both ends is trimmed (see
+    /// [`Preprocess::rest`]); all of them when `rest` is 0 or the motion does not move.
+    pub fn active_span(&self, rest: f64) -> (usize, usize) {
+        let last = self.t.len() - 1;
+        if rest <= 0.0 {
+            return (0, last);
+        }
+        let dist = |i: usize, j: usize| {
+            ((self.q[0][i] - self.q[0][j]).powi(2) + (self.q[1][i] - self.q[1][j]).powi(2)).sqrt()
+        };
+        let extent = (0..=last).map(|i| dist(i, 0).max(dist(i, last))).fold(0.0, f64::max);
+        if !(extent > 0.0) {
+            return (0, last);
+        }
+        let limit = rest * extent;
+        // Keep the last resting sample before the motion starts (and the first after it
+        // ends), so the trimmed path still starts and ends where the hand rested.
+        let first = (0..=last).find(|&i| dist(i, 0) > limit).map_or(0, |i| i.saturating_sub(1));
+        let end =
+            (0..=last).rev().find(|&i| dist(i, last) > limit).map_or(last, |i| (i + 1).min(last));
+        if first < end {
+            (first, end)
+        } else {
+            (0, last)
+        }
+    }
+
+    /// The motion as the Action Space sees it: rest trimmed at the ends, relative to its
+    /// (trimmed) start, resampled at `p.samples` instants spread as `p.parametrisation` says,
+    /// by linear interpolation: `out[c][j]` in the motion's units.
+    #[allow(clippy::needless_range_loop)] // j and c index several arrays in step
+    pub fn preprocess(&self, p: &Preprocess) -> [Vec<f64>; 3] {
+        let n = p.samples.max(2);
+        let (a, b) = self.active_span(p.rest);
+        let t0 = self.t[a];
+        let span = self.t[b] - t0;
+        // The parameter of each kept sample, strictly increasing.
+        let mut s: Vec<f64> = self.t[a..=b].iter().map(|t| t - t0).collect();
+        if p.parametrisation == Parametrisation::ArcLength {
+            let mut arc = vec![0.0; s.len()];
+            for i in 1..s.len() {
+                let (i0, i1) = (a + i - 1, a + i);
+                let step = ((self.q[0][i1] - self.q[0][i0]).powi(2)
+                    + (self.q[1][i1] - self.q[1][i0]).powi(2))
+                .sqrt();
+                arc[i] = arc[i - 1] + step;
+            }
+            let total = arc[arc.len() - 1];
+            if total > 0.0 && total.is_finite() && span > 0.0 {
+                // A sliver of time keeps the parameter increasing where the hand stops.
+                for (si, ai) in s.iter_mut().zip(&arc) {
+                    *si = ai / total + 1e-6 * *si / span;
+                }
+            }
+        }
+        let s_end = s[s.len() - 1];
         let mut out: [Vec<f64>; 3] = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let mut k = 0;
         for j in 0..n {
-            let tau = t0 + span * j as f64 / (n - 1) as f64;
-            while k + 2 < self.t.len() && self.t[k + 1] < tau {
+            let tau = s_end * j as f64 / (n - 1) as f64;
+            while k + 2 < s.len() && s[k + 1] < tau {
                 k += 1;
             }
-            let (ta, tb) = (self.t[k], self.t[k + 1]);
+            let (ta, tb) = (s[k], s[k + 1]);
             let w = ((tau - ta) / (tb - ta)).clamp(0.0, 1.0);
             for c in 0..3 {
                 let q = &self.q[c];
-                out[c][j] = q[k] + w * (q[k + 1] - q[k]) - q[0];
+                out[c][j] = q[a + k] + w * (q[a + k + 1] - q[a + k]) - q[a];
             }
         }
         out
@@ -151,11 +247,25 @@ pub fn parse_trajectory_csv(text: &str, path: &Path) -> Result<MotionSet, CsvErr
             return Err(err(line, CsvErrorKind::EmptyField { column: "demo".into() }));
         }
         let label = header.text(&f, "label").unwrap_or("");
-        let t = header.number(&f, "t", line, path)?;
+        let bounded = |column: &str, v: f64| {
+            if v.abs() <= MAX_MAGNITUDE {
+                Ok(v)
+            } else {
+                Err(err(
+                    line,
+                    CsvErrorKind::OutOfRange {
+                        column: column.into(),
+                        value: v,
+                        range: format!("|value| ≤ {MAX_MAGNITUDE:e}"),
+                    },
+                ))
+            }
+        };
+        let t = bounded("t", header.number(&f, "t", line, path)?)?;
         let mut q = [0.0; 3];
         for (c, name) in CHANNELS.iter().enumerate() {
             if channels[c] {
-                q[c] = header.number(&f, name, line, path)?;
+                q[c] = bounded(name, header.number(&f, name, line, path)?)?;
             }
         }
         let continues = motions.last().is_some_and(|m| m.demo == demo);

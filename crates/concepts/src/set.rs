@@ -27,6 +27,13 @@ pub struct ConceptSet {
     /// The regions; several may share a name (a symbol whose motions need more than one
     /// convex region).
     pub concepts: Vec<Concept>,
+    /// The metric of the cells' boundaries and of "nearest prototype", when it is not the
+    /// domain's diagonal weights: a symmetric positive-definite matrix `M`, row by row (the
+    /// inverse of the pooled within-concept covariance, in quality units⁻²), so bisectors
+    /// follow how concepts actually spread (linear discriminant analysis). Absent in files
+    /// written before it existed, which keep the domain metric.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metric: Option<Vec<Vec<f64>>>,
 }
 
 /// Where a point falls among a domain's concepts.
@@ -62,7 +69,7 @@ pub struct Membership {
 impl ConceptSet {
     /// An empty set of concepts for `domain`.
     pub fn new(domain: Domain, params: RegionParams) -> ConceptSet {
-        ConceptSet { version: SCHEMA_VERSION, domain, params, concepts: Vec::new() }
+        ConceptSet { version: SCHEMA_VERSION, domain, params, concepts: Vec::new(), metric: None }
     }
 
     /// Learns one region per label from labelled examples `(label, member)`; labels are taken
@@ -181,7 +188,13 @@ impl ConceptSet {
     pub fn nearest(&self, x: &[f64]) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64)> = None;
         for (i, c) in self.concepts.iter().enumerate() {
-            let d = self.domain.distance2(x, &c.prototype);
+            let d = match &self.metric {
+                Some(m) => {
+                    let e: Vec<f64> = x.iter().zip(&c.prototype).map(|(a, b)| a - b).collect();
+                    quadratic(m, &e)
+                }
+                None => self.domain.distance2(x, &c.prototype),
+            };
             if best.map_or(true, |(_, b)| d < b) {
                 best = Some((i, d));
             }
@@ -193,7 +206,7 @@ impl ConceptSet {
     /// `i`'s side.
     ///
     /// It is the Voronoi bisector of the two prototypes under the domain metric (normal
-    /// `W(pⱼ − pᵢ)`), moved along the segment from `pᵢ` to `pⱼ` in proportion to the two
+    /// `W(pⱼ − pᵢ)`, or `M(pⱼ − pᵢ)` with the set's [`ConceptSet::metric`]), moved along the segment from `pᵢ` to `pⱼ` in proportion to the two
     /// concepts' spreads along that segment: at `t* = σᵢ/(σᵢ + σⱼ)` instead of ½ (σ: the
     /// members' standard deviation of the position along the segment). A concept whose
     /// members vary more towards a neighbour claims more of the space between them; with equal
@@ -203,8 +216,16 @@ impl ConceptSet {
     /// meet) are unknown.
     pub fn boundary(&self, i: usize, j: usize) -> (Vec<f64>, f64) {
         let (p, q) = (&self.concepts[i].prototype, &self.concepts[j].prototype);
-        let w = self.domain.dimensions.iter().map(|d| d.weight);
-        let normal: Vec<f64> = w.zip(p.iter().zip(q)).map(|(w, (a, b))| w * (b - a)).collect();
+        let normal: Vec<f64> = match &self.metric {
+            Some(m) => {
+                let e: Vec<f64> = q.iter().zip(p).map(|(b, a)| b - a).collect();
+                m.iter().map(|row| row.iter().zip(&e).map(|(r, v)| r * v).sum()).collect()
+            }
+            None => {
+                let w = self.domain.dimensions.iter().map(|d| d.weight);
+                w.zip(p.iter().zip(q)).map(|(w, (a, b))| w * (b - a)).collect()
+            }
+        };
         let dd: f64 = normal.iter().zip(p.iter().zip(q)).map(|(n, (a, b))| n * (b - a)).sum();
         let si = self.concepts[i].variance_along(&normal).sqrt();
         let sj = self.concepts[j].variance_along(&normal).sqrt();
@@ -298,6 +319,20 @@ impl ConceptSet {
             }
             .into());
         }
+        if let Some(m) = &self.metric {
+            if m.len() != n || m.iter().any(|r| r.len() != n || r.iter().any(|v| !v.is_finite())) {
+                return Err(mimesis_core::kb::KbError::Corrupt {
+                    path: path.to_path_buf(),
+                    line: 0,
+                    column: 0,
+                    message: format!(
+                        "the metric of domain `{}` is not a finite {n}×{n} matrix",
+                        self.domain.name
+                    ),
+                }
+                .into());
+            }
+        }
         for c in &self.concepts {
             let ok = c.prototype.len() == n
                 && c.covariance.len() == n
@@ -320,6 +355,11 @@ impl ConceptSet {
         }
         Ok(())
     }
+}
+
+/// `eᵀ M e` for a matrix given row by row.
+fn quadratic(m: &[Vec<f64>], e: &[f64]) -> f64 {
+    m.iter().zip(e).map(|(row, ei)| ei * row.iter().zip(e).map(|(r, v)| r * v).sum::<f64>()).sum()
 }
 
 #[cfg(test)]
