@@ -1,161 +1,186 @@
 //! Evaluates the Action Space on the real recordings of `tests/data/motions/` against 1-NN and
-//! nearest centroid in the same PCA space: `cargo run --release -p mimesis-concepts --example
-//! recordings`.
+//! nearest centroid in the same PCA space, over several draws of the training demonstrations:
+//! `cargo run --release -p mimesis-concepts --example recordings` (tuning sets), with
+//! `HELDOUT=1` also the held-out ones. Parameters can be overridden from the environment
+//! (`PARAM=time|arc`, `REST`, `PRIOR`, `RF`, `COV`, `FLOOR`, `SHRINK`, `K`, `CAL`, `MAXR`).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use mimesis_concepts::{
-    read_trajectory_csv, ActionParams, ActionSpace, Motion, MotionSet, UNKNOWN,
+    read_trajectory_csv, ActionParams, ActionSpace, Motion, MotionSet, Parametrisation, UNKNOWN,
 };
 
-struct Split {
-    name: &'static str,
+/// One training set and its disjoint test set.
+struct Draw {
     train: MotionSet,
     test: MotionSet,
-    all: MotionSet,
 }
 
-fn subset(set: &MotionSet, keep: impl Fn(&Motion) -> bool) -> MotionSet {
-    MotionSet {
-        channels: set.channels,
-        motions: set.motions.iter().filter(|m| keep(m)).cloned().collect(),
-    }
-}
-
-/// The first `per_label` demos of each label whose demo id passes `train`, and the test demos.
-fn split(
-    name: &'static str,
-    file: &str,
-    per_label: usize,
-    is_test: impl Fn(&Motion, usize) -> bool,
-) -> Split {
+fn load(file: &str) -> MotionSet {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/motions");
-    let all = read_trajectory_csv(&dir.join(file)).unwrap();
-    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
-    let mut train = Vec::new();
-    let mut test = Vec::new();
-    for m in &all.motions {
-        let i = seen.entry(m.label.clone()).or_default();
-        if is_test(m, *i) {
-            test.push(m.clone());
-        } else if *i < per_label {
-            train.push(m.clone());
-        }
-        *i += 1;
-    }
-    Split {
-        name,
-        train: MotionSet { channels: all.channels, motions: train },
-        test: MotionSet { channels: all.channels, motions: test },
-        all,
-    }
+    read_trajectory_csv(&dir.join(file)).unwrap()
+}
+
+/// Each motion with its rank among the motions of its label that pass `pool`.
+fn ranked<'a>(set: &'a MotionSet, pool: &dyn Fn(&Motion) -> bool) -> Vec<(&'a Motion, usize)> {
+    let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
+    set.motions
+        .iter()
+        .filter(|m| pool(m))
+        .map(|m| {
+            let r = seen.entry(m.label.as_str()).or_default();
+            *r += 1;
+            (m, *r - 1)
+        })
+        .collect()
+}
+
+fn of(set: &MotionSet, motions: Vec<&Motion>) -> MotionSet {
+    MotionSet { channels: set.channels, motions: motions.into_iter().cloned().collect() }
 }
 
 fn d2(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum()
 }
 
-fn evaluate(s: &Split, params: &ActionParams) {
-    let space = ActionSpace::train(&s.train, params).unwrap();
+#[derive(Default)]
+struct Tally {
+    n: usize,
+    ok: usize,
+    nn: usize,
+    nc: usize,
+    rejected: usize,
+    untrained: usize,
+    untrained_rejected: usize,
+    worst_margin: f64,
+    draws: usize,
+}
+
+fn train_k(set: &MotionSet, params: &ActionParams) -> Option<ActionSpace> {
+    match ActionSpace::train(set, params) {
+        Ok(s) => Some(s),
+        // Holding a label out of a two-label set leaves too few motions for k components.
+        Err(_) if set.motions.len() > 2 => {
+            let k = params.k.min(set.motions.len() - 1);
+            ActionSpace::train(set, &ActionParams { k, ..*params }).ok()
+        }
+        Err(_) => None,
+    }
+}
+
+fn evaluate(d: &Draw, params: &ActionParams, t: &mut Tally) {
+    let space = ActionSpace::train(&d.train, params).unwrap();
     let pts: Vec<(Vec<f64>, &str)> =
-        s.train.motions.iter().map(|m| (space.encode(m), m.label.as_str())).collect();
-    let mut centroids: BTreeMap<&str, (Vec<f64>, usize)> = BTreeMap::new();
+        d.train.motions.iter().map(|m| (space.encode(m), m.label.as_str())).collect();
+    let mut sums: BTreeMap<&str, (Vec<f64>, usize)> = BTreeMap::new();
     for (p, l) in &pts {
-        let e = centroids.entry(l).or_insert((vec![0.0; p.len()], 0));
+        let e = sums.entry(l).or_insert((vec![0.0; p.len()], 0));
         for (a, b) in e.0.iter_mut().zip(p) {
             *a += b;
         }
         e.1 += 1;
     }
-    let (mut ok, mut nn, mut nc, mut rej, mut cell) = (0, 0, 0, 0, 0);
-    for m in &s.test.motions {
+    let centroids: Vec<(&str, Vec<f64>)> =
+        sums.iter().map(|(l, (s, n))| (*l, s.iter().map(|v| v / *n as f64).collect())).collect();
+    let (mut ok, mut nn) = (0, 0);
+    for m in &d.test.motions {
         let j = space.classify(m);
         ok += (j.label() == m.label) as usize;
-        cell += (j.nearest == m.label) as usize;
+        t.rejected += (j.label() == UNKNOWN) as usize;
         if std::env::var("VERBOSE").is_ok() && j.label() != m.label {
-            let x = space.features(m);
-            let c = space.project(&x);
-            println!(
-                "  {} {} → {} (nearest {}, typ {:.3}, residual {:.4} / {:.4})",
-                m.demo,
-                m.label,
-                j.label(),
-                j.nearest,
-                j.typicality,
-                space.residual(&x, &c),
-                space.residual_limit
-            );
+            println!("  {} {} → {} (typicality {:.3})", m.demo, m.label, j.label(), j.typicality);
         }
-        rej += (j.label() == UNKNOWN) as usize;
         let c = space.encode(m);
         let best = pts.iter().min_by(|a, b| d2(&a.0, &c).total_cmp(&d2(&b.0, &c))).unwrap();
         nn += (best.1 == m.label) as usize;
-        let bc = centroids
-            .iter()
-            .min_by(|a, b| {
-                let ca: Vec<f64> = a.1 .0.iter().map(|v| v / a.1 .1 as f64).collect();
-                let cb: Vec<f64> = b.1 .0.iter().map(|v| v / b.1 .1 as f64).collect();
-                d2(&ca, &c).total_cmp(&d2(&cb, &c))
-            })
-            .unwrap();
-        nc += (*bc.0 == m.label) as usize;
+        let bc = centroids.iter().min_by(|a, b| d2(&a.1, &c).total_cmp(&d2(&b.1, &c))).unwrap();
+        t.nc += (bc.0 == m.label) as usize;
     }
-    let n = s.test.motions.len() as f64;
-    // Untrained labels: hold each label out of training, count its recordings rejected.
-    let labels: Vec<String> = centroids.keys().map(|s| s.to_string()).collect();
-    let (mut held_rej, mut held_n) = (0, 0);
-    if labels.len() > 1 {
-        for l in &labels {
-            let train = subset(&s.train, |m| &m.label != l);
-            let Ok(sp) = ActionSpace::train(&train, params) else { continue };
-            for m in s.all.motions.iter().filter(|m| &m.label == l) {
-                held_n += 1;
-                held_rej += (sp.classify(m).label() == UNKNOWN) as usize;
-            }
+    let n = d.test.motions.len();
+    t.n += n;
+    t.ok += ok;
+    t.nn += nn;
+    let margin = (ok as f64 - nn as f64) / n as f64;
+    t.worst_margin = if t.draws == 0 { margin } else { t.worst_margin.min(margin) };
+    t.draws += 1;
+    // A label never trained: hold each out in turn, count its recordings rejected.
+    for (l, _) in &centroids {
+        let train = MotionSet {
+            channels: d.train.channels,
+            motions: d.train.motions.iter().filter(|m| m.label != *l).cloned().collect(),
+        };
+        let Some(sp) = train_k(&train, params) else { continue };
+        for m in d.train.motions.iter().chain(&d.test.motions).filter(|m| m.label == *l) {
+            t.untrained += 1;
+            t.untrained_rejected += (sp.classify(m).label() == UNKNOWN) as usize;
         }
     }
+}
+
+fn report(name: &str, draws: &[Draw], params: &ActionParams) {
+    let mut t = Tally::default();
+    for d in draws {
+        evaluate(d, params, &mut t);
+    }
+    let pc = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
     println!(
-        "{:<13} train {:>3} test {:>3}: AS {:.4} (cells {:.4})  1-NN {:.4}  NC {:.4}  rejected {:>2} ({:.1} %)  untrained rejected {}/{} ({:.1} %)  regions {}",
-        s.name,
-        s.train.motions.len(),
-        s.test.motions.len(),
-        ok as f64 / n,
-        cell as f64 / n,
-        nn as f64 / n,
-        nc as f64 / n,
-        rej,
-        100.0 * rej as f64 / n,
-        held_rej,
-        held_n,
-        100.0 * held_rej as f64 / held_n.max(1) as f64,
-        space.concepts.concepts.len()
+        "{name:<13} {} draws, train {:>3}, {:>4} tests: AS {:5.1} %  1-NN {:5.1} %  NC {:5.1} %  worst draw AS − 1-NN {:+5.1}  rejected {:4.1} %  untrained rejected {:5.1} % ({}/{})",
+        t.draws,
+        draws[0].train.motions.len(),
+        t.n,
+        pc(t.ok, t.n),
+        pc(t.nn, t.n),
+        pc(t.nc, t.n),
+        100.0 * t.worst_margin,
+        pc(t.rejected, t.n),
+        pc(t.untrained_rejected, t.untrained),
+        t.untrained_rejected,
+        t.untrained
     );
 }
 
 fn main() {
-    let split_test = |m: &Motion, _i: usize| m.demo.starts_with("test");
-    // Tuning: LASA (4 + 3 of 7 per shape) and GunPoint's training split alone (5 per label
-    // to train, the other 40 training series to validate); the rest is held out.
-    let mut sets = vec![
-        split("lasa", "lasa/lasa.csv", 4, |_m, i| i >= 4),
-        split("gunpoint-val", "gunpoint/gunpoint.csv", 5, |m, i| {
-            m.demo.starts_with("train") && i >= 5
-        }),
-    ];
-    if std::env::var("HELDOUT").is_ok() {
-        sets.push(split("gunpoint", "gunpoint/gunpoint.csv", 5, split_test));
-        sets.push(split("wiimote", "wiimote/pickup_z.csv", 5, split_test));
-        sets.push(split("basicmotions", "basicmotions/basicmotions.csv", 5, split_test));
-    }
+    let lasa = load("lasa/lasa.csv");
+    let gun = load("gunpoint/gunpoint.csv");
+    let train = |m: &Motion| m.demo.starts_with("train");
+    let test = |m: &Motion| m.demo.starts_with("test");
+    let all = |_: &Motion| true;
+    // LASA: 7 demos per shape; draw d trains on demos d..d+3 (mod 7), tests on the other 3.
+    let lasa_draws: Vec<Draw> = (0..7)
+        .map(|d| {
+            let r = ranked(&lasa, &all);
+            let is_train = |i: usize| (i + 7 - d) % 7 < 4;
+            Draw {
+                train: of(&lasa, r.iter().filter(|(_, i)| is_train(*i)).map(|(m, _)| *m).collect()),
+                test: of(&lasa, r.iter().filter(|(_, i)| !is_train(*i)).map(|(m, _)| *m).collect()),
+            }
+        })
+        .collect();
+    // GunPoint: draw d trains on the d-th 5 of each label in the training split; tuning
+    // validates on the rest of the training split, the held-out test on the test split.
+    let gun_draws = |validate: bool| -> Vec<Draw> {
+        (0..4)
+            .map(|d| {
+                let r = ranked(&gun, &train);
+                let pick = |i: usize| i / 5 == d;
+                let test_set = if validate {
+                    of(&gun, r.iter().filter(|(_, i)| !pick(*i)).map(|(m, _)| *m).collect())
+                } else {
+                    of(&gun, gun.motions.iter().filter(|m| test(m)).collect())
+                };
+                Draw {
+                    train: of(&gun, r.iter().filter(|(_, i)| pick(*i)).map(|(m, _)| *m).collect()),
+                    test: test_set,
+                }
+            })
+            .collect()
+    };
     let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
     let mut params = ActionParams { som: None, ..ActionParams::default() };
     if let Ok(v) = std::env::var("PARAM") {
-        params.parametrisation = if v == "time" {
-            mimesis_concepts::Parametrisation::Time
-        } else {
-            mimesis_concepts::Parametrisation::ArcLength
-        };
+        params.parametrisation =
+            if v == "time" { Parametrisation::Time } else { Parametrisation::ArcLength };
     }
     if let Some(v) = env("REST") {
         params.rest = v;
@@ -181,7 +206,30 @@ fn main() {
     if let Some(v) = env("CAL") {
         params.calibrate = v > 0.0;
     }
-    for s in &sets {
-        evaluate(s, &params);
+    if let Some(v) = env("MAXR") {
+        params.max_regions_per_label = v as usize;
+    }
+    report("lasa", &lasa_draws, &params);
+    report("gunpoint-val", &gun_draws(true), &params);
+    if std::env::var("HELDOUT").is_ok() {
+        report("gunpoint", &gun_draws(false), &params);
+        let wii = load("wiimote/pickup_z.csv");
+        let split =
+            |s: &MotionSet, a: &dyn Fn(&Motion) -> bool, b: &dyn Fn(&Motion) -> bool| Draw {
+                train: of(s, s.motions.iter().filter(|m| a(m)).collect()),
+                test: of(s, s.motions.iter().filter(|m| b(m)).collect()),
+            };
+        report("wiimote", &[split(&wii, &train, &test), split(&wii, &test, &train)], &params);
+        let bm = load("basicmotions/basicmotions.csv");
+        let bm_draws: Vec<Draw> = (0..2)
+            .map(|d| {
+                let r = ranked(&bm, &train);
+                Draw {
+                    train: of(&bm, r.iter().filter(|(_, i)| i / 5 == d).map(|(m, _)| *m).collect()),
+                    test: of(&bm, bm.motions.iter().filter(|m| test(m)).collect()),
+                }
+            })
+            .collect();
+        report("basicmotions", &bm_draws, &params);
     }
 }

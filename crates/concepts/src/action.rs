@@ -5,7 +5,7 @@
 //! instants of normalised time and scaled: positions (x and y share one scale, so the
 //! geometry of a 2-D path is kept) by the RMS displacement over the training motions, θ by its
 //! own RMS. The units of a recording (pixels, millimetres, degrees) therefore cancel out, and
-//! neither positions nor angles dominate the PCA because of their units. PCA (linfa-reduction)
+//! neither positions nor angles dominate the PCA because of their units. PCA (nalgebra's eigen decomposition)
 //! of the stacked channels gives `k` basis functions φᵢ(τ); a motion is the point `c` of its
 //! `k` projection coefficients. Each label's points form one or more convex regions (k-means
 //! within the label when one region does not cover its motions); a motion is classified by the
@@ -14,9 +14,6 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use linfa::traits::Fit;
-use linfa::DatasetBase;
-use linfa_reduction::Pca;
 use nalgebra::{DMatrix, DVector};
 use ndarray::Array2;
 use serde::{Deserialize, Serialize};
@@ -26,8 +23,8 @@ use super::motion::{channel_names, Parametrisation, Preprocess, CHANNELS};
 use super::region::{pooled_covariance, predictive_radius, PooledPrior};
 use super::som::{Som, SomParams};
 use super::{
-    chi_radius, Concept, ConceptError, ConceptSet, Domain, Judgement, Member, Motion, MotionSet,
-    RegionParams, ACTION,
+    Concept, ConceptError, ConceptSet, Domain, Judgement, Member, Motion, MotionSet, RegionParams,
+    ACTION,
 };
 use mimesis_core::scene::SCHEMA_VERSION;
 
@@ -83,12 +80,12 @@ impl Default for ActionParams {
             max_regions_per_label: 4,
             target_fit: 0.99,
             min_region_members: 30,
-            region: RegionParams { coverage: 0.999, shrinkage: 0.2, floor: 0.02 },
+            region: RegionParams { coverage: 0.9999, shrinkage: 0.2, floor: 0.02 },
             som: Some(SomParams::default()),
             seed: 1,
             residual_factor: 3.0,
             parametrisation: Parametrisation::Time,
-            rest: 0.05,
+            rest: 0.02,
             pooled_prior: 8.0,
             calibrate: true,
         }
@@ -224,36 +221,30 @@ impl ActionSpace {
                 message: "not finite (a value too large for the scale of the others)".into(),
             });
         }
-        let pca = Pca::params(params.k)
-            .fit(&DatasetBase::from(x.clone()))
-            .map_err(|e| ConceptError::Numeric { what: "PCA".into(), message: e.to_string() })?;
-        let got = pca.components().nrows();
+        let (mean, axes) = principal_axes(&x, params.k);
+        let got = axes.len();
         if got != params.k {
             return Err(ConceptError::BadParameter(format!(
                 "the motions span only {got} independent direction(s) of the Action Space; k = {} needs more varied motions or a smaller k",
                 params.k
             )));
         }
-        let mean = pca.mean().to_vec();
-        // A principal direction's sign is arbitrary, and the SVD's rounding (its kernels
-        // depend on the CPU's features) decides it: fix it (largest entry positive) so the
-        // same motions give the same Action Space on every machine.
-        let components: Vec<Vec<f64>> = pca
-            .components()
-            .outer_iter()
-            .map(|r| {
+        // A principal direction's sign is arbitrary, and rounding (its kernels depend on the
+        // CPU's features) decides it: fix it (largest entry positive) so the same motions
+        // give the same Action Space on every machine.
+        let components: Vec<Vec<f64>> = axes
+            .iter()
+            .map(|(_, r)| {
                 let big =
                     r.iter().copied().fold(0.0_f64, |m, v| if v.abs() > m.abs() { v } else { m });
                 r.iter().map(|v| if big < 0.0 { -v } else { *v }).collect()
             })
             .collect();
-        let centred = &x - pca.mean();
-        let total: f64 = centred.iter().map(|v| v * v).sum();
-        let explained_variance = pca
-            .singular_values()
-            .iter()
-            .map(|s| if total > 0.0 { s * s / total } else { 0.0 })
-            .collect();
+        let total: f64 = (0..n)
+            .map(|i| x.row(i).iter().zip(&mean).map(|(v, m)| (v - m).powi(2)).sum::<f64>())
+            .sum();
+        let explained_variance =
+            axes.iter().map(|(l, _)| if total > 0.0 { l / total } else { 0.0 }).collect();
         let mut space = ActionSpace {
             version: SCHEMA_VERSION,
             channels: CHANNELS
@@ -275,7 +266,7 @@ impl ActionSpace {
         let coeffs: Vec<Vec<f64>> =
             (0..n).map(|i| space.project(x.row(i).as_slice().expect("standard layout"))).collect();
         let mut residuals: Vec<f64> = if params.calibrate {
-            cross_validated_residuals(&x, params.k)?
+            cross_validated_residuals(&x, params.k)
         } else {
             (0..n)
                 .map(|i| space.residual(x.row(i).as_slice().expect("standard layout"), &coeffs[i]))
@@ -572,40 +563,58 @@ fn stack(r: &[Vec<f64>; 3], present: &[bool; 3], scales: &[f64; 3], n: usize) ->
 /// RMS residuals off the basis of motions the basis was not fitted to: 10-fold (or
 /// leave-one-out below 10 motions) cross-validation of the PCA. A new motion lies further off
 /// a basis than the motions it was fitted to; with few motions per label, much further.
-fn cross_validated_residuals(x: &Array2<f64>, k: usize) -> Result<Vec<f64>, ConceptError> {
+fn cross_validated_residuals(x: &Array2<f64>, k: usize) -> Vec<f64> {
     let (n, f) = x.dim();
     let folds = n.min(10);
     let mut out = vec![0.0; n];
     for fold in 0..folds {
         let rest: Vec<usize> = (0..n).filter(|i| i % folds != fold).collect();
-        // The fold's basis by nalgebra's SVD (linfa's truncated solver, fitted on a subset
-        // of ~10 motions, can fail to converge): the same subspace the full PCA finds.
-        let mut mean = DVector::<f64>::zeros(f);
-        for &i in &rest {
-            mean += DVector::from_iterator(f, x.row(i).iter().copied());
-        }
-        mean /= rest.len() as f64;
-        let centred = DMatrix::from_fn(rest.len(), f, |r, c| x[(rest[r], c)] - mean[c]);
-        let svd = centred.svd(false, true);
-        let vt = svd.v_t.ok_or_else(|| ConceptError::Numeric {
-            what: "PCA (cross-validation)".into(),
-            message: "the SVD did not converge".into(),
-        })?;
-        // Singular values come sorted by nalgebra? Not guaranteed: order them.
-        let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-        order.sort_by(|a, b| svd.singular_values[*b].total_cmp(&svd.singular_values[*a]));
-        let basis: Vec<usize> = order.into_iter().take(k).collect();
+        let (mean, axes) = principal_axes(&x.select(ndarray::Axis(0), &rest), k);
         for i in (0..n).filter(|i| i % folds == fold) {
-            let e = DVector::from_iterator(f, x.row(i).iter().copied()) - &mean;
+            let e: Vec<f64> = x.row(i).iter().zip(&mean).map(|(v, m)| v - m).collect();
             let mut r = e.clone();
-            for &b in &basis {
-                let phi = vt.row(b).transpose();
-                r -= &phi * phi.dot(&e);
+            for (_, phi) in &axes {
+                let c: f64 = phi.iter().zip(&e).map(|(p, v)| p * v).sum();
+                for (rj, pj) in r.iter_mut().zip(phi) {
+                    *rj -= c * pj;
+                }
             }
-            out[i] = (r.norm_squared() / f.max(1) as f64).sqrt();
+            out[i] = (r.iter().map(|v| v * v).sum::<f64>() / f.max(1) as f64).sqrt();
         }
     }
-    Ok(out)
+    out
+}
+
+/// The mean of the rows of `x` and up to `k` principal axes `(λ, φ)`, λ the variance along φ
+/// times (rows − 1) — the squared singular value of the centred rows — largest first; axes
+/// with no variance (below 1e-12 of the largest) are left out. nalgebra's symmetric eigen
+/// decomposition of the features' scatter matrix: exact and deterministic, where a truncated
+/// iterative solver can fail on a few motions (linfa-reduction's LOBPCG panics with "NaN
+/// values in array" on rank-deficient sets).
+fn principal_axes(x: &Array2<f64>, k: usize) -> (Vec<f64>, Vec<(f64, Vec<f64>)>) {
+    let (n, f) = x.dim();
+    let mut mean = vec![0.0; f];
+    for row in x.outer_iter() {
+        for (m, v) in mean.iter_mut().zip(row) {
+            *m += v;
+        }
+    }
+    for m in &mut mean {
+        *m /= n.max(1) as f64;
+    }
+    let centred = DMatrix::from_fn(n, f, |r, c| x[(r, c)] - mean[c]);
+    let scatter = centred.transpose() * &centred;
+    let eig = scatter.symmetric_eigen();
+    let mut order: Vec<usize> = (0..f).collect();
+    order.sort_by(|a, b| eig.eigenvalues[*b].total_cmp(&eig.eigenvalues[*a]));
+    let top = order.first().map_or(0.0, |&i| eig.eigenvalues[i]);
+    let axes = order
+        .into_iter()
+        .take(k)
+        .filter(|&i| top > 0.0 && eig.eigenvalues[i] > 1e-12 * top)
+        .map(|i| (eig.eigenvalues[i], eig.eigenvectors.column(i).iter().copied().collect()))
+        .collect();
+    (mean, axes)
 }
 
 /// Fits the regions of `groups` (label, members) in the action domain: with a pooled prior
@@ -617,14 +626,19 @@ fn cross_validated_residuals(x: &Array2<f64>, k: usize) -> Result<Vec<f64>, Conc
 fn fit_set(
     groups: Vec<(&str, Vec<Member>)>,
     params: &ActionParams,
-) -> Result<(ConceptSet, Option<PooledPrior>), ConceptError> {
+) -> Result<ConceptSet, ConceptError> {
     let dim = params.k;
     let mut set = ConceptSet::new(action_domain(dim), params.region);
     let prior = if params.pooled_prior > 0.0 {
         let pts: Vec<Vec<&[f64]>> =
             groups.iter().map(|(_, g)| g.iter().map(|m| m.point.as_slice()).collect()).collect();
-        pooled_covariance(&pts, dim)
-            .map(|(c, dof)| (PooledPrior { covariance: c, weight: params.pooled_prior }, dof))
+        pooled_covariance(&pts, dim).and_then(|(c, dof)| {
+            let mut c = c;
+            for i in 0..dim {
+                c[(i, i)] += params.region.floor * params.region.floor;
+            }
+            PooledPrior::new(c, params.pooled_prior).map(|p| (p, dof))
+        })
     } else {
         None
     };
@@ -636,14 +650,7 @@ fn fit_set(
         set.add(Concept::fit_with_prior(label, members, &params.region, prior.as_ref())?);
     }
     if let Some(p) = &prior {
-        let mut m = p.covariance.clone();
-        for i in 0..dim {
-            m[(i, i)] += params.region.floor * params.region.floor;
-        }
-        let inv = m.try_inverse().ok_or_else(|| ConceptError::Numeric {
-            what: "inverting the pooled covariance".into(),
-            message: "singular matrix (raise the floor)".into(),
-        })?;
+        let inv = &p.precision;
         set.metric = Some((0..dim).map(|i| inv.row(i).iter().copied().collect()).collect());
     }
     if params.calibrate {
@@ -655,8 +662,19 @@ fn fit_set(
             .collect();
         if !loo.is_empty() {
             loo.sort_by(f64::total_cmp);
-            let median = loo[loo.len() / 2];
-            let inflation = (median / chi_radius(dim, 0.5)).max(1.0);
+            let mut sizes: Vec<usize> = set.concepts.iter().map(|c| c.members.len()).collect();
+            sizes.sort_unstable();
+            let n_typ = sizes[sizes.len() / 2];
+            let dof_typ = (n_typ as f64 - 2.0) + if prior.is_some() { pooled_dof } else { 0.0 };
+            // How much further held-out members fall than the model of the regions says,
+            // at the median and in the tail (the first demonstrations of a shape, say, differ
+            // from the later ones): never less than 1.
+            let mut inflation: f64 = 1.0;
+            for q in [0.5, 0.9] {
+                let found = loo[((loo.len() as f64 * q) as usize).min(loo.len() - 1)];
+                let model = predictive_radius(dim, n_typ.saturating_sub(1).max(1), dof_typ, q);
+                inflation = inflation.max(found / model);
+            }
             for c in &mut set.concepts {
                 let n = c.members.len();
                 // The covariance's degrees of freedom: its own members' and, through the
@@ -666,7 +684,7 @@ fn fit_set(
             }
         }
     }
-    Ok((set, prior))
+    Ok(set)
 }
 
 /// The regions of a label split into `kl` groups by k-means (on √weight-scaled coordinates);
@@ -692,45 +710,35 @@ fn split_label(
     Ok(groups.into_iter().filter(|g| g.len() >= 2).collect())
 }
 
-/// How many of `label`'s training points fall in their own label's region: in-sample for a
-/// large label; for a small one (fewer than 2 × `min_region_members`), leave-one-out — each
-/// member judged by the cells with its region refitted without it — because with a handful
-/// of members every member sits inside the region it shaped.
-fn label_hits(
-    set: &ConceptSet,
-    label: &str,
-    members: &[Member],
-    params: &ActionParams,
-    prior: Option<&PooledPrior>,
-) -> Result<usize, ConceptError> {
-    if members.len() >= 2 * params.min_region_members {
-        return Ok(members
-            .iter()
-            .filter(|m| set.classify(&m.point).map(|j| j.label() == label).unwrap_or(false))
-            .count());
-    }
-    let mut hits = 0;
-    for (ri, region) in set.concepts.iter().enumerate().filter(|(_, c)| c.name == label) {
-        for (i, m) in region.members.iter().enumerate() {
-            let rest: Vec<Member> = region
-                .members
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| *j != i)
-                .map(|(_, m)| m.clone())
-                .collect();
-            let mut loo = set.clone();
-            if rest.len() >= 2 {
-                loo.concepts[ri] = Concept::fit_with_prior(label, rest, &params.region, prior)?;
-            } else {
-                loo.concepts.remove(ri);
-            }
-            if loo.cell(&m.point).is_some_and(|c| loo.concepts[c].name == label) {
-                hits += 1;
-            }
+/// The Bayesian information criterion of `groups` of points as a mixture of Gaussians (hard
+/// assignment, each group its own mean and covariance floored by `floor`): lower is a better
+/// description once the parameters are paid for. A label whose members form two clusters
+/// scores lower split in two than whole; one cluster cut in two by k-means does not.
+fn bic(groups: &[Vec<Member>], floor: f64) -> f64 {
+    let total: usize = groups.iter().map(Vec::len).sum();
+    let Some(k) = groups.iter().flatten().next().map(|m| m.point.len()) else {
+        return f64::INFINITY;
+    };
+    let kf = k as f64;
+    let mut log_l = 0.0;
+    for g in groups.iter().filter(|g| !g.is_empty()) {
+        let n = g.len() as f64;
+        let mut mean = DVector::<f64>::zeros(k);
+        for m in g {
+            mean += DVector::from_column_slice(&m.point);
         }
+        mean /= n;
+        let mut cov = DMatrix::<f64>::identity(k, k) * (floor * floor).max(1e-12);
+        for m in g {
+            let d = DVector::from_column_slice(&m.point) - &mean;
+            cov += &d * d.transpose() / n;
+        }
+        let ln_det = cov.determinant().max(f64::MIN_POSITIVE).ln();
+        log_l += -0.5 * n * (ln_det + kf * (2.0 * std::f64::consts::PI).ln() + kf)
+            + n * (n / total as f64).ln();
     }
-    Ok(hits)
+    let parameters = groups.len() as f64 * (kf + kf * (kf + 1.0) / 2.0) + groups.len() as f64 - 1.0;
+    -2.0 * log_l + parameters * (total as f64).ln()
 }
 
 /// Fits each label's regions, splitting a label by k-means while too few of its training
@@ -740,45 +748,38 @@ fn fit_regions(
     params: &ActionParams,
 ) -> Result<ConceptSet, ConceptError> {
     let mut splits: BTreeMap<&str, usize> = by_label.keys().map(|l| (*l, 1)).collect();
-    let build = |splits: &BTreeMap<&str, usize>| -> Result<(ConceptSet, Option<PooledPrior>), ConceptError> {
+    loop {
         let mut groups: Vec<(&str, Vec<Member>)> = Vec::new();
         for (label, members) in by_label {
             for g in split_label(members, splits[label], params)? {
                 groups.push((label, g));
             }
         }
-        fit_set(groups, params)
-    };
-    let (mut set, mut prior) = build(&splits)?;
-    loop {
+        let set = fit_set(groups, params)?;
         let mut changed = false;
         for (label, members) in by_label {
             let kl = splits[label];
-            if kl >= params.max_regions_per_label {
+            // Only a label with many members is split: a region needs enough of them to
+            // estimate its covariance, and a few demonstrations say nothing about modes.
+            if kl >= params.max_regions_per_label
+                || members.len() < (kl + 1) * params.min_region_members
+            {
                 continue;
             }
-            let hits = label_hits(&set, label, members, params, prior.as_ref())?;
-            if (hits as f64) >= params.target_fit * members.len() as f64 {
-                continue;
-            }
-            if members.len() >= 2 * params.min_region_members {
-                // A large label: split while it does not fit (its regions are well estimated).
-                if members.len() >= (kl + 1) * params.min_region_members {
-                    splits.insert(label, kl + 1);
-                    (set, prior) = build(&splits)?;
-                    changed = true;
-                }
-            } else if members.len() >= 2 * (kl + 1) {
-                // A small one (a few demonstrations, perhaps by different people): split only
-                // when more of its members are then recognised without having shaped their
-                // own region.
-                let mut trial = splits.clone();
-                trial.insert(label, kl + 1);
-                let (s2, p2) = build(&trial)?;
-                if label_hits(&s2, label, members, params, p2.as_ref())? > hits {
-                    (splits, set, prior) = (trial, s2, p2);
-                    changed = true;
-                }
+            let hits = members
+                .iter()
+                .filter(|m| set.classify(&m.point).map(|j| j.label() == *label).unwrap_or(false))
+                .count();
+            // Split while the label does not fit its regions, or while its members form more
+            // clusters than it has regions (a convex region over two modes would claim the
+            // empty space between them).
+            let misfit = (hits as f64) < params.target_fit * members.len() as f64;
+            if misfit
+                || bic(&split_label(members, kl + 1, params)?, params.region.floor)
+                    < bic(&split_label(members, kl, params)?, params.region.floor)
+            {
+                splits.insert(label, kl + 1);
+                changed = true;
             }
         }
         if !changed {

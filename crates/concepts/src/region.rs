@@ -121,8 +121,18 @@ fn normal_quantile(p: f64) -> f64 {
 pub struct PooledPrior {
     /// The pooled within-concept covariance (quality units²).
     pub covariance: DMatrix<f64>,
+    /// Its inverse.
+    pub precision: DMatrix<f64>,
     /// Its weight ν, in members.
     pub weight: f64,
+}
+
+impl PooledPrior {
+    /// A prior from a pooled covariance; `None` when it is singular.
+    pub fn new(covariance: DMatrix<f64>, weight: f64) -> Option<PooledPrior> {
+        let precision = covariance.clone().try_inverse()?;
+        Some(PooledPrior { covariance, precision, weight })
+    }
 }
 
 /// Mean and scatter `W = Σ (x − mean)(x − mean)ᵀ` of points of dimension `n`.
