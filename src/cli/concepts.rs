@@ -150,8 +150,8 @@ enum ActionsCommand {
 
 #[derive(Debug, clap::Args)]
 struct ActionsTrainArgs {
-    /// The labelled trajectory CSV.
-    #[arg(long)]
+    /// The labelled trajectory CSV (any units, 1-D to 3-D).
+    #[arg(long, visible_alias = "motions")]
     csv: PathBuf,
     /// The knowledge base directory.
     #[arg(long, default_value = "kb")]
@@ -182,7 +182,7 @@ struct ActionsTrainArgs {
 #[derive(Debug, clap::Args)]
 struct ActionsClassifyArgs {
     /// The trajectory CSV (labels, if present, give the accuracy).
-    #[arg(long)]
+    #[arg(long, visible_alias = "motions")]
     csv: PathBuf,
     /// The knowledge base directory.
     #[arg(long, default_value = "kb")]

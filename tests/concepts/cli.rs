@@ -91,8 +91,11 @@ fn actions_train_and_classify_held_out_teachers() {
 fn bad_trajectory_csvs_exit_2_naming_the_line_and_write_nothing() {
     let d = tempfile::tempdir().unwrap();
     let p = d.path();
-    let cases: [(&str, &str); 5] = [
+    let cases: [(&str, &str); 7] = [
         ("label,demo,t,y\na,d,0,1\n", ":1:"),
+        // A huge value would overflow the variances (linfa's eigen-solver then panicked).
+        ("label,demo,t,x\na,d,0,1\na,d,1,2\nb,e,0,1\nb,e,1,1e300\n", ":5: column `x`: `1e300`"),
+        ("label,demo,t,x,y\na,d,0,1,0\na,d,1e200,2,1\n", ":3: column `t`"),
         ("label,demo,t,x\na,d,0,1\na,d,1,abc\n", ":3:"),
         ("label,demo,t,x\na,d,0,1\na,e,0,1\na,e,1,2\n", ":2:"),
         ("label,demo,t,x\na,d,0,1\na,d,1,NaN\n", ":3:"),
@@ -100,7 +103,7 @@ fn bad_trajectory_csvs_exit_2_naming_the_line_and_write_nothing() {
     ];
     for (text, line) in cases {
         std::fs::write(p.join("bad.csv"), text).unwrap();
-        let o = mimesis(&["actions", "train", "--csv", "bad.csv", "--kb", "kb"], p);
+        let o = mimesis(&["actions", "train", "--motions", "bad.csv", "--kb", "kb"], p);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{text:?}: {err}");
         assert!(err.contains(&format!("bad.csv{line}")), "{text:?}: {err}");

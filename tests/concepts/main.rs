@@ -6,4 +6,5 @@ mod cli;
 mod csv_prop;
 mod kb;
 mod perceptual;
+mod recordings;
 mod train_prop;

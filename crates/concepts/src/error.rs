@@ -64,6 +64,16 @@ pub enum CsvErrorKind {
         /// The allowed range, for people.
         range: String,
     },
+    /// A number too large for the arithmetic (its square overflows the variances).
+    #[error("column `{column}`: `{value}` is beyond ±{limit:e}, too large for any unit")]
+    TooLarge {
+        /// The column.
+        column: String,
+        /// The text found.
+        value: String,
+        /// The largest magnitude accepted.
+        limit: f64,
+    },
     /// A demonstration has fewer than two samples.
     #[error("demo `{demo}` has {samples} sample(s); a motion needs at least 2")]
     TooFewSamples {

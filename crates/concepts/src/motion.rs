@@ -253,10 +253,10 @@ pub fn parse_trajectory_csv(text: &str, path: &Path) -> Result<MotionSet, CsvErr
             } else {
                 Err(err(
                     line,
-                    CsvErrorKind::OutOfRange {
+                    CsvErrorKind::TooLarge {
                         column: column.into(),
-                        value: v,
-                        range: format!("|value| ≤ {MAX_MAGNITUDE:e}"),
+                        value: header.text(&f, column).unwrap_or("").to_string(),
+                        limit: MAX_MAGNITUDE,
                     },
                 ))
             }
@@ -353,6 +353,36 @@ mod tests {
     }
 
     #[test]
+    fn rest_at_the_ends_is_trimmed_and_time_can_be_arc_length() {
+        // At rest at 0 until t = 3, moves to 10 by t = 5, rests there until t = 9.
+        let x = [0.0, 0.01, 0.0, 0.0, 5.0, 10.0, 10.0, 9.99, 10.0, 10.0];
+        let samples: Vec<[f64; 4]> =
+            x.iter().enumerate().map(|(i, x)| [i as f64, *x, 0.0, 0.0]).collect();
+        let m = Motion::from_samples("a", "d", &samples).unwrap();
+        assert_eq!(m.active_span(0.0), (0, 9));
+        assert_eq!(m.active_span(0.02), (3, 5));
+        let p = Preprocess { samples: 3, parametrisation: Parametrisation::Time, rest: 0.02 };
+        assert_eq!(m.preprocess(&p)[0], vec![0.0, 5.0, 10.0]);
+        // A motion that does not move keeps every sample.
+        let still: Vec<[f64; 4]> = (0..4).map(|i| [i as f64, 1.0, 2.0, 0.0]).collect();
+        let s = Motion::from_samples("a", "s", &still).unwrap();
+        assert_eq!(s.active_span(0.02), (0, 3));
+        // Arc length: a fast first half and a slow second half give evenly spaced points.
+        let uneven: Vec<[f64; 4]> = [0.0, 8.0, 9.0, 10.0]
+            .iter()
+            .enumerate()
+            .map(|(i, x)| [i as f64, *x, 0.0, 0.0])
+            .collect();
+        let u = Motion::from_samples("a", "u", &uneven).unwrap();
+        let arc = Preprocess { samples: 3, parametrisation: Parametrisation::ArcLength, rest: 0.0 };
+        let r = u.preprocess(&arc);
+        assert!((r[0][1] - 5.0).abs() < 1e-4, "{:?}", r[0]);
+        assert_eq!(u.resample(3)[0][1], 8.5);
+        assert!(Motion::from_samples("a", "h", &[[0.0, 1e300, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]])
+            .is_err());
+    }
+
+    #[test]
     fn errors_name_the_line() {
         let line = |s: &str| parse(s).unwrap_err().line;
         let kind = |s: &str| parse(s).unwrap_err().kind;
@@ -378,5 +408,12 @@ mod tests {
             kind("label,demo,t,x\na,d,0,1\nb,d,1,1\n"),
             CsvErrorKind::LabelChanges { .. }
         ));
+        let huge = parse("label,demo,t,x\na,d,0,1\na,d,1,-1e300\n").unwrap_err();
+        assert_eq!(huge.line, 3);
+        assert_eq!(
+            huge.kind,
+            CsvErrorKind::TooLarge { column: "x".into(), value: "-1e300".into(), limit: 1e100 }
+        );
+        assert!(parse("label,demo,t,x\na,d,0,1\na,d,1,1e99\n").is_ok());
     }
 }

@@ -1,0 +1,327 @@
+//! Real recordings (tests/data/motions/, origins in its SOURCES.md): the Action Space learns
+//! from 4–5 demonstrations per label and is compared with 1-NN and nearest centroid in the
+//! same PCA space, over several draws of the training demonstrations. The design was chosen
+//! on LASA and on GunPoint's *training* split (docs/concepts.md); GunPoint's test split,
+//! Wiimote and BasicMotions were not looked at while choosing.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use mimesis::concepts::{
+    read_trajectory_csv, ActionParams, ActionSpace, Motion, MotionSet, UNKNOWN,
+};
+
+fn data(file: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/motions").join(file)
+}
+
+fn load(file: &str) -> MotionSet {
+    read_trajectory_csv(&data(file)).unwrap()
+}
+
+/// One training set and a disjoint test set.
+struct Draw {
+    train: MotionSet,
+    test: MotionSet,
+}
+
+fn of<'a>(set: &MotionSet, motions: impl Iterator<Item = &'a Motion>) -> MotionSet {
+    MotionSet { channels: set.channels, motions: motions.cloned().collect() }
+}
+
+/// The motions passing `pool`, each with its rank among those of its label.
+fn ranked<'a>(set: &'a MotionSet, pool: impl Fn(&Motion) -> bool) -> Vec<(&'a Motion, usize)> {
+    let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
+    set.motions
+        .iter()
+        .filter(|m| pool(m))
+        .map(|m| {
+            let r = seen.entry(m.label.as_str()).or_default();
+            *r += 1;
+            (m, *r - 1)
+        })
+        .collect()
+}
+
+fn is_train(m: &Motion) -> bool {
+    m.demo.starts_with("train")
+}
+
+fn is_test(m: &Motion) -> bool {
+    m.demo.starts_with("test")
+}
+
+/// Counts over the draws of a data set.
+#[derive(Debug, Default)]
+struct Score {
+    tests: usize,
+    correct: usize,
+    one_nn: usize,
+    centroid: usize,
+    rejected: usize,
+    untrained: usize,
+    untrained_rejected: usize,
+}
+
+impl Score {
+    fn pc(a: usize, b: usize) -> f64 {
+        100.0 * a as f64 / b.max(1) as f64
+    }
+    fn accuracy(&self) -> f64 {
+        Self::pc(self.correct, self.tests)
+    }
+    fn nn(&self) -> f64 {
+        Self::pc(self.one_nn, self.tests)
+    }
+    fn rejected(&self) -> f64 {
+        Self::pc(self.rejected, self.tests)
+    }
+    fn untrained_rejected(&self) -> f64 {
+        Self::pc(self.untrained_rejected, self.untrained)
+    }
+}
+
+fn d2(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum()
+}
+
+/// Trains with the default parameters (no SOM: it plays no part in classification); with a
+/// label held out of a two-label set too few motions are left for k = 6, so k shrinks.
+fn train(set: &MotionSet) -> ActionSpace {
+    let params = ActionParams { som: None, ..ActionParams::default() };
+    let k = params.k.min(set.motions.len() - 1);
+    ActionSpace::train(set, &ActionParams { k, ..params }).unwrap()
+}
+
+fn score(name: &str, draws: &[Draw]) -> Score {
+    let mut s = Score::default();
+    for d in draws {
+        let space = train(&d.train);
+        // 1-NN and nearest centroid in the same trained PCA space.
+        let pts: Vec<(Vec<f64>, &str)> =
+            d.train.motions.iter().map(|m| (space.encode(m), m.label.as_str())).collect();
+        let mut sums: BTreeMap<&str, (Vec<f64>, f64)> = BTreeMap::new();
+        for (p, l) in &pts {
+            let e = sums.entry(l).or_insert((vec![0.0; p.len()], 0.0));
+            e.0.iter_mut().zip(p).for_each(|(a, b)| *a += b);
+            e.1 += 1.0;
+        }
+        let centroids: Vec<(&str, Vec<f64>)> =
+            sums.iter().map(|(l, (v, n))| (*l, v.iter().map(|x| x / n).collect())).collect();
+        for m in &d.test.motions {
+            let j = space.classify(m);
+            s.tests += 1;
+            s.correct += (j.label() == m.label) as usize;
+            s.rejected += (j.label() == UNKNOWN) as usize;
+            let c = space.encode(m);
+            let nn = pts.iter().min_by(|a, b| d2(&a.0, &c).total_cmp(&d2(&b.0, &c))).unwrap();
+            s.one_nn += (nn.1 == m.label) as usize;
+            let nc = centroids.iter().min_by(|a, b| d2(&a.1, &c).total_cmp(&d2(&b.1, &c))).unwrap();
+            s.centroid += (nc.0 == m.label) as usize;
+        }
+        // A label never trained: hold each out in turn, count its recordings rejected.
+        for (held, _) in &centroids {
+            let rest = of(&d.train, d.train.motions.iter().filter(|m| m.label != *held));
+            let space = train(&rest);
+            for m in d.train.motions.iter().chain(&d.test.motions).filter(|m| m.label == *held) {
+                s.untrained += 1;
+                s.untrained_rejected += (space.classify(m).label() == UNKNOWN) as usize;
+            }
+        }
+    }
+    println!(
+        "{name}: {} draws, {} tests: Action Space {:.1} %, 1-NN {:.1} %, nearest centroid {:.1} %, trained rejected {:.1} %, untrained rejected {:.1} % ({}/{})",
+        draws.len(),
+        s.tests,
+        s.accuracy(),
+        s.nn(),
+        Score::pc(s.centroid, s.tests),
+        s.rejected(),
+        s.untrained_rejected(),
+        s.untrained_rejected,
+        s.untrained
+    );
+    s
+}
+
+/// LASA: 7 demonstrations per shape; draw d trains on demos d … d+3 (mod 7), tests on the
+/// other 3. Draw 0 is the split of the report in issue 13 (demos 1–4 → 5–7).
+fn lasa_draws(count: usize) -> Vec<Draw> {
+    let set = load("lasa/lasa.csv");
+    (0..count)
+        .map(|d| {
+            let r = ranked(&set, |_| true);
+            let train = |i: usize| (i + 7 - d) % 7 < 4;
+            Draw {
+                train: of(&set, r.iter().filter(|(_, i)| train(*i)).map(|(m, _)| *m)),
+                test: of(&set, r.iter().filter(|(_, i)| !train(*i)).map(|(m, _)| *m)),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn lasa_pen_shapes_of_the_issue_split() {
+    let s = score("LASA, demos 1-4 → 5-7", &lasa_draws(1));
+    assert_eq!(s.tests, 78);
+    assert!(s.accuracy() >= s.nn(), "{s:?}");
+    assert_eq!(s.rejected, 0, "{s:?}");
+    assert!(s.untrained_rejected() >= 80.0, "{s:?}");
+}
+
+#[test]
+fn lasa_pen_shapes_over_seven_draws() {
+    let s = score("LASA, 7 draws", &lasa_draws(7));
+    // The only losses are rejections: the first demonstration of some shapes (CShape_1,
+    // heee_1, …) lies far from the person's later ones, and 1-NN never rejects. Measured
+    // 98.4 % vs 98.7 %; the margin is those rejections (≤ 2 %).
+    assert!(s.accuracy() + s.rejected() >= s.nn(), "{s:?}");
+    assert!(s.accuracy() >= s.nn() - 1.0, "{s:?}");
+    assert!(s.rejected() <= 2.0, "{s:?}");
+    assert!(s.untrained_rejected() >= 80.0, "{s:?}");
+}
+
+/// GunPoint: draw d trains on the d-th five of each gesture in the training split.
+fn gunpoint_draws(validate: bool) -> Vec<Draw> {
+    let set = load("gunpoint/gunpoint.csv");
+    (0..4)
+        .map(|d| {
+            let r = ranked(&set, is_train);
+            let test = if validate {
+                of(&set, r.iter().filter(|(_, i)| i / 5 != d).map(|(m, _)| *m))
+            } else {
+                of(&set, set.motions.iter().filter(|m| is_test(m)))
+            };
+            Draw { train: of(&set, r.iter().filter(|(_, i)| i / 5 == d).map(|(m, _)| *m)), test }
+        })
+        .collect()
+}
+
+#[test]
+fn gunpoint_hand_x_of_two_gestures() {
+    let v = score("GunPoint, training split (tuned on)", &gunpoint_draws(true));
+    assert!(v.accuracy() >= v.nn() && v.rejected() <= 2.0, "{v:?}");
+    let s = score("GunPoint, test split (held out)", &gunpoint_draws(false));
+    assert!(s.accuracy() >= s.nn(), "{s:?}");
+    assert!(s.rejected() <= 2.0, "{s:?}");
+    // With two gestures, holding one out leaves 5 motions of the other (k = 4): the
+    // regions of so few say little, and only some of the other gesture is unknown.
+    assert!(s.untrained_rejected() >= 5.0, "{s:?}");
+}
+
+#[test]
+fn wiimote_gestures_held_out() {
+    let set = load("wiimote/pickup_z.csv");
+    let draw = |a: fn(&Motion) -> bool, b: fn(&Motion) -> bool| Draw {
+        train: of(&set, set.motions.iter().filter(|m| a(m))),
+        test: of(&set, set.motions.iter().filter(|m| b(m))),
+    };
+    let s = score("Wiimote z (held out)", &[draw(is_train, is_test), draw(is_test, is_train)]);
+    assert!(s.accuracy() >= s.nn(), "{s:?}");
+    assert!(s.rejected() <= 2.0, "{s:?}");
+    // One acceleration channel of ten gestures, 65 % accuracy: an untrained gesture looks
+    // like a trained one; measured 2.5 %.
+    assert!(s.untrained_rejected() >= 1.0, "{s:?}");
+}
+
+#[test]
+fn basic_motions_3d_held_out() {
+    let set = load("basicmotions/basicmotions.csv");
+    let draws: Vec<Draw> = (0..2)
+        .map(|d| {
+            let r = ranked(&set, is_train);
+            Draw {
+                train: of(&set, r.iter().filter(|(_, i)| i / 5 == d).map(|(m, _)| *m)),
+                test: of(&set, set.motions.iter().filter(|m| is_test(m))),
+            }
+        })
+        .collect();
+    let s = score("BasicMotions 3-D (held out)", &draws);
+    assert_eq!(set.channels, [true, true, true]);
+    assert!(s.accuracy() >= s.nn(), "{s:?}");
+    assert!(s.rejected() <= 2.0, "{s:?}");
+    // Not asserted: an activity never trained is not recognised as unknown (measured 0 %):
+    // ten seconds of a wrist's acceleration, relative to its start, vary within an activity
+    // as much as between activities, so the regions of 5 recordings are wide.
+    println!("untrained rejected {:.1} % (not asserted)", s.untrained_rejected());
+}
+
+#[test]
+fn actions_train_and_classify_real_recordings_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path();
+    let run = |args: &[&str]| {
+        let o =
+            Command::new(env!("CARGO_BIN_EXE_mimesis")).args(args).current_dir(p).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    // 2-D pen (the issue's split), 1-D hand x(t), 3-D acceleration.
+    let lasa = lasa_draws(1).remove(0);
+    let gun = gunpoint_draws(false).remove(0);
+    let bm = load("basicmotions/basicmotions.csv");
+    let bm_train =
+        of(&bm, ranked(&bm, is_train).into_iter().filter(|(_, i)| *i < 5).map(|(m, _)| m));
+    let bm_test = of(&bm, bm.motions.iter().filter(|m| is_test(m)));
+    for (name, train, test, channels) in [
+        ("lasa", &lasa.train, &lasa.test, 2),
+        ("gunpoint", &gun.train, &gun.test, 1),
+        ("basicmotions", &bm_train, &bm_test, 3),
+    ] {
+        std::fs::write(p.join(format!("{name}-train.csv")), train.to_csv()).unwrap();
+        std::fs::write(p.join(format!("{name}-test.csv")), test.to_csv()).unwrap();
+        let kb = format!("kb-{name}");
+        let t = run(&[
+            "actions",
+            "train",
+            "--motions",
+            &format!("{name}-train.csv"),
+            "--kb",
+            &kb,
+            "--json",
+        ]);
+        assert_eq!(t["channels"].as_array().unwrap().len(), channels, "{name}");
+        let c = run(&[
+            "actions",
+            "classify",
+            "--motions",
+            &format!("{name}-test.csv"),
+            "--kb",
+            &kb,
+            "--json",
+        ]);
+        let preds = c["predictions"].as_array().unwrap();
+        assert_eq!(preds.len(), test.motions.len());
+        // The binary reads the kb it wrote: the same answers as the library's space.
+        let space = ActionSpace::load(&p.join(&kb)).unwrap();
+        for (pr, m) in preds.iter().zip(&test.motions) {
+            assert_eq!(pr["predicted"], space.classify(m).label(), "{name} {}", m.demo);
+        }
+        let unknown = preds.iter().filter(|p| p["predicted"] == UNKNOWN).count();
+        println!("{name} via the CLI: accuracy {}, {unknown} unknown", c["accuracy"]);
+        assert!(unknown * 50 <= preds.len(), "{name}: {unknown} of {} unknown", preds.len());
+    }
+}
+
+#[test]
+fn an_action_space_written_before_calibration_still_loads_and_classifies_as_before() {
+    // kb/actions.json as written before the preprocessing, prior and calibration fields
+    // existed: remove them and the space reads as time-resampled, untrimmed, per-region.
+    let kb = Path::new(env!("CARGO_MANIFEST_DIR")).join("kb/actions.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(kb).unwrap()).unwrap();
+    for key in ["parametrisation", "rest", "pooled_prior", "calibrate"] {
+        assert!(v["params"].as_object_mut().unwrap().remove(key).is_some(), "{key}");
+    }
+    assert!(v["concepts"].as_object_mut().unwrap().remove("metric").is_some());
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("actions.json"), serde_json::to_string(&v).unwrap()).unwrap();
+    let old = ActionSpace::load(dir.path()).unwrap();
+    assert_eq!(old.params.rest, 0.0);
+    assert!(!old.params.calibrate && old.params.pooled_prior == 0.0);
+    assert!(old.concepts.metric.is_none());
+    let reaches = mimesis::concepts::synthetic::world_like_reaches(500_001..=500_005, 2);
+    let ok = reaches.motions.iter().filter(|m| old.classify(m).label() == m.label).count();
+    assert!(ok * 10 >= reaches.motions.len() * 9, "{ok} of {}", reaches.motions.len());
+}
