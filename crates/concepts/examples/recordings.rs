@@ -209,6 +209,20 @@ fn main() {
     if let Some(v) = env("MAXR") {
         params.max_regions_per_label = v as usize;
     }
+    if std::env::var("BENCH").is_ok() {
+        params.som = ActionParams::default().som;
+        // Training time on 10,000 synthetic motions (docs/concepts.md: ≤ 1 s).
+        let many = mimesis_concepts::synthetic::teacher_reaches(1..=417, 3);
+        let started = std::time::Instant::now();
+        let space = ActionSpace::train(&many, &params).unwrap();
+        println!(
+            "{} motions: trained in {:.3} s ({} regions)",
+            many.motions.len(),
+            started.elapsed().as_secs_f64(),
+            space.concepts.concepts.len()
+        );
+        return;
+    }
     report("lasa", &lasa_draws, &params);
     report("gunpoint-val", &gun_draws(true), &params);
     if std::env::var("HELDOUT").is_ok() {

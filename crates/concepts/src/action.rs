@@ -188,14 +188,23 @@ impl ActionSpace {
             set.motions.iter().map(|m| m.preprocess(&pre)).collect();
         // Scales: RMS over all training samples, x and y pooled.
         let rms = |chs: &[usize]| {
+            // Divided by the largest magnitude first, so values near f64's range (a motion
+            // built in memory, not read from a CSV) do not overflow the squares.
+            let big = resampled
+                .iter()
+                .flat_map(|r| chs.iter().flat_map(move |&ch| r[ch].iter()))
+                .fold(0.0_f64, |m, v| m.max(v.abs()));
+            if !(big > 0.0 && big.is_finite()) {
+                return 1.0;
+            }
             let (mut s, mut c) = (0.0, 0usize);
             for r in &resampled {
                 for &ch in chs {
-                    s += r[ch].iter().map(|v| v * v).sum::<f64>();
+                    s += r[ch].iter().map(|v| (v / big).powi(2)).sum::<f64>();
                     c += r[ch].len();
                 }
             }
-            let v = (s / c.max(1) as f64).sqrt();
+            let v = big * (s / c.max(1) as f64).sqrt();
             if v > 0.0 && v.is_finite() {
                 v
             } else {
@@ -265,7 +274,9 @@ impl ActionSpace {
         };
         let coeffs: Vec<Vec<f64>> =
             (0..n).map(|i| space.project(x.row(i).as_slice().expect("standard layout"))).collect();
-        let mut residuals: Vec<f64> = if params.calibrate {
+        // Held-out residuals matter with few motions; with thousands the basis hardly depends
+        // on any one of them (the optimism of in-sample residuals is of order k/n).
+        let mut residuals: Vec<f64> = if params.calibrate && n < 2000 {
             cross_validated_residuals(&x, params.k)
         } else {
             (0..n)
@@ -604,6 +615,10 @@ fn principal_axes(x: &Array2<f64>, k: usize) -> (Vec<f64>, Vec<(f64, Vec<f64>)>)
     }
     let centred = DMatrix::from_fn(n, f, |r, c| x[(r, c)] - mean[c]);
     let scatter = centred.transpose() * &centred;
+    if scatter.iter().any(|v| !v.is_finite()) {
+        // Nothing to decompose (the eigen solver would not converge on it).
+        return (mean, Vec::new());
+    }
     let eig = scatter.symmetric_eigen();
     let mut order: Vec<usize> = (0..f).collect();
     order.sort_by(|a, b| eig.eigenvalues[*b].total_cmp(&eig.eigenvalues[*a]));
@@ -748,10 +763,21 @@ fn fit_regions(
     params: &ActionParams,
 ) -> Result<ConceptSet, ConceptError> {
     let mut splits: BTreeMap<&str, usize> = by_label.keys().map(|l| (*l, 1)).collect();
+    // k-means of a label into kl groups, computed once (it is deterministic).
+    let mut memo: BTreeMap<(&str, usize), Vec<Vec<Member>>> = BTreeMap::new();
+    let mut groups_of = |label: &'_ str, kl: usize| -> Result<Vec<Vec<Member>>, ConceptError> {
+        let (key, members) = by_label.get_key_value(label).expect("a label of by_label");
+        if let Some(g) = memo.get(&(*key, kl)) {
+            return Ok(g.clone());
+        }
+        let g = split_label(members, kl, params)?;
+        memo.insert((*key, kl), g.clone());
+        Ok(g)
+    };
     loop {
         let mut groups: Vec<(&str, Vec<Member>)> = Vec::new();
-        for (label, members) in by_label {
-            for g in split_label(members, splits[label], params)? {
+        for label in by_label.keys() {
+            for g in groups_of(label, splits[label])? {
                 groups.push((label, g));
             }
         }
@@ -775,8 +801,8 @@ fn fit_regions(
             // empty space between them).
             let misfit = (hits as f64) < params.target_fit * members.len() as f64;
             if misfit
-                || bic(&split_label(members, kl + 1, params)?, params.region.floor)
-                    < bic(&split_label(members, kl, params)?, params.region.floor)
+                || bic(&groups_of(label, kl + 1)?, params.region.floor)
+                    < bic(&groups_of(label, kl)?, params.region.floor)
             {
                 splits.insert(label, kl + 1);
                 changed = true;
