@@ -31,7 +31,7 @@ fn of<'a>(set: &MotionSet, motions: impl Iterator<Item = &'a Motion>) -> MotionS
 }
 
 /// The motions passing `pool`, each with its rank among those of its label.
-fn ranked<'a>(set: &'a MotionSet, pool: impl Fn(&Motion) -> bool) -> Vec<(&'a Motion, usize)> {
+fn ranked(set: &MotionSet, pool: impl Fn(&Motion) -> bool) -> Vec<(&Motion, usize)> {
     let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
     set.motions
         .iter()

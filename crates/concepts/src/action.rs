@@ -177,7 +177,8 @@ impl ActionSpace {
                 needed: params.k + 1,
             });
         }
-        if !(params.rest >= 0.0 && params.rest < 0.5) || !(params.pooled_prior >= 0.0) {
+        let rest_ok = (0.0..0.5).contains(&params.rest);
+        if !rest_ok || params.pooled_prior.is_nan() || params.pooled_prior < 0.0 {
             return Err(ConceptError::BadParameter(format!(
                 "rest = {} must be in [0, 0.5) and pooled_prior = {} at least 0",
                 params.rest, params.pooled_prior

@@ -125,7 +125,7 @@ impl Motion {
             ((self.q[0][i] - self.q[0][j]).powi(2) + (self.q[1][i] - self.q[1][j]).powi(2)).sqrt()
         };
         let extent = (0..=last).map(|i| dist(i, 0).max(dist(i, last))).fold(0.0, f64::max);
-        if !(extent > 0.0) {
+        if extent.is_nan() || extent <= 0.0 {
             return (0, last);
         }
         let limit = rest * extent;
