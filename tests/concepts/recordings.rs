@@ -325,3 +325,34 @@ fn an_action_space_written_before_calibration_still_loads_and_classifies_as_befo
     let ok = reaches.motions.iter().filter(|m| old.classify(m).label() == m.label).count();
     assert!(ok * 10 >= reaches.motions.len() * 9, "{ok} of {}", reaches.motions.len());
 }
+
+#[test]
+fn units_speed_and_start_do_not_decide_and_prototypes_generate() {
+    let d = lasa_draws(1).remove(0);
+    let space = train(&d.train);
+    // The same recordings in micrometres, 3× slower and starting elsewhere: same answers.
+    let moved = |s: &MotionSet| {
+        let mut s = s.clone();
+        for m in &mut s.motions {
+            m.t.iter_mut().for_each(|t| *t = 3.0 * *t + 7.0);
+            m.q[0].iter_mut().for_each(|x| *x = 1000.0 * *x + 5e4);
+            m.q[1].iter_mut().for_each(|y| *y = 1000.0 * *y - 2e4);
+        }
+        s
+    };
+    let other = train(&moved(&d.train));
+    for (a, b) in d.test.motions.iter().zip(&moved(&d.test).motions) {
+        assert_eq!(space.classify(a).label(), other.classify(b).label(), "{}", a.demo);
+    }
+    // Regions are convex with their prototype inside; a robot can generate from each.
+    for c in &space.concepts.concepts {
+        let j = space.concepts.classify(&c.prototype).unwrap();
+        assert_eq!(j.label(), c.name);
+        assert!((j.typicality - 1.0).abs() < 1e-12);
+    }
+    let g = space.generate("GShape", [10.0, 20.0, 0.0], [-5.0, 3.0, 0.0]).unwrap();
+    let (first, last) = (g.path[0], g.path[g.path.len() - 1]);
+    assert!((first[0] - 10.0).abs() < 1e-9 && (first[1] - 20.0).abs() < 1e-9);
+    assert!((last[0] + 5.0).abs() < 1e-9 && (last[1] - 3.0).abs() < 1e-9);
+    assert!(g.typicality > 0.0);
+}
