@@ -12,7 +12,8 @@ use crate::concepts::synthetic::{recorded, teacher_reaches, world_like_reaches, 
 use crate::concepts::{
     build_default_kb, learn_domain, objects_to_csv, plot_action_space, read_objects_csv,
     read_trajectory_csv, sample_objects, ActionParams, ActionSpace, ConceptError, ConceptSet,
-    DefaultKbParams, Knowledge, PerceptionNoise, PerceptualSpace, SomParams, COLOR, SHAPE, UNKNOWN,
+    DefaultKbParams, Knowledge, PerceptionNoise, PerceptualSpace, RegionParams, SomParams, COLOR,
+    SHAPE, UNKNOWN,
 };
 use crate::scene::{Scene, SCHEMA_VERSION};
 
@@ -165,6 +166,11 @@ struct ActionsTrainArgs {
     /// Most regions per label.
     #[arg(long, default_value_t = 4)]
     max_regions: usize,
+    /// Probability that a new motion of a trained primitive falls in its region (sets the
+    /// regions' extent; lower rejects more untrained motions as unknown, and more trained
+    /// ones). Default: the Action Space's, 0.999999.
+    #[arg(long)]
+    coverage: Option<f64>,
     /// SOM grid as WxH (`0x0`: no SOM).
     #[arg(long, default_value = "8x6")]
     som: String,
@@ -593,7 +599,13 @@ fn parse_som(s: &str) -> Result<Option<SomParams>, CliError> {
 }
 
 fn actions_train(a: ActionsTrainArgs) -> CliResult {
+    let defaults = ActionParams::default();
+    let coverage = a.coverage.unwrap_or(defaults.region.coverage);
+    if !(coverage > 0.0 && coverage < 1.0) {
+        return Err(CliError::bad_input(format!("--coverage {coverage}: expected 0 < P < 1")));
+    }
     let params = ActionParams {
+        region: RegionParams { coverage, ..defaults.region },
         k: a.k,
         samples: a.samples,
         max_regions_per_label: a.max_regions.max(1),

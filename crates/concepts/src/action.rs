@@ -80,7 +80,7 @@ impl Default for ActionParams {
             max_regions_per_label: 4,
             target_fit: 0.99,
             min_region_members: 30,
-            region: RegionParams { coverage: 0.9999, shrinkage: 0.2, floor: 0.02 },
+            region: RegionParams { coverage: 0.999_999, shrinkage: 0.2, floor: 0.02 },
             som: Some(SomParams::default()),
             seed: 1,
             residual_factor: 3.0,
