@@ -301,6 +301,39 @@ fn actions_train_and_classify_real_recordings_from_the_command_line() {
         println!("{name} via the CLI: accuracy {}, {unknown} unknown", c["accuracy"]);
         assert!(unknown * 50 <= preds.len(), "{name}: {unknown} of {} unknown", preds.len());
     }
+    // A tighter coverage shrinks the regions; an impossible one is bad input.
+    let tight = run(&[
+        "actions",
+        "train",
+        "--motions",
+        "lasa-train.csv",
+        "--kb",
+        "kb-tight",
+        "--coverage",
+        "0.9",
+        "--json",
+    ]);
+    assert_eq!(tight["primitives"].as_array().unwrap().len(), 26);
+    let wide = ActionSpace::load(&p.join("kb-lasa")).unwrap();
+    let narrow = ActionSpace::load(&p.join("kb-tight")).unwrap();
+    assert!(narrow.concepts.concepts[0].radius < wide.concepts.concepts[0].radius);
+    let o = Command::new(env!("CARGO_BIN_EXE_mimesis"))
+        .args([
+            "actions",
+            "train",
+            "--motions",
+            "lasa-train.csv",
+            "--kb",
+            "kb-bad",
+            "--coverage",
+            "1",
+        ])
+        .current_dir(p)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--coverage"));
+    assert!(!p.join("kb-bad").exists());
 }
 
 #[test]
