@@ -5,7 +5,7 @@
 //! instants of normalised time and scaled: positions (x and y share one scale, so the
 //! geometry of a 2-D path is kept) by the RMS displacement over the training motions, θ by its
 //! own RMS. The units of a recording (pixels, millimetres, degrees) therefore cancel out, and
-//! neither positions nor angles dominate the PCA because of their units. PCA (linfa-reduction)
+//! neither positions nor angles dominate the PCA because of their units. PCA (nalgebra's eigen decomposition)
 //! of the stacked channels gives `k` basis functions φᵢ(τ); a motion is the point `c` of its
 //! `k` projection coefficients. Each label's points form one or more convex regions (k-means
 //! within the label when one region does not cover its motions); a motion is classified by the
@@ -14,15 +14,13 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use linfa::traits::Fit;
-use linfa::DatasetBase;
-use linfa_reduction::Pca;
 use nalgebra::{DMatrix, DVector};
 use ndarray::Array2;
 use serde::{Deserialize, Serialize};
 
 use super::cluster::kmeans;
-use super::motion::{channel_names, CHANNELS};
+use super::motion::{channel_names, Parametrisation, Preprocess, CHANNELS};
+use super::region::{pooled_covariance, predictive_radius, PooledPrior};
 use super::som::{Som, SomParams};
 use super::{
     Concept, ConceptError, ConceptSet, Domain, Judgement, Member, Motion, MotionSet, RegionParams,
@@ -53,6 +51,25 @@ pub struct ActionParams {
     pub seed: u64,
     /// The residual limit as a multiple of the training residuals' 99th percentile.
     pub residual_factor: f64,
+    /// How a motion's samples are spread over the `samples` instants (files without it:
+    /// time, as before it existed).
+    #[serde(default)]
+    pub parametrisation: Parametrisation,
+    /// Rest trimmed at the ends, as a fraction of the motion's extent (see
+    /// [`Preprocess::rest`]; files without it: 0, nothing trimmed).
+    #[serde(default)]
+    pub rest: f64,
+    /// Weight ν (in members) of the pooled within-region covariance each region's covariance
+    /// is shrunk towards, and whose inverse is the metric of the cells' boundaries (see
+    /// [`PooledPrior`], [`ConceptSet::metric`]); 0: each region on its own (files without it).
+    #[serde(default)]
+    pub pooled_prior: f64,
+    /// Calibrate the extent of the regions and the residual limit on held-out training data
+    /// instead of trusting the fit: the radius from the regions' leave-one-out Mahalanobis
+    /// distances, the residual limit from 10-fold cross-validated residuals (files without
+    /// it: false, χ² radius and training residuals).
+    #[serde(default)]
+    pub calibrate: bool,
 }
 
 impl Default for ActionParams {
@@ -63,11 +80,22 @@ impl Default for ActionParams {
             max_regions_per_label: 4,
             target_fit: 0.99,
             min_region_members: 30,
-            region: RegionParams { coverage: 0.9999, shrinkage: 0.2, floor: 0.02 },
+            region: RegionParams { coverage: 0.999_999, shrinkage: 0.2, floor: 0.02 },
             som: Some(SomParams::default()),
             seed: 1,
             residual_factor: 3.0,
+            parametrisation: Parametrisation::Time,
+            rest: 0.02,
+            pooled_prior: 8.0,
+            calibrate: true,
         }
+    }
+}
+
+impl ActionParams {
+    /// How motions are preprocessed for these parameters.
+    pub fn preprocess(&self) -> Preprocess {
+        Preprocess { samples: self.samples, parametrisation: self.parametrisation, rest: self.rest }
     }
 }
 
@@ -149,18 +177,35 @@ impl ActionSpace {
                 needed: params.k + 1,
             });
         }
+        let rest_ok = (0.0..0.5).contains(&params.rest);
+        if !rest_ok || params.pooled_prior.is_nan() || params.pooled_prior < 0.0 {
+            return Err(ConceptError::BadParameter(format!(
+                "rest = {} must be in [0, 0.5) and pooled_prior = {} at least 0",
+                params.rest, params.pooled_prior
+            )));
+        }
+        let pre = params.preprocess();
         let resampled: Vec<[Vec<f64>; 3]> =
-            set.motions.iter().map(|m| m.resample(params.samples)).collect();
+            set.motions.iter().map(|m| m.preprocess(&pre)).collect();
         // Scales: RMS over all training samples, x and y pooled.
         let rms = |chs: &[usize]| {
+            // Divided by the largest magnitude first, so values near f64's range (a motion
+            // built in memory, not read from a CSV) do not overflow the squares.
+            let big = resampled
+                .iter()
+                .flat_map(|r| chs.iter().flat_map(move |&ch| r[ch].iter()))
+                .fold(0.0_f64, |m, v| m.max(v.abs()));
+            if !(big > 0.0 && big.is_finite()) {
+                return 1.0;
+            }
             let (mut s, mut c) = (0.0, 0usize);
             for r in &resampled {
                 for &ch in chs {
-                    s += r[ch].iter().map(|v| v * v).sum::<f64>();
+                    s += r[ch].iter().map(|v| (v / big).powi(2)).sum::<f64>();
                     c += r[ch].len();
                 }
             }
-            let v = (s / c.max(1) as f64).sqrt();
+            let v = big * (s / c.max(1) as f64).sqrt();
             if v > 0.0 && v.is_finite() {
                 v
             } else {
@@ -178,36 +223,38 @@ impl ActionSpace {
                 x[(i, j)] = v;
             }
         }
-        let pca = Pca::params(params.k)
-            .fit(&DatasetBase::from(x.clone()))
-            .map_err(|e| ConceptError::Numeric { what: "PCA".into(), message: e.to_string() })?;
-        let got = pca.components().nrows();
+        // Values are bounded when read (motion::MAX_MAGNITUDE), but a motion built in memory
+        // may not be: the eigen-solver panics on NaN, so refuse them here.
+        if let Some(i) = (0..n).find(|&i| x.row(i).iter().any(|v| !v.is_finite())) {
+            return Err(ConceptError::Numeric {
+                what: format!("features of motion `{}`", set.motions[i].demo),
+                message: "not finite (a value too large for the scale of the others)".into(),
+            });
+        }
+        let (mean, axes) = principal_axes(&x, params.k);
+        let got = axes.len();
         if got != params.k {
             return Err(ConceptError::BadParameter(format!(
                 "the motions span only {got} independent direction(s) of the Action Space; k = {} needs more varied motions or a smaller k",
                 params.k
             )));
         }
-        let mean = pca.mean().to_vec();
-        // A principal direction's sign is arbitrary, and the SVD's rounding (its kernels
-        // depend on the CPU's features) decides it: fix it (largest entry positive) so the
-        // same motions give the same Action Space on every machine.
-        let components: Vec<Vec<f64>> = pca
-            .components()
-            .outer_iter()
-            .map(|r| {
+        // A principal direction's sign is arbitrary, and rounding (its kernels depend on the
+        // CPU's features) decides it: fix it (largest entry positive) so the same motions
+        // give the same Action Space on every machine.
+        let components: Vec<Vec<f64>> = axes
+            .iter()
+            .map(|(_, r)| {
                 let big =
                     r.iter().copied().fold(0.0_f64, |m, v| if v.abs() > m.abs() { v } else { m });
                 r.iter().map(|v| if big < 0.0 { -v } else { *v }).collect()
             })
             .collect();
-        let centred = &x - pca.mean();
-        let total: f64 = centred.iter().map(|v| v * v).sum();
-        let explained_variance = pca
-            .singular_values()
-            .iter()
-            .map(|s| if total > 0.0 { s * s / total } else { 0.0 })
-            .collect();
+        let total: f64 = (0..n)
+            .map(|i| x.row(i).iter().zip(&mean).map(|(v, m)| (v - m).powi(2)).sum::<f64>())
+            .sum();
+        let explained_variance =
+            axes.iter().map(|(l, _)| if total > 0.0 { l / total } else { 0.0 }).collect();
         let mut space = ActionSpace {
             version: SCHEMA_VERSION,
             channels: CHANNELS
@@ -228,9 +275,15 @@ impl ActionSpace {
         };
         let coeffs: Vec<Vec<f64>> =
             (0..n).map(|i| space.project(x.row(i).as_slice().expect("standard layout"))).collect();
-        let mut residuals: Vec<f64> = (0..n)
-            .map(|i| space.residual(x.row(i).as_slice().expect("standard layout"), &coeffs[i]))
-            .collect();
+        // Held-out residuals matter with few motions; with thousands the basis hardly depends
+        // on any one of them (the optimism of in-sample residuals is of order k/n).
+        let mut residuals: Vec<f64> = if params.calibrate && n < 2000 {
+            cross_validated_residuals(&x, params.k)
+        } else {
+            (0..n)
+                .map(|i| space.residual(x.row(i).as_slice().expect("standard layout"), &coeffs[i]))
+                .collect()
+        };
         residuals.sort_by(f64::total_cmp);
         let q99 = residuals[((n as f64 * 0.99).ceil() as usize).min(n) - 1];
         space.residual_limit = params.residual_factor * q99.max(1e-9);
@@ -278,9 +331,11 @@ impl ActionSpace {
         Ok(())
     }
 
-    /// The scaled feature vector of a motion (relative to start, resampled).
+    /// The scaled feature vector of a motion (rest trimmed, relative to start, resampled as
+    /// the space was trained: [`ActionParams::preprocess`]).
     pub fn features(&self, m: &Motion) -> Vec<f64> {
-        stack(&m.resample(self.samples), &self.present(), &self.scales, self.samples)
+        let pre = Preprocess { samples: self.samples, ..self.params.preprocess() };
+        stack(&m.preprocess(&pre), &self.present(), &self.scales, self.samples)
     }
 
     /// Projection coefficients of a feature vector: `cᵢ = φᵢ · (x − mean)`.
@@ -517,49 +572,238 @@ fn stack(r: &[Vec<f64>; 3], present: &[bool; 3], scales: &[f64; 3], n: usize) ->
     v
 }
 
+/// RMS residuals off the basis of motions the basis was not fitted to: 10-fold (or
+/// leave-one-out below 10 motions) cross-validation of the PCA. A new motion lies further off
+/// a basis than the motions it was fitted to; with few motions per label, much further.
+fn cross_validated_residuals(x: &Array2<f64>, k: usize) -> Vec<f64> {
+    let (n, f) = x.dim();
+    let folds = n.min(10);
+    let mut out = vec![0.0; n];
+    for fold in 0..folds {
+        let rest: Vec<usize> = (0..n).filter(|i| i % folds != fold).collect();
+        let (mean, axes) = principal_axes(&x.select(ndarray::Axis(0), &rest), k);
+        for i in (0..n).filter(|i| i % folds == fold) {
+            let e: Vec<f64> = x.row(i).iter().zip(&mean).map(|(v, m)| v - m).collect();
+            let mut r = e.clone();
+            for (_, phi) in &axes {
+                let c: f64 = phi.iter().zip(&e).map(|(p, v)| p * v).sum();
+                for (rj, pj) in r.iter_mut().zip(phi) {
+                    *rj -= c * pj;
+                }
+            }
+            out[i] = (r.iter().map(|v| v * v).sum::<f64>() / f.max(1) as f64).sqrt();
+        }
+    }
+    out
+}
+
+/// The mean of the rows of `x` and up to `k` principal axes `(λ, φ)`, λ the variance along φ
+/// times (rows − 1) — the squared singular value of the centred rows — largest first; axes
+/// with no variance (below 1e-12 of the largest) are left out. nalgebra's symmetric eigen
+/// decomposition of the features' scatter matrix: exact and deterministic, where a truncated
+/// iterative solver can fail on a few motions (linfa-reduction's LOBPCG panics with "NaN
+/// values in array" on rank-deficient sets).
+fn principal_axes(x: &Array2<f64>, k: usize) -> (Vec<f64>, Vec<(f64, Vec<f64>)>) {
+    let (n, f) = x.dim();
+    let mut mean = vec![0.0; f];
+    for row in x.outer_iter() {
+        for (m, v) in mean.iter_mut().zip(row) {
+            *m += v;
+        }
+    }
+    for m in &mut mean {
+        *m /= n.max(1) as f64;
+    }
+    let centred = DMatrix::from_fn(n, f, |r, c| x[(r, c)] - mean[c]);
+    let scatter = centred.transpose() * &centred;
+    if scatter.iter().any(|v| !v.is_finite()) {
+        // Nothing to decompose (the eigen solver would not converge on it).
+        return (mean, Vec::new());
+    }
+    let eig = scatter.symmetric_eigen();
+    let mut order: Vec<usize> = (0..f).collect();
+    order.sort_by(|a, b| eig.eigenvalues[*b].total_cmp(&eig.eigenvalues[*a]));
+    let top = order.first().map_or(0.0, |&i| eig.eigenvalues[i]);
+    let axes = order
+        .into_iter()
+        .take(k)
+        .filter(|&i| top > 0.0 && eig.eigenvalues[i] > 1e-12 * top)
+        .map(|i| (eig.eigenvalues[i], eig.eigenvectors.column(i).iter().copied().collect()))
+        .collect();
+    (mean, axes)
+}
+
+/// Fits the regions of `groups` (label, members) in the action domain: with a pooled prior
+/// (`params.pooled_prior > 0`) each covariance is shrunk towards the pooled within-region one,
+/// whose inverse becomes the cells' metric; with `params.calibrate` every radius is the χ
+/// quantile at the coverage scaled by how much the leave-one-out distances exceed the χ
+/// distribution (their median over its median): one scale for the whole space, because a
+/// region of 4 members says little about its own tail.
+fn fit_set(
+    groups: Vec<(&str, Vec<Member>)>,
+    params: &ActionParams,
+) -> Result<ConceptSet, ConceptError> {
+    let dim = params.k;
+    let mut set = ConceptSet::new(action_domain(dim), params.region);
+    let prior = if params.pooled_prior > 0.0 {
+        let pts: Vec<Vec<&[f64]>> =
+            groups.iter().map(|(_, g)| g.iter().map(|m| m.point.as_slice()).collect()).collect();
+        pooled_covariance(&pts, dim).and_then(|(c, dof)| {
+            let mut c = c;
+            for i in 0..dim {
+                c[(i, i)] += params.region.floor * params.region.floor;
+            }
+            PooledPrior::new(c, params.pooled_prior).map(|p| (p, dof))
+        })
+    } else {
+        None
+    };
+    let (prior, pooled_dof) = match prior {
+        Some((p, d)) => (Some(p), d as f64),
+        None => (None, 0.0),
+    };
+    for (label, members) in groups {
+        set.add(Concept::fit_with_prior(label, members, &params.region, prior.as_ref())?);
+    }
+    if let Some(p) = &prior {
+        let inv = &p.precision;
+        set.metric = Some((0..dim).map(|i| inv.row(i).iter().copied().collect()).collect());
+    }
+    if params.calibrate {
+        let mut loo: Vec<f64> = set
+            .concepts
+            .iter()
+            .flat_map(|c| c.leave_one_out(&params.region, prior.as_ref()))
+            .filter(|d| d.is_finite())
+            .collect();
+        if !loo.is_empty() {
+            loo.sort_by(f64::total_cmp);
+            let mut sizes: Vec<usize> = set.concepts.iter().map(|c| c.members.len()).collect();
+            sizes.sort_unstable();
+            let n_typ = sizes[sizes.len() / 2];
+            let dof_typ = (n_typ as f64 - 2.0) + if prior.is_some() { pooled_dof } else { 0.0 };
+            // How much further held-out members fall than the model of the regions says,
+            // at the median and in the tail (the first demonstrations of a shape, say, differ
+            // from the later ones): never less than 1.
+            let mut inflation: f64 = 1.0;
+            for q in [0.5, 0.9] {
+                let found = loo[((loo.len() as f64 * q) as usize).min(loo.len() - 1)];
+                let model = predictive_radius(dim, n_typ.saturating_sub(1).max(1), dof_typ, q);
+                inflation = inflation.max(found / model);
+            }
+            for c in &mut set.concepts {
+                let n = c.members.len();
+                // The covariance's degrees of freedom: its own members' and, through the
+                // prior, the pooled estimate's.
+                let dof = (n as f64 - 1.0) + if prior.is_some() { pooled_dof } else { 0.0 };
+                c.radius = predictive_radius(dim, n, dof, params.region.coverage) * inflation;
+            }
+        }
+    }
+    Ok(set)
+}
+
+/// The regions of a label split into `kl` groups by k-means (on √weight-scaled coordinates);
+/// groups of fewer than 2 members are dropped.
+fn split_label(
+    members: &[Member],
+    kl: usize,
+    params: &ActionParams,
+) -> Result<Vec<Vec<Member>>, ConceptError> {
+    if kl == 1 {
+        return Ok(vec![members.to_vec()]);
+    }
+    let domain = action_domain(params.k);
+    let sw: Vec<f64> = domain.dimensions.iter().map(|d| d.weight.sqrt()).collect();
+    let scaled: Vec<Vec<f64>> =
+        members.iter().map(|m| m.point.iter().zip(&sw).map(|(x, w)| x * w).collect()).collect();
+    let refs: Vec<&[f64]> = scaled.iter().map(|p| p.as_slice()).collect();
+    let (_, assign) = kmeans(&refs, params.k, kl, params.seed)?;
+    let mut groups = vec![Vec::new(); kl];
+    for (m, g) in members.iter().zip(assign) {
+        groups[g].push(m.clone());
+    }
+    Ok(groups.into_iter().filter(|g| g.len() >= 2).collect())
+}
+
+/// The Bayesian information criterion of `groups` of points as a mixture of Gaussians (hard
+/// assignment, each group its own mean and covariance floored by `floor`): lower is a better
+/// description once the parameters are paid for. A label whose members form two clusters
+/// scores lower split in two than whole; one cluster cut in two by k-means does not.
+fn bic(groups: &[Vec<Member>], floor: f64) -> f64 {
+    let total: usize = groups.iter().map(Vec::len).sum();
+    let Some(k) = groups.iter().flatten().next().map(|m| m.point.len()) else {
+        return f64::INFINITY;
+    };
+    let kf = k as f64;
+    let mut log_l = 0.0;
+    for g in groups.iter().filter(|g| !g.is_empty()) {
+        let n = g.len() as f64;
+        let mut mean = DVector::<f64>::zeros(k);
+        for m in g {
+            mean += DVector::from_column_slice(&m.point);
+        }
+        mean /= n;
+        let mut cov = DMatrix::<f64>::identity(k, k) * (floor * floor).max(1e-12);
+        for m in g {
+            let d = DVector::from_column_slice(&m.point) - &mean;
+            cov += &d * d.transpose() / n;
+        }
+        let ln_det = cov.determinant().max(f64::MIN_POSITIVE).ln();
+        log_l += -0.5 * n * (ln_det + kf * (2.0 * std::f64::consts::PI).ln() + kf)
+            + n * (n / total as f64).ln();
+    }
+    let parameters = groups.len() as f64 * (kf + kf * (kf + 1.0) / 2.0) + groups.len() as f64 - 1.0;
+    -2.0 * log_l + parameters * (total as f64).ln()
+}
+
 /// Fits each label's regions, splitting a label by k-means while too few of its training
 /// points fall in its regions.
 fn fit_regions(
     by_label: &BTreeMap<&str, Vec<Member>>,
     params: &ActionParams,
 ) -> Result<ConceptSet, ConceptError> {
-    let dim = params.k;
-    let domain = action_domain(dim);
-    let sw: Vec<f64> = domain.dimensions.iter().map(|d| d.weight.sqrt()).collect();
     let mut splits: BTreeMap<&str, usize> = by_label.keys().map(|l| (*l, 1)).collect();
+    // k-means of a label into kl groups, computed once (it is deterministic).
+    let mut memo: BTreeMap<(&str, usize), Vec<Vec<Member>>> = BTreeMap::new();
+    let mut groups_of = |label: &'_ str, kl: usize| -> Result<Vec<Vec<Member>>, ConceptError> {
+        let (key, members) = by_label.get_key_value(label).expect("a label of by_label");
+        if let Some(g) = memo.get(&(*key, kl)) {
+            return Ok(g.clone());
+        }
+        let g = split_label(members, kl, params)?;
+        memo.insert((*key, kl), g.clone());
+        Ok(g)
+    };
     loop {
-        let mut set = ConceptSet::new(domain.clone(), params.region);
-        for (label, members) in by_label {
-            let kl = splits[label];
-            if kl == 1 {
-                set.add(Concept::fit(label, members.clone(), &params.region)?);
-                continue;
-            }
-            let scaled: Vec<Vec<f64>> = members
-                .iter()
-                .map(|m| m.point.iter().zip(&sw).map(|(x, w)| x * w).collect())
-                .collect();
-            let refs: Vec<&[f64]> = scaled.iter().map(|p| p.as_slice()).collect();
-            let (_, assign) = kmeans(&refs, dim, kl, params.seed)?;
-            let mut groups = vec![Vec::new(); kl];
-            for (m, g) in members.iter().zip(assign) {
-                groups[g].push(m.clone());
-            }
-            for g in groups.into_iter().filter(|g| g.len() >= 2) {
-                set.add(Concept::fit(label, g, &params.region)?);
+        let mut groups: Vec<(&str, Vec<Member>)> = Vec::new();
+        for label in by_label.keys() {
+            for g in groups_of(label, splits[label])? {
+                groups.push((label, g));
             }
         }
+        let set = fit_set(groups, params)?;
         let mut changed = false;
         for (label, members) in by_label {
+            let kl = splits[label];
+            // Only a label with many members is split: a region needs enough of them to
+            // estimate its covariance, and a few demonstrations say nothing about modes.
+            if kl >= params.max_regions_per_label
+                || members.len() < (kl + 1) * params.min_region_members
+            {
+                continue;
+            }
             let hits = members
                 .iter()
                 .filter(|m| set.classify(&m.point).map(|j| j.label() == *label).unwrap_or(false))
                 .count();
-            let fit = hits as f64 / members.len() as f64;
-            let kl = splits[label];
-            if fit < params.target_fit
-                && kl < params.max_regions_per_label
-                && members.len() >= (kl + 1) * params.min_region_members
+            // Split while the label does not fit its regions, or while its members form more
+            // clusters than it has regions (a convex region over two modes would claim the
+            // empty space between them).
+            let misfit = (hits as f64) < params.target_fit * members.len() as f64;
+            if misfit
+                || bic(&groups_of(label, kl + 1)?, params.region.floor)
+                    < bic(&groups_of(label, kl)?, params.region.floor)
             {
                 splits.insert(label, kl + 1);
                 changed = true;
