@@ -12,7 +12,7 @@ pub struct DemoArgs {
     #[arg(long, default_value = "out/demo")]
     out: PathBuf,
     /// Seed of the story (the teacher and the scenes).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 3)]
     seed: u64,
     /// Number of new scenes to imitate the task in.
     #[arg(long, default_value_t = 3)]

@@ -20,7 +20,7 @@ fn the_demo_tells_the_whole_story_including_a_task_of_several_steps() {
     let out = tmp.path().join("demo");
     let opts = DemoOptions {
         out: out.clone(),
-        // Not the CLI's default story (seed 1): another teacher and other scenes.
+        // Not the CLI's default story (seed 3): another teacher and other scenes.
         seed: 2,
         scenes: 1,
         kb: Some(root().join("kb")),
