@@ -238,7 +238,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
     let sp = spinner("the teacher demonstrates: the yellow sponge next to the red one");
     let demo = Demo::new("place_next_to", opts.seed, Difficulty::Normal)?;
     let demo_dir = out.join("demonstration");
-    crate::world::write_demo(&demo, &demo_dir, false)?;
+    crate::world::write_demo_with(&demo, &demo_dir, false, crate::world::VideoCodec::H264)?;
     sp.finish_and_clear();
     println!(
         "1. demonstration: {} ({} frames, {} objects) by teacher {}",
@@ -375,7 +375,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
     println!("4. a scene without a red sponge: {said}");
     println!("   Show me a demonstration (path to a demo directory), or press Enter to skip:");
     let teach_dir = out.join("second-demonstration");
-    crate::world::write_demo(&second, &teach_dir, false)?;
+    crate::world::write_demo_with(&second, &teach_dir, false, crate::world::VideoCodec::H264)?;
     println!("   (the demo answers: {})", teach_dir.display());
     let widened = learn_demo_with(&teach_dir, LEARNED_TASK, &kb, true)?;
     println!(

@@ -221,11 +221,12 @@ fn demo_video_round_trips_losslessly_and_files_match_the_contract() {
         dir.path().join("h264"),
         dir.path().join("mjpg"),
     );
-    world::write_demo_with(&demo, &raw, false, world::VideoCodec::Raw).unwrap();
+    let files = world::write_demo(&demo, &raw, false).unwrap();
+    assert_eq!(files.video, raw.join("demo.avi"), "the library's demo is raw, in demo.avi");
     world::write_demo_with(&demo, &ffv1, false, world::VideoCodec::Ffv1).unwrap();
     world::write_demo_with(&demo, &mjpg, false, world::VideoCodec::Mjpg).unwrap();
-    let files = world::write_demo(&demo, &h264, false).unwrap();
-    assert_eq!(files.video, h264.join("demo.avi"), "the default is H.264 in demo.avi");
+    world::write_demo_with(&demo, &h264, false, world::VideoCodec::default()).unwrap();
+    assert_eq!(world::VideoCodec::default(), world::VideoCodec::H264, "a camera's by default");
     for dir in [&raw, &ffv1, &h264, &mjpg] {
         let video = dir.join("demo.avi");
         let lossless = dir == &raw || dir == &ffv1;

@@ -189,7 +189,7 @@ pub(super) fn run(
     let sp = spinner("the teacher demonstrates a task of 3 steps: three objects into their bins");
     let demo = Demo::new_with_steps(world_task, opts.seed, Difficulty::Normal, n_steps)?;
     let demo_dir = dir.join("demonstration");
-    crate::world::write_demo(&demo, &demo_dir, false)?;
+    crate::world::write_demo_with(&demo, &demo_dir, false, crate::world::VideoCodec::H264)?;
     sp.finish_and_clear();
     println!(
         "5. a task of several steps: the teacher sorts {n_steps} objects into the bins of their \

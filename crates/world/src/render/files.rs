@@ -31,16 +31,18 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> WorldError + '_ {
     move |source| WorldError::Io { path: path.to_path_buf(), source }
 }
 
-/// Writes a demonstration to `dir` (created if missing): `demo.avi` (H.264 as a camera gives
-/// it, 30 fps, 640×480), `calibration.json`, `scene.json`, `truth.json`. Shows a progress bar
-/// on stderr when `progress` is set. Checks that the video opens again through OpenCV's
-/// VideoCapture with the right frame count and the first frame as written (bit-exact for a
-/// lossless codec, within [`LOSSY_MIN_PSNR`] for a lossy one).
+/// Writes a demonstration to `dir` (created if missing) with its pixels exact: `demo.avi`
+/// (raw RGBA, 30 fps, 640×480), `calibration.json`, `scene.json`, `truth.json`. Shows a
+/// progress bar on stderr when `progress` is set. Checks that the video opens again through
+/// OpenCV's VideoCapture with the right frame count and the first frame bit-exact. As a
+/// camera gives it (`mimesis world demo`'s default, [`VideoCodec::default`]): see
+/// [`write_demo_with`].
 pub fn write_demo(demo: &Demo, dir: &Path, progress: bool) -> Result<DemoFiles, WorldError> {
-    write_demo_with(demo, dir, progress, VideoCodec::default())
+    write_demo_with(demo, dir, progress, VideoCodec::Raw)
 }
 
-/// [`write_demo`] with `demo.avi` stored in `codec`.
+/// [`write_demo`] with `demo.avi` stored in `codec`; the read-back check takes the first frame
+/// within [`LOSSY_MIN_PSNR`] of the one written for a lossy codec.
 pub fn write_demo_with(
     demo: &Demo,
     dir: &Path,
