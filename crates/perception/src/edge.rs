@@ -496,7 +496,7 @@ const MAX_BLUR_SHIFT: f64 = 0.6;
 /// survives chroma blur.
 pub fn blur_shifts(outline: &[[f64; 2]], points: &[[f64; 2]], sigma2: f64) -> Vec<f64> {
     let n = outline.len();
-    if n < 8 || !(sigma2 > 0.0) {
+    if n < 8 || sigma2.is_nan() || sigma2 <= 0.0 {
         return vec![0.0; points.len()];
     }
     // Signed curvature at each vertex from its neighbours 2 apart (the circle through three
@@ -641,6 +641,56 @@ mod tests {
         assert!((g.at(-3.0) - 1.0).abs() < 1e-9 && g.at(3.0).abs() < 1e-9);
         // A pixel whose centre is on the edge is half covered.
         assert!((g.at(0.0) - 0.5).abs() < 0.01);
+    }
+
+    #[test]
+    fn blurring_a_response_keeps_its_halfway_and_adds_the_variance() {
+        let g = StepResponse::ideal();
+        assert!((g.variance() - 1.0 / 12.0).abs() < 0.01, "{}", g.variance());
+        let b = g.blurred(1.0);
+        assert!(b.half_point().abs() < 0.02, "{}", b.half_point());
+        // Variances of independent spreads add (the grid ends at ±3 px clip the tails).
+        assert!((b.variance() - (1.0 / 12.0 + 1.0)).abs() < 0.12, "{}", b.variance());
+        assert_eq!(g.blurred(0.0), g);
+        let half = g.mixed(&b, 0.5);
+        for t in grid() {
+            assert!((half.at(t) - 0.5 * (g.at(t) + b.at(t))).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn luma_share_tells_brightness_from_colour() {
+        let esf = |d: [f64; 3]| Esf { contrast: d, ..Esf::new() };
+        // Grey against grey: all luma. A colour change at equal luma: none.
+        assert!((esf([80.0, 80.0, 80.0]).luma_share() - 1.0).abs() < 1e-9);
+        let w = LUMA_BGR;
+        // d with W·d = 0: blue up, green down by the luma-preserving amount.
+        let iso = [100.0, -100.0 * w[0] / w[1], 0.0];
+        assert!(esf(iso).luma_share() < 1e-9, "{}", esf(iso).luma_share());
+        // A pool of edges has no contrast of its own.
+        assert_eq!(Esf::new().luma_share(), 1.0);
+    }
+
+    #[test]
+    fn blur_shifts_restore_corners_not_sides() {
+        // A 40 px square with corners rounded to 4 px radius, 1 px apart.
+        let mut outline = Vec::new();
+        let (h, r) = (20.0, 4.0);
+        for q in 0..4 {
+            let a0 = std::f64::consts::FRAC_PI_2 * q as f64;
+            let (cx, cy) =
+                ((h - r) * [1.0, -1.0, -1.0, 1.0][q], (h - r) * [1.0, 1.0, -1.0, -1.0][q]);
+            for k in 0..=6 {
+                let a = a0 + std::f64::consts::FRAC_PI_2 * k as f64 / 6.0;
+                outline.push([cx + r * a.cos(), cy + r * a.sin()]);
+            }
+        }
+        let pts = [[h, 0.0], [(h - r) + r * 0.7071, (h - r) + r * 0.7071]];
+        let s = blur_shifts(&outline, &pts, 1.0);
+        assert!(s[0] < 0.05, "side {}", s[0]);
+        // κσ²/2 = 1/(2·4) at the corner.
+        assert!((s[1] - 0.125).abs() < 0.05, "corner {}", s[1]);
+        assert_eq!(blur_shifts(&outline, &pts, 0.0), vec![0.0, 0.0]);
     }
 
     #[test]

@@ -440,4 +440,23 @@ mod tests {
         assert_eq!(k.frames, vec![19]);
         assert!(detect(&[], 30.0, &KeyframeParams::default()).frames.is_empty());
     }
+
+    #[test]
+    fn a_rest_whose_measured_position_drifts_by_millimetres_is_one_key_frame() {
+        // Move, rest 40 frames while the measured position drifts 3 mm early in the rest (a
+        // lossy codec's hand as the fingers close), move on.
+        let a = [0.2, 0.2];
+        let b = [0.4, 0.3];
+        let mut xy = min_jerk_move(a, b, 30);
+        for i in 0..40 {
+            let u = ((i as f64 - 12.0) / 3.0).clamp(0.0, 1.0);
+            let d = 0.003 * u * u * (3.0 - 2.0 * u);
+            xy.push([b[0], b[1] + d]);
+        }
+        xy.extend(min_jerk_move(b, a, 30));
+        let k = detect(&xy, 30.0, &KeyframeParams::default());
+        let mids: Vec<usize> = k.frames.iter().copied().filter(|f| (30..70).contains(f)).collect();
+        assert_eq!(mids.len(), 1, "{:?}", k.frames);
+        assert!(mids[0].abs_diff(49) <= 3, "{:?}", k.frames);
+    }
 }
