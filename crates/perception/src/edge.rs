@@ -685,7 +685,8 @@ mod tests {
                 outline.push([cx + r * a.cos(), cy + r * a.sin()]);
             }
         }
-        let pts = [[h, 0.0], [(h - r) + r * 0.7071, (h - r) + r * 0.7071]];
+        let c = std::f64::consts::FRAC_1_SQRT_2;
+        let pts = [[h, 0.0], [(h - r) + r * c, (h - r) + r * c]];
         let s = blur_shifts(&outline, &pts, 1.0);
         assert!(s[0] < 0.05, "side {}", s[0]);
         // κσ²/2 = 1/(2·4) at the corner.
