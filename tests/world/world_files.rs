@@ -16,20 +16,11 @@ use mimesis::world::{self, Actor, ArmPose, Camera, Demo, Difficulty, Gripper, Re
 
 /// BGR (0–255) → HSV (hue in degrees).
 fn hsv(p: Vec3b) -> Hsv {
-    let (b, g, r) = (p[0] as f64 / 255.0, p[1] as f64 / 255.0, p[2] as f64 / 255.0);
-    let max = r.max(g).max(b);
-    let min = r.min(g).min(b);
-    let d = max - min;
-    let h = if d == 0.0 {
-        0.0
-    } else if max == r {
-        60.0 * ((g - b) / d).rem_euclid(6.0)
-    } else if max == g {
-        60.0 * ((b - r) / d + 2.0)
-    } else {
-        60.0 * ((r - g) / d + 4.0)
-    };
-    Hsv { h, s: if max == 0.0 { 0.0 } else { d / max }, v: max }
+    mimesis::perception::objects::bgr_to_hsv(
+        p[0] as f64 / 255.0,
+        p[1] as f64 / 255.0,
+        p[2] as f64 / 255.0,
+    )
 }
 
 /// Mean colour of the 5×5 pixels around `p`, as HSV.

@@ -145,11 +145,7 @@ pub fn split_by_colour(
             Point::new(r.x, r.y),
         )?;
         // The part's main piece (rim fragments of the other colour are left out).
-        let best = cs.iter().max_by(|a, b| {
-            let (ia, ib) = (imgproc::contour_area_def(a), imgproc::contour_area_def(b));
-            ia.unwrap_or(0.0).total_cmp(&ib.unwrap_or(0.0))
-        });
-        match best {
+        match largest(&cs) {
             Some(c) if imgproc::contour_area_def(&c)? >= 0.1 * all.len() as f64 => out.push(c),
             _ => return Ok(None),
         }
@@ -318,14 +314,18 @@ pub fn split_at_necks(
             imgproc::CHAIN_APPROX_NONE,
             Point::new(r.x, r.y),
         )?;
-        let best = cs.iter().max_by(|a, b| {
-            let (ia, ib) = (imgproc::contour_area_def(a), imgproc::contour_area_def(b));
-            ia.unwrap_or(0.0).total_cmp(&ib.unwrap_or(0.0))
-        });
-        match best {
+        match largest(&cs) {
             Some(c) => out.push(c),
             None => return Ok(None),
         }
     }
     Ok(Some(out))
+}
+
+/// The contour of largest area.
+fn largest(cs: &Vector<Vector<Point>>) -> Option<Vector<Point>> {
+    cs.iter().max_by(|a, b| {
+        let (ia, ib) = (imgproc::contour_area_def(a), imgproc::contour_area_def(b));
+        ia.unwrap_or(0.0).total_cmp(&ib.unwrap_or(0.0))
+    })
 }
