@@ -16,7 +16,8 @@ and the composite NAME whose plan calls them, one variable per object across the
 Learning a known NAME again widens it. --json adds `composite` and `steps` (with the key-frames \
 `from`/`to` of each). Exit status: 0 learned, 1 no task in the demonstration, 2 bad input.")]
 pub struct LearnArgs {
-    /// The demonstration directory: demo.avi and calibration.json (as `mimesis world demo`
+    /// The demonstration directory: demo.avi (or a camera's demo.mp4, .mkv or .mov) and
+    /// calibration.json (as `mimesis world demo`
     /// writes them; truth.json, if present, is never read).
     demo: PathBuf,
     /// The task's name: a plain identifier (lower-case letter, then letters, digits, '_').

@@ -371,3 +371,39 @@ fn learn_a_two_step_demo_then_imitate_it_step_by_step() {
     assert_eq!(subs[0]["call"], "sort2_step1(o1)");
     assert!(out.join("imitation.avi").is_file() && out.join("trajectory.json").is_file());
 }
+
+#[test]
+fn learn_reads_a_phone_s_mp4_in_the_demonstration_directory() {
+    // A phone's demonstration: H.264 in MP4, named demo.mp4, beside the calibration.
+    let tmp = tempfile::tempdir().unwrap();
+    let kb = kb_dir(tmp.path(), None);
+    let raw = tmp.path().join("raw");
+    let d =
+        mimesis::world::Demo::new("place_next_to", 1, mimesis::world::Difficulty::Normal).unwrap();
+    mimesis::world::write_demo(&d, &raw, false).unwrap();
+    let phone = tmp.path().join("phone");
+    std::fs::create_dir_all(&phone).unwrap();
+    std::fs::copy(raw.join("calibration.json"), phone.join("calibration.json")).unwrap();
+    let mut r = mimesis::media::VideoReader::open(&raw.join("demo.avi")).unwrap();
+    let mut w =
+        mimesis::media::VideoWriter::create(&phone.join("demo.mp4"), *b"avc1", 30.0, r.size())
+            .unwrap();
+    let mut m = opencv::core::Mat::default();
+    while r.read(&mut m).unwrap() {
+        w.write(&m).unwrap();
+    }
+    w.finish().unwrap();
+    assert!(!phone.join("demo.avi").exists());
+    let (code, stdout, err) =
+        mimesis(&["learn", &s(&phone), "--name", "from_phone", "--kb", &s(&kb), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["version"], 1, "{v:#}");
+    assert!(kb.join("tasks/from_phone.rules").is_file());
+    // An empty directory names what it lacks.
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let (code, _, err) = mimesis(&["learn", &s(&empty), "--name", "x", "--kb", &s(&kb)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("demo.mp4"), "{err}");
+}

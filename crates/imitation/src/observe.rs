@@ -14,7 +14,7 @@ use mimesis_perception::Observation;
 #[derive(Debug, thiserror::Error)]
 pub enum ObserveError {
     /// The demonstration directory lacks a file.
-    #[error("{0}: missing (a demonstration directory holds demo.avi and calibration.json)")]
+    #[error("{0}: missing (a demonstration directory holds demo.avi, or demo.mp4, .mkv or .mov, and calibration.json)")]
     Missing(PathBuf),
     /// The calibration is unusable.
     #[error(transparent)]
@@ -146,7 +146,17 @@ pub fn save_task(task: &LearnedTask, kb: &Path) -> Result<(PathBuf, String), Obs
     Ok((path, text))
 }
 
-/// Observes a demonstration directory (`DIR/demo.avi` and `DIR/calibration.json`; never
+/// The video of a demonstration directory: `DIR/demo.avi`, or as a phone or camera names it,
+/// `demo.mp4`, `demo.mkv` or `demo.mov` (the first that exists; `demo.avi` when none does).
+pub fn demo_video(dir: &Path) -> PathBuf {
+    ["demo.avi", "demo.mp4", "demo.mkv", "demo.mov"]
+        .iter()
+        .map(|n| dir.join(n))
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| dir.join("demo.avi"))
+}
+
+/// Observes a demonstration directory (`DIR/demo.avi` or [`demo_video`], and `DIR/calibration.json`; never
 /// `truth.json`), classifying its simple motions with the kb's Action Space when it has one.
 #[cfg(feature = "vision")]
 pub fn observe_demo(
@@ -164,7 +174,7 @@ pub fn observe_demo_zones(
     knowledge: &Knowledge,
     progress: bool,
 ) -> Result<(Observation, Vec<Zone>), ObserveError> {
-    let video = dir.join("demo.avi");
+    let video = demo_video(dir);
     let calib = dir.join("calibration.json");
     for p in [&video, &calib] {
         if !p.is_file() {
