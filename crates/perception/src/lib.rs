@@ -26,6 +26,7 @@ pub mod background;
 pub mod calibrate;
 #[cfg(feature = "vision")]
 pub mod chroma;
+#[cfg(feature = "vision")]
 pub mod colour;
 #[cfg(feature = "vision")]
 pub mod hand;
