@@ -6,5 +6,6 @@ mod engine;
 mod examples;
 mod fuzz;
 mod props;
+mod robustness;
 mod trigger_props;
 mod triggers;

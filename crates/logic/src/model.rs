@@ -366,41 +366,110 @@ impl<'p> Model<'p> {
 
     /// Folds a stratum's complete bindings into facts, scoring each derived fact by its best
     /// derivation (max over derivations of the product of the body facts' scores).
+    ///
+    /// Within a stratum a fact's score rests on other facts of the stratum, through chains as
+    /// long as the data makes them. Knuth's generalisation of Dijkstra finds every best score
+    /// exactly, at any depth: scores lie in [0, 1] and a product never exceeds its factors, so
+    /// the best candidate left is final when taken. Each binding is scored once, when every
+    /// same-stratum fact it uses is final: O(n log n) in the bindings, no round to run out of.
     pub(crate) fn absorb(&mut self, rules: &[&CRule], complete: Vec<(u32, Env)>) {
         let by_id: FxHashMap<u32, &CRule> = rules.iter().map(|r| (r.id, *r)).collect();
-        let mut score: FxHashMap<(u32, Tuple), (f64, u32, Env)> = FxHashMap::default();
-        for _round in 0..64 {
-            let mut changed = false;
-            for (rid, env) in &complete {
-                let r = by_id[rid];
-                let mut s = 1.0;
-                for l in &r.lits {
-                    match l.kind {
-                        LitKind::Base => {
-                            s *= self.facts[l.pred as usize]
-                                .get(&instantiate(&l.args, env))
-                                .copied()
-                                .unwrap_or(0.0)
-                        }
-                        LitKind::Rec => {
-                            s *=
-                                score.get(&(l.pred, instantiate(&l.args, env))).map_or(0.0, |x| x.0)
-                        }
-                        _ => {}
+        // The stratum's facts (the bindings' heads), numbered.
+        let mut fact_ix: FxHashMap<(u32, Tuple), u32> = FxHashMap::default();
+        let mut fact_key: Vec<(u32, Tuple)> = Vec::new();
+        let mut number = |key: (u32, Tuple), fact_key: &mut Vec<(u32, Tuple)>| {
+            *fact_ix.entry(key).or_insert_with(|| {
+                fact_key.push(key);
+                fact_key.len() as u32 - 1
+            })
+        };
+        // Per binding: its head, the product of its lower-strata facts' scores, and the
+        // same-stratum facts it uses (`rec[rec_at[i]..rec_at[i + 1]]`).
+        let mut head = Vec::with_capacity(complete.len());
+        let mut base = Vec::with_capacity(complete.len());
+        let mut rec: Vec<u32> = Vec::new();
+        let mut rec_at: Vec<usize> = Vec::with_capacity(complete.len() + 1);
+        for (rid, env) in &complete {
+            let r = by_id[rid];
+            head.push(number((r.head_pred, instantiate(&r.head, env)), &mut fact_key));
+            let mut s = 1.0;
+            rec_at.push(rec.len());
+            for l in &r.lits {
+                match l.kind {
+                    LitKind::Base => {
+                        s *= self.facts[l.pred as usize]
+                            .get(&instantiate(&l.args, env))
+                            .copied()
+                            .unwrap_or(0.0)
                     }
-                }
-                let head = instantiate(&r.head, env);
-                let e = score.entry((r.head_pred, head)).or_insert((0.0, *rid, *env));
-                if s > e.0 + 1e-12 {
-                    *e = (s, *rid, *env);
-                    changed = true;
+                    LitKind::Rec => {
+                        rec.push(number((l.pred, instantiate(&l.args, env)), &mut fact_key))
+                    }
+                    _ => {}
                 }
             }
-            if !changed {
-                break;
+            base.push(s);
+        }
+        rec_at.push(rec.len());
+        // Who waits for each fact, and for how many facts each binding still waits.
+        let mut waiters: Vec<Vec<u32>> = vec![Vec::new(); fact_key.len()];
+        let mut waiting: Vec<usize> = vec![0; complete.len()];
+        for i in 0..complete.len() {
+            waiting[i] = rec_at[i + 1] - rec_at[i];
+            for &f in &rec[rec_at[i]..rec_at[i + 1]] {
+                waiters[f as usize].push(i as u32);
             }
         }
-        for ((p, t), (s, rule, env)) in score {
+        // Best candidate first; ties to the earlier binding, so the result does not depend on
+        // the heap's internals.
+        #[derive(PartialEq)]
+        struct Candidate(f64, u32);
+        impl Eq for Candidate {}
+        impl Ord for Candidate {
+            fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+                self.0.total_cmp(&o.0).then(o.1.cmp(&self.1))
+            }
+        }
+        impl PartialOrd for Candidate {
+            fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(o))
+            }
+        }
+        let mut heap: std::collections::BinaryHeap<Candidate> = (0..complete.len())
+            .filter(|&i| waiting[i] == 0)
+            .map(|i| Candidate(base[i], i as u32))
+            .collect();
+        let mut best: Vec<Option<(f64, u32)>> = vec![None; fact_key.len()];
+        while let Some(Candidate(s, i)) = heap.pop() {
+            let f = head[i as usize] as usize;
+            if best[f].is_some() {
+                continue;
+            }
+            best[f] = Some((s, i));
+            for &w in &waiters[f] {
+                let w = w as usize;
+                waiting[w] -= 1;
+                if waiting[w] == 0 {
+                    let uses = &rec[rec_at[w]..rec_at[w + 1]];
+                    let s = uses
+                        .iter()
+                        .fold(base[w], |s, &u| s * best[u as usize].map_or(0.0, |b| b.0));
+                    heap.push(Candidate(s, w as u32));
+                }
+            }
+        }
+        // A head whose every binding waits on a fact never derived (none: crepe's facts are
+        // derived from the bottom up) would keep score 0 and its first binding.
+        for (i, &f) in head.iter().enumerate() {
+            let f = f as usize;
+            if best[f].is_none() {
+                best[f] = Some((0.0, i as u32));
+            }
+        }
+        for (f, b) in best.into_iter().enumerate() {
+            let Some((s, i)) = b else { continue };
+            let (p, t) = fact_key[f];
+            let (rule, env) = complete[i as usize];
             self.add_fact(p, t, s, FactOrigin::Derived { rule, env });
         }
     }

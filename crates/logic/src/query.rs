@@ -251,7 +251,7 @@ impl Model<'_> {
             })
             .collect();
         let mut grounding = Vec::new();
-        self.ground_rule(&c.rule, env, 0, &mut grounding);
+        self.ground_rule(&c.rule, env, &mut grounding);
         Binding { vars, score, plan, grounding, subtasks, steps }
     }
 }

@@ -4,7 +4,7 @@
 
 use std::ops::ControlFlow;
 
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::answer::AnchoredFact;
 use super::bind::{instantiate, EMPTY_ENV};
@@ -12,7 +12,7 @@ use super::ir::{Arg, CRule, LitKind};
 use super::meta;
 use super::model::{FactOrigin, Model};
 use super::topdown::search;
-use super::value::{Env, Val, MAX_ARITY};
+use super::value::{Env, Tuple, Val, MAX_ARITY};
 
 /// How many bindings a query asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -160,22 +160,26 @@ impl Model<'_> {
     }
 
     /// The anchored facts a complete binding of `rule` rests on, through the best derivation
-    /// of every derived fact it uses.
-    pub(crate) fn ground_rule(
-        &self,
-        rule: &CRule,
-        env: &Env,
-        depth: usize,
-        out: &mut Vec<AnchoredFact>,
-    ) {
-        if depth > 64 {
-            return;
-        }
-        for l in &rule.src_lits {
+    /// of every derived fact it uses, in depth-first source order.
+    ///
+    /// Iterative, each derived fact expanded once: derivations are as deep as the data's
+    /// chains (thousands of facts), and the facts they share would otherwise be revisited
+    /// once per path.
+    pub(crate) fn ground_rule(&self, rule: &CRule, env: &Env, out: &mut Vec<AnchoredFact>) {
+        let mut seen: FxHashSet<(u32, Tuple)> = FxHashSet::default();
+        // (rule, binding, next source literal)
+        let mut stack: Vec<(&CRule, Env, usize)> = vec![(rule, *env, 0)];
+        while let Some(top) = stack.last_mut() {
+            let (r, e, i) = (top.0, top.1, top.2);
+            let Some(l) = r.src_lits.get(i) else {
+                stack.pop();
+                continue;
+            };
+            top.2 += 1;
             if !matches!(l.kind, LitKind::Base | LitKind::Rec) {
                 continue;
             }
-            let t = instantiate(&l.args, env);
+            let t = instantiate(&l.args, &e);
             match self.origin.get(&(l.pred, t)) {
                 Some(FactOrigin::Anchored { domain, typicality }) => {
                     let g = AnchoredFact {
@@ -189,7 +193,9 @@ impl Model<'_> {
                     }
                 }
                 Some(FactOrigin::Derived { rule, env }) => {
-                    self.ground_rule(&self.prog.rules[*rule as usize], env, depth + 1, out);
+                    if seen.insert((l.pred, t)) {
+                        stack.push((&self.prog.rules[*rule as usize], *env, 0));
+                    }
                 }
                 _ => {}
             }

@@ -106,7 +106,7 @@ impl Model<'_> {
             .map(|(i, n)| (n.clone(), self.syms.show(env[i])))
             .collect();
         let mut grounding = Vec::new();
-        self.ground_rule(&t.rule, env, 0, &mut grounding);
+        self.ground_rule(&t.rule, env, &mut grounding);
         Firing {
             trigger: t.index,
             task: t.task.clone(),

@@ -1,0 +1,125 @@
+//! Issue 17: programs at the edge of what the engine is built for — deep derivations, long
+//! chains, huge bodies — answered right (or refused with a clear error), never silently wrong.
+
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use mimesis::logic::model::Model;
+use mimesis::logic::program::Program;
+use mimesis::logic::query::Want;
+use mimesis::logic::situation::{NoConcepts, Situation};
+use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape};
+
+const OBJECTS: usize = 6;
+
+fn prog(src: &str) -> Program {
+    match Program::from_sources(&[("t.rules".into(), src.into())]) {
+        Ok(p) => p,
+        Err(d) => panic!("{d}"),
+    }
+}
+
+/// Six objects far apart.
+fn situation() -> Situation {
+    let objects = (0..OBJECTS)
+        .map(|i| SceneObject {
+            id: format!("o{}", i + 1),
+            shape: Shape { a: 0.03, b: 0.02, m: 4.0 },
+            pose: Pose { x: 0.2 + 0.3 * (i % 3) as f64, y: 0.3 + 0.3 * (i / 3) as f64, theta: 0.0 },
+            color: Hsv { h: 40.0 * i as f64, s: 0.8, v: 0.8 },
+        })
+        .collect();
+    Situation { scene: Scene { objects, ..Scene::default() }, motions: Vec::new() }
+}
+
+/// Asks `query` every way (all, the best one, exists), on a model of every predicate and on
+/// one of the task's (as `mimesis query` builds it), and checks each answers every object with
+/// score 1 (every fact here is certain); prints the time taken.
+fn assert_all_objects(src: &str, query: &str, what: &str) {
+    let started = Instant::now();
+    let p = prog(src);
+    println!("{what}: loaded in {:?}", started.elapsed());
+    let task = query.split('(').next().unwrap();
+    for only_task in [false, true] {
+        let started = Instant::now();
+        let tasks = [task];
+        let needed = only_task.then_some(&tasks[..]);
+        let mut m = Model::build_for(&p, &situation(), &NoConcepts, needed).unwrap();
+        let built = started.elapsed();
+        for want in [Want::All, Want::Limit(1), Want::Exists] {
+            let a = m.query(query, want).unwrap();
+            assert!(a.can_do, "{what}, {want:?}: cannot ({:?})", a.explanation);
+            let expected = if want == Want::All { OBJECTS } else { 1 };
+            assert_eq!(a.bindings.len(), expected, "{what}, {want:?}");
+            for b in &a.bindings {
+                assert!((b.score - 1.0).abs() < 1e-9, "{what}, {want:?}: score {}", b.score);
+            }
+        }
+        let scope = if only_task { "the task's predicates" } else { "every predicate" };
+        println!(
+            "  model of {scope} built in {built:?}, answered all three ways at {:?}",
+            started.elapsed()
+        );
+    }
+}
+
+/// `e(n{k-1}, n{k})` for k = depth down to 1 (the worst order for a forward pass), a
+/// recursive reachability from n0, and a task that needs n{depth} reached.
+fn recursive_chain(depth: usize) -> String {
+    let mut s = String::new();
+    for k in (1..=depth).rev() {
+        writeln!(s, "e(n{}, n{k}).", k - 1).unwrap();
+    }
+    s.push_str("r(Y) :- e(n0, Y).\nr(Z) :- r(Y), e(Y, Z).\n");
+    writeln!(s, "task t{depth}(X) :- object(X), r(n{depth}) => reach(X).").unwrap();
+    s
+}
+
+#[test]
+fn recursive_chain_of_depth_100_is_answered_with_its_score() {
+    assert_all_objects(&recursive_chain(100), "t100(X)", "recursive chain, depth 100");
+}
+
+#[test]
+fn recursive_chain_of_depth_1000_is_answered_with_its_score() {
+    assert_all_objects(&recursive_chain(1000), "t1000(X)", "recursive chain, depth 1000");
+}
+
+#[test]
+fn recursive_chain_of_5000_facts_is_answered_with_its_score() {
+    assert_all_objects(&recursive_chain(5000), "t5000(X)", "recursive chain, depth 5000");
+}
+
+#[test]
+fn non_recursive_chain_of_81_predicates_is_answered_with_its_score() {
+    // Positive rules share one stratum, so the chain is one crepe run whatever its order:
+    // written forwards and backwards, from a ground fact and from a built-in.
+    for (base, base_name) in [("p0(n0).\n", "ground"), ("p0(X) :- object(X).\n", "built-in")] {
+        let arg = if base_name == "ground" { "n0" } else { "X" };
+        let links: Vec<String> = (1..=80).map(|k| format!("p{k}(X) :- p{}(X).\n", k - 1)).collect();
+        for (order, backwards) in [("forwards", false), ("backwards", true)] {
+            let mut s = String::from(base);
+            let mut l = links.clone();
+            if backwards {
+                l.reverse();
+            }
+            s.extend(l);
+            writeln!(s, "task t(X) :- object(X), p80({arg}), p75({arg}) => reach(X).").unwrap();
+            let what = format!("non-recursive chain p0..p80 from a {base_name} fact, {order}");
+            assert_all_objects(&s, "t(X)", &what);
+        }
+    }
+}
+
+#[test]
+fn transitive_closure_of_a_500_fact_chain() {
+    let mut s = String::new();
+    for k in (1..=500).rev() {
+        writeln!(s, "e(n{}, n{k}).", k - 1).unwrap();
+    }
+    s.push_str("tc(X, Y) :- e(X, Y).\ntc(X, Z) :- e(X, Y), tc(Y, Z).\n");
+    s.push_str(
+        "task t(X) :- object(X), tc(n0, n500), tc(n250, n251), not tc(n1, n0) => reach(X).\n",
+    );
+    assert_all_objects(&s, "t(X)", "transitive closure, 500-fact chain");
+}
