@@ -235,3 +235,46 @@ task fetch_and_bin(X) :- graspable(X), not in_zone(X, inbox) => fetch(X), bin(X)
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["bindings"][0].get("subtasks").is_none(), "{out}");
 }
+
+/// An observation as `mimesis observe --json` writes it, its objects' colours `colors`.
+fn observation(colors: &[(f64, f64, f64)]) -> String {
+    let objects: Vec<serde_json::Value> = colors
+        .iter()
+        .enumerate()
+        .map(|(i, &(h, s, v))| {
+            serde_json::json!({"id": format!("ps{i}"), "shape": {"a": 0.03, "b": 0.02, "m": 4.0},
+                "pose": {"x": 0.2 + 0.2 * i as f64, "y": 0.3, "theta": 0.0},
+                "color": {"h": h, "s": s, "v": v}})
+        })
+        .collect();
+    serde_json::json!({"version": 1, "fps": 30.0, "frames": 40, "hand": [], "keyframes": [12],
+        "objects_at_keyframes": [{"frame": 12, "objects": objects}], "motions": [],
+        "timing": {"frames_per_second": 30.0}})
+    .to_string()
+}
+
+#[test]
+fn query_accepts_an_observation_whose_colours_carry_rounding() {
+    // Issue 17 W2: observe wrote v = 1.0000000000000002 (a mean of 255s) and h = 360 (a hue
+    // of -1e-17 wrapped), and query refused its own pipeline's output.
+    let tmp = tempfile::tempdir().unwrap();
+    let rules = tmp.path().join("rules");
+    std::fs::create_dir_all(&rules).unwrap();
+    std::fs::create_dir_all(tmp.path().join("kb/tasks")).unwrap();
+    std::fs::write(rules.join("t.rules"), "task any(X) :- object(X) => reach(X).\n").unwrap();
+    let obs = tmp.path().join("obs.json");
+    let rounded =
+        [(10.0, 0.5, 1.0000000000000002), (360.0, 1.0000000000000002, 0.8), (5.0, -1e-17, 0.5)];
+    std::fs::write(&obs, observation(&rounded)).unwrap();
+    let s = |p: &Path| p.display().to_string();
+    let kb = tmp.path().join("kb");
+    let args = ["query", "--rules", &s(&rules), "--kb", &s(&kb), "--scene", &s(&obs), "any(X)"];
+    let (code, out, err) = mimesis(&args);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("3 bindings"), "{out}");
+    // A value really out of range is still bad input, naming the field.
+    std::fs::write(&obs, observation(&[(10.0, 0.5, 1.01)])).unwrap();
+    let (code, _, err) = mimesis(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("objects[0].color.v"), "{err}");
+}

@@ -77,7 +77,26 @@ impl Hsv {
         let m = self.v - c;
         [r + m, g + m, b + m]
     }
+
+    /// The colour with its components in their ranges: hue wrapped into `[0, 360)`,
+    /// saturation and value clamped to `[0, 1]` (a non-finite component becomes 0). What a
+    /// producer writes, so that rounding (a mean of 255s is 1.0000000000000002 of 255; a hue
+    /// of −1e-17° wraps to 360.0) never yields a file the readers refuse.
+    pub fn clamped(self) -> Hsv {
+        let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+        let h = finite(self.h).rem_euclid(360.0);
+        Hsv {
+            // rem_euclid of a tiny negative hue rounds to 360.0 itself.
+            h: if h >= 360.0 { 0.0 } else { h },
+            s: finite(self.s).clamp(0.0, 1.0),
+            v: finite(self.v).clamp(0.0, 1.0),
+        }
+    }
 }
+
+/// How far a colour component read from a file may lie outside its range and still be
+/// accepted (then clamped): floating-point rounding by another program, not a wrong value.
+pub const COLOR_SLACK: f64 = 1e-9;
 
 /// One object of a scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -225,7 +244,17 @@ impl Scene {
             return Err(SceneError::Version { path: path.to_path_buf(), found: scene.version });
         }
         scene.validate(path, Strictness::Fields)?;
+        let mut scene = scene;
+        scene.clamp_colors();
         Ok(scene)
+    }
+
+    /// Clamps every object's colour into its ranges ([`Hsv::clamped`]): after validation,
+    /// so the rounding slack validation accepts never reaches the rest of the program.
+    pub fn clamp_colors(&mut self) {
+        for o in &mut self.objects {
+            o.color = o.color.clamped();
+        }
     }
 
     /// Reads and validates (field ranges) a scene JSON file.
@@ -302,13 +331,14 @@ impl Scene {
             if s.m <= 0.0 {
                 return Err(bad(f("shape.m"), s.m, "exponent m must be > 0"));
             }
-            if !(0.0..360.0).contains(&o.color.h) {
+            // Rounding slack (COLOR_SLACK) is accepted; readers clamp it away (clamp_colors).
+            if !(-COLOR_SLACK..360.0 + COLOR_SLACK).contains(&o.color.h) {
                 return Err(bad(f("color.h"), o.color.h, "hue must be in [0, 360) degrees"));
             }
-            if !(0.0..=1.0).contains(&o.color.s) {
+            if !(-COLOR_SLACK..=1.0 + COLOR_SLACK).contains(&o.color.s) {
                 return Err(bad(f("color.s"), o.color.s, "saturation must be in [0, 1]"));
             }
-            if !(0.0..=1.0).contains(&o.color.v) {
+            if !(-COLOR_SLACK..=1.0 + COLOR_SLACK).contains(&o.color.v) {
                 return Err(bad(f("color.v"), o.color.v, "value must be in [0, 1]"));
             }
         }
@@ -487,6 +517,24 @@ impl Calibration {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn colours_with_rounding_slack_are_read_and_clamped() {
+        let mut s = sample();
+        s.objects[0].color = Hsv { h: 360.0, s: -1e-17, v: 1.0000000000000002 };
+        let read = Scene::from_json_str(&s.to_json_pretty(), Path::new("x")).unwrap();
+        assert_eq!(read.objects[0].color, Hsv { h: 0.0, s: 0.0, v: 1.0 });
+        s.objects[0].color.v = 1.01;
+        let e = Scene::from_json_str(&s.to_json_pretty(), Path::new("x")).unwrap_err();
+        assert!(e.to_string().contains("color.v"), "{e}");
+    }
+
+    #[test]
+    fn clamped_colours_are_in_range() {
+        let c = Hsv { h: -1e-17, s: 1.5, v: f64::NAN }.clamped();
+        assert_eq!(c, Hsv { h: 0.0, s: 1.0, v: 0.0 });
+        assert_eq!(Hsv { h: 725.0, s: 0.5, v: 0.5 }.clamped().h, 5.0);
+    }
 
     fn sample() -> Scene {
         Scene {

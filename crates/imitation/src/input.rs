@@ -112,7 +112,8 @@ pub fn load_situation(path: &Path, calib: Option<&Path>) -> Result<Situation, In
         .rev()
         .find(|k| !k.objects.is_empty())
         .ok_or_else(|| InputError::EmptyObservation(path.to_path_buf()))?;
-    let scene = Scene { objects: last.objects.clone(), ..Default::default() };
+    let mut scene = Scene { objects: last.objects.clone(), ..Default::default() };
     scene.validate(path, mimesis_core::scene::Strictness::Fields)?;
+    scene.clamp_colors();
     Ok(Situation { scene, motions: motions_of(&obs) })
 }

@@ -5,7 +5,8 @@ use opencv::imgproc;
 
 use mimesis_core::scene::Hsv;
 
-/// Exact HSV of a BGR colour given as fractions in [0, 1]: hue in degrees.
+/// Exact HSV of a BGR colour given as fractions in [0, 1]: hue in degrees, every component
+/// in its range ([`Hsv::clamped`]).
 pub fn bgr_to_hsv(b: f64, g: f64, r: f64) -> Hsv {
     let max = r.max(g).max(b);
     let min = r.min(g).min(b);
@@ -19,7 +20,8 @@ pub fn bgr_to_hsv(b: f64, g: f64, r: f64) -> Hsv {
     } else {
         60.0 * ((r - g) / d + 4.0)
     };
-    Hsv { h: h.rem_euclid(360.0), s: if max > 0.0 { d / max } else { 0.0 }, v: max }
+    // Clamped: the mean of a saturated region may round to just above 1.
+    Hsv { h, s: if max > 0.0 { d / max } else { 0.0 }, v: max }.clamped()
 }
 
 /// Mean colour of the region inside a contour, eroded by two pixels (the rim blends with the
