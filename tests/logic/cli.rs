@@ -278,3 +278,44 @@ fn query_accepts_an_observation_whose_colours_carry_rounding() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("objects[0].color.v"), "{err}");
 }
+
+#[test]
+fn a_reader_closing_early_ends_the_command_quietly() {
+    // Issue 17 P4: `mimesis query … --json | head -1` panicked, "failed printing to stdout:
+    // Broken pipe", exit 101. The read end is closed before the command writes.
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let tmp = tempfile::tempdir().unwrap();
+    let (rules, kb, scene) = setup(tmp.path());
+    for json in [true, false] {
+        let mut args = vec![
+            "query",
+            "--rules",
+            &rules,
+            "--kb",
+            &kb,
+            "--scene",
+            &scene,
+            "stack_on_red_zone(A, B)",
+        ];
+        if json {
+            args.push("--json");
+        }
+        let mut child = Command::new(env!("CARGO_BIN_EXE_mimesis"))
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.signal(), Some(libc_sigpipe()), "{:?}: {err}", out.status);
+        assert!(err.is_empty(), "{err}");
+    }
+}
+
+/// SIGPIPE's number (13 on every Unix mimesis runs on).
+fn libc_sigpipe() -> i32 {
+    13
+}
