@@ -371,3 +371,30 @@ fn learn_a_two_step_demo_then_imitate_it_step_by_step() {
     assert_eq!(subs[0]["call"], "sort2_step1(o1)");
     assert!(out.join("imitation.avi").is_file() && out.join("trajectory.json").is_file());
 }
+
+#[test]
+fn a_scene_far_off_the_table_is_bad_input_naming_the_object_and_field() {
+    // Issue 17 P1: an object at x = 1e308 reached the trajectory planner ("capacity
+    // overflow", exit 101). The scene reader refuses it (|x|, |y| <= 1000 m).
+    let tmp = tempfile::tempdir().unwrap();
+    for (i, (x, y, field)) in
+        [(1e308, None, "objects[0].pose.x"), (0.3, Some(-1e308), "objects[0].pose.y")]
+            .into_iter()
+            .enumerate()
+    {
+        let scene = scene_file(tmp.path(), 22 + i as u64, |sc| {
+            sc.objects[0].pose.x = x;
+            if let Some(y) = y {
+                sc.objects[0].pose.y = y;
+            }
+        });
+        let out = tmp.path().join(format!("run{i}"));
+        let (code, _, err) =
+            mimesis(&["imitate", "place_next_to", "--scene", &s(&scene), "--out", &s(&out)]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(field), "{err}");
+        let (code, _, err) = mimesis(&["check", &s(&scene)]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(field), "{err}");
+    }
+}

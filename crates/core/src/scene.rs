@@ -94,6 +94,11 @@ impl Hsv {
     }
 }
 
+/// The largest distance from the table origin, and the largest semi-axis, a scene may give
+/// (metres): beyond any lab, and far enough from overflow that planning and geometry stay
+/// finite (a pose at 1e308 m made the trajectory planner overflow).
+pub const MAX_EXTENT: f64 = 1e3;
+
 /// How far a colour component read from a file may lie outside its range and still be
 /// accepted (then clamped): floating-point rounding by another program, not a wrong value.
 pub const COLOR_SLACK: f64 = 1e-9;
@@ -322,6 +327,11 @@ impl Scene {
                     return Err(bad(f(name), v, "must be a finite number"));
                 }
             }
+            for (name, v) in [("pose.x", o.pose.x), ("pose.y", o.pose.y), ("shape.a", s.a)] {
+                if v.abs() > MAX_EXTENT {
+                    return Err(bad(f(name), v, "must be within ±1000 m (MAX_EXTENT)"));
+                }
+            }
             if s.b <= 0.0 {
                 return Err(bad(f("shape.b"), s.b, "semi-axis b must be > 0"));
             }
@@ -346,6 +356,15 @@ impl Scene {
             for (name, v) in [("x", z.x), ("y", z.y), ("w", z.w), ("h", z.h), ("theta", z.theta)] {
                 if !v.is_finite() {
                     return Err(bad(format!("zones[{i}].{name}"), v, "must be a finite number"));
+                }
+            }
+            for (name, v) in [("x", z.x), ("y", z.y), ("w", z.w), ("h", z.h)] {
+                if v.abs() > MAX_EXTENT {
+                    return Err(bad(
+                        format!("zones[{i}].{name}"),
+                        v,
+                        "must be within ±1000 m (MAX_EXTENT)",
+                    ));
                 }
             }
             if z.w <= 0.0 || z.h <= 0.0 {
@@ -490,6 +509,9 @@ impl Calibration {
                     z.id
                 ));
             }
+            if [z.x, z.y, z.w, z.h].iter().any(|v| v.abs() > MAX_EXTENT) {
+                return Err(format!("zones[{i}] (`{}`): a coordinate is beyond ±1000 m", z.id));
+            }
             if z.w <= 0.0 || z.h <= 0.0 {
                 return Err(format!("zones[{i}] (`{}`): sides must be > 0", z.id));
             }
@@ -517,6 +539,21 @@ impl Calibration {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn non_physical_positions_are_refused_naming_the_field() {
+        for (x, y, field) in [(1e308, 0.2, "objects[0].pose.x"), (0.3, -1e308, "objects[0].pose.y")]
+        {
+            let mut s = sample();
+            s.objects[0].pose.x = x;
+            s.objects[0].pose.y = y;
+            let e = s.validate(Path::new("x"), Strictness::Fields).unwrap_err();
+            assert!(e.to_string().contains(field), "{e}");
+        }
+        let mut s = sample();
+        s.objects[0].pose.x = 999.0;
+        s.validate(Path::new("x"), Strictness::Fields).unwrap();
+    }
 
     #[test]
     fn colours_with_rounding_slack_are_read_and_clamped() {
