@@ -319,3 +319,19 @@ fn a_reader_closing_early_ends_the_command_quietly() {
 fn libc_sigpipe() -> i32 {
     13
 }
+
+#[test]
+fn query_refuses_a_body_of_20000_literals_as_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (rules, kb, scene) = setup(tmp.path());
+    let body = vec!["object(X)"; 20_000].join(", ");
+    std::fs::write(
+        Path::new(&rules).join("big.rules"),
+        format!("task big(X) :- {body} => reach(X).\n"),
+    )
+    .unwrap();
+    let (code, _, err) =
+        mimesis(&["query", "--rules", &rules, "--kb", &kb, "--scene", &scene, "big(X)"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("at most 200"), "{err}");
+}

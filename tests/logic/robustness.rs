@@ -123,3 +123,27 @@ fn transitive_closure_of_a_500_fact_chain() {
     );
     assert_all_objects(&s, "t(X)", "transitive closure, 500-fact chain");
 }
+
+/// A task whose body is `object(X)` `n` times.
+fn long_body(n: usize) -> String {
+    format!("task big(X) :- {} => reach(X).\n", vec!["object(X)"; n].join(", "))
+}
+
+#[test]
+fn a_body_at_the_limit_is_answered() {
+    assert_all_objects(&long_body(mimesis::logic::value::MAX_BODY), "big(X)", "200 literals");
+}
+
+#[test]
+fn a_body_of_20000_or_100000_literals_is_refused_naming_the_limit() {
+    // It overflowed the stack (exit 134) in the top-down search.
+    for n in [20_000, 100_000] {
+        let started = Instant::now();
+        let Err(d) = Program::from_sources(&[("t.rules".into(), long_body(n))]) else {
+            panic!("a body of {n} literals was accepted");
+        };
+        let text = d.to_string();
+        assert!(text.contains(&format!("{n} literals")) && text.contains("at most 200"), "{text}");
+        println!("{n} literals refused in {:?}", started.elapsed());
+    }
+}

@@ -8,7 +8,7 @@ use super::ast::{Atom, Literal, Span, Term};
 use super::diag::{did_you_mean, DiagKind, Diagnostic, SourceFile};
 use super::ir::{Arg, CLit, CRule, LitKind, Pred, PredKind};
 use super::plan::bound_vars;
-use super::value::{Symbols, Val, MAX_ARITY, MAX_VARS};
+use super::value::{Symbols, Val, MAX_ARITY, MAX_BODY, MAX_VARS};
 
 /// What loading has found so far: the sources, the diagnostics, the predicates declared and
 /// the symbols interned.
@@ -158,6 +158,18 @@ pub(crate) fn compile_rule(
     let before = ld.diags.len();
     let mut vars = Vars::default();
     let head_args = compile_head(ld, file, head, role, &mut vars);
+    if body.len() > MAX_BODY {
+        // Refused before compiling: the body's planning is quadratic in its length.
+        let over = body[MAX_BODY].span().start..body[body.len() - 1].span().end;
+        let msg = format!(
+            "`{}` has {} literals in its body; the engine allows at most {MAX_BODY}",
+            head.name,
+            body.len()
+        );
+        let hint = Some("split it into helper predicates".to_string());
+        ld.err(DiagKind::Caps, file, over, msg, "beyond the limit", hint);
+        return None;
+    }
     let b = compile_body(ld, file, body, &mut vars);
     if ld.diags.len() > before {
         return None;

@@ -8,6 +8,9 @@ pub const MAX_ARITY: usize = 4;
 /// Most distinct variables in one rule (anonymous `_` included), enough for composite tasks of
 /// four steps over four objects with their distances.
 pub const MAX_VARS: usize = 12;
+/// Most literals in one body: the meta-interpreter numbers a rule's literals in a byte, and
+/// a longer body is no rule a person writes (one of 20,000 overflowed the search's stack).
+pub const MAX_BODY: usize = 200;
 /// Fixed-point scale of numbers: micro-units (1 µm when the unit is the metre).
 pub const FIXED_SCALE: f64 = 1_000_000.0;
 
