@@ -2,10 +2,12 @@
 //! single pick-and-place, or, for a demonstration of several steps, one file holding a
 //! sub-task per step (`NAME_step1`, …) and the composite `NAME` calling them.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::{CliError, CliResult};
 use crate::imitation::observe::{learn_demo_with, ObserveError};
+use crate::logic::load::rule_files;
+use crate::logic::program::Program;
 
 /// Arguments of `mimesis learn`.
 #[derive(Debug, clap::Args)]
@@ -25,13 +27,33 @@ pub struct LearnArgs {
     /// Knowledge base directory: its concepts name the roles, the task goes to KB/tasks/.
     #[arg(long, default_value = "kb")]
     kb: PathBuf,
+    /// Directory of rule files the task will be loaded with: NAME must not be a task or
+    /// action they define (nor a primitive or built-in).
+    #[arg(long, default_value = "rules")]
+    rules: PathBuf,
     /// Print a JSON document instead of the rule text.
     #[arg(long)]
     json: bool,
 }
 
+/// Refuses, before anything is observed or written, a name the rules already give a meaning:
+/// the learned task would be defined twice (or shadow an action), and every command loading
+/// the rules would then fail.
+pub(crate) fn check_name_free(name: &str, rules: &Path) -> Result<(), CliError> {
+    let prog = rule_files(rules)
+        .and_then(|files| Program::load_files(&files))
+        .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
+    match prog.name_use(name) {
+        Some(u) => Err(CliError::bad_input(format!(
+            "task name `{name}` is already {u}; learn it under another name"
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Runs `mimesis learn`.
 pub fn run(a: LearnArgs) -> CliResult {
+    check_name_free(&a.name, &a.rules)?;
     let learned = learn_demo_with(&a.demo, &a.name, &a.kb, !a.json).map_err(|e| match e {
         // A demonstration without a task is a well-formed request that cannot be met.
         ObserveError::Learn { .. } => CliError::cannot(e),

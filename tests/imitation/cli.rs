@@ -398,3 +398,31 @@ fn a_scene_far_off_the_table_is_bad_input_naming_the_object_and_field() {
         assert!(err.contains(field), "{err}");
     }
 }
+
+#[test]
+fn learn_refuses_a_name_the_rules_already_give_a_meaning_and_writes_nothing() {
+    // Issue 17: `learn --name place_next_to` exited 0, and every command then failed with
+    // "defined twice". The name is refused before the demonstration is even looked at.
+    let tmp = tempfile::tempdir().unwrap();
+    let kb = tmp.path().join("kb");
+    support::copy_repo_kb(&kb);
+    let demo = tmp.path().join("demo");
+    std::fs::create_dir_all(&demo).unwrap();
+    let rules = tmp.path().join("rules");
+    std::fs::create_dir_all(&rules).unwrap();
+    std::fs::write(rules.join("a.rules"), "action pick(X) => reach(X), grasp(X).\n").unwrap();
+    let shipped = support::root().join("rules");
+    for (name, rules, clash) in [
+        ("place_next_to", &shipped, "a task of the rules"),
+        ("object", &shipped, "a built-in predicate"),
+        ("near", &shipped, "a built-in predicate"),
+        ("reach", &shipped, "a primitive action"),
+        ("pick", &rules, "a composite action"),
+    ] {
+        let (code, _, err) =
+            mimesis(&["learn", &s(&demo), "--name", name, "--kb", &s(&kb), "--rules", &s(rules)]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(err.contains(&format!("`{name}` is already {clash}")), "{name}: {err}");
+        assert_eq!(std::fs::read_dir(kb.join("tasks")).unwrap().count(), 0, "{name}");
+    }
+}

@@ -84,7 +84,7 @@ pub use diag::{DiagKind, Diagnostic, Diagnostics};
 pub use ir::{AnchorDomain, PredKind, Task, Trigger};
 pub use load::LoadError;
 pub use model::{Model, ModelError};
-pub use program::Program;
+pub use program::{NameUse, Program};
 pub use query::QueryError;
 pub use regions::EllipsoidConcepts;
 pub use situation::{Concepts, MotionPoint, NoConcepts, Situation};

@@ -133,6 +133,7 @@ impl Program {
             triggers,
             symbols: ld.symbols,
             anchored,
+            actions: composites.keys().cloned().collect(),
         }
         .with_trigger_dependencies())
     }

@@ -50,6 +50,29 @@ pub struct Program {
     pub(crate) symbols: Symbols,
     /// The anchored predicates, in declaration order.
     pub(crate) anchored: Vec<u32>,
+    /// The composite actions' names.
+    pub(crate) actions: Vec<String>,
+}
+
+/// What a name already means to a program: what a new task of that name would clash with
+/// (or shadow), so a learner can refuse it before writing anything.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum NameUse {
+    /// A task the rules define.
+    #[error("a task of the rules ({location})")]
+    Task {
+        /// `file:line:col` of its definition.
+        location: String,
+    },
+    /// A composite action the rules define (`action NAME(…) => … .`).
+    #[error("a composite action of the rules")]
+    Action,
+    /// A primitive action of the plan language.
+    #[error("a primitive action")]
+    Primitive,
+    /// A built-in predicate of the engine.
+    #[error("a built-in predicate")]
+    Builtin,
 }
 
 impl Program {
@@ -180,6 +203,32 @@ impl Program {
     /// The triggers, in file and source order (a [`crate::triggers::Firing::trigger`] indexes this).
     pub fn triggers(&self) -> &[Trigger] {
         &self.triggers
+    }
+
+    /// What `name` already means here, if anything: a task, a composite action, a primitive
+    /// or a built-in (a predicate of the rules is no clash: tasks are not predicates).
+    pub fn name_use(&self, name: &str) -> Option<NameUse> {
+        if let Some(t) = self.task(name) {
+            let location = match self.sources.get(t.rule.file) {
+                Some(s) => {
+                    let (l, c) = s.line_col(t.rule.span.start);
+                    format!("{}:{l}:{c}", s.name)
+                }
+                None => "<unknown>".into(),
+            };
+            return Some(NameUse::Task { location });
+        }
+        if self.actions.iter().any(|a| a == name) {
+            return Some(NameUse::Action);
+        }
+        if super::builtin::PRIMITIVES.iter().any(|p| p.0 == name) {
+            return Some(NameUse::Primitive);
+        }
+        let builtin = self
+            .pred_id(name)
+            .and_then(|p| self.pred(p))
+            .is_some_and(|p| matches!(p.kind, PredKind::Builtin(_)));
+        builtin.then_some(NameUse::Builtin)
     }
 
     /// `file:line:col` of a trigger.
