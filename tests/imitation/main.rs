@@ -5,6 +5,7 @@ mod support;
 
 mod cli;
 mod composite;
+mod concurrent;
 mod demo;
 mod sim;
 mod steps;

@@ -68,6 +68,47 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+/// The name of a knowledge base's lock file, in its directory.
+pub const LOCK_FILE: &str = ".lock";
+
+/// An exclusive advisory lock on a knowledge base directory, held until dropped: writers that
+/// read, modify and write kb files hold it, so two at once cannot lose each other's update
+/// (atomic writes alone keep files whole, not updates).
+#[derive(Debug)]
+pub struct KbLock {
+    // The lock belongs to the open file: closing it (on drop) releases it.
+    _file: std::fs::File,
+}
+
+/// Takes the write lock of the kb at `dir` (creating `dir` and `DIR/.lock`), waiting while
+/// another process or thread holds it.
+pub fn lock(dir: &Path) -> Result<KbLock, KbError> {
+    let path = dir.join(LOCK_FILE);
+    let io = |source| KbError::Io { path: path.clone(), source };
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(io)?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::io::AsRawFd;
+        loop {
+            // SAFETY: flock on a descriptor this function owns.
+            if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX) } == 0 {
+                break;
+            }
+            let e = std::io::Error::last_os_error();
+            if e.kind() != std::io::ErrorKind::Interrupted {
+                return Err(io(e));
+            }
+        }
+    }
+    Ok(KbLock { _file: file })
+}
+
 /// Serialises `value` as pretty JSON and writes it atomically. The value is expected to carry
 /// its own `version` field.
 pub fn save_json<T: Serialize>(path: &Path, value: &T) -> Result<(), KbError> {

@@ -37,6 +37,9 @@ pub enum ObserveError {
     /// The task name or file.
     #[error(transparent)]
     Task(#[from] TaskError),
+    /// The kb's lock could not be taken.
+    #[error(transparent)]
+    Kb(#[from] mimesis_core::kb::KbError),
     /// The new demonstration cannot be merged with the task already learned under its name.
     #[error(transparent)]
     Widen(#[from] super::widen::WidenError),
@@ -146,6 +149,38 @@ pub fn save_task(task: &LearnedTask, kb: &Path) -> Result<(PathBuf, String), Obs
     Ok((path, text))
 }
 
+/// A learned task as recorded in the kb.
+#[derive(Debug, Clone)]
+pub struct Recorded {
+    /// The task as written: widened with the kb's task of that name, if there was one.
+    pub task: LearnedTask,
+    /// `KB/tasks/NAME.rules`.
+    pub path: PathBuf,
+    /// Its text.
+    pub text: String,
+    /// Whether a known task was widened.
+    pub widened: bool,
+}
+
+/// Records a newly learned task in the kb: learning a known task again widens it to what
+/// both demonstrations share. The read, widen and write happen under the kb's lock
+/// ([`mimesis_core::kb::lock`]), so learners running at once lose no demonstration.
+pub fn record_task(task: LearnedTask, kb: &Path) -> Result<Recorded, ObserveError> {
+    let _lock = mimesis_core::kb::lock(kb)?;
+    let name = task.name.clone();
+    let store = TaskStore::new(kb);
+    let (task, widened) = match store.read(&name) {
+        Ok(old_text) => {
+            let old = super::widen::parse_learned(&name, &old_text)?;
+            (super::widen::widen(&old, &task)?, true)
+        }
+        Err(TaskError::Unknown { .. }) => (task, false),
+        Err(e) => return Err(e.into()),
+    };
+    let (path, text) = save_task(&task, kb)?;
+    Ok(Recorded { task, path, text, widened })
+}
+
 /// Observes a demonstration directory (`DIR/demo.avi` and `DIR/calibration.json`; never
 /// `truth.json`), classifying its simple motions with the kb's Action Space when it has one.
 #[cfg(feature = "vision")]
@@ -203,17 +238,7 @@ pub fn learn_demo_with(
     let task =
         task_from_observation(name, &observation, &zones, &knowledge, &dir.display().to_string())
             .map_err(|source| ObserveError::Learn { dir: dir.to_path_buf(), source })?;
-    // Learning a known task again widens it to what both demonstrations share.
-    let store = TaskStore::new(kb);
-    let (task, widened) = match store.read(name) {
-        Ok(old_text) => {
-            let old = super::widen::parse_learned(name, &old_text)?;
-            (super::widen::widen(&old, &task)?, true)
-        }
-        Err(TaskError::Unknown { .. }) => (task, false),
-        Err(e) => return Err(e.into()),
-    };
-    let (path, text) = save_task(&task, kb)?;
+    let Recorded { task, path, text, widened } = record_task(task, kb)?;
     let observed = observed_steps(&observation.objects_at_keyframes, &observation.hand, &zones)
         .unwrap_or_default();
     Ok(Learned { task, text, path, observation, zones, observed, widened })
