@@ -184,3 +184,35 @@ fn bad_videos_and_calibrations_are_clear_errors() {
         PerceptionError::SizeMismatch { .. }
     ));
 }
+
+#[test]
+fn a_truncated_video_and_an_image_renamed_avi_are_refused_as_such() {
+    // Issue 17: observe read the first 40 frames of a cut file without a warning, and a PNG
+    // renamed .avi as a one-frame video; learn then failed with "cannot" (exit 1).
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole.avi");
+    let (frames, _) = demo_frames();
+    write_video(&whole, &frames);
+    let bytes = std::fs::read(&whole).unwrap();
+    let cut = dir.path().join("cut.avi");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 5]).unwrap();
+    match observe(&cut, &calibration()) {
+        Err(PerceptionError::Truncated { decoded, stated, .. }) => {
+            assert_eq!(stated, frames.len() as u64);
+            assert!(decoded < stated, "{decoded} of {stated}");
+        }
+        other => panic!("a cut video: {other:?}"),
+    }
+    // The whole file is no truncated one.
+    observe(&whole, &calibration()).unwrap();
+    let png = dir.path().join("frame.png");
+    mimesis::media::write_image(&png, &frames[0]).unwrap();
+    let renamed = dir.path().join("renamed.avi");
+    std::fs::rename(&png, &renamed).unwrap();
+    match observe(&renamed, &calibration()) {
+        Err(e @ PerceptionError::NotAVideo { .. }) => {
+            assert!(e.to_string().contains("not a video but a PNG image"), "{e}")
+        }
+        other => panic!("a PNG renamed .avi: {other:?}"),
+    }
+}

@@ -192,10 +192,8 @@ impl Model<'_> {
                         out.push(g);
                     }
                 }
-                Some(FactOrigin::Derived { rule, env }) => {
-                    if seen.insert((l.pred, t)) {
-                        stack.push((&self.prog.rules[*rule as usize], *env, 0));
-                    }
+                Some(FactOrigin::Derived { rule, env }) if seen.insert((l.pred, t)) => {
+                    stack.push((&self.prog.rules[*rule as usize], *env, 0));
                 }
                 _ => {}
             }

@@ -496,7 +496,7 @@ const MAX_BLUR_SHIFT: f64 = 0.6;
 /// survives chroma blur.
 pub fn blur_shifts(outline: &[[f64; 2]], points: &[[f64; 2]], sigma2: f64) -> Vec<f64> {
     let n = outline.len();
-    if n < 8 || !(sigma2 > 0.0) {
+    if n < 8 || sigma2.is_nan() || sigma2 <= 0.0 {
         return vec![0.0; points.len()];
     }
     // Signed curvature at each vertex from its neighbours 2 apart (the circle through three

@@ -33,6 +33,25 @@ pub enum PerceptionError {
         /// What went wrong.
         reason: String,
     },
+    /// The video ends before the frames its container states: a truncated file (an observation
+    /// of its first frames would be a different demonstration).
+    #[error("{path}: truncated video: its container states {stated} frames, only {decoded} could be decoded")]
+    Truncated {
+        /// The file.
+        path: PathBuf,
+        /// Frames decoded.
+        decoded: u64,
+        /// Frames the container states.
+        stated: u64,
+    },
+    /// The file is an image, not a video (e.g. a PNG renamed `.avi`).
+    #[error("{path}: not a video but {format} image")]
+    NotAVideo {
+        /// The file.
+        path: PathBuf,
+        /// The image format its first bytes name, with its article ("a PNG").
+        format: &'static str,
+    },
     /// The image is missing or unreadable.
     #[error("{path}: cannot read it as an image (missing, or a format OpenCV cannot decode)")]
     Image {
@@ -100,6 +119,28 @@ pub fn observe(video: &Path, calib: &Calibration) -> Result<Observation, Percept
     observe_with(video, calib, &ObserveOptions::default())
 }
 
+/// Frames a video may fall short of its container's count without being called truncated
+/// (at least; 5 % of the count on long videos).
+const TRUNCATION_SLACK: u64 = 2;
+
+/// The image format whose signature starts the file, if one does.
+fn image_signature(path: &Path) -> Option<&'static str> {
+    use std::io::Read;
+    let mut head = [0u8; 8];
+    let mut f = std::fs::File::open(path).ok()?;
+    let n = f.read(&mut head).ok()?;
+    let head = &head[..n];
+    [
+        (&b"\x89PNG\r\n\x1a\n"[..], "a PNG"),
+        (&b"\xff\xd8\xff"[..], "a JPEG"),
+        (&b"GIF8"[..], "a GIF"),
+        (&b"BM"[..], "a BMP"),
+    ]
+    .into_iter()
+    .find(|(sig, _)| head.starts_with(sig))
+    .map(|(_, f)| f)
+}
+
 fn video_err(path: &Path, reason: impl Into<String>) -> PerceptionError {
     PerceptionError::Video { path: path.to_path_buf(), reason: reason.into() }
 }
@@ -115,6 +156,10 @@ pub fn observe_with(
         return Err(video_err(video, "no such file"));
     }
     calib.check().map_err(CalibrateError::Degenerate)?;
+    // FFmpeg reads a still image as a one-frame video: refuse one by its signature.
+    if let Some(format) = image_signature(video) {
+        return Err(PerceptionError::NotAVideo { path: video.to_path_buf(), format });
+    }
     // FFmpeg first (it reads the world's raw RGBA demos and any FFV1 or MJPG video; other
     // back-ends only add noise on stderr when a file is corrupt), then whatever else OpenCV
     // has.
@@ -236,6 +281,14 @@ pub fn observe_with(
     })?;
     bar.finish_and_clear();
     let n = views.len();
+    // Containers may miscount by a frame or two; far fewer frames is a cut file.
+    if expected > 0 && (n as u64) + TRUNCATION_SLACK.max(expected / 20) < expected {
+        return Err(PerceptionError::Truncated {
+            path: video.to_path_buf(),
+            decoded: n as u64,
+            stated: expected,
+        });
+    }
     let mut hand: Vec<HandSample> = views
         .iter()
         .enumerate()
