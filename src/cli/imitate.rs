@@ -108,7 +108,11 @@ pub fn run(a: ImitateArgs) -> CliResult {
         let message = run.outcome.message().unwrap_or_default();
         if let Some(demo) = ask(&message) {
             // Learn, then try the query once more with what was learned.
-            match learn_demo(&demo, &a.task, &a.kb) {
+            // A task of the rules learned into the kb would be defined twice.
+            let learned = super::learn::check_name_free(&a.task, &a.rules)
+                .map_err(|e| e.message)
+                .and_then(|()| learn_demo(&demo, &a.task, &a.kb));
+            match learned {
                 Ok(()) => {
                     im = Imitator::load(&a.rules, &a.kb).map_err(CliError::bad_input)?;
                     run = imitate_in_sim(&im, &a.task, &scene, &a.out, !a.no_video)
