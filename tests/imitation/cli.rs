@@ -407,3 +407,58 @@ fn learn_reads_a_phone_s_mp4_in_the_demonstration_directory() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("demo.mp4"), "{err}");
 }
+
+#[test]
+fn a_scene_far_off_the_table_is_bad_input_naming_the_object_and_field() {
+    // Issue 17 P1: an object at x = 1e308 reached the trajectory planner ("capacity
+    // overflow", exit 101). The scene reader refuses it (|x|, |y| <= 1000 m).
+    let tmp = tempfile::tempdir().unwrap();
+    for (i, (x, y, field)) in
+        [(1e308, None, "objects[0].pose.x"), (0.3, Some(-1e308), "objects[0].pose.y")]
+            .into_iter()
+            .enumerate()
+    {
+        let scene = scene_file(tmp.path(), 22 + i as u64, |sc| {
+            sc.objects[0].pose.x = x;
+            if let Some(y) = y {
+                sc.objects[0].pose.y = y;
+            }
+        });
+        let out = tmp.path().join(format!("run{i}"));
+        let (code, _, err) =
+            mimesis(&["imitate", "place_next_to", "--scene", &s(&scene), "--out", &s(&out)]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(field), "{err}");
+        let (code, _, err) = mimesis(&["check", &s(&scene)]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(field), "{err}");
+    }
+}
+
+#[test]
+fn learn_refuses_a_name_the_rules_already_give_a_meaning_and_writes_nothing() {
+    // Issue 17: `learn --name place_next_to` exited 0, and every command then failed with
+    // "defined twice". The name is refused before the demonstration is even looked at.
+    let tmp = tempfile::tempdir().unwrap();
+    let kb = tmp.path().join("kb");
+    support::copy_repo_kb(&kb);
+    let demo = tmp.path().join("demo");
+    std::fs::create_dir_all(&demo).unwrap();
+    let rules = tmp.path().join("rules");
+    std::fs::create_dir_all(&rules).unwrap();
+    std::fs::write(rules.join("a.rules"), "action pick(X) => reach(X), grasp(X).\n").unwrap();
+    let shipped = support::root().join("rules");
+    for (name, rules, clash) in [
+        ("place_next_to", &shipped, "a task of the rules"),
+        ("object", &shipped, "a built-in predicate"),
+        ("near", &shipped, "a built-in predicate"),
+        ("reach", &shipped, "a primitive action"),
+        ("pick", &rules, "a composite action"),
+    ] {
+        let (code, _, err) =
+            mimesis(&["learn", &s(&demo), "--name", name, "--kb", &s(&kb), "--rules", &s(rules)]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(err.contains(&format!("`{name}` is already {clash}")), "{name}: {err}");
+        assert_eq!(std::fs::read_dir(kb.join("tasks")).unwrap().count(), 0, "{name}");
+    }
+}
