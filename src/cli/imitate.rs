@@ -108,10 +108,7 @@ pub fn run(a: ImitateArgs) -> CliResult {
         let message = run.outcome.message().unwrap_or_default();
         if let Some(demo) = ask(&message) {
             // Learn, then try the query once more with what was learned.
-            // A task of the rules learned into the kb would be defined twice.
-            let learned = super::learn::check_name_free(&a.task, &a.rules)
-                .map_err(|e| e.message)
-                .and_then(|()| learn_demo(&demo, &a.task, &a.kb));
+            let learned = learn_demo(&demo, &a.task, &a.kb, &a.rules);
             match learned {
                 Ok(()) => {
                     im = Imitator::load(&a.rules, &a.kb).map_err(CliError::bad_input)?;
@@ -136,9 +133,11 @@ pub fn run(a: ImitateArgs) -> CliResult {
 /// Observes a demonstration directory (demo.avi + calibration.json) and learns it as task
 /// `task` into `kb` (observation mode: `KB/tasks/TASK.rules`, written atomically; a known
 /// task is widened to cover both demonstrations).
-fn learn_demo(demo: &Path, task: &str, kb: &Path) -> Result<(), String> {
+fn learn_demo(demo: &Path, task: &str, kb: &Path, rules: &Path) -> Result<(), String> {
     #[cfg(feature = "vision")]
     {
+        // A task of the rules learned into the kb would be defined twice.
+        super::learn::check_name_free(task, rules).map_err(|e| e.message)?;
         let learned = crate::imitation::observe::learn_demo_with(demo, task, kb, true)
             .map_err(|e| format!("could not learn {task} from {}: {e}", demo.display()))?;
         eprintln!(
@@ -152,7 +151,7 @@ fn learn_demo(demo: &Path, task: &str, kb: &Path) -> Result<(), String> {
     }
     #[cfg(not(feature = "vision"))]
     {
-        let _ = (demo, task, kb);
+        let _ = (demo, task, kb, rules);
         Err("observing a demonstration needs the `vision` feature (OpenCV)".into())
     }
 }
