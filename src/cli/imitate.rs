@@ -13,7 +13,7 @@ use crate::world::sim::{imitate_in_sim, ImitateRun};
 /// Arguments of `mimesis imitate`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Writes into DIR: trajectory.json (the joint trajectory, ROS \
-JointTrajectory shape), imitation.avi (the world camera's view of the arm, H.264, 30 fps), stills/*.png (six \
+JointTrajectory shape), imitation.avi (the world camera's view of the arm, MJPG, 30 fps), stills/*.png (six \
 frames of it), \
 plan.json (binding, targets, Action Space motions, motor segments) and outcome.json (the \
 imitate JSON of docs/formats.md, also printed with --json). A composite task (one whose plan \

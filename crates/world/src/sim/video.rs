@@ -19,9 +19,10 @@ const HOLD: f64 = 0.5;
 /// Number of stills written beside the video.
 pub const STILLS: usize = 6;
 
-/// Renders `arm`'s executed samples over `initial` at 30 fps into `path` (H.264: the video
-/// is for people, and the sensor noise of the world's frames makes lossless FFV1 files
-/// ~0.5 MB a frame), through a temporary file renamed into place; writes [`STILLS`]
+/// Renders `arm`'s executed samples over `initial` at 30 fps into `path` (MJPG: the video
+/// is for people, and is encoded several times faster than H.264, while the sensor noise of
+/// the world's frames makes lossless FFV1 files ~0.5 MB a frame), through a temporary file
+/// renamed into place; writes [`STILLS`]
 /// evenly spaced frames as PNGs into `stills` and returns their paths.
 pub fn write(
     path: &Path,
@@ -36,7 +37,7 @@ pub fn write(
         path.file_stem().and_then(|s| s.to_str()).unwrap_or("imitation")
     ));
     let [w, h] = camera.image_size;
-    let mut writer = VideoWriter::create(&tmp, *b"H264", FPS as f64, [w, h])?;
+    let mut writer = VideoWriter::create(&tmp, *b"MJPG", FPS as f64, [w, h])?;
     let samples = arm.samples();
     // Each trajectory the arm ran (one per step of a composite) counts its time from its
     // own start: one time line for the video.
