@@ -51,14 +51,7 @@ pub fn split_by_colour(
     if r.width < 6 || r.height < 6 {
         return Ok(None);
     }
-    let mut fill =
-        Mat::new_rows_cols_with_default(r.height, r.width, core::CV_8UC1, Scalar::all(0.0))?;
-    let shifted: Vector<Point> = contour.iter().map(|p| Point::new(p.x - r.x, p.y - r.y)).collect();
-    imgproc::fill_poly_def(
-        &mut fill,
-        &Vector::<Vector<Point>>::from_iter([shifted]),
-        Scalar::all(255.0),
-    )?;
+    let fill = filled(contour, r)?;
     let mut comp = Mat::default();
     core::bitwise_and_def(&fill, &Mat::roi(mask, r)?, &mut comp)?;
     let roi = Mat::roi(frame, r)?.try_clone()?;
@@ -170,14 +163,7 @@ pub fn split_at_necks(
     }
     // One pixel of background round the blob, so its depth is measured from every side.
     let r = core::Rect::new(r0.x - 1, r0.y - 1, r0.width + 2, r0.height + 2);
-    let mut comp =
-        Mat::new_rows_cols_with_default(r.height, r.width, core::CV_8UC1, Scalar::all(0.0))?;
-    let shifted: Vector<Point> = contour.iter().map(|p| Point::new(p.x - r.x, p.y - r.y)).collect();
-    imgproc::fill_poly_def(
-        &mut comp,
-        &Vector::<Vector<Point>>::from_iter([shifted]),
-        Scalar::all(255.0),
-    )?;
+    let mut comp = filled(contour, r)?;
     {
         // Only the mask's pixels of the filled outline.
         let (mw, mh) = (mask.cols(), mask.rows());
@@ -328,4 +314,18 @@ fn largest(cs: &Vector<Vector<Point>>) -> Option<Vector<Point>> {
         let (ia, ib) = (imgproc::contour_area_def(a), imgproc::contour_area_def(b));
         ia.unwrap_or(0.0).total_cmp(&ib.unwrap_or(0.0))
     })
+}
+
+/// The outline `contour` (image pixels) filled with 255 in a mask of the rectangle `r`, its
+/// origin at `r`'s corner.
+fn filled(contour: &Vector<Point>, r: core::Rect) -> opencv::Result<Mat> {
+    let mut m =
+        Mat::new_rows_cols_with_default(r.height, r.width, core::CV_8UC1, Scalar::all(0.0))?;
+    let shifted: Vector<Point> = contour.iter().map(|p| Point::new(p.x - r.x, p.y - r.y)).collect();
+    imgproc::fill_poly_def(
+        &mut m,
+        &Vector::<Vector<Point>>::from_iter([shifted]),
+        Scalar::all(255.0),
+    )?;
+    Ok(m)
 }
