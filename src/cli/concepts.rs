@@ -355,7 +355,7 @@ fn concepts_train(a: ConceptsTrainArgs) -> CliResult {
     let mut files = Vec::new();
     for set in &learned {
         let path = PerceptualSpace::file(&a.kb, &set.domain.name);
-        set.save(&path).map_err(CliError::cannot)?;
+        set.save(&path).map_err(cli_err)?;
         files.push(path.display().to_string());
     }
     let summary: Vec<_> = learned
@@ -565,8 +565,7 @@ fn concepts_sample(a: ConceptsSampleArgs) -> CliResult {
 }
 
 fn write_out(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    crate::kb::write_atomic(path, bytes)
-        .map_err(|e| CliError::cannot(format!("cannot write {}: {e}", path.display())))
+    crate::kb::write_atomic(path, bytes).map_err(|e| CliError::write(path, e))
 }
 
 /// Runs `mimesis actions …`.
@@ -617,7 +616,7 @@ fn actions_train(a: ActionsTrainArgs) -> CliResult {
     let started = std::time::Instant::now();
     let space = ActionSpace::train(&set, &params).map_err(cli_err)?;
     let secs = started.elapsed().as_secs_f64();
-    space.save(&a.kb).map_err(CliError::cannot)?;
+    space.save(&a.kb).map_err(cli_err)?;
     if let Some(p) = &a.plot {
         plot_action_space(&space, p).map_err(cli_err)?;
     }

@@ -36,8 +36,27 @@ pub struct NamedArgs {
     kb: PathBuf,
 }
 
+/// A knowledge base that is not there is bad input: a typo in `--kb` must not read as "nothing
+/// learned yet".
+fn existing(kb: &std::path::Path) -> Result<(), CliError> {
+    if kb.is_dir() {
+        Ok(())
+    } else {
+        Err(CliError::bad_input(format!(
+            "no knowledge base at {}: not a directory (give it with --kb DIR)",
+            kb.display()
+        )))
+    }
+}
+
 /// Runs `mimesis kb …`.
 pub fn run(c: KbCommand) -> CliResult {
+    match &c {
+        KbCommand::List(KbArgs { kb })
+        | KbCommand::Show(NamedArgs { kb, .. })
+        | KbCommand::Forget(NamedArgs { kb, .. }) => existing(kb)?,
+        KbCommand::Build(_) => {}
+    }
     match c {
         KbCommand::Build(a) => return super::concepts::run_kb_build(a),
         KbCommand::List(a) => {

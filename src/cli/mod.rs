@@ -35,6 +35,11 @@ impl CliError {
     pub fn bad_input(e: impl std::fmt::Display) -> Self {
         CliError { code: 2, message: e.to_string() }
     }
+    /// An output that cannot be written (no permission, a file where a directory must be, a
+    /// full disk): the path given is bad input, exit status 2.
+    pub fn write(path: &std::path::Path, e: impl std::fmt::Display) -> Self {
+        CliError::bad_input(format!("cannot write {}: {e}", path.display()))
+    }
     /// A request that cannot be satisfied: exit status 1.
     pub fn cannot(e: impl std::fmt::Display) -> Self {
         CliError { code: 1, message: e.to_string() }

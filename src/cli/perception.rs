@@ -142,12 +142,9 @@ mod vision {
             _ => CliError::bad_input(e),
         })?;
         if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| CliError::cannot(format!("cannot create {}: {e}", dir.display())))?;
+            std::fs::create_dir_all(dir).map_err(|e| CliError::write(dir, e))?;
         }
-        c.calibration
-            .save(&a.out)
-            .map_err(|e| CliError::cannot(format!("cannot write {}: {e}", a.out.display())))?;
+        c.calibration.save(&a.out).map_err(|e| CliError::write(&a.out, e))?;
         let doc = json!({
             "version": 1,
             "corners": c.calibration.image_points.len(),

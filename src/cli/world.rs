@@ -108,7 +108,7 @@ and calibration.json list the zones.";
 
 fn map(e: WorldError) -> CliError {
     match e {
-        WorldError::Io { .. } | WorldError::Vision { .. } => CliError::cannot(e),
+        WorldError::Vision { .. } => CliError::cannot(e),
         _ => CliError::bad_input(e),
     }
 }
@@ -206,8 +206,7 @@ fn motions(a: MotionsArgs) -> CliResult {
     let seeds = world::parse_seed_range(&a.seeds).map_err(map)?;
     let n = seeds.clone().count();
     let csv = world::motions::motions_csv(seeds);
-    crate::kb::write_atomic(&a.out, csv.as_bytes())
-        .map_err(|e| CliError::cannot(format!("cannot write {}: {e}", a.out.display())))?;
+    crate::kb::write_atomic(&a.out, csv.as_bytes()).map_err(|e| CliError::write(&a.out, e))?;
     eprintln!(
         "{}: {} motions of {n} teachers",
         a.out.display(),

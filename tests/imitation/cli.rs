@@ -152,7 +152,6 @@ fn impossible_task_is_explained_never_executed_and_asks_for_a_demonstration() {
 fn bad_input_exits_2_and_writes_nothing() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = scene_file(tmp.path(), 23, |_| {});
-    let empty = scene_file(tmp.path(), 24, |sc| sc.objects.clear());
     let png = tmp.path().join("scene.png");
     std::fs::write(&png, b"not really a png").unwrap();
     let broken = tmp.path().join("broken.json");
@@ -162,7 +161,6 @@ fn bad_input_exits_2_and_writes_nothing() {
             vec!["stack_all".into(), "--scene".into(), s(&scene)],
             "known tasks: place_at, place_next_to",
         ),
-        (vec!["place_next_to".into(), "--scene".into(), s(&empty)], "no objects"),
         (vec!["place_next_to".into(), "--scene".into(), s(&png)], "--calib"),
         (vec!["place_next_to".into(), "--scene".into(), s(&broken)], "broken.json"),
         (

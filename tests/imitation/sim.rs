@@ -129,8 +129,11 @@ fn an_impossible_scene_is_never_executed() {
 fn bad_input_is_named_and_an_unreachable_target_is_explained() {
     let im = imitator(&root().join("kb"));
     let empty = Scene::default();
-    let e = im.plan("place_next_to", &empty, &im.robot.home()).unwrap_err().to_string();
-    assert!(e.contains("no objects"), "{e}");
+    // A scene with no objects is well formed: nothing in it can be matched (exit 1, as query).
+    match im.plan("place_next_to", &empty, &im.robot.home()).unwrap() {
+        Decision::Cannot(_) => {}
+        Decision::Ready(p) => panic!("planned in an empty scene: {:?}", p.steps),
+    }
     let e = im.plan("stack_all", &empty, &im.robot.home()).unwrap_err().to_string();
     assert!(
         e.contains("stack_all") && e.contains("place_next_to") && e.contains("place_at"),

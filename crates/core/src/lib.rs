@@ -3,7 +3,8 @@
 //! The data every area of mimesis speaks of, with no area logic: the scene and calibration
 //! contract of `docs/formats.md` ([`scene`]), the vocabulary of colour and shape classes
 //! ([`catalog`]), geometry ([`geom`]: superellipses, homographies, angles), the timing of a
-//! move from rest to rest ([`motion`]: the minimum-jerk profile) and versioned, atomically
+//! move from rest to rest ([`motion`]: the minimum-jerk profile), the names rules can write
+//! ([`name`]: object and zone ids, task names) and versioned, atomically
 //! written knowledge files ([`kb`]).
 //!
 //! Conventions everywhere: metres, radians (degrees only for hue), seconds; the table frame has
@@ -13,4 +14,5 @@ pub mod catalog;
 pub mod geom;
 pub mod kb;
 pub mod motion;
+pub mod name;
 pub mod scene;

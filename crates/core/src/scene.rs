@@ -99,6 +99,15 @@ impl Hsv {
 /// finite (a pose at 1e308 m made the trajectory planner overflow).
 pub const MAX_EXTENT: f64 = 1e3;
 
+/// The largest image coordinate a calibration may give, in pixels (far beyond any sensor; a
+/// larger one is a unit mistake).
+pub const MAX_IMAGE_COORD: f64 = 1e6;
+
+/// The least extent (bounding-box diagonal) of a calibration's table points, in metres: less is
+/// a unit mistake (millimetres given as metres the other way round, or a scaled file), not a
+/// table.
+pub const MIN_TABLE_SPREAD: f64 = 0.01;
+
 /// How far a colour component read from a file may lie outside its range and still be
 /// accepted (then clamped): floating-point rounding by another program, not a wrong value.
 pub const COLOR_SLACK: f64 = 1e-9;
@@ -295,12 +304,12 @@ impl Scene {
         };
         for (i, o) in self.objects.iter().enumerate() {
             let f = |name: &str| format!("objects[{i}].{name}");
-            if o.id.is_empty() {
+            if let Err(problem) = crate::name::check_name(&o.id) {
                 return Err(SceneError::Invalid {
                     path: path.to_path_buf(),
                     field: f("id"),
-                    value: "\"\"".into(),
-                    reason: "an object needs a non-empty id".into(),
+                    value: format!("{:?}", o.id),
+                    reason: format!("not an object id: {problem}"),
                 });
             }
             if self.objects[..i].iter().any(|p| p.id == o.id) {
@@ -353,6 +362,20 @@ impl Scene {
             }
         }
         for (i, z) in self.zones.iter().enumerate() {
+            let id_error = |reason: String| SceneError::Invalid {
+                path: path.to_path_buf(),
+                field: format!("zones[{i}].id"),
+                value: format!("{:?}", z.id),
+                reason,
+            };
+            if let Err(problem) = crate::name::check_name(&z.id) {
+                return Err(id_error(format!("not a zone id: {problem}")));
+            }
+            if self.objects.iter().any(|o| o.id == z.id)
+                || self.zones[..i].iter().any(|p| p.id == z.id)
+            {
+                return Err(id_error("ids must be unique in a scene (objects and zones)".into()));
+            }
             for (name, v) in [("x", z.x), ("y", z.y), ("w", z.w), ("h", z.h), ("theta", z.theta)] {
                 if !v.is_finite() {
                     return Err(bad(format!("zones[{i}].{name}"), v, "must be a finite number"));
@@ -502,6 +525,45 @@ impl Calibration {
         if self.image_points.iter().chain(&self.table_points).flatten().any(|v| !v.is_finite()) {
             return Err("a point coordinate is not a finite number".into());
         }
+        if let Some((i, p)) = self
+            .table_points
+            .iter()
+            .enumerate()
+            .find(|(_, p)| p.iter().any(|v| v.abs() > MAX_EXTENT))
+        {
+            return Err(format!(
+                "table_points[{i}] = [{}, {}]: beyond ±1000 m (table points are in metres)",
+                p[0], p[1]
+            ));
+        }
+        if let Some((i, p)) = self
+            .image_points
+            .iter()
+            .enumerate()
+            .find(|(_, p)| p.iter().any(|v| v.abs() > MAX_IMAGE_COORD))
+        {
+            return Err(format!(
+                "image_points[{i}] = [{}, {}]: beyond ±{MAX_IMAGE_COORD} px (image points are pixels)",
+                p[0], p[1]
+            ));
+        }
+        let spread = |pts: &[[f64; 2]]| {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in pts {
+                for k in 0..2 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            (hi[0] - lo[0]).hypot(hi[1] - lo[1])
+        };
+        let table_spread = spread(&self.table_points);
+        if table_spread < MIN_TABLE_SPREAD {
+            return Err(format!(
+                "the table points span {table_spread:e} m: they are in metres and must span at \
+                 least {MIN_TABLE_SPREAD} m of the table"
+            ));
+        }
         for (i, z) in self.zones.iter().enumerate() {
             if [z.x, z.y, z.w, z.h, z.theta].iter().any(|v| !v.is_finite()) {
                 return Err(format!(
@@ -514,6 +576,9 @@ impl Calibration {
             }
             if z.w <= 0.0 || z.h <= 0.0 {
                 return Err(format!("zones[{i}] (`{}`): sides must be > 0", z.id));
+            }
+            if let Err(problem) = crate::name::check_name(&z.id) {
+                return Err(format!("zones[{i}].id {:?}: not a zone id: {problem}", z.id));
             }
             if self.zones[..i].iter().any(|o| o.id == z.id) {
                 return Err(format!("zones[{i}]: the id `{}` is used twice", z.id));
@@ -553,6 +618,47 @@ mod tests {
         let mut s = sample();
         s.objects[0].pose.x = 999.0;
         s.validate(Path::new("x"), Strictness::Fields).unwrap();
+    }
+
+    #[test]
+    fn ids_the_rules_cannot_write_are_refused_naming_the_field() {
+        for (id, hint) in [("my cup", "' '"), ("tasse_café", "'é'"), ("42", "'4'"), ("", "empty")]
+        {
+            let mut s = sample();
+            s.objects[0].id = id.into();
+            let e = s.validate(Path::new("x"), Strictness::Fields).unwrap_err().to_string();
+            assert!(e.contains("objects[0].id") && e.contains(hint), "{id:?}: {e}");
+        }
+        let mut s = sample();
+        s.zones.push(Zone { id: "o1".into(), x: 0.5, y: 0.5, w: 0.1, h: 0.1, theta: 0.0 });
+        let e = s.validate(Path::new("x"), Strictness::Fields).unwrap_err().to_string();
+        assert!(e.contains("zones[0].id") && e.contains("unique"), "{e}");
+        s.zones[0].id = "bin one".into();
+        let e = s.validate(Path::new("x"), Strictness::Fields).unwrap_err().to_string();
+        assert!(e.contains("zones[0].id"), "{e}");
+        s.zones[0].id = "bin".into();
+        s.validate(Path::new("x"), Strictness::Fields).unwrap();
+    }
+
+    #[test]
+    fn calibrations_in_the_wrong_units_are_refused() {
+        let good = Calibration {
+            version: 1,
+            image_points: vec![[10.0, 10.0], [600.0, 12.0], [590.0, 400.0], [20.0, 410.0]],
+            table_points: vec![[0.0, 0.0], [1.2, 0.0], [1.2, 0.8], [0.0, 0.8]],
+            image_size: [640, 480],
+            zones: vec![],
+        };
+        good.check().unwrap();
+        let mut tiny = good.clone();
+        tiny.table_points.iter_mut().flatten().for_each(|v| *v *= 1e-9);
+        assert!(tiny.check().unwrap_err().contains("span"));
+        let mut huge = good.clone();
+        huge.table_points[2] = [1e308, 0.8];
+        assert!(huge.check().unwrap_err().contains("table_points[2]"));
+        let mut far = good.clone();
+        far.image_points[1] = [1e9, 0.0];
+        assert!(far.check().unwrap_err().contains("image_points[1]"));
     }
 
     #[test]

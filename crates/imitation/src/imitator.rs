@@ -65,12 +65,6 @@ pub enum ImitationError {
         /// The tasks the rules define.
         known: Vec<String>,
     },
-    /// The scene has no object.
-    #[error("the scene has no objects: there is nothing to match task `{task}` to")]
-    EmptyScene {
-        /// The task asked for.
-        task: String,
-    },
     /// The scene is unusable for the logic (e.g. duplicate ids).
     #[error("scene: {0}")]
     Scene(#[from] ModelError),

@@ -115,9 +115,6 @@ impl Imitator {
         start: &Config,
     ) -> Result<Decision, ImitationError> {
         let params = self.task_params(task)?;
-        if scene.objects.is_empty() {
-            return Err(ImitationError::EmptyScene { task: task.to_string() });
-        }
         let query = format!("{task}({})", params.join(", "));
         let sit = Situation { scene: scene.clone(), motions: Vec::new() };
         let mut model = Model::build(&self.program, &sit, self.concepts())?;

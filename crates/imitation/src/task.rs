@@ -71,9 +71,14 @@ pub struct LearnedTask {
 /// What can go wrong with a task's name or file.
 #[derive(Debug, thiserror::Error)]
 pub enum TaskError {
-    /// The name is not a plain identifier.
-    #[error("task name {0:?} is not a plain identifier (a lower-case letter, then letters, digits or '_')")]
-    BadName(String),
+    /// The name is not one the rules can write ([`mimesis_core::name::check_name`]).
+    #[error("task name {name:?}: {problem}")]
+    BadName {
+        /// The name given.
+        name: String,
+        /// What is wrong with it.
+        problem: mimesis_core::name::NameProblem,
+    },
     /// No learned task of that name.
     #[error("no learned task {name:?} in {dir}; learned tasks: {known}")]
     Unknown {
@@ -96,15 +101,8 @@ pub enum TaskError {
 
 /// Checks that `name` is a plain identifier usable as a task name and a file name.
 pub fn check_name(name: &str) -> Result<(), TaskError> {
-    let mut chars = name.chars();
-    let ok = matches!(chars.next(), Some(c) if c.is_ascii_lowercase())
-        && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
-        && name.len() <= 64;
-    if ok {
-        Ok(())
-    } else {
-        Err(TaskError::BadName(name.to_string()))
-    }
+    mimesis_core::name::check_name(name)
+        .map_err(|problem| TaskError::BadName { name: name.to_string(), problem })
 }
 
 /// A number in DSL text: fixed decimals, no exponent, `-0` avoided.

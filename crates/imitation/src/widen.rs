@@ -271,25 +271,40 @@ pub fn widen(old: &LearnedTask, new: &LearnedTask) -> Result<LearnedTask, WidenE
         .map(|(a, b)| LearnedRole {
             var: a.var.clone(),
             concepts: a.concepts.iter().filter(|c| b.concepts.contains(c)).cloned().collect(),
-            learned_from: [a.learned_from.as_str(), b.learned_from.as_str()]
-                .iter()
-                .filter(|s| !s.is_empty())
-                .copied()
-                .collect::<Vec<_>>()
-                .join(" and "),
+            learned_from: join_sources(&a.learned_from, &b.learned_from),
         })
         .collect();
     Ok(LearnedTask {
         name: old.name.clone(),
         roles,
         steps: old.steps.clone(),
-        provenance: format!("{} and {}", old.provenance, new.provenance),
+        provenance: join_sources(&old.provenance, &new.provenance),
     })
+}
+
+/// The sources of a widened task: the old ones, then the new one unless it is already among
+/// them (learning twice from the same demonstration must not grow "d1 and d1 and d1").
+fn join_sources(old: &str, new: &str) -> String {
+    let mut parts: Vec<&str> = old.split(" and ").filter(|s| !s.is_empty()).collect();
+    for n in new.split(" and ").filter(|s| !s.is_empty()) {
+        if !parts.contains(&n) {
+            parts.push(n);
+        }
+    }
+    parts.join(" and ")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sources_are_listed_once() {
+        assert_eq!(join_sources("d1", "d1"), "d1");
+        assert_eq!(join_sources("d1 and d2", "d1"), "d1 and d2");
+        assert_eq!(join_sources("d1", "d2"), "d1 and d2");
+        assert_eq!(join_sources("", "d2"), "d2");
+    }
 
     fn task(ref_color: &str) -> LearnedTask {
         LearnedTask {

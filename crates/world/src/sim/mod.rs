@@ -89,6 +89,7 @@ pub fn imitate_in_sim(
     match decision {
         Decision::Cannot(c) => {
             let outcome = Outcome::cannot(c, scene.clone());
+            remove_stale(out, &files)?;
             mimesis_core::kb::save_json(&files.outcome, &outcome)?;
             Ok(ImitateRun { outcome, plan: None, files })
         }
@@ -139,8 +140,27 @@ pub fn imitate_in_sim(
                 run.warnings.push("built without the vision feature: no video".into());
             }
             let outcome = Outcome::Ran(Box::new(run));
+            remove_stale(out, &files)?;
             mimesis_core::kb::save_json(&files.outcome, &outcome)?;
             Ok(ImitateRun { outcome, plan: Some(plan), files })
         }
     }
+}
+
+/// Removes what an earlier run left in `out` and this one did not write (its plan, trajectory,
+/// video, stills), so the directory never shows an old plan beside a new outcome. Only the
+/// names this module writes are touched.
+fn remove_stale(out: &Path, files: &ImitateFiles) -> Result<(), SimError> {
+    let written = [&files.trajectory, &files.plan, &files.video];
+    for name in ["trajectory.json", "plan.json", "imitation.avi"] {
+        let p = out.join(name);
+        if !written.iter().any(|w| w.as_deref() == Some(p.as_path())) && p.is_file() {
+            std::fs::remove_file(&p).map_err(io_err(&p))?;
+        }
+    }
+    let stills = out.join("stills");
+    if files.stills.is_empty() && stills.is_dir() {
+        std::fs::remove_dir_all(&stills).map_err(io_err(&stills))?;
+    }
+    Ok(())
 }

@@ -1,0 +1,177 @@
+//! Exit status 0 done, 1 cannot, 2 bad input: the same answer for the same kind of problem in
+//! every command.
+
+use std::path::Path;
+use std::process::Command;
+
+/// Runs mimesis in `dir`; (exit status, stdout, stderr).
+fn run(dir: &Path, args: &[&str]) -> (i32, String, String) {
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_mimesis")).args(args).current_dir(dir).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A directory holding the repository's rules and kb, and a simulated scene `s/`.
+fn workdir() -> tempfile::TempDir {
+    let d = tempfile::tempdir().unwrap();
+    let root = super::support::root();
+    for sub in ["rules", "kb"] {
+        let st = Command::new("cp").arg("-r").arg(root.join(sub)).arg(d.path()).status().unwrap();
+        assert!(st.success());
+    }
+    let (code, _, err) = run(
+        d.path(),
+        &[
+            "world",
+            "scene",
+            "--seed",
+            "7",
+            "--objects",
+            "4",
+            "--task",
+            "place_next_to",
+            "--out",
+            "s",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    d
+}
+
+fn edit_scene(dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("s/scene.json")).unwrap()).unwrap();
+    edit(&mut v);
+    std::fs::write(dir.join(name), v.to_string()).unwrap();
+    name.to_string()
+}
+
+#[test]
+fn outputs_that_cannot_be_written_are_bad_input_everywhere() {
+    let d = workdir();
+    let p = d.path();
+    std::fs::write(p.join("afile"), "").unwrap();
+    for args in [
+        &["world", "scene", "--seed", "1", "--objects", "3", "--out", "afile"][..],
+        &["world", "motions", "--seeds", "1", "--out", "afile/m.csv"],
+        &["world", "demo", "--task", "place_next_to", "--seed", "1", "--out", "afile/d"],
+        &["concepts", "sample", "--seed", "1", "--count", "5", "--out", "afile/x.csv"],
+    ] {
+        let (code, _, err) = run(p, args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("afile"), "{args:?}: {err}");
+    }
+    let (code, _, err) = run(p, &["world", "motions", "--seeds", "1..3", "--out", "m.csv"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(p, &["actions", "train", "--csv", "m.csv", "--kb", "afile"]);
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn a_scene_with_no_objects_cannot_be_done_by_query_and_imitate_alike() {
+    let d = workdir();
+    let p = d.path();
+    let empty = edit_scene(p, "empty.json", |v| v["objects"] = serde_json::json!([]));
+    let (code, _, err) = run(p, &["check", &empty]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(p, &["query", "--scene", &empty, "place_next_to(A, B)"]);
+    assert_eq!(code, 1, "{err}");
+    let (code, out, err) =
+        run(p, &["imitate", "place_next_to", "--scene", &empty, "--out", "run", "--no-prompt"]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(p.join("run/outcome.json").is_file());
+}
+
+#[test]
+fn ids_and_zones_check_refuses_are_refused_by_every_reader_and_the_reverse() {
+    let d = workdir();
+    let p = d.path();
+    let spaced = edit_scene(p, "spaced.json", |v| v["objects"][0]["id"] = "my cup".into());
+    let accented = edit_scene(p, "accented.json", |v| v["objects"][1]["id"] = "tasse_café".into());
+    let zone = edit_scene(p, "zone.json", |v| {
+        v["zones"] = serde_json::json!([{"id": "o1", "x": 0.3, "y": 0.3, "w": 0.1, "h": 0.1}])
+    });
+    for (file, field) in
+        [(&spaced, "objects[0].id"), (&accented, "objects[1].id"), (&zone, "zones[0].id")]
+    {
+        for args in [
+            vec!["check", file.as_str()],
+            vec!["query", "--scene", file, "place_next_to(A, B)"],
+            vec!["imitate", "place_next_to", "--scene", file, "--out", "run", "--no-prompt"],
+            vec!["triggers", "--scene", file],
+        ] {
+            let (code, _, err) = run(p, &args);
+            assert_eq!(code, 2, "{args:?}: {err}");
+            assert!(err.contains(field), "{args:?}: {err}");
+        }
+    }
+    // A calibration in the wrong units: check says so, like every command that uses it.
+    let mut cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p.join("s/calibration.json")).unwrap())
+            .unwrap();
+    for pt in cal["table_points"].as_array_mut().unwrap() {
+        for v in pt.as_array_mut().unwrap() {
+            *v = (v.as_f64().unwrap() * 1e-9).into();
+        }
+    }
+    std::fs::write(p.join("tiny.json"), cal.to_string()).unwrap();
+    for args in [
+        vec!["check", "--calib", "tiny.json"],
+        vec!["query", "--scene", "s/scene.png", "--calib", "tiny.json", "place_next_to(A, B)"],
+    ] {
+        let (code, _, err) = run(p, &args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("span"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_knowledge_base_that_is_not_there_is_bad_input() {
+    let d = tempfile::tempdir().unwrap();
+    for args in [
+        &["kb", "list", "--kb", "no/such/dir"][..],
+        &["kb", "show", "t", "--kb", "no/such/dir"],
+        &["kb", "forget", "t", "--kb", "no/such/dir"],
+    ] {
+        let (code, _, err) = run(d.path(), args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("no/such/dir"), "{args:?}: {err}");
+    }
+    std::fs::create_dir(d.path().join("empty")).unwrap();
+    let (code, _, err) = run(d.path(), &["kb", "list", "--kb", "empty"]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn a_refused_imitation_leaves_no_plan_of_an_earlier_run() {
+    let d = workdir();
+    let p = d.path();
+    let (code, out, err) = run(
+        p,
+        &[
+            "imitate",
+            "place_next_to",
+            "--scene",
+            "s/scene.json",
+            "--out",
+            "run",
+            "--no-prompt",
+            "--no-video",
+        ],
+    );
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(p.join("run/plan.json").is_file() && p.join("run/trajectory.json").is_file());
+    let none = edit_scene(p, "none.json", |v| {
+        v["objects"].as_array_mut().unwrap().retain(|o| o["id"] != "o1")
+    });
+    let (code, out, err) =
+        run(p, &["imitate", "place_next_to", "--scene", &none, "--out", "run", "--no-prompt"]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(!p.join("run/plan.json").exists(), "an old plan.json beside the new outcome");
+    assert!(!p.join("run/trajectory.json").exists());
+    assert!(p.join("run/outcome.json").is_file());
+}
