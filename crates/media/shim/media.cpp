@@ -6,9 +6,11 @@
 // Every function catches C++ exceptions and reports them through `err` (a NUL-terminated
 // message of at most MM_ERR_LEN bytes); none lets one cross the ABI.
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <vector>
@@ -32,6 +34,12 @@ static void set_err(char *err, const char *msg) {
     return fail;                                                               \
   }
 
+// FFmpeg prints every decoding error of a corrupt or truncated file on stderr ("[h264 @ 0x…]
+// no frame!"), before mimesis's own error says which file and what is wrong with it. Quiet
+// unless the user asked for FFmpeg's log (OpenCV reads this variable when its FFmpeg backend
+// starts, after the shim is loaded).
+static const int ffmpeg_quiet = setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
+
 extern "C" {
 
 // The ABI version: bumped whenever a signature below changes.
@@ -40,9 +48,15 @@ int mm_abi_version() { return 1; }
 // Opens `path` with FFmpeg, falling back to any backend; NULL when neither opens it.
 void *mm_capture_open(const char *path, char *err) {
   try {
+    (void)ffmpeg_quiet;
     auto *cap = new cv::VideoCapture(path, cv::CAP_FFMPEG);
     if (!cap->isOpened()) {
+      // The other backends (GStreamer, image sequences) log their own failures as warnings
+      // and errors; the caller reports one clear error instead.
+      auto level = cv::utils::logging::getLogLevel();
+      cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
       cap->open(path, cv::CAP_ANY);
+      cv::utils::logging::setLogLevel(level);
     }
     if (!cap->isOpened()) {
       delete cap;
