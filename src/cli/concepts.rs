@@ -353,6 +353,9 @@ fn concepts_train(a: ConceptsTrainArgs) -> CliResult {
         )));
     }
     let mut files = Vec::new();
+    // Every domain's file under one hold of the kb's write lock: no reader sees a mix of two
+    // trainings.
+    let _lock = crate::kb::lock(&a.kb).map_err(CliError::bad_input)?;
     for set in &learned {
         let path = PerceptualSpace::file(&a.kb, &set.domain.name);
         set.save(&path).map_err(cli_err)?;

@@ -5,4 +5,5 @@
 mod support;
 
 mod bad_files;
+mod concurrency;
 mod exit_codes;

@@ -521,8 +521,10 @@ impl ActionSpace {
         kb.join("actions.json")
     }
 
-    /// Writes `KB/actions.json` atomically.
+    /// Writes `KB/actions.json` atomically, holding the kb's write lock
+    /// ([`mimesis_core::kb::lock`]).
     pub fn save(&self, kb: &Path) -> Result<(), ConceptError> {
+        let _lock = mimesis_core::kb::lock(kb)?;
         Ok(mimesis_core::kb::save_json(&Self::file(kb), self)?)
     }
 

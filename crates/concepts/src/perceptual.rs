@@ -201,8 +201,10 @@ impl PerceptualSpace {
         Ok(PerceptualSpace { color, shape })
     }
 
-    /// Writes both files atomically.
+    /// Writes both files atomically, holding the kb's write lock ([`mimesis_core::kb::lock`]),
+    /// so a reader never sees one new and one old file from two writers.
     pub fn save(&self, kb: &std::path::Path) -> Result<(), ConceptError> {
+        let _lock = mimesis_core::kb::lock(kb)?;
         self.color.save(&Self::file(kb, COLOR))?;
         self.shape.save(&Self::file(kb, SHAPE))
     }

@@ -89,6 +89,9 @@ pub enum TaskError {
         /// The tasks there, comma-separated (or "none").
         known: String,
     },
+    /// The knowledge base's write lock could not be taken.
+    #[error(transparent)]
+    Lock(#[from] mimesis_core::kb::KbError),
     /// Reading or writing failed.
     #[error("{path}: {source}")]
     Io {
@@ -321,6 +324,8 @@ impl TaskStore {
     /// Deletes task `name`.
     pub fn forget(&self, name: &str) -> Result<PathBuf, TaskError> {
         let p = self.path(name)?;
+        // A learner widening this task at the same time must not write it back after.
+        let _lock = self.dir.parent().map(mimesis_core::kb::lock).transpose()?;
         match std::fs::remove_file(&p) {
             Ok(()) => Ok(p),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(self.unknown(name)),
