@@ -175,3 +175,22 @@ fn a_refused_imitation_leaves_no_plan_of_an_earlier_run() {
     assert!(!p.join("run/trajectory.json").exists());
     assert!(p.join("run/outcome.json").is_file());
 }
+
+#[test]
+fn bad_rules_are_reported_once_the_same_way_by_every_command() {
+    let d = workdir();
+    let p = d.path();
+    std::fs::create_dir(p.join("bad")).unwrap();
+    std::fs::write(p.join("bad/a.rules"), "task u(X) :- objec(X) => reach(X).\n").unwrap();
+    for args in [
+        &["query", "--rules", "bad", "--scene", "s/scene.json", "u(X)"][..],
+        &["imitate", "u", "--rules", "bad", "--scene", "s/scene.json", "--out", "o", "--no-prompt"],
+        &["triggers", "--rules", "bad", "--scene", "s/scene.json"],
+    ] {
+        let (code, _, err) = run(p, args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.starts_with("error: cannot load the rules\n"), "{args:?}: {err}");
+        assert!(err.contains("bad/a.rules:1:14") && err.contains("did you mean `object`"), "{err}");
+        assert!(!p.join("o").exists());
+    }
+}

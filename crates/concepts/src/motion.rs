@@ -293,14 +293,6 @@ pub fn parse_trajectory_csv(text: &str, path: &Path) -> Result<MotionSet, CsvErr
                 qc.push(v);
             }
         } else {
-            if let Some(m) = motions.last() {
-                if m.t.len() < 2 {
-                    return Err(err(
-                        m.line,
-                        CsvErrorKind::TooFewSamples { demo: m.demo.clone(), samples: m.t.len() },
-                    ));
-                }
-            }
             if let Some(&first) = first_line.get(demo) {
                 return Err(err(
                     line,
@@ -317,15 +309,16 @@ pub fn parse_trajectory_csv(text: &str, path: &Path) -> Result<MotionSet, CsvErr
             });
         }
     }
-    match motions.last() {
-        None => return Err(err(last_line, CsvErrorKind::NoRows)),
-        Some(m) if m.t.len() < 2 => {
-            return Err(err(
-                m.line,
-                CsvErrorKind::TooFewSamples { demo: m.demo.clone(), samples: m.t.len() },
-            ))
-        }
-        _ => {}
+    if motions.is_empty() {
+        return Err(err(last_line, CsvErrorKind::NoRows));
+    }
+    // Checked once every row is read, so demos interleaved row by row are named as such (at
+    // the row where one comes back), not as one-sample motions.
+    if let Some(m) = motions.iter().find(|m| m.t.len() < 2) {
+        return Err(err(
+            m.line,
+            CsvErrorKind::TooFewSamples { demo: m.demo.clone(), samples: m.t.len() },
+        ));
     }
     Ok(MotionSet { channels, motions })
 }
@@ -399,6 +392,11 @@ mod tests {
         ));
         assert!(matches!(
             kind("label,demo,t,x\na,d,0,1\na,d,1,2\na,e,0,1\na,e,1,2\na,d,2,1\n"),
+            CsvErrorKind::NotContiguous { first_line: 2, .. }
+        ));
+        // Demos interleaved row by row are named as such, not as one-sample motions.
+        assert!(matches!(
+            kind("label,demo,t,x\na,d,0,1\na,e,0,1\na,d,1,2\na,e,1,2\n"),
             CsvErrorKind::NotContiguous { first_line: 2, .. }
         ));
         assert_eq!(line("label,demo,t,x\na,d,0,1\na,d,1\n"), 3);

@@ -40,7 +40,7 @@ impl Default for ImitationParams {
 #[derive(Debug, thiserror::Error)]
 pub enum ImitationError {
     /// The rules could not be loaded.
-    #[error("{0}")]
+    #[error("cannot load the rules\n{0}")]
     Rules(#[from] LoadError),
     /// The kb's concepts or Action Space could not be read.
     #[error("knowledge base: {0}")]
