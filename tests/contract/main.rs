@@ -7,3 +7,4 @@ mod support;
 mod bad_files;
 mod concurrency;
 mod exit_codes;
+mod generated;

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use mimesis_core::kb::KbError;
+use mimesis_core::number::Readable;
 
 /// What is wrong with one line of an input CSV (trajectories or objects).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -55,7 +56,7 @@ pub enum CsvErrorKind {
         column: String,
     },
     /// A value is outside the range the format allows.
-    #[error("column `{column}`: {value} is out of range ({range})")]
+    #[error("column `{column}`: {} is out of range ({range})", Readable(*value))]
     OutOfRange {
         /// The column.
         column: String,
@@ -83,7 +84,7 @@ pub enum CsvErrorKind {
         samples: usize,
     },
     /// Times of a demonstration do not strictly increase.
-    #[error("demo `{demo}`: time {t} does not come after the previous sample's {previous} (rows must be ordered by t)")]
+    #[error("demo `{demo}`: time {} does not come after the previous sample's {} (rows must be ordered by t)", Readable(*t), Readable(*previous))]
     UnorderedTime {
         /// The demo.
         demo: String,

@@ -4,7 +4,7 @@
 //! contract of `docs/formats.md` ([`scene`]), the vocabulary of colour and shape classes
 //! ([`catalog`]), geometry ([`geom`]: superellipses, homographies, angles), the timing of a
 //! move from rest to rest ([`motion`]: the minimum-jerk profile), the names rules can write
-//! ([`name`]: object and zone ids, task names) and versioned, atomically
+//! ([`name`]: object and zone ids, task names), numbers in messages ([`number`]) and versioned, atomically
 //! written knowledge files ([`kb`]).
 //!
 //! Conventions everywhere: metres, radians (degrees only for hue), seconds; the table frame has
@@ -15,4 +15,5 @@ pub mod geom;
 pub mod kb;
 pub mod motion;
 pub mod name;
+pub mod number;
 pub mod scene;

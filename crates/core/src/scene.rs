@@ -299,7 +299,7 @@ impl Scene {
         let bad = |field: String, value: f64, reason: &str| SceneError::Invalid {
             path: path.to_path_buf(),
             field,
-            value: format!("{value}"),
+            value: crate::number::Readable(value).to_string(),
             reason: reason.to_string(),
         };
         for (i, o) in self.objects.iter().enumerate() {
@@ -336,7 +336,9 @@ impl Scene {
                     return Err(bad(f(name), v, "must be a finite number"));
                 }
             }
-            for (name, v) in [("pose.x", o.pose.x), ("pose.y", o.pose.y), ("shape.a", s.a)] {
+            for (name, v) in
+                [("pose.x", o.pose.x), ("pose.y", o.pose.y), ("shape.a", s.a), ("shape.b", s.b)]
+            {
                 if v.abs() > MAX_EXTENT {
                     return Err(bad(f(name), v, "must be within ±1000 m (MAX_EXTENT)"));
                 }
@@ -390,8 +392,10 @@ impl Scene {
                     ));
                 }
             }
-            if z.w <= 0.0 || z.h <= 0.0 {
-                return Err(bad(format!("zones[{i}].w"), z.w.min(z.h), "zone sides must be > 0"));
+            for (name, v) in [("w", z.w), ("h", z.h)] {
+                if v <= 0.0 {
+                    return Err(bad(format!("zones[{i}].{name}"), v, "zone sides must be > 0"));
+                }
             }
         }
         if strictness == Strictness::Physical {
@@ -524,6 +528,12 @@ impl Calibration {
         }
         if self.image_points.iter().chain(&self.table_points).flatten().any(|v| !v.is_finite()) {
             return Err("a point coordinate is not a finite number".into());
+        }
+        if self.image_size.contains(&0) {
+            return Err(format!(
+                "image_size [{}, {}]: an image is at least 1 pixel wide and high",
+                self.image_size[0], self.image_size[1]
+            ));
         }
         if let Some((i, p)) = self
             .table_points
