@@ -240,6 +240,9 @@ fn s(p: &Path) -> String {
 /// above at 0.5 mm a pixel.
 fn photo_calibration(dir: &Path, w: u32, h: u32) -> PathBuf {
     let inset = (w.min(h) as f64 / 4.0).min(40.0);
+    // Metres per pixel: 0.5 mm, or more for a tiny image, so the table points span at least
+    // the centimetre a calibration must (less would be a file in the wrong units).
+    let scale = 5e-4f64.max(0.05 / w.min(h) as f64);
     let px = [
         [inset, inset],
         [w as f64 - inset, inset],
@@ -248,7 +251,7 @@ fn photo_calibration(dir: &Path, w: u32, h: u32) -> PathBuf {
     ];
     let c = Calibration {
         version: 1,
-        table_points: px.iter().map(|p| [0.3 + 5e-4 * p[0], 0.6 - 5e-4 * p[1]]).collect(),
+        table_points: px.iter().map(|p| [0.3 + scale * p[0], 0.6 - scale * p[1]]).collect(),
         image_points: px.to_vec(),
         image_size: [w, h],
         zones: Vec::new(),
