@@ -11,7 +11,8 @@
 //! * **Conceptual** — [`concepts`] (Perceptual and Action Spaces, convex regions);
 //! * **Linguistic** — [`logic`] (the task-rule DSL on crepe, anchoring, explanations).
 //!
-//! [`imitation`] joins them; [`world`] is the simulated table, camera, teacher and arm.
+//! [`imitation`] joins them; [`world`] is the simulated table, camera, teacher and arm;
+//! [`studio`] is the local web page over all of them (`mimesis serve`).
 //! Shared data lives in [`scene`] (the scene JSON contract), [`geom`] (superellipses,
 //! homographies), [`motion`] (the minimum-jerk profile of a move) and [`kb`] (versioned,
 //! atomically written knowledge files).
@@ -32,5 +33,6 @@ pub use mimesis_media as media;
 pub use mimesis_motor as motor;
 pub use mimesis_perception as perception;
 pub use mimesis_report as report;
+pub use mimesis_studio as studio;
 pub use mimesis_watch as watch;
 pub use mimesis_world as world;

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use super::{CliError, CliResult};
 use crate::concepts::{Knowledge, ACTION};
+use crate::logic::GroundError;
 
 /// Arguments of `mimesis ground`.
 #[derive(Debug, clap::Args)]
@@ -33,21 +34,6 @@ pub struct GroundArgs {
 /// Runs `mimesis ground`.
 pub fn run(a: GroundArgs) -> CliResult {
     let k = Knowledge::load(&a.kb).map_err(CliError::bad_input)?;
-    let Some(domain) = k.domain_of(&a.symbol) else {
-        let mut known: Vec<String> = Vec::new();
-        for d in ["color", "shape", ACTION] {
-            if let Ok(n) = k.names(d) {
-                known.extend(n.into_iter().map(|s| format!("{s} ({d})")));
-            }
-        }
-        return Err(CliError::bad_input(format!(
-            "no concept {:?} in {}; known: {}",
-            a.symbol,
-            a.kb.display(),
-            known.join(", ")
-        )));
-    };
-    let g = k.grounding(domain, &a.symbol).map_err(CliError::bad_input)?;
     let situation = match &a.scene {
         Some(p) => Some(
             crate::imitation::input::load_situation(p, a.calib.as_deref())
@@ -55,30 +41,15 @@ pub fn run(a: GroundArgs) -> CliResult {
         ),
         None => None,
     };
-    let mut holds = Vec::new();
-    if let Some(sit) = &situation {
-        if domain == ACTION {
-            for m in &sit.motions {
-                let motion = crate::logic::knowledge::motion_of(m);
-                if let (Some(space), true) = (&k.actions, m.samples.len() >= 2) {
-                    let x = space.encode(&motion);
-                    if let Ok(ms) = k.point_membership(ACTION, &a.symbol, &x) {
-                        if ms.member {
-                            holds.push((m.id.clone(), ms.typicality));
-                        }
-                    }
-                }
-            }
-        } else {
-            for o in &sit.scene.objects {
-                let m = k.object_membership(domain, &a.symbol, o).map_err(CliError::bad_input)?;
-                if m.member {
-                    holds.push((o.id.clone(), m.typicality));
-                }
-            }
-        }
-    }
-    holds.sort_by(|x, y| y.1.total_cmp(&x.1));
+    let report = crate::logic::ground(&k, &a.symbol, situation.as_ref()).map_err(|e| match e {
+        GroundError::Unknown { symbol, known } => CliError::bad_input(format!(
+            "no concept {symbol:?} in {}; known: {}",
+            a.kb.display(),
+            known.join(", ")
+        )),
+        e => CliError::bad_input(e),
+    })?;
+    let (domain, g, holds) = (report.domain, &report.grounding, &report.holds);
     if let Some(p) = &a.plot {
         let objects = situation.as_ref().map(|s| s.scene.objects.clone()).unwrap_or_default();
         if domain == ACTION {
@@ -89,20 +60,11 @@ pub fn run(a: GroundArgs) -> CliResult {
                 .map_err(CliError::bad_input)?;
         }
     }
-    let region = g.regions.first();
-    let doc = serde_json::json!({
-        "version": 1,
-        "symbol": a.symbol,
-        "domain": domain,
-        "dimensions": g.dimensions,
-        "prototype": region.map(|r| r.prototype.clone()).unwrap_or_default(),
-        "region": if g.regions.len() == 1 { serde_json::to_value(&g.regions[0]).unwrap_or_default() }
-                  else { serde_json::to_value(&g.regions).unwrap_or_default() },
-        "points": g.points(),
-        "holds_for": holds.iter().map(|(o, t)| serde_json::json!({"object": o, "typicality": t})).collect::<Vec<_>>(),
-    });
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&doc).expect("JSON values serialise"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report.to_json()).expect("JSON values serialise")
+        );
     } else {
         println!("{} is a concept of the {domain} domain ({})", a.symbol, g.dimensions.join(", "));
         for (i, r) in g.regions.iter().enumerate() {
@@ -120,7 +82,7 @@ pub fn run(a: GroundArgs) -> CliResult {
             if holds.is_empty() {
                 println!("  holds for nothing in the scene");
             }
-            for (o, t) in &holds {
+            for (o, t) in holds {
                 println!("  holds for {o} (typicality {t:.2})");
             }
         }

@@ -64,60 +64,7 @@ pub fn run(a: LearnArgs) -> CliResult {
         eprintln!("warning: {w}");
     }
     if a.json {
-        let motions: Vec<serde_json::Value> = learned
-            .observation
-            .motions
-            .iter()
-            .map(|m| {
-                serde_json::json!({"from": m.from, "to": m.to, "primitive": m.primitive,
-                                   "typicality": m.typicality})
-            })
-            .collect();
-        let t = &learned.task;
-        let role = |i: usize| t.roles[i].var.clone();
-        let steps: Vec<serde_json::Value> = t
-            .steps
-            .iter()
-            .enumerate()
-            .map(|(i, st)| {
-                let seen = learned.observed.get(i);
-                let (reference, zone) = match &st.placement {
-                    crate::imitation::Destination::Relative { reference, .. } => {
-                        (Some(role(*reference)), None)
-                    }
-                    crate::imitation::Destination::Zone { zone } => (None, Some(zone.clone())),
-                    crate::imitation::Destination::Absolute { .. } => (None, None),
-                };
-                serde_json::json!({
-                    "task": if t.is_composite() { t.step_name(i) } else { t.name.clone() },
-                    "object": role(st.object),
-                    "reference": reference,
-                    "zone": zone,
-                    "placement": match (&reference, &zone) {
-                        (_, Some(_)) => "zone", (Some(_), None) => "relative", _ => "absolute" },
-                    "seen_object": seen.map(|s| s.object.clone()),
-                    "seen_reference": seen.and_then(|s| s.reference.as_ref().map(|r| r.0.clone())),
-                    "from": seen.map(|s| s.from),
-                    "to": seen.map(|s| s.to),
-                })
-            })
-            .collect();
-        let doc = serde_json::json!({
-            "version": 1,
-            "task": learned.task.name,
-            "widened": learned.widened,
-            "file": learned.path,
-            "rules": learned.text,
-            "roles": learned.task.roles.iter().map(|r| serde_json::json!({
-                "var": r.var, "learned_from": r.learned_from,
-                "concepts": r.concepts.iter().map(|c| format!("{}:{}", c.0, c.1)).collect::<Vec<_>>(),
-            })).collect::<Vec<_>>(),
-            "composite": learned.task.is_composite(),
-            "steps": steps,
-            "keyframes": learned.observation.keyframes,
-            "motions": motions,
-            "warnings": learned.observation.warnings,
-        });
+        let doc = learned.to_json();
         println!("{}", serde_json::to_string_pretty(&doc).expect("JSON values serialise"));
     } else {
         print!("{}", learned.text);

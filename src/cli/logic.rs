@@ -9,6 +9,7 @@ use crate::logic::program::Program;
 use crate::logic::query::{Answer, QueryError, Want};
 use crate::logic::situation::{Concepts, NoConcepts};
 use crate::logic::triggers::{Firing, TriggerMonitor, TriggerWarning};
+use crate::logic::AskError;
 
 /// Arguments of `mimesis query`.
 #[derive(Debug, clap::Args)]
@@ -60,26 +61,17 @@ pub fn run(a: QueryArgs) -> CliResult {
     let sit = crate::imitation::input::load_situation(&a.scene, a.calib.as_deref())
         .map_err(CliError::bad_input)?;
     let concepts = concept_source(&a.kb)?;
-    // Derive only what the asked task rests on; refuse it, pointing at the declaration, when
-    // it rests on a concept the kb lacks.
-    let task = a.query.split('(').next().unwrap_or("").trim().to_string();
-    if let Some(t) = prog.task(&task) {
-        let deps = prog.task_dependencies(t);
-        prog.check_concepts(concepts.as_ref(), Some(&deps)).map_err(|d| {
-            CliError::bad_input(format!("task `{task}` rests on concepts the kb lacks\n{d}"))
-        })?;
-    }
-    let mut model = Model::build_for(&prog, &sit, concepts.as_ref(), Some(&[task.as_str()]))
-        .map_err(|e| CliError::bad_input(format!("{}: {e}", a.scene.display())))?;
     let want = match (a.exists, a.limit) {
         (true, _) => Want::Exists,
         (_, Some(n)) => Want::Limit(n),
         _ => Want::All,
     };
-    let answer = model.query(&a.query, want).map_err(|e| match e {
-        QueryError::Syntax(d) => CliError::bad_input(d),
-        other => CliError::bad_input(other),
-    })?;
+    let answer =
+        crate::logic::ask(&prog, &sit, concepts.as_ref(), &a.query, want).map_err(|e| match e {
+            AskError::Model(e) => CliError::bad_input(format!("{}: {e}", a.scene.display())),
+            AskError::Query(QueryError::Syntax(d)) => CliError::bad_input(d),
+            other => CliError::bad_input(other),
+        })?;
     for w in &answer.warnings {
         eprintln!("warning: {w}");
     }

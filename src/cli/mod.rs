@@ -17,6 +17,7 @@ mod learn;
 mod logic;
 mod motor;
 mod perception;
+mod serve;
 #[cfg(feature = "vision")]
 mod watch;
 mod world;
@@ -91,6 +92,9 @@ enum Command {
     /// Do a task in a new scene on the simulated arm: match, plan from the Action Space,
     /// check, execute, judge; or say why not and ask for a demonstration.
     Imitate(imitate::ImitateArgs),
+    /// The studio: a local web page to write rules (diagnostics as you type), pick a scene,
+    /// ask whether a task can be done there and see each symbol's grounding; with its JSON API.
+    Serve(serve::ServeArgs),
     /// Watch a video or a live frames directory: perceive the scene whenever it settles, fire
     /// the rules' triggers once per binding (with their grounding), optionally execute.
     #[cfg(feature = "vision")]
@@ -117,6 +121,7 @@ pub fn main() -> i32 {
         Command::Query(a) => logic::run(a),
         Command::Triggers(a) => logic::run_triggers(a),
         Command::Imitate(a) => imitate::run(a),
+        Command::Serve(a) => serve::run(a),
         #[cfg(feature = "vision")]
         Command::Watch(a) => watch::run(a),
     };

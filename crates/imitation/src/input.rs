@@ -92,15 +92,21 @@ pub fn load_situation(path: &Path, calib: Option<&Path>) -> Result<Situation, In
     }
     let text = std::fs::read_to_string(path)
         .map_err(|source| InputError::Io { path: path.to_path_buf(), source })?;
-    let is_observation = serde_json::from_str::<serde_json::Value>(&text)
+    situation_from_json(&text, path)
+}
+
+/// Reads a situation from JSON text: an observation (told by its `objects_at_keyframes` key)
+/// or a scene; `path` only names the source in errors.
+pub fn situation_from_json(text: &str, path: &Path) -> Result<Situation, InputError> {
+    let is_observation = serde_json::from_str::<serde_json::Value>(text)
         .ok()
         .and_then(|v| v.get("objects_at_keyframes").map(|_| ()))
         .is_some();
     if !is_observation {
-        let scene = Scene::from_json_str(&text, path)?;
+        let scene = Scene::from_json_str(text, path)?;
         return Ok(Situation { scene, motions: Vec::new() });
     }
-    let obs: Observation = serde_json::from_str(&text).map_err(|e| InputError::Observation {
+    let obs: Observation = serde_json::from_str(text).map_err(|e| InputError::Observation {
         path: path.to_path_buf(),
         line: e.line(),
         column: e.column(),

@@ -131,6 +131,68 @@ pub struct Learned {
     pub widened: bool,
 }
 
+impl Learned {
+    /// The `mimesis learn --json` document (docs/formats.md): the task, whether it widened a
+    /// known one, its file and rule text, its roles with their concepts, its steps with the
+    /// key-frames each was seen between, the observation's key-frames and motions.
+    pub fn to_json(&self) -> serde_json::Value {
+        let motions: Vec<serde_json::Value> = self
+            .observation
+            .motions
+            .iter()
+            .map(|m| {
+                serde_json::json!({"from": m.from, "to": m.to, "primitive": m.primitive,
+                               "typicality": m.typicality})
+            })
+            .collect();
+        let t = &self.task;
+        let role = |i: usize| t.roles[i].var.clone();
+        let steps: Vec<serde_json::Value> = t
+            .steps
+            .iter()
+            .enumerate()
+            .map(|(i, st)| {
+                let seen = self.observed.get(i);
+                let (reference, zone) = match &st.placement {
+                    crate::Destination::Relative { reference, .. } => {
+                        (Some(role(*reference)), None)
+                    }
+                    crate::Destination::Zone { zone } => (None, Some(zone.clone())),
+                    crate::Destination::Absolute { .. } => (None, None),
+                };
+                serde_json::json!({
+                    "task": if t.is_composite() { t.step_name(i) } else { t.name.clone() },
+                    "object": role(st.object),
+                    "reference": reference,
+                    "zone": zone,
+                    "placement": match (&reference, &zone) {
+                        (_, Some(_)) => "zone", (Some(_), None) => "relative", _ => "absolute" },
+                    "seen_object": seen.map(|s| s.object.clone()),
+                    "seen_reference": seen.and_then(|s| s.reference.as_ref().map(|r| r.0.clone())),
+                    "from": seen.map(|s| s.from),
+                    "to": seen.map(|s| s.to),
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "version": 1,
+            "task": self.task.name,
+            "widened": self.widened,
+            "file": self.path,
+            "rules": self.text,
+            "roles": self.task.roles.iter().map(|r| serde_json::json!({
+                "var": r.var, "learned_from": r.learned_from,
+                "concepts": r.concepts.iter().map(|c| format!("{}:{}", c.0, c.1)).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "composite": self.task.is_composite(),
+            "steps": steps,
+            "keyframes": self.observation.keyframes,
+            "motions": motions,
+            "warnings": self.observation.warnings,
+        })
+    }
+}
+
 /// Checks that a learned task's text loads as rules, so that nothing unusable reaches kb/.
 pub fn check_loads(task: &LearnedTask, text: &str) -> Result<(), ObserveError> {
     mimesis_logic::program::Program::from_sources(&[(

@@ -226,6 +226,17 @@ impl Task {
     pub fn precondition(&self) -> &[String] {
         &self.rule.lit_text
     }
+
+    /// The byte spans of [`Task::precondition`]'s literals in their file, in the same order.
+    pub fn precondition_spans(&self) -> &[std::ops::Range<usize>] {
+        &self.rule.lit_spans
+    }
+
+    /// Where the task is defined: the index of its file in [`crate::Program::sources`] and
+    /// the byte span of the whole task item.
+    pub fn defined_at(&self) -> (usize, std::ops::Range<usize>) {
+        (self.rule.file, self.rule.span.clone())
+    }
 }
 
 /// A composite action: parameters and steps (other composites or primitives).

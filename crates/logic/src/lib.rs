@@ -51,6 +51,7 @@
 //! 6. `load` (files, directories, the whole load), `query`, `triggers`.
 
 pub mod answer;
+pub mod ask;
 pub mod ast;
 mod bind;
 pub mod builtin;
@@ -61,6 +62,7 @@ mod derive;
 pub mod diag;
 mod expand;
 mod explain;
+pub mod ground;
 pub mod ir;
 pub mod knowledge;
 pub mod load;
@@ -80,7 +82,9 @@ pub mod triggers;
 pub mod value;
 
 pub use answer::{AnchoredFact, Answer, Binding, Explanation, NearMiss, PrimitiveStep, StepArg};
+pub use ask::{ask, AskError};
 pub use diag::{DiagKind, Diagnostic, Diagnostics};
+pub use ground::{ground, GroundError, GroundReport, ScenePoint};
 pub use ir::{AnchorDomain, PredKind, Task, Trigger};
 pub use load::LoadError;
 pub use model::{Model, ModelError};

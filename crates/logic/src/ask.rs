@@ -1,0 +1,52 @@
+//! Asking a query the way every front end does (`mimesis query`, the studio): refuse a task
+//! resting on concepts the knowledge base lacks (pointing at the declaration), derive only
+//! what the asked task rests on, then answer.
+
+use super::diag::Diagnostics;
+use super::model::{Model, ModelError};
+use super::program::Program;
+use super::query::{Answer, QueryError, Want};
+use super::situation::{Concepts, Situation};
+
+/// Why a query could not be answered.
+#[derive(Debug, thiserror::Error)]
+pub enum AskError {
+    /// The asked task rests on anchored predicates whose concepts the kb lacks.
+    #[error("task `{task}` rests on concepts the kb lacks\n{diagnostics}")]
+    MissingConcepts {
+        /// The task.
+        task: String,
+        /// One diagnostic per missing concept, at its declaration.
+        diagnostics: Diagnostics,
+    },
+    /// The situation could not be turned into facts.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The query itself is bad (syntax, unknown task, arity).
+    #[error(transparent)]
+    Query(#[from] QueryError),
+}
+
+/// The task name of a query text: what comes before its `(`, trimmed.
+pub fn task_of(query: &str) -> &str {
+    query.split('(').next().unwrap_or("").trim()
+}
+
+/// Answers `query` (e.g. `place_next_to(A, B)`) in `situation`.
+pub fn ask(
+    prog: &Program,
+    situation: &Situation,
+    concepts: &dyn Concepts,
+    query: &str,
+    want: Want,
+) -> Result<Answer, AskError> {
+    let task = task_of(query);
+    if let Some(t) = prog.task(task) {
+        let deps = prog.task_dependencies(t);
+        prog.check_concepts(concepts, Some(&deps)).map_err(|diagnostics| {
+            AskError::MissingConcepts { task: task.to_string(), diagnostics }
+        })?;
+    }
+    let mut model = Model::build_for(prog, situation, concepts, Some(&[task]))?;
+    Ok(model.query(query, want)?)
+}
