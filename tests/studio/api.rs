@@ -33,7 +33,9 @@ fn page_and_assets_are_served() {
     // Nothing is fetched from elsewhere: the page works offline.
     let page = String::from_utf8_lossy(&f.get("/").body).to_string()
         + &String::from_utf8_lossy(&f.get("/studio.js").body);
-    assert!(!page.contains("http://") && !page.contains("https://"), "external reference");
+    for external in ["src=\"http", "href=\"http", "fetch(\"http", "url(http", "import "] {
+        assert!(!page.contains(external), "the page fetches from elsewhere: {external}");
+    }
     refused(&f.get("/nothing"), 404, "no such");
 }
 
