@@ -4,14 +4,16 @@
 CARGO ?= cargo
 OUT ?= out/demo
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
-APT_PACKAGES := libopencv-dev clang libclang-dev pkg-config
+APT_PACKAGES := libopencv-dev clang libclang-dev pkg-config chromium chromium-driver
 
 .PHONY: deps build demo test bench lint
 
-# OpenCV 4.6 (Debian) and clang for the opencv crate's bindings generator.
+# OpenCV 4.6 (Debian) and clang for the opencv crate's bindings generator; Chromium and
+# its WebDriver for the studio's browser test (tests/studio/browser.rs).
 deps:
 	@if pkg-config --exists opencv4 2>/dev/null && command -v clang >/dev/null \
-	    && ls /usr/lib/llvm-*/lib/libclang*.so* >/dev/null 2>&1; then \
+	    && ls /usr/lib/llvm-*/lib/libclang*.so* >/dev/null 2>&1 \
+	    && command -v chromium >/dev/null && command -v chromedriver >/dev/null; then \
 	  echo "system packages: present"; \
 	else \
 	  echo "installing $(APT_PACKAGES)"; \

@@ -39,9 +39,37 @@ pub fn request(addr: SocketAddr, method: &str, target: &str, body: &[u8]) -> Res
     s.write_all(head.as_bytes()).unwrap();
     // A server refusing a large body may close before reading it all.
     let _ = s.write_all(body);
+    parse(&read_response(&mut s))
+}
+
+/// Reads one response: up to its `Content-Length`, the end of its chunks, or the connection's
+/// end (a peer may keep the connection open whatever the request said).
+fn read_response(s: &mut TcpStream) -> Vec<u8> {
     let mut raw = Vec::new();
-    let _ = s.read_to_end(&mut raw);
-    parse(&raw)
+    let mut buf = [0u8; 16384];
+    loop {
+        if let Some(end) = raw.windows(4).position(|w| w == b"\r\n\r\n") {
+            let head = String::from_utf8_lossy(&raw[..end]).to_ascii_lowercase();
+            let body = &raw[end + 4..];
+            let len = head
+                .lines()
+                .find_map(|l| l.strip_prefix("content-length:"))
+                .and_then(|v| v.trim().parse::<usize>().ok());
+            match len {
+                Some(n) if body.len() >= n => return raw,
+                None if head.contains("transfer-encoding: chunked")
+                    && body.windows(5).any(|w| w == b"0\r\n\r\n") =>
+                {
+                    return raw
+                }
+                _ => {}
+            }
+        }
+        match s.read(&mut buf) {
+            Ok(0) | Err(_) => return raw,
+            Ok(n) => raw.extend_from_slice(&buf[..n]),
+        }
+    }
 }
 
 fn parse(raw: &[u8]) -> Response {

@@ -173,6 +173,14 @@ async function openFile(name, keepText) {
 
 async function save() {
   try {
+    // Ask first: a text that does not load is refused here, without a failing request.
+    const c = await api("POST", "/api/check", { file: state.file, text: $("text").value });
+    if (!c.saveable) {
+      state.diagnostics = c.diagnostics.filter((d) => d.file === editorPath());
+      showDiagnostics(c.diagnostics, c.warnings);
+      paintBackdrop();
+      return status(`${state.file} does not load; nothing was written`, true);
+    }
     const r = await api("PUT", "/api/rules/" + state.file, { text: $("text").value });
     status("saved " + r.file);
     showDiagnostics([], r.warnings, "saved: it loads");
