@@ -332,3 +332,50 @@ fn imitation_runs_in_the_simulated_world() {
         assert!(stills.iter().all(|x| x.as_str().unwrap().starts_with("data:image/png;base64,")));
     }
 }
+
+#[cfg(feature = "vision")]
+#[test]
+fn learning_a_demonstration_is_a_job_with_progress() {
+    use base64::Engine;
+    let f = Fixture::new();
+    let demo = f.dir.path().join("demo");
+    let st = mimesis()
+        .args(["world", "demo", "--task", "place_next_to", "--seed", "3", "--out"])
+        .arg(&demo)
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let video = base64::engine::general_purpose::STANDARD
+        .encode(std::fs::read(demo.join("demo.avi")).unwrap());
+    let calib: Value =
+        serde_json::from_str(&std::fs::read_to_string(demo.join("calibration.json")).unwrap())
+            .unwrap();
+    let r =
+        f.post("/api/kb/learn", &json!({"name": "beside", "video": video, "calibration": calib}));
+    assert_eq!(r.status, 202, "{}", String::from_utf8_lossy(&r.body));
+    let job = r.json()["job"].as_u64().unwrap();
+    let t = std::time::Instant::now();
+    let mut seen_running = false;
+    let done = loop {
+        let j = f.get(&format!("/api/jobs/{job}")).json();
+        match j["state"].as_str().unwrap() {
+            "running" => {
+                seen_running = true;
+                assert!(j["elapsed"].as_f64().unwrap() >= 0.0);
+            }
+            "done" => break j,
+            other => panic!("job {other}: {j}"),
+        }
+        assert!(t.elapsed().as_secs() < 120, "learning took over 2 min");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    };
+    assert!(seen_running, "the job was never seen running");
+    assert_eq!(done["result"]["task"], "beside");
+    assert!(done["result"]["rules"].as_str().unwrap().contains("task beside("));
+    assert!(f.kb().join("tasks/beside.rules").exists());
+    assert_eq!(f.get("/api/kb").json()["tasks"], json!(["beside"]));
+    // The learned task is asked at once: the server re-read the kb.
+    let s = seed_scene(&f);
+    let v = f.post("/api/query", &json!({"query": "beside(A, B)", "scene": s["scene"]})).json();
+    assert_eq!(v["task"], "beside", "{v}");
+}
