@@ -153,10 +153,16 @@ async function loadFiles(select) {
   }
 }
 
+// Unsaved texts by file, so that switching files loses no edit.
+const drafts = {};
+
 async function openFile(name, keepText) {
+  if (state.file && state.file !== name) drafts[state.file] = $("text").value;
   state.file = name;
   $("rule-file").value = name;
-  if (!keepText) {
+  if (!keepText && drafts[name] !== undefined) {
+    $("text").value = drafts[name];
+  } else if (!keepText) {
     try {
       const r = await api("GET", "/api/rules/" + name);
       $("text").value = r.text;
@@ -182,6 +188,7 @@ async function save() {
       return status(`${state.file} does not load; nothing was written`, true);
     }
     const r = await api("PUT", "/api/rules/" + state.file, { text: $("text").value });
+    delete drafts[r.file];
     status("saved " + r.file);
     showDiagnostics([], r.warnings, "saved: it loads");
     await loadFiles(state.file);
