@@ -128,6 +128,21 @@ mod tests {
         assert!(parse_rule_name(&format!("{}.rules", "a".repeat(MAX_NAME + 1))).is_err());
     }
 
+    proptest::proptest! {
+        /// Whatever the name, parsing never panics, and a name accepted stays in its
+        /// directory: one plain file name ending in `.rules`, under `tasks/` at most.
+        #[test]
+        fn accepted_names_stay_inside(name in "(tasks/)?[a-z./\\\\%~_-]{0,12}(\\.rules)?|\\PC{0,20}") {
+            if let Ok((root, base)) = parse_rule_name(&name) {
+                proptest::prop_assert!(!base.contains('/') && !base.contains('\\'));
+                proptest::prop_assert!(!base.contains("..") && !base.starts_with('.'));
+                proptest::prop_assert!(base.ends_with(".rules") && base.len() > ".rules".len());
+                let expect = if root == Root::KbTasks { format!("tasks/{base}") } else { base.clone() };
+                proptest::prop_assert_eq!(expect, name);
+            }
+        }
+    }
+
     #[cfg(unix)]
     #[test]
     fn links_out_refused() {
