@@ -35,6 +35,12 @@ pub fn run(a: ServeArgs) -> CliResult {
     let c = ServeConfig { rules: a.rules, kb: a.kb, bind: a.bind, port: a.port };
     serve(c, |addr| {
         eprintln!("mimesis studio: http://{addr}/ (Ctrl-C stops it)");
+        if !addr.ip().is_loopback() {
+            eprintln!(
+                "warning: listening on {}, not loopback: anyone who can reach this machine can read and change the rules and the kb",
+                addr.ip()
+            );
+        }
     })
     .map_err(|e| match e {
         StudioError::Dir { .. } | StudioError::Bind { .. } => CliError::bad_input(e),
