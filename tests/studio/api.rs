@@ -379,3 +379,38 @@ fn learning_a_demonstration_is_a_job_with_progress() {
     let v = f.post("/api/query", &json!({"query": "beside(A, B)", "scene": s["scene"]})).json();
     assert_eq!(v["task"], "beside", "{v}");
 }
+
+#[test]
+fn a_derived_literal_is_proved() {
+    let f = Fixture::new();
+    let s = seed_scene(&f);
+    let o1 = s["roles"][0]["object"].as_str().unwrap().to_string();
+    let v = f
+        .post("/api/proof", &json!({"literal": format!("graspable({o1})"), "scene": s["scene"]}))
+        .json();
+    assert_eq!(v["holds"], true, "{v}");
+    let p = &v["proof"];
+    assert_eq!(
+        (p["fact"].clone(), p["how"].clone()),
+        (json!(format!("graspable({o1})")), json!("derived"))
+    );
+    assert!(p["rule"].as_str().unwrap().contains("library.rules:"), "{p}");
+    assert!(p["premises"].as_array().unwrap().iter().any(|q| q["how"] == "comparison"), "{p}");
+    let v = f.post("/api/proof", &json!({"literal": "graspable(o99)", "scene": s["scene"]})).json();
+    assert_eq!((v["holds"].clone(), v["proof"].clone()), (json!(false), Value::Null));
+    refused(
+        &f.post("/api/proof", &json!({"literal": "graspable(X)", "scene": s["scene"]})),
+        400,
+        "not a ground literal",
+    );
+    refused(
+        &f.post("/api/proof", &json!({"literal": "flies(o1)", "scene": s["scene"]})),
+        400,
+        "no predicate `flies`",
+    );
+    refused(
+        &f.post("/api/proof", &json!({"literal": "near(o1", "scene": s["scene"]})),
+        400,
+        "not a ground literal",
+    );
+}

@@ -237,6 +237,11 @@ fn the_page_in_a_real_browser() {
     d.click("#scene polygon[data-object='o1']");
     d.wait("o1 selected", "return document.querySelector('#scene polygon.obj.selected[data-object=\"o1\"]') !== null && document.querySelector('#space circle.pt.selected') !== null;");
     d.screenshot(&shots, "4-grounding");
+    // A derived literal of the binding: its proof, down to the scene's facts.
+    d.click("#answer .sym.derived[data-literal='graspable(o1)']");
+    let proof = d.wait("the proof", "const li = document.querySelector('#proof li[data-how=\"derived\"]'); return li ? li.textContent : null;");
+    assert!(proof.as_str().unwrap().starts_with("graspable(o1)"), "{proof}");
+    d.screenshot(&shots, "4b-proof");
 
     // A task that cannot be done: the failing literal is highlighted in its rule, the closest
     // objects marked.

@@ -374,6 +374,16 @@ function showAnswer(query) {
       const d = el("div", { class: "binding" + (i === 0 ? " best" : "") },
         el("div", {}, el("b", {}, vars), ` (score ${b.score.toFixed(3)})`),
         el("div", {}, "plan: ", el("code", {}, b.plan.join(", "))));
+      const lits = el("div", {}, "because: ");
+      for (const l of instantiated(query, b)) {
+        const ground = !/\b[A-Z_][A-Za-z0-9_]*\b/.test(l.replace(/'[^']*'/g, ""));
+        const p = predicateOf(l);
+        const anchored = state.kb && Object.values(state.kb.concepts).some((ns) => ns.includes(p));
+        if (!ground || l.startsWith("not ") || /[<>=!]/.test(l)) lits.append(el("code", {}, l + " "));
+        else if (anchored) lits.append(sym(l, p));
+        else lits.append(el("span", { class: "sym derived", "data-literal": l, onclick: () => prove(l) }, l));
+      }
+      d.append(lits);
       const gr = el("div", {});
       for (const g of b.grounding) {
         gr.append(sym(`${g.symbol}(${g.object}) ${g.typicality.toFixed(2)}`, g.symbol));
@@ -396,6 +406,40 @@ function showAnswer(query) {
     }
     box.append(d);
   }
+}
+
+// The task's precondition literals with the binding's values for its parameters.
+function instantiated(query, b) {
+  const t = state.tasks.find((x) => x.name === taskOf(query));
+  if (!t) return [];
+  const m = query.match(/\((.*)\)/);
+  const qargs = m ? m[1].split(",").map((a) => a.trim()).filter(Boolean) : [];
+  const sub = {};
+  t.params.forEach((p, i) => {
+    const a = qargs[i];
+    sub[p] = a === undefined ? p : /^[A-Z_]/.test(a) ? (b.vars[a] !== undefined ? b.vars[a] : a) : a;
+  });
+  return t.literals.map((l) => l.text.replace(/\b[A-Z_][A-Za-z0-9_]*\b/g, (v) => (sub[v] !== undefined ? sub[v] : v)));
+}
+
+// How a derived literal holds: its proof, rule by rule down to the scene's facts.
+async function prove(literal) {
+  const box = $("proof");
+  try {
+    const r = await api("POST", "/api/proof", { literal, scene: state.view.scene });
+    box.replaceChildren(el("h3", {}, "proof of " + literal));
+    if (!r.proof) box.append(el("p", {}, literal + " does not hold here"));
+    else box.append(el("ul", {}, proofItem(r.proof)));
+  } catch (e) {
+    status(e.message, true);
+  }
+}
+
+function proofItem(p) {
+  const how = p.how + (p.score !== null && p.score !== undefined ? ` ${p.score.toFixed(3)}` : "") + (p.rule ? ` by the rule at ${p.rule}` : "");
+  const li = el("li", { "data-how": p.how }, p.fact, el("span", { class: "how" }, how));
+  if (p.premises.length) li.append(el("ul", {}, ...p.premises.map(proofItem)));
+  return li;
 }
 
 function predicateOf(literal) {

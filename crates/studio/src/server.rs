@@ -50,6 +50,7 @@ pub fn router(st: Arc<Studio>) -> Router {
         .route("/api/check", post(rules::check_text))
         .route("/api/query", post(ask::query))
         .route("/api/ground", post(ask::ground_symbol))
+        .route("/api/proof", post(ask::proof))
         .route("/api/imitate", post(ask::imitate))
         .route("/api/kb", get(kb::list))
         .route("/api/kb/tasks/{name}", delete(kb::forget))

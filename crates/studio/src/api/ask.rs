@@ -193,3 +193,64 @@ pub async fn imitate(
     })
     .await
 }
+
+/// A body of `POST /api/proof`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProofBody {
+    /// A ground literal, e.g. `graspable(o1)` or `near(o1, o2)`.
+    pub literal: String,
+    /// The scene (or observation) JSON.
+    pub scene: Value,
+}
+
+/// Splits `name(a, b)` into its name and arguments (quotes around an argument dropped).
+pub fn split_literal(text: &str) -> Result<(String, Vec<String>), ApiError> {
+    let bad =
+        || ApiError::bad(format!("literal: {text:?} is not a ground literal like graspable(o1)"));
+    let t = text.trim();
+    let (name, rest) = match t.split_once('(') {
+        Some((n, r)) => (n.trim(), r.strip_suffix(')').ok_or_else(bad)?),
+        None => (t, ""),
+    };
+    if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        return Err(bad());
+    }
+    let args: Vec<String> = if rest.trim().is_empty() {
+        Vec::new()
+    } else {
+        rest.split(',').map(|a| a.trim().trim_matches('\'').to_string()).collect()
+    };
+    if args
+        .iter()
+        .any(|a| a.is_empty() || a.starts_with(|c: char| c.is_ascii_uppercase() || c == '_'))
+    {
+        return Err(bad());
+    }
+    Ok((name.to_string(), args))
+}
+
+/// `POST /api/proof` `{"literal", "scene"}`: how a fact holds in the scene, rule by rule down
+/// to the anchored facts and built-ins: `{"version":1, "literal", "holds", "proof"}`
+/// ([`mimesis_logic::Proof`], null when it does not hold).
+pub async fn proof(
+    State(st): State<Arc<Studio>>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<Value>, ApiError> {
+    let b: ProofBody = parse(body)?;
+    blocking(move || {
+        let (name, args) = split_literal(&b.literal)?;
+        let snap = st.snapshot();
+        let prog = snap.program.as_ref().map_err(not_loading)?;
+        if prog.pred_id(&name).is_none() {
+            return Err(ApiError::bad(format!("literal: no predicate `{name}` in the rules")));
+        }
+        let concepts = snap.concepts().map_err(ApiError::internal)?;
+        let sit = scene::situation(&b.scene, "scene")?;
+        let model = mimesis_logic::Model::build(prog, &sit, concepts)
+            .map_err(|e| ApiError::bad(format!("scene: {e}")))?;
+        let p = model.proof(&name, &args);
+        Ok(Json(json!({"version": 1, "literal": b.literal, "holds": p.is_some(), "proof": p})))
+    })
+    .await
+}
