@@ -4,8 +4,9 @@
 
 #![cfg(feature = "vision")]
 
+use std::io::{BufRead, Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Stdio};
 
 /// The lines of the first `sh` block after the tour's heading, with their README line numbers.
 fn tour(readme: &str) -> Vec<(usize, String)> {
@@ -59,6 +60,12 @@ fn the_readme_tour_runs_as_written() {
             assert!(command.contains("export PATH=\"$PWD/target/release:$PATH\""), "{command}");
             continue;
         }
+        // The studio runs until stopped: start it on a free port, fetch its page, stop it.
+        if command.starts_with("mimesis serve") {
+            serve_once(dir, &path, command, number);
+            ran += 1;
+            continue;
+        }
         let out = Command::new("sh")
             .arg("-c")
             .arg(command)
@@ -81,4 +88,41 @@ fn the_readme_tour_runs_as_written() {
     assert!(!dir.join("mykb/tasks/place_beside.rules").exists());
     assert!(!dir.join("kb/tasks/place_beside.rules").exists());
     assert!(!dir.join("kb/tasks/sort3.rules").exists());
+}
+
+/// Runs the tour's `mimesis serve …` line with `--port 0` added, waits for the address it
+/// prints, checks that `GET /` answers the page, and stops the server.
+fn serve_once(dir: &Path, path: &str, command: &str, number: usize) {
+    let words: Vec<&str> = command.split('#').next().unwrap().split_whitespace().collect();
+    let mut child = Command::new(words[0])
+        .args(&words[1..])
+        .args(["--port", "0"])
+        .current_dir(dir)
+        .env("PATH", path)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    let addr = loop {
+        match lines.next() {
+            Some(Ok(line)) => {
+                if let Some(rest) = line.split("http://").nth(1) {
+                    break rest.split('/').next().unwrap().to_string();
+                }
+            }
+            _ => {
+                let status = child.wait().unwrap();
+                panic!("README.md:{number}: `{command}` ended ({status}) before serving");
+            }
+        }
+    };
+    let mut stream = std::net::TcpStream::connect(&addr).unwrap();
+    write!(stream, "GET / HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n").unwrap();
+    let mut answer = String::new();
+    stream.read_to_string(&mut answer).unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(answer.starts_with("HTTP/1.1 200"), "README.md:{number}: {}", &answer[..answer.len().min(300)]);
+    assert!(answer.contains("<html") || answer.contains("<!doctype") || answer.contains("<!DOCTYPE"));
 }

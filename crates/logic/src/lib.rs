@@ -51,6 +51,7 @@
 //! 6. `load` (files, directories, the whole load), `query`, `triggers`.
 
 pub mod answer;
+pub mod ask;
 pub mod ast;
 mod bind;
 pub mod builtin;
@@ -61,6 +62,7 @@ mod derive;
 pub mod diag;
 mod expand;
 mod explain;
+pub mod ground;
 pub mod ir;
 pub mod knowledge;
 pub mod load;
@@ -70,6 +72,7 @@ pub mod near;
 pub mod parse;
 mod plan;
 pub mod program;
+pub mod proof;
 pub mod query;
 pub mod reference;
 pub mod regions;
@@ -80,11 +83,14 @@ pub mod triggers;
 pub mod value;
 
 pub use answer::{AnchoredFact, Answer, Binding, Explanation, NearMiss, PrimitiveStep, StepArg};
+pub use ask::{ask, AskError};
 pub use diag::{DiagKind, Diagnostic, Diagnostics};
+pub use ground::{ground, GroundError, GroundReport, ScenePoint};
 pub use ir::{AnchorDomain, PredKind, Task, Trigger};
 pub use load::LoadError;
 pub use model::{Model, ModelError};
 pub use program::{NameUse, Program};
+pub use proof::Proof;
 pub use query::QueryError;
 pub use regions::EllipsoidConcepts;
 pub use situation::{Concepts, MotionPoint, NoConcepts, Situation};
