@@ -23,6 +23,7 @@ pub mod cli;
 #[cfg(feature = "vision")]
 pub mod demo;
 
+pub use mimesis_bag as bag;
 pub use mimesis_concepts as concepts;
 pub use mimesis_core::{catalog, geom, kb, motion, scene};
 pub use mimesis_imitation as imitation;

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use super::{CliError, CliResult};
 use crate::imitation::{Imitator, Outcome};
 use crate::scene::Scene;
-use crate::world::sim::{imitate_in_sim, ImitateRun};
+use crate::world::sim::{bag::now_ns, imitate_in_sim_with, ImitateRun, SimOptions};
 
 /// Arguments of `mimesis imitate`.
 #[derive(Debug, clap::Args)]
@@ -53,6 +53,12 @@ pub struct ImitateArgs {
     /// Do not render the execution video (faster; "video" is null).
     #[arg(long)]
     no_video: bool,
+    /// Also write the execution as a ROS 2 bag (rosbag2, MCAP storage) at this path:
+    /// /joint_trajectory (trajectory_msgs/msg/JointTrajectory), /joint_states
+    /// (sensor_msgs/msg/JointState, at the arm's control rate) and /camera/image_raw
+    /// (sensor_msgs/msg/Image, bgr8, 30 fps), time-stamped from the wall clock at the start.
+    #[arg(long, value_name = "BAG.mcap")]
+    bag: Option<PathBuf>,
 }
 
 /// Reads the scene: a scene JSON, or an image perceived with the calibration.
@@ -100,8 +106,9 @@ pub fn run(a: ImitateArgs) -> CliResult {
     let mut im = Imitator::load(&a.rules, &a.kb).map_err(CliError::bad_input)?;
     im.task_params(&a.task).map_err(CliError::bad_input)?;
     let scene = load_scene(&a.scene, a.calib.as_deref())?;
+    let opts = SimOptions { video: !a.no_video, bag: a.bag.clone(), bag_start_ns: now_ns() };
     let mut run =
-        imitate_in_sim(&im, &a.task, &scene, &a.out, !a.no_video).map_err(CliError::bad_input)?;
+        imitate_in_sim_with(&im, &a.task, &scene, &a.out, &opts).map_err(CliError::bad_input)?;
     let interactive =
         !a.no_prompt && std::io::stdin().is_terminal() && std::io::stderr().is_terminal();
     if run.outcome.needs_demonstration() && interactive {
@@ -112,7 +119,8 @@ pub fn run(a: ImitateArgs) -> CliResult {
             match learned {
                 Ok(()) => {
                     im = Imitator::load(&a.rules, &a.kb).map_err(CliError::bad_input)?;
-                    run = imitate_in_sim(&im, &a.task, &scene, &a.out, !a.no_video)
+                    let opts = SimOptions { bag_start_ns: now_ns(), ..opts };
+                    run = imitate_in_sim_with(&im, &a.task, &scene, &a.out, &opts)
                         .map_err(CliError::bad_input)?;
                 }
                 Err(e) => run.outcome.warnings_mut().push(e),
@@ -235,6 +243,9 @@ pub fn human(run: &ImitateRun) -> String {
     }
     if let Some(v) = &r.video {
         s += &format!("  video: {v}\n");
+    }
+    if let Some(b) = &run.files.bag {
+        s += &format!("  bag: {}\n", b.display());
     }
     s += &format!("  outcome: {}\n", run.files.outcome.display());
     s

@@ -3,6 +3,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod bag;
 mod cli;
 mod composite;
 mod concurrent;

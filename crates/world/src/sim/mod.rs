@@ -3,6 +3,7 @@
 //! files of `mimesis imitate` (docs/formats.md). What `mimesis imitate`, `mimesis watch
 //! --execute` and `mimesis demo` run.
 
+pub mod bag;
 #[cfg(feature = "vision")]
 pub mod eyes;
 #[cfg(feature = "vision")]
@@ -29,6 +30,9 @@ pub enum SimError {
     /// The world could not render (eyes or video).
     #[error("{0}")]
     World(#[from] WorldError),
+    /// The run's bag could not be written.
+    #[error("{0}")]
+    Bag(#[from] mimesis_bag::BagError),
     /// A directory or file could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Io {
@@ -48,6 +52,8 @@ pub struct ImitateFiles {
     pub video: Option<PathBuf>,
     /// `DIR/stills/still_K.png`: six evenly spaced frames of the video (start to end).
     pub stills: Vec<PathBuf>,
+    /// The run's ROS 2 bag, when executed and asked for ([`SimOptions::bag`]).
+    pub bag: Option<PathBuf>,
     /// `DIR/plan.json`, when a plan passed the checks.
     pub plan: Option<PathBuf>,
     /// `DIR/outcome.json`.
@@ -63,6 +69,24 @@ pub struct ImitateRun {
     pub plan: Option<Box<ImitationPlan>>,
     /// The files written.
     pub files: ImitateFiles,
+}
+
+/// Still frames before and after the motion in the execution video and bag, seconds.
+pub const HOLD: f64 = 0.5;
+
+/// The samples' times on one time line, seconds from the start of the motion: each
+/// trajectory the arm ran (one per step of a composite) counts its time from its own start.
+pub fn timeline(samples: &[crate::arm::SimSample]) -> Vec<f64> {
+    let mut times: Vec<f64> = Vec::with_capacity(samples.len());
+    let (mut offset, mut prev) = (0.0, 0.0);
+    for s in samples {
+        if s.time + 1e-9 < prev {
+            offset += prev;
+        }
+        prev = s.time;
+        times.push(s.time + offset);
+    }
+    times
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> SimError + '_ {
@@ -81,6 +105,31 @@ pub fn imitate_in_sim(
     out: &Path,
     video: bool,
 ) -> Result<ImitateRun, SimError> {
+    imitate_in_sim_with(im, task, scene, out, &SimOptions { video, ..SimOptions::default() })
+}
+
+/// What [`imitate_in_sim_with`] records besides the JSON files.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SimOptions {
+    /// Render `imitation.avi` and its stills.
+    pub video: bool,
+    /// Write the execution as a ROS 2 bag at this path ([`bag`]: joint trajectory, joint
+    /// states, and the camera's frames when built with `vision`).
+    pub bag: Option<PathBuf>,
+    /// Where the bag's time line starts, nanoseconds since the epoch (the wall clock at the
+    /// start of the run for a recording; any fixed value for reproducible files).
+    pub bag_start_ns: u64,
+}
+
+/// [`imitate_in_sim`] with the video and the bag as `opts` asks.
+pub fn imitate_in_sim_with(
+    im: &Imitator,
+    task: &str,
+    scene: &Scene,
+    out: &Path,
+    opts: &SimOptions,
+) -> Result<ImitateRun, SimError> {
+    let video = opts.video;
     let robot = im.robot.clone();
     let home = robot.home();
     let decision = im.plan(task, scene, &home)?;
@@ -127,16 +176,54 @@ pub fn imitate_in_sim(
             let plan_file = out.join("plan.json");
             mimesis_core::kb::save_json(&plan_file, &*plan)?;
             files.plan = Some(plan_file);
+            let executed = run.executed_trajectory.as_ref().unwrap_or(&plan.trajectory);
+            let mut bag = match (&opts.bag, run.executed()) {
+                (Some(path), true) => {
+                    let mut b = bag::RunBag::create(path, opts.bag_start_ns)?;
+                    b.trajectory(executed)?;
+                    b.joint_states(&arm, &executed.joint_names, executed.control_rate_hz)?;
+                    Some((b, path.clone()))
+                }
+                _ => None,
+            };
+            let has_bag = bag.is_some();
+            #[cfg(feature = "vision")]
+            let mut to_bag = |t: f64, img: &opencv::core::Mat| -> Result<(), WorldError> {
+                if let Some((b, _)) = bag.as_mut() {
+                    use opencv::prelude::*;
+                    let bytes = img.data_bytes().map_err(|e| WorldError::Vision {
+                        context: "a frame for the bag".into(),
+                        message: e.to_string(),
+                    })?;
+                    b.image(t, img.cols() as u32, img.rows() as u32, bytes).map_err(|e| {
+                        WorldError::Vision { context: "the bag".into(), message: e.to_string() }
+                    })?;
+                }
+                Ok(())
+            };
             if video && run.executed() {
                 #[cfg(feature = "vision")]
                 {
                     let v = out.join("imitation.avi");
-                    files.stills = video::write(&v, &out.join("stills"), scene, &arm)?;
+                    files.stills =
+                        video::write(&v, &out.join("stills"), scene, &arm, Some(&mut to_bag))?;
                     run.video = Some(v.display().to_string());
                     files.video = Some(v);
                 }
                 #[cfg(not(feature = "vision"))]
                 run.warnings.push("built without the vision feature: no video".into());
+            } else if has_bag {
+                #[cfg(feature = "vision")]
+                video::render(scene, &arm, &mut |k, img| {
+                    to_bag(k as f64 / crate::FPS as f64, img)
+                })?;
+            }
+            if let Some((b, path)) = bag.take() {
+                #[cfg(not(feature = "vision"))]
+                run.warnings
+                    .push("built without the vision feature: the bag has no camera frames".into());
+                b.finish()?;
+                files.bag = Some(path);
             }
             let outcome = Outcome::Ran(Box::new(run));
             mimesis_core::kb::save_json(&files.outcome, &outcome)?;

@@ -3,7 +3,9 @@
 use std::path::Path;
 
 use mimesis_media::VideoWriter;
+use opencv::core::Mat;
 
+use super::{timeline, HOLD};
 use crate::arm::SimArm;
 use crate::render::{Actor, ArmPose, Gripper, Renderer};
 use crate::{Camera, Difficulty, WorldError, FPS};
@@ -13,46 +15,35 @@ use mimesis_core::scene::Scene;
 const LINK_RADIUS: f64 = 0.02;
 /// Jaw length as drawn, metres (the jaws hang from this far above the tool centre point).
 const JAW_LENGTH: f64 = 0.05;
-/// Still frames before and after the motion, seconds.
-const HOLD: f64 = 0.5;
 
 /// Number of stills written beside the video.
 pub const STILLS: usize = 6;
+
+/// What receives the frames besides the video: each frame's time (seconds from the first
+/// frame) and its image (8-bit BGR).
+pub type FrameSink<'a> = dyn FnMut(f64, &Mat) -> Result<(), WorldError> + 'a;
 
 /// Renders `arm`'s executed samples over `initial` at 30 fps into `path` (MJPG: the video
 /// is for people, and is encoded several times faster than H.264, while the sensor noise of
 /// the world's frames makes lossless FFV1 files ~0.5 MB a frame), through a temporary file
 /// renamed into place; writes [`STILLS`]
-/// evenly spaced frames as PNGs into `stills` and returns their paths.
+/// evenly spaced frames as PNGs into `stills` and returns their paths; hands every frame and
+/// its time (seconds from the first frame) to `also` too, when given (the run's bag).
 pub fn write(
     path: &Path,
     stills: &Path,
     initial: &Scene,
     arm: &SimArm,
+    mut also: Option<&mut FrameSink<'_>>,
 ) -> Result<Vec<std::path::PathBuf>, WorldError> {
     let camera = Camera::standard();
-    let mut r = Renderer::new(&camera, Difficulty::Normal, 1)?;
     let tmp = path.with_file_name(format!(
         ".{}.partial.avi",
         path.file_stem().and_then(|s| s.to_str()).unwrap_or("imitation")
     ));
     let [w, h] = camera.image_size;
     let mut writer = VideoWriter::create(&tmp, *b"MJPG", FPS as f64, [w, h])?;
-    let samples = arm.samples();
-    // Each trajectory the arm ran (one per step of a composite) counts its time from its
-    // own start: one time line for the video.
-    let mut times: Vec<f64> = Vec::with_capacity(samples.len());
-    let (mut offset, mut prev) = (0.0, 0.0);
-    for s in samples {
-        if s.time + 1e-9 < prev {
-            offset += prev;
-        }
-        prev = s.time;
-        times.push(s.time + offset);
-    }
-    let mut objects = initial.objects.clone();
-    let mut frame = 0usize;
-    let duration = times.last().copied().unwrap_or(0.0);
+    let duration = timeline(arm.samples()).last().copied().unwrap_or(0.0);
     let still_at: Vec<usize> = (0..STILLS)
         .map(|k| {
             let t = duration * k as f64 / (STILLS - 1) as f64;
@@ -62,6 +53,38 @@ pub fn write(
     std::fs::create_dir_all(stills)
         .map_err(|source| WorldError::Io { path: stills.to_path_buf(), source })?;
     let mut written = Vec::new();
+    render(initial, arm, &mut |frame, img| {
+        writer.write(img)?;
+        if let Some(k) = still_at.iter().position(|&f| f == frame) {
+            let p = stills.join(format!("still_{k}.png"));
+            crate::render::write_png(&p, img)?;
+            written.push(p);
+        }
+        if let Some(f) = also.as_mut() {
+            f(frame as f64 / FPS as f64, img)?;
+        }
+        Ok(())
+    })?;
+    writer.finish()?;
+    std::fs::rename(&tmp, path)
+        .map_err(|source| WorldError::Io { path: path.to_path_buf(), source })?;
+    Ok(written)
+}
+
+/// Renders the execution at [`FPS`]: [`HOLD`] seconds still before the motion, the motion,
+/// [`HOLD`] seconds still after; calls `sink` with each frame's index (frame `k` is at
+/// `k / FPS` seconds) and its image (8-bit BGR).
+pub fn render(
+    initial: &Scene,
+    arm: &SimArm,
+    sink: &mut dyn FnMut(usize, &Mat) -> Result<(), WorldError>,
+) -> Result<(), WorldError> {
+    let camera = Camera::standard();
+    let mut r = Renderer::new(&camera, Difficulty::Normal, 1)?;
+    let samples = arm.samples();
+    let times = timeline(samples);
+    let mut objects = initial.objects.clone();
+    let mut frame = 0usize;
     let mut write_frame = |objects: &[mimesis_core::scene::SceneObject],
                            s: Option<&crate::arm::SimSample>|
      -> Result<(), WorldError> {
@@ -84,12 +107,7 @@ pub fn write(
             None => Actor::None,
         };
         let img = r.render(frame, objects, &actor)?;
-        writer.write(&img)?;
-        if let Some(k) = still_at.iter().position(|&f| f == frame) {
-            let p = stills.join(format!("still_{k}.png"));
-            crate::render::write_png(&p, &img)?;
-            written.push(p);
-        }
+        sink(frame, &img)?;
         frame += 1;
         Ok(())
     };
@@ -112,8 +130,5 @@ pub fn write(
     for _ in 0..hold {
         write_frame(&objects, samples.last())?;
     }
-    writer.finish()?;
-    std::fs::rename(&tmp, path)
-        .map_err(|source| WorldError::Io { path: path.to_path_buf(), source })?;
-    Ok(written)
+    Ok(())
 }
