@@ -18,7 +18,8 @@ and the composite NAME whose plan calls them, one variable per object across the
 Learning a known NAME again widens it. --json adds `composite` and `steps` (with the key-frames \
 `from`/`to` of each). Exit status: 0 learned, 1 no task in the demonstration, 2 bad input.")]
 pub struct LearnArgs {
-    /// The demonstration directory: demo.avi (or a camera's demo.mp4, .mkv or .mov) and
+    /// The demonstration directory: demo.avi (or a camera's demo.mp4, .mkv or .mov, or a ROS 2
+    /// bag: demo.mcap, or the only *.mcap there, camera topic /camera/image_raw) and
     /// calibration.json (as `mimesis world demo`
     /// writes them; truth.json, if present, is never read).
     demo: PathBuf,

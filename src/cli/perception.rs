@@ -15,7 +15,8 @@ pub enum PerceptionCommand {
     Calibrate(CalibrateArgs),
     /// Fit one superellipse per label of an integer-labelled PNG (0 = background), in pixels.
     Fit(FitArgs),
-    /// Observe a demonstration video: hand trajectory, key-frames, objects at key-frames.
+    /// Observe a demonstration video or ROS 2 bag: hand trajectory, key-frames, objects at
+    /// key-frames.
     ///
     /// With --scene IMAGE instead of VIDEO: the objects of a single image (a scene JSON) — a
     /// render of the simulator or a photo: without calibration markers in it, the table is
@@ -55,9 +56,15 @@ pub struct FitArgs {
 /// Arguments of `mimesis observe`.
 #[derive(Debug, clap::Args)]
 pub struct ObserveArgs {
-    /// The demonstration video (e.g. demo.avi).
+    /// The demonstration video (e.g. demo.avi), or a ROS 2 bag (MCAP, e.g. demo.mcap) holding
+    /// the camera's images.
     #[arg(required_unless_present = "scene", conflicts_with = "scene")]
     pub video: Option<PathBuf>,
+    /// The bag's camera topic: sensor_msgs/msg/Image (bgr8, rgb8, mono8, bgra8, rgba8) or
+    /// sensor_msgs/msg/CompressedImage (JPEG, PNG). Default: /camera/image_raw, or the bag's
+    /// only image topic.
+    #[arg(long, conflicts_with = "scene")]
+    pub topic: Option<String>,
     /// Perceive a single image instead (a render, or a photo without markers): objects only,
     /// as a scene JSON.
     #[arg(long)]
@@ -226,7 +233,8 @@ mod vision {
             return Ok(0);
         }
         let video = a.video.as_ref().expect("clap requires VIDEO without --scene");
-        let opts = p::ObserveOptions { progress: !a.quiet, ..Default::default() };
+        let opts =
+            p::ObserveOptions { progress: !a.quiet, topic: a.topic.clone(), ..Default::default() };
         let obs = p::observe_with(video, &calib, &opts).map_err(bad)?;
         for w in &obs.warnings {
             eprintln!("warning: {w}");

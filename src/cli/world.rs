@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 
 use super::{CliError, CliResult};
-use crate::world::{self, Difficulty, VideoCodec, WorldError};
+use crate::world::{self, BagImages, Difficulty, VideoCodec, WorldError};
 
 /// Arguments of `mimesis world`.
 #[derive(Debug, Args)]
@@ -17,7 +17,8 @@ pub struct WorldArgs {
 #[derive(Debug, Subcommand)]
 enum WorldCommand {
     /// Record a teacher demonstrating a task (one step, or several in sequence: line_up,
-    /// sort_by_color): demo.avi, calibration.json, scene.json, truth.json (with the steps).
+    /// sort_by_color): demo.avi (or with --bag a ROS 2 bag, demo.mcap), calibration.json,
+    /// scene.json, truth.json (with the steps).
     Demo(DemoArgs),
     /// Generate a scene: scene.png, scene.json, calibration.json (with the task's zones).
     Scene(SceneArgs),
@@ -51,6 +52,12 @@ struct DemoArgs {
     /// frame, fastest to read) or ffv1 (2.5x smaller than raw, about 20x slower to decode).
     #[arg(long, value_enum, default_value_t = VideoCodec::H264)]
     codec: VideoCodec,
+    /// Record the demonstration as a ROS 2 bag, demo.mcap (rosbag2, MCAP storage), instead of
+    /// demo.avi: raw (the default) puts sensor_msgs/msg/Image frames (bgr8, lossless, 0.9 MB
+    /// each) on /camera/image_raw; jpeg puts sensor_msgs/msg/CompressedImage frames (JPEG
+    /// quality 90) on /camera/image_raw/compressed. Stamped in simulated time from 0 at 30 fps.
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "raw", value_name = "IMAGES", conflicts_with = "codec")]
+    bag: Option<BagImages>,
 }
 
 /// Arguments of `mimesis world scene`.
@@ -133,7 +140,11 @@ fn demo(a: DemoArgs) -> CliResult {
 
 #[cfg(feature = "vision")]
 fn write_demo(d: &world::Demo, a: &DemoArgs) -> CliResult {
-    let files = world::write_demo_with(d, &a.out, true, a.codec).map_err(map)?;
+    let files = match a.bag {
+        Some(images) => world::write_demo_bag(d, &a.out, true, images),
+        None => world::write_demo_with(d, &a.out, true, a.codec),
+    }
+    .map_err(map)?;
     eprintln!(
         "{}: {} frames ({:.1} s) of task {} in {} step(s) by teacher {}, key-frames {:?}",
         files.video.display(),

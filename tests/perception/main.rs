@@ -3,6 +3,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod bag;
 mod photos;
 mod synthetic;
 mod video;

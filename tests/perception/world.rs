@@ -11,25 +11,70 @@
 //! `MIMESIS_WORLD_BIN` runs that `mimesis` binary's `world demo` instead of the world's Rust API.
 #![cfg(feature = "vision")]
 
-use mimesis::world::{Difficulty, VideoCodec};
+use mimesis::world::{BagImages, Difficulty, VideoCodec};
 use std::path::{Path, PathBuf};
 
-fn demo(dir: &Path, seed: u64, hard: bool, codec: VideoCodec) -> PathBuf {
-    let name = format!("{}{}{seed}", codec.name(), if hard { "h" } else { "n" });
+/// How a demonstration is recorded: a video in a codec, or a ROS 2 bag of images.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Rec {
+    Video(VideoCodec),
+    Bag(BagImages),
+}
+
+impl From<VideoCodec> for Rec {
+    fn from(c: VideoCodec) -> Rec {
+        Rec::Video(c)
+    }
+}
+
+impl Rec {
+    fn name(self) -> String {
+        match self {
+            Rec::Video(c) => c.name().to_string(),
+            Rec::Bag(BagImages::Raw) => "bag-raw".into(),
+            Rec::Bag(BagImages::Jpeg) => "bag-jpeg".into(),
+        }
+    }
+    /// The recording's file in a demo directory.
+    pub(crate) fn file(self) -> &'static str {
+        match self {
+            Rec::Video(_) => "demo.avi",
+            Rec::Bag(_) => "demo.mcap",
+        }
+    }
+    fn lossless(self) -> bool {
+        match self {
+            Rec::Video(c) => c.lossless(),
+            Rec::Bag(i) => i == BagImages::Raw,
+        }
+    }
+}
+
+pub(crate) fn demo(dir: &Path, seed: u64, hard: bool, rec: impl Into<Rec>) -> PathBuf {
+    let rec = rec.into();
+    let name = format!("{}{}{seed}", rec.name(), if hard { "h" } else { "n" });
     let out = dir.join(name);
-    if out.join("truth.json").is_file() && out.join("demo.avi").is_file() {
+    if out.join("truth.json").is_file() && out.join(rec.file()).is_file() {
         return out;
     }
     let task = if seed % 2 == 0 { "place_at" } else { "place_next_to" };
     let Ok(bin) = std::env::var("MIMESIS_WORLD_BIN") else {
         let difficulty = if hard { Difficulty::Hard } else { Difficulty::Normal };
         let d = mimesis::world::Demo::new(task, seed, difficulty).unwrap();
-        mimesis::world::write_demo_with(&d, &out, false, codec).unwrap();
+        match rec {
+            Rec::Video(codec) => mimesis::world::write_demo_with(&d, &out, false, codec),
+            Rec::Bag(images) => mimesis::world::write_demo_bag(&d, &out, false, images),
+        }
+        .unwrap();
         return out;
     };
     let mut cmd = std::process::Command::new(bin);
     cmd.args(["world", "demo", "--task", task, "--seed", &seed.to_string(), "--out"]).arg(&out);
-    cmd.args(["--codec", codec.name()]);
+    match rec {
+        Rec::Video(codec) => cmd.args(["--codec", codec.name()]),
+        Rec::Bag(BagImages::Raw) => cmd.args(["--bag", "raw"]),
+        Rec::Bag(BagImages::Jpeg) => cmd.args(["--bag", "jpeg"]),
+    };
     if hard {
         cmd.args(["--difficulty", "hard"]);
     }
@@ -38,11 +83,12 @@ fn demo(dir: &Path, seed: u64, hard: bool, codec: VideoCodec) -> PathBuf {
     out
 }
 
-fn score_seeds(
+pub(crate) fn score_seeds(
     seeds: impl Iterator<Item = u64>,
     hard: bool,
-    codec: VideoCodec,
+    rec: impl Into<Rec>,
 ) -> mimesis::world::score::Score {
+    let rec = rec.into();
     let keep = std::env::var("MIMESIS_DEMOS").ok().map(PathBuf::from);
     let tmp = tempfile::tempdir().unwrap();
     let dir = keep.unwrap_or_else(|| tmp.path().to_path_buf());
@@ -50,15 +96,15 @@ fn score_seeds(
     let mut total = mimesis::world::score::Score::default();
     let mut fps = Vec::new();
     for seed in seeds {
-        let d = demo(&dir, seed, hard, codec);
+        let d = demo(&dir, seed, hard, rec);
         let calib = mimesis::scene::Calibration::load(&d.join("calibration.json")).unwrap();
-        let obs = mimesis::perception::observe(&d.join("demo.avi"), &calib).unwrap();
+        let obs = mimesis::perception::observe(&d.join(rec.file()), &calib).unwrap();
         fps.push((obs.timing.frames_per_second, obs.timing.processing_frames_per_second));
         let truth: mimesis::world::Truth =
             serde_json::from_str(&std::fs::read_to_string(d.join("truth.json")).unwrap()).unwrap();
         total.add(&d.display().to_string(), &obs, &truth);
     }
-    println!("{} ({}):\n{}", codec.name(), if hard { "hard" } else { "normal" }, total.report());
+    println!("{} ({}):\n{}", rec.name(), if hard { "hard" } else { "normal" }, total.report());
     for n in &total.notes {
         println!("  {n}");
     }
@@ -79,7 +125,7 @@ fn within(bad: usize, n: usize) -> f64 {
 
 /// Issue 3's targets for normal demos. "Within" targets are per object at each key-frame,
 /// allowing `1 − share` of cases outside (5 % for lossless video, 10 % for lossy).
-fn assert_targets(s: &mimesis::world::score::Score, share: f64) {
+pub(crate) fn assert_targets(s: &mimesis::world::score::Score, share: f64) {
     // Reported: where m is beyond [1.5, 5] it barely changes the outline, and the outline
     // the fitted m alone gives (within 0.5 mm) is a stricter stand-in for "m within 10 %".
     let m_all = within(s.m_bad + s.outline_m_bad, s.m_n + s.outline_n);
@@ -123,11 +169,12 @@ fn assert_targets(s: &mimesis::world::score::Score, share: f64) {
 }
 
 /// The share of cases within target asked of lossless video.
-const LOSSLESS: f64 = 0.95;
+pub(crate) const LOSSLESS: f64 = 0.95;
 /// The share asked of video as cameras compress it (p90).
-const CAMERA: f64 = 0.90;
+pub(crate) const CAMERA: f64 = 0.90;
 
-fn held_out_four(codec: VideoCodec, share: f64) {
+pub(crate) fn held_out_four(rec: impl Into<Rec>, share: f64) {
+    let codec = rec.into();
     // Seeds 201–204 were never used for tuning; 4 demos keep each test about a minute long.
     let s = score_seeds(201..=204, false, codec);
     assert!(s.obj_found > 0 && s.m_n > 0 && s.outline_n > 0, "nothing to score: {}", s.report());

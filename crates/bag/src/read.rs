@@ -172,16 +172,19 @@ impl Bag {
     }
 
     /// The camera topic to read when none is named: `/camera/image_raw` when the bag has
-    /// it, else its only image topic; an error naming the image topics otherwise.
+    /// it (whatever its type), else its only image topic; an error naming the image topics
+    /// otherwise.
     pub fn default_image_topic(&self) -> Result<&TopicInfo, BagError> {
+        // The conventional name first, whatever it carries (reading it then says if it is
+        // not images).
+        if let Some(t) = self.topics.iter().find(|t| t.name == "/camera/image_raw") {
+            return Ok(t);
+        }
         let images: Vec<&TopicInfo> = self
             .topics
             .iter()
             .filter(|t| t.message_type == Image::TYPE || t.message_type == CompressedImage::TYPE)
             .collect();
-        if let Some(t) = images.iter().find(|t| t.name == "/camera/image_raw") {
-            return Ok(t);
-        }
         match images.as_slice() {
             [one] => Ok(one),
             _ => Err(BagError::WhichTopic {

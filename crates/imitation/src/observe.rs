@@ -14,7 +14,7 @@ use mimesis_perception::Observation;
 #[derive(Debug, thiserror::Error)]
 pub enum ObserveError {
     /// The demonstration directory lacks a file.
-    #[error("{0}: missing (a demonstration directory holds demo.avi, or demo.mp4, .mkv or .mov, and calibration.json)")]
+    #[error("{0}: missing (a demonstration directory holds demo.avi, or demo.mp4, .mkv or .mov, or a ROS 2 bag demo.mcap, and calibration.json)")]
     Missing(PathBuf),
     /// The calibration is unusable.
     #[error(transparent)]
@@ -149,14 +149,28 @@ pub fn save_task(task: &LearnedTask, kb: &Path) -> Result<(PathBuf, String), Obs
     Ok((path, text))
 }
 
-/// The video of a demonstration directory: `DIR/demo.avi`, or as a phone or camera names it,
-/// `demo.mp4`, `demo.mkv` or `demo.mov` (the first that exists; `demo.avi` when none does).
+/// The recording of a demonstration directory: `DIR/demo.avi`, or as a phone or camera names
+/// it, `demo.mp4`, `demo.mkv` or `demo.mov`, or a ROS 2 bag: `demo.mcap`, else the directory's
+/// only `*.mcap` file (rosbag2 names its files `NAME_0.mcap`) — the first that exists;
+/// `demo.avi` when none does.
 pub fn demo_video(dir: &Path) -> PathBuf {
-    ["demo.avi", "demo.mp4", "demo.mkv", "demo.mov"]
+    if let Some(p) = ["demo.avi", "demo.mp4", "demo.mkv", "demo.mov", "demo.mcap"]
         .iter()
         .map(|n| dir.join(n))
         .find(|p| p.is_file())
-        .unwrap_or_else(|| dir.join("demo.avi"))
+    {
+        return p;
+    }
+    let bags: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "mcap"))
+        .collect();
+    match bags.as_slice() {
+        [one] => one.clone(),
+        _ => dir.join("demo.avi"),
+    }
 }
 
 /// A learned task as recorded in the kb.

@@ -11,7 +11,8 @@
 //! the one `libopencv_core` of the process.
 //!
 //! Frames read are 8-bit BGR (OpenCV's order); images are read as BGR or unchanged
-//! ([`ImageMode`]).
+//! ([`ImageMode`]). [`Frames`] reads a demonstration from a video file or from a ROS 2 bag's
+//! camera topic alike.
 //!
 //! ```no_run
 //! use mimesis_media::{VideoReader, VideoWriter};
@@ -28,6 +29,7 @@
 //! # Ok::<(), mimesis_media::MediaError>(())
 //! ```
 
+pub mod frames;
 mod shim;
 
 use std::ffi::{c_char, c_void, CString};
@@ -37,6 +39,8 @@ use std::ptr::NonNull;
 use opencv::core::Mat;
 use opencv::prelude::*;
 
+pub use frames::{BagFrames, Frames};
+pub use mimesis_bag::is_mcap as is_bag;
 use shim::{api, ErrBuf};
 
 /// What went wrong with a video or an image file.
@@ -65,6 +69,21 @@ pub enum MediaError {
         /// The file.
         path: PathBuf,
         /// Why.
+        message: String,
+    },
+    /// A ROS 2 bag could not be read (not MCAP, truncated, no such topic, wrong type, …).
+    #[error(transparent)]
+    Bag(#[from] mimesis_bag::BagError),
+    /// An image message of a bag's camera topic is not a frame mimesis can read.
+    #[error("{}: image {index} of {topic}: {message}", path.display())]
+    BagFrame {
+        /// The bag.
+        path: PathBuf,
+        /// The camera topic.
+        topic: String,
+        /// The message's index on the topic, from 0.
+        index: u64,
+        /// What is wrong with it.
         message: String,
     },
     /// Encoding or decoding an image in memory failed.

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use mimesis_media::{ImageMode, MediaError, VideoReader};
+use mimesis_media::{Frames, ImageMode, MediaError};
 use opencv::core::Mat;
 use opencv::prelude::*;
 
@@ -100,6 +100,9 @@ pub struct ObserveOptions {
     /// Markers found in the first frame refine the calibration only when within this many
     /// pixels of the calibration's image points.
     pub marker_tolerance_px: f64,
+    /// The camera topic when the demonstration is a ROS 2 bag (default: `/camera/image_raw`,
+    /// or the bag's only image topic); must be `None` for a video file.
+    pub topic: Option<String>,
 }
 
 impl Default for ObserveOptions {
@@ -109,6 +112,7 @@ impl Default for ObserveOptions {
             objects: ObjectParams::default(),
             progress: false,
             marker_tolerance_px: 4.0,
+            topic: None,
         }
     }
 }
@@ -145,7 +149,8 @@ fn video_err(path: &Path, reason: impl Into<String>) -> PerceptionError {
     PerceptionError::Video { path: path.to_path_buf(), reason: reason.into() }
 }
 
-/// Observes a demonstration video.
+/// Observes a demonstration: a video file, or a ROS 2 bag's camera topic ([`ObserveOptions::topic`];
+/// the file is known for a bag by its first bytes), frame for frame the same way.
 pub fn observe_with(
     video: &Path,
     calib: &Calibration,
@@ -163,9 +168,11 @@ pub fn observe_with(
     // FFmpeg first (it reads the world's raw RGBA demos and any FFV1 or MJPG video; other
     // back-ends only add noise on stderr when a file is corrupt), then whatever else OpenCV
     // has.
-    let mut cap = match VideoReader::open(video) {
+    let mut cap = match Frames::open(video, opts.topic.as_deref()) {
         Ok(cap) => cap,
         Err(e @ MediaError::Load(_)) => return Err(e.into()),
+        // A bag's errors name the topic and the message at fault.
+        Err(e) if mimesis_media::is_bag(video) || opts.topic.is_some() => return Err(e.into()),
         Err(_) => {
             return Err(video_err(
                 video,
@@ -176,7 +183,10 @@ pub fn observe_with(
     let mut warnings = Vec::new();
     let mut fps = cap.fps();
     if !(fps.is_finite() && fps > 0.0) {
-        warnings.push("the video does not say its frame rate: 30 fps assumed".to_string());
+        warnings.push(
+            "the video does not say its frame rate (nor a bag's stamps): 30 fps assumed"
+                .to_string(),
+        );
         fps = 30.0;
     }
     let expected = cap.frame_count().unwrap_or(0);

@@ -42,8 +42,8 @@ pub use teacher::{CarryStep, Plan, Style};
 #[cfg(feature = "vision")]
 pub use render::{
     check_video, check_video_with, draw_arm, hsv_to_bgr, max_abs_diff, open_video, open_video_with,
-    render_demo_frame, render_frames, write_demo, write_demo_with, write_png, write_scene, Actor,
-    ArmPose, DemoFiles, Gripper, Renderer, LOSSY_MIN_PSNR,
+    render_demo_frame, render_frames, write_demo, write_demo_bag, write_demo_with, write_png,
+    write_scene, Actor, ArmPose, DemoFiles, Gripper, Renderer, LOSSY_MIN_PSNR,
 };
 
 use std::path::PathBuf;
@@ -98,6 +98,27 @@ impl VideoCodec {
 }
 
 /// How hard the world makes perception's job.
+/// How `mimesis world demo --bag` stores the camera's frames in `demo.mcap`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum BagImages {
+    /// `sensor_msgs/msg/Image`, `bgr8`, on `/camera/image_raw` (lossless, 0.9 MB a frame).
+    #[default]
+    Raw,
+    /// `sensor_msgs/msg/CompressedImage`, JPEG at quality 90, on
+    /// `/camera/image_raw/compressed` (as a camera's compressed image transport records).
+    Jpeg,
+}
+
+impl BagImages {
+    /// The topic the frames go to.
+    pub fn topic(self) -> &'static str {
+        match self {
+            BagImages::Raw => "/camera/image_raw",
+            BagImages::Jpeg => "/camera/image_raw/compressed",
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Difficulty {
     /// Even lighting, little sensor noise.

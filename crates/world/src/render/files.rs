@@ -52,6 +52,26 @@ pub fn write_demo_with(
     let [calibration, scene, truth] = demo.write_json_files(dir)?;
     let video = dir.join("demo.avi");
     let mut writer = open_video_with(&video, demo.camera.image_size, codec)?;
+    let mut first = Mat::default();
+    render_demo_frames(demo, progress, &mut |k, frame| {
+        writer.write(&frame)?;
+        if k == 0 {
+            first = frame;
+        }
+        Ok(())
+    })?;
+    writer.finish()?;
+    check_video_with(&video, &first, demo.frames(), codec)?;
+    Ok(DemoFiles { video, calibration, scene, truth })
+}
+
+/// Renders every frame of `demo` on a second thread and hands them, in order, to `sink` on
+/// this one (with a progress bar on stderr when `progress`).
+pub(crate) fn render_demo_frames(
+    demo: &Demo,
+    progress: bool,
+    sink: &mut dyn FnMut(usize, Mat) -> Result<(), WorldError>,
+) -> Result<(), WorldError> {
     let bar = if progress {
         indicatif::ProgressBar::new(demo.frames() as u64)
     } else {
@@ -61,9 +81,7 @@ pub fn write_demo_with(
         indicatif::ProgressStyle::with_template("rendering {bar:40} {pos}/{len} frames {elapsed}")
             .expect("a valid template"),
     );
-    // Render on a second thread while this one converts and writes the frames.
     let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Mat, WorldError>>(4);
-    let mut first = Mat::default();
     std::thread::scope(|scope| -> Result<(), WorldError> {
         scope.spawn(move || {
             let mut r = match Renderer::for_demo(demo) {
@@ -86,18 +104,13 @@ pub fn write_demo_with(
                 context: "rendering".into(),
                 message: "the rendering thread stopped".into(),
             })??;
-            writer.write(&frame)?;
-            if k == 0 {
-                first = frame;
-            }
+            sink(k, frame)?;
             bar.inc(1);
         }
         Ok(())
     })?;
-    writer.finish()?;
     bar.finish_and_clear();
-    check_video_with(&video, &first, demo.frames(), codec)?;
-    Ok(DemoFiles { video, calibration, scene, truth })
+    Ok(())
 }
 
 /// Opens a lossless AVI video writer at [`FPS`] for colour frames of `size`

@@ -9,11 +9,13 @@
 //! skin-tone drift, JPEG compression noise and a near-skin-coloured static distractor. The
 //! colours follow the rendering contract of docs/world.md.
 
+mod bag;
 mod files;
 mod raster;
 
 use raster::{fill, line, outline, shrink, to_px};
 
+pub use bag::{write_demo_bag, JPEG_QUALITY};
 pub use files::{
     check_video, check_video_with, max_abs_diff, open_video, open_video_with, write_demo,
     write_demo_with, write_png, write_scene, DemoFiles, LOSSY_MIN_PSNR,

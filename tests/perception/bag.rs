@@ -1,0 +1,117 @@
+//! Observing a demonstration recorded as a ROS 2 bag (`mimesis world demo --bag`): a raw
+//! bag (sensor_msgs/msg/Image, bgr8) gives exactly the observation of the lossless video of
+//! the same demo, and a JPEG bag (sensor_msgs/msg/CompressedImage, as cameras record) meets
+//! the perception targets asked of camera video (p90); bad bags are exit 2 naming the file
+//! and what is wrong. The 20-seed figures are `#[ignore]`d:
+//! `cargo test --release --test perception -- bag:: --ignored --nocapture`.
+#![cfg(feature = "vision")]
+
+use std::process::Command;
+
+use mimesis::world::{BagImages, VideoCodec};
+
+use crate::world::{assert_targets, demo, score_seeds, Rec, CAMERA, LOSSLESS};
+
+#[test]
+fn a_raw_bag_observes_exactly_as_the_lossless_video() {
+    let tmp = tempfile::tempdir().unwrap();
+    for seed in [201, 202] {
+        let v = demo(tmp.path(), seed, false, VideoCodec::Raw);
+        let b = demo(tmp.path(), seed, false, Rec::Bag(BagImages::Raw));
+        let calib = mimesis::scene::Calibration::load(&v.join("calibration.json")).unwrap();
+        let from_video = mimesis::perception::observe(&v.join("demo.avi"), &calib).unwrap();
+        let from_bag = mimesis::perception::observe(&b.join("demo.mcap"), &calib).unwrap();
+        assert_eq!(from_bag.frames, from_video.frames, "seed {seed}");
+        assert!((from_bag.fps - 30.0).abs() < 1e-6, "the bag's stamps give 30 fps");
+        assert_eq!(from_bag.hand, from_video.hand, "seed {seed}");
+        assert_eq!(from_bag.keyframes, from_video.keyframes, "seed {seed}");
+        assert_eq!(from_bag.objects_at_keyframes, from_video.objects_at_keyframes, "seed {seed}");
+        assert_eq!(from_bag.warnings, from_video.warnings, "seed {seed}");
+    }
+}
+
+#[test]
+#[ignore = "generates 20 world demos per kind of bag (minutes); run with --ignored"]
+fn held_out_bag_demos_meet_the_targets() {
+    let s = score_seeds(101..=120, false, Rec::Bag(BagImages::Raw));
+    assert_targets(&s, LOSSLESS);
+    let s = score_seeds(101..=120, false, Rec::Bag(BagImages::Jpeg));
+    assert_targets(&s, CAMERA);
+}
+
+fn observe(args: &[&str]) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_mimesis")).arg("observe").args(args).output().unwrap();
+    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+#[test]
+fn bad_bags_are_exit_2_naming_the_file_and_the_element() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path().join("d");
+    let demo =
+        mimesis::world::Demo::new("place_at", 2, mimesis::world::Difficulty::Normal).unwrap();
+    let files = mimesis::world::write_demo_bag(&demo, &d, false, BagImages::Jpeg).unwrap();
+    let bag = files.video.display().to_string();
+    let calib = files.calibration.display().to_string();
+
+    let (code, err) =
+        observe(&[&bag, "--calib", &calib, "--topic", "/camera/image_raw", "--quiet"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("demo.mcap") && err.contains("no topic /camera/image_raw"), "{err}");
+    assert!(
+        err.contains("/camera/image_raw/compressed (sensor_msgs/msg/CompressedImage)"),
+        "{err}"
+    );
+
+    // A bag whose camera topic carries joint states.
+    let wrong = tmp.path().join("wrong.mcap");
+    let mut w = mimesis::bag::BagWriter::create(&wrong).unwrap();
+    let t = w
+        .add_topic::<mimesis::bag::msgs::JointState>("/camera/image_raw", Default::default())
+        .unwrap();
+    w.write(&t, 0, &Default::default()).unwrap();
+    w.finish().unwrap();
+    let (code, err) = observe(&[&wrong.display().to_string(), "--calib", &calib, "--quiet"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("wrong.mcap") && err.contains("carries sensor_msgs/msg/JointState"),
+        "{err}"
+    );
+
+    let bytes = std::fs::read(&files.video).unwrap();
+    let cut = tmp.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let (code, err) = observe(&[&cut.display().to_string(), "--calib", &calib, "--quiet"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("cut.mcap") && err.contains("truncated bag"), "{err}");
+
+    let (code, err) = observe(&[&calib, "--calib", &calib, "--topic", "/camera/image_raw"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("not a ROS 2 bag"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn learn_reads_a_demo_directory_holding_a_bag() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path().join("demo");
+    let demo =
+        mimesis::world::Demo::new("place_next_to", 3, mimesis::world::Difficulty::Normal).unwrap();
+    mimesis::world::write_demo_bag(&demo, &d, false, BagImages::Jpeg).unwrap();
+    // As rosbag2 names its files.
+    std::fs::rename(d.join("demo.mcap"), d.join("recording_0.mcap")).unwrap();
+    let kb = crate::support::fresh_kb();
+    let o = Command::new(env!("CARGO_BIN_EXE_mimesis"))
+        .args(["learn"])
+        .arg(&d)
+        .args(["--name", "put_near", "--json", "--kb"])
+        .arg(kb.path())
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{}\n{out}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["steps"].as_array().unwrap().len(), 1);
+    assert_eq!(v["steps"][0]["placement"], "relative", "{out}");
+}
