@@ -10,7 +10,7 @@ use std::process::Command;
 
 use mimesis::world::{BagImages, VideoCodec};
 
-use crate::world::{assert_targets, demo, score_seeds, Rec, CAMERA, LOSSLESS};
+use crate::world::{assert_targets, demo, score_seeds, within, Rec, CAMERA, LOSSLESS};
 
 #[test]
 fn a_raw_bag_observes_exactly_as_the_lossless_video() {
@@ -28,6 +28,27 @@ fn a_raw_bag_observes_exactly_as_the_lossless_video() {
         assert_eq!(from_bag.objects_at_keyframes, from_video.objects_at_keyframes, "seed {seed}");
         assert_eq!(from_bag.warnings, from_video.warnings, "seed {seed}");
     }
+}
+
+#[test]
+fn four_held_out_jpeg_bag_demos_meet_the_camera_targets_but_the_short_side() {
+    // Per-frame JPEG through OpenCV (libjpeg, quality 90, 4:2:0) measures the short half-axis b
+    // within 3 % in 84 % of cases, against 97 % for the MJPG video of the same demos
+    // (docs/formats.md); every other target of camera video holds.
+    let s = score_seeds(201..=204, false, Rec::Bag(BagImages::Jpeg));
+    assert!(s.hand_rmse() <= 0.003, "hand RMSE {:.2} mm", s.hand_rmse() * 1e3);
+    assert!(s.theta_rmse() <= 3f64.to_radians(), "θ RMSE {:.2}°", s.theta_rmse().to_degrees());
+    assert!(s.precision() >= 0.95 && s.recall() >= 0.95, "key-frames");
+    assert!(s.found() >= 0.98 && s.phantoms == 0, "objects found {:.3}", s.found());
+    for (what, bad, n) in [
+        ("a", s.a_bad, s.obj_found),
+        ("m", s.m_bad, s.m_n),
+        ("centre", s.centre_bad, s.obj_found),
+        ("θ", s.theta_bad, s.theta_n),
+    ] {
+        assert!(within(bad, n) >= CAMERA, "{what} outside target: {bad}/{n}");
+    }
+    assert!(within(s.b_bad, s.obj_found) >= 0.8, "b beyond 3 %: {}/{}", s.b_bad, s.obj_found);
 }
 
 #[test]

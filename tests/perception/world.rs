@@ -119,7 +119,7 @@ pub(crate) fn score_seeds(
 }
 
 /// The share of `n` cases that are not `bad`.
-fn within(bad: usize, n: usize) -> f64 {
+pub(crate) fn within(bad: usize, n: usize) -> f64 {
     1.0 - bad as f64 / n.max(1) as f64
 }
 

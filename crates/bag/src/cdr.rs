@@ -290,7 +290,14 @@ impl<'a> CdrReader<'a> {
     pub fn strings(&mut self, field: &str) -> Result<Vec<String>, CdrError> {
         // The smallest string is its length and the NUL.
         let n = self.count(field, 5)?;
-        (0..n).map(|i| self.string(&format!("{field}[{i}]"))).collect()
+        (0..n)
+            .map(|i| {
+                self.string(field).map_err(|mut e| {
+                    e.field = format!("{field}[{i}]");
+                    e
+                })
+            })
+            .collect()
     }
 
     /// A value error at the current position.

@@ -68,6 +68,15 @@ pub enum BagError {
         /// The MCAP reader's message.
         message: String,
     },
+    /// The bag's chunks are compressed in a format this build does not read (mimesis reads
+    /// uncompressed chunks, rosbag2's default).
+    #[error("{}: the bag's chunks are {compression}-compressed; mimesis reads bags with uncompressed chunks (rosbag2's default)", path.display())]
+    Compressed {
+        /// The file.
+        path: PathBuf,
+        /// The chunk compression.
+        compression: String,
+    },
     /// The topic is not in the bag.
     #[error("{}: no topic {topic}; the bag has {}", path.display(), list_topics(topics))]
     NoTopic {
@@ -155,6 +164,9 @@ impl BagError {
                 detail: format!("it ends inside a record, {what}"),
             },
             mcap::McapError::Io(source) => BagError::Io { path: path.to_path_buf(), source },
+            mcap::McapError::UnsupportedCompression(compression) => {
+                BagError::Compressed { path: path.to_path_buf(), compression }
+            }
             e => BagError::Corrupt {
                 path: path.to_path_buf(),
                 what: what.to_string(),

@@ -50,11 +50,9 @@ impl Time {
         w.i32(self.sec);
         w.u32(self.nanosec);
     }
-    fn decode(r: &mut CdrReader<'_>, field: &str) -> Result<Time, CdrError> {
-        Ok(Time {
-            sec: r.i32(&format!("{field}.sec"))?,
-            nanosec: r.u32(&format!("{field}.nanosec"))?,
-        })
+    /// Reads a time; `names` are its two fields' paths for errors.
+    fn decode(r: &mut CdrReader<'_>, names: [&str; 2]) -> Result<Time, CdrError> {
+        Ok(Time { sec: r.i32(names[0])?, nanosec: r.u32(names[1])? })
     }
 }
 
@@ -77,7 +75,7 @@ impl Header {
     }
     fn decode(r: &mut CdrReader<'_>) -> Result<Header, CdrError> {
         Ok(Header {
-            stamp: Time::decode(r, "header.stamp")?,
+            stamp: Time::decode(r, ["header.stamp.sec", "header.stamp.nanosec"])?,
             frame_id: r.string("header.frame_id")?,
         })
     }
@@ -227,7 +225,7 @@ impl JointTrajectoryPoint {
             velocities: r.f64s("velocities")?,
             accelerations: r.f64s("accelerations")?,
             effort: r.f64s("effort")?,
-            time_from_start: Time::decode(r, "time_from_start")?,
+            time_from_start: Time::decode(r, ["time_from_start.sec", "time_from_start.nanosec"])?,
         })
     }
 }
