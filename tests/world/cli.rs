@@ -293,3 +293,32 @@ fn multi_step_demo_writes_its_steps() {
     let calib = mimesis::scene::Calibration::load(&out.join("calibration.json")).unwrap();
     assert!(calib.zones.len() >= 2);
 }
+
+#[test]
+fn demo_bag_writes_a_ros2_bag_instead_of_the_video() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d");
+    let o = out.to_str().unwrap();
+    let (code, _, err) = mimesis(&[
+        "world", "demo", "--task", "place_at", "--seed", "2", "--out", o, "--bag", "jpeg",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!out.join("demo.avi").exists());
+    for f in ["calibration.json", "scene.json", "truth.json"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let bag = mimesis::bag::Bag::open(&out.join("demo.mcap")).unwrap();
+    let truth: mimesis::world::Truth =
+        serde_json::from_str(&std::fs::read_to_string(out.join("truth.json")).unwrap()).unwrap();
+    let t = bag.topic("/camera/image_raw/compressed").unwrap();
+    assert_eq!(t.message_type, "sensor_msgs/msg/CompressedImage");
+    assert_eq!(t.messages as usize, truth.frames);
+    assert_eq!(bag.topics().len(), 1);
+    // A bag is not a video codec.
+    let (code, _, err) = mimesis(&[
+        "world", "demo", "--task", "place_at", "--seed", "2", "--out", o, "--bag", "--codec",
+        "mjpg",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--codec") && err.contains("--bag"), "{err}");
+}
