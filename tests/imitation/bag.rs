@@ -32,6 +32,9 @@ fn imitate_writes_the_execution_as_a_bag() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{}\n{stdout}", String::from_utf8_lossy(&o.stderr));
     assert!(stdout.contains(&format!("bag: {}", bag_path.display())), "{stdout}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("outcome.json")).unwrap()).unwrap();
+    assert_eq!(json["bag"], bag_path.display().to_string());
     assert!(!out.join("imitation.avi").exists(), "--no-video still means no video");
 
     let ran = Trajectory::load(&out.join("trajectory.json")).unwrap();

@@ -51,6 +51,8 @@ pub struct Run {
     pub trajectory: Option<String>,
     /// Path of the execution video, when one was written.
     pub video: Option<String>,
+    /// Path of the execution's ROS 2 bag, when one was written (`imitate --bag`).
+    pub bag: Option<String>,
     /// The scene after execution: as seen at the end, or the scene the plan predicts when
     /// nothing could be seen.
     pub final_scene: Scene,
@@ -159,6 +161,7 @@ impl Run {
             motions: motion_summaries(plan),
             trajectory: None,
             video: None,
+            bag: None,
             final_scene: plan.predicted_scene.clone(),
             steps: Vec::new(),
             subtasks: Vec::new(),
@@ -385,6 +388,8 @@ struct Wire<'a> {
     plan: &'a [String],
     trajectory: Option<&'a str>,
     video: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bag: Option<&'a str>,
     final_scene: &'a Scene,
     explanation: Option<ExplanationJson<'a>>,
     needs_demonstration: bool,
@@ -459,6 +464,7 @@ impl Serialize for Outcome {
             plan: self.plan(),
             trajectory: run.and_then(|r| r.trajectory.as_deref()),
             video: run.and_then(|r| r.video.as_deref()),
+            bag: run.and_then(|r| r.bag.as_deref()),
             final_scene: self.final_scene(),
             explanation: explanation(self),
             needs_demonstration: self.needs_demonstration(),

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use mimesis_bag::msgs::{CompressedImage, Header, Image, Time};
-use mimesis_bag::{Bag, BagWriter, Qos};
+use mimesis_bag::{Bag, BagWriter, Qos, Topic};
 use mimesis_media::Frames;
 use opencv::core::Mat;
 use opencv::prelude::*;
@@ -20,6 +20,12 @@ use crate::{BagImages, WorldError, FPS};
 
 /// JPEG quality of compressed frames (a webcam's, as the MJPG demo videos).
 pub const JPEG_QUALITY: i32 = 90;
+
+/// The camera topic, of the one type the frames are stored as.
+enum Camera {
+    Raw(Topic<Image>),
+    Jpeg(Topic<CompressedImage>),
+}
 
 fn bag_err(e: mimesis_bag::BagError) -> WorldError {
     WorldError::Media(e.into())
@@ -38,21 +44,16 @@ pub fn write_demo_bag(
     let path = dir.join("demo.mcap");
     let mut w = BagWriter::create(&path).map_err(bag_err)?;
     let topic = images.topic();
-    // One topic, of the one type the frames are stored as.
-    let (raw, jpeg) = match images {
-        BagImages::Raw => {
-            (Some(w.add_topic::<Image>(topic, Qos::default()).map_err(bag_err)?), None)
-        }
-        BagImages::Jpeg => {
-            (None, Some(w.add_topic::<CompressedImage>(topic, Qos::default()).map_err(bag_err)?))
-        }
+    let topic_of = match images {
+        BagImages::Raw => Camera::Raw(w.add_topic(topic, Qos::default()).map_err(bag_err)?),
+        BagImages::Jpeg => Camera::Jpeg(w.add_topic(topic, Qos::default()).map_err(bag_err)?),
     };
     let mut first = Mat::default();
     render_demo_frames(demo, progress, &mut |k, frame| {
         let t = k as u64 * 1_000_000_000 / FPS as u64;
         let header = Header { stamp: Time::from_nanos(t), frame_id: CAMERA_FRAME.into() };
-        match (&raw, &jpeg) {
-            (Some(raw), _) => {
+        match &topic_of {
+            Camera::Raw(raw) => {
                 let msg = Image {
                     header,
                     height: frame.rows() as u32,
@@ -64,13 +65,12 @@ pub fn write_demo_bag(
                 };
                 w.write(raw, t, &msg).map_err(bag_err)?;
             }
-            (None, Some(jpeg)) => {
+            Camera::Jpeg(jpeg) => {
                 let data = mimesis_media::encode_jpeg(&frame, JPEG_QUALITY)?;
                 let msg =
                     CompressedImage { header, format: "bgr8; jpeg compressed bgr8".into(), data };
                 w.write(jpeg, t, &msg).map_err(bag_err)?;
             }
-            (None, None) => unreachable!("one topic is added"),
         }
         if k == 0 {
             first = frame;

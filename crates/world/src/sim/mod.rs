@@ -223,6 +223,7 @@ pub fn imitate_in_sim_with(
                 run.warnings
                     .push("built without the vision feature: the bag has no camera frames".into());
                 b.finish()?;
+                run.bag = Some(path.display().to_string());
                 files.bag = Some(path);
             }
             let outcome = Outcome::Ran(Box::new(run));
