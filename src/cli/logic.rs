@@ -1,4 +1,5 @@
-//! `mimesis query`: can the robot do a task in this scene? Bindings with plans, or why not.
+//! `mimesis query`: can the robot do a task in this scene? Bindings with plans, or why not;
+//! or the tuples of any relation. `mimesis run`: a Datalog program's `.output` relations.
 //! `mimesis triggers`: which triggers fire in these scenes, each (trigger, binding) once.
 
 use std::path::PathBuf;
@@ -7,14 +8,15 @@ use super::{CliError, CliResult};
 use crate::logic::model::Model;
 use crate::logic::program::Program;
 use crate::logic::query::{Answer, QueryError, Want};
-use crate::logic::situation::{Concepts, NoConcepts};
+use crate::logic::situation::{Concepts, NoConcepts, Situation};
 use crate::logic::triggers::{Firing, TriggerMonitor, TriggerWarning};
 
 /// Arguments of `mimesis query`.
 #[derive(Debug, clap::Args)]
 pub struct QueryArgs {
     /// The query: a task with variables (or constants fixing a parameter), e.g.
-    /// 'place_next_to(A, B)' or 'place_next_to(o3, B)'.
+    /// 'place_next_to(A, B)' or 'place_next_to(o3, B)'; or any relation (derived, .input,
+    /// anchored or built-in), e.g. 'path(a, B)'.
     query: String,
     /// Directory of rule files: every *.rules there is loaded (plus KB/tasks/*.rules).
     #[arg(long, default_value = "rules")]
@@ -24,9 +26,13 @@ pub struct QueryArgs {
     #[arg(long, default_value = "kb")]
     kb: PathBuf,
     /// The scene: a scene JSON, an observation JSON (its last key-frame's objects and its
-    /// motions), or an image of the table with --calib.
+    /// motions), or an image of the table with --calib. Without it: no objects, no motions.
     #[arg(long)]
-    scene: PathBuf,
+    scene: Option<PathBuf>,
+    /// Directory of the `.input` relations' facts files (NAME.facts, tab-separated, or
+    /// NAME.csv with a header); default: the rules directory.
+    #[arg(long, value_name = "DIR")]
+    facts: Option<PathBuf>,
     /// The camera calibration, when --scene is an image.
     #[arg(long)]
     calib: Option<PathBuf>,
@@ -53,15 +59,43 @@ pub fn concept_source(kb: &std::path::Path) -> Result<Box<dyn Concepts>, CliErro
     Ok(Box::new(k))
 }
 
+/// Reads the `.input` relations' facts files from `dir` into the program (nothing to do for
+/// a program without `.input`).
+pub fn load_facts(prog: &mut Program, dir: &std::path::Path) -> Result<(), CliError> {
+    if prog.preds_iter().any(|p| p.is_input()) {
+        prog.load_facts(dir).map_err(CliError::bad_input)?;
+    }
+    Ok(())
+}
+
 /// Runs `mimesis query`.
 pub fn run(a: QueryArgs) -> CliResult {
-    let prog = Program::load_dirs(&a.rules, &a.kb)
+    let mut prog = Program::load_dirs(&a.rules, &a.kb)
         .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
-    let sit = crate::imitation::input::load_situation(&a.scene, a.calib.as_deref())
-        .map_err(CliError::bad_input)?;
+    load_facts(&mut prog, a.facts.as_deref().unwrap_or(&a.rules))?;
+    let sit = match &a.scene {
+        Some(scene) => crate::imitation::input::load_situation(scene, a.calib.as_deref())
+            .map_err(CliError::bad_input)?,
+        None => Situation::default(),
+    };
+    let scene_name = a.scene.as_ref().map_or("(no scene)".to_string(), |s| s.display().to_string());
     let concepts = concept_source(&a.kb)?;
-    // Derive only what the asked task rests on; refuse it, pointing at the declaration, when
-    // it rests on a concept the kb lacks.
+    let atom = crate::logic::parse::parse_query(&a.query).map_err(CliError::bad_input)?;
+    if prog.task(&atom.name).is_none() {
+        if let Some(pid) = prog.pred_id(&atom.name) {
+            return run_relation(&a, &prog, &sit, concepts.as_ref(), pid, &scene_name);
+        }
+        let names = prog.preds_iter().map(|p| p.name()).chain(prog.task_names());
+        let hint = crate::logic::diag::did_you_mean(&atom.name, names)
+            .map(|n| format!("; did you mean `{n}`?"))
+            .unwrap_or_default();
+        let known = prog.task_names();
+        let known = if known.is_empty() { "none".to_string() } else { known.join(", ") };
+        return Err(CliError::bad_input(format!(
+            "unknown task `{}` (and no relation of that name){hint}; known tasks: {known}",
+            atom.name
+        )));
+    }
     let task = a.query.split('(').next().unwrap_or("").trim().to_string();
     if let Some(t) = prog.task(&task) {
         let deps = prog.task_dependencies(t);
@@ -70,7 +104,7 @@ pub fn run(a: QueryArgs) -> CliResult {
         })?;
     }
     let mut model = Model::build_for(&prog, &sit, concepts.as_ref(), Some(&[task.as_str()]))
-        .map_err(|e| CliError::bad_input(format!("{}: {e}", a.scene.display())))?;
+        .map_err(|e| CliError::bad_input(format!("{scene_name}: {e}")))?;
     let want = match (a.exists, a.limit) {
         (true, _) => Want::Exists,
         (_, Some(n)) => Want::Limit(n),
@@ -89,6 +123,94 @@ pub fn run(a: QueryArgs) -> CliResult {
         print!("{}", human(&a.query, &answer));
     }
     Ok(if answer.can_do { 0 } else { 1 })
+}
+
+/// `mimesis query` of a relation: its matching tuples, exit 0 when some holds, 1 when none.
+fn run_relation(
+    a: &QueryArgs,
+    prog: &Program,
+    sit: &Situation,
+    concepts: &dyn Concepts,
+    pid: u32,
+    scene_name: &str,
+) -> CliResult {
+    let deps = prog.relation_dependencies(pid);
+    prog.check_concepts(concepts, Some(&deps)).map_err(|d| {
+        CliError::bad_input(format!(
+            "`{}` rests on concepts the kb lacks\n{d}",
+            prog.pred(pid).map_or("?", |p| p.name())
+        ))
+    })?;
+    let mut model = Model::build_needed_preds(prog, sit, concepts, deps.into_iter().collect())
+        .map_err(|e| CliError::bad_input(format!("{scene_name}: {e}")))?;
+    let answer = model.query_relation(&a.query).map_err(|e| match e {
+        QueryError::Syntax(d) => CliError::bad_input(d),
+        other => CliError::bad_input(other),
+    })?;
+    if a.json {
+        println!("{}", answer.to_json());
+    } else {
+        let n = answer.bindings.len();
+        println!("{}: {n} tuple{}", answer.query, if n == 1 { "" } else { "s" });
+        for b in &answer.bindings {
+            let vars: Vec<String> = b.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            println!("  {}", if vars.is_empty() { "holds".to_string() } else { vars.join(", ") });
+        }
+    }
+    Ok(if answer.holds() { 0 } else { 1 })
+}
+
+/// Arguments of `mimesis run`.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The program: a rule file (or a directory of them) with `.decl`, `.input` and `.output`.
+    program: PathBuf,
+    /// Directory of the `.input` relations' facts files (NAME.facts, tab-separated, or
+    /// NAME.csv with a header); default: the program's directory.
+    #[arg(long, short = 'F', value_name = "DIR")]
+    facts: Option<PathBuf>,
+    /// Directory the `.output` relations are written to, as NAME.facts (tab-separated,
+    /// sorted); created if missing.
+    #[arg(long, short = 'D', value_name = "DIR", default_value = ".")]
+    output: PathBuf,
+}
+
+/// Runs `mimesis run`: evaluates the program (no scene) and writes its `.output` relations.
+pub fn run_program(a: RunArgs) -> CliResult {
+    let files = if a.program.is_dir() {
+        crate::logic::load::rule_files(&a.program).map_err(CliError::bad_input)?
+    } else {
+        vec![a.program.clone()]
+    };
+    let mut prog = Program::load_files(&files)
+        .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
+    let default_dir = if a.program.is_dir() {
+        a.program.clone()
+    } else {
+        a.program.parent().map(std::path::Path::to_path_buf).unwrap_or_default()
+    };
+    let facts_dir = a.facts.clone().unwrap_or(default_dir);
+    let facts_dir = if facts_dir.as_os_str().is_empty() { PathBuf::from(".") } else { facts_dir };
+    load_facts(&mut prog, &facts_dir)?;
+    let outputs = prog.output_relations();
+    let model =
+        Model::build(&prog, &Situation::default(), &NoConcepts).map_err(CliError::bad_input)?;
+    std::fs::create_dir_all(&a.output)
+        .map_err(|e| CliError::bad_input(format!("cannot create {}: {e}", a.output.display())))?;
+    for p in outputs {
+        let name = prog.pred(p).map_or("?", |p| p.name()).to_string();
+        let text = model.relation_tsv(p);
+        let path = a.output.join(format!("{name}.facts"));
+        crate::kb::write_atomic(&path, text.as_bytes())
+            .map_err(|e| CliError::bad_input(format!("cannot write {}: {e}", path.display())))?;
+        eprintln!(
+            "{name}: {} tuple{} -> {}",
+            text.lines().count(),
+            if text.lines().count() == 1 { "" } else { "s" },
+            path.display()
+        );
+    }
+    Ok(0)
 }
 
 /// The answer for people.

@@ -83,8 +83,12 @@ enum Command {
     Perception(perception::PerceptionCommand),
     /// The simulated table world: teacher demonstrations, scenes, training motions.
     World(world::WorldArgs),
-    /// Ask whether a task can be done in a scene: bindings with plans, or why not.
+    /// Ask whether a task can be done in a scene: bindings with plans, or why not; or ask
+    /// any relation for its tuples.
     Query(logic::QueryArgs),
+    /// Evaluate a Datalog program: read its `.input` relations' facts files, write its
+    /// `.output` relations (NAME.facts, tab-separated).
+    Run(logic::RunArgs),
     /// Which triggers (`when … => task(…).`) fire in a scene, or a sequence of scenes (each
     /// binding once), with their grounding.
     Triggers(logic::TriggersArgs),
@@ -115,6 +119,7 @@ pub fn main() -> i32 {
         Command::Perception(c) => perception::run(c),
         Command::World(a) => world::run(a),
         Command::Query(a) => logic::run(a),
+        Command::Run(a) => logic::run_program(a),
         Command::Triggers(a) => logic::run_triggers(a),
         Command::Imitate(a) => imitate::run(a),
         #[cfg(feature = "vision")]

@@ -335,3 +335,50 @@ fn query_refuses_a_body_of_20000_literals_as_bad_input() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("at most 200"), "{err}");
 }
+
+const DATALOG: &str = "
+.decl edge(x: symbol, y: number)
+.decl path(x: symbol, y: number)
+.input edge
+.output path
+path(X, Y) :- edge(X, Y).
+";
+
+#[test]
+fn run_writes_the_output_relations_and_query_asks_any_relation() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("p.rules"), DATALOG).unwrap();
+    std::fs::write(d.join("edge.facts"), "a\t1\nb\t-2.5\n").unwrap();
+    let (p, out) = (d.join("p.rules").display().to_string(), d.join("out").display().to_string());
+    let (code, _, err) =
+        mimesis(&["run", &p, "--facts", &d.display().to_string(), "--output", &out]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(d.join("out/path.facts")).unwrap(), "a\t1\nb\t-2.5\n");
+    // No scene: the relation is asked directly, symbols as strings, numbers as numbers.
+    let rules = d.display().to_string();
+    let (code, json, err) = mimesis(&["query", "--rules", &rules, "path(A, B)", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["version"], 1);
+    assert_eq!(v["query"], "path(A, B)");
+    assert_eq!(v["bindings"][0]["vars"]["A"], "a");
+    assert_eq!(v["bindings"][0]["vars"]["B"], 1);
+    assert_eq!(v["bindings"][1]["vars"]["B"], -2.5);
+    let (code, _, _) = mimesis(&["query", "--rules", &rules, "path(c, B)"]);
+    assert_eq!(code, 1, "no tuple: exit 1");
+    let (code, _, err) = mimesis(&["query", "--rules", &rules, "pth(A, B)"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("did you mean `path`?"), "{err}");
+    let (code, _, err) = mimesis(&["query", "--rules", &rules, "path(A)"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("relation `path` has 2 arguments"), "{err}");
+    // A facts file with text in the number column: file:line, exit 2.
+    std::fs::write(d.join("edge.facts"), "a\t1\nb\tfar\n").unwrap();
+    let (code, _, err) = mimesis(&["run", &p, "--output", &out]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("edge.facts:2: column 2 (`y`) of `edge` is a number, found `far`"),
+        "{err}"
+    );
+}

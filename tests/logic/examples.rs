@@ -8,7 +8,10 @@
 //! - `%! show: p, q` — print every fact of these predicates;
 //! - `%! query: TEXT` / `%! exists: TEXT` / `%! limit N: TEXT` — ask the query;
 //! - `%! motions: a, b, c` — the observation's motions `m1, m2, …`, labelled (typicality 0.9);
-//! - `%! triggers` — print every firing of every trigger, and the scene-time warnings.
+//! - `%! triggers` — print every firing of every trigger, and the scene-time warnings;
+//! - `%! facts: DIR` — read the `.input` relations' files from `tests/logic/DIR`;
+//! - `%! ask: TEXT` — ask a relation (`path(a, B)`): its bindings;
+//! - `%! outputs` — print every `.output` relation as its facts file.
 //!
 //! Files whose rules do not load print their diagnostics instead.
 
@@ -52,10 +55,16 @@ fn run_case(path: &Path) -> String {
     }
     let name = format!("tests/logic/{}", path.file_name().unwrap().to_string_lossy());
     files.push((name, text.clone()));
-    let prog = match Program::from_sources(&files) {
+    let mut prog = match Program::from_sources(&files) {
         Ok(p) => p,
         Err(d) => return format!("{d}\n"),
     };
+    if let Some(d) = directives(&text, "facts").pop() {
+        // Paths shown relative to the repository, as the diagnostics are.
+        if let Err(e) = prog.load_facts(&Path::new("tests/logic").join(d)) {
+            return format!("error: {e}\n");
+        }
+    }
     let scene_file = directives(&text, "scene").pop().unwrap_or_else(|| "table.scene.json".into());
     let scene = Scene::load(&dir.join(scene_file)).unwrap();
     let motions = directives(&text, "motions")
@@ -99,6 +108,29 @@ fn run_case(path: &Path) -> String {
         }
         for w in model.trigger_warnings() {
             out += &format!("warning: trigger {} ({}): {}\n", w.trigger, w.location, w.message);
+        }
+    }
+    if !directives(&text, "outputs").is_empty() {
+        for p in prog.output_relations() {
+            out += &format!("{}.facts:\n{}", prog.pred(p).unwrap().name(), model.relation_tsv(p));
+        }
+    }
+    for q in directives(&text, "ask") {
+        out += &format!("? {q}\n");
+        match model.query_relation(&q) {
+            Err(e) => out += &format!("error: {e}\n"),
+            Ok(a) => {
+                for b in &a.bindings {
+                    let vars: Vec<String> = b.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+                    out += &format!(
+                        "  {}\n",
+                        if vars.is_empty() { "holds".into() } else { vars.join(", ") }
+                    );
+                }
+                if !a.holds() {
+                    out += "  none\n";
+                }
+            }
         }
     }
     let mut queries: Vec<(Want, String)> = Vec::new();

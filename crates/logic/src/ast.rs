@@ -101,9 +101,64 @@ impl Literal {
     }
 }
 
+/// The type of a declared relation's column (`.decl edge(x: symbol, y: number)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ColType {
+    /// `symbol`: any text, interned.
+    Symbol,
+    /// `number` (also `unsigned`, `float`): a number of the engine (see `value.rs`).
+    Number,
+    /// Not given (`.decl edge/2`): a facts-file field that reads as a number is a number,
+    /// any other is a symbol.
+    Any,
+}
+
+impl ColType {
+    /// The type's name as written in a declaration (`any` for an untyped column).
+    pub fn name(self) -> &'static str {
+        match self {
+            ColType::Symbol => "symbol",
+            ColType::Number => "number",
+            ColType::Any => "any",
+        }
+    }
+}
+
+/// Which I/O directive: `.input` or `.output`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum IoDir {
+    /// `.input rel`: the relation's tuples are read from a facts file.
+    Input,
+    /// `.output rel`: the relation's tuples are written by `mimesis run`.
+    Output,
+}
+
 /// One top-level item of a rule file.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Item {
+    /// `.decl name(a: symbol, b: number)` or `.decl name/2`: a relation declared with its
+    /// arity (and column types), empty unless rules, facts or a facts file fill it.
+    Decl {
+        /// The relation's name.
+        name: String,
+        /// The name's span.
+        name_span: Span,
+        /// Each column's name (when given) and type.
+        cols: Vec<(Option<String>, ColType)>,
+        /// Column types that are not types of the language, with their spans (refused).
+        bad_types: Vec<(String, Span)>,
+        /// The whole declaration.
+        span: Span,
+    },
+    /// `.input a, b` or `.output a, b`.
+    Io {
+        /// Input or output.
+        dir: IoDir,
+        /// The relations named, with their spans.
+        names: Vec<(String, Span)>,
+        /// The whole directive.
+        span: Span,
+    },
     /// `anchored p/1, q/1 in DOMAIN.`
     Anchored {
         /// The declared predicates with their arity and span.
@@ -162,6 +217,8 @@ impl Item {
     pub fn span(&self) -> Span {
         match self {
             Item::Anchored { span, .. }
+            | Item::Decl { span, .. }
+            | Item::Io { span, .. }
             | Item::Rule { span, .. }
             | Item::Task { span, .. }
             | Item::Trigger { span, .. }

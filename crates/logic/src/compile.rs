@@ -54,7 +54,16 @@ impl Loader {
         at: Option<(usize, Span)>,
     ) -> u32 {
         let id = self.preds.len() as u32;
-        self.preds.push(Pred { name: name.to_string(), arity, kind, stratum: 0, defined_at: at });
+        self.preds.push(Pred {
+            name: name.to_string(),
+            arity,
+            kind,
+            stratum: 0,
+            defined_at: at,
+            cols: None,
+            input: None,
+            output: false,
+        });
         self.pred_ids.insert(name.to_string(), id);
         id
     }
@@ -357,7 +366,7 @@ fn resolve(ld: &mut Loader, file: usize, a: &Atom) -> Option<u32> {
         let names: Vec<String> = ld.preds.iter().map(|p| p.name.clone()).collect();
         let hint = match did_you_mean(&a.name, names.iter().map(String::as_str)) {
             Some(n) => Some(format!("did you mean `{n}`?")),
-            None => Some(format!("define it with a rule, or declare it: `anchored {}/1 in color.` (or shape, action)", a.name)),
+            None => Some(format!("define it with a rule, or declare it: `.decl {}/{}` (an input or empty relation) or `anchored {}/1 in color.` (or shape, action)", a.name, a.args.len(), a.name)),
         };
         ld.err(
             DiagKind::UnknownPredicate,

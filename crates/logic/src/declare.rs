@@ -1,8 +1,9 @@
 //! The first pass of loading: every predicate declared before any body is compiled — the
 //! anchored ones (`anchored p/1 in DOMAIN.`) with their domain, the derived ones from the
-//! heads of rules and facts, with their arity.
+//! heads of rules and facts, with their arity; the `.decl` relations with their column types;
+//! the relations `.input` and `.output` name.
 
-use super::ast::Item;
+use super::ast::{IoDir, Item};
 use super::compile::Loader;
 use super::diag::{did_you_mean, DiagKind};
 use super::ir::{AnchorDomain, PredKind};
@@ -139,6 +140,92 @@ pub(crate) fn declare_heads(ld: &mut Loader, items: &[(usize, Item)]) {
                     );
                 }
                 ld.add_pred(&head.name, arity, PredKind::Derived, Some((*file, head.span.clone())));
+            }
+        }
+    }
+}
+
+/// Declares the relations of `.decl` directives, with their arity and column types (a
+/// second declaration, or one of a built-in or anchored name, is reported).
+pub(crate) fn declare_decls(ld: &mut Loader, items: &[(usize, Item)]) {
+    for (file, it) in items {
+        let Item::Decl { name, name_span, cols, bad_types, span } = it else { continue };
+        let arity = cols.len();
+        for (t, tspan) in bad_types {
+            let hint = did_you_mean(t, ["symbol", "number"])
+                .map(|d| format!("did you mean `{d}`?"))
+                .or(Some("the column types are `symbol` and `number`".into()));
+            let msg = format!("unknown column type `{t}`");
+            ld.err(DiagKind::Syntax, *file, tspan.clone(), msg, "not a type", hint);
+        }
+        if let Some(id) = ld.pred_ids.get(name).copied() {
+            let p = &ld.preds[id as usize];
+            let (msg, hint) = match p.kind {
+                PredKind::Builtin(_) => {
+                    (format!("`{name}` is a built-in predicate and cannot be declared"), None)
+                }
+                PredKind::Anchored(d) => (
+                    format!("`{name}` is anchored in `{}` and cannot also be declared", d.name()),
+                    None,
+                ),
+                PredKind::Derived => (
+                    format!("relation `{name}` is declared twice"),
+                    p.defined_at
+                        .clone()
+                        .map(|(f, s)| format!("first declared at {}", ld.line_of(f, &s))),
+                ),
+            };
+            ld.err(DiagKind::Duplicate, *file, name_span.clone(), msg, "second declaration", hint);
+            continue;
+        }
+        if arity > MAX_ARITY {
+            let msg =
+                format!("`{name}` has {arity} arguments; the engine allows at most {MAX_ARITY}");
+            let hint = Some("split the relation into two".into());
+            ld.err(DiagKind::Caps, *file, span.clone(), msg, "too many arguments", hint);
+        }
+        let id = ld.add_pred(name, arity, PredKind::Derived, Some((*file, span.clone())));
+        ld.preds[id as usize].cols = Some(cols.iter().map(|c| c.1).collect());
+    }
+}
+
+/// Marks the relations of `.input` and `.output` directives (run after every relation is
+/// declared): each must be a relation of the program, not a built-in or anchored one.
+pub(crate) fn declare_io(ld: &mut Loader, items: &[(usize, Item)]) {
+    for (file, it) in items {
+        let Item::Io { dir, names, span } = it else { continue };
+        for (name, nspan) in names {
+            let Some(id) = ld.pred_ids.get(name).copied() else {
+                let known: Vec<String> = ld
+                    .preds
+                    .iter()
+                    .filter(|p| p.kind == PredKind::Derived)
+                    .map(|p| p.name.clone())
+                    .collect();
+                let hint = did_you_mean(name, known.iter().map(String::as_str))
+                    .map(|n| format!("did you mean `{n}`?"))
+                    .or_else(|| Some(format!("declare it first: `.decl {name}(x: symbol, …)`")));
+                let msg = format!("unknown relation `{name}`");
+                ld.err(DiagKind::UnknownPredicate, *file, nspan.clone(), msg, "not declared", hint);
+                continue;
+            };
+            let p = &mut ld.preds[id as usize];
+            if p.kind != PredKind::Derived {
+                let msg = format!(
+                    "`{name}` is a {} predicate; only relations of the program can be {}",
+                    if matches!(p.kind, PredKind::Builtin(_)) { "built-in" } else { "anchored" },
+                    if *dir == IoDir::Input { "read from a facts file" } else { "written out" }
+                );
+                ld.err(DiagKind::Duplicate, *file, nspan.clone(), msg, "not a relation", None);
+                continue;
+            }
+            match dir {
+                IoDir::Input => {
+                    if p.input.is_none() {
+                        p.input = Some((*file, span.clone()));
+                    }
+                }
+                IoDir::Output => p.output = true,
             }
         }
     }

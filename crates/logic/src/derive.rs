@@ -4,11 +4,12 @@
 
 use rustc_hash::FxHashSet;
 
-use super::ir::CRule;
+use super::ir::{CRule, LitKind};
 use super::meta;
 use super::model::{Model, ModelError};
 use super::program::Program;
 use super::situation::{Concepts, Situation};
+use super::value::Tuple;
 
 impl<'p> Model<'p> {
     /// Builds the scene's facts and derives every predicate of the program (one crepe run per
@@ -52,6 +53,17 @@ impl<'p> Model<'p> {
         Self::build_needed(prog, situation, concepts, Some(prog.trigger_needs()))
     }
 
+    /// Like [`Model::build`], but derives only the predicates in `needed` (e.g.
+    /// [`Program::relation_dependencies`] of a relation asked).
+    pub fn build_needed_preds(
+        prog: &'p Program,
+        situation: &Situation,
+        concepts: &dyn Concepts,
+        needed: FxHashSet<u32>,
+    ) -> Result<Model<'p>, ModelError> {
+        Self::build_needed(prog, situation, concepts, Some(needed))
+    }
+
     fn build_needed(
         prog: &'p Program,
         situation: &Situation,
@@ -73,7 +85,20 @@ impl<'p> Model<'p> {
             for r in &rules {
                 model.ensure_indexes(r);
             }
-            let complete = meta::run(&model, &rules);
+            // Tuples of `.input` relations of this stratum (all same-stratum literals join
+            // inside crepe): seeds of its derived relation.
+            let heads: FxHashSet<u32> = rules
+                .iter()
+                .flat_map(|r| {
+                    let rec = r.lits.iter().filter(|l| l.kind == LitKind::Rec).map(|l| l.pred);
+                    rec.chain([r.head_pred])
+                })
+                .collect();
+            let seeds: Vec<(u32, Tuple)> = heads
+                .iter()
+                .flat_map(|&p| model.facts[p as usize].keys().map(move |t| (p, *t)))
+                .collect();
+            let complete = meta::run_seeded(&model, &rules, seeds);
             model.absorb(&rules, complete);
         }
         for t in &prog.tasks {

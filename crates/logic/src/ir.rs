@@ -4,7 +4,7 @@
 
 use std::ops::Range;
 
-use super::ast::{Atom, CmpOp, Span};
+use super::ast::{Atom, CmpOp, ColType, Span};
 use super::builtin::Builtin;
 use super::value::{Val, MAX_ARITY};
 
@@ -64,6 +64,12 @@ pub struct Pred {
     pub(crate) stratum: usize,
     /// Where it is first declared or defined: file index and span.
     pub(crate) defined_at: Option<(usize, Span)>,
+    /// The column types of a `.decl` (`None`: not declared).
+    pub(crate) cols: Option<Vec<ColType>>,
+    /// Where its `.input` directive is (its tuples come from a facts file), if any.
+    pub(crate) input: Option<(usize, Span)>,
+    /// Whether an `.output` directive names it (`mimesis run` writes it).
+    pub(crate) output: bool,
 }
 
 impl Pred {
@@ -80,6 +86,21 @@ impl Pred {
     /// What it is: built-in, anchored (in which domain) or derived.
     pub fn kind(&self) -> PredKind {
         self.kind
+    }
+
+    /// The declared column types (`None` when no `.decl` declares it).
+    pub fn columns(&self) -> Option<&[ColType]> {
+        self.cols.as_deref()
+    }
+
+    /// Whether `.input` names it: its tuples are read from `NAME.facts` or `NAME.csv`.
+    pub fn is_input(&self) -> bool {
+        self.input.is_some()
+    }
+
+    /// Whether `.output` names it: `mimesis run` writes its tuples to `NAME.facts`.
+    pub fn is_output(&self) -> bool {
+        self.output
     }
 }
 

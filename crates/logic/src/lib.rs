@@ -44,11 +44,12 @@
 //! 1. `ir` (the compiled program's types), `parse`, `near`, `knowledge`, `regions`;
 //! 2. `bind` (unification), `plan` (strata, join order, safety), `program` (its lookups);
 //! 3. `compile` (loader state, one rule compiled), `model` (a scene's facts, indexes, the step
-//!    function), `reference` (the naive evaluator);
+//!    function), `reference` (the naive evaluator), `facts` (the `.input` relations' files);
 //! 4. `declare` (predicates), `expand` (composites, task calls, plans), `meta` (the crepe
 //!    meta-interpreter), `topdown` (search);
 //! 5. `compile_trigger`, `derive` (a model built stratum by stratum), `solve`, `explain`;
-//! 6. `load` (files, directories, the whole load), `query`, `triggers`.
+//! 6. `load` (files, directories, the whole load), `query`, `relation` (any relation asked),
+//!    `triggers`.
 
 pub mod answer;
 pub mod ast;
@@ -61,6 +62,7 @@ mod derive;
 pub mod diag;
 mod expand;
 mod explain;
+pub mod facts;
 pub mod ir;
 pub mod knowledge;
 pub mod load;
@@ -73,6 +75,7 @@ pub mod program;
 pub mod query;
 pub mod reference;
 pub mod regions;
+pub mod relation;
 pub mod situation;
 mod solve;
 mod topdown;
@@ -81,12 +84,14 @@ pub mod value;
 
 pub use answer::{AnchoredFact, Answer, Binding, Explanation, NearMiss, PrimitiveStep, StepArg};
 pub use diag::{DiagKind, Diagnostic, Diagnostics};
+pub use facts::FactsError;
 pub use ir::{AnchorDomain, PredKind, Task, Trigger};
 pub use load::LoadError;
 pub use model::{Model, ModelError};
 pub use program::{NameUse, Program};
 pub use query::QueryError;
 pub use regions::EllipsoidConcepts;
+pub use relation::{RelationAnswer, Value};
 pub use situation::{Concepts, MotionPoint, NoConcepts, Situation};
 pub use solve::{TaskEngine, Want};
 pub use triggers::{Firing, TriggerMonitor, TriggerWarning};

@@ -12,7 +12,7 @@ use super::ast::{Atom, Item, Literal, Span};
 use super::builtin::BUILTINS;
 use super::compile::{compile_rule, HeadRole, Loader};
 use super::compile_trigger::{self, TriggerItem};
-use super::declare::{declare_anchored, declare_heads};
+use super::declare::{declare_anchored, declare_decls, declare_heads, declare_io};
 use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
 use super::expand::{compile_plan, declare_composites, declare_tasks, Expander};
 use super::ir::{CRule, PredKind, Task, Trigger};
@@ -98,7 +98,9 @@ impl Program {
             ld.add_pred(name, arity, PredKind::Builtin(b), None);
         }
         let anchored = declare_anchored(&mut ld, &items);
+        declare_decls(&mut ld, &items);
         declare_heads(&mut ld, &items);
+        declare_io(&mut ld, &items);
         let composites = declare_composites(&mut ld, &items);
         let task_decls = declare_tasks(&mut ld, &items, &composites);
         let ex = Expander { comps: &composites, tasks: &task_decls };
@@ -134,6 +136,7 @@ impl Program {
             symbols: ld.symbols,
             anchored,
             actions: composites.keys().cloned().collect(),
+            input_facts: Vec::new(),
         }
         .with_trigger_dependencies())
     }
@@ -178,7 +181,7 @@ fn compile_items(ld: &mut Loader, items: &[(usize, Item)], ex: &Expander<'_>) ->
                     out.triggers.push(t);
                 }
             }
-            Item::Anchored { .. } | Item::Action { .. } => {}
+            Item::Anchored { .. } | Item::Action { .. } | Item::Decl { .. } | Item::Io { .. } => {}
         }
     }
     out

@@ -55,6 +55,8 @@ crepe! {
     struct Head(u32, u32, HeadArgs);
     @input
     struct Need(u32, u8);
+    @input
+    struct Seed(u32, Tuple);
 
     struct Partial(u32, u8, Env);
     struct Derived(u32, Tuple);
@@ -81,13 +83,25 @@ crepe! {
         let Some(e2) = unify(&l, &e, &t);
     Complete(r, EMPTY_ENV) <- Empty(r);
     Derived(p, t) <- Complete(r, e), Head(r, p, h), let t = instantiate(&h, &e);
+    Derived(p, t) <- Seed(p, t);
     Idx(p, m, k, t) <- Derived(p, t), Need(p, m), let k = project(&t, m);
 }
 
 /// Runs the rules (one stratum, or one task's precondition) on the model; returns every
 /// complete binding `(rule id, env)`.
 pub fn run(model: &Model<'_>, rules: &[&CRule]) -> Vec<(u32, Env)> {
+    run_seeded(model, rules, Vec::new())
+}
+
+/// Like [`run`], with `seeds`: facts of the stratum's own predicates known before it runs
+/// (tuples of `.input` relations that rules also derive), which its recursive literals join.
+pub fn run_seeded(
+    model: &Model<'_>,
+    rules: &[&CRule],
+    seeds: Vec<(u32, Tuple)>,
+) -> Vec<(u32, Env)> {
     let mut rt = Crepe::new();
+    rt.extend(seeds.into_iter().map(|(p, t)| Seed(p, t)));
     rt.extend([Ctx(ModelRef(model))]);
     let (mut starts, mut empties, mut base, mut rec, mut lbase, mut lrec, mut heads, mut need) = (
         Vec::new(),

@@ -18,7 +18,8 @@ use super::value::{Env, Symbols, Tuple, Val, MAX_ARITY};
 /// Where a fact comes from, for grounding.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum FactOrigin {
-    /// A built-in computed from poses (or the observation's motion order).
+    /// A built-in computed from poses (or the observation's motion order), or a tuple of an
+    /// `.input` relation read from its facts file.
     Builtin,
     /// An anchored concept: the object's or motion's point lies in the region.
     Anchored {
@@ -241,6 +242,11 @@ impl<'p> Model<'p> {
             pid(Builtin::On),
             pid(Builtin::InZone),
         );
+        for &(p, t) in &self.prog.input_facts {
+            if self.needed.as_ref().map_or(true, |n| n.contains(&p)) {
+                self.add_fact(p, t, 1.0, FactOrigin::Builtin);
+            }
+        }
         let syms: Vec<Val> = self.objs.iter().map(|o| o.sym).collect();
         for &s in &syms {
             self.add_fact(p_obj, Self::tuple(&[s]), 1.0, FactOrigin::Builtin);
@@ -343,23 +349,28 @@ impl<'p> Model<'p> {
     /// Builds the indexes the rule's positive and negated literals look up.
     pub(crate) fn ensure_indexes(&mut self, r: &CRule) {
         for l in &r.lits {
-            let full = (1u8 << l.arity) - 1;
-            let needs = match l.kind {
-                LitKind::Base => l.mask != full,
-                LitKind::Neg => l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any)),
-                _ => false,
-            };
-            if needs && self.indexed.insert((l.pred, l.mask)) {
-                let mut groups: FxHashMap<Tuple, Vec<(Tuple, f64)>> = FxHashMap::default();
-                for (t, s) in &self.facts[l.pred as usize] {
-                    groups.entry(project(t, l.mask)).or_default().push((*t, *s));
-                }
-                for (k, mut v) in groups {
-                    // Best first, so searches for the best binding find it early; ties in a
-                    // fixed order so results do not depend on hashing.
-                    v.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-                    self.index.insert((l.pred, l.mask, k), v);
-                }
+            self.ensure_lit_index(l);
+        }
+    }
+
+    /// Builds the index one literal looks up, if it needs one and it is not built yet.
+    pub(crate) fn ensure_lit_index(&mut self, l: &CLit) {
+        let full = (1u8 << l.arity) - 1;
+        let needs = match l.kind {
+            LitKind::Base => l.mask != full,
+            LitKind::Neg => l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any)),
+            _ => false,
+        };
+        if needs && self.indexed.insert((l.pred, l.mask)) {
+            let mut groups: FxHashMap<Tuple, Vec<(Tuple, f64)>> = FxHashMap::default();
+            for (t, s) in &self.facts[l.pred as usize] {
+                groups.entry(project(t, l.mask)).or_default().push((*t, *s));
+            }
+            for (k, mut v) in groups {
+                // Best first, so searches for the best binding find it early; ties in a
+                // fixed order so results do not depend on hashing.
+                v.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+                self.index.insert((l.pred, l.mask, k), v);
             }
         }
     }
@@ -372,6 +383,9 @@ impl<'p> Model<'p> {
     /// exactly, at any depth: scores lie in [0, 1] and a product never exceeds its factors, so
     /// the best candidate left is final when taken. Each binding is scored once, when every
     /// same-stratum fact it uses is final: O(n log n) in the bindings, no round to run out of.
+    ///
+    /// Facts present before the stratum runs (tuples of `.input` relations the stratum also
+    /// derives) enter as final with their score and keep their origin.
     pub(crate) fn absorb(&mut self, rules: &[&CRule], complete: Vec<(u32, Env)>) {
         let by_id: FxHashMap<u32, &CRule> = rules.iter().map(|r| (r.id, *r)).collect();
         // The stratum's facts (the bindings' heads), numbered.
@@ -410,11 +424,22 @@ impl<'p> Model<'p> {
             }
             base.push(s);
         }
+        // Seeds: pseudo-bindings (numbered after the real ones) of the facts already known.
+        let nreal = complete.len();
+        for f in 0..fact_key.len() {
+            let (p, t) = fact_key[f];
+            if let Some(&s) = self.facts[p as usize].get(&t) {
+                head.push(f as u32);
+                base.push(s);
+                rec_at.push(rec.len());
+            }
+        }
         rec_at.push(rec.len());
+        let nall = head.len();
         // Who waits for each fact, and for how many facts each binding still waits.
         let mut waiters: Vec<Vec<u32>> = vec![Vec::new(); fact_key.len()];
-        let mut waiting: Vec<usize> = vec![0; complete.len()];
-        for i in 0..complete.len() {
+        let mut waiting: Vec<usize> = vec![0; nall];
+        for i in 0..nall {
             waiting[i] = rec_at[i + 1] - rec_at[i];
             for &f in &rec[rec_at[i]..rec_at[i + 1]] {
                 waiters[f as usize].push(i as u32);
@@ -435,10 +460,8 @@ impl<'p> Model<'p> {
                 Some(self.cmp(o))
             }
         }
-        let mut heap: std::collections::BinaryHeap<Candidate> = (0..complete.len())
-            .filter(|&i| waiting[i] == 0)
-            .map(|i| Candidate(base[i], i as u32))
-            .collect();
+        let mut heap: std::collections::BinaryHeap<Candidate> =
+            (0..nall).filter(|&i| waiting[i] == 0).map(|i| Candidate(base[i], i as u32)).collect();
         let mut best: Vec<Option<(f64, u32)>> = vec![None; fact_key.len()];
         while let Some(Candidate(s, i)) = heap.pop() {
             let f = head[i as usize] as usize;
@@ -469,6 +492,9 @@ impl<'p> Model<'p> {
         for (f, b) in best.into_iter().enumerate() {
             let Some((s, i)) = b else { continue };
             let (p, t) = fact_key[f];
+            if i as usize >= nreal {
+                continue; // a seed: already a fact
+            }
             let (rule, env) = complete[i as usize];
             self.add_fact(p, t, s, FactOrigin::Derived { rule, env });
         }

@@ -3,7 +3,7 @@
 
 use chumsky::prelude::*;
 
-use super::ast::{Atom, CmpOp, Item, Literal, Span, Term};
+use super::ast::{Atom, CmpOp, ColType, IoDir, Item, Literal, Span, Term};
 use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
 
 type Ex<'a> = extra::Err<Rich<'a, char>>;
@@ -12,11 +12,14 @@ fn range(s: SimpleSpan) -> Span {
     s.into_range()
 }
 
-/// Whitespace and `%` comments.
+/// Whitespace and comments: `%` and `//` to the end of the line, `/* … */` (as Soufflé).
 fn ws<'a>() -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
     let comment = just('%').then(any().and_is(just('\n').not()).repeated()).ignored();
+    let line = just("//").then(any().and_is(just('\n').not()).repeated()).ignored();
+    let block =
+        just("/*").then(any().and_is(just("*/").not()).repeated()).then(just("*/")).ignored();
     let space = any().filter(|c: &char| c.is_whitespace()).ignored();
-    choice((space, comment)).repeated().ignored()
+    choice((space, comment, line, block)).repeated().ignored()
 }
 
 fn sym<'a>(s: &'static str) -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
@@ -72,6 +75,7 @@ fn term<'a>() -> impl Parser<'a, &'a str, Term, Ex<'a>> + Clone {
     let quoted = just('\'')
         .ignore_then(none_of("'\n").repeated().to_slice())
         .then_ignore(just('\''))
+        .or(just('"').ignore_then(none_of("\"\n").repeated().to_slice()).then_ignore(just('"')))
         .map_with(|s: &str, e| Term::Sym(s.to_string(), range(e.span())))
         .labelled("a quoted symbol");
     let symbol = any()
@@ -183,7 +187,65 @@ fn item<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
             span: range(e.span()),
         },
     );
-    choice((anchored, task, trigger, action, rule))
+    choice((directive(), anchored, task, trigger, action, rule))
+}
+
+/// A Soufflé directive: `.decl name(col: type, …)`, `.decl name/N`, `.input a, b`,
+/// `.output a, b`. Soufflé writes them without a final dot; one is allowed.
+fn directive<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
+    let int = any()
+        .filter(|c: &char| c.is_ascii_digit())
+        .repeated()
+        .at_least(1)
+        .to_slice()
+        .try_map(|s: &str, span| {
+            s.parse::<usize>().map_err(|_| Rich::custom(span, "arity out of range"))
+        })
+        .then_ignore(ws());
+    // An unknown type is reported by the loader (a parse error would lose the next item).
+    let ty = lower().map(|(t, span)| match t.as_str() {
+        "symbol" => (ColType::Symbol, None),
+        "number" | "unsigned" | "float" => (ColType::Number, None),
+        _ => (ColType::Any, Some((t, span))),
+    });
+    let col = any()
+        .filter(|c: &char| c.is_ascii_alphabetic() || *c == '_')
+        .then(ident_tail())
+        .to_slice()
+        .map(|s: &str| s.to_string())
+        .then_ignore(ws())
+        .then_ignore(sym(":"))
+        .then(ty)
+        .map(|(n, (t, bad))| ((Some(n), t), bad));
+    let typed = col.separated_by(sym(",")).collect::<Vec<_>>().delimited_by(sym("("), sym(")"));
+    let slash = sym("/").ignore_then(int).map(|n| vec![((None, ColType::Any), None); n]);
+    // An optional final dot: one not followed by a letter (which would start a directive).
+    let end = just('.')
+        .then(any().filter(|c: &char| c.is_ascii_alphabetic()).not().rewind())
+        .or_not()
+        .ignored();
+    let decl = just('.')
+        .ignore_then(keyword("decl"))
+        .ignore_then(lower())
+        .then(typed.or(slash))
+        .then_ignore(end)
+        .map_with(|((name, name_span), cols), e| {
+            let (cols, bad): (Vec<_>, Vec<_>) = cols.into_iter().unzip();
+            Item::Decl {
+                name,
+                name_span,
+                cols,
+                bad_types: bad.into_iter().flatten().collect(),
+                span: range(e.span()),
+            }
+        });
+    let dir = choice((keyword("input").to(IoDir::Input), keyword("output").to(IoDir::Output)));
+    let io = just('.')
+        .ignore_then(dir)
+        .then(lower().separated_by(sym(",")).at_least(1).collect::<Vec<_>>())
+        .then_ignore(end)
+        .map_with(|(dir, names), e| Item::Io { dir, names, span: range(e.span()) });
+    choice((decl, io)).then_ignore(ws())
 }
 
 fn program<'a>() -> impl Parser<'a, &'a str, Vec<Item>, Ex<'a>> {

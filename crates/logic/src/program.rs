@@ -7,7 +7,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use super::diag::{did_you_mean, DiagKind, Diagnostic, Diagnostics, SourceFile};
 use super::ir::{AnchorDomain, CRule, LitKind, Pred, PredKind, Task, Trigger};
 use super::situation::Concepts;
-use super::value::Symbols;
+use super::value::{Symbols, Tuple};
 
 /// A loaded, checked program: rules, tasks (their plans expanded into primitives) and
 /// triggers, compiled.
@@ -52,6 +52,8 @@ pub struct Program {
     pub(crate) anchored: Vec<u32>,
     /// The composite actions' names.
     pub(crate) actions: Vec<String>,
+    /// The tuples of the `.input` relations, read from facts files (`facts.rs`).
+    pub(crate) input_facts: Vec<(u32, Tuple)>,
 }
 
 /// What a name already means to a program: what a new task of that name would clash with

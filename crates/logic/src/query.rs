@@ -48,6 +48,24 @@ pub enum QueryError {
         /// The count given.
         given: usize,
     },
+    /// No relation (predicate) of that name.
+    #[error("unknown relation `{name}`{}", suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default())]
+    UnknownRelation {
+        /// The name asked for.
+        name: String,
+        /// The closest known relation or task name.
+        suggestion: Option<String>,
+    },
+    /// A relation asked with another number of arguments than it has.
+    #[error("relation `{relation}` has {expected} argument{}, the query gives {given}", if *expected == 1 { "" } else { "s" })]
+    RelationArity {
+        /// The relation.
+        relation: String,
+        /// Its arity.
+        expected: usize,
+        /// The count given.
+        given: usize,
+    },
     /// The task rests on anchored predicates whose concepts the knowledge base lacks.
     #[error("task `{task}` rests on concepts the knowledge base lacks: {}", missing.iter().map(|(n, d)| format!("concept `{n}` not in kb (domain {d})")).collect::<Vec<_>>().join("; "))]
     MissingConcepts {

@@ -45,6 +45,9 @@ pub fn evaluate(prog: &Program, sit: &Situation, concepts: &dyn Concepts) -> Ref
             PredKind::Derived => {}
         }
     }
+    for (p, t) in &prog.input_facts {
+        facts[*p as usize].insert(*t, 1.0);
+    }
     derive(prog, &mut facts);
     report(prog, &facts, &syms)
 }

@@ -76,6 +76,17 @@ pub type Tuple = [Val; MAX_ARITY];
 /// A partial binding of a rule's variables, indexed by variable number.
 pub type Env = [Val; MAX_VARS];
 
+/// The number a text writes (`3`, `-0.05`, `1e3` is not one), if it is one within range.
+pub fn parse_number(text: &str) -> Option<Val> {
+    let t = text.strip_prefix('-').unwrap_or(text);
+    let (int, frac) = t.split_once('.').unwrap_or((t, ""));
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if !digits(int) || (t.contains('.') && !digits(frac)) {
+        return None;
+    }
+    text.parse::<f64>().ok().filter(|x| x.is_finite() && x.abs() < 1e12).map(Val::num)
+}
+
 /// Formats a fixed-point number with as few decimals as it needs (`0.05`, `3`, `-1.5`).
 pub fn format_fixed(micro: i64) -> String {
     let neg = micro < 0;
