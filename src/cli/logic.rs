@@ -59,6 +59,15 @@ pub fn concept_source(kb: &std::path::Path) -> Result<Box<dyn Concepts>, CliErro
     Ok(Box::new(k))
 }
 
+/// A model that could not be built: an arithmetic fault names its own place in the rules; a
+/// scene fault is prefixed with the scene.
+fn model_error(scene_name: &str, e: crate::logic::ModelError) -> CliError {
+    match e {
+        crate::logic::ModelError::Arithmetic { .. } => CliError::bad_input(e),
+        other => CliError::bad_input(format!("{scene_name}: {other}")),
+    }
+}
+
 /// Reads the `.input` relations' facts files from `dir` into the program (nothing to do for
 /// a program without `.input`).
 pub fn load_facts(prog: &mut Program, dir: &std::path::Path) -> Result<(), CliError> {
@@ -104,7 +113,7 @@ pub fn run(a: QueryArgs) -> CliResult {
         })?;
     }
     let mut model = Model::build_for(&prog, &sit, concepts.as_ref(), Some(&[task.as_str()]))
-        .map_err(|e| CliError::bad_input(format!("{scene_name}: {e}")))?;
+        .map_err(|e| model_error(&scene_name, e))?;
     let want = match (a.exists, a.limit) {
         (true, _) => Want::Exists,
         (_, Some(n)) => Want::Limit(n),
@@ -142,7 +151,7 @@ fn run_relation(
         ))
     })?;
     let mut model = Model::build_needed_preds(prog, sit, concepts, deps.into_iter().collect())
-        .map_err(|e| CliError::bad_input(format!("{scene_name}: {e}")))?;
+        .map_err(|e| model_error(scene_name, e))?;
     let answer = model.query_relation(&a.query).map_err(|e| match e {
         QueryError::Syntax(d) => CliError::bad_input(d),
         other => CliError::bad_input(other),

@@ -373,6 +373,19 @@ fn run_writes_the_output_relations_and_query_asks_any_relation() {
     let (code, _, err) = mimesis(&["query", "--rules", &rules, "path(A)"]);
     assert_eq!(code, 2);
     assert!(err.contains("relation `path` has 2 arguments"), "{err}");
+    // Arithmetic: a division by zero is bad input, with the expression's place.
+    std::fs::write(
+        d.join("q.rules"),
+        "half(X, H) :- edge(X, Y), H = Y / 2.\nbad(X, Q) :- edge(X, Y), Q = 1 / (Y - 1).\n",
+    )
+    .unwrap();
+    let (code, out, err) = mimesis(&["query", "--rules", &rules, "half(a, H)", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("\"H\": 0.5"), "{out}");
+    let (code, _, err) = mimesis(&["query", "--rules", &rules, "bad(X, Q)"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("q.rules:2:30: division by zero in `1 / (Y - 1)`"), "{err}");
+    std::fs::remove_file(d.join("q.rules")).unwrap();
     // A facts file with text in the number column: file:line, exit 2.
     std::fs::write(d.join("edge.facts"), "a\t1\nb\tfar\n").unwrap();
     let (code, _, err) = mimesis(&["run", &p, "--output", &out]);

@@ -80,7 +80,10 @@ fn run_case(path: &Path) -> String {
         })
         .collect();
     let c = concepts();
-    let mut model = Model::build(&prog, &Situation { scene, motions }, &c).unwrap();
+    let mut model = match Model::build(&prog, &Situation { scene, motions }, &c) {
+        Ok(m) => m,
+        Err(e) => return format!("error: {e}\n"),
+    };
     let mut out = String::new();
     for preds in directives(&text, "show") {
         for p in preds.split(',').map(str::trim) {

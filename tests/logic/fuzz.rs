@@ -34,7 +34,15 @@ fn check(text: &str) -> Result<(), TestCaseError> {
                 &[0.0, 0.8, 0.8],
                 &[20.0, 0.5, 0.5],
             );
-            let mut m = Model::build(&prog, &Situation { scene, motions: Vec::new() }, &c).unwrap();
+            let mut m = match Model::build(&prog, &Situation { scene, motions: Vec::new() }, &c) {
+                Ok(m) => m,
+                // A mutation may divide by zero or overflow: an error, as it should be.
+                Err(e @ mimesis::logic::ModelError::Arithmetic { .. }) => {
+                    prop_assert!(e.to_string().contains("fuzz.rules:"));
+                    return Ok(());
+                }
+                Err(e) => panic!("{e}"),
+            };
             for t in prog.tasks().to_vec() {
                 let args = t.params().iter().map(|_| "_").collect::<Vec<_>>().join(", ");
                 let q = if args.is_empty() {

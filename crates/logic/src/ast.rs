@@ -80,6 +80,34 @@ impl CmpOp {
     }
 }
 
+/// An arithmetic operator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ArithOp {
+    /// `+`
+    Add,
+    /// `-` (binary; unary minus is `0 - x`)
+    Sub,
+    /// `*`
+    Mul,
+    /// `/`: exact division, rounded to the nearest micro-unit (not truncating).
+    Div,
+    /// `%`: the remainder of the truncated quotient (the sign of the dividend).
+    Rem,
+}
+
+impl ArithOp {
+    /// The operator's text.
+    pub fn text(self) -> &'static str {
+        match self {
+            ArithOp::Add => "+",
+            ArithOp::Sub => "-",
+            ArithOp::Mul => "*",
+            ArithOp::Div => "/",
+            ArithOp::Rem => "%",
+        }
+    }
+}
+
 /// A body literal.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Literal {
@@ -89,6 +117,20 @@ pub enum Literal {
     Neg(Atom, Span),
     /// `lhs op rhs`.
     Cmp(Term, CmpOp, Term, Span),
+    /// `dst = a op b`: one step of an arithmetic expression, as the parser lowers it
+    /// (sub-expressions get fresh variables named `#start-end`, which no rule can write).
+    Arith {
+        /// The result: a variable (bound here, or checked when already bound) or a constant.
+        dst: Term,
+        /// The operator.
+        op: ArithOp,
+        /// The left operand.
+        a: Term,
+        /// The right operand.
+        b: Term,
+        /// The span of the expression it computes (errors point at it).
+        span: Span,
+    },
 }
 
 impl Literal {
@@ -96,7 +138,9 @@ impl Literal {
     pub fn span(&self) -> Span {
         match self {
             Literal::Pos(a) => a.span.clone(),
-            Literal::Neg(_, s) | Literal::Cmp(_, _, _, s) => s.clone(),
+            Literal::Neg(_, s) | Literal::Cmp(_, _, _, s) | Literal::Arith { span: s, .. } => {
+                s.clone()
+            }
         }
     }
 }

@@ -85,7 +85,7 @@ pub fn compare(op: CmpOp, a: Val, b: Val) -> bool {
     match op {
         CmpOp::Eq => a == b,
         CmpOp::Ne => a != b,
-        _ => match (a.as_fixed(), b.as_fixed()) {
+        _ => match (a.as_micro(), b.as_micro()) {
             (Some(x), Some(y)) => match op {
                 CmpOp::Lt => x < y,
                 CmpOp::Le => x <= y,

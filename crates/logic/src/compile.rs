@@ -18,6 +18,8 @@ pub(crate) struct Loader {
     pub(crate) preds: Vec<Pred>,
     pub(crate) pred_ids: FxHashMap<String, u32>,
     pub(crate) symbols: Symbols,
+    /// Each arithmetic literal's file and span (errors at evaluation point here).
+    pub(crate) arith_sites: Vec<(usize, Span)>,
 }
 
 impl Loader {
@@ -29,6 +31,7 @@ impl Loader {
             preds: Vec::new(),
             pred_ids: FxHashMap::default(),
             symbols: Symbols::default(),
+            arith_sites: Vec::new(),
         }
     }
 
@@ -263,6 +266,11 @@ fn compile_body(ld: &mut Loader, file: usize, body: &[Literal], vars: &mut Vars)
         out.texts.push(ld.sources[file].text.get(l.span()).unwrap_or("").trim().to_string());
         let (kind, pred, args, neg) = match l {
             Literal::Cmp(a, op, b, _) => (LitKind::Cmp(*op), 0u32, vec![a, b], false),
+            Literal::Arith { dst, op, a, b, span } => {
+                ld.arith_sites.push((file, span.clone()));
+                let site = ld.arith_sites.len() as u32 - 1;
+                (LitKind::Arith(*op), site, vec![dst, a, b], false)
+            }
             Literal::Pos(a) | Literal::Neg(a, _) => {
                 let neg = matches!(l, Literal::Neg(..));
                 let Some(id) = resolve(ld, file, a) else { continue };
@@ -280,6 +288,9 @@ fn compile_body(ld: &mut Loader, file: usize, body: &[Literal], vars: &mut Vars)
             cargs[i] = vars.arg(ld, file, t, neg);
         }
         if let LitKind::Cmp(op) = kind {
+            no_wild_in_comparison(ld, file, op.text(), &args);
+        }
+        if let LitKind::Arith(op) = kind {
             no_wild_in_comparison(ld, file, op.text(), &args);
         }
         out.lits.push(CLit {
@@ -339,15 +350,23 @@ fn check_safety(
         }
     }
     for (l, src) in lits.iter().zip(body.iter()) {
-        if !matches!(l.kind, LitKind::Neg | LitKind::NegLazy(_) | LitKind::Cmp(_)) {
+        if !matches!(
+            l.kind,
+            LitKind::Neg | LitKind::NegLazy(_) | LitKind::Cmp(_) | LitKind::Arith(_)
+        ) {
             continue;
         }
         let terms: Vec<&Term> = match src {
             Literal::Cmp(a, _, b, _) => vec![a, b],
+            // The operands must be bound; the result is bound by the step itself.
+            Literal::Arith { a, b, .. } => vec![a, b],
             Literal::Neg(a, _) | Literal::Pos(a) => a.args.iter().collect(),
         };
-        let what =
-            if matches!(l.kind, LitKind::Cmp(_)) { "in a comparison" } else { "in a negation" };
+        let what = match l.kind {
+            LitKind::Cmp(_) => "in a comparison",
+            LitKind::Arith(_) => "in an arithmetic expression",
+            _ => "in a negation",
+        };
         for t in terms {
             if let Term::Var(n, s) = t {
                 let v = names.iter().position(|x| x == n).unwrap_or(0);

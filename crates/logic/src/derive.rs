@@ -99,6 +99,9 @@ impl<'p> Model<'p> {
                 .flat_map(|&p| model.facts[p as usize].keys().map(move |t| (p, *t)))
                 .collect();
             let complete = meta::run_seeded(&model, &rules, seeds);
+            if let Some(e) = model.take_arith_fault() {
+                return Err(e);
+            }
             model.absorb(&rules, complete);
         }
         for t in &prog.tasks {

@@ -213,6 +213,13 @@ impl Model<'_> {
         };
         match l.kind {
             LitKind::Cmp(op) => format!("{} {} {}", show(&l.args[0]), op.text(), show(&l.args[1])),
+            LitKind::Arith(op) => format!(
+                "{} = {} {} {}",
+                show(&l.args[0]),
+                show(&l.args[1]),
+                op.text(),
+                show(&l.args[2])
+            ),
             _ => {
                 let name = &self.prog.preds[l.pred as usize].name;
                 let args: Vec<String> = l.args[..l.arity as usize].iter().map(show).collect();
@@ -251,7 +258,7 @@ fn lit_safe(l: &CLit, bound: &[bool]) -> bool {
 
 fn safe(lits: &[CLit], bound: &[bool]) -> bool {
     lits.iter().all(|l| {
-        !matches!(l.kind, LitKind::Neg | LitKind::NegLazy(_) | LitKind::Cmp(_))
+        !matches!(l.kind, LitKind::Neg | LitKind::NegLazy(_) | LitKind::Cmp(_) | LitKind::Arith(_))
             || lit_safe(l, bound)
     })
 }

@@ -4,7 +4,7 @@
 
 use std::ops::Range;
 
-use super::ast::{Atom, CmpOp, ColType, Span};
+use super::ast::{ArithOp, Atom, CmpOp, ColType, Span};
 use super::builtin::Builtin;
 use super::value::{Val, MAX_ARITY};
 
@@ -131,6 +131,10 @@ pub enum LitKind {
     NegLazy(Builtin),
     /// A comparison; `=` binds an unbound side.
     Cmp(CmpOp),
+    /// `args[0] = args[1] op args[2]` on numbers: binds `args[0]` when unbound, checks it
+    /// otherwise; `pred` is the index of its site in [`crate::Program`]'s arithmetic sites
+    /// (where a division by zero or an overflow is reported).
+    Arith(ArithOp),
 }
 
 /// A body literal, compiled: Copy, so crepe can hold it as data.

@@ -94,6 +94,9 @@ impl Program {
             ld.diags.extend(ds);
             items.extend(its.into_iter().map(|it| (i, it)));
         }
+        for (file, it) in &items {
+            out_of_range(&mut ld, *file, it);
+        }
         for (b, name, arity) in BUILTINS {
             ld.add_pred(name, arity, PredKind::Builtin(b), None);
         }
@@ -137,8 +140,66 @@ impl Program {
             anchored,
             actions: composites.keys().cloned().collect(),
             input_facts: Vec::new(),
+            arith_sites: ld.arith_sites,
         }
         .with_trigger_dependencies())
+    }
+}
+
+/// Refuses every number literal of the item the engine cannot hold exactly (the parser
+/// marks them NaN).
+fn out_of_range(ld: &mut Loader, file: usize, it: &Item) {
+    let mut terms: Vec<&super::ast::Term> = Vec::new();
+    fn of_atom<'a>(a: &'a Atom, out: &mut Vec<&'a super::ast::Term>) {
+        out.extend(a.args.iter());
+    }
+    fn of_body<'a>(b: &'a [Literal], out: &mut Vec<&'a super::ast::Term>) {
+        for l in b {
+            match l {
+                Literal::Pos(a) | Literal::Neg(a, _) => of_atom(a, out),
+                Literal::Cmp(x, _, y, _) => out.extend([x, y]),
+                Literal::Arith { dst, a, b, .. } => out.extend([dst, a, b]),
+            }
+        }
+    }
+    match it {
+        Item::Rule { head, body, .. } => {
+            of_atom(head, &mut terms);
+            of_body(body, &mut terms);
+        }
+        Item::Task { head, body, plan, .. } => {
+            of_atom(head, &mut terms);
+            of_body(body, &mut terms);
+            plan.iter().for_each(|a| of_atom(a, &mut terms));
+        }
+        Item::Trigger { body, call, more, .. } => {
+            of_body(body, &mut terms);
+            of_atom(call, &mut terms);
+            more.iter().for_each(|a| of_atom(a, &mut terms));
+        }
+        Item::Action { head, steps, .. } => {
+            of_atom(head, &mut terms);
+            steps.iter().for_each(|a| of_atom(a, &mut terms));
+        }
+        Item::Anchored { .. } | Item::Decl { .. } | Item::Io { .. } => {}
+    }
+    for t in terms {
+        if let super::ast::Term::Num(x, span) = t {
+            if x.is_nan() {
+                let text = ld.sources[file].text.get(span.clone()).unwrap_or("").to_string();
+                ld.err(
+                    DiagKind::Syntax,
+                    file,
+                    span.clone(),
+                    format!("number `{text}` cannot be held exactly"),
+                    "out of range",
+                    Some(
+                        "integers are exact within ±2^53, decimals within ±1e12 (six decimals)"
+                            .into(),
+                    ),
+                );
+            }
+        }
     }
 }
 

@@ -8,6 +8,9 @@
 //! reaches full depth derives its head. Each call runs one stratum (`derive.rs`) or one task's
 //! precondition (`solve.rs`).
 
+// `ModelRef` is hashed by address; the model's interior-mutable fault cell is no part of it.
+#![allow(clippy::mutable_key_type)]
+
 use std::hash::{Hash, Hasher};
 
 use crepe::crepe;

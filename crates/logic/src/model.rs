@@ -4,6 +4,8 @@
 
 #![allow(clippy::needless_range_loop)] // fixed-size arrays indexed in step with an arity
 
+use std::sync::Mutex;
+
 use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::ast::CmpOp;
@@ -13,7 +15,7 @@ use super::ir::{AnchorDomain, Arg, CLit, CRule, LitKind, PredKind};
 use super::near::{near_pairs, ObjGeom};
 use super::program::Program;
 use super::situation::{Concepts, Situation};
-use super::value::{Env, Symbols, Tuple, Val, MAX_ARITY};
+use super::value::{arith, ArithFault, Env, Symbols, Tuple, Val, MAX_ARITY};
 
 /// Where a fact comes from, for grounding.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,6 +97,8 @@ pub struct Model<'p> {
     /// Graded typicality of objects outside an anchored concept's region, where the concept
     /// knowledge gives one (for explanations).
     pub(crate) graded: FxHashMap<(u32, Val), f64>,
+    /// The first arithmetic fault met (site, fault, operands), reported after the run.
+    pub(crate) arith_fault: Mutex<Option<(u32, ArithFault, Val, Val)>>,
 }
 
 /// Iterator over the extensions of a partial binding by one literal, with the score of the
@@ -142,6 +146,18 @@ pub enum ModelError {
     /// Two objects share an id, or an object id equals a motion or zone id.
     #[error("id `{0}` is used twice in the scene (objects, zones and motions need distinct ids)")]
     DuplicateId(String),
+    /// An arithmetic step divided by zero or overflowed while the rules were evaluated.
+    #[error("{location}: {fault} in `{expression}` (with {operands})")]
+    Arithmetic {
+        /// `file:line:col` of the expression.
+        location: String,
+        /// The expression's text.
+        expression: String,
+        /// What went wrong.
+        fault: ArithFault,
+        /// The operands' values, e.g. `A = 7, B = 0`… shown as `7 and 0`.
+        operands: String,
+    },
 }
 
 impl<'p> Model<'p> {
@@ -189,6 +205,21 @@ impl<'p> Model<'p> {
             missing_concepts: Vec::new(),
             needed,
             graded: FxHashMap::default(),
+            arith_fault: Mutex::new(None),
+        })
+    }
+
+    /// The first arithmetic fault met so far, as an error (and forgets it).
+    pub(crate) fn take_arith_fault(&self) -> Option<ModelError> {
+        let (site, fault, a, b) = self.arith_fault.lock().ok()?.take()?;
+        let (file, span) = self.prog.arith_sites.get(site as usize)?.clone();
+        let src = &self.prog.sources[file];
+        let (line, col) = src.line_col(span.start);
+        Some(ModelError::Arithmetic {
+            location: format!("{}:{line}:{col}", src.name),
+            expression: src.text.get(span).unwrap_or("").trim().to_string(),
+            fault,
+            operands: format!("{} and {}", self.syms.show(a), self.syms.show(b)),
         })
     }
 
@@ -536,6 +567,28 @@ impl<'p> Model<'p> {
             LitKind::NegLazy(b) => {
                 let none = self.lazy(b, l, env).is_empty();
                 StepIter::One(none.then_some((*env, 1.0)))
+            }
+            LitKind::Arith(op) => {
+                let (a, b) = (arg_val(&l.args[1], env), arg_val(&l.args[2], env));
+                match arith(op, a, b) {
+                    Ok(Some(r)) => {
+                        let mut e = *env;
+                        match l.args[0] {
+                            Arg::Var(v) if e[v as usize].is_none() => e[v as usize] = r,
+                            d if arg_val(&d, env) == r => {}
+                            _ => return StepIter::Empty,
+                        }
+                        StepIter::One(Some((e, 1.0)))
+                    }
+                    Ok(None) => StepIter::Empty,
+                    Err(f) => {
+                        // The first fault is kept and reported by whoever ran the rules.
+                        if let Ok(mut first) = self.arith_fault.lock() {
+                            first.get_or_insert((l.pred, f, a, b));
+                        }
+                        StepIter::Empty
+                    }
+                }
             }
             LitKind::Cmp(op) => {
                 let (a, b) = (arg_val(&l.args[0], env), arg_val(&l.args[1], env));

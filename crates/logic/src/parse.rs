@@ -3,7 +3,7 @@
 
 use chumsky::prelude::*;
 
-use super::ast::{Atom, CmpOp, ColType, IoDir, Item, Literal, Span, Term};
+use super::ast::{ArithOp, Atom, CmpOp, ColType, IoDir, Item, Literal, Span, Term};
 use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
 
 type Ex<'a> = extra::Err<Rich<'a, char>>;
@@ -56,12 +56,23 @@ fn term<'a>() -> impl Parser<'a, &'a str, Term, Ex<'a>> + Clone {
         .then(digits)
         .then(just('.').then(digits).or_not())
         .to_slice()
-        .try_map(|s: &str, span| {
-            s.parse::<f64>()
+        .map_with(|s: &str, e| {
+            // Exact or refused: an f64 holds every integer within ±2^53 and the decimals of
+            // ±1e12 to their sixth digit; beyond, the text and the number would differ. A
+            // literal out of range is NaN here, refused by the loader with its span (a parse
+            // error would lose the message among the alternatives).
+            let exact = super::value::parse_number(s);
+            let x = s
+                .parse::<f64>()
                 .ok()
-                .filter(|x| x.is_finite() && x.abs() < 1e12)
-                .map(|x| Term::Num(x, range(span)))
-                .ok_or_else(|| Rich::custom(span, format!("number `{s}` out of range")))
+                .filter(|x| {
+                    x.is_finite()
+                        && (x.abs() < 1e12
+                            || (x.fract() == 0.0 && x.abs() <= 9_007_199_254_740_992.0))
+                })
+                .filter(|x| exact == Some(super::value::Val::num(*x)))
+                .unwrap_or(f64::NAN);
+            Term::Num(x, range(e.span()))
         })
         .labelled("a number");
     let var = any()
@@ -86,6 +97,104 @@ fn term<'a>() -> impl Parser<'a, &'a str, Term, Ex<'a>> + Clone {
     choice((number, var, wild, quoted, symbol)).then_ignore(ws()).labelled("a term")
 }
 
+/// An arithmetic expression as parsed, before it is lowered into [`Literal::Arith`] steps.
+#[derive(Debug, Clone)]
+enum PExpr {
+    /// A term.
+    T(Term),
+    /// `a op b`, with the expression's span.
+    Bin(ArithOp, Box<PExpr>, Box<PExpr>, Span),
+}
+
+/// `+ -` below `* / mod`, left-associative; unary minus and parentheses. `%` stays the
+/// comment character (Prolog's), so the remainder is written `mod`.
+fn expr<'a>() -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone {
+    recursive(|e| {
+        let primary = term().map(PExpr::T).or(e.delimited_by(sym("("), sym(")")));
+        let unary = recursive(|u| {
+            primary.or(just('-').then_ignore(ws()).ignore_then(u).map_with(|x, ex| {
+                let sp = range(ex.span());
+                let zero = PExpr::T(Term::Num(0.0, sp.start..sp.start));
+                PExpr::Bin(ArithOp::Sub, Box::new(zero), Box::new(x), sp)
+            }))
+        });
+        let mul_op = choice((
+            just('*').to(ArithOp::Mul),
+            just('/').to(ArithOp::Div),
+            keyword("mod").to(ArithOp::Rem),
+        ))
+        .then_ignore(ws());
+        let product = unary.clone().foldl_with(mul_op.then(unary).repeated(), |a, (op, b), e| {
+            PExpr::Bin(op, Box::new(a), Box::new(b), range(e.span()))
+        });
+        let add_op =
+            choice((just('+').to(ArithOp::Add), just('-').to(ArithOp::Sub))).then_ignore(ws());
+        product.clone().foldl_with(add_op.then(product).repeated(), |a, (op, b), e| {
+            PExpr::Bin(op, Box::new(a), Box::new(b), range(e.span()))
+        })
+    })
+    .labelled("an expression")
+}
+
+/// A fresh variable for the value of the expression at `span`: `#start-end` (no rule can
+/// write `#`, and no two sub-expressions of a file share a span).
+fn fresh(span: &Span) -> Term {
+    Term::Var(format!("#{}-{}", span.start, span.end), span.clone())
+}
+
+/// Lowers an expression into `Arith` steps appended to `out`; its value is `dst` when given
+/// (`X = A + B` binds `X` directly), else a fresh variable (or the term itself).
+fn lower_expr(e: PExpr, dst: Option<Term>, out: &mut Vec<Literal>) -> Term {
+    match e {
+        PExpr::T(t) => t,
+        PExpr::Bin(op, a, b, span) => {
+            let a = lower_expr(*a, None, out);
+            let b = lower_expr(*b, None, out);
+            let dst = dst.unwrap_or_else(|| fresh(&span));
+            out.push(Literal::Arith { dst: dst.clone(), op, a, b, span });
+            dst
+        }
+    }
+}
+
+/// A comparison between expressions, lowered: `Arith` steps, then the comparison (none when
+/// it is `Var = expression`: the steps bind or check the variable themselves).
+fn lower_cmp(l: PExpr, op: CmpOp, r: PExpr, span: Span) -> Vec<Literal> {
+    let mut out = Vec::new();
+    match (l, r) {
+        (PExpr::T(v @ Term::Var(..)), r @ PExpr::Bin(..)) if op == CmpOp::Eq => {
+            lower_expr(r, Some(v), &mut out);
+        }
+        (l @ PExpr::Bin(..), PExpr::T(v @ Term::Var(..))) if op == CmpOp::Eq => {
+            lower_expr(l, Some(v), &mut out);
+        }
+        (l, r) => {
+            let a = lower_expr(l, None, &mut out);
+            let b = lower_expr(r, None, &mut out);
+            out.push(Literal::Cmp(a, op, b, span));
+        }
+    }
+    out
+}
+
+/// A rule's head: an atom whose arguments may be expressions (`area(X, A * B)`), with the
+/// `Arith` steps computing them (appended to the body).
+fn head_atom<'a>() -> impl Parser<'a, &'a str, (Atom, Vec<Literal>), Ex<'a>> + Clone {
+    let args = expr().separated_by(sym(",")).collect::<Vec<_>>().delimited_by(sym("("), sym(")"));
+    lower()
+        .then(args.or_not())
+        .map_with(|((name, name_span), args), e| {
+            let mut extra = Vec::new();
+            let args = args
+                .unwrap_or_default()
+                .into_iter()
+                .map(|a| lower_expr(a, None, &mut extra))
+                .collect();
+            (Atom { name, name_span, args, span: range(e.span()) }, extra)
+        })
+        .labelled("an atom")
+}
+
 fn atom<'a>() -> impl Parser<'a, &'a str, Atom, Ex<'a>> + Clone {
     let args = term().separated_by(sym(",")).collect::<Vec<_>>().delimited_by(sym("("), sym(")"));
     lower()
@@ -99,7 +208,8 @@ fn atom<'a>() -> impl Parser<'a, &'a str, Atom, Ex<'a>> + Clone {
         .labelled("an atom")
 }
 
-fn literal<'a>() -> impl Parser<'a, &'a str, Literal, Ex<'a>> + Clone {
+/// One literal as written; a comparison of expressions gives its `Arith` steps too.
+fn literal<'a>() -> impl Parser<'a, &'a str, Vec<Literal>, Ex<'a>> + Clone {
     let op = choice((
         just("!=").to(CmpOp::Ne),
         just("<=").to(CmpOp::Le),
@@ -110,12 +220,13 @@ fn literal<'a>() -> impl Parser<'a, &'a str, Literal, Ex<'a>> + Clone {
     ))
     .then_ignore(ws())
     .labelled("a comparison");
-    let neg = keyword("not").ignore_then(atom()).map_with(|a, e| Literal::Neg(a, range(e.span())));
-    let cmp = term()
+    let neg =
+        keyword("not").ignore_then(atom()).map_with(|a, e| vec![Literal::Neg(a, range(e.span()))]);
+    let cmp = expr()
         .then(op)
-        .then(term())
-        .map_with(|((l, o), r), e| Literal::Cmp(l, o, r, trim(range(e.span()))));
-    choice((neg, cmp, atom().map(Literal::Pos))).labelled("a literal")
+        .then(expr())
+        .map_with(|((l, o), r), e| lower_cmp(l, o, r, trim(range(e.span()))));
+    choice((neg, cmp, atom().map(|a| vec![Literal::Pos(a)]))).labelled("a literal")
 }
 
 /// Spans are taken after trailing whitespace is eaten; this leaves them as they are (the
@@ -125,7 +236,11 @@ fn trim(s: Span) -> Span {
 }
 
 fn item<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
-    let body = literal().separated_by(sym(",")).at_least(1).collect::<Vec<_>>();
+    let body = literal()
+        .separated_by(sym(","))
+        .at_least(1)
+        .collect::<Vec<Vec<Literal>>>()
+        .map(|v| v.into_iter().flatten().collect::<Vec<_>>());
     let steps = atom().separated_by(sym(",")).at_least(1).collect::<Vec<_>>();
     let pred_ref = lower()
         .then_ignore(sym("/"))
@@ -180,13 +295,14 @@ fn item<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
         .then(steps)
         .then_ignore(sym("."))
         .map_with(|(head, steps), e| Item::Action { head, steps, span: range(e.span()) });
-    let rule = atom().then(sym(":-").ignore_then(body).or_not()).then_ignore(sym(".")).map_with(
-        |(head, body), e| Item::Rule {
-            head,
-            body: body.unwrap_or_default(),
-            span: range(e.span()),
-        },
-    );
+    let rule = head_atom()
+        .then(sym(":-").ignore_then(body).or_not())
+        .then_ignore(sym("."))
+        .map_with(|((head, extra), body), e| {
+            let mut body = body.unwrap_or_default();
+            body.extend(extra);
+            Item::Rule { head, body, span: range(e.span()) }
+        });
     choice((directive(), anchored, task, trigger, action, rule))
 }
 
@@ -305,6 +421,21 @@ pub fn parse_file(text: &str, file: usize) -> (Vec<Item>, Vec<Diagnostic>) {
 pub fn parse_query(text: &str) -> Result<Atom, Diagnostics> {
     let p = ws().ignore_then(atom()).then_ignore(sym(".").or_not()).then_ignore(end());
     let (a, errs) = p.parse(text).into_output_errors();
+    if let Some(Term::Num(_, span)) =
+        a.as_ref().and_then(|a| a.args.iter().find(|t| matches!(t, Term::Num(x, _) if x.is_nan())))
+    {
+        return Err(query_diagnostics(
+            text,
+            vec![Diagnostic {
+                kind: DiagKind::Syntax,
+                file: 0,
+                span: span.clone(),
+                message: "a number the engine cannot hold exactly".into(),
+                label: "out of range".into(),
+                hint: Some("integers are exact within ±2^53, decimals within ±1e12".into()),
+            }],
+        ));
+    }
     match a {
         Some(a) if errs.is_empty() => Ok(a),
         _ => Err(query_diagnostics(

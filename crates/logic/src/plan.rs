@@ -168,7 +168,11 @@ pub fn order_body(r: &mut CRule, preds: &[Pred]) {
         l.mask = mask;
         if matches!(
             l.kind,
-            LitKind::Base | LitKind::Rec | LitKind::Lazy(_) | LitKind::Cmp(CmpOp::Eq)
+            LitKind::Base
+                | LitKind::Rec
+                | LitKind::Lazy(_)
+                | LitKind::Cmp(CmpOp::Eq)
+                | LitKind::Arith(_)
         ) {
             for a in &l.args[..l.arity as usize] {
                 if let Arg::Var(v) = a {
@@ -212,6 +216,14 @@ fn join_cost(l: &CLit, bound: &[bool], preds: &[Pred]) -> Option<u32> {
                 return None;
             }
         }
+        // Placeable once its operands are bound; it binds (or checks) its result.
+        LitKind::Arith(_) => {
+            if is_bound(&args[1], bound) && is_bound(&args[2], bound) {
+                0
+            } else {
+                return None;
+            }
+        }
         LitKind::Base | LitKind::Rec => {
             if all {
                 1
@@ -237,7 +249,8 @@ fn join_cost(l: &CLit, bound: &[bool], preds: &[Pred]) -> Option<u32> {
 }
 
 /// Which of `nvars` variables the literals bind: those of positive literals, then, to a
-/// fixpoint, the other side of an `=` whose one side is bound.
+/// fixpoint, the other side of an `=` whose one side is bound and the result of an
+/// arithmetic step whose operands are bound.
 pub fn bound_vars(lits: &[CLit], nvars: usize) -> Vec<bool> {
     let mut bound = vec![false; nvars];
     for l in lits {
@@ -252,19 +265,23 @@ pub fn bound_vars(lits: &[CLit], nvars: usize) -> Vec<bool> {
     loop {
         let mut changed = false;
         for l in lits {
-            if l.kind == LitKind::Cmp(CmpOp::Eq) {
-                let b = |a: &Arg, bound: &[bool]| match a {
-                    Arg::Var(v) => bound[*v as usize],
-                    _ => true,
-                };
-                if b(&l.args[0], &bound) != b(&l.args[1], &bound) {
-                    for a in &l.args[..2] {
-                        if let Arg::Var(v) = a {
-                            bound[*v as usize] = true;
-                        }
-                    }
+            let b = |a: &Arg, bound: &[bool]| match a {
+                Arg::Var(v) => bound[*v as usize],
+                _ => true,
+            };
+            if let (LitKind::Arith(_), Arg::Var(d)) = (l.kind, l.args[0]) {
+                if !bound[d as usize] && b(&l.args[1], &bound) && b(&l.args[2], &bound) {
+                    bound[d as usize] = true;
                     changed = true;
                 }
+            }
+            if l.kind == LitKind::Cmp(CmpOp::Eq) && b(&l.args[0], &bound) != b(&l.args[1], &bound) {
+                for a in &l.args[..2] {
+                    if let Arg::Var(v) = a {
+                        bound[*v as usize] = true;
+                    }
+                }
+                changed = true;
             }
         }
         if !changed {

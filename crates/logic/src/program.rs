@@ -54,6 +54,8 @@ pub struct Program {
     pub(crate) actions: Vec<String>,
     /// The tuples of the `.input` relations, read from facts files (`facts.rs`).
     pub(crate) input_facts: Vec<(u32, Tuple)>,
+    /// Each arithmetic literal's file and span, by site index (`CLit::pred` of an `Arith`).
+    pub(crate) arith_sites: Vec<(usize, super::ast::Span)>,
 }
 
 /// What a name already means to a program: what a new task of that name would clash with

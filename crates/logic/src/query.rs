@@ -48,6 +48,9 @@ pub enum QueryError {
         /// The count given.
         given: usize,
     },
+    /// Evaluating the query divided by zero or overflowed.
+    #[error("{0}")]
+    Arithmetic(super::model::ModelError),
     /// No relation (predicate) of that name.
     #[error("unknown relation `{name}`{}", suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default())]
     UnknownRelation {
@@ -109,6 +112,9 @@ impl Model<'_> {
         let warnings = self.concept_warnings(task)?;
         let c = self.compile(task, &atom.args);
         let found = self.solve_with(&c.rule, want, engine);
+        if let Some(e) = self.take_arith_fault() {
+            return Err(QueryError::Arithmetic(e));
+        }
         let bindings: Vec<Binding> =
             found.iter().map(|(env, s)| self.binding(task, &c, env, *s)).collect();
         let can_do = !bindings.is_empty();

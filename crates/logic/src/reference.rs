@@ -5,12 +5,12 @@
 use std::collections::BTreeMap;
 
 use super::ast::CmpOp;
-use super::bind::{compare, instantiate, unify, EMPTY_ENV};
+use super::bind::{arg_val, compare, instantiate, unify, EMPTY_ENV};
 use super::builtin::{measure, metric, on_holds, pair_holds, Builtin, NEAR_GAP};
 use super::ir::{AnchorDomain, Arg, CLit, CRule, LitKind, PredKind};
 use super::program::Program;
 use super::situation::{Concepts, Situation};
-use super::value::{Env, Symbols, Tuple, Val, MAX_ARITY};
+use super::value::{arith, Env, Symbols, Tuple, Val, MAX_ARITY};
 use mimesis_core::geom::Superellipse;
 
 /// What the reference computes: every fact of every predicate with its score, and every
@@ -236,6 +236,15 @@ fn bindings(r: &CRule, facts: &[BTreeMap<Tuple, f64>]) -> Vec<(Env, f64)> {
         loop {
             let mut bound = false;
             for l in &tests {
+                if let (LitKind::Arith(op), Arg::Var(d)) = (l.kind, l.args[0]) {
+                    let (a, b) = (arg_val(&l.args[1], &env), arg_val(&l.args[2], &env));
+                    if env[d as usize].is_none() {
+                        if let Ok(Some(r)) = arith(op, a, b) {
+                            env[d as usize] = r;
+                            bound = true;
+                        }
+                    }
+                }
                 if l.kind == LitKind::Cmp(CmpOp::Eq) {
                     let val = |a: &Arg, e: &Env| match a {
                         Arg::Var(v) => e[*v as usize],
@@ -267,6 +276,11 @@ fn bindings(r: &CRule, facts: &[BTreeMap<Tuple, f64>]) -> Vec<(Env, f64)> {
                     };
                     let (a, b) = (val(&l.args[0]), val(&l.args[1]));
                     !a.is_none() && !b.is_none() && compare(op, a, b)
+                }
+                LitKind::Arith(op) => {
+                    let (a, b) = (arg_val(&l.args[1], &env), arg_val(&l.args[2], &env));
+                    let d = arg_val(&l.args[0], &env);
+                    matches!(arith(op, a, b), Ok(Some(r)) if r == d)
                 }
                 _ => !facts[l.pred as usize].keys().any(|t| unify(l, &env, t).is_some()),
             };

@@ -20,16 +20,19 @@ use super::value::{Val, MAX_ARITY};
 pub enum Value {
     /// A symbol, by name.
     Sym(String),
-    /// A number (metres, radians or the unit the rules mean), as the engine holds it.
+    /// An integral number, exactly.
+    Int(i64),
+    /// A number with a fraction (metres, radians or the unit the rules mean).
     Num(f64),
 }
 
 impl Value {
     /// The value of an engine word (`None` for no value).
     pub(crate) fn of(v: Val, show: impl Fn(Val) -> String) -> Value {
-        match v.as_f64() {
-            Some(x) => Value::Num(x),
-            None => Value::Sym(show(v)),
+        match (v.as_int(), v.as_f64()) {
+            (Some(i), _) => Value::Int(i),
+            (None, Some(x)) => Value::Num(x),
+            _ => Value::Sym(show(v)),
         }
     }
 
@@ -37,10 +40,19 @@ impl Value {
     pub fn to_json(&self) -> Json {
         match self {
             Value::Sym(s) => Json::String(s.clone()),
-            Value::Num(x) if x.fract() == 0.0 && x.abs() < 9.007_199_254_740_992e15 => {
-                json!(*x as i64)
-            }
+            Value::Int(i) => json!(i),
             Value::Num(x) => json!(x),
+        }
+    }
+}
+
+impl Value {
+    /// The number as a float (`NaN` for a symbol).
+    fn as_f64(&self) -> f64 {
+        match self {
+            Value::Int(i) => *i as f64,
+            Value::Num(x) => *x,
+            Value::Sym(_) => f64::NAN,
         }
     }
 }
@@ -49,6 +61,7 @@ impl std::fmt::Display for Value {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Value::Sym(s) => f.write_str(s),
+            Value::Int(i) => write!(f, "{i}"),
             Value::Num(x) => write!(f, "{x}"),
         }
     }
@@ -94,10 +107,11 @@ impl RelationAnswer {
 /// Rows compared column by column: numbers (by value) before symbols (by name).
 fn cmp_rows(a: &[Value], b: &[Value]) -> Ordering {
     let one = |a: &Value, b: &Value| match (a, b) {
-        (Value::Num(x), Value::Num(y)) => x.total_cmp(y),
-        (Value::Num(_), Value::Sym(_)) => Ordering::Less,
-        (Value::Sym(_), Value::Num(_)) => Ordering::Greater,
         (Value::Sym(x), Value::Sym(y)) => x.cmp(y),
+        (Value::Sym(_), _) => Ordering::Greater,
+        (_, Value::Sym(_)) => Ordering::Less,
+        (Value::Int(x), Value::Int(y)) => x.cmp(y),
+        (x, y) => x.as_f64().total_cmp(&y.as_f64()),
     };
     a.iter().zip(b).map(|(x, y)| one(x, y)).find(|o| o.is_ne()).unwrap_or(Ordering::Equal)
 }

@@ -11,16 +11,25 @@ pub const MAX_VARS: usize = 12;
 /// Most literals in one body: the meta-interpreter numbers a rule's literals in a byte, and
 /// a longer body is no rule a person writes (one of 20,000 overflowed the search's stack).
 pub const MAX_BODY: usize = 200;
-/// Fixed-point scale of numbers: micro-units (1 µm when the unit is the metre).
+/// Fixed-point scale of numbers with a fraction: micro-units (1 µm when the unit is the metre).
 pub const FIXED_SCALE: f64 = 1_000_000.0;
+/// Micro-units per unit, as an integer.
+const MICRO: i128 = 1_000_000;
+/// Numbers lie strictly within ±2^61 (integers exactly; decimals within ±2^61 micro-units,
+/// about ±2.3e12): a result outside is an overflow.
+pub const NUM_LIMIT: i128 = 1 << 61;
 
 const TAG_SHIFT: u32 = 62;
 const TAG_SYM: u64 = 1;
 const TAG_NUM: u64 = 2;
+const TAG_INT: u64 = 3;
 const PAYLOAD: u64 = (1 << TAG_SHIFT) - 1;
 
-/// A value: a symbol (interned) or a number (fixed point, micro-units). `Val::NONE` marks an
-/// unbound variable in a partial binding and an unused tuple slot.
+/// A value: a symbol (interned) or a number. A number is an exact decimal with at most six
+/// fractional digits: an integer (exact within ±2^61) or, when it has a fraction, a count of
+/// micro-units. Each number has one representation (3 and 3.0 are the same word), so values
+/// compare and hash by identity. `Val::NONE` marks an unbound variable in a partial binding
+/// and an unused tuple slot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub struct Val(u64);
 
@@ -33,16 +42,38 @@ impl Val {
         Val((TAG_SYM << TAG_SHIFT) | id as u64)
     }
 
-    /// A number given in micro-units.
-    pub fn num_fixed(micro: i64) -> Val {
-        Val((TAG_NUM << TAG_SHIFT) | (micro as u64 & PAYLOAD))
+    /// The number of `micro` micro-units, if within range.
+    pub fn from_micro(micro: i128) -> Option<Val> {
+        if micro % MICRO == 0 {
+            let i = micro / MICRO;
+            (i.abs() < NUM_LIMIT)
+                .then_some(Val((TAG_INT << TAG_SHIFT) | (i as i64 as u64 & PAYLOAD)))
+        } else {
+            (micro.abs() < NUM_LIMIT)
+                .then_some(Val((TAG_NUM << TAG_SHIFT) | (micro as i64 as u64 & PAYLOAD)))
+        }
     }
 
-    /// A number, rounded to the nearest micro-unit (saturating at ±2^60 micro-units).
+    /// The integer `i`, if within range.
+    pub fn int(i: i64) -> Option<Val> {
+        Val::from_micro(i as i128 * MICRO)
+    }
+
+    /// A number given in micro-units (saturating at the range).
+    pub fn num_fixed(micro: i64) -> Val {
+        let m = (micro as i128).clamp(-NUM_LIMIT + 1, NUM_LIMIT - 1);
+        Val::from_micro(m).unwrap_or(Val::NONE)
+    }
+
+    /// A number: an integral float exactly (within ±2^53 every integer is exact), any other
+    /// rounded to the nearest micro-unit; saturating at the range.
     pub fn num(x: f64) -> Val {
-        let lim = (1i64 << 60) as f64;
-        let m = (x * FIXED_SCALE).round().clamp(-lim, lim);
-        Val::num_fixed(m as i64)
+        let lim = NUM_LIMIT as f64;
+        if x.fract() == 0.0 && x.abs() < lim {
+            return Val::from_micro(x as i128 * MICRO).unwrap_or(Val::NONE);
+        }
+        let m = (x * FIXED_SCALE).round().clamp(-lim + 1.0, lim - 1.0);
+        Val::from_micro(m as i128).unwrap_or(Val::NONE)
     }
 
     /// Whether this is `NONE`.
@@ -55,19 +86,33 @@ impl Val {
         (self.0 >> TAG_SHIFT == TAG_SYM).then_some((self.0 & PAYLOAD) as u32)
     }
 
-    /// The number in micro-units, if a number.
-    pub fn as_fixed(self) -> Option<i64> {
-        if self.0 >> TAG_SHIFT == TAG_NUM {
-            // Sign-extend the 62-bit payload.
-            Some(((self.0 << 2) as i64) >> 2)
-        } else {
-            None
+    /// The number in micro-units, if a number (exact: an integer times 10^6).
+    pub fn as_micro(self) -> Option<i128> {
+        // Sign-extend the 62-bit payload.
+        let payload = ((self.0 << 2) as i64 >> 2) as i128;
+        match self.0 >> TAG_SHIFT {
+            TAG_INT => Some(payload * MICRO),
+            TAG_NUM => Some(payload),
+            _ => None,
         }
+    }
+
+    /// The number in micro-units, if a number that fits an `i64` (within ±9.2e12).
+    pub fn as_fixed(self) -> Option<i64> {
+        self.as_micro().and_then(|m| i64::try_from(m).ok())
+    }
+
+    /// The integer, if an integral number.
+    pub fn as_int(self) -> Option<i64> {
+        (self.0 >> TAG_SHIFT == TAG_INT).then_some((self.0 << 2) as i64 >> 2)
     }
 
     /// The number as a float, if a number.
     pub fn as_f64(self) -> Option<f64> {
-        self.as_fixed().map(|m| m as f64 / FIXED_SCALE)
+        match self.as_int() {
+            Some(i) => Some(i as f64),
+            None => self.as_micro().map(|m| m as f64 / FIXED_SCALE),
+        }
     }
 }
 
@@ -76,19 +121,81 @@ pub type Tuple = [Val; MAX_ARITY];
 /// A partial binding of a rule's variables, indexed by variable number.
 pub type Env = [Val; MAX_VARS];
 
-/// The number a text writes (`3`, `-0.05`, `1e3` is not one), if it is one within range.
+/// The number a text writes (`3`, `-0.05`; no exponent), exactly, if it is one within range
+/// (digits past the sixth decimal are rounded, half away from zero).
 pub fn parse_number(text: &str) -> Option<Val> {
-    let t = text.strip_prefix('-').unwrap_or(text);
+    let (neg, t) = match text.strip_prefix('-') {
+        Some(t) => (true, t),
+        None => (false, text),
+    };
     let (int, frac) = t.split_once('.').unwrap_or((t, ""));
     let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
-    if !digits(int) || (t.contains('.') && !digits(frac)) {
+    if !digits(int) || (t.contains('.') && !digits(frac)) || int.len() > 20 {
         return None;
     }
-    text.parse::<f64>().ok().filter(|x| x.is_finite() && x.abs() < 1e12).map(Val::num)
+    let mut micro: i128 = int.parse::<i128>().ok()?.checked_mul(MICRO)?;
+    let mut scale = MICRO / 10;
+    for (k, b) in frac.bytes().enumerate() {
+        let d = (b - b'0') as i128;
+        if k < 6 {
+            micro += d * scale;
+            scale /= 10;
+        } else {
+            if d >= 5 {
+                micro += 1;
+            }
+            break;
+        }
+    }
+    Val::from_micro(if neg { -micro } else { micro })
 }
 
-/// Formats a fixed-point number with as few decimals as it needs (`0.05`, `3`, `-1.5`).
-pub fn format_fixed(micro: i64) -> String {
+/// Why an arithmetic operation has no value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum ArithFault {
+    /// `/` or `%` by zero.
+    #[error("division by zero")]
+    DivByZero,
+    /// The result is outside the range of numbers (±2^61, or ±2^61 micro-units with a
+    /// fraction).
+    #[error("overflow: the result is outside ±2^61")]
+    Overflow,
+}
+
+/// `a op b` on numbers: `Ok(None)` when an operand is a symbol (the literal fails, as an
+/// ordering does), an error on division by zero or overflow. Exact but for `/`, rounded to
+/// the nearest micro-unit (half away from zero), and `*` of two fractions, rounded likewise.
+pub fn arith(op: super::ast::ArithOp, a: Val, b: Val) -> Result<Option<Val>, ArithFault> {
+    use super::ast::ArithOp::*;
+    let (Some(x), Some(y)) = (a.as_micro(), b.as_micro()) else { return Ok(None) };
+    let round_div = |n: i128, d: i128| -> i128 {
+        let (q, r) = (n / d, n % d);
+        if 2 * r.abs() >= d.abs() {
+            q + if (n < 0) == (d < 0) { 1 } else { -1 }
+        } else {
+            q
+        }
+    };
+    let r = match op {
+        Add => x.checked_add(y),
+        Sub => x.checked_sub(y),
+        Mul => match (a.as_int(), b.as_int()) {
+            (Some(i), Some(j)) => {
+                (i as i128).checked_mul(j as i128).and_then(|p| p.checked_mul(MICRO))
+            }
+            _ => x.checked_mul(y).map(|p| round_div(p, MICRO)),
+        },
+        Div if y == 0 => return Err(ArithFault::DivByZero),
+        Div => x.checked_mul(MICRO).map(|n| round_div(n, y)),
+        Rem if y == 0 => return Err(ArithFault::DivByZero),
+        Rem => Some(x % y),
+    };
+    r.and_then(Val::from_micro).map(Some).ok_or(ArithFault::Overflow)
+}
+
+/// Formats a number given in micro-units with as few decimals as it needs (`0.05`, `3`,
+/// `-1.5`).
+pub fn format_fixed(micro: i128) -> String {
     let neg = micro < 0;
     let a = micro.unsigned_abs();
     let (int, frac) = (a / 1_000_000, a % 1_000_000);
@@ -135,7 +242,7 @@ impl Symbols {
     pub fn show(&self, v: Val) -> String {
         if let Some(id) = v.as_sym() {
             self.name(id).to_string()
-        } else if let Some(m) = v.as_fixed() {
+        } else if let Some(m) = v.as_micro() {
             format_fixed(m)
         } else {
             "_".to_string()
@@ -154,8 +261,15 @@ mod tests {
             assert!((v.as_f64().unwrap() - x).abs() < 1e-6, "{x}");
             assert!(v.as_sym().is_none());
         }
-        assert_eq!(format_fixed(Val::num(-0.05).as_fixed().unwrap()), "-0.05");
-        assert_eq!(format_fixed(Val::num(3.0).as_fixed().unwrap()), "3");
+        assert_eq!(format_fixed(Val::num(-0.05).as_micro().unwrap()), "-0.05");
+        assert_eq!(format_fixed(Val::num(3.0).as_micro().unwrap()), "3");
+        // One representation per number; integers exact past 2^53.
+        assert_eq!(Val::num(3.0), parse_number("3.000").unwrap());
+        let big = parse_number("9007199254740993").unwrap();
+        assert_eq!(big.as_int(), Some(9_007_199_254_740_993));
+        assert_eq!(parse_number("-0.0000005"), Val::from_micro(-1));
+        assert_eq!(parse_number("1e3"), None);
+        assert_eq!(Val::from_micro(NUM_LIMIT * 1_000_000), None);
         assert_ne!(Val::sym(0), Val::NONE);
         assert_eq!(Val::sym(7).as_sym(), Some(7));
     }
