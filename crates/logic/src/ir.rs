@@ -4,7 +4,7 @@
 
 use std::ops::Range;
 
-use super::ast::{Atom, CmpOp, Span};
+use super::ast::{ArithOp, Atom, CmpOp, ColType, Span};
 use super::builtin::Builtin;
 use super::value::{Val, MAX_ARITY};
 
@@ -64,6 +64,12 @@ pub struct Pred {
     pub(crate) stratum: usize,
     /// Where it is first declared or defined: file index and span.
     pub(crate) defined_at: Option<(usize, Span)>,
+    /// The column types of a `.decl` (`None`: not declared).
+    pub(crate) cols: Option<Vec<ColType>>,
+    /// Where its `.input` directive is (its tuples come from a facts file), if any.
+    pub(crate) input: Option<(usize, Span)>,
+    /// Whether an `.output` directive names it (`mimesis run` writes it).
+    pub(crate) output: bool,
 }
 
 impl Pred {
@@ -80,6 +86,21 @@ impl Pred {
     /// What it is: built-in, anchored (in which domain) or derived.
     pub fn kind(&self) -> PredKind {
         self.kind
+    }
+
+    /// The declared column types (`None` when no `.decl` declares it).
+    pub fn columns(&self) -> Option<&[ColType]> {
+        self.cols.as_deref()
+    }
+
+    /// Whether `.input` names it: its tuples are read from `NAME.facts` or `NAME.csv`.
+    pub fn is_input(&self) -> bool {
+        self.input.is_some()
+    }
+
+    /// Whether `.output` names it: `mimesis run` writes its tuples to `NAME.facts`.
+    pub fn is_output(&self) -> bool {
+        self.output
     }
 }
 
@@ -110,6 +131,10 @@ pub enum LitKind {
     NegLazy(Builtin),
     /// A comparison; `=` binds an unbound side.
     Cmp(CmpOp),
+    /// `args[0] = args[1] op args[2]` on numbers: binds `args[0]` when unbound, checks it
+    /// otherwise; `pred` is the index of its site in [`crate::Program`]'s arithmetic sites
+    /// (where a division by zero or an overflow is reported).
+    Arith(ArithOp),
 }
 
 /// A body literal, compiled: Copy, so crepe can hold it as data.

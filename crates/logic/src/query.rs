@@ -48,6 +48,27 @@ pub enum QueryError {
         /// The count given.
         given: usize,
     },
+    /// Evaluating the query divided by zero or overflowed.
+    #[error("{0}")]
+    Arithmetic(super::model::ModelError),
+    /// No relation (predicate) of that name.
+    #[error("unknown relation `{name}`{}", suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default())]
+    UnknownRelation {
+        /// The name asked for.
+        name: String,
+        /// The closest known relation or task name.
+        suggestion: Option<String>,
+    },
+    /// A relation asked with another number of arguments than it has.
+    #[error("relation `{relation}` has {expected} argument{}, the query gives {given}", if *expected == 1 { "" } else { "s" })]
+    RelationArity {
+        /// The relation.
+        relation: String,
+        /// Its arity.
+        expected: usize,
+        /// The count given.
+        given: usize,
+    },
     /// The task rests on anchored predicates whose concepts the knowledge base lacks.
     #[error("task `{task}` rests on concepts the knowledge base lacks: {}", missing.iter().map(|(n, d)| format!("concept `{n}` not in kb (domain {d})")).collect::<Vec<_>>().join("; "))]
     MissingConcepts {
@@ -91,6 +112,9 @@ impl Model<'_> {
         let warnings = self.concept_warnings(task)?;
         let c = self.compile(task, &atom.args);
         let found = self.solve_with(&c.rule, want, engine);
+        if let Some(e) = self.take_arith_fault() {
+            return Err(QueryError::Arithmetic(e));
+        }
         let bindings: Vec<Binding> =
             found.iter().map(|(env, s)| self.binding(task, &c, env, *s)).collect();
         let can_do = !bindings.is_empty();
