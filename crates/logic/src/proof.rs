@@ -115,6 +115,11 @@ impl Model<'_> {
                             "comparison",
                             None,
                         ),
+                        LitKind::Arith(_) => Proof::leaf(
+                            r.lit_text.get(i).cloned().unwrap_or_default(),
+                            "arithmetic",
+                            None,
+                        ),
                     });
                 }
                 Proof { fact, how: "derived", score: Some(score), rule: at, premises }
