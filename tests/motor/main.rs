@@ -4,3 +4,4 @@ mod cli;
 mod ik;
 mod props;
 mod sim;
+mod urdf;

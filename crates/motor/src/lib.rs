@@ -1,5 +1,6 @@
 //! Subconceptual Area, robot control (paper §2.1.1, §4): the DH model of the PUMA arm, forward
-//! and closed-form inverse kinematics, table poses to tool poses, the manipulation primitives
+//! and closed-form inverse kinematics, any serial arm from a URDF file ([`Chain`], [`urdf`]) with
+//! closed-form or numerical IK ([`ChainSolver`]), table poses to tool poses, the manipulation primitives
 //! as Cartesian segments, joint trajectories at the control rate, and the [`Arm`] trait a
 //! simulated or real arm implements.
 //!
@@ -24,6 +25,7 @@
 
 pub mod arm;
 pub mod batch;
+pub mod chain;
 pub mod fk;
 pub mod ik;
 pub mod planner;
@@ -33,10 +35,16 @@ pub mod rigid;
 pub mod robot;
 pub mod table;
 pub mod trajectory;
+pub mod urdf;
 
 pub use arm::{check_trajectory, Arm, ArmError, ArmState, Execution, GripperOutcome};
+pub use chain::{Chain, ChainJoint, JointKind, Xform};
 pub use fk::Frame;
-pub use ik::{Branch, Elbow, IkError, IkSolution, Shoulder, Solutions, Wrist};
+pub use ik::solve::{ChainSolutions, ChainSolver};
+pub use ik::{
+    Branch, ChainIkError, ChainSolution, Elbow, IkError, IkSolution, Method, Shoulder, Solutions,
+    Wrist,
+};
 pub use planner::{grasp_choices, plan_pick_and_place, GraspChoice, PlannedMotion};
 pub use predict::{predict_placement, Placement};
 pub use primitives::{GripperCommand, MotionParams, Primitive, Segment};
@@ -47,3 +55,4 @@ pub use trajectory::{
     plan_trajectory, GripperEvent, JointTrajectory, RosDuration, SamplingParams, TrajectoryError,
     TrajectoryPoint,
 };
+pub use urdf::{load_chain, UrdfError, UrdfTree};

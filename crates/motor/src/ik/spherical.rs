@@ -23,9 +23,9 @@
 use nalgebra::{Isometry3, Matrix4};
 use std::f64::consts::{PI, TAU};
 
-use super::fk::Frame;
-use super::rigid::{rigid_from_matrix, PoseError};
-use super::robot::{Config, Robot, JOINTS};
+use crate::fk::Frame;
+use crate::rigid::{rigid_from_matrix, PoseError};
+use crate::robot::{Config, Robot, JOINTS};
 
 /// Distance beyond the workspace boundary (metres) still solved, as on the boundary.
 pub const REACH_TOL: f64 = 1e-10;
@@ -205,7 +205,7 @@ pub enum IkError {
 /// The representative of angle `q` (mod 2π) within `[lo, hi]` nearest `target`, or the
 /// wrapped value `(−π, π]` when no representative lies within the limits.
 #[inline]
-fn shift_into(q: f64, lo: f64, hi: f64, target: f64) -> (f64, bool) {
+pub(crate) fn shift_into(q: f64, lo: f64, hi: f64, target: f64) -> (f64, bool) {
     // The representative nearest the target; when it is within the limits it is the answer.
     let base = q + TAU * ((target - q) / TAU).round();
     if base >= lo - LIMIT_SLACK && base <= hi + LIMIT_SLACK {

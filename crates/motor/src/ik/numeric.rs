@@ -1,0 +1,284 @@
+//! Numerical IK for any chain: Levenberg–Marquardt on the 6-D pose error (position in metres,
+//! orientation as the rotation vector of `R_target·Rᵀ`, radians, both in the base frame) with
+//! the geometric Jacobian, from several diverse seeds.
+//!
+//! The step is `Δq = Jᵀ (J Jᵀ + λ I)⁻¹ e`, a 6×6 solve whatever the number of joints (the same
+//! step as `(JᵀJ + λI)⁻¹ Jᵀ e`), with `λ = ‖e‖² + μ` (Sugihara 2011: large far from the
+//! target, vanishing at it, so the last iterations are Gauss–Newton and converge
+//! quadratically); `μ` grows tenfold when a step does not reduce the error and shrinks when it
+//! does. Joints are kept within their limits after every step (a turning joint shifted by 2π
+//! where that brings it inside, else clamped).
+//!
+//! Seeds: the given one (the current configuration), the middle of the limits, then
+//! configurations drawn uniformly within the limits from a fixed-seed generator (so results
+//! are reproducible). Distinct converged solutions are kept, up to
+//! [`NumericOptions::max_solutions`].
+
+use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
+use rand::{Rng, SeedableRng};
+use std::f64::consts::PI;
+
+use super::spherical::shift_into;
+use super::{ChainIkError, ChainSolution, CHAIN_TOL};
+use crate::chain::{Chain, JointKind, Xform};
+
+/// How hard the numerical solver tries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NumericOptions {
+    /// Stop after this many distinct solutions.
+    pub max_solutions: usize,
+    /// Seeds tried at most (the given one included).
+    pub max_seeds: usize,
+    /// Iterations per seed.
+    pub max_iterations: usize,
+    /// Convergence: position (m) and rotation (rad) residual.
+    pub tolerance: f64,
+}
+
+impl Default for NumericOptions {
+    fn default() -> Self {
+        NumericOptions { max_solutions: 8, max_seeds: 40, max_iterations: 60, tolerance: 1e-11 }
+    }
+}
+
+/// Two solutions closer than this in every joint are one.
+pub const DISTINCT: f64 = 1e-6;
+
+/// The pose error of `t` against `target`: position (m) then rotation vector (rad), base frame.
+#[inline]
+pub fn pose_error(t: &Xform, target: &Xform) -> Vector6<f64> {
+    let dp = target.p - t.p;
+    let dr = rotation_vector(&(target.r * t.r.transpose()));
+    Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
+}
+
+/// The rotation vector (axis × angle, radians) of a rotation matrix, accurate near the
+/// identity (from the skew part; `acos` of the trace loses half the digits there).
+pub fn rotation_vector(m: &Matrix3<f64>) -> Vector3<f64> {
+    let v = 0.5 * Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]);
+    let s = v.norm();
+    let c = 0.5 * (m.trace() - 1.0);
+    if c > 0.0 {
+        // sin θ = s, θ < π/2: well conditioned.
+        if s < 1e-300 {
+            v
+        } else {
+            v * (s.atan2(c) / s)
+        }
+    } else {
+        Rotation3::from_matrix_unchecked(*m).scaled_axis()
+    }
+}
+
+/// Tip pose and geometric Jacobian (one 6-vector column per joint: linear then angular
+/// velocity of the tip in the base frame per unit joint speed).
+fn fk_jacobian(chain: &Chain, q: &[f64], cols: &mut [Vector6<f64>]) -> Xform {
+    let mut t = Xform::identity();
+    // First pass: each column holds the joint's axis (world) and origin; the tip comes last.
+    for ((j, col), &v) in chain.joints.iter().zip(cols.iter_mut()).zip(q) {
+        t = t.then(&j.origin);
+        let w = t.r * j.axis;
+        *col = Vector6::new(w.x, w.y, w.z, t.p.x, t.p.y, t.p.z);
+        t = t.then(&j.motion(v));
+    }
+    let tip = t.then(&chain.tip);
+    for (j, col) in chain.joints.iter().zip(cols.iter_mut()) {
+        let w = Vector3::new(col[0], col[1], col[2]);
+        *col = if j.turns() {
+            let o = Vector3::new(col[3], col[4], col[5]);
+            let v = w.cross(&(tip.p - o));
+            Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+        } else {
+            Vector6::new(w.x, w.y, w.z, 0.0, 0.0, 0.0)
+        };
+    }
+    tip
+}
+
+fn errors(e: &Vector6<f64>) -> (f64, f64) {
+    (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm())
+}
+
+/// Keeps each joint within its limits: 2π shifts for turning joints, else clamping.
+fn into_limits(chain: &Chain, q: &mut [f64]) {
+    for (v, j) in q.iter_mut().zip(&chain.joints) {
+        match j.kind {
+            JointKind::Continuous => {}
+            JointKind::Revolute => {
+                if *v < j.lower || *v > j.upper {
+                    let (s, ok) = shift_into(*v, j.lower, j.upper, *v);
+                    *v = if ok { s.clamp(j.lower, j.upper) } else { v.clamp(j.lower, j.upper) };
+                }
+            }
+            JointKind::Prismatic => *v = v.clamp(j.lower, j.upper),
+        }
+    }
+}
+
+/// One Levenberg–Marquardt descent from `q` (changed in place); the final residuals.
+fn descend(chain: &Chain, target: &Xform, q: &mut [f64], opts: &NumericOptions) -> (f64, f64) {
+    let n = chain.dof();
+    let mut cols = vec![Vector6::zeros(); n];
+    let mut trial = q.to_vec();
+    let t = fk_jacobian(chain, q, &mut cols);
+    let mut e = pose_error(&t, target);
+    let mut err2 = e.norm_squared();
+    let mut mu = 1e-6;
+    for _ in 0..opts.max_iterations {
+        let (ep, er) = errors(&e);
+        if ep < opts.tolerance && er < opts.tolerance {
+            break;
+        }
+        let mut a = Matrix6::<f64>::zeros();
+        for c in &cols {
+            a += c * c.transpose();
+        }
+        let mut accepted = false;
+        for _ in 0..8 {
+            let lambda = err2 + mu;
+            let mut m = a;
+            for k in 0..6 {
+                m[(k, k)] += lambda;
+            }
+            let Some(ch) = m.cholesky() else {
+                mu *= 10.0;
+                continue;
+            };
+            let y = ch.solve(&e);
+            for (k, c) in cols.iter().enumerate() {
+                trial[k] = q[k] + c.dot(&y);
+            }
+            into_limits(chain, &mut trial);
+            let terr2 = pose_error(&chain.fk_xform(&trial), target).norm_squared();
+            if terr2 < err2 {
+                q.copy_from_slice(&trial);
+                mu = (mu * 0.1).max(1e-12);
+                accepted = true;
+                break;
+            }
+            mu *= 10.0;
+        }
+        if !accepted {
+            break;
+        }
+        let t = fk_jacobian(chain, q, &mut cols);
+        e = pose_error(&t, target);
+        err2 = e.norm_squared();
+    }
+    errors(&e)
+}
+
+/// The i-th seed: the given one, the middle of the limits, then uniform draws.
+fn seed_config(
+    chain: &Chain,
+    i: usize,
+    given: &[f64],
+    rng: &mut rand_chacha::ChaCha8Rng,
+) -> Vec<f64> {
+    match i {
+        0 => given.to_vec(),
+        1 => chain.mid_configuration(),
+        _ => chain
+            .joints
+            .iter()
+            .map(|j| {
+                if j.lower.is_finite() {
+                    rng.gen_range(j.lower..=j.upper)
+                } else {
+                    rng.gen_range(-PI..=PI)
+                }
+            })
+            .collect(),
+    }
+}
+
+/// Validates a seed and a target for a chain.
+pub fn check_seed(chain: &Chain, seed: &[f64]) -> Result<(), ChainIkError> {
+    if seed.len() != chain.dof() {
+        return Err(ChainIkError::SeedLength { expected: chain.dof(), found: seed.len() });
+    }
+    if let Some(j) = seed.iter().position(|v| !v.is_finite()) {
+        return Err(ChainIkError::BadSeed { joint: j + 1, value: seed[j] });
+    }
+    Ok(())
+}
+
+/// Finishes a converged or closed-form joint vector: each turning joint shifted by 2π to the
+/// representative within limits nearest the seed; residuals measured by FK.
+pub fn finish(chain: &Chain, target: &Xform, q: &[f64], seed: &[f64]) -> ChainSolution {
+    let mut out = q.to_vec();
+    let mut within = true;
+    for (k, j) in chain.joints.iter().enumerate() {
+        match j.kind {
+            JointKind::Prismatic => {
+                within &= out[k] >= j.lower - 1e-12 && out[k] <= j.upper + 1e-12
+            }
+            JointKind::Continuous => {
+                let (v, _) = shift_into(out[k], -1e300, 1e300, seed[k]);
+                out[k] = v;
+            }
+            JointKind::Revolute => {
+                let (v, ok) = shift_into(out[k], j.lower, j.upper, seed[k]);
+                out[k] = v;
+                within &= ok;
+            }
+        }
+    }
+    let (position_error, rotation_error) = errors(&pose_error(&chain.fk_xform(&out), target));
+    ChainSolution { q: out, within_limits: within, position_error, rotation_error }
+}
+
+/// Adds `s` to `out` unless an equal solution is already there.
+pub fn push_distinct(out: &mut Vec<ChainSolution>, s: ChainSolution) -> bool {
+    let dup = out.iter().any(|o| o.q.iter().zip(&s.q).all(|(a, b)| (a - b).abs() < DISTINCT));
+    if !dup {
+        out.push(s);
+    }
+    !dup
+}
+
+/// Every distinct solution found for the tip pose `target` (base frame), up to
+/// `opts.max_solutions`, each within [`CHAIN_TOL`] by FK.
+pub fn solve(
+    chain: &Chain,
+    target: &Xform,
+    seed: &[f64],
+    opts: &NumericOptions,
+) -> Result<Vec<ChainSolution>, ChainIkError> {
+    check_seed(chain, seed)?;
+    let distance = (target.p - chain.first_joint_origin()).norm();
+    let reach = chain.reach_bound();
+    if distance > reach + 1e-9 {
+        return Err(ChainIkError::OutOfReach { distance, reach });
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed);
+    let mut out = Vec::new();
+    let mut best = (f64::INFINITY, f64::INFINITY);
+    let mut q = vec![0.0; chain.dof()];
+    for i in 0..opts.max_seeds {
+        let s = seed_config(chain, i, seed, &mut rng);
+        q.copy_from_slice(&s);
+        into_limits(chain, &mut q);
+        let (ep, er) = descend(chain, target, &mut q, opts);
+        if ep + er < best.0 + best.1 {
+            best = (ep, er);
+        }
+        if ep <= CHAIN_TOL && er <= CHAIN_TOL {
+            let sol = finish(chain, target, &q, seed);
+            if sol.position_error <= CHAIN_TOL && sol.rotation_error <= CHAIN_TOL {
+                push_distinct(&mut out, sol);
+                if out.len() >= opts.max_solutions {
+                    break;
+                }
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err(ChainIkError::NotConverged {
+            seeds: opts.max_seeds,
+            position_error: best.0,
+            rotation_error: best.1,
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,606 @@
+//! Robots from URDF files: the serial [`Chain`] between a base link and a tip link, parsed by
+//! `urdf-rs`, with revolute, continuous, prismatic and fixed joints, origins (xyz, rpy), axes
+//! and limits. Visual, collision and inertial elements are ignored (a missing mesh file is not
+//! an error: meshes are never opened).
+//!
+//! Defaults: the base is the tree's root link; the tip is the end of the longest chain of
+//! movable joints from it (most movable joints, then most joints, then first in the file), so
+//! fixed tool frames after the last joint (`tool0`, a TCP) are included.
+//!
+//! The URDF specification lets `<axis>` default to (1, 0, 0); a moving joint without one is
+//! refused here, because a forgotten axis is a common mistake and a silent x axis makes the
+//! arm wrong everywhere.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use super::chain::{Chain, ChainJoint, JointKind, Xform};
+
+/// What is wrong with a URDF file, naming the file and the element at fault.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UrdfError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {message}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The system's message.
+        message: String,
+    },
+    /// Not well-formed XML or not a URDF document.
+    #[error("{path}: not a URDF document: {message}")]
+    Xml {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// A joint type this module does not know or cannot use in a serial chain.
+    #[error("{path}:{line}: joint '{joint}': type \"{kind}\" is not supported (revolute, continuous, prismatic, fixed)")]
+    JointType {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the `<joint>` element.
+        line: usize,
+        /// The joint.
+        joint: String,
+        /// The type as written.
+        kind: String,
+    },
+    /// A moving joint without `<axis>`, or with a zero axis.
+    #[error("{path}:{line}: joint '{joint}': {problem}")]
+    Axis {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the `<joint>` element.
+        line: usize,
+        /// The joint.
+        joint: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// A number that is NaN or infinite, or a limit that makes no sense.
+    #[error("{path}:{line}: joint '{joint}': {element} = {value}: {reason}")]
+    Value {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the `<joint>` element.
+        line: usize,
+        /// The joint.
+        joint: String,
+        /// The element and attribute, e.g. `<origin xyz>`.
+        element: &'static str,
+        /// The value as text.
+        value: String,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// A joint names a link the file does not define.
+    #[error("{path}:{line}: joint '{joint}': {role} link '{link}' is not defined")]
+    UndefinedLink {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the `<joint>` element.
+        line: usize,
+        /// The joint.
+        joint: String,
+        /// `parent` or `child`.
+        role: &'static str,
+        /// The link named.
+        link: String,
+    },
+    /// The links do not form a tree: a link is the child of two joints, or the joints close a
+    /// loop.
+    #[error("{path}: the joints do not form a tree: {detail}")]
+    Loop {
+        /// The file.
+        path: PathBuf,
+        /// Which link and joints.
+        detail: String,
+    },
+    /// No root, or several: the base must be given.
+    #[error("{path}: {detail}; give --base (links: {links})", links = .links.join(", "))]
+    Root {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        detail: String,
+        /// Every link.
+        links: Vec<String>,
+    },
+    /// `--base` or `--tip` names no link of the file.
+    #[error("{path}: no link '{name}' for {flag}; the links are: {links}", links = .links.join(", "))]
+    NoSuchLink {
+        /// The file.
+        path: PathBuf,
+        /// `--base` or `--tip`.
+        flag: &'static str,
+        /// The name given.
+        name: String,
+        /// Every link.
+        links: Vec<String>,
+    },
+    /// The tip does not hang below the base.
+    #[error("{path}: no path from base link '{base}' to tip link '{tip}' (the tip's ancestors: {ancestors})", ancestors = .ancestors.join(", "))]
+    NoPath {
+        /// The file.
+        path: PathBuf,
+        /// The base.
+        base: String,
+        /// The tip.
+        tip: String,
+        /// The tip's ancestors up to the root.
+        ancestors: Vec<String>,
+    },
+    /// The chain has no movable joint.
+    #[error("{path}: no movable joint between '{base}' and '{tip}'")]
+    NoJoint {
+        /// The file.
+        path: PathBuf,
+        /// The base.
+        base: String,
+        /// The tip.
+        tip: String,
+    },
+}
+
+/// What the first pass over the XML saw of each top-level `<joint>`: its line, type and
+/// whether it has an `<axis>` (urdf-rs defaults a missing one).
+#[derive(Debug, Clone)]
+struct JointSeen {
+    line: usize,
+    kind: String,
+    has_axis: bool,
+}
+
+fn scan_joints(text: &str, path: &Path) -> Result<HashMap<String, JointSeen>, UrdfError> {
+    use quick_xml::events::Event;
+    let xml_err = |message: String| UrdfError::Xml { path: path.to_path_buf(), message };
+    let mut reader = quick_xml::Reader::from_str(text);
+    let mut stack: Vec<Vec<u8>> = Vec::new();
+    let mut out = HashMap::new();
+    let mut current: Option<(String, JointSeen)> = None;
+    loop {
+        let pos = reader.buffer_position() as usize;
+        let ev = reader.read_event().map_err(|e| {
+            let line = text[..pos.min(text.len())].matches('\n').count() + 1;
+            xml_err(format!("line {line}: {e}"))
+        })?;
+        let (start, empty) = match &ev {
+            Event::Start(e) => (Some(e.clone()), false),
+            Event::Empty(e) => (Some(e.clone()), true),
+            _ => (None, false),
+        };
+        if let Some(e) = start {
+            let name = e.name().as_ref().to_vec();
+            let top_joint = name == b"joint" && stack.len() == 1 && stack[0] == b"robot";
+            if top_joint {
+                let attr = |key: &str| {
+                    e.try_get_attribute(key)
+                        .ok()
+                        .flatten()
+                        .map(|a| String::from_utf8_lossy(&a.value).into_owned())
+                };
+                let line = text[..pos.min(text.len())].matches('\n').count() + 1;
+                let jname = attr("name").unwrap_or_default();
+                let kind = attr("type").unwrap_or_default();
+                let seen = JointSeen { line, kind, has_axis: false };
+                if empty {
+                    out.insert(jname, seen);
+                } else {
+                    current = Some((jname, seen));
+                }
+            } else if name == b"axis" && stack.len() == 2 && stack[1] == b"joint" {
+                if let Some((_, s)) = current.as_mut() {
+                    s.has_axis = true;
+                }
+            }
+            if !empty {
+                stack.push(name);
+            }
+        } else if let Event::End(_) = ev {
+            if stack.len() == 2 && stack[1] == b"joint" {
+                if let Some((n, s)) = current.take() {
+                    out.insert(n, s);
+                }
+            }
+            stack.pop();
+        } else if let Event::Eof = ev {
+            break;
+        }
+    }
+    Ok(out)
+}
+
+fn finite3(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn fmt3(v: &[f64; 3]) -> String {
+    format!("{} {} {}", v[0], v[1], v[2])
+}
+
+/// A URDF joint reduced to what kinematics needs.
+#[derive(Debug, Clone)]
+struct Edge {
+    name: String,
+    parent: String,
+    child: String,
+    origin: Xform,
+    moving: Option<(JointKind, Vector3<f64>, f64, f64, f64)>,
+}
+
+/// The parsed tree of a URDF file: links and joints, validated, before a chain is chosen.
+#[derive(Debug, Clone)]
+pub struct UrdfTree {
+    path: PathBuf,
+    robot: String,
+    links: Vec<String>,
+    edges: Vec<Edge>,
+    /// child link → index of the joint above it.
+    parent_of: HashMap<String, usize>,
+}
+
+impl UrdfTree {
+    /// Reads and validates a URDF file.
+    pub fn load(path: &Path) -> Result<UrdfTree, UrdfError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| UrdfError::Read { path: path.to_path_buf(), message: e.to_string() })?;
+        UrdfTree::parse(&text, path)
+    }
+
+    /// Parses and validates URDF text; `path` names the source in errors.
+    pub fn parse(text: &str, path: &Path) -> Result<UrdfTree, UrdfError> {
+        let p = || path.to_path_buf();
+        let seen = scan_joints(text, path)?;
+        for (name, s) in &seen {
+            if !matches!(s.kind.as_str(), "revolute" | "continuous" | "prismatic" | "fixed") {
+                return Err(UrdfError::JointType {
+                    path: p(),
+                    line: s.line,
+                    joint: name.clone(),
+                    kind: s.kind.clone(),
+                });
+            }
+            if s.kind != "fixed" && !s.has_axis {
+                return Err(UrdfError::Axis {
+                    path: p(),
+                    line: s.line,
+                    joint: name.clone(),
+                    problem: format!("a {} joint needs an <axis xyz=\"…\"/>", s.kind),
+                });
+            }
+        }
+        let robot = urdf_rs::read_from_string(text)
+            .map_err(|e| UrdfError::Xml { path: p(), message: e.to_string() })?;
+        let links: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
+        let mut edges = Vec::with_capacity(robot.joints.len());
+        for j in &robot.joints {
+            let line = seen.get(&j.name).map_or(0, |s| s.line);
+            let value_err = |element: &'static str, value: String, reason: &'static str| {
+                UrdfError::Value { path: p(), line, joint: j.name.clone(), element, value, reason }
+            };
+            let (xyz, rpy) = (*j.origin.xyz, *j.origin.rpy);
+            if !finite3(&xyz) {
+                return Err(value_err("<origin xyz>", fmt3(&xyz), "must be finite numbers"));
+            }
+            if !finite3(&rpy) {
+                return Err(value_err("<origin rpy>", fmt3(&rpy), "must be finite numbers"));
+            }
+            for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+                if !links.contains(link) {
+                    return Err(UrdfError::UndefinedLink {
+                        path: p(),
+                        line,
+                        joint: j.name.clone(),
+                        role,
+                        link: link.clone(),
+                    });
+                }
+            }
+            let origin = Xform::from_isometry(&Isometry3::from_parts(
+                Translation3::new(xyz[0], xyz[1], xyz[2]),
+                UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+            ));
+            let kind = match j.joint_type {
+                urdf_rs::JointType::Revolute => Some(JointKind::Revolute),
+                urdf_rs::JointType::Continuous => Some(JointKind::Continuous),
+                urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
+                urdf_rs::JointType::Fixed => None,
+                ref other => {
+                    return Err(UrdfError::JointType {
+                        path: p(),
+                        line,
+                        joint: j.name.clone(),
+                        kind: format!("{other:?}").to_lowercase(),
+                    })
+                }
+            };
+            let moving = match kind {
+                None => None,
+                Some(kind) => {
+                    let a = *j.axis.xyz;
+                    if !finite3(&a) {
+                        return Err(value_err("<axis xyz>", fmt3(&a), "must be finite numbers"));
+                    }
+                    let v = Vector3::new(a[0], a[1], a[2]);
+                    if v.norm() < 1e-9 {
+                        return Err(UrdfError::Axis {
+                            path: p(),
+                            line,
+                            joint: j.name.clone(),
+                            problem: format!("<axis xyz=\"{}\"> has no direction", fmt3(&a)),
+                        });
+                    }
+                    let l = &j.limit;
+                    let (lower, upper) = if kind == JointKind::Continuous {
+                        (f64::NEG_INFINITY, f64::INFINITY)
+                    } else {
+                        for (what, v) in [("<limit lower>", l.lower), ("<limit upper>", l.upper)] {
+                            if !v.is_finite() {
+                                return Err(value_err(what, v.to_string(), "must be finite"));
+                            }
+                        }
+                        if l.lower >= l.upper {
+                            return Err(value_err(
+                                "<limit lower>",
+                                format!("{} (upper = {})", l.lower, l.upper),
+                                "must be below the upper limit",
+                            ));
+                        }
+                        (l.lower, l.upper)
+                    };
+                    if !(l.velocity.is_finite() && l.velocity > 0.0) {
+                        return Err(value_err(
+                            "<limit velocity>",
+                            l.velocity.to_string(),
+                            "must be > 0 (the trajectories are timed against it)",
+                        ));
+                    }
+                    Some((kind, v.normalize(), lower, upper, l.velocity))
+                }
+            };
+            edges.push(Edge {
+                name: j.name.clone(),
+                parent: j.parent.link.clone(),
+                child: j.child.link.clone(),
+                origin,
+                moving,
+            });
+        }
+        let mut parent_of: HashMap<String, usize> = HashMap::new();
+        for (i, e) in edges.iter().enumerate() {
+            if let Some(&k) = parent_of.get(&e.child) {
+                return Err(UrdfError::Loop {
+                    path: p(),
+                    detail: format!(
+                        "link '{}' is the child of both '{}' and '{}'",
+                        e.child, edges[k].name, e.name
+                    ),
+                });
+            }
+            parent_of.insert(e.child.clone(), i);
+        }
+        let tree = UrdfTree { path: p(), robot: robot.name.clone(), links, edges, parent_of };
+        // A cycle: walking up from a link never reaches a root.
+        for l in &tree.links {
+            let mut at = l.as_str();
+            let mut steps = 0;
+            while let Some(&k) = tree.parent_of.get(at) {
+                at = &tree.edges[k].parent;
+                steps += 1;
+                if steps > tree.edges.len() {
+                    return Err(UrdfError::Loop {
+                        path: p(),
+                        detail: format!("the joints above link '{l}' close a loop"),
+                    });
+                }
+            }
+        }
+        Ok(tree)
+    }
+
+    /// Every link, in file order.
+    pub fn links(&self) -> &[String] {
+        &self.links
+    }
+
+    /// The links without a parent joint.
+    pub fn roots(&self) -> Vec<String> {
+        self.links.iter().filter(|l| !self.parent_of.contains_key(*l)).cloned().collect()
+    }
+
+    /// The ancestors of `link` (nearest first), up to its root.
+    fn ancestors(&self, link: &str) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut at = link;
+        while let Some(&k) = self.parent_of.get(at) {
+            at = &self.edges[k].parent;
+            out.push(at.to_string());
+        }
+        out
+    }
+
+    /// The joints from `base` down to `link` (base first), if `link` hangs below `base`.
+    fn path_to(&self, base: &str, link: &str) -> Option<Vec<usize>> {
+        let mut out = Vec::new();
+        let mut at = link;
+        while at != base {
+            let &k = self.parent_of.get(at)?;
+            out.push(k);
+            at = &self.edges[k].parent;
+        }
+        out.reverse();
+        Some(out)
+    }
+
+    fn check_link(&self, flag: &'static str, name: &str) -> Result<(), UrdfError> {
+        if self.links.iter().any(|l| l == name) {
+            Ok(())
+        } else {
+            Err(UrdfError::NoSuchLink {
+                path: self.path.clone(),
+                flag,
+                name: name.to_string(),
+                links: self.links.clone(),
+            })
+        }
+    }
+
+    /// The chain from `base` (default: the root) to `tip` (default: the end of the longest
+    /// chain of movable joints below the base).
+    pub fn chain(&self, base: Option<&str>, tip: Option<&str>) -> Result<Chain, UrdfError> {
+        let base = match base {
+            Some(b) => {
+                self.check_link("--base", b)?;
+                b.to_string()
+            }
+            None => {
+                let roots = self.roots();
+                if roots.len() != 1 {
+                    let detail = if roots.is_empty() {
+                        "no root link".to_string()
+                    } else {
+                        format!("{} root links ({})", roots.len(), roots.join(", "))
+                    };
+                    return Err(UrdfError::Root {
+                        path: self.path.clone(),
+                        detail,
+                        links: self.links.clone(),
+                    });
+                }
+                roots[0].clone()
+            }
+        };
+        let tip = match tip {
+            Some(t) => {
+                self.check_link("--tip", t)?;
+                t.to_string()
+            }
+            None => {
+                let mut best: Option<((usize, usize), &String)> = None;
+                for l in &self.links {
+                    if let Some(path) = self.path_to(&base, l) {
+                        let moving = path.iter().filter(|&&k| self.edges[k].moving.is_some());
+                        let key = (moving.count(), path.len());
+                        if best.as_ref().map_or(true, |(b, _)| key > *b) {
+                            best = Some((key, l));
+                        }
+                    }
+                }
+                best.map(|(_, l)| l.clone()).unwrap_or_else(|| base.clone())
+            }
+        };
+        let path = self.path_to(&base, &tip).ok_or_else(|| UrdfError::NoPath {
+            path: self.path.clone(),
+            base: base.clone(),
+            tip: tip.clone(),
+            ancestors: self.ancestors(&tip),
+        })?;
+        let mut joints = Vec::new();
+        let mut pending = Xform::identity();
+        let mut links = vec![base.clone()];
+        for &k in &path {
+            let e = &self.edges[k];
+            links.push(e.child.clone());
+            pending = pending.then(&e.origin);
+            if let Some((kind, axis, lower, upper, max_velocity)) = e.moving {
+                joints.push(ChainJoint {
+                    name: e.name.clone(),
+                    kind,
+                    origin: pending,
+                    axis,
+                    lower,
+                    upper,
+                    max_velocity,
+                });
+                pending = Xform::identity();
+            }
+        }
+        if joints.is_empty() {
+            return Err(UrdfError::NoJoint { path: self.path.clone(), base, tip });
+        }
+        Ok(Chain {
+            robot: self.robot.clone(),
+            base_link: base,
+            tip_link: tip,
+            joints,
+            tip: pending,
+            links,
+        })
+    }
+}
+
+/// Reads a URDF file and returns the chain from `base` to `tip` (defaults as in the module
+/// documentation).
+pub fn load_chain(path: &Path, base: Option<&str>, tip: Option<&str>) -> Result<Chain, UrdfError> {
+    UrdfTree::load(path)?.chain(base, tip)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TWO: &str = r#"<robot name="two">
+  <link name="base"/><link name="l1"/><link name="l2"><visual><geometry><mesh filename="package://nowhere/x.stl"/></geometry></visual></link><link name="tcp"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.5" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <joint name="j2" type="prismatic"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/><axis xyz="0 0 2"/><limit lower="0" upper="0.3" velocity="0.5" effort="1"/></joint>
+  <joint name="tool" type="fixed"><parent link="l2"/><child link="tcp"/><origin xyz="0 0 0.1"/></joint>
+</robot>"#;
+
+    fn parse(t: &str) -> Result<Chain, UrdfError> {
+        UrdfTree::parse(t, Path::new("t.urdf"))?.chain(None, None)
+    }
+
+    #[test]
+    fn a_small_chain_with_defaults() {
+        let c = parse(TWO).unwrap();
+        assert_eq!((c.base_link.as_str(), c.tip_link.as_str()), ("base", "tcp"));
+        assert_eq!(c.joint_names(), ["j1", "j2"]);
+        assert_eq!(c.links, ["base", "l1", "l2", "tcp"]);
+        assert!((c.joints[1].axis.norm() - 1.0).abs() < 1e-15);
+        // q = (π/2, 0.1): slide along the rotated z (now along world y after j1), then 0.1 more.
+        let t = c.fk(&[std::f64::consts::FRAC_PI_2, 0.1]);
+        let p = t.translation.vector;
+        assert!((p - Vector3::new(0.0, 0.4, 0.5)).norm() < 1e-12, "{p}");
+    }
+
+    #[test]
+    fn bad_files_name_the_element() {
+        let e = parse(&TWO.replace("type=\"prismatic\"", "type=\"planar\"")).unwrap_err();
+        assert!(matches!(e, UrdfError::JointType { line: 5, .. }), "{e}");
+        let e = parse(&TWO.replace("type=\"prismatic\"", "type=\"wobbly\"")).unwrap_err();
+        assert!(e.to_string().contains("wobbly"), "{e}");
+        let e = parse(&TWO.replace("<axis xyz=\"0 0 1\"/>", "")).unwrap_err();
+        assert!(matches!(e, UrdfError::Axis { ref joint, line: 3, .. } if joint == "j1"), "{e}");
+        let e = parse(&TWO.replace("0 0 2", "0 0 0")).unwrap_err();
+        assert!(e.to_string().contains("no direction"), "{e}");
+        let e = parse(&TWO.replace("0 0 0.5", "0 NaN 0.5")).unwrap_err();
+        assert!(e.to_string().contains("<origin xyz>"), "{e}");
+        let e = parse(&TWO.replace("<child link=\"tcp\"/>", "<child link=\"l1\"/>")).unwrap_err();
+        assert!(matches!(e, UrdfError::Loop { .. }), "{e}");
+        let looped = TWO.replace("<parent link=\"base\"/>", "<parent link=\"tcp\"/>");
+        assert!(matches!(parse(&looped).unwrap_err(), UrdfError::Loop { .. }));
+        let e = parse(&TWO.replace("<parent link=\"l2\"/>", "<parent link=\"l9\"/>")).unwrap_err();
+        assert!(matches!(e, UrdfError::UndefinedLink { .. }), "{e}");
+        let e = parse("<robot name=\"x\"><link name=").unwrap_err();
+        assert!(matches!(e, UrdfError::Xml { .. }), "{e}");
+        let e = parse(&TWO.replace("velocity=\"1\"", "")).unwrap_err();
+        assert!(e.to_string().contains("velocity"), "{e}");
+        let e = parse(&TWO.replace("velocity=\"1\"", "velocity=\"0\"")).unwrap_err();
+        assert!(e.to_string().contains("<limit velocity>"), "{e}");
+        let tree = UrdfTree::parse(TWO, Path::new("t.urdf")).unwrap();
+        let e = tree.chain(None, Some("hand")).unwrap_err().to_string();
+        assert!(e.contains("no link 'hand' for --tip") && e.contains("base, l1, l2, tcp"), "{e}");
+        let e = tree.chain(Some("tcp"), Some("l1")).unwrap_err();
+        assert!(matches!(e, UrdfError::NoPath { .. }), "{e}");
+        let e = tree.chain(Some("l2"), Some("tcp")).unwrap_err();
+        assert!(matches!(e, UrdfError::NoJoint { .. }), "{e}");
+        let c = tree.chain(Some("l1"), Some("l2")).unwrap();
+        assert_eq!(c.dof(), 1);
+    }
+}

@@ -1,0 +1,246 @@
+//! Arms from URDF: FK against independent formulas (the manufacturers' DH tables, a plain
+//! product of 4×4 matrices), the closed form and the numerical IK over random poses, and bad
+//! files refused with the element named (never a panic).
+
+use mimesis::motor::ik::numeric::{pose_error, NumericOptions};
+use mimesis::motor::{load_chain, Chain, ChainSolver, Method, Robot, UrdfError, UrdfTree, Xform};
+use nalgebra::{Matrix4, Rotation3, Unit, Vector3};
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+use std::path::Path;
+
+fn robot_file(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("kb/robots").join(name)
+}
+
+fn chain(name: &str) -> Chain {
+    load_chain(&robot_file(name), None, None).unwrap()
+}
+
+fn rz(t: f64) -> Matrix4<f64> {
+    Matrix4::new_rotation(Vector3::z() * t)
+}
+fn rx(t: f64) -> Matrix4<f64> {
+    Matrix4::new_rotation(Vector3::x() * t)
+}
+fn tr(x: f64, y: f64, z: f64) -> Matrix4<f64> {
+    Matrix4::new_translation(&Vector3::new(x, y, z))
+}
+
+/// UR5e, Universal Robots' standard DH table.
+fn ur5e_dh(q: &[f64]) -> Matrix4<f64> {
+    let d = [0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996];
+    let a = [0.0, -0.425, -0.3922, 0.0, 0.0, 0.0];
+    let al = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
+    (0..6).fold(Matrix4::<f64>::identity(), |t, i| {
+        t * rz(q[i]) * tr(0.0, 0.0, d[i]) * tr(a[i], 0.0, 0.0) * rx(al[i])
+    })
+}
+
+/// Panda, Franka's modified (Craig) DH table, flange, then the hand's TCP.
+fn panda_mdh(q: &[f64]) -> Matrix4<f64> {
+    let a = [0.0, 0.0, 0.0, 0.0825, -0.0825, 0.0, 0.088, 0.0];
+    let d = [0.333, 0.0, 0.316, 0.0, 0.384, 0.0, 0.0, 0.107];
+    let al = [0.0, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, 0.0];
+    let t = (0..8).fold(Matrix4::<f64>::identity(), |t, i| {
+        let th = q.get(i).copied().unwrap_or(0.0);
+        t * rx(al[i]) * tr(a[i], 0.0, 0.0) * rz(th) * tr(0.0, 0.0, d[i])
+    });
+    t * rz(-FRAC_PI_4) * tr(0.0, 0.0, 0.1034)
+}
+
+fn random_q(c: &Chain, rng: &mut impl Rng) -> Vec<f64> {
+    c.joints.iter().map(|j| rng.gen_range(j.lower.max(-7.0)..j.upper.min(7.0))).collect()
+}
+
+fn max_diff(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
+    (a - b).abs().max()
+}
+
+#[test]
+fn fk_equals_the_published_tables() {
+    let (ur, panda, puma) = (chain("ur5e.urdf"), chain("panda.urdf"), Robot::puma560());
+    let puma_urdf = load_chain(&robot_file("puma560.urdf"), None, Some("flange")).unwrap();
+    assert_eq!((ur.dof(), panda.dof(), puma_urdf.dof()), (6, 7, 6));
+    assert_eq!((ur.tip_link.as_str(), panda.tip_link.as_str()), ("tool0", "panda_hand_tcp"));
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+    let mut worst = 0.0f64;
+    for _ in 0..2000 {
+        let q = random_q(&ur, &mut rng);
+        worst = worst.max(max_diff(&ur.fk(&q).to_homogeneous(), &ur5e_dh(&q)));
+        let q = random_q(&panda, &mut rng);
+        worst = worst.max(max_diff(&panda.fk(&q).to_homogeneous(), &panda_mdh(&q)));
+        let q = random_q(&puma_urdf, &mut rng);
+        let qa: [f64; 6] = std::array::from_fn(|i| q[i]);
+        worst =
+            worst.max(max_diff(&puma_urdf.fk(&q).to_homogeneous(), &puma.fk(&qa).to_homogeneous()));
+    }
+    assert!(worst < 1e-12, "largest FK difference {worst:e}");
+}
+
+#[test]
+fn ur5e_closed_form_gives_all_eight_with_the_generator() {
+    let solver = ChainSolver::new(chain("ur5e.urdf"));
+    assert_eq!(solver.method(), Method::Parallel);
+    let c = solver.chain().clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+    let opts = NumericOptions { max_seeds: 60, ..NumericOptions::default() };
+    let numeric_only = |t: &Xform, q: &[f64]| mimesis::motor::ik::numeric::solve(&c, t, q, &opts);
+    let (mut eight, mut cross_checked) = (0, 0);
+    for _ in 0..3000 {
+        let q: Vec<f64> = (0..6).map(|_| rng.gen_range(-3.1..3.1)).collect();
+        let t = c.fk_xform(&q);
+        let sols = solver.ik_xform(&t, &q).unwrap().solutions;
+        assert!(sols.len() <= 8);
+        eight += usize::from(sols.len() == 8);
+        for s in &sols {
+            assert!(s.position_error <= 1e-9 && s.rotation_error <= 1e-9, "{s:?}");
+        }
+        let back = sols.iter().any(|s| s.q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7));
+        assert!(back, "the generating configuration {q:?} is missing");
+        // Fewer than eight: the numerical solver from 60 seeds finds no other one.
+        if sols.len() < 8 && cross_checked < 20 {
+            cross_checked += 1;
+            let same = |a: &[f64], b: &[f64]| {
+                a.iter().zip(b).all(|(x, y)| mimesis::geom::wrap_angle(x - y).abs() < 1e-6)
+            };
+            for n in numeric_only(&t, &q).unwrap() {
+                assert!(sols.iter().any(|s| same(&s.q, &n.q)), "{:?} not among {sols:?}", n.q);
+            }
+        }
+    }
+    // Measured: 2327 of 3000 random configurations' poses have all eight within reach.
+    assert!(eight > 2000, "only {eight} of 3000 poses had eight solutions");
+}
+
+#[test]
+fn panda_numerical_solves_random_reachable_poses() {
+    let solver = ChainSolver::new(chain("panda.urdf"));
+    assert_eq!(solver.method(), Method::Numeric);
+    let c = solver.chain().clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let (mut solved, n) = (0, 300);
+    for _ in 0..n {
+        let q = random_q(&c, &mut rng);
+        let t = c.fk_xform(&q);
+        if let Ok(s) = solver.ik_first(&t, &c.mid_configuration()) {
+            assert!(s.position_error <= 1e-9 && s.rotation_error <= 1e-9);
+            let e = pose_error(&c.fk_xform(&s.q), &t);
+            assert!(e.norm() < 2e-9);
+            solved += 1;
+        }
+    }
+    assert!(solved * 1000 >= n * 995, "{solved} of {n}");
+    // All solutions: several distinct ones for a redundant arm.
+    let q = c.mid_configuration();
+    let all = solver.ik_xform(&c.fk_xform(&q), &q).unwrap();
+    assert!(all.solutions.len() >= 2, "{}", all.solutions.len());
+    let best = all.best_for(&c, &q).unwrap();
+    assert!(best.q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-6), "{best:?}");
+}
+
+#[test]
+fn unreachable_poses_say_why() {
+    for name in ["ur5e.urdf", "panda.urdf"] {
+        let solver = ChainSolver::new(chain(name));
+        let far = Xform { p: Vector3::new(3.0, 0.0, 0.5), ..Xform::identity() };
+        let seed = solver.chain().mid_configuration();
+        let e = solver.ik_xform(&far, &seed).unwrap_err();
+        assert!(e.to_string().contains("out of reach"), "{name}: {e}");
+    }
+}
+
+#[test]
+fn bad_files_exit_with_the_element() {
+    let text = std::fs::read_to_string(robot_file("ur5e.urdf")).unwrap();
+    let p = Path::new("ur5e.urdf");
+    let e = UrdfTree::parse(&text, p).unwrap().chain(None, Some("tool9")).unwrap_err();
+    assert!(
+        matches!(e, UrdfError::NoSuchLink { .. }) && e.to_string().contains("wrist_3_link"),
+        "{e}"
+    );
+    let e = UrdfTree::parse(&text.replace("0.1333", "nan"), p).unwrap_err();
+    assert!(
+        e.to_string().contains("wrist_2_joint") && e.to_string().contains("<origin xyz>"),
+        "{e}"
+    );
+    // A mesh that does not exist is not read.
+    let meshed = text.replace(
+        "<link name=\"wrist_1_link\"/>",
+        "<link name=\"wrist_1_link\"><visual><geometry><mesh filename=\"package://ur/none.dae\"/></geometry></visual><collision><geometry><mesh filename=\"/no/such.stl\"/></geometry></collision></link>",
+    );
+    assert_eq!(UrdfTree::parse(&meshed, p).unwrap().chain(None, None).unwrap().dof(), 6);
+}
+
+/// A random serial chain as URDF text, and its FK written as a plain product of 4×4 matrices.
+fn random_chain_text(joints: &[([f64; 6], [f64; 3], u8)]) -> String {
+    let mut s = String::from("<robot name=\"r\">\n<link name=\"l0\"/>\n");
+    for (i, (o, a, kind)) in joints.iter().enumerate() {
+        let kind = ["revolute", "continuous", "prismatic", "fixed"][*kind as usize % 4];
+        s += &format!(
+            "<link name=\"l{n}\"/>\n<joint name=\"j{n}\" type=\"{kind}\"><parent link=\"l{i}\"/><child link=\"l{n}\"/><origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/><axis xyz=\"{} {} {}\"/><limit lower=\"-3\" upper=\"3\" velocity=\"1\" effort=\"1\"/></joint>\n",
+            o[0], o[1], o[2], o[3], o[4], o[5], a[0], a[1], a[2], n = i + 1
+        );
+    }
+    s + "</robot>\n"
+}
+
+fn reference_fk(joints: &[([f64; 6], [f64; 3], u8)], q: &[f64]) -> Matrix4<f64> {
+    let mut t = Matrix4::identity();
+    let mut k = 0;
+    for (o, a, kind) in joints {
+        let origin =
+            tr(o[0], o[1], o[2]) * Rotation3::from_euler_angles(o[3], o[4], o[5]).to_homogeneous();
+        t *= origin;
+        let axis = Unit::new_normalize(Vector3::new(a[0], a[1], a[2]));
+        match kind % 4 {
+            0 | 1 => {
+                t *= Rotation3::from_axis_angle(&axis, q[k]).to_homogeneous();
+                k += 1;
+            }
+            2 => {
+                t *= Matrix4::new_translation(&(axis.into_inner() * q[k]));
+                k += 1;
+            }
+            _ => {}
+        }
+    }
+    t
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn fk_of_random_chains_equals_the_matrix_product(
+        joints in prop::collection::vec((prop::array::uniform6(-2.0f64..2.0), prop::array::uniform3(0.1f64..1.0), 0u8..4), 1..9),
+        q in prop::collection::vec(-3.0f64..3.0, 9),
+    ) {
+        let text = random_chain_text(&joints);
+        let tree = UrdfTree::parse(&text, Path::new("r.urdf")).unwrap();
+        let tip = format!("l{}", joints.len());
+        match tree.chain(None, Some(&tip)) {
+            Ok(c) => {
+                let a = c.fk(&q[..c.dof()]).to_homogeneous();
+                let b = reference_fk(&joints, &q);
+                prop_assert!(max_diff(&a, &b) < 1e-9, "{} vs {}", a, b);
+            }
+            Err(UrdfError::NoJoint { .. }) => prop_assert!(joints.iter().all(|j| j.2 % 4 == 3)),
+            Err(e) => prop_assert!(false, "{}", e),
+        }
+    }
+
+    #[test]
+    fn damaged_files_are_refused_not_panicked_on(cut in 0usize..4000, len in 0usize..40, junk in "[<>/=\" a-z0-9.]{0,8}") {
+        let text = std::fs::read_to_string(robot_file("ur5e.urdf")).unwrap();
+        let cut = cut.min(text.len());
+        let end = (cut + len).min(text.len());
+        if text.is_char_boundary(cut) && text.is_char_boundary(end) {
+            let damaged = format!("{}{}{}", &text[..cut], junk, &text[end..]);
+            if let Ok(tree) = UrdfTree::parse(&damaged, Path::new("d.urdf")) {
+                let _ = tree.chain(None, None);
+            }
+        }
+    }
+}
