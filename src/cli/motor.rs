@@ -6,8 +6,14 @@ use nalgebra::{Isometry3, Matrix4};
 use serde_json::json;
 
 use super::{CliError, CliResult};
-use crate::motor::batch::{parse_poses, solve_batch};
-use crate::motor::{pose_from_xyz_rpy, rigid_from_matrix, Config, IkError, Robot, ToolPose};
+use crate::motor::batch::{
+    fk_batch_chain, fk_batch_dh, parse_configurations, parse_poses, solve_batch, solve_batch_chain,
+    BatchReport,
+};
+use crate::motor::{
+    find_robot, pose_from_xyz_rpy, rigid_from_matrix, Chain, ChainIkError, ChainSolver, Config,
+    IkError, Robot, RobotSource, ToolPose,
+};
 
 const IK_HELP: &str = "\
 Poses are of the flange (the last link's frame, no tool) in the robot's base frame, metres and
@@ -15,6 +21,13 @@ radians, unless --table gives a tool pose over the table (through the robot file
 and tool). Every distinct solution is listed (up to 8: shoulder right/left x elbow up/down x
 wrist no-flip/flip), each joint shifted by a multiple of 2*pi into its limits where possible
 (the representative nearest --near, or 0) and flagged \"within_limits\": false where not.
+
+With a URDF robot (--robot ur5e, panda, or a .urdf file) the pose is of the tip link in the
+base link's frame (--base, --tip; defaults: the root link and the end of the longest chain of
+movable joints). Arms with three parallel axes (UR-like, recognised from the axes) are solved
+in closed form (up to 8 solutions); any other chain numerically (Levenberg-Marquardt from
+several seeds, up to 8 distinct solutions, each within 1e-9 m and 1e-9 rad), seeded with
+--near or the middle of the joint limits. --table needs a DH robot file (base pose and tool).
 
 Batch input:  {\"poses\":[{\"pose_index\":0, \"T\":[[r11,r12,r13,px],[r21,r22,r23,py],[r31,r32,r33,pz],[0,0,0,1]]}]}
 Batch output: {\"version\":1, \"solutions\":[{\"pose_index\":0, \"q\":[q1,...,q6], \"within_limits\":true}],
@@ -29,7 +42,9 @@ Examples:
   mimesis ik --pose 0.5 0.2 0.8 180 0 30 --deg --near 0 30 -150 0 60 0
   mimesis ik --matrix 1 0 0 0.45  0 1 0 -0.15  0 0 1 1.1  0 0 0 1
   mimesis ik --table 0.3 0.2 0.05 0.5 --json
-  mimesis ik --batch poses.json --json";
+  mimesis ik --batch poses.json --json
+  mimesis ik --robot ur5e --pose 0.4 0.2 0.3 180 0 0 --deg
+  mimesis ik --robot panda --batch poses.json --json";
 
 const FK_HELP: &str = "\
 Prints the flange pose (the last link's frame, no tool) in the robot's base frame as a 4x4
@@ -37,9 +52,72 @@ matrix and roll-pitch-yaw (R = Rz(yaw)*Ry(pitch)*Rx(roll)), and the tool centre 
 table frame; --json prints {\"version\":1, \"q\", \"within_limits\", \"flange_in_base\":{\"T\",\"xyz\",\"rpy\"},
 \"tool_in_table\":{...}}.
 
+With a URDF robot (--robot ur5e, panda, or a .urdf file) the pose is of the tip link in the
+base link's frame (--base, --tip; defaults: the root link and the end of the longest chain of
+movable joints); give one value per movable joint (radians, metres for prismatic joints);
+--json prints {\"version\":1, \"q\", \"within_limits\", \"base_link\", \"tip_link\",
+\"joint_names\", \"tip_in_base\":{\"T\",\"xyz\",\"rpy\"}}.
+
+Batch: --batch CONFIGS.json with {\"configurations\": [[q1, ..., qn], ...]} prints
+{\"version\":1, \"poses\":[{\"q\":[...], \"T\":[[4x4]]}, ...]} (radians only, --deg ignored).
+
 Examples:
   mimesis fk 0 0.5 -0.5 0 0.6 0
-  mimesis fk 10 20 -30 40 50 60 --deg --json";
+  mimesis fk 10 20 -30 40 50 60 --deg --json
+  mimesis fk --robot panda 0 -0.3 0 -2.2 0 2 0.8 --json
+  mimesis fk --robot ur5e --tip wrist_3_link 0 -1.57 1.57 0 0 0
+  mimesis fk --robot ur5e --batch configs.json --json";
+
+/// Where the arm's chain starts and ends in a URDF file, and the knowledge base robots are
+/// looked up in.
+#[derive(Debug, clap::Args)]
+pub struct RobotArgs {
+    /// Robot: a name (looked up as KB/robots/NAME.json or NAME.urdf, then among the built-in
+    /// puma560, ur5e, panda) or a path to a DH robot file (.json) or a URDF file (.urdf).
+    /// Default: the built-in PUMA 560.
+    #[arg(long, value_name = "NAME|PATH")]
+    robot: Option<String>,
+    /// URDF only: the base link (default: the root link). Poses are in its frame.
+    #[arg(long, value_name = "LINK")]
+    base: Option<String>,
+    /// URDF only: the tip link (default: the end of the longest chain of movable joints from
+    /// the base, fixed tool frames after it included).
+    #[arg(long, value_name = "LINK")]
+    tip: Option<String>,
+    /// Knowledge base whose robots/ directory names are looked up in.
+    #[arg(long, default_value = "kb")]
+    kb: PathBuf,
+}
+
+/// The arm a command runs on.
+pub enum Kinematics {
+    /// A six-joint DH robot (closed-form PUMA IK).
+    Dh(Box<Robot>),
+    /// A URDF chain and its IK solver.
+    Chain(Box<ChainSolver>),
+}
+
+impl RobotArgs {
+    /// Finds and loads the robot (exit 2 with the file and element on any problem).
+    pub fn load(&self) -> Result<Kinematics, CliError> {
+        match find_robot(self.robot.as_deref(), &self.kb).map_err(CliError::bad_input)? {
+            RobotSource::Dh(r) => {
+                if self.base.is_some() || self.tip.is_some() {
+                    return Err(CliError::bad_input(
+                        "--base and --tip apply to URDF robots only (a DH robot file has one chain)",
+                    ));
+                }
+                Ok(Kinematics::Dh(r))
+            }
+            RobotSource::Urdf(tree) => {
+                let chain = tree
+                    .chain(self.base.as_deref(), self.tip.as_deref())
+                    .map_err(CliError::bad_input)?;
+                Ok(Kinematics::Chain(Box::new(ChainSolver::new(chain))))
+            }
+        }
+    }
+}
 
 /// Arguments of `mimesis ik`.
 #[derive(Debug, clap::Args)]
@@ -69,12 +147,12 @@ pub struct IkArgs {
     /// Angles given (and printed) in degrees instead of radians.
     #[arg(long)]
     deg: bool,
-    /// Also report the solution within limits nearest this configuration (6 joint angles).
-    #[arg(long, num_args = 6, allow_negative_numbers = true, value_name = "Q")]
+    /// Also report the solution within limits nearest this configuration (one value per
+    /// joint; with a URDF chain also the numerical solver's first seed).
+    #[arg(long, num_args = 1.., allow_negative_numbers = true, value_name = "Q")]
     near: Option<Vec<f64>>,
-    /// Robot file (default: the built-in PUMA 560, kb/robots/puma560.json).
-    #[arg(long, value_name = "FILE")]
-    robot: Option<PathBuf>,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Print only a JSON document on stdout.
     #[arg(long)]
     json: bool,
@@ -84,37 +162,57 @@ pub struct IkArgs {
 #[derive(Debug, clap::Args)]
 #[command(after_help = FK_HELP)]
 pub struct FkArgs {
-    /// The six joint angles, radians (degrees with --deg).
-    #[arg(num_args = 6, allow_negative_numbers = true, value_names = ["Q1", "Q2", "Q3", "Q4", "Q5", "Q6"], required = true)]
+    /// The joint values, one per joint: radians (degrees with --deg; metres for prismatic
+    /// joints).
+    #[arg(num_args = 1.., allow_negative_numbers = true, value_name = "Q", required_unless_present = "batch", conflicts_with = "batch")]
     q: Vec<f64>,
+    /// A configurations file: {"configurations": [[q1, …, qn], …]} (radians).
+    #[arg(long, value_name = "CONFIGS.json")]
+    batch: Option<PathBuf>,
     /// Joint angles in degrees; printed angles too.
     #[arg(long)]
     deg: bool,
-    /// Robot file (default: the built-in PUMA 560, kb/robots/puma560.json).
-    #[arg(long, value_name = "FILE")]
-    robot: Option<PathBuf>,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Print only a JSON document on stdout.
     #[arg(long)]
     json: bool,
 }
 
-fn load_robot(path: &Option<PathBuf>) -> Result<Robot, CliError> {
-    match path {
-        Some(p) => Robot::load(p).map_err(CliError::bad_input),
-        None => Ok(Robot::puma560()),
+/// Joint values from the command line: `n` finite numbers, degrees converted for turning
+/// joints when `deg` (`turns[i]`).
+fn values(
+    v: &[f64],
+    n: usize,
+    deg: bool,
+    turns: &[bool],
+    what: &str,
+) -> Result<Vec<f64>, CliError> {
+    if v.len() != n {
+        return Err(CliError::bad_input(format!(
+            "{what}: {} values given; the arm has {n} joints",
+            v.len()
+        )));
     }
+    v.iter()
+        .enumerate()
+        .map(|(i, x)| {
+            if !x.is_finite() {
+                return Err(CliError::bad_input(format!(
+                    "{what}: Q{} = {x} is not a finite number",
+                    i + 1
+                )));
+            }
+            Ok(if deg && turns.get(i).copied().unwrap_or(true) { x.to_radians() } else { *x })
+        })
+        .collect()
 }
 
 fn config(v: &[f64], deg: bool, what: &str) -> Result<Config, CliError> {
+    let v = values(v, 6, deg, &[true; 6], what)?;
     let mut q = [0.0; 6];
     for (i, x) in v.iter().enumerate() {
-        if !x.is_finite() {
-            return Err(CliError::bad_input(format!(
-                "{what}: Q{} = {x} is not a finite number",
-                i + 1
-            )));
-        }
-        q[i] = if deg { x.to_radians() } else { *x };
+        q[i] = *x;
     }
     Ok(q)
 }
@@ -138,45 +236,152 @@ fn pose_json(iso: &Isometry3<f64>, deg: bool) -> serde_json::Value {
            "rpy": [angle_out(r, deg), angle_out(p, deg), angle_out(y, deg)]})
 }
 
+fn read_poses(path: &std::path::Path) -> Result<Vec<crate::motor::batch::PoseInput>, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::bad_input(format!("cannot read {}: {e}", path.display())))?;
+    parse_poses(&text).map_err(|e| CliError::bad_input(format!("{}: {e}", path.display())))
+}
+
+fn print_batch(report: &BatchReport, poses: usize, json: bool, deg: bool) {
+    if json {
+        println!("{}", serde_json::to_string_pretty(report).expect("a report serialises"));
+        return;
+    }
+    for s in &report.solutions {
+        println!(
+            "pose {:>4}  q = {}  {}",
+            s.pose_index,
+            fmt_q(&s.q, deg),
+            limits_word(s.within_limits)
+        );
+    }
+    for e in &report.errors {
+        println!("pose {:>4}  error: {}", e.pose_index, e.error);
+    }
+    println!(
+        "{} poses: {} solutions, {} errors",
+        poses,
+        report.solutions.len(),
+        report.errors.len()
+    );
+}
+
+/// The single pose of --pose or --matrix (flange or tip in the base frame), if given.
+fn given_pose(a: &IkArgs) -> Result<Option<Isometry3<f64>>, CliError> {
+    let unit = |x: f64| if a.deg { x.to_radians() } else { x };
+    if let Some(p) = &a.pose {
+        return pose_from_xyz_rpy([p[0], p[1], p[2]], [unit(p[3]), unit(p[4]), unit(p[5])])
+            .map(Some)
+            .map_err(|e| CliError::bad_input(format!("--pose: {e}")));
+    }
+    if let Some(m) = &a.matrix {
+        return rigid_from_matrix(&Matrix4::from_row_slice(m))
+            .map(Some)
+            .map_err(|e| CliError::bad_input(format!("--matrix: {e}")));
+    }
+    Ok(None)
+}
+
 /// Runs `mimesis ik`.
 pub fn run_ik(a: IkArgs) -> CliResult {
-    let robot = load_robot(&a.robot)?;
+    match a.robot.load()? {
+        Kinematics::Dh(robot) => run_ik_dh(&a, &robot),
+        Kinematics::Chain(solver) => run_ik_chain(&a, &solver),
+    }
+}
+
+fn run_ik_chain(a: &IkArgs, solver: &ChainSolver) -> CliResult {
+    let chain = solver.chain();
     if let Some(path) = &a.batch {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CliError::bad_input(format!("cannot read {}: {e}", path.display())))?;
-        let poses = parse_poses(&text)
-            .map_err(|e| CliError::bad_input(format!("{}: {e}", path.display())))?;
-        let report = solve_batch(&robot, &poses);
-        if a.json {
-            println!("{}", serde_json::to_string_pretty(&report).expect("a report serialises"));
-        } else {
-            for s in &report.solutions {
+        let poses = read_poses(path)?;
+        let report = solve_batch_chain(solver, &poses);
+        print_batch(&report, poses.len(), a.json, a.deg);
+        return Ok(0);
+    }
+    if a.table.is_some() {
+        return Err(CliError::bad_input(
+            "--table needs a DH robot file (its base pose and tool); give --pose or --matrix of the tip link",
+        ));
+    }
+    let Some(target) = given_pose(a)? else {
+        return Err(CliError::bad_input("give one of --pose, --matrix or --batch (see --help)"));
+    };
+    let turns: Vec<bool> = chain.joints.iter().map(|j| j.turns()).collect();
+    let near =
+        a.near.as_deref().map(|v| values(v, chain.dof(), a.deg, &turns, "--near")).transpose()?;
+    let seed = near.clone().unwrap_or_else(|| chain.mid_configuration());
+    let sols = match solver.ik(&target, &seed) {
+        Ok(s) => s,
+        Err(e) => {
+            let bad = matches!(
+                e,
+                ChainIkError::Pose(_)
+                    | ChainIkError::BadSeed { .. }
+                    | ChainIkError::SeedLength { .. }
+            );
+            if a.json {
                 println!(
-                    "pose {:>4}  q = {}  {}",
-                    s.pose_index,
-                    fmt_q(&s.q, a.deg),
-                    limits_word(s.within_limits)
+                    "{}",
+                    serde_json::to_string_pretty(&json!({"version": 1, "solutions": [], "errors": [{"pose_index": 0, "error": e.to_string()}]})).unwrap()
                 );
             }
-            for e in &report.errors {
-                println!("pose {:>4}  error: {}", e.pose_index, e.error);
-            }
-            println!(
-                "{} poses: {} solutions, {} errors",
-                poses.len(),
-                report.solutions.len(),
-                report.errors.len()
-            );
+            return Err(CliError { code: if bad { 2 } else { 1 }, message: e.to_string() });
         }
+    };
+    let out_q = |q: &[f64]| -> Vec<f64> {
+        q.iter().zip(&turns).map(|(v, t)| if *t { angle_out(*v, a.deg) } else { *v }).collect()
+    };
+    let nearest = near.as_ref().and_then(|q| sols.best_for(chain, q));
+    if a.json {
+        let list: Vec<_> = sols
+            .solutions
+            .iter()
+            .map(|s| json!({"pose_index": 0, "q": out_q(&s.q), "within_limits": s.within_limits}))
+            .collect();
+        let mut doc = json!({"version": 1, "method": sols.method, "base_link": chain.base_link,
+                             "tip_link": chain.tip_link, "joint_names": chain.joint_names(),
+                             "solutions": list, "errors": []});
+        if near.is_some() {
+            doc["nearest"] = nearest.map_or(serde_json::Value::Null, |s| json!({"q": out_q(&s.q)}));
+        }
+        println!("{}", serde_json::to_string_pretty(&doc).unwrap());
+    } else {
+        println!(
+            "{} distinct solutions ({}, {} → {}, {}):",
+            sols.solutions.len(),
+            match sols.method {
+                crate::motor::Method::Parallel => "closed form, three parallel axes",
+                crate::motor::Method::Numeric => "numerical",
+            },
+            chain.base_link,
+            chain.tip_link,
+            if a.deg { "degrees" } else { "radians" }
+        );
+        for s in &sols.solutions {
+            println!("  q = {}  {}", fmt_q(&out_q(&s.q), false), limits_word(s.within_limits));
+        }
+        if near.is_some() {
+            match nearest {
+                Some(s) => {
+                    println!("best from --near within limits: q = {}", fmt_q(&out_q(&s.q), false))
+                }
+                None => println!("best from --near within limits: none"),
+            }
+        }
+    }
+    Ok(0)
+}
+
+fn run_ik_dh(a: &IkArgs, robot: &Robot) -> CliResult {
+    if let Some(path) = &a.batch {
+        let poses = read_poses(path)?;
+        let report = solve_batch(robot, &poses);
+        print_batch(&report, poses.len(), a.json, a.deg);
         return Ok(0);
     }
     let unit = |x: f64| if a.deg { x.to_radians() } else { x };
-    let flange = if let Some(p) = &a.pose {
-        pose_from_xyz_rpy([p[0], p[1], p[2]], [unit(p[3]), unit(p[4]), unit(p[5])])
-            .map_err(|e| CliError::bad_input(format!("--pose: {e}")))?
-    } else if let Some(m) = &a.matrix {
-        rigid_from_matrix(&Matrix4::from_row_slice(m))
-            .map_err(|e| CliError::bad_input(format!("--matrix: {e}")))?
+    let flange = if let Some(f) = given_pose(a)? {
+        f
     } else if let Some(t) = &a.table {
         if let Some(v) = t.iter().find(|v| !v.is_finite()) {
             return Err(CliError::bad_input(format!("--table: {v} is not a finite number")));
@@ -243,7 +448,7 @@ pub fn run_ik(a: IkArgs) -> CliResult {
     Ok(0)
 }
 
-fn fmt_q(q: &Config, deg: bool) -> String {
+fn fmt_q(q: &[f64], deg: bool) -> String {
     let v: Vec<String> = q
         .iter()
         .map(|x| {
@@ -265,7 +470,40 @@ fn limits_word(ok: bool) -> &'static str {
 
 /// Runs `mimesis fk`.
 pub fn run_fk(a: FkArgs) -> CliResult {
-    let robot = load_robot(&a.robot)?;
+    let kin = a.robot.load()?;
+    if let Some(path) = &a.batch {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CliError::bad_input(format!("cannot read {}: {e}", path.display())))?;
+        let n = match &kin {
+            Kinematics::Dh(_) => 6,
+            Kinematics::Chain(s) => s.chain().dof(),
+        };
+        let configs = parse_configurations(&text, n)
+            .map_err(|e| CliError::bad_input(format!("{}: {e}", path.display())))?;
+        let report = match &kin {
+            Kinematics::Dh(r) => fk_batch_dh(r, &configs),
+            Kinematics::Chain(s) => fk_batch_chain(s.chain(), &configs),
+        };
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&report).expect("a report serialises"));
+        } else {
+            for p in &report.poses {
+                let t = &p.t;
+                println!(
+                    "q = {}  p = [{:.6}, {:.6}, {:.6}]",
+                    fmt_q(&p.q, false),
+                    t[0][3],
+                    t[1][3],
+                    t[2][3]
+                );
+            }
+        }
+        return Ok(0);
+    }
+    let robot = match kin {
+        Kinematics::Dh(r) => r,
+        Kinematics::Chain(s) => return run_fk_chain(&a, s.chain()),
+    };
     let q = config(&a.q, a.deg, "joint angles")?;
     let flange = robot.fk(&q);
     let tool = robot.fk_tool(&q);
@@ -296,6 +534,45 @@ pub fn run_fk(a: FkArgs) -> CliResult {
         );
         let t = tool.translation.vector;
         println!("tool centre point in the table frame (m): {:.6} {:.6} {:.6}", t.x, t.y, t.z);
+        if !within {
+            println!("note: the configuration lies outside the joint limits");
+        }
+    }
+    Ok(0)
+}
+
+fn run_fk_chain(a: &FkArgs, chain: &Chain) -> CliResult {
+    let turns: Vec<bool> = chain.joints.iter().map(|j| j.turns()).collect();
+    let q = values(&a.q, chain.dof(), a.deg, &turns, "joint values")?;
+    let tip = chain.fk(&q);
+    let within = chain.within_limits(&q, 0.0);
+    if a.json {
+        let shown: Vec<f64> =
+            q.iter().zip(&turns).map(|(v, t)| if *t { angle_out(*v, a.deg) } else { *v }).collect();
+        let doc = json!({"version": 1, "q": shown, "within_limits": within,
+                         "base_link": chain.base_link, "tip_link": chain.tip_link,
+                         "joint_names": chain.joint_names(), "tip_in_base": pose_json(&tip, a.deg)});
+        println!("{}", serde_json::to_string_pretty(&doc).unwrap());
+    } else {
+        let m = tip.to_homogeneous();
+        println!("{} in the frame of {} (m):", chain.tip_link, chain.base_link);
+        for i in 0..4 {
+            println!(
+                "  [{:>11.7} {:>11.7} {:>11.7} {:>11.7}]",
+                m[(i, 0)],
+                m[(i, 1)],
+                m[(i, 2)],
+                m[(i, 3)]
+            );
+        }
+        let (r, p, y) = tip.rotation.euler_angles();
+        let u = if a.deg { "deg" } else { "rad" };
+        println!(
+            "  rpy ({u}) = {:.6} {:.6} {:.6}",
+            angle_out(r, a.deg),
+            angle_out(p, a.deg),
+            angle_out(y, a.deg)
+        );
         if !within {
             println!("note: the configuration lies outside the joint limits");
         }

@@ -91,3 +91,86 @@ fn single_pose_and_fk_round_trip() {
     let (code, _, _) = mimesis(&["ik"]);
     assert_eq!(code, 2);
 }
+
+#[test]
+fn urdf_arms_fk_batch_then_ik_batch_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    for (robot, q) in [
+        ("ur5e", vec![0.3, -1.2, 1.4, -0.5, 0.9, 0.2]),
+        ("panda", vec![0.2, -0.4, 0.1, -2.0, 0.3, 1.8, 0.5]),
+    ] {
+        let configs = dir.path().join(format!("{robot}-configs.json"));
+        std::fs::write(&configs, serde_json::json!({"configurations": [q.clone()]}).to_string())
+            .unwrap();
+        let (code, out, err) =
+            mimesis(&["fk", "--robot", robot, "--batch", configs.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "{err}");
+        let fk: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(fk["version"], 1);
+        let t = fk["poses"][0]["T"].clone();
+        let poses = dir.path().join(format!("{robot}-poses.json"));
+        let doc = serde_json::json!({"poses": [{"pose_index": 0, "T": t},
+            {"pose_index": 1, "T": [[1,0,0,4],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]});
+        std::fs::write(&poses, doc.to_string()).unwrap();
+        let (code, out, err) =
+            mimesis(&["ik", "--robot", robot, "--batch", poses.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "{err}");
+        let ik: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let sols = ik["solutions"].as_array().unwrap();
+        assert!(!sols.is_empty() && sols.len() <= 8, "{robot}: {}", sols.len());
+        assert!(sols.iter().all(|s| s["q"].as_array().unwrap().len() == q.len()));
+        assert!(ik["errors"][0]["error"].as_str().unwrap().contains("out of reach"));
+        // The single-pose form with the same matrix.
+        let m: Vec<String> = t
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r.as_array().unwrap().iter().map(|v| v.to_string()))
+            .collect();
+        let mut args = vec!["ik", "--robot", robot, "--json", "--matrix"];
+        args.extend(m.iter().map(String::as_str));
+        let (code, out, err) = mimesis(&args);
+        assert_eq!(code, 0, "{err}");
+        let single: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(!single["solutions"].as_array().unwrap().is_empty());
+    }
+}
+
+#[test]
+fn urdf_bad_input_exits_2_naming_file_and_element() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, _, err) =
+        mimesis(&["fk", "--robot", "ur5e", "--tip", "hand", "0", "0", "0", "0", "0", "0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no link 'hand' for --tip") && err.contains("wrist_3_link"), "{err}");
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/kb/robots/ur5e.urdf"))
+        .unwrap();
+    let bad = [
+        (
+            "loop.urdf",
+            text.replace("<child link=\"tool0\"/>", "<child link=\"base_link\"/>"),
+            "do not form a tree",
+        ),
+        (
+            "type.urdf",
+            text.replace("type=\"revolute\"", "type=\"helical\""),
+            "\"helical\" is not supported",
+        ),
+        ("axis.urdf", text.replacen("<axis xyz=\"0 0 1\"/>", "", 1), "needs an <axis"),
+        ("nan.urdf", text.replace("-0.425 0 0", "-0.425 NaN 0"), "elbow_joint"),
+    ];
+    for (name, body, expect) in bad {
+        let p = dir.path().join(name);
+        std::fs::write(&p, body).unwrap();
+        let (code, _, err) =
+            mimesis(&["fk", "--robot", p.to_str().unwrap(), "0", "0", "0", "0", "0", "0"]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(err.contains(name) && err.contains(expect), "{name}: {err}");
+    }
+    let (code, _, err) = mimesis(&["fk", "--robot", "panda", "0", "0", "0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("3 values given; the arm has 7 joints"), "{err}");
+    let (code, _, err) = mimesis(&["fk", "--robot", "kuka", "0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no robot 'kuka'"), "{err}");
+}

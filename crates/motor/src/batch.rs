@@ -1,6 +1,8 @@
-//! Batch IK (`mimesis ik --batch POSES.json`, docs/formats.md): a file of flange poses in the
-//! robot's base frame (no base pose, no tool) → every distinct solution of every pose, with
-//! per-pose errors that do not stop the others.
+//! Batch kinematics (docs/formats.md). IK (`mimesis ik --batch POSES.json`): a file of flange
+//! (or tip link) poses in the robot's base frame (no base pose, no tool) → every distinct
+//! solution of every pose, with per-pose errors that do not stop the others. FK
+//! (`mimesis fk --batch CONFIGS.json`): `{"configurations": [[q1, …, qn], …]}` → the pose of
+//! each, `{"version": 1, "poses": [{"q", "T"}]}`.
 //!
 //! Input `{"poses":[{"pose_index":0, "T":[[r11,r12,r13,px],…,[0,0,0,1]]}]}` (`"version"`
 //! optional, 1); output `{"version":1, "solutions":[{"pose_index", "q", "within_limits"}],
@@ -10,7 +12,9 @@ use nalgebra::Matrix4;
 use serde::Serialize;
 use serde_json::Value;
 
-use super::robot::{Config, Robot};
+use super::chain::Chain;
+use super::ik::solve::ChainSolver;
+use super::robot::Robot;
 use mimesis_core::scene::SCHEMA_VERSION;
 
 /// Why a poses file is unusable as a whole (exit status 2).
@@ -125,8 +129,8 @@ fn parse_matrix(t: Option<&Value>, i: usize) -> Result<Matrix4<f64>, String> {
 pub struct BatchSolution {
     /// The pose it solves.
     pub pose_index: u64,
-    /// Joint angles, radians.
-    pub q: Config,
+    /// Joint values, radians (metres for prismatic joints), base to tip.
+    pub q: Vec<f64>,
     /// Whether every joint lies within its limits.
     pub within_limits: bool,
 }
@@ -164,13 +168,126 @@ pub fn solve_batch(robot: &Robot, poses: &[PoseInput]) -> BatchReport {
         match result {
             Ok(sols) => report.solutions.extend(sols.iter().map(|s| BatchSolution {
                 pose_index: p.pose_index,
-                q: s.q,
+                q: s.q.to_vec(),
                 within_limits: s.within_limits,
             })),
             Err(error) => report.errors.push(BatchError { pose_index: p.pose_index, error }),
         }
     }
     report
+}
+
+/// [`solve_batch`] for a URDF chain: every distinct solution the chain's solver finds (seed:
+/// the middle of the joint limits).
+pub fn solve_batch_chain(solver: &ChainSolver, poses: &[PoseInput]) -> BatchReport {
+    let mut report =
+        BatchReport { version: SCHEMA_VERSION, solutions: Vec::new(), errors: Vec::new() };
+    let seed = solver.chain().mid_configuration();
+    for p in poses {
+        let result = match &p.matrix {
+            Ok(m) => solver.ik_matrix(m, &seed).map_err(|e| e.to_string()),
+            Err(e) => Err(e.clone()),
+        };
+        match result {
+            Ok(sols) => report.solutions.extend(sols.solutions.into_iter().map(|s| {
+                BatchSolution { pose_index: p.pose_index, q: s.q, within_limits: s.within_limits }
+            })),
+            Err(error) => report.errors.push(BatchError { pose_index: p.pose_index, error }),
+        }
+    }
+    report
+}
+
+/// Parses a configurations document `{"configurations": [[q1, …, qn], …]}` (`"version"`
+/// optional, 1) for an arm of `joints` joints: every entry must have `joints` finite numbers
+/// (the first that does not is the error, named by index).
+pub fn parse_configurations(text: &str, joints: usize) -> Result<Vec<Vec<f64>>, PosesFileError> {
+    let doc: Value = serde_json::from_str(text).map_err(|e| PosesFileError::Json {
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })?;
+    let obj = doc.as_object().ok_or_else(|| {
+        PosesFileError::Structure(
+            "the document must be a JSON object with a \"configurations\" array".into(),
+        )
+    })?;
+    if let Some(v) = obj.get("version") {
+        if v.as_u64() != Some(u64::from(SCHEMA_VERSION)) {
+            return Err(PosesFileError::Version(v.to_string()));
+        }
+    }
+    let list = obj
+        .get("configurations")
+        .ok_or_else(|| PosesFileError::Structure("missing the \"configurations\" array".into()))?
+        .as_array()
+        .ok_or_else(|| PosesFileError::Structure("\"configurations\" must be an array".into()))?;
+    list.iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let bad =
+                |what: String| PosesFileError::Structure(format!("configurations[{i}]{what}"));
+            let vals = c.as_array().ok_or_else(|| bad(" is not an array".into()))?;
+            if vals.len() != joints {
+                return Err(bad(format!(
+                    " has {} values; the arm has {joints} joints",
+                    vals.len()
+                )));
+            }
+            vals.iter()
+                .enumerate()
+                .map(|(k, v)| {
+                    v.as_f64()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| bad(format!("[{k}] = {v} is not a finite number")))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// One pose of `mimesis fk --batch`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FkPose {
+    /// The configuration, as given.
+    pub q: Vec<f64>,
+    /// The tip (flange for a DH robot) in the base frame, 4×4 row by row.
+    #[serde(rename = "T")]
+    pub t: [[f64; 4]; 4],
+}
+
+/// The output document of `mimesis fk --batch`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FkReport {
+    /// Schema version (1).
+    pub version: u32,
+    /// One pose per configuration, in input order.
+    pub poses: Vec<FkPose>,
+}
+
+fn rows(m: &Matrix4<f64>) -> [[f64; 4]; 4] {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
+}
+
+/// FK of every configuration of a chain (tip link in the base link's frame).
+pub fn fk_batch_chain(chain: &Chain, configurations: &[Vec<f64>]) -> FkReport {
+    let poses = configurations
+        .iter()
+        .map(|q| FkPose { q: q.clone(), t: rows(&chain.fk_xform(q).to_matrix()) })
+        .collect();
+    FkReport { version: SCHEMA_VERSION, poses }
+}
+
+/// FK of every configuration of a DH robot (flange in the base frame; six values each).
+pub fn fk_batch_dh(robot: &Robot, configurations: &[Vec<f64>]) -> FkReport {
+    let poses = configurations
+        .iter()
+        .map(|q| {
+            let c: [f64; 6] = std::array::from_fn(|i| q.get(i).copied().unwrap_or(0.0));
+            FkPose { q: q.clone(), t: rows(&robot.fk_frame(&c).to_matrix()) }
+        })
+        .collect();
+    FkReport { version: SCHEMA_VERSION, poses }
 }
 
 #[cfg(test)]
@@ -212,5 +329,21 @@ mod tests {
             Err(PosesFileError::Version(_))
         ));
         assert_eq!(parse_poses("{\"poses\": []}").unwrap(), vec![]);
+    }
+
+    #[test]
+    fn configurations_files() {
+        let c = parse_configurations("{\"configurations\": [[0,1,2],[3,4,5.5]]}", 3).unwrap();
+        assert_eq!(c, vec![vec![0.0, 1.0, 2.0], vec![3.0, 4.0, 5.5]]);
+        let e = parse_configurations("{\"configurations\": [[0,1,2],[3,4]]}", 3).unwrap_err();
+        assert!(e.to_string().contains("configurations[1] has 2 values"), "{e}");
+        let e = parse_configurations("{\"configurations\": [[0,\"x\",2]]}", 3).unwrap_err();
+        assert!(e.to_string().contains("configurations[0][1]"), "{e}");
+        assert!(parse_configurations("{\"version\": 3, \"configurations\": []}", 3).is_err());
+        assert!(parse_configurations("{}", 3).is_err());
+        let r = Robot::puma560();
+        let rep = fk_batch_dh(&r, &[vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6]]);
+        let m = r.fk(&[0.1, 0.2, 0.3, 0.4, 0.5, 0.6]).to_homogeneous();
+        assert!((rep.poses[0].t[1][3] - m[(1, 3)]).abs() < 1e-15);
     }
 }

@@ -33,6 +33,7 @@ pub mod predict;
 pub mod primitives;
 pub mod rigid;
 pub mod robot;
+pub mod robots;
 pub mod table;
 pub mod trajectory;
 pub mod urdf;
@@ -50,6 +51,7 @@ pub use predict::{predict_placement, Placement};
 pub use primitives::{GripperCommand, MotionParams, Primitive, Segment};
 pub use rigid::{pose_from_xyz_rpy, rigid_from_matrix, rigid_from_rows, PoseError};
 pub use robot::{Config, GripperSpec, JointSpec, Origin, Robot, RobotError, RobotModel, JOINTS};
+pub use robots::{find_robot, FindRobotError, RobotSource};
 pub use table::ToolPose;
 pub use trajectory::{
     plan_trajectory, GripperEvent, JointTrajectory, RosDuration, SamplingParams, TrajectoryError,
