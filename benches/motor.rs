@@ -1,9 +1,14 @@
 //! Motor benchmarks (divan): forward kinematics, all-eight-solution IK, and planning a 10 s
-//! trajectory. Run: `cargo bench --bench motor`.
+//! trajectory for the DH PUMA; FK and IK per pose for each shipped URDF arm (UR5e: closed
+//! form, all eight; Panda and the PUMA as URDF: numerical, first and all solutions). Run:
+//! `cargo bench --bench motor`.
 
 use divan::black_box;
 use mimesis::motor::primitives::{MotionParams, Segment};
-use mimesis::motor::{plan_trajectory, Config, Frame, Robot, SamplingParams, ToolPose};
+use mimesis::motor::{
+    load_chain, plan_trajectory, Chain, ChainSolver, Config, Frame, Robot, SamplingParams,
+    ToolPose, Xform,
+};
 use rand::{Rng, SeedableRng};
 
 fn main() {
@@ -93,4 +98,61 @@ fn trajectory_10s(b: divan::Bencher) {
     let t = plan_trajectory(&r, &q0, &plan, &params).unwrap();
     eprintln!("trajectory_10s: {} points, {:.2} s", t.points.len(), t.duration());
     b.bench_local(|| black_box(plan_trajectory(&r, &q0, black_box(&plan), &params).unwrap()));
+}
+
+fn urdf_chain(name: &str) -> Chain {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("kb/robots").join(name);
+    load_chain(&path, None, None).unwrap()
+}
+
+/// Random configurations within the limits (±π for wider joints) and their tip poses.
+fn urdf_cases(c: &Chain, n: usize) -> (Vec<Vec<f64>>, Vec<Xform>) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+    let qs: Vec<Vec<f64>> = (0..n)
+        .map(|_| {
+            c.joints.iter().map(|j| rng.gen_range(j.lower.max(-3.1)..j.upper.min(3.1))).collect()
+        })
+        .collect();
+    let poses = qs.iter().map(|q| c.fk_xform(q)).collect();
+    (qs, poses)
+}
+
+/// FK of each shipped URDF arm to its default tip (rotation matrix + translation).
+#[divan::bench(args = ["ur5e.urdf", "panda.urdf", "puma560.urdf"])]
+fn urdf_fk(b: divan::Bencher, name: &str) {
+    let c = urdf_chain(name);
+    let (qs, _) = urdf_cases(&c, 1024);
+    let mut i = 0;
+    b.bench_local(|| {
+        i = (i + 1) & 1023;
+        black_box(c.fk_xform(black_box(&qs[i])))
+    });
+}
+
+/// Every solution of a pose: the UR5e in closed form (eight), the others numerically (up to 8
+/// distinct from up to 40 seeds).
+#[divan::bench(args = ["ur5e.urdf", "panda.urdf", "puma560.urdf"], sample_count = 30)]
+fn urdf_ik_all(b: divan::Bencher, name: &str) {
+    let solver = ChainSolver::new(urdf_chain(name));
+    let (_, poses) = urdf_cases(solver.chain(), 256);
+    let seed = solver.chain().mid_configuration();
+    let mut i = 0;
+    b.bench_local(|| {
+        i = (i + 1) & 255;
+        black_box(solver.ik_xform(black_box(&poses[i]), &seed).ok())
+    });
+}
+
+/// The first solution the solver finds (numerical: the first seed that converges, seeded at
+/// the middle of the limits).
+#[divan::bench(args = ["ur5e.urdf", "panda.urdf", "puma560.urdf"])]
+fn urdf_ik_first(b: divan::Bencher, name: &str) {
+    let solver = ChainSolver::new(urdf_chain(name));
+    let (_, poses) = urdf_cases(solver.chain(), 1024);
+    let seed = solver.chain().mid_configuration();
+    let mut i = 0;
+    b.bench_local(|| {
+        i = (i + 1) & 1023;
+        black_box(solver.ik_first(black_box(&poses[i]), &seed).ok())
+    });
 }

@@ -244,3 +244,53 @@ proptest! {
         }
     }
 }
+
+/// The numerical solver's success rate and speed on 10 000 random reachable Panda poses
+/// (`cargo test --release --test motor -- --ignored panda_rate --nocapture`; figures in
+/// docs/motor.md).
+#[test]
+#[ignore]
+fn panda_rate() {
+    let solver = ChainSolver::new(chain("panda.urdf"));
+    let c = solver.chain().clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
+    let n = 10_000;
+    let cases: Vec<(Vec<f64>, Xform)> = (0..n)
+        .map(|_| {
+            let q = random_q(&c, &mut rng);
+            let t = c.fk_xform(&q);
+            (q, t)
+        })
+        .collect();
+    let seed = c.mid_configuration();
+    let start = std::time::Instant::now();
+    let mut failures = Vec::new();
+    let mut worst = (0.0f64, 0.0f64);
+    for (q, t) in &cases {
+        match solver.ik_first(t, &seed) {
+            Ok(s) => worst = (worst.0.max(s.position_error), worst.1.max(s.rotation_error)),
+            Err(e) => failures.push((q.clone(), e.to_string())),
+        }
+    }
+    let per_pose = start.elapsed().as_secs_f64() / n as f64;
+    let start = std::time::Instant::now();
+    let mut total = 0;
+    for (_, t) in cases.iter().take(1000) {
+        total += solver.ik_xform(t, &seed).map_or(0, |s| s.solutions.len());
+    }
+    let all_per_pose = start.elapsed().as_secs_f64() / 1000.0;
+    eprintln!(
+        "panda: {} of {n} solved ({:.2} %), first solution {:.1} µs/pose, worst residual {:.1e} m {:.1e} rad; all solutions {:.0} µs/pose, {:.2} per pose",
+        n - failures.len(),
+        100.0 * (n - failures.len()) as f64 / n as f64,
+        per_pose * 1e6,
+        worst.0,
+        worst.1,
+        all_per_pose * 1e6,
+        total as f64 / 1000.0
+    );
+    for (q, e) in failures.iter().take(10) {
+        eprintln!("  failed: q = {q:?}: {e}");
+    }
+    assert!(failures.len() * 1000 <= n * 5);
+}

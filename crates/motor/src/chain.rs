@@ -59,6 +59,15 @@ impl Xform {
     pub fn then(&self, other: &Xform) -> Xform {
         Xform { r: self.r * other.r, p: self.p + self.r * other.p }
     }
+    /// `self · Rz(angle)` with `(s, c) = angle.sin_cos()`: a turn about the frame's own z
+    /// axis, the common case of URDF joints (9 multiplications instead of 27).
+    #[inline]
+    pub fn then_rot_z(&self, s: f64, c: f64) -> Xform {
+        let x = self.r.column(0) * c + self.r.column(1) * s;
+        let y = self.r.column(1) * c - self.r.column(0) * s;
+        Xform { r: Matrix3::from_columns(&[x, y, self.r.column(2).into_owned()]), p: self.p }
+    }
+
     /// The inverse transform.
     pub fn inverse(&self) -> Xform {
         let rt = self.r.transpose();
@@ -95,6 +104,24 @@ impl ChainJoint {
             _ => Xform { r: axis_rotation(&self.axis, q), p: Vector3::zeros() },
         }
     }
+    /// `t · origin · motion(q)`: the frame after this joint, from the frame before it (a fast
+    /// path for turning joints about ±z).
+    #[inline]
+    pub fn apply(&self, t: &Xform, q: f64) -> Xform {
+        self.then_motion(&t.then(&self.origin), q)
+    }
+
+    /// `t · motion(q)`, `t` being this joint's frame before its motion.
+    #[inline]
+    pub fn then_motion(&self, t: &Xform, q: f64) -> Xform {
+        if self.turns() && self.axis.x == 0.0 && self.axis.y == 0.0 {
+            let (s, c) = (q * self.axis.z).sin_cos();
+            t.then_rot_z(s, c)
+        } else {
+            t.then(&self.motion(q))
+        }
+    }
+
     /// Whether the joint turns (revolute or continuous).
     pub fn turns(&self) -> bool {
         self.kind != JointKind::Prismatic
@@ -154,7 +181,7 @@ impl Chain {
     pub fn fk_xform(&self, q: &[f64]) -> Xform {
         let mut t = Xform::identity();
         for (i, j) in self.joints.iter().enumerate() {
-            t = t.then(&j.origin).then(&j.motion(q.get(i).copied().unwrap_or(0.0)));
+            t = j.apply(&t, q.get(i).copied().unwrap_or(0.0));
         }
         t.then(&self.tip)
     }
@@ -170,7 +197,7 @@ impl Chain {
         let mut out = Vec::with_capacity(self.joints.len() + 1);
         let mut t = Xform::identity();
         for (i, j) in self.joints.iter().enumerate() {
-            t = t.then(&j.origin).then(&j.motion(q.get(i).copied().unwrap_or(0.0)));
+            t = j.apply(&t, q.get(i).copied().unwrap_or(0.0));
             out.push(t);
         }
         out.push(t.then(&self.tip));

@@ -37,7 +37,7 @@ pub struct NumericOptions {
 
 impl Default for NumericOptions {
     fn default() -> Self {
-        NumericOptions { max_solutions: 8, max_seeds: 40, max_iterations: 60, tolerance: 1e-11 }
+        NumericOptions { max_solutions: 8, max_seeds: 40, max_iterations: 100, tolerance: 1e-11 }
     }
 }
 
@@ -79,7 +79,7 @@ fn fk_jacobian(chain: &Chain, q: &[f64], cols: &mut [Vector6<f64>]) -> Xform {
         t = t.then(&j.origin);
         let w = t.r * j.axis;
         *col = Vector6::new(w.x, w.y, w.z, t.p.x, t.p.y, t.p.z);
-        t = t.then(&j.motion(v));
+        t = j.then_motion(&t, v);
     }
     let tip = t.then(&chain.tip);
     for (j, col) in chain.joints.iter().zip(cols.iter_mut()) {
@@ -124,10 +124,19 @@ fn descend(chain: &Chain, target: &Xform, q: &mut [f64], opts: &NumericOptions) 
     let mut e = pose_error(&t, target);
     let mut err2 = e.norm_squared();
     let mut mu = 1e-6;
-    for _ in 0..opts.max_iterations {
+    let mut checkpoint = err2;
+    for it in 0..opts.max_iterations {
         let (ep, er) = errors(&e);
         if ep < opts.tolerance && er < opts.tolerance {
             break;
+        }
+        // A seed that has not halved its error in ten iterations is stuck (at a limit or in a
+        // local minimum): the next seed is cheaper than waiting.
+        if it % 10 == 9 {
+            if err2 > 0.25 * checkpoint && err2 > 1e-8 {
+                break;
+            }
+            checkpoint = err2;
         }
         let mut a = Matrix6::<f64>::zeros();
         for c in &cols {
