@@ -1,6 +1,7 @@
 //! Motor benchmarks (divan): forward kinematics, all-eight-solution IK, and planning a 10 s
 //! trajectory for the DH PUMA; FK and IK per pose for each shipped URDF arm (UR5e: closed
-//! form, all eight; Panda and the PUMA as URDF: numerical, first and all solutions). Run:
+//! form of three parallel axes; the PUMA as URDF: the spherical-wrist closed form; Panda:
+//! numerical, first and all solutions). Run:
 //! `cargo bench --bench motor`.
 
 use divan::black_box;
@@ -129,8 +130,8 @@ fn urdf_fk(b: divan::Bencher, name: &str) {
     });
 }
 
-/// Every solution of a pose: the UR5e in closed form (eight), the others numerically (up to 8
-/// distinct from up to 40 seeds).
+/// Every solution of a pose: the UR5e and the PUMA in closed form (up to eight), the Panda
+/// numerically (up to 8 distinct from up to 40 seeds).
 #[divan::bench(args = ["ur5e.urdf", "panda.urdf", "puma560.urdf"], sample_count = 30)]
 fn urdf_ik_all(b: divan::Bencher, name: &str) {
     let solver = ChainSolver::new(urdf_chain(name));

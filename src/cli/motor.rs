@@ -24,8 +24,9 @@ wrist no-flip/flip), each joint shifted by a multiple of 2*pi into its limits wh
 
 With a URDF robot (--robot ur5e, panda, or a .urdf file) the pose is of the tip link in the
 base link's frame (--base, --tip; defaults: the root link and the end of the longest chain of
-movable joints). Arms with three parallel axes (UR-like, recognised from the axes) are solved
-in closed form (up to 8 solutions); any other chain numerically (Levenberg-Marquardt from
+movable joints). Arms with three parallel axes (UR-like) or the PUMA's spherical wrist,
+recognised from the axes, are solved in closed form (up to 8 solutions); any other chain
+numerically (Levenberg-Marquardt from
 several seeds, up to 8 distinct solutions, each within 1e-9 m and 1e-9 rad), seeded with
 --near or the middle of the joint limits. --table needs a DH robot file (base pose and tool).
 
@@ -351,6 +352,7 @@ fn run_ik_chain(a: &IkArgs, solver: &ChainSolver) -> CliResult {
             sols.solutions.len(),
             match sols.method {
                 crate::motor::Method::Parallel => "closed form, three parallel axes",
+                crate::motor::Method::Spherical => "closed form, spherical wrist",
                 crate::motor::Method::Numeric => "numerical",
             },
             chain.base_link,

@@ -294,3 +294,38 @@ fn panda_rate() {
     }
     assert!(failures.len() * 1000 <= n * 5);
 }
+
+#[test]
+fn the_puma_urdf_gets_the_spherical_closed_form_and_flipped_axes_are_still_recognised() {
+    let solver = ChainSolver::new(chain("puma560.urdf"));
+    assert_eq!(solver.method(), Method::Spherical);
+    let c = solver.chain().clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(560);
+    for _ in 0..500 {
+        let q = random_q(&c, &mut rng);
+        let sols = solver.ik_xform(&c.fk_xform(&q), &q).unwrap().solutions;
+        assert!(sols.iter().any(|s| s.q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7)));
+        assert!(sols.iter().all(|s| s.position_error <= 1e-9 && s.rotation_error <= 1e-9));
+    }
+    // A UR5e whose elbow and wrist-2 axes point the other way: the same geometry.
+    let text = std::fs::read_to_string(robot_file("ur5e.urdf")).unwrap();
+    let mut flipped = String::new();
+    for (k, part) in text.split("<axis xyz=\"0 0 1\"/>").enumerate() {
+        if k > 0 {
+            flipped +=
+                if k == 3 || k == 5 { "<axis xyz=\"0 0 -1\"/>" } else { "<axis xyz=\"0 0 1\"/>" };
+        }
+        flipped += part;
+    }
+    let c = UrdfTree::parse(&flipped, Path::new("f.urdf")).unwrap().chain(None, None).unwrap();
+    let solver = ChainSolver::new(c.clone());
+    assert_eq!(solver.method(), Method::Parallel);
+    let plain = ChainSolver::new(chain("ur5e.urdf"));
+    let q = [0.4, -1.1, 1.3, -0.2, 0.8, 0.3];
+    let qf = [0.4, -1.1, -1.3, -0.2, -0.8, 0.3];
+    let pose = plain.chain().fk_xform(&q);
+    assert!(pose_error(&c.fk_xform(&qf), &pose).norm() < 1e-12);
+    let sols = solver.ik_xform(&pose, &qf).unwrap().solutions;
+    assert_eq!(sols.len(), plain.ik_xform(&pose, &q).unwrap().solutions.len());
+    assert!(sols.iter().any(|s| s.q.iter().zip(&qf).all(|(a, b)| (a - b).abs() < 1e-7)));
+}

@@ -26,6 +26,7 @@
 pub mod arm;
 pub mod batch;
 pub mod chain;
+pub mod dh_fit;
 pub mod fk;
 pub mod ik;
 pub mod planner;

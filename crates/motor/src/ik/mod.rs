@@ -3,6 +3,7 @@
 //!
 //! * [`spherical`]: the closed form of the PUMA geometry (spherical wrist), on the DH
 //!   [`crate::Robot`], eight branches;
+//! * [`spherical_chain`]: the same closed form for a URDF chain with the PUMA's geometry;
 //! * [`parallel`]: the closed form of arms with three parallel axes (UR-like), on a URDF
 //!   [`crate::chain::Chain`] whose geometry fits, detected from the axes, eight solutions;
 //! * [`numeric`]: damped least squares (Levenberg–Marquardt) from several diverse seeds, for
@@ -16,6 +17,7 @@ pub mod numeric;
 pub mod parallel;
 pub mod solve;
 pub mod spherical;
+pub mod spherical_chain;
 
 pub use spherical::*;
 
@@ -28,6 +30,8 @@ pub const CHAIN_TOL: f64 = 1e-9;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
+    /// The closed form of the PUMA geometry (spherical wrist).
+    Spherical,
     /// The closed form of three parallel axes (UR-like).
     Parallel,
     /// Damped least squares from several seeds.

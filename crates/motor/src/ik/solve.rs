@@ -49,16 +49,21 @@ pub fn limit_margin(chain: &Chain, q: &[f64]) -> f64 {
 pub struct ChainSolver {
     chain: Chain,
     parallel: Option<super::parallel::ParallelArm>,
+    spherical: Option<super::spherical_chain::SphericalArm>,
     /// Options of the numerical solver.
     pub options: NumericOptions,
 }
 
 impl ChainSolver {
-    /// Chooses the solver: the three-parallel-axes closed form when the geometry fits, the
-    /// numerical one otherwise.
+    /// Chooses the solver: a closed form when the geometry fits (three parallel axes, or the
+    /// PUMA's spherical wrist), the numerical one otherwise.
     pub fn new(chain: Chain) -> ChainSolver {
         let parallel = super::parallel::ParallelArm::detect(&chain);
-        ChainSolver { chain, parallel, options: NumericOptions::default() }
+        let spherical = match parallel {
+            None => super::spherical_chain::SphericalArm::detect(&chain),
+            Some(_) => None,
+        };
+        ChainSolver { chain, parallel, spherical, options: NumericOptions::default() }
     }
 
     /// The chain.
@@ -70,6 +75,8 @@ impl ChainSolver {
     pub fn method(&self) -> Method {
         if self.parallel.is_some() {
             Method::Parallel
+        } else if self.spherical.is_some() {
+            Method::Spherical
         } else {
             Method::Numeric
         }
@@ -81,9 +88,10 @@ impl ChainSolver {
     pub fn ik_xform(&self, target: &Xform, seed: &[f64]) -> Result<ChainSolutions, ChainIkError> {
         numeric::check_seed(&self.chain, seed)?;
         let method = self.method();
-        let solutions = match &self.parallel {
-            Some(p) => p.solve(&self.chain, target, seed)?,
-            None => numeric::solve(&self.chain, target, seed, &self.options)?,
+        let solutions = match (&self.parallel, &self.spherical) {
+            (Some(p), _) => p.solve(&self.chain, target, seed)?,
+            (None, Some(s)) => s.solve(&self.chain, target, seed)?,
+            (None, None) => numeric::solve(&self.chain, target, seed, &self.options)?,
         };
         Ok(ChainSolutions { method, solutions })
     }
@@ -108,9 +116,11 @@ impl ChainSolver {
 
     /// The first solution the solver finds (numerical: the first seed that converges).
     pub fn ik_first(&self, target: &Xform, seed: &[f64]) -> Result<ChainSolution, ChainIkError> {
-        match &self.parallel {
-            Some(_) => Ok(self.ik_xform(target, seed)?.solutions.swap_remove(0)),
-            None => {
+        match self.method() {
+            Method::Parallel | Method::Spherical => {
+                Ok(self.ik_xform(target, seed)?.solutions.swap_remove(0))
+            }
+            Method::Numeric => {
                 let opts = NumericOptions { max_solutions: 1, ..self.options };
                 Ok(numeric::solve(&self.chain, target, seed, &opts)?.swap_remove(0))
             }
