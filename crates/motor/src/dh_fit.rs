@@ -12,6 +12,8 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::chain::{Chain, Xform};
+use super::fk::Frame;
+use super::robot::Dh;
 
 /// A chain written in standard DH.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +32,25 @@ pub struct DhFit {
     pub base: Xform,
     /// The chain's tip in DH frame 6.
     pub tip: Xform,
+    /// The joints in the fast FK's form (twists as exact sines and cosines).
+    pub(crate) dh: [Dh; 6],
+}
+
+fn to_frame(x: &Xform) -> Frame {
+    Frame {
+        r: std::array::from_fn(|i| std::array::from_fn(|j| x.r[(i, j)])),
+        p: [x.p.x, x.p.y, x.p.z],
+    }
+}
+
+fn from_frame(f: &Frame) -> Xform {
+    Xform {
+        r: Matrix3::new(
+            f.r[0][0], f.r[0][1], f.r[0][2], f.r[1][0], f.r[1][1], f.r[1][2], f.r[2][0], f.r[2][1],
+            f.r[2][2],
+        ),
+        p: Vector3::new(f.p[0], f.p[1], f.p[2]),
+    }
 }
 
 const TOL: f64 = 1e-9;
@@ -148,6 +169,7 @@ impl DhFit {
             offset: [0.0; 6],
             base: Xform::identity(),
             tip: Xform::identity(),
+            dh: [Dh { a: 0.0, d: 0.0, ca: 1.0, sa: 0.0, offset: 0.0 }; 6],
         };
         let frame = |i: usize| Xform {
             r: Matrix3::from_columns(&[x[i], z[i].cross(&x[i]), z[i]]),
@@ -165,11 +187,23 @@ impl DhFit {
         }
         fit.base = frame(0);
         fit.tip = frame(6).inverse().then(&tip);
+        for (i, al) in alpha.iter().enumerate() {
+            let (sa, ca) = al.sin_cos();
+            fit.dh[i] = Dh {
+                a: fit.a[i],
+                d: fit.d[i],
+                ca: round_unit(ca),
+                sa: round_unit(sa),
+                offset: 0.0,
+            };
+        }
         for k in 0..4 {
             let q: Vec<f64> = (0..6).map(|i| ((i * 7 + k * 3) % 11) as f64 * 0.37 - 1.8).collect();
-            let (a, b) = (chain.fk_xform(&q), fit.fk(&q));
-            if (a.p - b.p).norm() > 1e-12 || (a.r - b.r).abs().max() > 1e-12 {
-                return None;
+            let a = chain.fk_xform(&q);
+            for b in [fit.fk(&q), fit.fk_fast(&q)] {
+                if (a.p - b.p).norm() > 1e-12 || (a.r - b.r).abs().max() > 1e-12 {
+                    return None;
+                }
             }
         }
         Some(fit)
@@ -183,6 +217,16 @@ impl DhFit {
     /// The joint value of joint i for DH angle θ.
     pub fn joint(&self, i: usize, theta: f64) -> f64 {
         (theta - self.offset[i]) * self.sign[i]
+    }
+
+    /// [`DhFit::fk`] through the DH fast path (exact 0/±1 twists; what the closed forms check
+    /// their solutions with).
+    pub fn fk_fast(&self, q: &[f64]) -> Xform {
+        let mut f = to_frame(&self.base);
+        for (i, v) in q.iter().enumerate().take(6) {
+            f = f.then_dh(&self.dh[i], self.theta(i, *v));
+        }
+        from_frame(&f).then(&self.tip)
     }
 
     /// The chain's tip in its base frame, through the DH model.

@@ -138,7 +138,7 @@ pub enum RobotError {
 }
 
 /// Per-joint DH data precomputed for the kinematics.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Dh {
     pub a: f64,
     pub d: f64,

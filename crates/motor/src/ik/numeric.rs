@@ -215,6 +215,18 @@ pub fn check_seed(chain: &Chain, seed: &[f64]) -> Result<(), ChainIkError> {
 /// Finishes a converged or closed-form joint vector: each turning joint shifted by 2π to the
 /// representative within limits nearest the seed; residuals measured by FK.
 pub fn finish(chain: &Chain, target: &Xform, q: &[f64], seed: &[f64]) -> ChainSolution {
+    finish_with(chain, target, q, seed, |q| chain.fk_xform(q))
+}
+
+/// [`finish`] with the residuals measured by another FK of the same chain (a closed form's
+/// DH model, checked equal to the chain when it was recognised).
+pub fn finish_with(
+    chain: &Chain,
+    target: &Xform,
+    q: &[f64],
+    seed: &[f64],
+    fk: impl Fn(&[f64]) -> Xform,
+) -> ChainSolution {
     let mut out = q.to_vec();
     let mut within = true;
     for (k, j) in chain.joints.iter().enumerate() {
@@ -233,7 +245,7 @@ pub fn finish(chain: &Chain, target: &Xform, q: &[f64], seed: &[f64]) -> ChainSo
             }
         }
     }
-    let (position_error, rotation_error) = errors(&pose_error(&chain.fk_xform(&out), target));
+    let (position_error, rotation_error) = errors(&pose_error(&fk(&out), target));
     ChainSolution { q: out, within_limits: within, position_error, rotation_error }
 }
 

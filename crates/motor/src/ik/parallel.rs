@@ -19,7 +19,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::numeric::{finish, push_distinct};
+use super::numeric::{finish_with, push_distinct};
 use super::{ChainIkError, ChainSolution, CHAIN_TOL};
 use crate::chain::{Chain, Xform};
 use crate::dh_fit::{dh_step as dh, DhFit};
@@ -116,7 +116,7 @@ impl ParallelArm {
                     let t4 = t234 - t2 - t3;
                     let th = [t1, t2, t3, t4, t5, t6];
                     let q: Vec<f64> = (0..6).map(|i| f.joint(i, th[i])).collect();
-                    let s = finish(chain, target, &q, seed);
+                    let s = finish_with(chain, target, &q, seed, |q| f.fk_fast(q));
                     if s.position_error <= CHAIN_TOL && s.rotation_error <= CHAIN_TOL {
                         push_distinct(&mut out, s);
                     }

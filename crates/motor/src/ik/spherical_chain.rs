@@ -8,7 +8,7 @@
 use std::f64::consts::{FRAC_PI_2, TAU};
 use std::path::Path;
 
-use super::numeric::{finish, push_distinct};
+use super::numeric::{finish_with, push_distinct};
 use super::{ChainIkError, ChainSolution, CHAIN_TOL};
 use crate::chain::{Chain, Xform};
 use crate::dh_fit::DhFit;
@@ -86,7 +86,7 @@ impl SphericalArm {
         let mut out = Vec::new();
         for s in &sols {
             let q: Vec<f64> = (0..6).map(|i| self.fit.sign[i] * s.q[i]).collect();
-            let sol = finish(chain, target, &q, seed);
+            let sol = finish_with(chain, target, &q, seed, |q| self.fit.fk_fast(q));
             if sol.position_error <= CHAIN_TOL && sol.rotation_error <= CHAIN_TOL {
                 push_distinct(&mut out, sol);
             }
