@@ -28,7 +28,9 @@ movable joints). Arms with three parallel axes (UR-like) or the PUMA's spherical
 recognised from the axes, are solved in closed form (up to 8 solutions); any other chain
 numerically (Levenberg-Marquardt from
 several seeds, up to 8 distinct solutions, each within 1e-9 m and 1e-9 rad), seeded with
---near or the middle of the joint limits. --table needs a DH robot file (base pose and tool).
+--near or the middle of the joint limits. --table solves the tip link pointing straight down
+over the table, the arm placed by --mount (the base link's pose in the table frame): the
+reach check of a placement (exit 1 with the reason when out of reach).
 
 Batch input:  {\"poses\":[{\"pose_index\":0, \"T\":[[r11,r12,r13,px],[r21,r22,r23,py],[r31,r32,r33,pz],[0,0,0,1]]}]}
 Batch output: {\"version\":1, \"solutions\":[{\"pose_index\":0, \"q\":[q1,...,q6], \"within_limits\":true}],
@@ -45,6 +47,7 @@ Examples:
   mimesis ik --table 0.3 0.2 0.05 0.5 --json
   mimesis ik --batch poses.json --json
   mimesis ik --robot ur5e --pose 0.4 0.2 0.3 180 0 0 --deg
+  mimesis ik --robot ur5e --mount 0.6 -0.15 0 0 0 90 --table 0.3 0.2 0.1 0 --deg
   mimesis ik --robot panda --batch poses.json --json";
 
 const FK_HELP: &str = "\
@@ -145,6 +148,11 @@ pub struct IkArgs {
     /// file's base pose and tool.
     #[arg(long, num_args = 4, allow_negative_numbers = true, value_names = ["X", "Y", "Z", "THETA"])]
     table: Option<Vec<f64>>,
+    /// URDF only, with --table: the base link's pose in the table frame, position (m) and
+    /// roll, pitch, yaw (the arm's placement relative to the table).
+    #[arg(long, num_args = 6, allow_negative_numbers = true,
+          value_names = ["X", "Y", "Z", "ROLL", "PITCH", "YAW"])]
+    mount: Option<Vec<f64>>,
     /// Angles given (and printed) in degrees instead of radians.
     #[arg(long)]
     deg: bool,
@@ -299,13 +307,32 @@ fn run_ik_chain(a: &IkArgs, solver: &ChainSolver) -> CliResult {
         print_batch(&report, poses.len(), a.json, a.deg);
         return Ok(0);
     }
-    if a.table.is_some() {
-        return Err(CliError::bad_input(
-            "--table needs a DH robot file (its base pose and tool); give --pose or --matrix of the tip link",
-        ));
-    }
-    let Some(target) = given_pose(a)? else {
-        return Err(CliError::bad_input("give one of --pose, --matrix or --batch (see --help)"));
+    let target = if let Some(t) = &a.table {
+        let Some(m) = &a.mount else {
+            return Err(CliError::bad_input(
+                "--table with a URDF robot needs --mount X Y Z ROLL PITCH YAW (the base link's pose in the table frame)",
+            ));
+        };
+        if let Some(v) = t.iter().chain(m).find(|v| !v.is_finite()) {
+            return Err(CliError::bad_input(format!(
+                "--table/--mount: {v} is not a finite number"
+            )));
+        }
+        let unit = |x: f64| if a.deg { x.to_radians() } else { x };
+        let mount = pose_from_xyz_rpy([m[0], m[1], m[2]], [unit(m[3]), unit(m[4]), unit(m[5])])
+            .map_err(|e| CliError::bad_input(format!("--mount: {e}")))?;
+        mount.inverse() * ToolPose::new(t[0], t[1], t[2], unit(t[3])).isometry()
+    } else if a.mount.is_some() {
+        return Err(CliError::bad_input("--mount goes with --table"));
+    } else {
+        match given_pose(a)? {
+            Some(t) => t,
+            None => {
+                return Err(CliError::bad_input(
+                    "give one of --pose, --matrix, --table (with --mount) or --batch (see --help)",
+                ))
+            }
+        }
     };
     let turns: Vec<bool> = chain.joints.iter().map(|j| j.turns()).collect();
     let near =
@@ -375,6 +402,11 @@ fn run_ik_chain(a: &IkArgs, solver: &ChainSolver) -> CliResult {
 }
 
 fn run_ik_dh(a: &IkArgs, robot: &Robot) -> CliResult {
+    if a.mount.is_some() {
+        return Err(CliError::bad_input(
+            "--mount applies to URDF robots (a DH robot file carries its base pose)",
+        ));
+    }
     if let Some(path) = &a.batch {
         let poses = read_poses(path)?;
         let report = solve_batch(robot, &poses);

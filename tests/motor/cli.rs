@@ -174,3 +174,23 @@ fn urdf_bad_input_exits_2_naming_file_and_element() {
     assert_eq!(code, 2);
     assert!(err.contains("no robot 'kuka'"), "{err}");
 }
+
+#[test]
+fn a_placed_urdf_arm_says_which_table_poses_it_cannot_reach() {
+    let mount = ["--mount", "0.6", "-0.15", "0", "0", "0", "1.5707963"];
+    let mut near = vec!["ik", "--robot", "ur5e", "--table", "0.3", "0.2", "0.1", "0", "--json"];
+    near.extend(mount);
+    let (code, out, err) = mimesis(&near);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(doc["method"], "parallel");
+    assert_eq!(doc["solutions"].as_array().unwrap().len(), 8);
+    let mut far = vec!["ik", "--robot", "panda", "--table", "1.2", "0.8", "0", "0"];
+    far.extend(mount);
+    let (code, _, err) = mimesis(&far);
+    assert_eq!(code, 1);
+    assert!(err.contains("out of reach") && err.contains("beyond the chain's reach"), "{err}");
+    let (code, _, err) = mimesis(&["ik", "--robot", "ur5e", "--table", "0.3", "0.2", "0.1", "0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("needs --mount"), "{err}");
+}
