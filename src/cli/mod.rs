@@ -9,6 +9,7 @@ mod check;
 mod concepts;
 #[cfg(feature = "vision")]
 mod demo;
+mod fk;
 mod ground;
 pub mod imitate;
 mod kb;
@@ -78,7 +79,7 @@ enum Command {
     /// Inverse kinematics: every distinct joint solution (up to 8) for a flange pose.
     Ik(motor::IkArgs),
     /// Forward kinematics: the flange pose for six joint angles.
-    Fk(motor::FkArgs),
+    Fk(fk::FkArgs),
     #[command(flatten)]
     Perception(perception::PerceptionCommand),
     /// The simulated table world: teacher demonstrations, scenes, training motions.
@@ -111,7 +112,7 @@ pub fn main() -> i32 {
         Command::Learn(a) => learn::run(a),
         Command::Kb(c) => kb::run(c),
         Command::Ik(a) => motor::run_ik(a),
-        Command::Fk(a) => motor::run_fk(a),
+        Command::Fk(a) => fk::run_fk(a),
         Command::Perception(c) => perception::run(c),
         Command::World(a) => world::run(a),
         Command::Query(a) => logic::run(a),

@@ -1,4 +1,5 @@
-//! `mimesis ik` and `mimesis fk`: the arm's kinematics from the command line.
+//! `mimesis ik`: inverse kinematics from the command line, and what `ik` and `fk` share (the
+//! robot flags, joint values, pose printing).
 
 use std::path::PathBuf;
 
@@ -6,13 +7,10 @@ use nalgebra::{Isometry3, Matrix4};
 use serde_json::json;
 
 use super::{CliError, CliResult};
-use crate::motor::batch::{
-    fk_batch_chain, fk_batch_dh, parse_configurations, parse_poses, solve_batch, solve_batch_chain,
-    BatchReport,
-};
+use crate::motor::batch::{parse_poses, solve_batch, solve_batch_chain, BatchReport};
 use crate::motor::{
-    find_robot, pose_from_xyz_rpy, rigid_from_matrix, Chain, ChainIkError, ChainSolver, Config,
-    IkError, Robot, RobotSource, ToolPose,
+    find_robot, pose_from_xyz_rpy, rigid_from_matrix, ChainIkError, ChainSolver, Config, IkError,
+    Robot, RobotSource, ToolPose,
 };
 
 const IK_HELP: &str = "\
@@ -49,28 +47,6 @@ Examples:
   mimesis ik --robot ur5e --pose 0.4 0.2 0.3 180 0 0 --deg
   mimesis ik --robot ur5e --mount 0.6 -0.15 0 0 0 90 --table 0.3 0.2 0.1 0 --deg
   mimesis ik --robot panda --batch poses.json --json";
-
-const FK_HELP: &str = "\
-Prints the flange pose (the last link's frame, no tool) in the robot's base frame as a 4x4
-matrix and roll-pitch-yaw (R = Rz(yaw)*Ry(pitch)*Rx(roll)), and the tool centre point in the
-table frame; --json prints {\"version\":1, \"q\", \"within_limits\", \"flange_in_base\":{\"T\",\"xyz\",\"rpy\"},
-\"tool_in_table\":{...}}.
-
-With a URDF robot (--robot ur5e, panda, or a .urdf file) the pose is of the tip link in the
-base link's frame (--base, --tip; defaults: the root link and the end of the longest chain of
-movable joints); give one value per movable joint (radians, metres for prismatic joints);
---json prints {\"version\":1, \"q\", \"within_limits\", \"base_link\", \"tip_link\",
-\"joint_names\", \"tip_in_base\":{\"T\",\"xyz\",\"rpy\"}}.
-
-Batch: --batch CONFIGS.json with {\"configurations\": [[q1, ..., qn], ...]} prints
-{\"version\":1, \"poses\":[{\"q\":[...], \"T\":[[4x4]]}, ...]} (radians only, --deg ignored).
-
-Examples:
-  mimesis fk 0 0.5 -0.5 0 0.6 0
-  mimesis fk 10 20 -30 40 50 60 --deg --json
-  mimesis fk --robot panda 0 -0.3 0 -2.2 0 2 0.8 --json
-  mimesis fk --robot ur5e --tip wrist_3_link 0 -1.57 1.57 0 0 0
-  mimesis fk --robot ur5e --batch configs.json --json";
 
 /// Where the arm's chain starts and ends in a URDF file, and the knowledge base robots are
 /// looked up in.
@@ -167,30 +143,9 @@ pub struct IkArgs {
     json: bool,
 }
 
-/// Arguments of `mimesis fk`.
-#[derive(Debug, clap::Args)]
-#[command(after_help = FK_HELP)]
-pub struct FkArgs {
-    /// The joint values, one per joint: radians (degrees with --deg; metres for prismatic
-    /// joints).
-    #[arg(num_args = 1.., allow_negative_numbers = true, value_name = "Q", required_unless_present = "batch", conflicts_with = "batch")]
-    q: Vec<f64>,
-    /// A configurations file: {"configurations": [[q1, …, qn], …]} (radians).
-    #[arg(long, value_name = "CONFIGS.json")]
-    batch: Option<PathBuf>,
-    /// Joint angles in degrees; printed angles too.
-    #[arg(long)]
-    deg: bool,
-    #[command(flatten)]
-    robot: RobotArgs,
-    /// Print only a JSON document on stdout.
-    #[arg(long)]
-    json: bool,
-}
-
 /// Joint values from the command line: `n` finite numbers, degrees converted for turning
 /// joints when `deg` (`turns[i]`).
-fn values(
+pub(super) fn values(
     v: &[f64],
     n: usize,
     deg: bool,
@@ -217,7 +172,7 @@ fn values(
         .collect()
 }
 
-fn config(v: &[f64], deg: bool, what: &str) -> Result<Config, CliError> {
+pub(super) fn config(v: &[f64], deg: bool, what: &str) -> Result<Config, CliError> {
     let v = values(v, 6, deg, &[true; 6], what)?;
     let mut q = [0.0; 6];
     for (i, x) in v.iter().enumerate() {
@@ -226,7 +181,7 @@ fn config(v: &[f64], deg: bool, what: &str) -> Result<Config, CliError> {
     Ok(q)
 }
 
-fn angle_out(a: f64, deg: bool) -> f64 {
+pub(super) fn angle_out(a: f64, deg: bool) -> f64 {
     if deg {
         a.to_degrees()
     } else {
@@ -234,11 +189,11 @@ fn angle_out(a: f64, deg: bool) -> f64 {
     }
 }
 
-fn rows(m: &Matrix4<f64>) -> Vec<Vec<f64>> {
+pub(super) fn rows(m: &Matrix4<f64>) -> Vec<Vec<f64>> {
     (0..4).map(|i| (0..4).map(|j| m[(i, j)]).collect()).collect()
 }
 
-fn pose_json(iso: &Isometry3<f64>, deg: bool) -> serde_json::Value {
+pub(super) fn pose_json(iso: &Isometry3<f64>, deg: bool) -> serde_json::Value {
     let t = iso.translation.vector;
     let (r, p, y) = iso.rotation.euler_angles();
     json!({"T": rows(&iso.to_homogeneous()), "xyz": [t.x, t.y, t.z],
@@ -482,7 +437,7 @@ fn run_ik_dh(a: &IkArgs, robot: &Robot) -> CliResult {
     Ok(0)
 }
 
-fn fmt_q(q: &[f64], deg: bool) -> String {
+pub(super) fn fmt_q(q: &[f64], deg: bool) -> String {
     let v: Vec<String> = q
         .iter()
         .map(|x| {
@@ -500,116 +455,4 @@ fn limits_word(ok: bool) -> &'static str {
     } else {
         "OUTSIDE limits"
     }
-}
-
-/// Runs `mimesis fk`.
-pub fn run_fk(a: FkArgs) -> CliResult {
-    let kin = a.robot.load()?;
-    if let Some(path) = &a.batch {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CliError::bad_input(format!("cannot read {}: {e}", path.display())))?;
-        let n = match &kin {
-            Kinematics::Dh(_) => 6,
-            Kinematics::Chain(s) => s.chain().dof(),
-        };
-        let configs = parse_configurations(&text, n)
-            .map_err(|e| CliError::bad_input(format!("{}: {e}", path.display())))?;
-        let report = match &kin {
-            Kinematics::Dh(r) => fk_batch_dh(r, &configs),
-            Kinematics::Chain(s) => fk_batch_chain(s.chain(), &configs),
-        };
-        if a.json {
-            println!("{}", serde_json::to_string_pretty(&report).expect("a report serialises"));
-        } else {
-            for p in &report.poses {
-                let t = &p.t;
-                println!(
-                    "q = {}  p = [{:.6}, {:.6}, {:.6}]",
-                    fmt_q(&p.q, false),
-                    t[0][3],
-                    t[1][3],
-                    t[2][3]
-                );
-            }
-        }
-        return Ok(0);
-    }
-    let robot = match kin {
-        Kinematics::Dh(r) => r,
-        Kinematics::Chain(s) => return run_fk_chain(&a, s.chain()),
-    };
-    let q = config(&a.q, a.deg, "joint angles")?;
-    let flange = robot.fk(&q);
-    let tool = robot.fk_tool(&q);
-    let within = robot.within_limits(&q, 0.0);
-    if a.json {
-        let doc = json!({"version": 1, "q": q.map(|v| angle_out(v, a.deg)), "within_limits": within,
-                         "flange_in_base": pose_json(&flange, a.deg), "tool_in_table": pose_json(&tool, a.deg)});
-        println!("{}", serde_json::to_string_pretty(&doc).unwrap());
-    } else {
-        let m = flange.to_homogeneous();
-        println!("flange pose in the base frame (m):");
-        for i in 0..4 {
-            println!(
-                "  [{:>11.7} {:>11.7} {:>11.7} {:>11.7}]",
-                m[(i, 0)],
-                m[(i, 1)],
-                m[(i, 2)],
-                m[(i, 3)]
-            );
-        }
-        let (r, p, y) = flange.rotation.euler_angles();
-        let u = if a.deg { "deg" } else { "rad" };
-        println!(
-            "  rpy ({u}) = {:.6} {:.6} {:.6}",
-            angle_out(r, a.deg),
-            angle_out(p, a.deg),
-            angle_out(y, a.deg)
-        );
-        let t = tool.translation.vector;
-        println!("tool centre point in the table frame (m): {:.6} {:.6} {:.6}", t.x, t.y, t.z);
-        if !within {
-            println!("note: the configuration lies outside the joint limits");
-        }
-    }
-    Ok(0)
-}
-
-fn run_fk_chain(a: &FkArgs, chain: &Chain) -> CliResult {
-    let turns: Vec<bool> = chain.joints.iter().map(|j| j.turns()).collect();
-    let q = values(&a.q, chain.dof(), a.deg, &turns, "joint values")?;
-    let tip = chain.fk(&q);
-    let within = chain.within_limits(&q, 0.0);
-    if a.json {
-        let shown: Vec<f64> =
-            q.iter().zip(&turns).map(|(v, t)| if *t { angle_out(*v, a.deg) } else { *v }).collect();
-        let doc = json!({"version": 1, "q": shown, "within_limits": within,
-                         "base_link": chain.base_link, "tip_link": chain.tip_link,
-                         "joint_names": chain.joint_names(), "tip_in_base": pose_json(&tip, a.deg)});
-        println!("{}", serde_json::to_string_pretty(&doc).unwrap());
-    } else {
-        let m = tip.to_homogeneous();
-        println!("{} in the frame of {} (m):", chain.tip_link, chain.base_link);
-        for i in 0..4 {
-            println!(
-                "  [{:>11.7} {:>11.7} {:>11.7} {:>11.7}]",
-                m[(i, 0)],
-                m[(i, 1)],
-                m[(i, 2)],
-                m[(i, 3)]
-            );
-        }
-        let (r, p, y) = tip.rotation.euler_angles();
-        let u = if a.deg { "deg" } else { "rad" };
-        println!(
-            "  rpy ({u}) = {:.6} {:.6} {:.6}",
-            angle_out(r, a.deg),
-            angle_out(p, a.deg),
-            angle_out(y, a.deg)
-        );
-        if !within {
-            println!("note: the configuration lies outside the joint limits");
-        }
-    }
-    Ok(0)
 }
