@@ -76,9 +76,10 @@ enum Command {
     /// Manage what was learned: list, show or forget tasks.
     #[command(subcommand)]
     Kb(kb::KbCommand),
-    /// Inverse kinematics: every distinct joint solution (up to 8) for a flange pose.
+    /// Inverse kinematics: every distinct joint solution (up to 8) for a flange or tip pose, any
+    /// arm (DH file or URDF).
     Ik(motor::IkArgs),
-    /// Forward kinematics: the flange pose for six joint angles.
+    /// Forward kinematics: the flange (or URDF tip link) pose for joint values, one or a batch.
     Fk(fk::FkArgs),
     #[command(flatten)]
     Perception(perception::PerceptionCommand),
