@@ -130,11 +130,24 @@ fn urdf_fk(b: divan::Bencher, name: &str) {
     });
 }
 
-/// Every solution of a pose: the UR5e and the PUMA in closed form (up to eight), the Panda
-/// numerically (up to 8 distinct from up to 40 seeds).
-#[divan::bench(args = ["ur5e.urdf", "panda.urdf", "puma560.urdf"], sample_count = 30)]
-fn urdf_ik_all(b: divan::Bencher, name: &str) {
+/// Every solution of a pose in closed form: the UR5e (three parallel axes) and the PUMA as
+/// URDF (spherical wrist), up to eight, each verified by FK.
+#[divan::bench(args = ["ur5e.urdf", "puma560.urdf"])]
+fn urdf_ik_all_closed_form(b: divan::Bencher, name: &str) {
     let solver = ChainSolver::new(urdf_chain(name));
+    let (_, poses) = urdf_cases(solver.chain(), 1024);
+    let seed = solver.chain().mid_configuration();
+    let mut i = 0;
+    b.bench_local(|| {
+        i = (i + 1) & 1023;
+        black_box(solver.ik_xform(black_box(&poses[i]), &seed).ok())
+    });
+}
+
+/// Every solution of a Panda pose, numerically (up to 8 distinct from up to 40 seeds).
+#[divan::bench(sample_count = 30)]
+fn urdf_ik_all_numeric_panda(b: divan::Bencher) {
+    let solver = ChainSolver::new(urdf_chain("panda.urdf"));
     let (_, poses) = urdf_cases(solver.chain(), 256);
     let seed = solver.chain().mid_configuration();
     let mut i = 0;

@@ -229,6 +229,22 @@ impl DhFit {
         from_frame(&f).then(&self.tip)
     }
 
+    /// The residuals (metres, radians) of DH angles `theta` against a target given as DH
+    /// frame 6 in DH frame 0 (`t06`): the FK of the DH model through the fast path, the tip's
+    /// position and orientation compared (the same residuals as in the chain's base frame:
+    /// the base and tip transforms are rigid).
+    pub fn residual(&self, theta: &[f64; 6], t06: &Xform) -> (f64, f64) {
+        let mut f = Frame::IDENTITY;
+        for (dh, th) in self.dh.iter().zip(theta) {
+            f = f.then_dh(dh, *th);
+        }
+        let f = from_frame(&f);
+        let pe = self.tip.p;
+        let dp = (f.r * pe + f.p) - (t06.r * pe + t06.p);
+        let m = t06.r * f.r.transpose();
+        (dp.norm(), crate::ik::numeric::rotation_vector(&m).norm())
+    }
+
     /// The chain's tip in its base frame, through the DH model.
     pub fn fk(&self, q: &[f64]) -> Xform {
         let mut t = self.base;

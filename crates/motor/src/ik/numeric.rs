@@ -227,6 +227,19 @@ pub fn finish_with(
     seed: &[f64],
     fk: impl Fn(&[f64]) -> Xform,
 ) -> ChainSolution {
+    let mut s = finish_measured(chain, q, seed, (0.0, 0.0));
+    (s.position_error, s.rotation_error) = errors(&pose_error(&fk(&s.q), target));
+    s
+}
+
+/// [`finish`] for a solution whose residuals were measured already (by a closed form's FK,
+/// before the 2π shifts, which leave the pose unchanged).
+pub fn finish_measured(
+    chain: &Chain,
+    q: &[f64],
+    seed: &[f64],
+    (position_error, rotation_error): (f64, f64),
+) -> ChainSolution {
     let mut out = q.to_vec();
     let mut within = true;
     for (k, j) in chain.joints.iter().enumerate() {
@@ -245,7 +258,6 @@ pub fn finish_with(
             }
         }
     }
-    let (position_error, rotation_error) = errors(&pose_error(&fk(&out), target));
     ChainSolution { q: out, within_limits: within, position_error, rotation_error }
 }
 

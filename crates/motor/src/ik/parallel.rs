@@ -19,7 +19,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use super::numeric::{finish_with, push_distinct};
+use super::numeric::{finish_measured, push_distinct};
 use super::{ChainIkError, ChainSolution, CHAIN_TOL};
 use crate::chain::{Chain, Xform};
 use crate::dh_fit::{dh_step as dh, DhFit};
@@ -115,10 +115,10 @@ impl ParallelArm {
                     let t234 = t14.r[(1, 0)].atan2(t14.r[(0, 0)]);
                     let t4 = t234 - t2 - t3;
                     let th = [t1, t2, t3, t4, t5, t6];
-                    let q: Vec<f64> = (0..6).map(|i| f.joint(i, th[i])).collect();
-                    let s = finish_with(chain, target, &q, seed, |q| f.fk_fast(q));
-                    if s.position_error <= CHAIN_TOL && s.rotation_error <= CHAIN_TOL {
-                        push_distinct(&mut out, s);
+                    let res = f.residual(&th, &t06);
+                    if res.0 <= CHAIN_TOL && res.1 <= CHAIN_TOL {
+                        let q: [f64; 6] = std::array::from_fn(|i| f.joint(i, th[i]));
+                        push_distinct(&mut out, finish_measured(chain, &q, seed, res));
                     }
                 }
             }

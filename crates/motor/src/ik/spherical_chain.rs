@@ -8,7 +8,7 @@
 use std::f64::consts::{FRAC_PI_2, TAU};
 use std::path::Path;
 
-use super::numeric::{finish_with, push_distinct};
+use super::numeric::{finish_measured, push_distinct};
 use super::{ChainIkError, ChainSolution, CHAIN_TOL};
 use crate::chain::{Chain, Xform};
 use crate::dh_fit::DhFit;
@@ -85,10 +85,11 @@ impl SphericalArm {
             .map_err(|e| ChainIkError::Unreachable { reason: e.to_string() })?;
         let mut out = Vec::new();
         for s in &sols {
-            let q: Vec<f64> = (0..6).map(|i| self.fit.sign[i] * s.q[i]).collect();
-            let sol = finish_with(chain, target, &q, seed, |q| self.fit.fk_fast(q));
-            if sol.position_error <= CHAIN_TOL && sol.rotation_error <= CHAIN_TOL {
-                push_distinct(&mut out, sol);
+            let th: [f64; 6] = std::array::from_fn(|i| s.q[i] + self.fit.offset[i]);
+            let res = self.fit.residual(&th, &t06);
+            if res.0 <= CHAIN_TOL && res.1 <= CHAIN_TOL {
+                let q: [f64; 6] = std::array::from_fn(|i| self.fit.sign[i] * s.q[i]);
+                push_distinct(&mut out, finish_measured(chain, &q, seed, res));
             }
         }
         if out.is_empty() {
