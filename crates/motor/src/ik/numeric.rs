@@ -288,7 +288,11 @@ pub fn solve(
     let mut out = Vec::new();
     let mut best = (f64::INFINITY, f64::INFINITY);
     let mut q = vec![0.0; chain.dof()];
+    let mid = chain.mid_configuration();
     for i in 0..opts.max_seeds {
+        if i == 1 && seed.iter().zip(&mid).all(|(a, b)| (a - b).abs() < 1e-9) {
+            continue; // the middle of the limits was the given seed
+        }
         let s = seed_config(chain, i, seed, &mut rng);
         q.copy_from_slice(&s);
         into_limits(chain, &mut q);
