@@ -24,7 +24,8 @@ camera's view perceived again after each step, the step's goal checked and the r
 (JSON: subtasks). Exit status: 0 done (goal holds), \
 1 cannot (explained; needs_demonstration when nothing matched), 2 bad input.\n\n\
 Example:\n  mimesis world scene --seed 7 --objects 4 --task place_next_to --out /tmp/s\n  \
-mimesis imitate place_next_to --scene /tmp/s/scene.json --out /tmp/run --json")]
+mimesis imitate place_next_to --scene /tmp/s/scene.json --out /tmp/run --json\n  \
+mimesis imitate place_next_to --scene /tmp/s/scene.json --robot ur5e --out /tmp/run-ur5e")]
 pub struct ImitateArgs {
     /// The task: its name as the rules or the learned tasks (KB/tasks) define it, e.g.
     /// place_next_to.
@@ -53,6 +54,55 @@ pub struct ImitateArgs {
     /// Do not render the execution video (faster; "video" is null).
     #[arg(long)]
     no_video: bool,
+    /// The arm: a name (KB/robots/NAME.json or NAME.urdf, then the built-in puma560, ur5e,
+    /// panda) or a path to a DH robot file (.json) or a six-joint URDF (.urdf). Default: the
+    /// PUMA 560. A URDF arm is placed at the table by NAME.mount.json next to it (the built-in
+    /// ur5e has one) or by --mount.
+    #[arg(long, value_name = "NAME|PATH")]
+    robot: Option<String>,
+    /// URDF only: the base link (default: the root link).
+    #[arg(long, value_name = "LINK")]
+    base: Option<String>,
+    /// URDF only: the tip link the tool is fixed to (default: the end of the longest chain of
+    /// movable joints).
+    #[arg(long, value_name = "LINK")]
+    tip: Option<String>,
+    /// URDF only: the base link's pose in the table frame, position (m) and roll, pitch, yaw
+    /// (rad, or degrees with --deg), instead of the mount file's.
+    #[arg(long, num_args = 6, allow_negative_numbers = true,
+          value_names = ["X", "Y", "Z", "ROLL", "PITCH", "YAW"])]
+    mount: Option<Vec<f64>>,
+    /// --mount's angles are in degrees.
+    #[arg(long)]
+    deg: bool,
+}
+
+/// The imitator with the arm `--robot`, `--base`, `--tip`, `--mount` ask for.
+fn load_imitator(a: &ImitateArgs) -> Result<Imitator, CliError> {
+    let mount = match &a.mount {
+        None => None,
+        Some(m) => {
+            if let Some(v) = m.iter().find(|v| !v.is_finite()) {
+                return Err(CliError::bad_input(format!("--mount: {v} is not a finite number")));
+            }
+            let unit = |x: f64| if a.deg { x.to_radians() } else { x };
+            let pose = crate::motor::pose_from_xyz_rpy(
+                [m[0], m[1], m[2]],
+                [unit(m[3]), unit(m[4]), unit(m[5])],
+            )
+            .map_err(|e| CliError::bad_input(format!("--mount: {e}")))?;
+            Some(pose)
+        }
+    };
+    let arm = crate::motor::load_arm(
+        a.robot.as_deref(),
+        &a.kb,
+        a.base.as_deref(),
+        a.tip.as_deref(),
+        mount,
+    )
+    .map_err(CliError::bad_input)?;
+    Imitator::load_with_arm(&a.rules, &a.kb, arm).map_err(CliError::bad_input)
 }
 
 /// Reads the scene: a scene JSON, or an image perceived with the calibration.
@@ -97,7 +147,7 @@ fn ask(message: &str) -> Option<PathBuf> {
 
 /// Runs `mimesis imitate`.
 pub fn run(a: ImitateArgs) -> CliResult {
-    let mut im = Imitator::load(&a.rules, &a.kb).map_err(CliError::bad_input)?;
+    let mut im = load_imitator(&a)?;
     im.task_params(&a.task).map_err(CliError::bad_input)?;
     let scene = load_scene(&a.scene, a.calib.as_deref())?;
     let mut run =
@@ -111,7 +161,7 @@ pub fn run(a: ImitateArgs) -> CliResult {
             let learned = learn_demo(&demo, &a.task, &a.kb, &a.rules);
             match learned {
                 Ok(()) => {
-                    im = Imitator::load(&a.rules, &a.kb).map_err(CliError::bad_input)?;
+                    im = load_imitator(&a)?;
                     run = imitate_in_sim(&im, &a.task, &scene, &a.out, !a.no_video)
                         .map_err(CliError::bad_input)?;
                 }

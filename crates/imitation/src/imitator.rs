@@ -11,7 +11,7 @@ use mimesis_logic::model::ModelError;
 use mimesis_logic::program::Program;
 use mimesis_logic::query::QueryError;
 use mimesis_logic::situation::{Concepts, NoConcepts};
-use mimesis_motor::{Robot, RobotError, SamplingParams};
+use mimesis_motor::{load_arm, ArmModel, LoadArmError, SamplingParams};
 
 /// Tunables of imitation mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,9 +51,9 @@ pub enum ImitationError {
         /// The file looked for.
         path: PathBuf,
     },
-    /// The robot file could not be read.
+    /// The robot could not be found, read or placed at the table.
     #[error("{0}")]
-    Robot(#[from] RobotError),
+    Robot(#[from] LoadArmError),
     /// The query could not be asked (unknown task, wrong arity, concepts missing).
     #[error("{0}")]
     Query(#[from] QueryError),
@@ -84,8 +84,8 @@ pub struct Imitator {
     pub knowledge: Option<Knowledge>,
     /// The Action Space motions are generated from.
     pub actions: ActionSpace,
-    /// The robot.
-    pub robot: Robot,
+    /// The arm: the DH PUMA or a URDF chain placed at the table.
+    pub robot: ArmModel,
     /// Tunables.
     pub params: ImitationParams,
 }
@@ -93,7 +93,7 @@ pub struct Imitator {
 impl Imitator {
     /// Loads `RULES/*.rules` and `KB/tasks/*.rules`, the concepts of `KB/concepts/`, the
     /// Action Space `KB/actions.json` (required) and the robot `KB/robots/puma560.json` (the
-    /// built-in PUMA 560 when absent).
+    /// built-in PUMA 560 when absent); [`Imitator::load_with_arm`] takes another arm.
     pub fn load(rules: &Path, kb: &Path) -> Result<Imitator, ImitationError> {
         let program = Program::load_dirs(rules, kb)?;
         let knowledge =
@@ -108,9 +108,17 @@ impl Imitator {
                 ActionSpace::load(kb)?
             }
         };
-        let robot_file = kb.join("robots").join("puma560.json");
-        let robot = if robot_file.exists() { Robot::load(&robot_file)? } else { Robot::puma560() };
+        let robot = load_arm(None, kb, None, None, None)?;
         Ok(Imitator { program, knowledge, actions, robot, params: ImitationParams::default() })
+    }
+
+    /// [`Imitator::load`] with another arm (see [`mimesis_motor::load_arm`]).
+    pub fn load_with_arm(
+        rules: &Path,
+        kb: &Path,
+        robot: ArmModel,
+    ) -> Result<Imitator, ImitationError> {
+        Ok(Imitator { robot, ..Imitator::load(rules, kb)? })
     }
 
     pub(crate) fn concepts(&self) -> &dyn Concepts {

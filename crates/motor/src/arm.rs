@@ -4,8 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::arm_model::ArmKinematics;
 use super::primitives::GripperCommand;
-use super::robot::{Config, Robot, JOINTS};
+use super::robot::{Config, JOINTS};
 use super::trajectory::JointTrajectory;
 
 /// The arm's state at one control period.
@@ -125,7 +126,7 @@ pub trait Arm {
 /// position finite and within limits, times increasing, finite-difference speeds within the
 /// limits (1e-9 relative slack), and the first point at `current` (within 1e-6 rad).
 pub fn check_trajectory(
-    robot: &Robot,
+    robot: &dyn ArmKinematics,
     t: &JointTrajectory,
     current: &Config,
 ) -> Result<(), ArmError> {

@@ -24,11 +24,13 @@
 //! ```
 
 pub mod arm;
+pub mod arm_model;
 pub mod batch;
 pub mod chain;
 pub mod dh_fit;
 pub mod fk;
 pub mod ik;
+pub mod mount;
 pub mod planner;
 pub mod predict;
 pub mod primitives;
@@ -40,6 +42,7 @@ pub mod trajectory;
 pub mod urdf;
 
 pub use arm::{check_trajectory, Arm, ArmError, ArmState, Execution, GripperOutcome};
+pub use arm_model::{ArmIkError, ArmKinematics, ArmModel, MountError, MountedChain};
 pub use chain::{Chain, ChainJoint, JointKind, Xform};
 pub use fk::Frame;
 pub use ik::solve::{ChainSolutions, ChainSolver};
@@ -47,6 +50,7 @@ pub use ik::{
     Branch, ChainIkError, ChainSolution, Elbow, IkError, IkSolution, Method, Shoulder, Solutions,
     Wrist,
 };
+pub use mount::{load_arm, LoadArmError, MountFile};
 pub use planner::{grasp_choices, plan_pick_and_place, GraspChoice, PlannedMotion};
 pub use predict::{predict_placement, Placement};
 pub use primitives::{GripperCommand, MotionParams, Primitive, Segment};

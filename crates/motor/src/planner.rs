@@ -3,8 +3,9 @@
 //! some choices run into a joint limit or a branch flip. The planner tries them, least rotation
 //! first, and returns the first plan whose joint trajectory exists.
 
+use super::arm_model::ArmKinematics;
 use super::primitives::{grasp_yaw, least_turn, pick_and_place_with, Segment};
-use super::robot::{Config, Robot};
+use super::robot::Config;
 use super::trajectory::{plan_trajectory, JointTrajectory, SamplingParams, TrajectoryError};
 use mimesis_core::scene::Pose;
 use std::f64::consts::PI;
@@ -50,7 +51,7 @@ pub struct PlannedMotion {
 /// configuration `start`. Tries the [`grasp_choices`] in turn, least total rotation first;
 /// when none works, the error of the first (least-rotation) choice.
 pub fn plan_pick_and_place(
-    robot: &Robot,
+    robot: &dyn ArmKinematics,
     start: &Config,
     object: &Pose,
     target: &Pose,

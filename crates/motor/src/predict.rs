@@ -3,8 +3,8 @@
 //! work: simulate an action before executing it). No world, no rendering: the tool pose at the
 //! close event and at the open event, and the object carried rigidly in between.
 
+use super::arm_model::ArmKinematics;
 use super::primitives::GripperCommand;
-use super::robot::Robot;
 use super::table::ToolPose;
 use super::trajectory::JointTrajectory;
 use mimesis_core::geom::wrap_angle;
@@ -35,7 +35,7 @@ pub struct Placement {
 /// grasped. (Whether it fits between the fingers is the arm's business: the gripper is
 /// reactive.)
 pub fn predict_placement(
-    robot: &Robot,
+    robot: &dyn ArmKinematics,
     trajectory: &JointTrajectory,
     object: &Pose,
 ) -> Option<Placement> {
@@ -83,6 +83,7 @@ pub fn predict_placement(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Robot;
     use crate::{plan_pick_and_place, SamplingParams};
 
     #[test]

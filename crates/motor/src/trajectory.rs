@@ -12,9 +12,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ik::{Branch, IkError};
+use super::arm_model::{ArmIkError, ArmKinematics};
+use super::ik::Branch;
 use super::primitives::{GripperCommand, MotionParams, Primitive, Segment};
-use super::robot::{Config, Robot, JOINTS};
+use super::robot::{Config, JOINTS};
 use super::table::ToolPose;
 use mimesis_core::geom::wrap_angle;
 use mimesis_core::motion::{min_jerk, MIN_JERK_PEAK_RATE};
@@ -185,8 +186,8 @@ pub enum TrajectoryError {
         y: f64,
         /// Tool position.
         z: f64,
-        /// The IK's reason.
-        source: IkError,
+        /// The IK's reason (boxed: the error stays small).
+        source: Box<ArmIkError>,
     },
     /// The path would have to change IK branch.
     #[error("segment {segment} ({primitive}) at t = {time:.2} s: staying on the path needs a branch flip from {from:?} to {to:?}")]
@@ -261,40 +262,42 @@ fn lerp_pose(a: &ToolPose, b: &ToolPose, s: f64) -> ToolPose {
 }
 
 struct Tracker<'a> {
-    robot: &'a Robot,
+    robot: &'a dyn ArmKinematics,
     q: Config,
     branch: Option<Branch>,
 }
 
 enum StepError {
-    Ik(IkError),
+    Ik(ArmIkError),
     Flip(Branch, Branch),
     Jump(usize, f64, f64),
 }
 
 impl Tracker<'_> {
     /// The solution for `pose` nearest the previous sample, on the same branch, without jumps.
-    fn step(&self, pose: &ToolPose) -> Result<(Config, Branch), StepError> {
-        let sol = self.robot.ik_tool(pose, &self.q).map_err(StepError::Ik)?;
-        if let Some(b) = self.branch {
-            let wrist_ok = sol.branch.wrist == b.wrist
+    fn step(&self, pose: &ToolPose) -> Result<(Config, Option<Branch>), StepError> {
+        let (q, branch) = self.robot.ik_tool_nearest(pose, &self.q).map_err(StepError::Ik)?;
+        // Branch labels come from the DH PUMA's closed form; a chain's solver gives none, and
+        // its continuity is the nearest solution's, bounded by the jump check and the speeds.
+        if let (Some(b), Some(now)) = (self.branch, branch) {
+            let wrist_ok = now.wrist == b.wrist
                 || self.q[4].abs() < WRIST_FLIP_BAND
-                || sol.q[4].abs() < WRIST_FLIP_BAND;
-            if sol.branch.shoulder != b.shoulder || sol.branch.elbow != b.elbow || !wrist_ok {
-                return Err(StepError::Flip(b, sol.branch));
+                || q[4].abs() < WRIST_FLIP_BAND;
+            if now.shoulder != b.shoulder || now.elbow != b.elbow || !wrist_ok {
+                return Err(StepError::Flip(b, now));
             }
         }
-        if let Some(j) = (0..JOINTS).find(|&j| (sol.q[j] - self.q[j]).abs() > MAX_STEP) {
-            return Err(StepError::Jump(j, self.q[j], sol.q[j]));
+        if let Some(j) = (0..JOINTS).find(|&j| (q[j] - self.q[j]).abs() > MAX_STEP) {
+            return Err(StepError::Jump(j, self.q[j], q[j]));
         }
-        Ok((sol.q, sol.branch))
+        Ok((q, branch))
     }
 }
 
 /// Turns a plan into a joint trajectory starting from configuration `start` (the arm's current
 /// one). The plan's first waypoint must be the tool pose at `start` (within 1 mm, 0.01 rad).
 pub fn plan_trajectory(
-    robot: &Robot,
+    robot: &dyn ArmKinematics,
     start: &Config,
     plan: &[Segment],
     params: &SamplingParams,
@@ -447,7 +450,7 @@ fn sample_leg(
                     x: pose.x,
                     y: pose.y,
                     z: pose.z,
-                    source,
+                    source: Box::new(source),
                 },
                 StepError::Flip(from, to) => TrajectoryError::BranchFlip {
                     segment,
@@ -473,7 +476,9 @@ fn sample_leg(
                 }
             }
             t.q = q;
-            t.branch.get_or_insert(br);
+            if t.branch.is_none() {
+                t.branch = br;
+            }
             out.push(q);
         }
         if worst.0 <= 1.0 {
@@ -510,6 +515,7 @@ fn sample_leg(
 mod tests {
     use super::*;
     use crate::primitives::pick_and_place;
+    use crate::Robot;
     use mimesis_core::scene::Pose;
 
     #[test]

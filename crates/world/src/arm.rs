@@ -6,8 +6,8 @@
 use mimesis_core::geom::wrap_angle;
 use mimesis_core::scene::{Pose, Scene};
 use mimesis_motor::{
-    check_trajectory, Arm, ArmError, ArmState, Config, Execution, GripperCommand, GripperOutcome,
-    JointTrajectory, Robot, ToolPose,
+    check_trajectory, Arm, ArmError, ArmKinematics, ArmModel, ArmState, Config, Execution,
+    GripperCommand, GripperOutcome, JointTrajectory, Robot, ToolPose,
 };
 
 pub use mimesis_motor::predict::{GRASP_TOLERANCE, MAX_GRASP_HEIGHT};
@@ -27,7 +27,7 @@ pub struct SimSample {
     pub q: Config,
     /// The tool pose reached (table frame).
     pub tool: ToolPose,
-    /// The arm's link polyline, table frame (see [`Robot::link_points`]).
+    /// The arm's link polyline, table frame (see [`ArmKinematics::link_points`]).
     pub links: Vec<[f64; 3]>,
     /// Finger opening, metres.
     pub gripper_width: f64,
@@ -47,7 +47,7 @@ struct Held {
 /// A simulated arm acting on a [`Scene`].
 #[derive(Debug, Clone)]
 pub struct SimArm {
-    robot: Robot,
+    robot: ArmModel,
     q: Config,
     scene: Scene,
     width: f64,
@@ -56,8 +56,10 @@ pub struct SimArm {
 }
 
 impl SimArm {
-    /// An arm at configuration `q` over `scene`, gripper open.
-    pub fn new(robot: Robot, q: Config, scene: Scene) -> SimArm {
+    /// An arm (the DH PUMA or a URDF chain placed at the table) at configuration `q` over
+    /// `scene`, gripper open.
+    pub fn new(robot: impl Into<ArmModel>, q: Config, scene: Scene) -> SimArm {
+        let robot = robot.into();
         let width = robot.gripper().max_opening;
         SimArm { robot, q, scene, width, held: None, samples: Vec::new() }
     }
@@ -70,7 +72,7 @@ impl SimArm {
         &self.samples
     }
     /// The robot model.
-    pub fn robot(&self) -> &Robot {
+    pub fn robot(&self) -> &ArmModel {
         &self.robot
     }
     /// The id of the object held, if any.

@@ -1,0 +1,350 @@
+//! The arm a plan is made for, whatever describes it: the DH PUMA ([`Robot`]) or a six-joint
+//! URDF chain placed at the table ([`MountedChain`]). [`ArmKinematics`] is what the trajectory
+//! planner, the checks, the prediction and the simulated arm need of an arm; [`ArmModel`]
+//! holds either kind (what imitation and the world keep).
+
+use nalgebra::{Isometry3, Point3};
+
+use super::chain::{Chain, Xform};
+use super::ik::solve::ChainSolver;
+use super::ik::{Branch, ChainIkError, IkError};
+use super::robot::{Config, GripperSpec, Robot, JOINTS};
+use super::table::ToolPose;
+
+/// Why a tool pose has no solution on an arm (the IK's own reason).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ArmIkError {
+    /// The DH PUMA's closed form.
+    #[error(transparent)]
+    Dh(#[from] IkError),
+    /// A URDF chain's solver.
+    #[error(transparent)]
+    Chain(#[from] ChainIkError),
+    /// Solutions exist, none within the joint limits.
+    #[error("{found} solution(s), none within the joint limits")]
+    NoneWithinLimits {
+        /// Solutions found.
+        found: usize,
+    },
+}
+
+/// What planning and executing need of an arm; every pose is in the table frame (metres,
+/// radians), every configuration has six joints.
+pub trait ArmKinematics {
+    /// The joints' names, base to flange.
+    fn joint_names(&self) -> Vec<String>;
+    /// Lower joint limits, rad.
+    fn lower(&self) -> &Config;
+    /// Upper joint limits, rad.
+    fn upper(&self) -> &Config;
+    /// Joint speed limits, rad/s.
+    fn max_velocity(&self) -> &Config;
+    /// The gripper.
+    fn gripper(&self) -> &GripperSpec;
+    /// The tool pose reached at `q` (yaw from the tool x axis; meaningful pointing down).
+    fn tool_pose(&self, q: &Config) -> ToolPose;
+    /// The solution within limits nearest `current` that puts the tool at `pose`, with its
+    /// closed-form branch when the solver labels branches (the DH PUMA).
+    fn ik_tool_nearest(
+        &self,
+        pose: &ToolPose,
+        current: &Config,
+    ) -> Result<(Config, Option<Branch>), ArmIkError>;
+    /// A polyline through the links, table frame, base to tool centre point (for drawing).
+    fn link_points(&self, q: &Config) -> Vec<Point3<f64>>;
+    /// A start configuration: the tool pointing down above the table's centre at 0.1 m.
+    fn home(&self) -> Config;
+}
+
+impl ArmKinematics for Robot {
+    fn joint_names(&self) -> Vec<String> {
+        Robot::joint_names(self)
+    }
+    fn lower(&self) -> &Config {
+        Robot::lower(self)
+    }
+    fn upper(&self) -> &Config {
+        Robot::upper(self)
+    }
+    fn max_velocity(&self) -> &Config {
+        Robot::max_velocity(self)
+    }
+    fn gripper(&self) -> &GripperSpec {
+        Robot::gripper(self)
+    }
+    fn tool_pose(&self, q: &Config) -> ToolPose {
+        Robot::tool_pose(self, q)
+    }
+    fn ik_tool_nearest(
+        &self,
+        pose: &ToolPose,
+        current: &Config,
+    ) -> Result<(Config, Option<Branch>), ArmIkError> {
+        let s = self.ik_tool(pose, current)?;
+        Ok((s.q, Some(s.branch)))
+    }
+    fn link_points(&self, q: &Config) -> Vec<Point3<f64>> {
+        Robot::link_points(self, q)
+    }
+    fn home(&self) -> Config {
+        Robot::home(self)
+    }
+}
+
+/// Why a chain cannot be used as a tabletop arm.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MountError {
+    /// Imitation plans six-joint configurations.
+    #[error("robot '{robot}' has {found} movable joints between {base} and {tip}; imitation drives six-joint arms")]
+    Joints {
+        /// The robot's name.
+        robot: String,
+        /// The chain's base link.
+        base: String,
+        /// The chain's tip link.
+        tip: String,
+        /// Joints found.
+        found: usize,
+    },
+    /// A number of the mount or tool is not finite.
+    #[error("mount or tool of robot '{robot}': {what} is not a finite number")]
+    NonFinite {
+        /// The robot's name.
+        robot: String,
+        /// Which number.
+        what: String,
+    },
+}
+
+/// A six-joint URDF chain placed at the table: the base link's pose in the table frame, the
+/// tool centre point in the tip link's frame, the gripper; IK by the chain's [`ChainSolver`].
+#[derive(Debug, Clone)]
+pub struct MountedChain {
+    solver: ChainSolver,
+    mount: Isometry3<f64>,
+    tool: Isometry3<f64>,
+    gripper: GripperSpec,
+    names: Vec<String>,
+    lower: Config,
+    upper: Config,
+    vmax: Config,
+}
+
+impl MountedChain {
+    /// The chain with its base link at `mount` (table frame), tool centre point at `tool`
+    /// (tip link frame) and `gripper`. Refused unless the chain has six movable joints.
+    pub fn new(
+        chain: Chain,
+        mount: Isometry3<f64>,
+        tool: Isometry3<f64>,
+        gripper: GripperSpec,
+    ) -> Result<MountedChain, MountError> {
+        if chain.dof() != JOINTS {
+            return Err(MountError::Joints {
+                robot: chain.robot.clone(),
+                base: chain.base_link.clone(),
+                tip: chain.tip_link.clone(),
+                found: chain.dof(),
+            });
+        }
+        let finite = |m: &Isometry3<f64>| m.to_homogeneous().iter().all(|v| v.is_finite());
+        if !finite(&mount) || !finite(&tool) {
+            return Err(MountError::NonFinite {
+                robot: chain.robot.clone(),
+                what: if finite(&mount) { "the tool pose" } else { "the mount pose" }.into(),
+            });
+        }
+        let per = |f: &dyn Fn(&super::chain::ChainJoint) -> f64| -> Config {
+            std::array::from_fn(|i| f(&chain.joints[i]))
+        };
+        let (lower, upper, vmax) = (per(&|j| j.lower), per(&|j| j.upper), per(&|j| j.max_velocity));
+        Ok(MountedChain {
+            names: chain.joint_names(),
+            solver: ChainSolver::new(chain),
+            mount,
+            tool,
+            gripper,
+            lower,
+            upper,
+            vmax,
+        })
+    }
+
+    /// The chain.
+    pub fn chain(&self) -> &Chain {
+        self.solver.chain()
+    }
+    /// Its IK solver.
+    pub fn solver(&self) -> &ChainSolver {
+        &self.solver
+    }
+    /// The base link's pose in the table frame.
+    pub fn mount(&self) -> &Isometry3<f64> {
+        &self.mount
+    }
+    /// The tool centre point in the tip link's frame.
+    pub fn tool(&self) -> &Isometry3<f64> {
+        &self.tool
+    }
+    /// The tip link pose in the base link's frame that puts the tool at `pose`.
+    pub fn tip_for(&self, pose: &ToolPose) -> Isometry3<f64> {
+        self.mount.inverse() * pose.isometry() * self.tool.inverse()
+    }
+}
+
+impl ArmKinematics for MountedChain {
+    fn joint_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
+    fn lower(&self) -> &Config {
+        &self.lower
+    }
+    fn upper(&self) -> &Config {
+        &self.upper
+    }
+    fn max_velocity(&self) -> &Config {
+        &self.vmax
+    }
+    fn gripper(&self) -> &GripperSpec {
+        &self.gripper
+    }
+    fn tool_pose(&self, q: &Config) -> ToolPose {
+        let t = self.mount * self.chain().fk(q) * self.tool;
+        let x_axis = t.rotation * nalgebra::Vector3::x();
+        let p = t.translation.vector;
+        ToolPose { x: p.x, y: p.y, z: p.z, theta: x_axis.y.atan2(x_axis.x) }
+    }
+    fn ik_tool_nearest(
+        &self,
+        pose: &ToolPose,
+        current: &Config,
+    ) -> Result<(Config, Option<Branch>), ArmIkError> {
+        let sols = self.solver.ik(&self.tip_for(pose), current)?;
+        // The nearest solution, by joint distance alone: along a path the solution to follow
+        // is the continuous one (the limit margin of `best_for` could pick another branch).
+        let d2 = |q: &[f64]| q.iter().zip(current).map(|(a, b)| (a - b) * (a - b)).sum::<f64>();
+        let best = sols
+            .solutions
+            .iter()
+            .filter(|s| s.within_limits)
+            .min_by(|a, b| d2(&a.q).total_cmp(&d2(&b.q)))
+            .ok_or(ArmIkError::NoneWithinLimits { found: sols.solutions.len() })?;
+        Ok((std::array::from_fn(|i| best.q[i]), None))
+    }
+    fn link_points(&self, q: &Config) -> Vec<Point3<f64>> {
+        let mut pts = vec![self.mount * Point3::origin()];
+        let frames = self.chain().frames(q);
+        for f in &frames {
+            let p = self.mount * Point3::from(f.p);
+            if pts.last().map_or(true, |l: &Point3<f64>| (l - p).norm() > 1e-9) {
+                pts.push(p);
+            }
+        }
+        let tip = frames.last().copied().unwrap_or_else(Xform::identity);
+        pts.push(self.mount * tip.to_isometry() * self.tool * Point3::origin());
+        pts
+    }
+    fn home(&self) -> Config {
+        let pose = ToolPose::new(
+            mimesis_core::scene::TABLE_LENGTH / 2.0,
+            mimesis_core::scene::TABLE_WIDTH / 2.0,
+            0.1,
+            0.0,
+        );
+        let mid = self.chain().mid_configuration();
+        match self.solver.ik(&self.tip_for(&pose), &mid) {
+            Ok(s) => s
+                .best_for(self.chain(), &mid)
+                .map(|s| std::array::from_fn(|i| s.q[i]))
+                .unwrap_or([0.0; JOINTS]),
+            Err(_) => [0.0; JOINTS],
+        }
+    }
+}
+
+/// Either arm: what imitation and the simulated world hold.
+#[derive(Debug, Clone)]
+pub enum ArmModel {
+    /// A six-joint DH robot file (the PUMA 560 by default).
+    Dh(Box<Robot>),
+    /// A six-joint URDF chain placed at the table.
+    Chain(Box<MountedChain>),
+}
+
+impl ArmModel {
+    /// The arm as the planner's trait object.
+    pub fn kinematics(&self) -> &dyn ArmKinematics {
+        match self {
+            ArmModel::Dh(r) => r.as_ref(),
+            ArmModel::Chain(c) => c.as_ref(),
+        }
+    }
+    /// The robot's name (the DH file's `name`, the URDF's robot name).
+    pub fn name(&self) -> &str {
+        match self {
+            ArmModel::Dh(r) => &r.model().name,
+            ArmModel::Chain(c) => &c.chain().robot,
+        }
+    }
+}
+
+impl ArmModel {
+    /// [`ArmKinematics::home`].
+    pub fn home(&self) -> Config {
+        self.kinematics().home()
+    }
+    /// [`ArmKinematics::tool_pose`].
+    pub fn tool_pose(&self, q: &Config) -> ToolPose {
+        self.kinematics().tool_pose(q)
+    }
+    /// [`ArmKinematics::gripper`].
+    pub fn gripper(&self) -> &GripperSpec {
+        self.kinematics().gripper()
+    }
+}
+
+impl From<Robot> for ArmModel {
+    fn from(r: Robot) -> Self {
+        ArmModel::Dh(Box::new(r))
+    }
+}
+
+impl From<MountedChain> for ArmModel {
+    fn from(c: MountedChain) -> Self {
+        ArmModel::Chain(Box::new(c))
+    }
+}
+
+impl ArmKinematics for ArmModel {
+    fn joint_names(&self) -> Vec<String> {
+        self.kinematics().joint_names()
+    }
+    fn lower(&self) -> &Config {
+        self.kinematics().lower()
+    }
+    fn upper(&self) -> &Config {
+        self.kinematics().upper()
+    }
+    fn max_velocity(&self) -> &Config {
+        self.kinematics().max_velocity()
+    }
+    fn gripper(&self) -> &GripperSpec {
+        self.kinematics().gripper()
+    }
+    fn tool_pose(&self, q: &Config) -> ToolPose {
+        self.kinematics().tool_pose(q)
+    }
+    fn ik_tool_nearest(
+        &self,
+        pose: &ToolPose,
+        current: &Config,
+    ) -> Result<(Config, Option<Branch>), ArmIkError> {
+        self.kinematics().ik_tool_nearest(pose, current)
+    }
+    fn link_points(&self, q: &Config) -> Vec<Point3<f64>> {
+        self.kinematics().link_points(q)
+    }
+    fn home(&self) -> Config {
+        self.kinematics().home()
+    }
+}
