@@ -51,6 +51,10 @@ pub fn run_demo(a: DemoArgs) -> CliResult {
     let composite = m.segmented == m.demonstrated
         && m.runs.iter().all(|r| r.goal_holds)
         && m.refusal.as_ref().is_some_and(|r| r.nothing_moved && r.failed_step.is_some());
-    let all = s.imitations.iter().all(|(_, ok)| *ok) && s.refused && s.after_teaching && composite;
+    let all = s.imitations.iter().all(|(_, ok)| *ok)
+        && s.other_arm.1
+        && s.refused
+        && s.after_teaching
+        && composite;
     Ok(if all { 0 } else { 1 })
 }

@@ -49,6 +49,9 @@ pub struct DemoSummary {
     pub learned: String,
     /// Per new scene: its seed and whether the goal held.
     pub imitations: Vec<(u64, bool)>,
+    /// Part 3b, the learned task by another arm than the PUMA (the UR5e from its URDF): its
+    /// new scene's seed and whether the goal held.
+    pub other_arm: (u64, bool),
     /// Whether the impossible scene was refused before anything moved.
     pub refused: bool,
     /// Whether, after the second demonstration, the task was done in that scene.
@@ -364,6 +367,35 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
     }
     report.sections.push(sec);
 
+    // 3b. The same learned task by another arm: the UR5e of its URDF, at its mount.
+    let arm = crate::motor::load_arm(Some("ur5e"), &kb, None, None, None)
+        .map_err(crate::imitation::ImitationError::from)?;
+    let im_ur = Imitator::load_with_arm(&rules, &kb, arm)?;
+    let seed = opts.seed * 1000 + 200;
+    let g = generate_scene(seed, 3, Some(spec))?;
+    let sp = spinner(&format!("imitating {LEARNED_TASK} with the UR5e (seed {seed})"));
+    let (o, stills) =
+        imitate_in(&im_ur, LEARNED_TASK, &g.scene, &out.join("imitation-ur5e"), opts.video)?;
+    sp.finish_and_clear();
+    let status = if o.goal_holds() {
+        "done, goal holds".to_string()
+    } else {
+        o.message().unwrap_or_else(|| "the goal does not hold".into())
+    };
+    println!("3b. the UR5e in a new scene (seed {seed}): {status}");
+    let other_arm = (seed, o.goal_holds());
+    let mut sec = Section::new("3b. Another arm: the UR5e").para(format!(
+        "The same learned task, planned for a UR5e read from its URDF (kb/robots/ur5e.urdf) and \
+         placed by kb/robots/ur5e.mount.json: closed-form IK of its three parallel axes, the same \
+         checks, the arm drawn from its chain's link frames. Goal holds: {}.",
+        o.goal_holds()
+    ));
+    for (k, f) in stills.iter().enumerate().filter(|(k, _)| k % 2 == 1) {
+        let rel = f.strip_prefix(out).unwrap_or(f).to_path_buf();
+        sec = sec.figure(rel, format!("The UR5e imitating, still {} of {}.", k + 1, stills.len()));
+    }
+    report.sections.push(sec);
+
     // 4. A scene where the task cannot be done.
     let second = scene_without_red(opts.seed * 1000 + 500)?;
     let hard_dir = out.join("no-red-sponge");
@@ -478,6 +510,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
         report: index,
         learned: learned.text,
         imitations,
+        other_arm,
         refused,
         after_teaching: retry.goal_holds(),
         multistep,

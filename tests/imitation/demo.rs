@@ -34,6 +34,7 @@ fn the_demo_tells_the_whole_story_including_a_task_of_several_steps() {
     assert!(s.learned.contains("task place_beside("), "{}", s.learned);
     assert_eq!(s.imitations.len(), 1);
     assert!(s.imitations.iter().all(|(_, ok)| *ok), "{:?}", s.imitations);
+    assert!(s.other_arm.1, "the UR5e did not do the task in seed {}", s.other_arm.0);
     assert!(s.refused, "the scene without a red sponge was not refused");
     assert!(s.after_teaching, "not done after the second demonstration");
 

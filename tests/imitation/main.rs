@@ -3,6 +3,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod arms;
 mod cli;
 mod composite;
 mod concurrent;

@@ -2,6 +2,7 @@
 
 mod cli;
 mod ik;
+mod mount;
 mod props;
 mod sim;
 mod urdf;
