@@ -88,7 +88,8 @@ pub fn find_robot(arg: Option<&str>, kb: &Path) -> Result<RobotSource, FindRobot
             let p = e.path();
             if p.extension().is_some_and(|x| x == "json" || x == "urdf") {
                 if let Some(s) = p.file_stem().and_then(|s| s.to_str()) {
-                    if !known.iter().any(|k| k == s) {
+                    // NAME.mount.json places NAME at the table (crate::mount): not a robot.
+                    if !s.ends_with(".mount") && !known.iter().any(|k| k == s) {
                         known.push(s.to_string());
                     }
                 }
@@ -115,6 +116,8 @@ mod tests {
         let e = find_robot(Some("kuka"), none).unwrap_err().to_string();
         assert!(e.contains("no robot 'kuka'") && e.contains("panda, puma560"), "{e}");
         let repo_kb = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../kb"));
+        let e = find_robot(Some("kuka"), repo_kb).unwrap_err().to_string();
+        assert!(!e.contains("mount"), "{e}");
         assert!(matches!(find_robot(Some("ur5e"), repo_kb).unwrap(), RobotSource::Urdf(_)));
     }
 }
