@@ -41,6 +41,18 @@ fn imitate_place_next_to(b: divan::Bencher) {
     });
 }
 
+/// The same decision planned for the UR5e (URDF chain at its mount, closed-form IK of its
+/// three parallel axes at every sample).
+#[divan::bench(sample_count = 20)]
+fn plan_place_next_to_ur5e(b: divan::Bencher) {
+    let (im, scene) = setup();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let arm = mimesis::motor::load_arm(Some("ur5e"), &root.join("kb"), None, None, None).unwrap();
+    let im = Imitator { robot: arm, ..im };
+    let home = im.robot.home();
+    b.bench_local(|| black_box(im.plan("place_next_to", black_box(&scene), &home).unwrap()));
+}
+
 /// A 3-step composite (`sort_by_color` in 3 steps, written as a learned composite is):
 /// query, each step's precondition on the predicted scene, zone spots, motions, trajectory.
 #[divan::bench(sample_count = 10)]
