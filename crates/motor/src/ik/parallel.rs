@@ -1,0 +1,131 @@
+//! Closed-form IK of arms with three parallel axes (the UR family), after Hawkins, *Analytic
+//! Inverse Kinematics for the Universal Robots UR-5/UR-10 Arms* (2013): eight solutions
+//! (shoulder × wrist × elbow).
+//!
+//! **Detection from geometry, not names.** A chain qualifies when it has six turning joints
+//! whose axes (at q = 0, in the base frame) satisfy: 1 ⟂ 2 and intersecting; 2 ∥ 3 ∥ 4, not
+//! coincident; 4 ⟂ 5 intersecting; 5 ⟂ 6 intersecting; the tool point off the wrist (d6 ≠ 0).
+//! Standard DH frames are then placed on the axes ([`crate::dh_fit`], twists π/2, 0, 0, π/2,
+//! −π/2, 0), giving d1, a2, a3, d4, d5, d6, per-joint sign and offset, and fixed transforms
+//! from the chain base to DH frame 0 and from frame 6 to the tip; a chain that does not match
+//! exactly is left to the numerical solver.
+//!
+//! With `p5 = p6 − d6·z6` (the wrist point on axis 5) and DH angles θ:
+//! * θ1: the wrist point lies d4 off the plane of the arm, `p5x·s1 − p5y·c1 = d4`;
+//! * θ5: `p6x·s1 − p6y·c1 = d4 + d6·c5`;
+//! * θ6 from the base's joint-2 axis seen in frame 6, `(s5·c6, −s5·s6, c5)` (free at the wrist
+//!   singularity s5 = 0: the seed's);
+//! * θ2, θ3 from the planar two-link arm to frame 4's origin, θ4 from the remaining rotation.
+
+use std::f64::consts::FRAC_PI_2;
+
+use super::numeric::{finish_measured, push_distinct};
+use super::{ChainIkError, ChainSolution, CHAIN_TOL};
+use crate::chain::{Chain, Xform};
+use crate::dh_fit::{dh_step as dh, DhFit};
+
+/// `|sin θ5|` below which the wrist is singular (θ6 taken from the seed).
+const WRIST_SINGULAR: f64 = 1e-10;
+
+const ALPHA: [f64; 6] = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
+
+/// A chain recognised as a three-parallel-axes arm, with its DH description.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParallelArm {
+    /// The DH model (a1 = d2 = d3 = a4 = a5 = a6 = 0).
+    pub fit: DhFit,
+    base_inv: Xform,
+    tip_inv: Xform,
+}
+
+impl ParallelArm {
+    /// Recognises the geometry, or `None` (the numerical solver then applies).
+    pub fn detect(chain: &Chain) -> Option<ParallelArm> {
+        let fit = DhFit::fit(chain, ALPHA)?;
+        let zero = fit.a[0] == 0.0 && fit.a[3] == 0.0 && fit.a[4] == 0.0 && fit.a[5] == 0.0;
+        let nonzero = fit.a[1].abs() > 1e-6 && fit.a[2].abs() > 1e-6 && fit.d[5].abs() > 1e-6;
+        if !(zero && nonzero && fit.d[1] == 0.0 && fit.d[2] == 0.0) {
+            return None;
+        }
+        Some(ParallelArm { base_inv: fit.base.inverse(), tip_inv: fit.tip.inverse(), fit })
+    }
+
+    /// Every distinct solution (up to eight) for the tip pose `target` in the base frame.
+    pub fn solve(
+        &self,
+        chain: &Chain,
+        target: &Xform,
+        seed: &[f64],
+    ) -> Result<Vec<ChainSolution>, ChainIkError> {
+        let t06 = self.base_inv.then(target).then(&self.tip_inv);
+        let (r, p) = (&t06.r, &t06.p);
+        let f = &self.fit;
+        let (d1, a2, a3, d4, d5, d6) = (f.d[0], f.a[1], f.a[2], f.d[3], f.d[4], f.d[5]);
+        let p5 = p - r.column(2) * d6;
+        let rho = p5.x.hypot(p5.y);
+        if rho < d4.abs() - 1e-12 {
+            return Err(ChainIkError::Unreachable {
+                reason: format!(
+                    "the wrist point is {rho:.6} m from the joint-1 axis, nearer than the shoulder offset d4 = {:.6} m",
+                    d4.abs()
+                ),
+            });
+        }
+        let psi = p5.y.atan2(p5.x);
+        let acos1 = (d4 / rho.max(1e-300)).clamp(-1.0, 1.0).acos();
+        let seed_dh = |i: usize| f.theta(i, seed[i]);
+        let mut out = Vec::new();
+        let mut reason = String::new();
+        for t1 in [psi + FRAC_PI_2 + acos1, psi + FRAC_PI_2 - acos1] {
+            let (s1, c1) = t1.sin_cos();
+            let c5 = (p.x * s1 - p.y * c1 - d4) / d6;
+            if c5.abs() > 1.0 + 1e-12 {
+                reason =
+                    format!("the tool axis cannot be reached for θ1 = {t1:.4} (cos θ5 = {c5:.6})");
+                continue;
+            }
+            let t5a = c5.clamp(-1.0, 1.0).acos();
+            for t5 in [t5a, -t5a] {
+                let s5 = t5.sin();
+                let t6 = if s5.abs() < WRIST_SINGULAR {
+                    seed_dh(5)
+                } else {
+                    ((-r[(0, 1)] * s1 + r[(1, 1)] * c1) / s5)
+                        .atan2((r[(0, 0)] * s1 - r[(1, 0)] * c1) / s5)
+                };
+                let a1 = dh(t1, d1, 0.0, ALPHA[0]);
+                let a5 = dh(t5, d5, 0.0, ALPHA[4]);
+                let a6 = dh(t6, d6, 0.0, ALPHA[5]);
+                let t14 = a1.inverse().then(&t06).then(&a5.then(&a6).inverse());
+                let (px, py) = (t14.p.x, t14.p.y);
+                let c3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
+                if c3.abs() > 1.0 + 1e-12 {
+                    reason = format!(
+                        "the wrist is {:.6} m from the shoulder, outside the arm's {:.6}…{:.6} m",
+                        px.hypot(py),
+                        (a2.abs() - a3.abs()).abs(),
+                        a2.abs() + a3.abs()
+                    );
+                    continue;
+                }
+                let t3a = c3.clamp(-1.0, 1.0).acos();
+                for t3 in [t3a, -t3a] {
+                    let (s3, c3) = t3.sin_cos();
+                    let t2 = py.atan2(px) - (a3 * s3).atan2(a2 + a3 * c3);
+                    let t234 = t14.r[(1, 0)].atan2(t14.r[(0, 0)]);
+                    let t4 = t234 - t2 - t3;
+                    let th = [t1, t2, t3, t4, t5, t6];
+                    let res = f.residual(&th, &t06);
+                    if res.0 <= CHAIN_TOL && res.1 <= CHAIN_TOL {
+                        let q: [f64; 6] = std::array::from_fn(|i| f.joint(i, th[i]));
+                        push_distinct(&mut out, finish_measured(chain, &q, seed, res));
+                    }
+                }
+            }
+        }
+        if out.is_empty() {
+            return Err(ChainIkError::Unreachable { reason });
+        }
+        Ok(out)
+    }
+}
