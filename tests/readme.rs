@@ -123,6 +123,12 @@ fn serve_once(dir: &Path, path: &str, command: &str, number: usize) {
     stream.read_to_string(&mut answer).unwrap();
     child.kill().unwrap();
     child.wait().unwrap();
-    assert!(answer.starts_with("HTTP/1.1 200"), "README.md:{number}: {}", &answer[..answer.len().min(300)]);
-    assert!(answer.contains("<html") || answer.contains("<!doctype") || answer.contains("<!DOCTYPE"));
+    assert!(
+        answer.starts_with("HTTP/1.1 200"),
+        "README.md:{number}: {}",
+        &answer[..answer.len().min(300)]
+    );
+    assert!(
+        answer.contains("<html") || answer.contains("<!doctype") || answer.contains("<!DOCTYPE")
+    );
 }
