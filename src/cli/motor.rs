@@ -234,6 +234,14 @@ fn print_batch(report: &BatchReport, poses: usize, json: bool, deg: bool) {
 fn given_pose(a: &IkArgs) -> Result<Option<Isometry3<f64>>, CliError> {
     let unit = |x: f64| if a.deg { x.to_radians() } else { x };
     if let Some(p) = &a.pose {
+        // Named as given: the matrix built from them would put a NaN roll at T[3][0].
+        for (name, v) in ["X", "Y", "Z", "ROLL", "PITCH", "YAW"].iter().zip(p) {
+            if !v.is_finite() {
+                return Err(CliError::bad_input(format!(
+                    "--pose: {name} = {v} is not a finite number"
+                )));
+            }
+        }
         return pose_from_xyz_rpy([p[0], p[1], p[2]], [unit(p[3]), unit(p[4]), unit(p[5])])
             .map(Some)
             .map_err(|e| CliError::bad_input(format!("--pose: {e}")));

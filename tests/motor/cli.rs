@@ -194,3 +194,23 @@ fn a_placed_urdf_arm_says_which_table_poses_it_cannot_reach() {
     assert_eq!(code, 2);
     assert!(err.contains("needs --mount"), "{err}");
 }
+
+#[test]
+fn a_non_finite_pose_is_named_by_the_value_given() {
+    for (args, name) in [
+        (["0.4", "0.1", "0.5", "nan", "0", "0"], "ROLL = NaN"),
+        (["0.4", "inf", "0.5", "0", "0", "0"], "Y = inf"),
+    ] {
+        let mut a = vec!["ik", "--pose"];
+        a.extend(args);
+        let (code, _, err) = mimesis(&a);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(name) && !err.contains("T[3]"), "{err}");
+    }
+    let (code, _, err) = mimesis(&[
+        "ik", "--matrix", "1", "0", "0", "nan", "0", "1", "0", "0", "0", "0", "1", "0.5", "0", "0",
+        "0", "1",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("T[0][3]"), "{err}");
+}

@@ -70,7 +70,22 @@ pub fn parse_poses(text: &str) -> Result<Vec<PoseInput>, PosesFileError> {
         .ok_or_else(|| PosesFileError::Structure("missing the \"poses\" array".into()))?
         .as_array()
         .ok_or_else(|| PosesFileError::Structure("\"poses\" must be an array".into()))?;
-    Ok(poses.iter().enumerate().map(|(i, p)| parse_entry(i, p)).collect())
+    let mut entries: Vec<PoseInput> =
+        poses.iter().enumerate().map(|(i, p)| parse_entry(i, p)).collect();
+    // A pose_index given twice would merge two poses' solutions under one index: the later
+    // entry is refused, naming the earlier.
+    let mut first: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
+    for (i, (e, raw)) in entries.iter_mut().zip(poses).enumerate() {
+        let given = raw.get("pose_index").and_then(Value::as_u64);
+        if let Some(n) = given {
+            if let Some(&j) = first.get(&n) {
+                e.matrix = Err(format!("poses[{i}].pose_index = {n} is also poses[{j}]'s: each pose needs its own index"));
+            } else {
+                first.insert(n, i);
+            }
+        }
+    }
+    Ok(entries)
 }
 
 fn parse_entry(i: usize, p: &Value) -> PoseInput {
@@ -317,6 +332,18 @@ mod tests {
         assert!(errs[2].1.contains("4 rows"));
         assert!(errs[3].1.contains("poses[4] has no pose_index"));
         assert!(errs[4].1.contains("T[3][2]"));
+    }
+
+    #[test]
+    fn a_pose_index_given_twice_is_refused_for_the_later_entry() {
+        let id = [[1, 0, 0, 0.4], [0, 1, 0, 0.1], [0, 0, 1, 0.5], [0, 0, 0, 1]];
+        let doc = serde_json::json!({"poses": [
+            {"pose_index": 7, "T": id}, {"pose_index": 7, "T": id}, {"pose_index": 8, "T": id}
+        ]});
+        let poses = parse_poses(&doc.to_string()).unwrap();
+        assert!(poses[0].matrix.is_ok() && poses[2].matrix.is_ok());
+        let e = poses[1].matrix.as_ref().unwrap_err();
+        assert!(e.contains("poses[1].pose_index = 7") && e.contains("poses[0]"), "{e}");
     }
 
     #[test]
