@@ -81,6 +81,10 @@ pub struct ImitateArgs {
     /// --mount's angles are in degrees.
     #[arg(long)]
     deg: bool,
+    /// The most objects the scene may hold (more is bad input: matching grows with the
+    /// square of the count).
+    #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_OBJECTS)]
+    max_objects: usize,
 }
 
 /// The imitator with the arm `--robot`, `--base`, `--tip`, `--mount` ask for.
@@ -156,6 +160,7 @@ pub fn run(a: ImitateArgs) -> CliResult {
     let mut im = load_imitator(&a)?;
     im.task_params(&a.task).map_err(CliError::bad_input)?;
     let scene = load_scene(&a.scene, a.calib.as_deref())?;
+    super::check_scene_size(&a.scene, scene.objects.len(), a.max_objects)?;
     let opts = SimOptions { video: !a.no_video, bag: a.bag.clone(), bag_start_ns: now_ns() };
     let mut run =
         imitate_in_sim_with(&im, &a.task, &scene, &a.out, &opts).map_err(CliError::bad_input)?;

@@ -46,7 +46,19 @@ pub struct QueryArgs {
     /// Only whether the task can be done: stops at the first binding.
     #[arg(long)]
     exists: bool,
+    /// The most objects the scene may hold (more is bad input: the spatial relations grow
+    /// with the square of the count).
+    #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_OBJECTS)]
+    max_objects: usize,
+    /// The most bindings answered without --limit: more is bad input, and nothing is printed
+    /// (ask for the best with --limit K, or raise this).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_BINDINGS)]
+    max_bindings: usize,
 }
+
+/// The default of `query --max-bindings`: far more than a person reads, small enough that the
+/// answer's JSON stays a few megabytes.
+pub const DEFAULT_MAX_BINDINGS: usize = 10_000;
 
 /// The concept knowledge the CLI anchors with: the conceptual spaces of `KB/concepts/` (and
 /// `KB/actions.json`). A kb without concepts knows none, so a task resting on an anchored
@@ -88,6 +100,9 @@ pub fn run(a: QueryArgs) -> CliResult {
             .map_err(CliError::bad_input)?,
         None => Situation::default(),
     };
+    if let Some(scene) = &a.scene {
+        super::check_scene_size(scene, sit.scene.objects.len(), a.max_objects)?;
+    }
     let scene_name = a.scene.as_ref().map_or("(no scene)".to_string(), |s| s.display().to_string());
     let concepts = concept_source(&a.kb)?;
     let atom = crate::logic::parse::parse_query(&a.query).map_err(CliError::bad_input)?;
@@ -117,6 +132,12 @@ pub fn run(a: QueryArgs) -> CliResult {
             AskError::Query(QueryError::Syntax(d)) => CliError::bad_input(d),
             other => CliError::bad_input(other),
         })?;
+    if a.limit.is_none() && !a.exists && answer.bindings.len() > a.max_bindings {
+        return Err(CliError::bad_input(format!(
+            "`{}` has more than {} bindings (the limit of --max-bindings): ask for the best with --limit K, or raise --max-bindings N",
+            a.query, a.max_bindings
+        )));
+    }
     for w in &answer.warnings {
         eprintln!("warning: {w}");
     }

@@ -48,6 +48,27 @@ impl CliError {
     }
 }
 
+/// The default of `--max-objects`: the most objects a scene may hold for `query` and
+/// `imitate`. The spatial relations are between pairs of objects, so time and memory grow with
+/// the square of the count (2,000 objects answer in under a second; 10,000 took minutes and
+/// gigabytes).
+pub const DEFAULT_MAX_OBJECTS: usize = 2000;
+
+/// Refuses a scene of more than `max` objects, naming the limit and how to raise it.
+pub fn check_scene_size(
+    scene: &std::path::Path,
+    objects: usize,
+    max: usize,
+) -> Result<(), CliError> {
+    if objects > max {
+        return Err(CliError::bad_input(format!(
+            "{}: {objects} objects, more than the limit of {max} (the spatial relations grow with the square of the count; --max-objects N raises the limit)",
+            scene.display()
+        )));
+    }
+    Ok(())
+}
+
 /// Result of a command: its exit status on success.
 pub type CliResult = Result<i32, CliError>;
 

@@ -194,3 +194,51 @@ fn bad_rules_are_reported_once_the_same_way_by_every_command() {
         assert!(!p.join("o").exists());
     }
 }
+
+#[test]
+fn limits_on_scene_size_and_answer_size_say_which_and_how_to_raise_them() {
+    let d = workdir();
+    let p = d.path();
+    // 2,001 copies of an object, spread out: one over the default limit of objects.
+    let big = edit_scene(p, "big.json", |v| {
+        let o = v["objects"][0].clone();
+        let objects: Vec<serde_json::Value> = (0..2001)
+            .map(|i| {
+                let mut c = o.clone();
+                c["id"] = format!("b{i}").into();
+                c["pose"]["x"] = (0.05 * (i % 40) as f64).into();
+                c["pose"]["y"] = (0.05 * (i / 40) as f64).into();
+                c
+            })
+            .collect();
+        v["objects"] = objects.into();
+    });
+    for args in [
+        vec!["query", "--scene", big.as_str(), "place_next_to(A, B)"],
+        vec!["imitate", "place_next_to", "--scene", big.as_str(), "--out", "run", "--no-prompt"],
+    ] {
+        let (code, out, err) = run(p, &args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("2001 objects") && err.contains("--max-objects"), "{err}");
+        assert!(out.is_empty() && !p.join("run").exists());
+    }
+    // Every pair of objects: 30 bindings, over a limit of 10.
+    let dir = p.join("pairs");
+    std::fs::create_dir(&dir).unwrap();
+    std::fs::write(
+        dir.join("p.rules"),
+        "task pair(X, Y) :- object(X), object(Y), X != Y => reach(X).\n",
+    )
+    .unwrap();
+    let six = edit_scene(p, "six.json", |_| {});
+    let (code, out, err) = run(
+        p,
+        &["query", "--rules", "pairs", "--scene", &six, "pair(X, Y)", "--max-bindings", "10"],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("more than 10 bindings") && err.contains("--limit"), "{err}");
+    assert!(out.is_empty());
+    let (code, _, err) =
+        run(p, &["query", "--rules", "pairs", "--scene", &six, "pair(X, Y)", "--limit", "3"]);
+    assert_eq!(code, 0, "{err}");
+}
