@@ -336,7 +336,12 @@ mod tests {
 
     #[test]
     fn a_pose_index_given_twice_is_refused_for_the_later_entry() {
-        let id = [[1, 0, 0, 0.4], [0, 1, 0, 0.1], [0, 0, 1, 0.5], [0, 0, 0, 1]];
+        let id = [
+            [1.0, 0.0, 0.0, 0.4],
+            [0.0, 1.0, 0.0, 0.1],
+            [0.0, 0.0, 1.0, 0.5],
+            [0.0, 0.0, 0.0, 1.0],
+        ];
         let doc = serde_json::json!({"poses": [
             {"pose_index": 7, "T": id}, {"pose_index": 7, "T": id}, {"pose_index": 8, "T": id}
         ]});
