@@ -15,31 +15,9 @@ fn run(dir: &Path, args: &[&str]) -> (i32, String, String) {
     )
 }
 
-/// A directory holding the repository's rules and kb, and a simulated scene `s/`.
+/// The scratch directory of these tests (see [`super::workdir`]).
 fn workdir() -> tempfile::TempDir {
-    let d = tempfile::tempdir().unwrap();
-    let root = super::support::root();
-    for sub in ["rules", "kb"] {
-        let st = Command::new("cp").arg("-r").arg(root.join(sub)).arg(d.path()).status().unwrap();
-        assert!(st.success());
-    }
-    let (code, _, err) = run(
-        d.path(),
-        &[
-            "world",
-            "scene",
-            "--seed",
-            "7",
-            "--objects",
-            "4",
-            "--task",
-            "place_next_to",
-            "--out",
-            "s",
-        ],
-    );
-    assert_eq!(code, 0, "{err}");
-    d
+    super::workdir(&["--seed", "7", "--objects", "4", "--task", "place_next_to"])
 }
 
 fn edit_scene(dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> String {

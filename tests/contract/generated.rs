@@ -43,34 +43,9 @@ fn run(dir: &Path, args: &[String]) -> Ran {
     }
 }
 
-/// A scratch directory with the repository's rules and kb, and a simulated scene `s/`.
+/// The scratch directory of these tests (see [`super::workdir`]).
 fn workdir() -> tempfile::TempDir {
-    let d = tempfile::tempdir().unwrap();
-    let root = super::support::root();
-    for sub in ["rules", "kb"] {
-        let st = Command::new("cp").arg("-r").arg(root.join(sub)).arg(d.path()).status().unwrap();
-        assert!(st.success());
-    }
-    let args: Vec<String> = [
-        "world",
-        "scene",
-        "--seed",
-        "7",
-        "--objects",
-        "3",
-        "--task",
-        "sort_by_color",
-        "--steps",
-        "2",
-        "--out",
-        "s",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let r = run(d.path(), &args);
-    assert_eq!(r.code, 0, "{}", r.stderr);
-    d
+    super::workdir(&["--seed", "7", "--objects", "3", "--task", "sort_by_color", "--steps", "2"])
 }
 
 /// Checks one run against the contract; `file` must be named when refused, and so must one of

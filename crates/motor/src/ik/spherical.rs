@@ -151,13 +151,23 @@ pub fn distance2(a: &Config, b: &Config) -> f64 {
 }
 
 /// Why a pose has no solution.
+/// A margin in metres for a message: to the micrometre, or in exponent form when smaller (a
+/// pose just out of reach read "by 0.000000 m").
+fn short_m(v: f64) -> String {
+    if v.abs() >= 1e-6 || v == 0.0 {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.1e}")
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IkError {
     /// The input is not a rigid transform.
     #[error("not a rigid transform: {0}")]
     Pose(#[from] PoseError),
     /// The wrist centre lies beyond the arm's reach.
-    #[error("out of reach: the wrist centre is {distance:.6} m from the shoulder, beyond the arm's reach of {reach:.6} m by {excess:.6} m")]
+    #[error("out of reach: the wrist centre is {distance:.6} m from the shoulder, beyond the arm's reach of {reach:.6} m by {} m", short_m(*excess))]
     WristTooFar {
         /// Distance from the shoulder (joint-2 axis) to the wrist centre in the arm plane, m.
         distance: f64,
@@ -167,7 +177,7 @@ pub enum IkError {
         excess: f64,
     },
     /// The wrist centre is closer to the shoulder than the folded arm allows.
-    #[error("out of reach: the wrist centre is {distance:.6} m from the shoulder, nearer than the folded arm's {min:.6} m by {deficit:.6} m")]
+    #[error("out of reach: the wrist centre is {distance:.6} m from the shoulder, nearer than the folded arm's {min:.6} m by {} m", short_m(*deficit))]
     WristTooNear {
         /// Distance from the shoulder to the wrist centre in the arm plane, m.
         distance: f64,
@@ -177,7 +187,7 @@ pub enum IkError {
         deficit: f64,
     },
     /// The wrist centre is nearer to the joint-1 axis than the shoulder offset d3.
-    #[error("out of reach: the wrist centre is {radius:.6} m from the joint-1 axis, nearer than the shoulder offset d3 = {min:.6} m by {deficit:.6} m")]
+    #[error("out of reach: the wrist centre is {radius:.6} m from the joint-1 axis, nearer than the shoulder offset d3 = {min:.6} m by {} m", short_m(*deficit))]
     WristNearJointAxis {
         /// Distance of the wrist centre from the joint-1 axis, m.
         radius: f64,
@@ -419,6 +429,13 @@ impl Robot {
 mod tests {
     use super::*;
     use mimesis_core::geom::wrap_angle;
+
+    #[test]
+    fn margins_just_out_of_reach_are_not_printed_as_zero() {
+        assert_eq!(short_m(0.05), "0.050000");
+        assert_eq!(short_m(3e-9), "3.0e-9");
+        assert_eq!(short_m(0.0), "0.000000");
+    }
 
     fn same_angles(a: &Config, b: &Config, tol: f64) -> bool {
         (0..JOINTS).all(|i| wrap_angle(a[i] - b[i]).abs() < tol)

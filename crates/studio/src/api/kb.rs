@@ -49,7 +49,8 @@ pub async fn forget(
     }
     blocking(move || {
         let _w = st.write_lock.lock().unwrap_or_else(|e| e.into_inner());
-        let _kb = mimesis_core::kb::lock(st.kb_dir()).map_err(ApiError::internal)?;
+        // `forget` takes the kb's lock itself (a second hold from this process would wait on
+        // the first).
         TaskStore::new(st.kb_dir()).forget(&name).map_err(|e| match e {
             mimesis_imitation::TaskError::Unknown { .. } => ApiError::not_found(e),
             e => ApiError::bad(e),
