@@ -61,10 +61,12 @@ impl Best {
         k
     }
 
-    /// Keeps `env` if it is its head's best binding so far.
+    /// Keeps `env` if it is its head's best binding so far. Of equally scored bindings the
+    /// least in value order is kept, so the witness (and so the grounding told) does not
+    /// depend on the order in which an engine enumerates them.
     fn offer(&mut self, env: &Env, s: f64) {
         let e = self.by_head.entry(self.key(env)).or_insert((*env, s));
-        if s > e.1 {
+        if s > e.1 || (s == e.1 && *env < e.0) {
             *e = (*env, s);
         }
     }
