@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use nalgebra::Isometry3;
 use serde_json::json;
 
 use super::motor::{angle_out, config, fmt_q, pose_json, values, Kinematics, RobotArgs};
@@ -97,25 +98,7 @@ pub fn run_fk(a: FkArgs) -> CliResult {
                          "flange_in_base": pose_json(&flange, a.deg), "tool_in_table": pose_json(&tool, a.deg)});
         println!("{}", serde_json::to_string_pretty(&doc).unwrap());
     } else {
-        let m = flange.to_homogeneous();
-        println!("flange pose in the base frame (m):");
-        for i in 0..4 {
-            println!(
-                "  [{:>11.7} {:>11.7} {:>11.7} {:>11.7}]",
-                m[(i, 0)],
-                m[(i, 1)],
-                m[(i, 2)],
-                m[(i, 3)]
-            );
-        }
-        let (r, p, y) = flange.rotation.euler_angles();
-        let u = if a.deg { "deg" } else { "rad" };
-        println!(
-            "  rpy ({u}) = {:.6} {:.6} {:.6}",
-            angle_out(r, a.deg),
-            angle_out(p, a.deg),
-            angle_out(y, a.deg)
-        );
+        print_pose("flange pose in the base frame (m):", &flange, a.deg);
         let t = tool.translation.vector;
         println!("tool centre point in the table frame (m): {:.6} {:.6} {:.6}", t.x, t.y, t.z);
         if !within {
@@ -123,6 +106,29 @@ pub fn run_fk(a: FkArgs) -> CliResult {
         }
     }
     Ok(0)
+}
+
+/// Prints a pose for people: `title`, its 4×4 matrix and its roll, pitch, yaw.
+fn print_pose(title: &str, pose: &Isometry3<f64>, deg: bool) {
+    println!("{title}");
+    let m = pose.to_homogeneous();
+    for i in 0..4 {
+        println!(
+            "  [{:>11.7} {:>11.7} {:>11.7} {:>11.7}]",
+            m[(i, 0)],
+            m[(i, 1)],
+            m[(i, 2)],
+            m[(i, 3)]
+        );
+    }
+    let (r, p, y) = pose.rotation.euler_angles();
+    let u = if deg { "deg" } else { "rad" };
+    println!(
+        "  rpy ({u}) = {:.6} {:.6} {:.6}",
+        angle_out(r, deg),
+        angle_out(p, deg),
+        angle_out(y, deg)
+    );
 }
 
 fn run_fk_chain(a: &FkArgs, chain: &Chain) -> CliResult {
@@ -138,24 +144,10 @@ fn run_fk_chain(a: &FkArgs, chain: &Chain) -> CliResult {
                          "joint_names": chain.joint_names(), "tip_in_base": pose_json(&tip, a.deg)});
         println!("{}", serde_json::to_string_pretty(&doc).unwrap());
     } else {
-        let m = tip.to_homogeneous();
-        println!("{} in the frame of {} (m):", chain.tip_link, chain.base_link);
-        for i in 0..4 {
-            println!(
-                "  [{:>11.7} {:>11.7} {:>11.7} {:>11.7}]",
-                m[(i, 0)],
-                m[(i, 1)],
-                m[(i, 2)],
-                m[(i, 3)]
-            );
-        }
-        let (r, p, y) = tip.rotation.euler_angles();
-        let u = if a.deg { "deg" } else { "rad" };
-        println!(
-            "  rpy ({u}) = {:.6} {:.6} {:.6}",
-            angle_out(r, a.deg),
-            angle_out(p, a.deg),
-            angle_out(y, a.deg)
+        print_pose(
+            &format!("{} in the frame of {} (m):", chain.tip_link, chain.base_link),
+            &tip,
+            a.deg,
         );
         if !within {
             println!("note: the configuration lies outside the joint limits");

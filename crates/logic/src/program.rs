@@ -127,26 +127,21 @@ impl Program {
 
     /// The predicates a rule's body rests on, transitively.
     pub fn rule_dependencies(&self, rule: &CRule) -> Vec<u32> {
+        self.reachable(body_preds(rule).collect())
+    }
+
+    /// The predicates reachable from `start` through the bodies of their rules, `start`
+    /// included, sorted.
+    pub(crate) fn reachable(&self, mut stack: Vec<u32>) -> Vec<u32> {
         let mut seen = vec![false; self.preds.len()];
-        let mut stack: Vec<u32> = rule
-            .src_lits
-            .iter()
-            .filter(|l| !matches!(l.kind, LitKind::Cmp(_)))
-            .map(|l| l.pred)
-            .collect();
         let mut out = Vec::new();
         while let Some(p) = stack.pop() {
-            if std::mem::replace(&mut seen[p as usize], true) {
+            if p as usize >= seen.len() || std::mem::replace(&mut seen[p as usize], true) {
                 continue;
             }
             out.push(p);
             for r in self.rules.iter().filter(|r| r.head_pred == p) {
-                stack.extend(
-                    r.src_lits
-                        .iter()
-                        .filter(|l| !matches!(l.kind, LitKind::Cmp(_)))
-                        .map(|l| l.pred),
-                );
+                stack.extend(body_preds(r));
             }
         }
         out.sort();
@@ -268,4 +263,13 @@ impl Program {
         }
         self
     }
+}
+
+/// The predicates a rule's body names: comparisons name none, and an arithmetic literal's
+/// `pred` is its site, not a predicate.
+fn body_preds(rule: &CRule) -> impl Iterator<Item = u32> + '_ {
+    rule.src_lits
+        .iter()
+        .filter(|l| !matches!(l.kind, LitKind::Cmp(_) | LitKind::Arith(_)))
+        .map(|l| l.pred)
 }

@@ -130,25 +130,7 @@ impl Program {
 
     /// The predicates relation `pred` rests on, itself included, transitively.
     pub fn relation_dependencies(&self, pred: u32) -> Vec<u32> {
-        let mut seen = vec![false; self.preds.len()];
-        let mut stack = vec![pred];
-        let mut out = Vec::new();
-        while let Some(p) = stack.pop() {
-            if p as usize >= seen.len() || std::mem::replace(&mut seen[p as usize], true) {
-                continue;
-            }
-            out.push(p);
-            for r in self.rules.iter().filter(|r| r.head_pred == p) {
-                stack.extend(
-                    r.src_lits
-                        .iter()
-                        .filter(|l| !matches!(l.kind, LitKind::Cmp(_)))
-                        .map(|l| l.pred),
-                );
-            }
-        }
-        out.sort();
-        out
+        self.reachable(vec![pred])
     }
 }
 

@@ -47,29 +47,35 @@ pub struct PoseInput {
     pub matrix: Result<Matrix4<f64>, String>,
 }
 
-/// Parses a poses document. Whole-file problems are errors; per-entry problems are kept in
-/// [`PoseInput::matrix`] so the other poses are still solved.
-pub fn parse_poses(text: &str) -> Result<Vec<PoseInput>, PosesFileError> {
+/// The array under `key` of a batch document `{"version": 1, KEY: […]}` (`"version"`
+/// optional): JSON syntax, the object, the version and the array checked.
+fn envelope(text: &str, key: &str) -> Result<Vec<Value>, PosesFileError> {
     let doc: Value = serde_json::from_str(text).map_err(|e| PosesFileError::Json {
         line: e.line(),
         column: e.column(),
         message: e.to_string(),
     })?;
-    let obj = doc.as_object().ok_or_else(|| {
-        PosesFileError::Structure(
-            "the document must be a JSON object with a \"poses\" array".into(),
-        )
-    })?;
+    let Value::Object(mut obj) = doc else {
+        return Err(PosesFileError::Structure(format!(
+            "the document must be a JSON object with a \"{key}\" array"
+        )));
+    };
     if let Some(v) = obj.get("version") {
         if v.as_u64() != Some(u64::from(SCHEMA_VERSION)) {
             return Err(PosesFileError::Version(v.to_string()));
         }
     }
-    let poses = obj
-        .get("poses")
-        .ok_or_else(|| PosesFileError::Structure("missing the \"poses\" array".into()))?
-        .as_array()
-        .ok_or_else(|| PosesFileError::Structure("\"poses\" must be an array".into()))?;
+    match obj.remove(key) {
+        None => Err(PosesFileError::Structure(format!("missing the \"{key}\" array"))),
+        Some(Value::Array(a)) => Ok(a),
+        Some(_) => Err(PosesFileError::Structure(format!("\"{key}\" must be an array"))),
+    }
+}
+
+/// Parses a poses document. Whole-file problems are errors; per-entry problems are kept in
+/// [`PoseInput::matrix`] so the other poses are still solved.
+pub fn parse_poses(text: &str) -> Result<Vec<PoseInput>, PosesFileError> {
+    let poses = &envelope(text, "poses")?;
     let mut entries: Vec<PoseInput> =
         poses.iter().enumerate().map(|(i, p)| parse_entry(i, p)).collect();
     // A pose_index given twice would merge two poses' solutions under one index: the later
@@ -217,26 +223,7 @@ pub fn solve_batch_chain(solver: &ChainSolver, poses: &[PoseInput]) -> BatchRepo
 /// optional, 1) for an arm of `joints` joints: every entry must have `joints` finite numbers
 /// (the first that does not is the error, named by index).
 pub fn parse_configurations(text: &str, joints: usize) -> Result<Vec<Vec<f64>>, PosesFileError> {
-    let doc: Value = serde_json::from_str(text).map_err(|e| PosesFileError::Json {
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
-    })?;
-    let obj = doc.as_object().ok_or_else(|| {
-        PosesFileError::Structure(
-            "the document must be a JSON object with a \"configurations\" array".into(),
-        )
-    })?;
-    if let Some(v) = obj.get("version") {
-        if v.as_u64() != Some(u64::from(SCHEMA_VERSION)) {
-            return Err(PosesFileError::Version(v.to_string()));
-        }
-    }
-    let list = obj
-        .get("configurations")
-        .ok_or_else(|| PosesFileError::Structure("missing the \"configurations\" array".into()))?
-        .as_array()
-        .ok_or_else(|| PosesFileError::Structure("\"configurations\" must be an array".into()))?;
+    let list = envelope(text, "configurations")?;
     list.iter()
         .enumerate()
         .map(|(i, c)| {
