@@ -12,13 +12,9 @@ use crate::logic::situation::{Concepts, NoConcepts, Situation};
 use crate::logic::triggers::{Firing, TriggerMonitor, TriggerWarning};
 use crate::logic::AskError;
 
-/// Arguments of `mimesis query`.
+/// What `query` and `explain` read: the rules, the kb, the facts and the scene.
 #[derive(Debug, clap::Args)]
-pub struct QueryArgs {
-    /// The query: a task with variables (or constants fixing a parameter), e.g.
-    /// 'place_next_to(A, B)' or 'place_next_to(o3, B)'; or any relation (derived, .input,
-    /// anchored or built-in), e.g. 'path(a, B)'.
-    query: String,
+pub struct AskInput {
     /// Directory of rule files: every *.rules there is loaded (plus KB/tasks/*.rules).
     #[arg(long, default_value = "rules")]
     rules: PathBuf,
@@ -37,6 +33,55 @@ pub struct QueryArgs {
     /// The camera calibration, when --scene is an image.
     #[arg(long)]
     calib: Option<PathBuf>,
+    /// The most objects the scene may hold (more is bad input: the spatial relations grow
+    /// with the square of the count).
+    #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_OBJECTS)]
+    max_objects: usize,
+}
+
+/// The loaded [`AskInput`]: the program with its facts, the situation, its name for messages
+/// and the concepts.
+pub struct Asked {
+    /// The program, its `.input` facts read.
+    pub prog: Program,
+    /// The scene (no objects without --scene).
+    pub sit: Situation,
+    /// The scene's path, or `(no scene)`, for messages.
+    pub scene_name: String,
+    /// The kb's concepts.
+    pub concepts: Box<dyn Concepts>,
+}
+
+impl AskInput {
+    /// Loads the rules (and their facts files), the scene and the kb's concepts.
+    pub fn load(&self) -> Result<Asked, CliError> {
+        let mut prog = Program::load_dirs(&self.rules, &self.kb)
+            .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
+        load_facts(&mut prog, self.facts.as_deref().unwrap_or(&self.rules))?;
+        let sit = match &self.scene {
+            Some(scene) => crate::imitation::input::load_situation(scene, self.calib.as_deref())
+                .map_err(CliError::bad_input)?,
+            None => Situation::default(),
+        };
+        if let Some(scene) = &self.scene {
+            super::check_scene_size(scene, sit.scene.objects.len(), self.max_objects)?;
+        }
+        let scene_name =
+            self.scene.as_ref().map_or("(no scene)".to_string(), |s| s.display().to_string());
+        let concepts = concept_source(&self.kb)?;
+        Ok(Asked { prog, sit, scene_name, concepts })
+    }
+}
+
+/// Arguments of `mimesis query`.
+#[derive(Debug, clap::Args)]
+pub struct QueryArgs {
+    /// The query: a task with variables (or constants fixing a parameter), e.g.
+    /// 'place_next_to(A, B)' or 'place_next_to(o3, B)'; or any relation (derived, .input,
+    /// anchored or built-in), e.g. 'path(a, B)'.
+    query: String,
+    #[command(flatten)]
+    input: AskInput,
     /// Print the answer as the JSON document of docs/formats.md (stdout carries only it).
     #[arg(long)]
     json: bool,
@@ -46,10 +91,6 @@ pub struct QueryArgs {
     /// Only whether the task can be done: stops at the first binding.
     #[arg(long)]
     exists: bool,
-    /// The most objects the scene may hold (more is bad input: the spatial relations grow
-    /// with the square of the count).
-    #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_OBJECTS)]
-    max_objects: usize,
     /// The most bindings answered without --limit: more is bad input, and nothing is printed
     /// (ask for the best with --limit K, or raise this).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_BINDINGS)]
@@ -81,6 +122,11 @@ fn model_error(scene_name: &str, e: crate::logic::ModelError) -> CliError {
     }
 }
 
+/// A query that does not parse: the query, then its diagnostics.
+pub fn bad_query(query: &str, d: crate::logic::Diagnostics) -> CliError {
+    CliError::bad_input(format!("bad query `{query}`\n{d}"))
+}
+
 /// Reads the `.input` relations' facts files from `dir` into the program (nothing to do for
 /// a program without `.input`).
 pub fn load_facts(prog: &mut Program, dir: &std::path::Path) -> Result<(), CliError> {
@@ -92,20 +138,8 @@ pub fn load_facts(prog: &mut Program, dir: &std::path::Path) -> Result<(), CliEr
 
 /// Runs `mimesis query`.
 pub fn run(a: QueryArgs) -> CliResult {
-    let mut prog = Program::load_dirs(&a.rules, &a.kb)
-        .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
-    load_facts(&mut prog, a.facts.as_deref().unwrap_or(&a.rules))?;
-    let sit = match &a.scene {
-        Some(scene) => crate::imitation::input::load_situation(scene, a.calib.as_deref())
-            .map_err(CliError::bad_input)?,
-        None => Situation::default(),
-    };
-    if let Some(scene) = &a.scene {
-        super::check_scene_size(scene, sit.scene.objects.len(), a.max_objects)?;
-    }
-    let scene_name = a.scene.as_ref().map_or("(no scene)".to_string(), |s| s.display().to_string());
-    let concepts = concept_source(&a.kb)?;
-    let atom = crate::logic::parse::parse_query(&a.query).map_err(CliError::bad_input)?;
+    let Asked { prog, sit, scene_name, concepts } = a.input.load()?;
+    let atom = crate::logic::parse::parse_query(&a.query).map_err(|d| bad_query(&a.query, d))?;
     if prog.task(&atom.name).is_none() {
         if let Some(pid) = prog.pred_id(&atom.name) {
             return run_relation(&a, &prog, &sit, concepts.as_ref(), pid, &scene_name);
@@ -129,7 +163,7 @@ pub fn run(a: QueryArgs) -> CliResult {
     let answer =
         crate::logic::ask(&prog, &sit, concepts.as_ref(), &a.query, want).map_err(|e| match e {
             AskError::Model(e) => model_error(&scene_name, e),
-            AskError::Query(QueryError::Syntax(d)) => CliError::bad_input(d),
+            AskError::Query(QueryError::Syntax(d)) => bad_query(&a.query, d),
             other => CliError::bad_input(other),
         })?;
     if a.limit.is_none() && !a.exists && answer.bindings.len() > a.max_bindings {
@@ -168,7 +202,7 @@ fn run_relation(
     let mut model = Model::build_needed_preds(prog, sit, concepts, deps.into_iter().collect())
         .map_err(|e| model_error(scene_name, e))?;
     let answer = model.query_relation(&a.query).map_err(|e| match e {
-        QueryError::Syntax(d) => CliError::bad_input(d),
+        QueryError::Syntax(d) => bad_query(&a.query, d),
         other => CliError::bad_input(other),
     })?;
     if a.json {
@@ -270,22 +304,28 @@ pub fn human(query: &str, a: &Answer) -> String {
     } else {
         s += &format!("{query}: cannot do it here; it needs a demonstration\n");
         if let Some(e) = &a.explanation {
-            s += &format!(
-                "  no binding survives `{}` ({} binding{} satisfy what comes before it)\n",
-                e.literal,
-                e.survivors,
-                if e.survivors == 1 { "" } else { "s" }
-            );
-            for c in &e.closest {
-                let vars: Vec<String> = c.vars.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-                s += &format!(
-                    "  closest: {} (typicality {:.3}) misses {}\n",
-                    vars.join(", "),
-                    c.typicality,
-                    c.missing.join(", ")
-                );
-            }
+            s += &human_explanation(e);
         }
+    }
+    s
+}
+
+/// Why a task cannot be done, for people: the literal no binding survives, the near misses.
+pub fn human_explanation(e: &crate::logic::Explanation) -> String {
+    let mut s = format!(
+        "  no binding survives `{}` ({} binding{} satisfy what comes before it)\n",
+        e.literal,
+        e.survivors,
+        if e.survivors == 1 { "" } else { "s" }
+    );
+    for c in &e.closest {
+        let vars: Vec<String> = c.vars.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        s += &format!(
+            "  closest: {} (typicality {:.3}) misses {}\n",
+            vars.join(", "),
+            c.typicality,
+            c.missing.join(", ")
+        );
     }
     s
 }

@@ -9,6 +9,7 @@ mod check;
 mod concepts;
 #[cfg(feature = "vision")]
 mod demo;
+mod explain;
 mod fk;
 mod ground;
 pub mod imitate;
@@ -115,6 +116,9 @@ enum Command {
     /// Ask whether a task can be done in a scene: bindings with plans, or why not; or ask
     /// any relation for its tuples.
     Query(logic::QueryArgs),
+    /// Why a task can be done (the proof of its best binding down to the scene's facts and
+    /// the concepts' typicality) or why not; or the proof of a relation's tuple.
+    Explain(explain::ExplainArgs),
     /// Evaluate a Datalog program: read its `.input` relations' facts files, write its
     /// `.output` relations (NAME.facts, tab-separated).
     Run(logic::RunArgs),
@@ -151,6 +155,7 @@ pub fn main() -> i32 {
         Command::Perception(c) => perception::run(c),
         Command::World(a) => world::run(a),
         Command::Query(a) => logic::run(a),
+        Command::Explain(a) => explain::run(a),
         Command::Run(a) => logic::run_program(a),
         Command::Triggers(a) => logic::run_triggers(a),
         Command::Imitate(a) => imitate::run(a),

@@ -395,3 +395,117 @@ fn run_writes_the_output_relations_and_query_asks_any_relation() {
         "{err}"
     );
 }
+
+#[test]
+fn explain_proves_a_task_down_to_its_anchored_facts_and_points() {
+    // The repository's own rules and kb, read only; the table scene.
+    let (code, out, err) = mimesis(&[
+        "explain",
+        "--scene",
+        "tests/logic/table.scene.json",
+        "place_next_to(A, B)",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (v["version"].as_u64(), v["kind"].as_str(), v["holds"].as_bool()),
+        (Some(1), Some("task"), Some(true))
+    );
+    let p = &v["proof"];
+    assert_eq!(p["how"], "task");
+    assert!(p["rule"].as_str().unwrap().starts_with("rules/paper.rules:"), "{p}");
+    // The proof's fact is the best binding `query --limit 1` answers.
+    let (_, q, _) = mimesis(&[
+        "query",
+        "--scene",
+        "tests/logic/table.scene.json",
+        "place_next_to(A, B)",
+        "--limit",
+        "1",
+        "--json",
+    ]);
+    let q: serde_json::Value = serde_json::from_str(&q).unwrap();
+    let b = &q["bindings"][0]["vars"];
+    assert_eq!(
+        p["fact"],
+        format!("place_next_to({}, {})", b["A"].as_str().unwrap(), b["B"].as_str().unwrap())
+    );
+    let premises = p["premises"].as_array().unwrap();
+    let anchored: Vec<&serde_json::Value> =
+        premises.iter().filter(|x| x["how"] == "anchored").collect();
+    assert!(anchored.len() >= 2, "{p}");
+    for a in &anchored {
+        assert!(a["score"].as_f64().unwrap() > 0.0);
+        let dims = if a["domain"] == "color" { 3 } else { 2 };
+        assert_eq!(a["point"].as_array().map(Vec::len), Some(dims), "{a}");
+    }
+    // A derived premise carries its own rule and proof.
+    let derived = premises.iter().find(|x| x["how"] == "derived").expect("graspable is derived");
+    assert!(derived["rule"].as_str().unwrap().starts_with("rules/library.rules:"));
+    assert!(!derived["premises"].as_array().unwrap().is_empty());
+    // The text form draws the same tree.
+    let (code, text, _) =
+        mimesis(&["explain", "--scene", "tests/logic/table.scene.json", "place_next_to(A, B)"]);
+    assert_eq!(code, 0);
+    assert!(
+        text.contains("anchored, typicality")
+            && text.contains("color point (")
+            && text.contains("└─ "),
+        "{text}"
+    );
+}
+
+#[test]
+fn explain_says_why_not_and_proves_relations_over_input_facts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (rules, kb, scene) = setup(tmp.path());
+    // A task that cannot be done: exit 1 with the query's explanation.
+    let (code, out, err) =
+        mimesis(&["explain", "--rules", &rules, "--kb", &kb, "--scene", &scene, "push_big(A)"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(out.contains("cannot do it here") && out.contains("no binding survives"), "{out}");
+    let (code, out, _) = mimesis(&[
+        "explain",
+        "--rules",
+        &rules,
+        "--kb",
+        &kb,
+        "--scene",
+        &scene,
+        "push_big(A)",
+        "--json",
+    ]);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!((v["holds"].as_bool(), v["proof"].is_null()), (Some(false), true));
+    assert!(v["explanation"]["literal"].is_string(), "{v}");
+    // A relation of a Datalog program: the recursive derivation down to the facts file.
+    let d = tmp.path().join("prog");
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(d.join("p.rules"), ".decl edge(x: symbol, y: symbol)\n.input edge\npath(X, Y) :- edge(X, Y).\npath(X, Z) :- path(X, Y), edge(Y, Z).\n").unwrap();
+    std::fs::write(d.join("edge.facts"), "a\tb\nb\tc\n").unwrap();
+    let r = d.display().to_string();
+    let (code, out, err) =
+        mimesis(&["explain", "--rules", &r, "--kb", &kb, "path(a, c)", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!((v["kind"].as_str(), v["tuples"].as_u64()), (Some("relation"), Some(1)));
+    let p = &v["proof"];
+    assert_eq!((p["fact"].as_str(), p["how"].as_str()), (Some("path(a, c)"), Some("derived")));
+    assert!(p["rule"].as_str().unwrap().ends_with("p.rules:4:1"), "{p}");
+    let facts: Vec<&str> =
+        p["premises"].as_array().unwrap().iter().map(|x| x["fact"].as_str().unwrap()).collect();
+    assert_eq!(facts, ["path(a, b)", "edge(b, c)"]);
+    assert_eq!(p["premises"][1]["how"], "input");
+    assert_eq!(p["premises"][0]["premises"][0]["fact"], "edge(a, b)");
+    let (code, out, _) = mimesis(&["explain", "--rules", &r, "--kb", &kb, "path(c, X)"]);
+    assert_eq!((code, out.trim()), (1, "path(c, X): no tuple holds"));
+    // Bad input: exit 2, saying what is wrong.
+    let (code, _, err) = mimesis(&["explain", "--rules", &r, "--kb", &kb, "path(a"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("bad query `path(a`") && err.contains("1 error in the query"), "{err}");
+    let (code, _, err) = mimesis(&["explain", "--rules", &r, "--kb", &kb, "pth(a, b)"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("did you mean `path`?"), "{err}");
+}

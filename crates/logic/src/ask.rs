@@ -5,6 +5,7 @@
 use super::diag::Diagnostics;
 use super::model::{Model, ModelError};
 use super::program::Program;
+use super::proof::Explained;
 use super::query::{Answer, QueryError, Want};
 use super::situation::{Concepts, Situation};
 
@@ -49,4 +50,29 @@ pub fn ask(
     }
     let mut model = Model::build_for(prog, situation, concepts, Some(&[task]))?;
     Ok(model.query(query, want)?)
+}
+
+/// Explains `query`, a task (`place_next_to(o1, B)`) or any relation (`path(a, B)`), in
+/// `situation`: the proof of its best answer, or why a task cannot be done. Like [`ask`], it
+/// refuses a query resting on concepts the knowledge base lacks and derives only what the query
+/// rests on.
+pub fn explain(
+    prog: &Program,
+    situation: &Situation,
+    concepts: &dyn Concepts,
+    query: &str,
+) -> Result<Explained, AskError> {
+    let name = task_of(query);
+    let deps: Vec<u32> = if let Some(t) = prog.task(name) {
+        prog.task_dependencies(t).into_iter().collect()
+    } else if let Some(p) = prog.pred_id(name) {
+        prog.relation_dependencies(p).into_iter().collect()
+    } else {
+        Vec::new()
+    };
+    prog.check_concepts(concepts, Some(&deps))
+        .map_err(|diagnostics| AskError::MissingConcepts { task: name.to_string(), diagnostics })?;
+    let mut model =
+        Model::build_needed_preds(prog, situation, concepts, deps.iter().copied().collect())?;
+    Ok(model.explain_query(query)?)
 }

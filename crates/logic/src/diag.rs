@@ -137,7 +137,11 @@ impl fmt::Display for Diagnostics {
             write!(f, "{}", self.render(d))?;
         }
         let n = self.items.len();
-        write!(f, "{n} error{} in the rules", if n == 1 { "" } else { "s" })
+        let what = match self.sources.as_slice() {
+            [only] if &*only.name == "<query>" => "the query",
+            _ => "the rules",
+        };
+        write!(f, "{n} error{} in {what}", if n == 1 { "" } else { "s" })
     }
 }
 

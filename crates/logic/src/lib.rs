@@ -86,7 +86,7 @@ pub mod triggers;
 pub mod value;
 
 pub use answer::{AnchoredFact, Answer, Binding, Explanation, NearMiss, PrimitiveStep, StepArg};
-pub use ask::{ask, AskError};
+pub use ask::{ask, explain, AskError};
 pub use diag::{DiagKind, Diagnostic, Diagnostics};
 pub use facts::FactsError;
 pub use ground::{ground, GroundError, GroundReport, ScenePoint};
@@ -94,7 +94,7 @@ pub use ir::{AnchorDomain, PredKind, Task, Trigger};
 pub use load::LoadError;
 pub use model::{Model, ModelError};
 pub use program::{NameUse, Program};
-pub use proof::Proof;
+pub use proof::{Explained, Proof};
 pub use query::QueryError;
 pub use regions::EllipsoidConcepts;
 pub use relation::{RelationAnswer, Value};

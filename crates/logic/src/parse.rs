@@ -445,7 +445,7 @@ pub fn parse_query(text: &str) -> Result<Atom, Diagnostics> {
                     kind: DiagKind::Syntax,
                     file: 0,
                     span: range(*e.span()),
-                    message: "a query is one task atom, e.g. `place_next_to(A, B)`".into(),
+                    message: "a query is one atom, a task or a relation, e.g. `place_next_to(A, B)` or `path(a, B)`".into(),
                     label: format!(
                         "unexpected {}",
                         e.found().map_or("end of input".to_string(), |c| format!("`{c}`"))

@@ -166,7 +166,7 @@ impl Model<'_> {
 
     /// The task's precondition with the query's constants pinned (`Param = const` literals
     /// first), planned and indexed.
-    fn compile(&mut self, task: &Task, args: &[Term]) -> CompiledQuery {
+    pub(crate) fn compile(&mut self, task: &Task, args: &[Term]) -> CompiledQuery {
         let mut rule = task.rule.clone();
         let mut params = Vec::new();
         let mut seen: FxHashMap<String, u8> = FxHashMap::default();

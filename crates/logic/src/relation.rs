@@ -15,6 +15,14 @@ use super::program::Program;
 use super::query::QueryError;
 use super::value::{Val, MAX_ARITY};
 
+/// A relation query compiled: the relation, the literal's variable names (`_I` for the
+/// wildcard at argument I) and the literal.
+pub(crate) struct RelationLiteral {
+    pub(crate) pred: u32,
+    pub(crate) names: Vec<String>,
+    pub(crate) lit: CLit,
+}
+
 /// A value of an answer: a symbol or a number.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
@@ -154,9 +162,9 @@ impl Model<'_> {
         out
     }
 
-    /// Asks relation `text` (e.g. `path(a, B)`, `distance(o1, o2, D)`): every tuple that
-    /// matches its constants (and repeated variables), sorted by value.
-    pub fn query_relation(&mut self, text: &str) -> Result<RelationAnswer, QueryError> {
+    /// The query atom `text` of a relation as one literal over numbered variables (its index
+    /// made), checked against the relation's arity.
+    pub(crate) fn relation_literal(&mut self, text: &str) -> Result<RelationLiteral, QueryError> {
         let atom = parse_query(text).map_err(QueryError::Syntax)?;
         let prog = self.prog;
         let Some(pid) = prog.pred_id(&atom.name) else {
@@ -206,6 +214,14 @@ impl Model<'_> {
         }
         let lit = CLit { kind, pred: pid, arity: pred.arity as u8, args, mask, src: 0 };
         self.ensure_lit_index(&lit);
+        Ok(RelationLiteral { pred: pid, names, lit })
+    }
+
+    /// Asks relation `text` (e.g. `path(a, B)`, `distance(o1, o2, D)`): every tuple that
+    /// matches its constants (and repeated variables), sorted by value.
+    pub fn query_relation(&mut self, text: &str) -> Result<RelationAnswer, QueryError> {
+        let RelationLiteral { pred: pid, names, lit } = self.relation_literal(text)?;
+        let pred = &self.prog.preds[pid as usize];
         let mut rows: Vec<Vec<(String, Value)>> = self
             .step(&lit, &EMPTY_ENV)
             .map(|(env, _)| {
