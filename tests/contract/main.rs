@@ -8,6 +8,7 @@ mod bad_files;
 mod concurrency;
 mod exit_codes;
 mod generated;
+mod killed;
 
 /// A scratch directory holding copies of the repository's `rules/` and `kb/`, and a simulated
 /// scene `s/` made by `mimesis world scene SCENE_ARGS --out s`.
