@@ -147,3 +147,41 @@ fn a_body_of_20000_or_100000_literals_is_refused_naming_the_limit() {
         println!("{n} literals refused in {:?}", started.elapsed());
     }
 }
+
+/// A chain of `depth` composite actions, each using the next `width` times, the last one
+/// reaching; and a task whose plan is the first.
+fn composite_chain(depth: usize, width: usize) -> String {
+    let mut s = String::new();
+    for i in 0..depth {
+        let uses = vec![format!("c{}(X)", i + 1); width].join(", ");
+        writeln!(s, "action c{i}(X) => {uses}.").unwrap();
+    }
+    writeln!(s, "action c{depth}(X) => reach(X).").unwrap();
+    writeln!(s, "task t(X) :- object(X) => c0(X).").unwrap();
+    s
+}
+
+#[test]
+fn composite_chains_nest_to_the_limit_and_past_it_are_refused_as_too_deep_not_as_cycles() {
+    for depth in [17, 63] {
+        let p = prog(&composite_chain(depth, 1));
+        let mut m = Model::build(&p, &situation(), &NoConcepts).unwrap();
+        let a = m.query("t(X)", Want::Limit(1)).unwrap();
+        assert_eq!(a.bindings[0].plan, ["reach(o1)"], "depth {depth}");
+    }
+    let Err(d) = Program::from_sources(&[("t.rules".into(), composite_chain(64, 1))]) else {
+        panic!("a 65-deep nesting must be refused");
+    };
+    let text = d.to_string();
+    assert!(text.contains("nested more than 64 deep") && !text.contains("itself"), "{text}");
+    // Doubling at each of 14 levels: 16,384 steps, past the plan's cap, refused at once.
+    let started = Instant::now();
+    let Err(d) = Program::from_sources(&[("t.rules".into(), composite_chain(14, 2))]) else {
+        panic!("a plan of 16,384 steps must be refused");
+    };
+    assert!(d.to_string().contains("more than 10000 primitive steps"), "{d}");
+    assert_eq!(d.items.len(), 1, "one error, not one per step: {d}");
+    eprintln!("16,384-step plan refused in {:?}", started.elapsed());
+    // 13 levels, 8,192 steps: under the cap, loaded.
+    assert!(Program::from_sources(&[("t.rules".into(), composite_chain(13, 2))]).is_ok());
+}

@@ -126,7 +126,15 @@ struct Expansion {
     out: Vec<PlanStep>,
     /// The direct task calls so far.
     calls: Vec<TaskCall>,
+    /// Whether the plan outgrew [`MAX_PLAN_STEPS`] (reported once; expansion stops).
+    overflow: bool,
 }
+
+/// Most composite actions and task calls nested inside one another in a plan.
+pub const MAX_NESTING: usize = 64;
+/// Most primitive steps one task's plan expands into (composites that each use another
+/// twice double the plan at every level).
+pub const MAX_PLAN_STEPS: usize = 10_000;
 
 /// A task's plan in primitive steps, with its direct task calls; `None` (with diagnostics)
 /// when a step is wrong.
@@ -144,6 +152,7 @@ pub(crate) fn compile_plan(
         task_stack: vec![task.to_string()],
         out: Vec::new(),
         calls: Vec::new(),
+        overflow: false,
     };
     for step in plan {
         let mut args = Vec::new();
@@ -238,8 +247,23 @@ fn expand(
     ex: &Expander<'_>,
     st: &mut Expansion,
 ) {
+    if st.overflow {
+        return;
+    }
     if let Some(p) = PRIMITIVES.iter().find(|p| p.0 == step.name) {
         if let Some(s) = primitive(ld, file, step, args, p, st) {
+            if st.out.len() >= MAX_PLAN_STEPS {
+                st.overflow = true;
+                ld.err(
+                    DiagKind::Caps,
+                    file,
+                    step.span.clone(),
+                    format!("the plan expands into more than {MAX_PLAN_STEPS} primitive steps"),
+                    "one too many",
+                    Some(format!("expanding {}", st.via.join(" -> "))),
+                );
+                return;
+            }
             st.out.push(s);
         }
     } else if let Some(td) = ex.tasks.get(&step.name) {
@@ -316,6 +340,18 @@ fn unknown_action(ld: &mut Loader, file: usize, step: &Atom, ex: &Expander<'_>) 
     );
 }
 
+/// A step nested past [`MAX_NESTING`] composite actions and task calls.
+fn too_deep(ld: &mut Loader, file: usize, step: &Atom, st: &Expansion) {
+    ld.err(
+        DiagKind::Caps,
+        file,
+        step.span.clone(),
+        format!("composite actions and task calls nested more than {MAX_NESTING} deep"),
+        "too deep",
+        Some(format!("expansion path: {} -> {}", st.via.join(" -> "), step.name)),
+    );
+}
+
 /// A composite action's steps inline, its parameters replaced by the call's arguments.
 fn expand_composite(
     ld: &mut Loader,
@@ -337,7 +373,7 @@ fn expand_composite(
         );
         return;
     }
-    if st.via.contains(&step.name) || st.via.len() > 16 {
+    if st.via.contains(&step.name) {
         ld.err(
             DiagKind::Plan,
             file,
@@ -346,6 +382,10 @@ fn expand_composite(
             "recursive expansion",
             Some(format!("expansion path: {} -> {}", st.via.join(" -> "), step.name)),
         );
+        return;
+    }
+    if st.via.len() >= MAX_NESTING {
+        too_deep(ld, file, step, st);
         return;
     }
     let cfile = c.at.0;
@@ -405,15 +445,8 @@ fn expand_call(
         );
         return;
     }
-    if st.task_stack.len() > 16 {
-        ld.err(
-            DiagKind::Caps,
-            file,
-            step.span.clone(),
-            "task calls nested more than 16 deep".into(),
-            "too deep",
-            None,
-        );
+    if st.via.len() >= MAX_NESTING {
+        too_deep(ld, file, step, st);
         return;
     }
     let direct = st.task_stack.len() == 1;
