@@ -384,10 +384,23 @@ pub fn parse_file(text: &str, file: usize) -> (Vec<Item>, Vec<Diagnostic>) {
             let span = range(*e.span());
             // Errors from look-ahead carry no token: take it from the text.
             let found = match e.found().copied().or_else(|| text.get(span.start..).and_then(|t| t.chars().next())) {
+                Some(' ' | '\t') => "space".to_string(),
+                Some('\n' | '\r') => "end of line".to_string(),
                 Some(c) => format!("`{}`", c.escape_debug()),
                 None => "end of file".to_string(),
             };
-            let expected: Vec<String> = e.expected().map(|p| p.to_string()).filter(|p| p != "something else").collect();
+            // chumsky quotes a token as `'x'`; the hint shows it as the rules do, `x`.
+            let expected: Vec<String> = e
+                .expected()
+                .map(|p| p.to_string())
+                // `any` (inside comments) and a comment's `%` may follow anything: no help.
+                .filter(|p| !["something else", "any"].contains(&p.as_str()))
+                .map(|p| {
+                    let bare = p.trim_matches('\'');
+                    if bare.len() < p.len() { format!("`{bare}`") } else { p }
+                })
+                .filter(|p| p != "`%`")
+                .collect();
             let hint = if expected.is_empty() {
                 Some("literals are separated by `,`, a plan follows `=>`, and every rule, fact and declaration ends with `.`".to_string())
             } else {
@@ -495,5 +508,16 @@ mod tests {
         let (items, diags) = parse_file(src, 0);
         assert!(!diags.is_empty());
         assert!(!items.is_empty());
+    }
+
+    #[test]
+    fn a_syntax_error_names_what_it_found_and_expects_as_the_rules_write_it() {
+        let (_, diags) = parse_file("action a(X) = reach(X).\n", 0);
+        let d = &diags[0];
+        assert_eq!(d.message, "syntax error: unexpected space");
+        assert_eq!(d.hint.as_deref(), Some("expected `>`"));
+        let (_, diags) = parse_file("task t(X) :- object(X) => reach(X)\n", 0);
+        let hint = diags[0].hint.clone().unwrap_or_default();
+        assert!(hint.contains("`.`") && !hint.contains("any") && !hint.contains('%'), "{hint}");
     }
 }
