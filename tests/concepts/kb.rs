@@ -36,14 +36,17 @@ fn the_committed_kb_loads_and_answers_anchoring_questions() {
     let k = Knowledge::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kb")).unwrap();
     assert_eq!(
         k.names("color").unwrap(),
-        ["black", "blue", "green", "orange", "purple", "red", "white", "yellow"]
+        [
+            "black", "blue", "brown", "green", "grey", "orange", "pink", "purple", "red", "white",
+            "yellow"
+        ]
     );
     assert_eq!(k.names("shape").unwrap(), ["circle", "diamond", "ellipse", "rectangle", "square"]);
     assert!(k.has("color", "red") && !k.has("color", "cyan") && !k.has("taste", "red"));
     assert_eq!(k.domain_of("square"), Some("shape"));
     let g = k.grounding("color", "red").unwrap();
     assert_eq!(g.regions.len(), 1);
-    assert_eq!(g.regions[0].cell.len(), 7);
+    assert_eq!(g.regions[0].cell.len(), 10);
     assert!(!g.points().is_empty());
     let o = mimesis::scene::SceneObject {
         id: "o1".into(),
@@ -90,4 +93,50 @@ fn newer_or_corrupt_files_are_errors_and_left_untouched() {
     std::fs::write(&color, &text).unwrap();
     let e = PerceptualSpace::load(dir.path()).unwrap_err();
     assert!(e.to_string().contains("dimensions"), "{e}");
+}
+
+/// The default kb learns grey, pink and brown from people's colour names, and the world's
+/// objects keep the names they had: on objects sampled from the world's classes (seeds no
+/// build uses) it names as many right as a kb learned from the world alone, and colours a
+/// person names grey, pink or brown get those names.
+#[test]
+fn people_colours_leave_the_world_names_as_they_were() {
+    use mimesis::catalog::{COLORS, UNTRAINED_COLORS};
+    use mimesis::concepts::{sample_objects, LabelledObject, PerceptionNoise, UNKNOWN};
+    use mimesis::scene::{Hsv, Pose, SceneObject, Shape};
+    let kb = PerceptualSpace::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kb")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let world_only = DefaultKbParams { people_colors: false, ..DefaultKbParams::new(1) };
+    build_default_kb(&world_only, dir.path()).unwrap();
+    let world = PerceptualSpace::load(dir.path()).unwrap();
+    let held = sample_objects(14, 4000, COLORS, &PerceptionNoise::default(), "h");
+    let right = |k: &PerceptualSpace| {
+        let named = |o: &&LabelledObject| {
+            k.classify(&o.object).color.label() == o.color.as_deref().unwrap()
+        };
+        held.iter().filter(named).count()
+    };
+    let (with, without) = (right(&kb), right(&world));
+    assert!(with >= without && with as f64 >= 0.995 * held.len() as f64, "{with} < {without}");
+    // The same as learning from the world's palette alone, object by object.
+    let same = held.iter().filter(|o| {
+        kb.classify(&o.object).color.label() == world.classify(&o.object).color.label()
+    });
+    assert_eq!(same.count(), held.len());
+    // Cyan stays unknown; magenta is what people call (hot) pink.
+    let cyan = sample_objects(21, 1000, &UNTRAINED_COLORS[..1], &PerceptionNoise::default(), "u");
+    assert!(cyan.iter().all(|o| kb.classify(&o.object).color.label() == UNKNOWN));
+    let named = |h, s, v| {
+        let o = SceneObject {
+            id: "o".into(),
+            shape: Shape { a: 0.03, b: 0.03, m: 2.0 },
+            pose: Pose { x: 0.5, y: 0.4, theta: 0.0 },
+            color: Hsv { h, s, v },
+        };
+        kb.classify(&o).color.label().to_string()
+    };
+    // The survey's own `grey`, `pink` (#ff81c0) and `brown` (#653700).
+    assert_eq!(named(105.0, 0.027, 0.584), "grey");
+    assert_eq!(named(330.0, 0.494, 1.0), "pink");
+    assert_eq!(named(32.7, 1.0, 0.396), "brown");
 }

@@ -178,8 +178,8 @@ fn assert_found(s: &Score) {
 fn stuff_five_things_on_a_wooden_table() {
     let s = score("stuff");
     assert_found(&s);
-    // Black and white are kb concepts; grey (the coin) and pink (the lighter) are not.
-    assert_eq!(s.missing_concepts, ["grey", "pink"]);
+    // Every marked colour has a kb concept (grey and pink learned from people's names).
+    assert!(s.missing_concepts.is_empty(), "{:?}", s.missing_concepts);
     assert!(s.colours_right >= COLOURS_RIGHT_STUFF, "{:#?}", s.failures);
 }
 
@@ -187,7 +187,7 @@ fn stuff_five_things_on_a_wooden_table() {
 fn smarties_fourteen_sweets_on_a_white_table() {
     let s = score("smarties");
     assert_found(&s);
-    assert_eq!(s.missing_concepts, ["brown"]);
+    assert!(s.missing_concepts.is_empty(), "{:?}", s.missing_concepts);
     assert!(s.colours_right >= COLOURS_RIGHT_SMARTIES, "{:#?}", s.failures);
 }
 
@@ -213,14 +213,14 @@ fn coins_twenty_four_on_a_grey_background_held_out() {
     let s = score("coins");
     assert!(s.held_out);
     assert_found(&s);
-    // Grey has no concept in the default kb.
-    assert_eq!((s.colours_named, s.missing_concepts), (0, vec!["grey".to_string()]));
+    assert!(s.missing_concepts.is_empty(), "{:?}", s.missing_concepts);
 }
 
 /// Colours the default kb names as a person does, per photo, as measured on 17 December
-/// 2026 (docs/perception.md): the kb is learned from the simulator's palette, so real
-/// photos' colours fall partly outside its regions. A floor, so that a regression fails.
-const COLOURS_RIGHT_STUFF: usize = 1;
+/// 2026 (docs/perception.md): the kb is learned from the simulator's palette and, for grey,
+/// pink and brown, from people's names of colours on screens, so real photos' colours fall
+/// partly outside its regions. A floor, so that a regression fails.
+const COLOURS_RIGHT_STUFF: usize = 2;
 const COLOURS_RIGHT_SMARTIES: usize = 8;
 
 fn mimesis(args: &[&str]) -> (i32, String, String) {

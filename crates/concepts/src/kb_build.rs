@@ -3,7 +3,9 @@
 //! `kb/concepts/shape.json` and `kb/actions.json`.
 //!
 //! Perceptual concepts are learned from objects sampled from the world's classes
-//! (`world::catalog::{COLORS, SHAPES}`) with perception-like noise ([`super::PerceptionNoise`]);
+//! (`world::catalog::{COLORS, SHAPES}`) with perception-like noise ([`super::PerceptionNoise`]),
+//! and the colour terms the world lacks (grey, pink, brown) from the colours people gave
+//! those names ([`super::color_names`]);
 //! the action primitives (`move_forward`, `move_back`, `move_left`, `move_right`, the world's
 //! labels) from synthetic minimum-jerk reaches of 20 teachers
 //! ([`super::synthetic::world_like_reaches`], 6 per label each). Teachers and samples are
@@ -14,8 +16,11 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use super::color_names::{people_named_objects, PEOPLE_TERMS};
 use super::synthetic::world_like_reaches;
-use super::{catalog_training_set, learn_perceptual, ActionParams, ActionSpace, ConceptError};
+use super::{
+    catalog_training_set, color_coords, learn_perceptual, ActionParams, ActionSpace, ConceptError,
+};
 use mimesis_core::scene::SCHEMA_VERSION;
 
 /// What the default kb is built from.
@@ -31,6 +36,9 @@ pub struct DefaultKbParams {
     pub reps: usize,
     /// Action Space parameters.
     pub action: ActionParams,
+    /// Whether the basic colour terms the world has no objects of (grey, pink, brown) are
+    /// learned from people's colour names ([`super::color_names::PEOPLE_TERMS`]).
+    pub people_colors: bool,
 }
 
 impl DefaultKbParams {
@@ -42,6 +50,7 @@ impl DefaultKbParams {
             teachers: 20,
             reps: 6,
             action: ActionParams { seed, ..ActionParams::default() },
+            people_colors: true,
         }
     }
 
@@ -74,8 +83,19 @@ pub struct BuildReport {
 
 /// Builds the default kb under `kb` (all learning first, then the three atomic writes).
 pub fn build_default_kb(p: &DefaultKbParams, kb: &Path) -> Result<BuildReport, ConceptError> {
-    let objects = catalog_training_set(p.seed, p.objects_per_40);
-    let perceptual = learn_perceptual(&objects)?;
+    let mut objects = catalog_training_set(p.seed, p.objects_per_40);
+    let mut perceptual = learn_perceptual(&objects)?;
+    if p.people_colors {
+        // A colour some world concept's region already holds keeps the kb's name: people
+        // call a near-white "very light pink" and a near-black "dark grey", and those
+        // examples would pull the new regions over the world's white and black.
+        let world = &perceptual.color;
+        objects.extend(people_named_objects(&PEOPLE_TERMS, "n").into_iter().filter(|o| {
+            let x = color_coords(&o.object.color);
+            !world.concepts.iter().any(|c| c.in_ellipsoid(&x))
+        }));
+        perceptual = learn_perceptual(&objects)?;
+    }
     let motions = world_like_reaches(p.teacher_seeds(), p.reps);
     let actions = ActionSpace::train(&motions, &p.action)?;
     perceptual.save(kb)?;

@@ -26,6 +26,7 @@
 mod action;
 mod anchor;
 mod cluster;
+pub mod color_names;
 mod csv_util;
 pub mod domain;
 mod error;

@@ -229,7 +229,17 @@ impl ConceptSet {
         let dd: f64 = normal.iter().zip(p.iter().zip(q)).map(|(n, (a, b))| n * (b - a)).sum();
         let si = self.concepts[i].variance_along(&normal).sqrt();
         let sj = self.concepts[j].variance_along(&normal).sqrt();
-        let t = if si + sj > 0.0 { si / (si + sj) } else { 0.5 };
+        let mut t = if si + sj > 0.0 { si / (si + sj) } else { 0.5 };
+        if self.metric.is_none() && dd > 0.0 {
+            // Perceptual concepts learned from sources of unequal spread (the world's tight
+            // palette, people's wide names): a wide neighbour's share never reaches into a
+            // tight concept's own ellipsoid short of the midpoint; each keeps the segment up
+            // to its ellipsoid's extent along the normal (r·σ) or to ½, whichever is nearer.
+            // Symmetric in i and j. (The Action Space's LDA metric keeps the plain shift.)
+            let ei = self.concepts[i].radius * si / dd;
+            let ej = self.concepts[j].radius * sj / dd;
+            t = t.clamp(ei.min(0.5), (1.0 - ej).max(0.5));
+        }
         let offset = normal.iter().zip(p).map(|(n, a)| n * a).sum::<f64>() + t * dd;
         (normal, offset)
     }

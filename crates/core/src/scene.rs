@@ -78,6 +78,25 @@ impl Hsv {
         [r + m, g + m, b + m]
     }
 
+    /// The exact HSV of an RGB colour, each channel in `[0, 1]`: hue in degrees (0 for a
+    /// grey), every component in its range ([`Hsv::clamped`]). The inverse of [`Hsv::to_rgb`].
+    pub fn from_rgb([r, g, b]: [f64; 3]) -> Hsv {
+        let max = r.max(g).max(b);
+        let min = r.min(g).min(b);
+        let d = max - min;
+        let h = if d <= 1e-12 {
+            0.0
+        } else if max == r {
+            60.0 * ((g - b) / d).rem_euclid(6.0)
+        } else if max == g {
+            60.0 * ((b - r) / d + 2.0)
+        } else {
+            60.0 * ((r - g) / d + 4.0)
+        };
+        // Clamped: the mean of a saturated region may round to just above 1.
+        Hsv { h, s: if max > 0.0 { d / max } else { 0.0 }, v: max }.clamped()
+    }
+
     /// The colour with its components in their ranges: hue wrapped into `[0, 360)`,
     /// saturation and value clamped to `[0, 1]` (a non-finite component becomes 0). What a
     /// producer writes, so that rounding (a mean of 255s is 1.0000000000000002 of 255; a hue
@@ -700,6 +719,17 @@ mod tests {
             }],
             zones: vec![],
         }
+    }
+
+    #[test]
+    fn rgb_to_hsv_inverts_hsv_to_rgb() {
+        for (h, s, v) in [(0.0, 1.0, 1.0), (33.0, 0.4, 0.7), (200.0, 0.9, 0.2), (359.0, 0.1, 1.0)] {
+            let back = Hsv::from_rgb(Hsv { h, s, v }.to_rgb());
+            assert!((back.h - h).abs() < 1e-9 && (back.s - s).abs() < 1e-12, "{back:?}");
+            assert!((back.v - v).abs() < 1e-12, "{back:?}");
+        }
+        assert_eq!(Hsv::from_rgb([0.5, 0.5, 0.5]), Hsv { h: 0.0, s: 0.0, v: 0.5 });
+        assert_eq!(Hsv::from_rgb([0.0, 0.0, 0.0]), Hsv { h: 0.0, s: 0.0, v: 0.0 });
     }
 
     #[test]

@@ -8,20 +8,7 @@ use mimesis_core::scene::Hsv;
 /// Exact HSV of a BGR colour given as fractions in [0, 1]: hue in degrees, every component
 /// in its range ([`Hsv::clamped`]).
 pub fn bgr_to_hsv(b: f64, g: f64, r: f64) -> Hsv {
-    let max = r.max(g).max(b);
-    let min = r.min(g).min(b);
-    let d = max - min;
-    let h = if d <= 1e-12 {
-        0.0
-    } else if max == r {
-        60.0 * ((g - b) / d).rem_euclid(6.0)
-    } else if max == g {
-        60.0 * ((b - r) / d + 2.0)
-    } else {
-        60.0 * ((r - g) / d + 4.0)
-    };
-    // Clamped: the mean of a saturated region may round to just above 1.
-    Hsv { h, s: if max > 0.0 { d / max } else { 0.0 }, v: max }.clamped()
+    Hsv::from_rgb([r, g, b])
 }
 
 /// Mean colour of the region inside a contour, eroded by two pixels (the rim blends with the
