@@ -197,59 +197,24 @@ impl TableModel {
         for p in &lc {
             *counts.entry(bin(p)).or_default() += 1;
         }
-        let mode = counts.iter().max_by_key(|(k, n)| (**n, **k)).map(|(k, _)| *k);
-        let mut inlier: Vec<bool> = lc.iter().map(|p| Some(bin(p)) == mode).collect();
-        let mut coef = [[0.0; 3]; TERMS];
-        {
-            let n = inlier.iter().filter(|b| **b).count().max(1) as f64;
-            for (c, _) in col.iter().zip(&inlier).filter(|(_, b)| **b) {
-                for k in 0..3 {
-                    coef[0][k] += c[k] / n;
+        // Several starts, the most common colours first: under uneven light a dark table's
+        // colour spreads over more bins than the objects' (coins brighter than their
+        // background), so the single most common bin can be an object's. The surface is the
+        // start whose fit agrees with most of the image; ties go to the more common start.
+        let mut bins: Vec<((i32, i32, i32), usize)> = counts.into_iter().collect();
+        bins.sort_by(|a, b| b.1.cmp(&a.1).then(b.0.cmp(&a.0)));
+        let mut best: Option<SurfaceFit> = None;
+        for (start, _) in bins.iter().take(START_BINS) {
+            let seed: Vec<bool> = lc.iter().map(|p| bin(p) == *start).collect();
+            if let Some(f) = refine(&pos, &col, &lc, seed) {
+                if best.as_ref().map_or(true, |b| f.fraction > b.fraction) {
+                    best = Some(f);
                 }
             }
         }
-        let (mut sq, mut sc): (f64, f64) = (0.1, 0.02);
-        for it in 0..8 {
-            // Wide bands first, then bands set by the table's own spread (bounded, so a
-            // textured image cannot widen them into accepting everything).
-            let (bq, bc) = if it < 3 {
-                (0.25, 0.04)
-            } else {
-                ((4.0 * sq).clamp(0.08, 0.25), (4.0 * sc).clamp(0.012, 0.04))
-            };
-            let (dq, dcs) = residuals(&coef, &pos, &lc);
-            for i in 0..col.len() {
-                inlier[i] = dq[i].abs() < bq && dcs[i] < bc;
-            }
-            let mut aq: Vec<f64> = dq.iter().zip(&inlier).filter(|x| *x.1).map(|x| *x.0).collect();
-            let med = {
-                let mut t = aq.clone();
-                let k = t.len() / 2;
-                if t.is_empty() {
-                    0.0
-                } else {
-                    *t.select_nth_unstable_by(k, f64::total_cmp).1
-                }
-            };
-            for v in aq.iter_mut() {
-                *v = (*v - med).abs();
-            }
-            let mut ac: Vec<f64> = dcs.iter().zip(&inlier).filter(|x| *x.1).map(|x| *x.0).collect();
-            sq = robust_sigma(&mut aq).max(0.005);
-            sc = robust_sigma(&mut ac).max(0.001);
-            match solve(&pos, &col, &inlier) {
-                Some(c) => coef = c,
-                None => {
-                    return Err(
-                        NoTable::NoSurface { fraction: 0.0, needed: MIN_SURFACE_FRACTION }.into()
-                    )
-                }
-            }
-        }
-        let (dq, dcs) = residuals(&coef, &pos, &lc);
-        let on =
-            dq.iter().zip(&dcs).filter(|(q, c)| q.abs() < SURFACE_LUMA && **c < SURFACE_CHROMA);
-        let fraction = on.count() as f64 / col.len() as f64;
+        let Some(SurfaceFit { coef, sq, sc, inlier, fraction }) = best else {
+            return Err(NoTable::NoSurface { fraction: 0.0, needed: MIN_SURFACE_FRACTION }.into());
+        };
         if fraction < MIN_SURFACE_FRACTION {
             return Err(NoTable::NoSurface { fraction, needed: MIN_SURFACE_FRACTION }.into());
         }
@@ -324,6 +289,75 @@ impl TableModel {
         }
         Ok((out, contrast))
     }
+}
+
+/// How many of the most common colours the surface fit is started from.
+const START_BINS: usize = 6;
+
+/// A smooth surface fitted from one start.
+struct SurfaceFit {
+    coef: [[f64; 3]; TERMS],
+    /// Robust spread of ln(brightness ratio) and of chromaticity distance on the inliers.
+    sq: f64,
+    sc: f64,
+    inlier: Vec<bool>,
+    /// Share of the samples within [`SURFACE_LUMA`] and [`SURFACE_CHROMA`] of the fit.
+    fraction: f64,
+}
+
+/// The cubic fitted robustly from the samples `inlier` marks (the start): 8 refits on the
+/// samples that agree with the last fit, within wide bands first, then bands set by the
+/// surface's own spread. `None` when too few samples determine it.
+fn refine(
+    pos: &[[f64; TERMS]],
+    col: &[[f64; 3]],
+    lc: &[(f64, [f64; 2])],
+    mut inlier: Vec<bool>,
+) -> Option<SurfaceFit> {
+    let mut coef = [[0.0; 3]; TERMS];
+    {
+        let n = inlier.iter().filter(|b| **b).count().max(1) as f64;
+        for (c, _) in col.iter().zip(&inlier).filter(|(_, b)| **b) {
+            for k in 0..3 {
+                coef[0][k] += c[k] / n;
+            }
+        }
+    }
+    let (mut sq, mut sc): (f64, f64) = (0.1, 0.02);
+    for it in 0..8 {
+        // Wide bands first, then bands set by the table's own spread (bounded, so a
+        // textured image cannot widen them into accepting everything).
+        let (bq, bc) = if it < 3 {
+            (0.25, 0.04)
+        } else {
+            ((4.0 * sq).clamp(0.08, 0.25), (4.0 * sc).clamp(0.012, 0.04))
+        };
+        let (dq, dcs) = residuals(&coef, pos, lc);
+        for i in 0..col.len() {
+            inlier[i] = dq[i].abs() < bq && dcs[i] < bc;
+        }
+        let mut aq: Vec<f64> = dq.iter().zip(&inlier).filter(|x| *x.1).map(|x| *x.0).collect();
+        let med = {
+            let mut t = aq.clone();
+            let k = t.len() / 2;
+            if t.is_empty() {
+                0.0
+            } else {
+                *t.select_nth_unstable_by(k, f64::total_cmp).1
+            }
+        };
+        for v in aq.iter_mut() {
+            *v = (*v - med).abs();
+        }
+        let mut ac: Vec<f64> = dcs.iter().zip(&inlier).filter(|x| *x.1).map(|x| *x.0).collect();
+        sq = robust_sigma(&mut aq).max(0.005);
+        sc = robust_sigma(&mut ac).max(0.001);
+        coef = solve(pos, col, &inlier)?;
+    }
+    let (dq, dcs) = residuals(&coef, pos, lc);
+    let on = dq.iter().zip(&dcs).filter(|(q, c)| q.abs() < SURFACE_LUMA && **c < SURFACE_CHROMA);
+    let fraction = on.count() as f64 / col.len() as f64;
+    Some(SurfaceFit { coef, sq, sc, inlier, fraction })
 }
 
 /// ln(brightness ratio) and chromaticity distance of each sample from the model.
