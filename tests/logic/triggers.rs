@@ -99,6 +99,31 @@ fn each_binding_fires_once_over_a_sequence_of_scenes() {
 }
 
 #[test]
+fn a_trigger_resting_on_a_dead_predicate_any_depth_below_is_said_never_to_fire() {
+    // p0 needs the inbox; p1 needs p0; … p59 needs p58; one trigger on p59, one on a cycle
+    // (no evidence of death), one on a predicate with a live second rule.
+    let mut rules = String::from("p0(X) :- in_zone(X, inbox).\n");
+    for i in 1..60 {
+        rules += &format!("p{i}(X) :- p{}(X), object(X).\n", i - 1);
+    }
+    rules += "c(X) :- c(X), object(X).\nc(X) :- p59(X).\n";
+    rules += "live(X) :- p59(X).\nlive(X) :- object(X).\n";
+    rules += "task t(X) :- object(X) => reach(X).\n";
+    rules += "when p59(X) => t(X).\nwhen c(X) => t(X).\nwhen live(X) => t(X).\n";
+    let prog = Program::from_sources(&[("deep.rules".into(), rules)]).unwrap();
+    let s = situation(vec![obj("o1", 220.0, 0.6, 0.2)], vec![zone("red_bin", 0.2, 0.6)]);
+    let m = Model::build_for_triggers(&prog, &s, &concepts()).unwrap();
+    let w = m.trigger_warnings();
+    let dead: Vec<usize> = w.iter().map(|w| w.trigger).collect();
+    // c is dead too: its only non-cyclic rule rests on p59.
+    assert_eq!(dead, [0, 1], "{w:?}");
+    let msg = &w[0].message;
+    assert!(msg.contains("zone `inbox` is not one of the scene's zones (red_bin), which `p0` needs, which `p1` needs"), "{msg}");
+    assert!(msg.contains("(54 more)") && msg.ends_with("which `p59` needs"), "{msg}");
+    assert_eq!(m.firings().len(), 1, "live(o1) fires");
+}
+
+#[test]
 fn scene_time_warnings_name_the_missing_zone_and_concept() {
     let prog = Program::from_sources(&[("sort.rules".into(), RULES.into())]).unwrap();
     // No inbox in this scene: the second trigger can never fire here.

@@ -10,7 +10,7 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use serde::Serialize;
 
 use super::answer::{call_text, ser_vars, AnchoredFact};
-use super::ir::{Arg, CLit, LitKind, PlanArg, PredKind, Trigger};
+use super::ir::{Arg, CLit, CRule, LitKind, PlanArg, PredKind, Trigger};
 use super::model::Model;
 use super::solve::Want;
 use super::value::Env;
@@ -125,7 +125,8 @@ impl Model<'_> {
     /// evaluate.
     pub fn trigger_warnings(&self) -> Vec<TriggerWarning> {
         let mut out = Vec::new();
-        let mut memo: FxHashMap<u32, Option<String>> = FxHashMap::default();
+        let dead_preds =
+            if self.prog.triggers.is_empty() { FxHashMap::default() } else { self.dead_preds() };
         for t in &self.prog.triggers {
             let warn = |message: String| TriggerWarning {
                 trigger: t.index,
@@ -136,11 +137,14 @@ impl Model<'_> {
                 out.push(warn("not evaluated: the model was built for other tasks; build it with Model::build_for_triggers".into()));
                 continue;
             }
-            let dead = self.dead_lits(&t.rule.src_lits, &mut memo, 0);
+            let dead = self.dead_lits(&t.rule.src_lits, &dead_preds);
             let mut said: Vec<u32> = Vec::new();
             let alive = dead.is_none();
             if let Some((reason, pred)) = dead {
-                out.push(warn(format!("can never fire in this scene: {reason}")));
+                out.push(warn(format!(
+                    "can never fire in this scene: {}",
+                    self.dead_text(&reason)
+                )));
                 said.extend(pred);
             }
             // A trigger that can fire here, calling a task into a zone the scene lacks.
@@ -210,95 +214,147 @@ impl Model<'_> {
         self.needed_preds().map_or(true, |n| deps.iter().all(|d| n.contains(d)))
     }
 
-    /// Whether a conjunction can never hold in this scene: the reason, and the missing
-    /// concept's predicate if that is the reason.
-    fn dead_lits(
-        &self,
-        lits: &[CLit],
-        memo: &mut FxHashMap<u32, Option<String>>,
-        depth: usize,
-    ) -> Option<(String, Option<u32>)> {
-        let in_zone = self.prog.pred_id("in_zone");
-        let zone = self.prog.pred_id("zone");
+    /// Why literal `l` holds of nothing in this scene on its own: a zone the scene lacks, or
+    /// a concept the kb lacks (with the concept's predicate).
+    fn lit_cause(&self, l: &CLit) -> Option<(String, Option<u32>)> {
+        if !matches!(l.kind, LitKind::Base | LitKind::Rec) {
+            return None;
+        }
+        // `in_zone(_, z)` and `zone(z)` with a zone the scene lacks hold of nothing.
+        let zone_arg = if Some(l.pred) == self.prog.pred_id("in_zone") {
+            Some(1)
+        } else if Some(l.pred) == self.prog.pred_id("zone") {
+            Some(0)
+        } else {
+            None
+        };
+        if let Some(i) = zone_arg {
+            let Arg::Const(z) = l.args[i] else { return None };
+            let name = self.syms.show(z);
+            if self.situation.scene.zones.iter().any(|x| x.id == name) {
+                return None;
+            }
+            let why =
+                format!("zone `{name}` is not one of the scene's zones ({})", self.zone_list());
+            return Some((why, None));
+        }
+        let pr = &self.prog.preds[l.pred as usize];
+        match pr.kind {
+            PredKind::Anchored(d) if self.missing_concepts.contains(&l.pred) => Some((
+                format!("concept `{}` not in kb (domain {})", pr.name, d.name()),
+                Some(l.pred),
+            )),
+            _ => None,
+        }
+    }
+
+    /// Whether a conjunction can never hold in this scene, given the `dead` predicates: the
+    /// reason, and the missing concept's predicate if that is the reason.
+    fn dead_lits(&self, lits: &[CLit], dead: &FxHashMap<u32, Dead>) -> Option<(Dead, Option<u32>)> {
         for l in lits {
-            if !matches!(l.kind, LitKind::Base | LitKind::Rec) {
-                continue;
+            if let Some((base, pred)) = self.lit_cause(l) {
+                return Some((Dead { base, path: Vec::new() }, pred));
             }
-            // `in_zone(_, z)` and `zone(z)` with a zone the scene lacks hold of nothing.
-            let zone_arg = if Some(l.pred) == in_zone {
-                Some(1)
-            } else if Some(l.pred) == zone {
-                Some(0)
-            } else {
-                None
-            };
-            if let Some(i) = zone_arg {
-                if let Arg::Const(z) = l.args[i] {
-                    let name = self.syms.show(z);
-                    let zones = &self.situation.scene.zones;
-                    if !zones.iter().any(|x| x.id == name) {
-                        return Some((
-                            format!(
-                                "zone `{name}` is not one of the scene's zones ({})",
-                                self.zone_list()
-                            ),
-                            None,
-                        ));
-                    }
+            if matches!(l.kind, LitKind::Base | LitKind::Rec) {
+                if let Some(r) = dead.get(&l.pred) {
+                    return Some((r.clone(), None));
                 }
-                continue;
-            }
-            let pr = &self.prog.preds[l.pred as usize];
-            match pr.kind {
-                PredKind::Anchored(d) if self.missing_concepts.contains(&l.pred) => {
-                    return Some((
-                        format!("concept `{}` not in kb (domain {})", pr.name, d.name()),
-                        Some(l.pred),
-                    ));
-                }
-                PredKind::Derived if depth < 32 => {
-                    if let Some(r) = self.dead_pred(l.pred, memo, depth + 1) {
-                        return Some((r, None));
-                    }
-                }
-                _ => {}
             }
         }
         None
     }
 
-    fn dead_pred(
-        &self,
-        p: u32,
-        memo: &mut FxHashMap<u32, Option<String>>,
-        depth: usize,
-    ) -> Option<String> {
-        if let Some(r) = memo.get(&p) {
-            return r.clone();
+    /// The derived predicates that hold of nothing in this scene, each with why. Which can
+    /// hold is the least fixpoint from the scene's facts up (a rule can fire when none of its
+    /// literals lacks its zone or concept and its derived literals can hold), so a chain of
+    /// any depth is followed and a cycle with no base case holds of nothing; the others each
+    /// get the first cause found beneath them.
+    fn dead_preds(&self) -> FxHashMap<u32, Dead> {
+        let mut by_head: FxHashMap<u32, Vec<&CRule>> = FxHashMap::default();
+        for r in &self.prog.rules {
+            by_head.entry(r.head_pred).or_default().push(r);
         }
-        // In progress: a cycle is not evidence of death.
-        memo.insert(p, None);
-        let mut first = None;
-        let mut all_dead = true;
-        for r in self.prog.rules.iter().filter(|r| r.head_pred == p) {
-            match self.dead_lits(&r.src_lits, memo, depth) {
-                Some((reason, _)) => {
-                    first.get_or_insert(reason);
+        let derived = |p: u32| matches!(self.prog.preds[p as usize].kind, PredKind::Derived);
+        let mut alive: FxHashSet<u32> = (0..self.prog.preds.len() as u32)
+            .filter(|&p| self.prog.preds[p as usize].is_input())
+            .collect();
+        loop {
+            let mut grew = false;
+            for (&p, rules) in &by_head {
+                if alive.contains(&p) {
+                    continue;
                 }
-                None => {
-                    all_dead = false;
-                    break;
+                let fires = |r: &&CRule| {
+                    r.src_lits.iter().all(|l| {
+                        self.lit_cause(l).is_none()
+                            && !(matches!(l.kind, LitKind::Base | LitKind::Rec)
+                                && derived(l.pred)
+                                && !alive.contains(&l.pred))
+                    })
+                };
+                if rules.iter().any(fires) {
+                    alive.insert(p);
+                    grew = true;
                 }
             }
+            if !grew {
+                break;
+            }
         }
-        let out = if all_dead {
-            first.map(|r| format!("{r}, which `{}` needs", self.prog.preds[p as usize].name))
-        } else {
-            None
-        };
-        memo.insert(p, out.clone());
-        out
+        let mut dead: FxHashMap<u32, Dead> = FxHashMap::default();
+        loop {
+            let mut found = Vec::new();
+            for (&p, rules) in &by_head {
+                if alive.contains(&p) || dead.contains_key(&p) {
+                    continue;
+                }
+                if let Some((mut why, _)) =
+                    rules.iter().find_map(|r| self.dead_lits(&r.src_lits, &dead))
+                {
+                    why.path.push(p);
+                    found.push((p, why));
+                }
+            }
+            if found.is_empty() {
+                break;
+            }
+            dead.extend(found);
+        }
+        // What is left rests only on itself and on one another.
+        for &p in by_head.keys() {
+            if !alive.contains(&p) && !dead.contains_key(&p) {
+                let base = format!(
+                    "`{}` is derived only through a cycle with no base case",
+                    self.prog.preds[p as usize].name
+                );
+                dead.insert(p, Dead { base, path: Vec::new() });
+            }
+        }
+        dead
     }
+
+    /// A reason for people: the cause, then the predicates it kills, innermost first (a long
+    /// chain shown by its ends).
+    fn dead_text(&self, d: &Dead) -> String {
+        let name = |p: &u32| format!(", which `{}` needs", self.prog.preds[*p as usize].name);
+        let mut s = d.base.clone();
+        if d.path.len() <= 6 {
+            d.path.iter().for_each(|p| s += &name(p));
+        } else {
+            d.path[..3].iter().for_each(|p| s += &name(p));
+            s += &format!(", … ({} more) …", d.path.len() - 6);
+            d.path[d.path.len() - 3..].iter().for_each(|p| s += &name(p));
+        }
+        s
+    }
+}
+
+/// Why a conjunction or a predicate holds of nothing: the cause (a zone, a concept) and the
+/// derived predicates through which it reaches, innermost first.
+#[derive(Debug, Clone)]
+struct Dead {
+    base: String,
+    path: Vec<u32>,
 }
 
 /// `_1`, `_2`, …: the names the loader gives anonymous variables.
