@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 
 pub use cdr::{CdrError, CdrErrorKind};
 pub use read::{is_mcap, Bag, ImageMessage, Messages, TopicInfo};
-pub use write::{BagWriter, Qos, Topic, Written};
+pub use write::{BagWriter, ChunkCompression, Qos, Topic, Written};
 
 /// What went wrong with a bag; every variant names the file.
 #[derive(Debug, thiserror::Error)]
@@ -69,8 +69,8 @@ pub enum BagError {
         message: String,
     },
     /// The bag's chunks are compressed in a format this build does not read (mimesis reads
-    /// uncompressed chunks, rosbag2's default).
-    #[error("{}: the bag's chunks are {compression}-compressed; mimesis reads bags with uncompressed chunks (rosbag2's default)", path.display())]
+    /// uncompressed, zstd and lz4 chunks: the formats MCAP defines).
+    #[error("{}: the bag's chunks are {compression}-compressed; mimesis reads uncompressed, zstd and lz4 chunks", path.display())]
     Compressed {
         /// The file.
         path: PathBuf,

@@ -49,6 +49,29 @@ impl Qos {
     }
 }
 
+/// How the bag's chunks are compressed (rosbag2's `--compression-format` for the MCAP
+/// storage plugin's chunk compression: none by default, zstd or lz4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ChunkCompression {
+    /// Uncompressed chunks (rosbag2's default).
+    #[default]
+    None,
+    /// Zstandard (rosbag2's `zstd`).
+    Zstd,
+    /// LZ4 frames.
+    Lz4,
+}
+
+impl ChunkCompression {
+    fn mcap(self) -> Option<mcap::Compression> {
+        match self {
+            ChunkCompression::None => None,
+            ChunkCompression::Zstd => Some(mcap::Compression::Zstd),
+            ChunkCompression::Lz4 => Some(mcap::Compression::Lz4),
+        }
+    }
+}
+
 /// A topic added to a [`BagWriter`], carrying messages of type `M`.
 #[derive(Debug, Clone)]
 pub struct Topic<M> {
@@ -92,8 +115,13 @@ impl std::fmt::Debug for BagWriter {
 }
 
 impl BagWriter {
-    /// Creates the bag `path` (its directory too).
+    /// Creates the bag `path` (its directory too), chunks uncompressed.
     pub fn create(path: &Path) -> Result<BagWriter, BagError> {
+        BagWriter::create_with(path, ChunkCompression::None)
+    }
+
+    /// Creates the bag `path` (its directory too), its chunks compressed with `compression`.
+    pub fn create_with(path: &Path, compression: ChunkCompression) -> Result<BagWriter, BagError> {
         let io = |source| BagError::Io { path: path.to_path_buf(), source };
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(io)?;
@@ -104,7 +132,7 @@ impl BagWriter {
         let writer = mcap::WriteOptions::new()
             .profile("ros2")
             .library(concat!("mimesis ", env!("CARGO_PKG_VERSION"), " (mcap-rs)"))
-            .compression(None)
+            .compression(compression.mcap())
             .create(BufWriter::with_capacity(1 << 20, file))
             .map_err(|e| BagError::write(path, e))?;
         Ok(BagWriter {

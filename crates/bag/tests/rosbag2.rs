@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 
 use mimesis_bag::msgs::*;
-use mimesis_bag::{Bag, BagError, BagWriter, Qos};
+use mimesis_bag::{Bag, BagError, BagWriter, ChunkCompression, Qos};
 
 /// A decoded value of the independent reader.
 #[derive(Debug, Clone, PartialEq)]
@@ -155,6 +155,13 @@ fn header(sec: i32, frame: &str) -> Header {
 fn sample_bag(
     path: &std::path::Path,
 ) -> (JointTrajectory, Vec<JointState>, Image, CompressedImage) {
+    sample_bag_with(path, ChunkCompression::None)
+}
+
+fn sample_bag_with(
+    path: &std::path::Path,
+    compression: ChunkCompression,
+) -> (JointTrajectory, Vec<JointState>, Image, CompressedImage) {
     let names: Vec<String> = (1..=6).map(|i| format!("joint_{i}")).collect();
     let traj = JointTrajectory {
         header: header(10, "base_link"),
@@ -192,7 +199,7 @@ fn sample_bag(
         format: "jpeg".into(),
         data: vec![0xFF, 0xD8, 0xFF, 0xD9],
     };
-    let mut w = BagWriter::create(path).unwrap();
+    let mut w = BagWriter::create_with(path, compression).unwrap();
     let tt = w.add_topic::<JointTrajectory>("/joint_trajectory", Qos::default()).unwrap();
     let st = w.add_topic::<JointState>("/joint_states", Qos::default()).unwrap();
     let im = w.add_topic::<Image>("/camera/image_raw", Qos::default()).unwrap();
@@ -316,6 +323,40 @@ fn our_reader_gives_back_every_message() {
         bag.images("/camera/image_raw/compressed").unwrap().map(|m| m.unwrap().1).collect();
     assert_eq!(c, [mimesis_bag::ImageMessage::Compressed(jpeg)]);
     assert_eq!(bag.default_image_topic().unwrap().name, "/camera/image_raw");
+}
+
+#[test]
+fn zstd_and_lz4_compressed_bags_read_back_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    for (compression, name) in [(ChunkCompression::Zstd, "zstd"), (ChunkCompression::Lz4, "lz4")] {
+        let path = dir.path().join(format!("run-{name}.mcap"));
+        let (traj, states, image, _) = sample_bag_with(&path, compression);
+        // The chunks really are compressed, as the mcap crate's own summary says.
+        let bytes = std::fs::read(&path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        assert!(!summary.chunk_indexes.is_empty());
+        assert!(summary.chunk_indexes.iter().all(|c| c.compression == name), "{name}");
+        let bag = Bag::open(&path).unwrap();
+        let back: Vec<_> = bag.messages::<JointTrajectory>("/joint_trajectory").unwrap().collect();
+        assert_eq!(back[0].as_ref().unwrap(), &(10_000_000_000, traj.clone()));
+        let s: Vec<JointState> =
+            bag.messages::<JointState>("/joint_states").unwrap().map(|m| m.unwrap().1).collect();
+        assert_eq!(s, states);
+        let imgs: Vec<_> = bag.images("/camera/image_raw").unwrap().map(|m| m.unwrap().1).collect();
+        assert_eq!(imgs, [mimesis_bag::ImageMessage::Raw(image.clone())]);
+        // Damage inside a compressed chunk is an error naming the file, never a panic.
+        for cut in [bytes.len() / 3, bytes.len() / 2, bytes.len() - 20] {
+            let bad = dir.path().join(format!("cut-{name}-{cut}.mcap"));
+            let mut b = bytes.clone();
+            b.truncate(cut);
+            std::fs::write(&bad, &b).unwrap();
+            let r = Bag::open(&bad).and_then(|bag| {
+                bag.messages::<JointState>("/joint_states")?.try_for_each(|m| m.map(|_| ()))
+            });
+            let e = r.unwrap_err().to_string();
+            assert!(e.contains(&bad.display().to_string()), "{e}");
+        }
+    }
 }
 
 #[test]
