@@ -14,10 +14,14 @@ use mimesis::world::{generate_scene, task};
 
 use crate::support::{kb_with_task, root};
 
-fn ur5e(kb: &Path) -> Imitator {
-    let arm = load_arm(Some("ur5e"), kb, None, None, None).expect("the built-in UR5e and mount");
+fn arm(name: &str, kb: &Path) -> Imitator {
+    let arm = load_arm(Some(name), kb, None, None, None).expect("a built-in arm and mount");
     assert!(matches!(arm, ArmModel::Chain(_)));
     Imitator::load_with_arm(&root().join("rules"), kb, arm).expect("rules and kb load")
+}
+
+fn ur5e(kb: &Path) -> Imitator {
+    arm("ur5e", kb)
 }
 
 fn run(im: &Imitator, task_name: &str, scene: &Scene) -> (Outcome, SimArm) {
@@ -89,7 +93,7 @@ fn an_arm_mounted_out_of_reach_refuses_before_anything_moves() {
     let g = generate_scene(11, 3, Some(task("place_next_to").unwrap())).unwrap();
     let robot = im.robot.clone();
     let home = robot.home();
-    let mut arm = SimArm::new(robot, home, g.scene.clone());
+    let mut arm = SimArm::new(robot, home.clone(), g.scene.clone());
     let (o, plan) =
         im.imitate("far_corner", &g.scene, &mut arm, |a: &SimArm| Ok(a.scene().clone())).unwrap();
     assert!(plan.is_none() && !o.can_do() && !o.executed(), "{o:?}");
@@ -100,13 +104,44 @@ fn an_arm_mounted_out_of_reach_refuses_before_anything_moves() {
 }
 
 #[test]
-fn a_urdf_without_mount_or_with_seven_joints_is_refused_by_name() {
+fn the_panda_imitates_with_seven_joints_from_the_library() {
+    let im = arm("panda", &root().join("kb"));
+    assert_eq!(im.robot.dof(), 7);
+    let spec = task("place_next_to").unwrap();
+    for seed in [21u64, 22] {
+        let g = generate_scene(seed, 3, Some(spec)).unwrap();
+        let (o, arm) = run(&im, "place_next_to", &g.scene);
+        assert!(o.goal_holds(), "seed {seed}: {:?}", o.message());
+        let s = arm.samples().last().unwrap();
+        assert_eq!(s.q.len(), 7);
+        let tcp = s.links.last().unwrap();
+        let tool: ToolPose = im.robot.tool_pose(&s.q);
+        assert!((tcp[0] - tool.x).hypot(tcp[1] - tool.y) < 1e-9 && (tcp[2] - tool.z).abs() < 1e-9);
+        // Redundancy resolved by the least motion: consecutive samples stay near each other
+        // (the speed limits bound it too), every joint within its limits.
+        let (lo, hi) = (im.robot.lower(), im.robot.upper());
+        for w in arm.samples().windows(2) {
+            for j in 0..7 {
+                assert!(w[1].q[j] >= lo[j] - 1e-9 && w[1].q[j] <= hi[j] + 1e-9);
+                assert!((w[1].q[j] - w[0].q[j]).abs() < 0.05, "{:?} -> {:?}", w[0].q, w[1].q);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_urdf_without_mount_or_with_too_few_joints_is_refused_by_name() {
     let kb = root().join("kb");
-    let e = load_arm(Some("panda"), &kb, None, None, None).unwrap_err().to_string();
-    assert!(e.contains("panda") && e.contains("--mount"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("arm.urdf");
+    std::fs::copy(root().join("kb/robots/panda.urdf"), &urdf).unwrap();
+    let arg = urdf.display().to_string();
+    let e = load_arm(Some(&arg), dir.path(), None, None, None).unwrap_err().to_string();
+    assert!(e.contains("arm") && e.contains("--mount"), "{e}");
     let m = pose_from_xyz_rpy([0.6, 0.0, 0.0], [0.0; 3]).unwrap();
-    let e = load_arm(Some("panda"), &kb, None, None, Some(m)).unwrap_err().to_string();
-    assert!(e.contains("7 movable joints") && e.contains("six-joint"), "{e}");
+    let e =
+        load_arm(Some("panda"), &kb, None, Some("panda_link5"), Some(m)).unwrap_err().to_string();
+    assert!(e.contains("5 movable joints") && e.contains("at least six"), "{e}");
     let e = load_arm(None, &kb, None, None, Some(m)).unwrap_err().to_string();
     assert!(e.contains("--mount"), "{e}");
 }
@@ -206,4 +241,25 @@ fn the_ur5e_in_200_new_scenes() {
     let (b, fb) = campaign(&im, "put_beside", "place_next_to", 17000..17100);
     eprintln!("UR5e put_beside: goal holds in {b}/100; failures: {fb:#?}");
     assert!(a >= 98 && b >= 98, "{a}/100, {b}/100");
+}
+
+/// The Panda's rate is below the 98 % of the other arms (docs/imitation.md: its straight carry
+/// legs cross the patch under its shoulder it cannot point down in); the floor asserted is
+/// the rate measured, so that a regression shows.
+#[test]
+#[ignore = "100 + 100 scenes on the Panda: about four minutes"]
+fn the_panda_in_200_new_scenes() {
+    let im = arm("panda", &root().join("kb"));
+    let (a, fa) = campaign(&im, "place_next_to", "place_next_to", 15000..15100);
+    eprintln!("Panda place_next_to: goal holds in {a}/100; failures: {fa:#?}");
+    let kb = kb_with_task(
+        "put_beside",
+        "anchored yellow/1, red/1 in color.\nanchored rectangle/1 in shape.\n\
+         task put_beside(Obj, Ref) :-\n    yellow(Obj), rectangle(Obj), red(Ref), rectangle(Ref), Obj != Ref\n    \
+         => reach(Obj), grasp(Obj), transfer_relative(Obj, Ref, 0.0200, -0.0800, 0.1000), release(Obj).\n",
+    );
+    let im = arm("panda", kb.path());
+    let (b, fb) = campaign(&im, "put_beside", "place_next_to", 17000..17100);
+    eprintln!("Panda put_beside: goal holds in {b}/100; failures: {fb:#?}");
+    assert!(a >= 75 && b >= 64, "{a}/100, {b}/100");
 }

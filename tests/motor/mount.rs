@@ -63,7 +63,7 @@ fn a_pick_and_place_on_the_ur5e_follows_its_plan() {
     mimesis::motor::check_trajectory(&arm, &t, &q0).unwrap();
     // Where each primitive ends, the tool is where the plan says.
     for (span, seg) in t.segments.iter().zip(&plan) {
-        let at = arm.tool_pose(&t.q(span.end_index));
+        let at = arm.tool_pose(t.q(span.end_index));
         assert!(at.distance(&seg.end()) < 1e-6, "{:?}: {at:?} vs {:?}", span.primitive, seg.end());
     }
 }

@@ -102,7 +102,7 @@ fn check_speeds(r: &Robot, t: &mimesis::motor::JointTrajectory) -> Result<(), Te
             let dt =
                 t.points[k].time_from_start.as_secs() - t.points[k - 1].time_from_start.as_secs();
             let (a, b) = (t.q(k - 1), t.q(k));
-            prop_assert!(r.within_limits(&b, 1e-9));
+            prop_assert!(r.within_limits(b.try_into().unwrap(), 1e-9));
             for j in 0..6 {
                 prop_assert!(
                     (b[j] - a[j]).abs() / dt <= vmax[j] * (1.0 + 1e-6),

@@ -15,7 +15,7 @@ use super::reason::{LookError, Miss, Reason, Stop, SubtaskStop};
 use super::search::{Decision, ImitationPlan};
 use super::trajectory::{concat, then};
 use mimesis_core::scene::Scene;
-use mimesis_motor::{Arm, Config, Execution, GripperCommand};
+use mimesis_motor::{Arm, Execution, GripperCommand};
 
 impl Imitator {
     /// Runs a checked plan on `arm` and judges the outcome on the scene `scene_now` reports
@@ -134,7 +134,7 @@ impl Imitator {
         actions: &[Action],
         rest: &[SubtaskPlan],
         seen: &Scene,
-        q: &Config,
+        q: &[f64],
     ) -> Result<(Vec<PickPlacePlan>, Vec<SubtaskPlan>), Reason> {
         let off = rest[0].actions[0];
         let spans: Vec<SubtaskSpan> = rest

@@ -16,7 +16,7 @@ use mimesis_core::geom::angle_diff_mod;
 use mimesis_core::scene::{Pose, Scene, SceneObject};
 use mimesis_motor::primitives::{self, Primitive, Segment};
 use mimesis_motor::{
-    check_trajectory, grasp_choices, plan_trajectory, predict_placement, Config, GraspChoice,
+    check_trajectory, grasp_choices, plan_trajectory, predict_placement, GraspChoice,
     JointTrajectory, ToolPose,
 };
 
@@ -63,7 +63,7 @@ impl Imitator {
         scene: &Scene,
         obj: &SceneObject,
         target: Pose,
-        start: &Config,
+        start: &[f64],
     ) -> Result<PickPlacePlan, Reason> {
         let g = self.robot.gripper();
         if 2.0 * obj.shape.b > g.max_opening + 1e-9 {
@@ -168,7 +168,7 @@ impl Imitator {
         scene: &Scene,
         obj: &SceneObject,
         target: &Pose,
-        start: &Config,
+        start: &[f64],
         traj: &JointTrajectory,
     ) -> Result<Pose, Reason> {
         check_trajectory(&self.robot, traj, start)

@@ -28,7 +28,7 @@ use mimesis_core::scene::{Scene, SCHEMA_VERSION};
 use mimesis_logic::model::Model;
 use mimesis_logic::query::{AnchoredFact, Binding, Want};
 use mimesis_logic::situation::Situation;
-use mimesis_motor::{Config, JointTrajectory};
+use mimesis_motor::JointTrajectory;
 
 /// A plan that passed every check: ready to run (the `plan.json` document).
 #[derive(Debug, Clone, Serialize)]
@@ -55,7 +55,7 @@ pub struct ImitationPlan {
     #[serde(skip)]
     pub trajectory: JointTrajectory,
     /// The configuration the trajectory starts from.
-    pub start: Config,
+    pub start: Vec<f64>,
     /// The scene the conceptual simulation predicts at the end.
     pub predicted_scene: Scene,
     /// Better-scored bindings that failed a check.
@@ -96,7 +96,7 @@ struct Progress {
     /// The scene predicted after them.
     scene: Scene,
     /// The arm's configuration after them.
-    q: Config,
+    q: Vec<f64>,
     /// Their pick-and-places.
     steps: Vec<PickPlacePlan>,
     /// Their joint trajectory, joined.
@@ -112,7 +112,7 @@ impl Imitator {
         &self,
         task: &str,
         scene: &Scene,
-        start: &Config,
+        start: &[f64],
     ) -> Result<Decision, ImitationError> {
         let params = self.task_params(task)?;
         let query = format!("{task}({})", params.join(", "));
@@ -137,7 +137,7 @@ impl Imitator {
                         grounding: b.grounding.clone(),
                         steps,
                         trajectory,
-                        start: *start,
+                        start: start.to_vec(),
                         predicted_scene,
                         rejected,
                         calls,
@@ -155,7 +155,7 @@ impl Imitator {
     fn plan_typed(
         &self,
         scene: &Scene,
-        start: &Config,
+        start: &[f64],
         b: &Binding,
     ) -> Result<(Vec<Action>, Planned), Reason> {
         let actions = b
@@ -179,14 +179,14 @@ impl Imitator {
     pub(crate) fn plan_binding(
         &self,
         scene: &Scene,
-        start: &Config,
+        start: &[f64],
         actions: &[Action],
         calls: &[SubtaskSpan],
     ) -> Result<Planned, Reason> {
         let mut p = Progress {
             resolved: Vec::new(),
             scene: scene.clone(),
-            q: *start,
+            q: start.to_vec(),
             steps: Vec::new(),
             trajectory: None,
             calls: Vec::new(),
@@ -261,7 +261,7 @@ impl Imitator {
                     continue;
                 }
             };
-            p.q = step.trajectory.q(step.trajectory.points.len() - 1);
+            p.q = step.trajectory.q(step.trajectory.points.len() - 1).to_vec();
             p.trajectory = Some(then(p.trajectory.take(), &step.trajectory));
             match cand {
                 Action::TransferRelative { reference, .. } => {

@@ -6,7 +6,6 @@ use serde::{Deserialize, Serialize};
 
 use super::arm_model::ArmKinematics;
 use super::primitives::GripperCommand;
-use super::robot::{Config, JOINTS};
 use super::trajectory::JointTrajectory;
 
 /// The arm's state at one control period.
@@ -14,8 +13,8 @@ use super::trajectory::JointTrajectory;
 pub struct ArmState {
     /// Time from the trajectory's start, seconds.
     pub time: f64,
-    /// Joint angles reached, radians.
-    pub q: Config,
+    /// Joint angles reached, radians, base to flange (one per joint of the arm).
+    pub q: Vec<f64>,
     /// Opening between the fingers, metres.
     pub gripper_width: f64,
     /// Whether the gripper holds something (fingers stopped on contact).
@@ -61,10 +60,12 @@ pub enum ArmError {
     #[error("the trajectory has no point")]
     Empty,
     /// A point does not have one finite position per joint.
-    #[error("point {index}: positions must be {JOINTS} finite numbers, found {found:?}")]
+    #[error("point {index}: positions must be {expected} finite numbers, found {found:?}")]
     BadPoint {
         /// Point index.
         index: usize,
+        /// The arm's number of joints.
+        expected: usize,
         /// The positions given.
         found: Vec<f64>,
     },
@@ -115,8 +116,8 @@ pub enum ArmError {
 
 /// Something that moves like the robot: executes joint trajectories.
 pub trait Arm {
-    /// The current joint configuration, radians.
-    fn current(&self) -> Config;
+    /// The current joint configuration, radians, one value per joint.
+    fn current(&self) -> Vec<f64>;
     /// Executes `trajectory` (which must start at [`Arm::current`]) and its gripper events;
     /// returns the states reached at every point and what every gripper command achieved.
     fn execute(&mut self, trajectory: &JointTrajectory) -> Result<Execution, ArmError>;
@@ -128,7 +129,7 @@ pub trait Arm {
 pub fn check_trajectory(
     robot: &dyn ArmKinematics,
     t: &JointTrajectory,
-    current: &Config,
+    current: &[f64],
 ) -> Result<(), ArmError> {
     let names = robot.joint_names();
     if t.joint_names != names {
@@ -138,13 +139,14 @@ pub fn check_trajectory(
         return Err(ArmError::Empty);
     }
     let (lo, hi, vmax) = (robot.lower(), robot.upper(), robot.max_velocity());
-    let mut prev: Option<(f64, Config)> = None;
+    let dof = names.len();
+    let mut prev: Option<(f64, &[f64])> = None;
     for (index, p) in t.points.iter().enumerate() {
-        if p.positions.len() != JOINTS || !p.positions.iter().all(|v| v.is_finite()) {
-            return Err(ArmError::BadPoint { index, found: p.positions.clone() });
+        if p.positions.len() != dof || !p.positions.iter().all(|v| v.is_finite()) {
+            return Err(ArmError::BadPoint { index, expected: dof, found: p.positions.clone() });
         }
         let q = t.q(index);
-        for j in 0..JOINTS {
+        for j in 0..dof {
             if q[j] < lo[j] - 1e-9 || q[j] > hi[j] + 1e-9 {
                 return Err(ArmError::OutsideLimits {
                     index,
@@ -160,14 +162,18 @@ pub fn check_trajectory(
             if time <= t0 {
                 return Err(ArmError::TimeNotIncreasing { index, time });
             }
-            for j in 0..JOINTS {
+            for j in 0..dof {
                 let speed = (q[j] - q0[j]).abs() / (time - t0);
                 if speed > vmax[j] * (1.0 + 1e-9) {
                     return Err(ArmError::TooFast { index, joint: j + 1, speed, limit: vmax[j] });
                 }
             }
         } else {
-            let distance = (0..JOINTS).map(|j| (q[j] - current[j]).abs()).fold(0.0, f64::max);
+            let distance = if current.len() == dof {
+                (0..dof).map(|j| (q[j] - current[j]).abs()).fold(0.0, f64::max)
+            } else {
+                f64::INFINITY
+            };
             if distance > 1e-6 {
                 return Err(ArmError::StartMismatch { distance });
             }

@@ -1,11 +1,12 @@
-//! The arm a plan is made for, whatever describes it: the DH PUMA ([`Robot`]) or a six-joint
-//! URDF chain placed at the table ([`MountedChain`]). [`ArmKinematics`] is what the trajectory
+//! The arm a plan is made for, whatever describes it: the DH PUMA ([`Robot`]) or a URDF chain
+//! of six or more joints placed at the table ([`MountedChain`]). [`ArmKinematics`] is what the trajectory
 //! planner, the checks, the prediction and the simulated arm need of an arm; [`ArmModel`]
 //! holds either kind (what imitation and the world keep).
 
 use nalgebra::{Isometry3, Point3};
 
 use super::chain::{Chain, Xform};
+use super::ik::numeric::relax_towards_middle;
 use super::ik::solve::ChainSolver;
 use super::ik::{Branch, ChainIkError, IkError};
 use super::robot::{Config, GripperSpec, Robot, JOINTS};
@@ -29,73 +30,87 @@ pub enum ArmIkError {
 }
 
 /// What planning and executing need of an arm; every pose is in the table frame (metres,
-/// radians), every configuration has six joints.
+/// radians). A configuration is one value per movable joint, base to flange ([`Self::dof`]
+/// of them: six for the PUMA and the UR5e, seven for the Panda); a slice of another length
+/// is the caller's error (every trajectory is checked by [`crate::check_trajectory`] first).
 pub trait ArmKinematics {
     /// The joints' names, base to flange.
     fn joint_names(&self) -> Vec<String>;
     /// Lower joint limits, rad.
-    fn lower(&self) -> &Config;
+    fn lower(&self) -> &[f64];
     /// Upper joint limits, rad.
-    fn upper(&self) -> &Config;
+    fn upper(&self) -> &[f64];
     /// Joint speed limits, rad/s.
-    fn max_velocity(&self) -> &Config;
+    fn max_velocity(&self) -> &[f64];
+    /// The number of joints of a configuration.
+    fn dof(&self) -> usize {
+        self.lower().len()
+    }
     /// The gripper.
     fn gripper(&self) -> &GripperSpec;
     /// The tool pose reached at `q` (yaw from the tool x axis; meaningful pointing down).
-    fn tool_pose(&self, q: &Config) -> ToolPose;
+    fn tool_pose(&self, q: &[f64]) -> ToolPose;
     /// The solution within limits nearest `current` that puts the tool at `pose`, with its
-    /// closed-form branch when the solver labels branches (the DH PUMA).
+    /// closed-form branch when the solver labels branches (the DH PUMA). For a redundant arm
+    /// (more than six joints) "nearest" resolves the redundancy: the solution a damped
+    /// least-squares descent from `current` reaches, the least joint motion that corrects
+    /// the pose.
     fn ik_tool_nearest(
         &self,
         pose: &ToolPose,
-        current: &Config,
-    ) -> Result<(Config, Option<Branch>), ArmIkError>;
+        current: &[f64],
+    ) -> Result<(Vec<f64>, Option<Branch>), ArmIkError>;
     /// A polyline through the links, table frame, base to tool centre point (for drawing).
-    fn link_points(&self, q: &Config) -> Vec<Point3<f64>>;
+    fn link_points(&self, q: &[f64]) -> Vec<Point3<f64>>;
     /// A start configuration: the tool pointing down above the table's centre at 0.1 m.
-    fn home(&self) -> Config;
+    fn home(&self) -> Vec<f64>;
+}
+
+/// A DH configuration from a slice (missing joints NaN: refused by every check downstream).
+fn six(q: &[f64]) -> Config {
+    std::array::from_fn(|i| q.get(i).copied().unwrap_or(f64::NAN))
 }
 
 impl ArmKinematics for Robot {
     fn joint_names(&self) -> Vec<String> {
         Robot::joint_names(self)
     }
-    fn lower(&self) -> &Config {
+    fn lower(&self) -> &[f64] {
         Robot::lower(self)
     }
-    fn upper(&self) -> &Config {
+    fn upper(&self) -> &[f64] {
         Robot::upper(self)
     }
-    fn max_velocity(&self) -> &Config {
+    fn max_velocity(&self) -> &[f64] {
         Robot::max_velocity(self)
     }
     fn gripper(&self) -> &GripperSpec {
         Robot::gripper(self)
     }
-    fn tool_pose(&self, q: &Config) -> ToolPose {
-        Robot::tool_pose(self, q)
+    fn tool_pose(&self, q: &[f64]) -> ToolPose {
+        Robot::tool_pose(self, &six(q))
     }
     fn ik_tool_nearest(
         &self,
         pose: &ToolPose,
-        current: &Config,
-    ) -> Result<(Config, Option<Branch>), ArmIkError> {
-        let s = self.ik_tool(pose, current)?;
-        Ok((s.q, Some(s.branch)))
+        current: &[f64],
+    ) -> Result<(Vec<f64>, Option<Branch>), ArmIkError> {
+        let s = self.ik_tool(pose, &six(current))?;
+        Ok((s.q.to_vec(), Some(s.branch)))
     }
-    fn link_points(&self, q: &Config) -> Vec<Point3<f64>> {
-        Robot::link_points(self, q)
+    fn link_points(&self, q: &[f64]) -> Vec<Point3<f64>> {
+        Robot::link_points(self, &six(q))
     }
-    fn home(&self) -> Config {
-        Robot::home(self)
+    fn home(&self) -> Vec<f64> {
+        Robot::home(self).to_vec()
     }
 }
 
 /// Why a chain cannot be used as a tabletop arm.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MountError {
-    /// Imitation plans six-joint configurations.
-    #[error("robot '{robot}' has {found} movable joints between {base} and {tip}; imitation drives six-joint arms")]
+    /// Fewer than six joints cannot put the tool at every position and yaw over the table.
+    #[error("robot '{robot}' has {found} movable joints between {base} and {tip}; imitation needs at least six to place the tool at any pose")]
     Joints {
         /// The robot's name.
         robot: String,
@@ -116,8 +131,9 @@ pub enum MountError {
     },
 }
 
-/// A six-joint URDF chain placed at the table: the base link's pose in the table frame, the
-/// tool centre point in the tip link's frame, the gripper; IK by the chain's [`ChainSolver`].
+/// A URDF chain of six or more joints placed at the table: the base link's pose in the table
+/// frame, the tool centre point in the tip link's frame, the gripper; IK by the chain's
+/// [`ChainSolver`] (a redundant chain's redundancy resolved by [`ChainSolver::ik_track`]).
 #[derive(Debug, Clone)]
 pub struct MountedChain {
     solver: ChainSolver,
@@ -125,21 +141,22 @@ pub struct MountedChain {
     tool: Isometry3<f64>,
     gripper: GripperSpec,
     names: Vec<String>,
-    lower: Config,
-    upper: Config,
-    vmax: Config,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    vmax: Vec<f64>,
 }
 
 impl MountedChain {
     /// The chain with its base link at `mount` (table frame), tool centre point at `tool`
-    /// (tip link frame) and `gripper`. Refused unless the chain has six movable joints.
+    /// (tip link frame) and `gripper`. Refused when the chain has fewer than six movable
+    /// joints.
     pub fn new(
         chain: Chain,
         mount: Isometry3<f64>,
         tool: Isometry3<f64>,
         gripper: GripperSpec,
     ) -> Result<MountedChain, MountError> {
-        if chain.dof() != JOINTS {
+        if chain.dof() < JOINTS {
             return Err(MountError::Joints {
                 robot: chain.robot.clone(),
                 base: chain.base_link.clone(),
@@ -154,8 +171,8 @@ impl MountedChain {
                 what: if finite(&mount) { "the tool pose" } else { "the mount pose" }.into(),
             });
         }
-        let per = |f: &dyn Fn(&super::chain::ChainJoint) -> f64| -> Config {
-            std::array::from_fn(|i| f(&chain.joints[i]))
+        let per = |f: &dyn Fn(&super::chain::ChainJoint) -> f64| -> Vec<f64> {
+            chain.joints.iter().map(f).collect()
         };
         let (lower, upper, vmax) = (per(&|j| j.lower), per(&|j| j.upper), per(&|j| j.max_velocity));
         Ok(MountedChain {
@@ -196,19 +213,19 @@ impl ArmKinematics for MountedChain {
     fn joint_names(&self) -> Vec<String> {
         self.names.clone()
     }
-    fn lower(&self) -> &Config {
+    fn lower(&self) -> &[f64] {
         &self.lower
     }
-    fn upper(&self) -> &Config {
+    fn upper(&self) -> &[f64] {
         &self.upper
     }
-    fn max_velocity(&self) -> &Config {
+    fn max_velocity(&self) -> &[f64] {
         &self.vmax
     }
     fn gripper(&self) -> &GripperSpec {
         &self.gripper
     }
-    fn tool_pose(&self, q: &Config) -> ToolPose {
+    fn tool_pose(&self, q: &[f64]) -> ToolPose {
         let t = self.mount * self.chain().fk(q) * self.tool;
         let x_axis = t.rotation * nalgebra::Vector3::x();
         let p = t.translation.vector;
@@ -217,21 +234,25 @@ impl ArmKinematics for MountedChain {
     fn ik_tool_nearest(
         &self,
         pose: &ToolPose,
-        current: &Config,
-    ) -> Result<(Config, Option<Branch>), ArmIkError> {
-        let sols = self.solver.ik(&self.tip_for(pose), current)?;
+        current: &[f64],
+    ) -> Result<(Vec<f64>, Option<Branch>), ArmIkError> {
+        let target = Xform::from_isometry(&self.tip_for(pose));
+        let sols = self.solver.ik_track(&target, current)?;
         // The nearest solution, by joint distance alone: along a path the solution to follow
         // is the continuous one (the limit margin of `best_for` could pick another branch).
         let d2 = |q: &[f64]| q.iter().zip(current).map(|(a, b)| (a - b) * (a - b)).sum::<f64>();
+        let found = sols.solutions.len();
         let best = sols
             .solutions
-            .iter()
+            .into_iter()
             .filter(|s| s.within_limits)
-            .min_by(|a, b| d2(&a.q).total_cmp(&d2(&b.q)))
-            .ok_or(ArmIkError::NoneWithinLimits { found: sols.solutions.len() })?;
-        Ok((std::array::from_fn(|i| best.q[i]), None))
+            .min_by(|a, b| d2(&a.q).total_cmp(&d2(&b.q)));
+        match best {
+            Some(s) => Ok((s.q, None)),
+            None => Err(ArmIkError::NoneWithinLimits { found }),
+        }
     }
-    fn link_points(&self, q: &Config) -> Vec<Point3<f64>> {
+    fn link_points(&self, q: &[f64]) -> Vec<Point3<f64>> {
         let mut pts = vec![self.mount * Point3::origin()];
         let frames = self.chain().frames(q);
         for f in &frames {
@@ -244,7 +265,7 @@ impl ArmKinematics for MountedChain {
         pts.push(self.mount * tip.to_isometry() * self.tool * Point3::origin());
         pts
     }
-    fn home(&self) -> Config {
+    fn home(&self) -> Vec<f64> {
         let pose = ToolPose::new(
             mimesis_core::scene::TABLE_LENGTH / 2.0,
             mimesis_core::scene::TABLE_WIDTH / 2.0,
@@ -252,13 +273,13 @@ impl ArmKinematics for MountedChain {
             0.0,
         );
         let mid = self.chain().mid_configuration();
-        match self.solver.ik(&self.tip_for(&pose), &mid) {
-            Ok(s) => s
-                .best_for(self.chain(), &mid)
-                .map(|s| std::array::from_fn(|i| s.q[i]))
-                .unwrap_or([0.0; JOINTS]),
-            Err(_) => [0.0; JOINTS],
-        }
+        let target = Xform::from_isometry(&self.tip_for(&pose));
+        let Ok(s) = self.solver.ik_xform(&target, &mid) else { return mid };
+        let Some(best) = s.best_for(self.chain(), &mid) else { return mid };
+        let mut q = best.q.clone();
+        // A redundant arm starts as far from its limits as its self-motion goes.
+        relax_towards_middle(self.chain(), &target, &mut q, 500, 0.02, &self.solver.options);
+        q
     }
 }
 
@@ -267,7 +288,7 @@ impl ArmKinematics for MountedChain {
 pub enum ArmModel {
     /// A six-joint DH robot file (the PUMA 560 by default).
     Dh(Box<Robot>),
-    /// A six-joint URDF chain placed at the table.
+    /// A URDF chain (six or more joints) placed at the table.
     Chain(Box<MountedChain>),
 }
 
@@ -290,11 +311,11 @@ impl ArmModel {
 
 impl ArmModel {
     /// [`ArmKinematics::home`].
-    pub fn home(&self) -> Config {
+    pub fn home(&self) -> Vec<f64> {
         self.kinematics().home()
     }
     /// [`ArmKinematics::tool_pose`].
-    pub fn tool_pose(&self, q: &Config) -> ToolPose {
+    pub fn tool_pose(&self, q: &[f64]) -> ToolPose {
         self.kinematics().tool_pose(q)
     }
     /// [`ArmKinematics::gripper`].
@@ -319,32 +340,32 @@ impl ArmKinematics for ArmModel {
     fn joint_names(&self) -> Vec<String> {
         self.kinematics().joint_names()
     }
-    fn lower(&self) -> &Config {
+    fn lower(&self) -> &[f64] {
         self.kinematics().lower()
     }
-    fn upper(&self) -> &Config {
+    fn upper(&self) -> &[f64] {
         self.kinematics().upper()
     }
-    fn max_velocity(&self) -> &Config {
+    fn max_velocity(&self) -> &[f64] {
         self.kinematics().max_velocity()
     }
     fn gripper(&self) -> &GripperSpec {
         self.kinematics().gripper()
     }
-    fn tool_pose(&self, q: &Config) -> ToolPose {
+    fn tool_pose(&self, q: &[f64]) -> ToolPose {
         self.kinematics().tool_pose(q)
     }
     fn ik_tool_nearest(
         &self,
         pose: &ToolPose,
-        current: &Config,
-    ) -> Result<(Config, Option<Branch>), ArmIkError> {
+        current: &[f64],
+    ) -> Result<(Vec<f64>, Option<Branch>), ArmIkError> {
         self.kinematics().ik_tool_nearest(pose, current)
     }
-    fn link_points(&self, q: &Config) -> Vec<Point3<f64>> {
+    fn link_points(&self, q: &[f64]) -> Vec<Point3<f64>> {
         self.kinematics().link_points(q)
     }
-    fn home(&self) -> Config {
+    fn home(&self) -> Vec<f64> {
         self.kinematics().home()
     }
 }

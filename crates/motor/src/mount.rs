@@ -13,8 +13,10 @@ use super::robots::{find_robot, FindRobotError, RobotSource};
 use super::urdf::UrdfError;
 
 /// The built-in mount files: robot name and text (the same bytes as `kb/robots/`).
-pub const BUILTIN_MOUNTS: [(&str, &str); 1] =
-    [("ur5e", include_str!("../../../kb/robots/ur5e.mount.json"))];
+pub const BUILTIN_MOUNTS: [(&str, &str); 2] = [
+    ("ur5e", include_str!("../../../kb/robots/ur5e.mount.json")),
+    ("panda", include_str!("../../../kb/robots/panda.mount.json")),
+];
 
 /// A mount file (`kb/robots/NAME.mount.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

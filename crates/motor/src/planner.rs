@@ -5,7 +5,6 @@
 
 use super::arm_model::ArmKinematics;
 use super::primitives::{grasp_yaw, least_turn, pick_and_place_with, Segment};
-use super::robot::Config;
 use super::trajectory::{plan_trajectory, JointTrajectory, SamplingParams, TrajectoryError};
 use mimesis_core::scene::Pose;
 use std::f64::consts::PI;
@@ -52,7 +51,7 @@ pub struct PlannedMotion {
 /// when none works, the error of the first (least-rotation) choice.
 pub fn plan_pick_and_place(
     robot: &dyn ArmKinematics,
-    start: &Config,
+    start: &[f64],
     object: &Pose,
     target: &Pose,
     params: &SamplingParams,

@@ -55,7 +55,7 @@ pub fn predict_placement(
         if e.command != GripperCommand::CloseUntilContact {
             continue;
         }
-        let tool = robot.tool_pose(&trajectory.q(point_at(&e.time_from_start)));
+        let tool = robot.tool_pose(trajectory.q(point_at(&e.time_from_start)));
         if (tool.x - object.x).hypot(tool.y - object.y) <= GRASP_TOLERANCE
             && tool.z <= MAX_GRASP_HEIGHT
         {
@@ -66,7 +66,7 @@ pub fn predict_placement(
         .find(|e| e.command == GripperCommand::Open)
         .map(|e| point_at(&e.time_from_start))
         .unwrap_or(trajectory.points.len() - 1);
-    let release = robot.tool_pose(&trajectory.q(release_index));
+    let release = robot.tool_pose(trajectory.q(release_index));
     // Rigid in the plane: the object's offset and yaw in the tool's yaw frame are kept.
     let (s, c) = grasp.theta.sin_cos();
     let (dx, dy) = (object.x - grasp.x, object.y - grasp.y);

@@ -15,7 +15,6 @@ use serde::{Deserialize, Serialize};
 use super::arm_model::{ArmIkError, ArmKinematics};
 use super::ik::Branch;
 use super::primitives::{GripperCommand, MotionParams, Primitive, Segment};
-use super::robot::{Config, JOINTS};
 use super::table::ToolPose;
 use mimesis_core::geom::wrap_angle;
 use mimesis_core::motion::{min_jerk, MIN_JERK_PEAK_RATE};
@@ -119,10 +118,9 @@ pub struct JointTrajectory {
 }
 
 impl JointTrajectory {
-    /// Joint positions of point `i`.
-    pub fn q(&self, i: usize) -> Config {
-        let p = &self.points[i].positions;
-        std::array::from_fn(|j| p.get(j).copied().unwrap_or(f64::NAN))
+    /// Joint positions of point `i`, radians, in `joint_names` order.
+    pub fn q(&self, i: usize) -> &[f64] {
+        &self.points[i].positions
     }
     /// Duration, seconds.
     pub fn duration(&self) -> f64 {
@@ -156,6 +154,14 @@ pub enum TrajectoryError {
         primitive: &'static str,
         /// What.
         what: String,
+    },
+    /// The start configuration does not have one value per joint of the arm.
+    #[error("the start configuration has {found} values; the arm has {expected} joints")]
+    StartLength {
+        /// The arm's joints.
+        expected: usize,
+        /// Values given.
+        found: usize,
     },
     /// The plan does not start where the arm is.
     #[error("the plan starts at ({x:.4}, {y:.4}, {z:.4}) m, {distance:.4} m / {yaw_error:.4} rad from the tool's current pose")]
@@ -263,7 +269,7 @@ fn lerp_pose(a: &ToolPose, b: &ToolPose, s: f64) -> ToolPose {
 
 struct Tracker<'a> {
     robot: &'a dyn ArmKinematics,
-    q: Config,
+    q: Vec<f64>,
     branch: Option<Branch>,
 }
 
@@ -275,7 +281,7 @@ enum StepError {
 
 impl Tracker<'_> {
     /// The solution for `pose` nearest the previous sample, on the same branch, without jumps.
-    fn step(&self, pose: &ToolPose) -> Result<(Config, Option<Branch>), StepError> {
+    fn step(&self, pose: &ToolPose) -> Result<(Vec<f64>, Option<Branch>), StepError> {
         let (q, branch) = self.robot.ik_tool_nearest(pose, &self.q).map_err(StepError::Ik)?;
         // Branch labels come from the DH PUMA's closed form; a chain's solver gives none, and
         // its continuity is the nearest solution's, bounded by the jump check and the speeds.
@@ -287,7 +293,7 @@ impl Tracker<'_> {
                 return Err(StepError::Flip(b, now));
             }
         }
-        if let Some(j) = (0..JOINTS).find(|&j| (q[j] - self.q[j]).abs() > MAX_STEP) {
+        if let Some(j) = (0..q.len()).find(|&j| (q[j] - self.q[j]).abs() > MAX_STEP) {
             return Err(StepError::Jump(j, self.q[j], q[j]));
         }
         Ok((q, branch))
@@ -298,7 +304,7 @@ impl Tracker<'_> {
 /// one). The plan's first waypoint must be the tool pose at `start` (within 1 mm, 0.01 rad).
 pub fn plan_trajectory(
     robot: &dyn ArmKinematics,
-    start: &Config,
+    start: &[f64],
     plan: &[Segment],
     params: &SamplingParams,
 ) -> Result<JointTrajectory, TrajectoryError> {
@@ -323,6 +329,9 @@ pub fn plan_trajectory(
             return Err(nonfinite(format!("dwell = {}", s.dwell)));
         }
     }
+    if start.len() != robot.dof() {
+        return Err(TrajectoryError::StartLength { expected: robot.dof(), found: start.len() });
+    }
     let here = robot.tool_pose(start);
     let first = plan[0].waypoints[0];
     let distance = here.distance(&first);
@@ -338,11 +347,11 @@ pub fn plan_trajectory(
     }
     let rate = params.rate_hz.max(1) as f64;
     let dt = 1.0 / rate;
-    let vmax = *robot.max_velocity();
-    let mut positions: Vec<Config> = vec![*start];
+    let vmax = robot.max_velocity().to_vec();
+    let mut positions: Vec<Vec<f64>> = vec![start.to_vec()];
     let mut spans = Vec::new();
     let mut events = Vec::new();
-    let mut tracker = Tracker { robot, q: *start, branch: None };
+    let mut tracker = Tracker { robot, q: start.to_vec(), branch: None };
     // The path starts exactly at the tool (a sub-millimetre first leg absorbs the mismatch);
     // its yaw is continuous: the waypoints' yaws are unwrapped as we go.
     let mut prev_pose = here;
@@ -372,7 +381,7 @@ pub fn plan_trajectory(
             prev_pose = target;
         }
         let hold = (seg.dwell * rate).ceil() as usize;
-        let last = *positions.last().unwrap();
+        let last = positions.last().unwrap().clone();
         positions.extend(std::iter::repeat(last).take(hold));
         spans.push(SegmentSpan {
             primitive: seg.primitive,
@@ -381,17 +390,16 @@ pub fn plan_trajectory(
         });
     }
     let n = positions.len();
+    let dof = start.len();
     let points = (0..n)
         .map(|k| {
             let v = if k == 0 || k + 1 == n {
-                vec![0.0; JOINTS]
+                vec![0.0; dof]
             } else {
-                (0..JOINTS)
-                    .map(|j| (positions[k + 1][j] - positions[k - 1][j]) / (2.0 * dt))
-                    .collect()
+                (0..dof).map(|j| (positions[k + 1][j] - positions[k - 1][j]) / (2.0 * dt)).collect()
             };
             TrajectoryPoint {
-                positions: positions[k].to_vec(),
+                positions: positions[k].clone(),
                 velocities: v,
                 accelerations: Vec::new(),
                 effort: Vec::new(),
@@ -421,9 +429,9 @@ fn sample_leg(
     primitive: Primitive,
     params: &SamplingParams,
     dt: f64,
-    vmax: &Config,
+    vmax: &[f64],
     index0: usize,
-) -> Result<Vec<Config>, TrajectoryError> {
+) -> Result<Vec<Vec<f64>>, TrajectoryError> {
     let dist = a.distance(b);
     let turn = (b.theta - a.theta).abs();
     if dist < 1e-9 && turn < 1e-9 {
@@ -437,7 +445,7 @@ fn sample_leg(
     for _attempt in 0..12 {
         let steps = (duration / dt).ceil().max(1.0) as usize;
         let mut out = Vec::with_capacity(steps);
-        let mut t = Tracker { robot: tracker.robot, q: tracker.q, branch: tracker.branch };
+        let mut t = Tracker { robot: tracker.robot, q: tracker.q.clone(), branch: tracker.branch };
         let mut worst = (0.0f64, 0usize, 0.0f64); // (ratio, joint, speed)
         for k in 1..=steps {
             let pose = lerp_pose(a, b, min_jerk(k as f64 / steps as f64));
@@ -468,14 +476,14 @@ fn sample_leg(
                     to,
                 },
             })?;
-            for j in 0..JOINTS {
+            for j in 0..q.len() {
                 let speed = (q[j] - t.q[j]).abs() / dt;
                 let ratio = speed / vmax[j];
                 if ratio > worst.0 {
                     worst = (ratio, j, speed);
                 }
             }
-            t.q = q;
+            t.q.clone_from(&q);
             if t.branch.is_none() {
                 t.branch = br;
             }
@@ -538,7 +546,7 @@ mod tests {
         let vmax = r.max_velocity();
         for k in 1..t.points.len() {
             let (a, b) = (t.q(k - 1), t.q(k));
-            assert!(r.within_limits(&b, 1e-9));
+            assert!(r.within_limits(b.try_into().unwrap(), 1e-9));
             for j in 0..6 {
                 assert!((b[j] - a[j]).abs() * 100.0 <= vmax[j] * (1.0 + 1e-12));
                 assert!(t.points[k].velocities[j].abs() <= vmax[j] * (1.0 + 1e-12));
@@ -546,7 +554,7 @@ mod tests {
         }
         // The tool really is at the grasp point when the gripper closes.
         let k = t.segments[1].start_index;
-        let at = r.tool_pose(&t.q(k));
+        let at = ArmKinematics::tool_pose(&r, t.q(k));
         assert!(
             (at.x - 0.2).abs() < 1e-9 && (at.y - 0.15).abs() < 1e-9 && (at.z - 0.01).abs() < 1e-9
         );

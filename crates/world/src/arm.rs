@@ -23,8 +23,8 @@ pub fn joint_points(robot: &Robot, q: &Config) -> Vec<[f64; 3]> {
 pub struct SimSample {
     /// Time from the start, seconds.
     pub time: f64,
-    /// Joint angles, radians.
-    pub q: Config,
+    /// Joint angles, radians, one per joint of the arm.
+    pub q: Vec<f64>,
     /// The tool pose reached (table frame).
     pub tool: ToolPose,
     /// The arm's link polyline, table frame (see [`ArmKinematics::link_points`]).
@@ -48,7 +48,7 @@ struct Held {
 #[derive(Debug, Clone)]
 pub struct SimArm {
     robot: ArmModel,
-    q: Config,
+    q: Vec<f64>,
     scene: Scene,
     width: f64,
     held: Option<Held>,
@@ -57,8 +57,9 @@ pub struct SimArm {
 
 impl SimArm {
     /// An arm (the DH PUMA or a URDF chain placed at the table) at configuration `q` over
-    /// `scene`, gripper open.
-    pub fn new(robot: impl Into<ArmModel>, q: Config, scene: Scene) -> SimArm {
+    /// `scene`, gripper open; `q` has one value per joint (checked by every execution).
+    pub fn new(robot: impl Into<ArmModel>, q: impl Into<Vec<f64>>, scene: Scene) -> SimArm {
+        let q = q.into();
         let robot = robot.into();
         let width = robot.gripper().max_opening;
         SimArm { robot, q, scene, width, held: None, samples: Vec::new() }
@@ -177,8 +178,8 @@ impl SimArm {
 }
 
 impl Arm for SimArm {
-    fn current(&self) -> Config {
-        self.q
+    fn current(&self) -> Vec<f64> {
+        self.q.clone()
     }
 
     fn execute(&mut self, t: &JointTrajectory) -> Result<Execution, ArmError> {
@@ -188,7 +189,8 @@ impl Arm for SimArm {
         let mut next_event = 0;
         for (i, p) in t.points.iter().enumerate() {
             let time = p.time_from_start.as_secs();
-            self.q = t.q(i);
+            self.q.clear();
+            self.q.extend_from_slice(t.q(i));
             let tool = self.robot.tool_pose(&self.q);
             self.carry(&tool);
             // Events fire at the first point at or after their time (the arm is at rest there).
@@ -209,7 +211,7 @@ impl Arm for SimArm {
             let links = self.robot.link_points(&self.q).iter().map(|p| [p.x, p.y, p.z]).collect();
             self.samples.push(SimSample {
                 time,
-                q: self.q,
+                q: self.q.clone(),
                 tool,
                 links,
                 gripper_width: self.width,
@@ -217,7 +219,7 @@ impl Arm for SimArm {
             });
             states.push(ArmState {
                 time,
-                q: self.q,
+                q: self.q.clone(),
                 gripper_width: self.width,
                 holding: self.held.is_some(),
             });

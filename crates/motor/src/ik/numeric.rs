@@ -115,8 +115,26 @@ fn into_limits(chain: &Chain, q: &mut [f64]) {
     }
 }
 
+/// Whether joint value `v` lies beyond a limit that a 2π shift cannot bring it back within.
+fn blocked(j: &crate::chain::ChainJoint, v: f64) -> bool {
+    match j.kind {
+        JointKind::Continuous => false,
+        JointKind::Prismatic => v < j.lower || v > j.upper,
+        JointKind::Revolute => {
+            (v < j.lower || v > j.upper) && !shift_into(v, j.lower, j.upper, v).1
+        }
+    }
+}
+
 /// One Levenberg–Marquardt descent from `q` (changed in place); the final residuals.
-fn descend(chain: &Chain, target: &Xform, q: &mut [f64], opts: &NumericOptions) -> (f64, f64) {
+/// `patient`: no giving up on slow progress (a tracked sample has no other seed to try).
+fn descend(
+    chain: &Chain,
+    target: &Xform,
+    q: &mut [f64],
+    opts: &NumericOptions,
+    patient: bool,
+) -> (f64, f64) {
     let n = chain.dof();
     let mut cols = vec![Vector6::zeros(); n];
     let mut trial = q.to_vec();
@@ -132,30 +150,49 @@ fn descend(chain: &Chain, target: &Xform, q: &mut [f64], opts: &NumericOptions) 
         }
         // A seed that has not halved its error in ten iterations is stuck (at a limit or in a
         // local minimum): the next seed is cheaper than waiting.
-        if it % 10 == 9 {
+        if it % 10 == 9 && !patient {
             if err2 > 0.25 * checkpoint && err2 > 1e-8 {
                 break;
             }
             checkpoint = err2;
         }
-        let mut a = Matrix6::<f64>::zeros();
-        for c in &cols {
-            a += c * c.transpose();
-        }
+        // Joints a step would push through a limit they cannot wrap around are held where
+        // they are and the others take the step (an active set): clamping them instead stalls
+        // the descent at the limit.
+        let mut held = 0u64;
         let mut accepted = false;
-        for _ in 0..8 {
-            let lambda = err2 + mu;
-            let mut m = a;
-            for k in 0..6 {
-                m[(k, k)] += lambda;
+        for _ in 0..8 + n {
+            let mut a = Matrix6::<f64>::zeros();
+            for (k, c) in cols.iter().enumerate() {
+                if held & (1 << k.min(63)) == 0 {
+                    a += c * c.transpose();
+                }
             }
-            let Some(ch) = m.cholesky() else {
+            let lambda = err2 + mu;
+            for k in 0..6 {
+                a[(k, k)] += lambda;
+            }
+            let Some(ch) = a.cholesky() else {
                 mu *= 10.0;
                 continue;
             };
             let y = ch.solve(&e);
-            for (k, c) in cols.iter().enumerate() {
-                trial[k] = q[k] + c.dot(&y);
+            let mut newly = false;
+            for (k, (c, j)) in cols.iter().zip(&chain.joints).enumerate() {
+                let bit = 1 << k.min(63);
+                if held & bit != 0 {
+                    trial[k] = q[k];
+                    continue;
+                }
+                let v = q[k] + c.dot(&y);
+                if blocked(j, v) && k < 64 {
+                    held |= bit;
+                    newly = true;
+                }
+                trial[k] = v;
+            }
+            if newly {
+                continue;
             }
             into_limits(chain, &mut trial);
             let terr2 = pose_error(&chain.fk_xform(&trial), target).norm_squared();
@@ -270,6 +307,101 @@ pub fn push_distinct(out: &mut Vec<ChainSolution>, s: ChainSolution) -> bool {
     !dup
 }
 
+/// Largest joint motion (rad) per tracked sample along a redundant chain's self-motion,
+/// towards the middle of the limits: 0.2 rad/s at the 100 Hz control rate, well under the
+/// joints' speed limits, so the path keeps away from the limits without being slowed.
+pub const TRACK_RELAX_STEP: f64 = 0.002;
+
+/// The solution one descent from `seed` reaches, if it converges within [`CHAIN_TOL`] with
+/// every joint within its limits: for a redundant chain the least joint motion from `seed`
+/// that corrects the pose (each damped least-squares step is the minimum-norm one), then one
+/// step of at most [`TRACK_RELAX_STEP`] along the self-motion away from the joint limits
+/// ([`relax_towards_middle`]): what following a path sample by sample wants (a joint left at
+/// its limit would block the descent of a later sample). `Err` with the residuals (m, rad)
+/// the descent ended at when it does not converge within the limits.
+#[allow(clippy::type_complexity)]
+pub fn descend_from(
+    chain: &Chain,
+    target: &Xform,
+    seed: &[f64],
+    opts: &NumericOptions,
+) -> Result<Result<ChainSolution, (f64, f64)>, ChainIkError> {
+    check_seed(chain, seed)?;
+    let mut q = seed.to_vec();
+    into_limits(chain, &mut q);
+    let (ep, er) = descend(chain, target, &mut q, opts, true);
+    if ep > CHAIN_TOL || er > CHAIN_TOL {
+        return Ok(Err((ep, er)));
+    }
+    relax_towards_middle(chain, target, &mut q, 1, TRACK_RELAX_STEP, opts);
+    let sol = finish(chain, target, &q, seed);
+    if sol.within_limits && sol.position_error <= CHAIN_TOL && sol.rotation_error <= CHAIN_TOL {
+        Ok(Ok(sol))
+    } else {
+        Ok(Err((sol.position_error, sol.rotation_error)))
+    }
+}
+
+/// Moves a solution of a redundant chain (more than six joints) along its self-motion, the
+/// joint motions that leave the tip where it is, towards the middle of the joint limits:
+/// `steps` times the gradient step of `Σ ((q_j − mid_j) / range_j)²` projected on the
+/// Jacobian's null space (Liégeois 1977), each joint moving at most `max_step` (rad; at the
+/// limit, none in the middle), the pose restored to [`CHAIN_TOL`] by a descent after each
+/// step (a step that cannot be restored is undone). `q` must be a solution of `target`; a
+/// chain of six joints or fewer has no self-motion and is left as it is.
+pub fn relax_towards_middle(
+    chain: &Chain,
+    target: &Xform,
+    q: &mut [f64],
+    steps: usize,
+    max_step: f64,
+    opts: &NumericOptions,
+) {
+    let n = chain.dof();
+    if n <= 6 || q.len() != n {
+        return;
+    }
+    let mut cols = vec![Vector6::zeros(); n];
+    let mut dq0 = vec![0.0; n];
+    let mut trial = q.to_vec();
+    let polish = NumericOptions { max_iterations: 20, ..*opts };
+    for _ in 0..steps {
+        fk_jacobian(chain, q, &mut cols);
+        let mut jj = Matrix6::<f64>::zeros();
+        let mut jd = Vector6::zeros();
+        for ((j, c), (d, &v)) in chain.joints.iter().zip(&cols).zip(dq0.iter_mut().zip(&*q)) {
+            *d = if j.lower.is_finite() && j.upper > j.lower {
+                let half = 0.5 * (j.upper - j.lower);
+                -max_step * ((v - (j.lower + half)) / half).clamp(-1.0, 1.0)
+            } else {
+                0.0
+            };
+            jj += c * c.transpose();
+            jd += c * *d;
+        }
+        for k in 0..6 {
+            jj[(k, k)] += 1e-9;
+        }
+        let Some(ch) = jj.cholesky() else { return };
+        let y = ch.solve(&jd);
+        let mut moved = 0.0f64;
+        for ((t, c), (&d, &v)) in trial.iter_mut().zip(&cols).zip(dq0.iter().zip(&*q)) {
+            let step = d - c.dot(&y);
+            moved = moved.max(step.abs());
+            *t = v + step;
+        }
+        if moved < 1e-6 * max_step.max(1e-12) {
+            return;
+        }
+        into_limits(chain, &mut trial);
+        let (ep, er) = descend(chain, target, &mut trial, &polish, true);
+        if ep > CHAIN_TOL || er > CHAIN_TOL {
+            return;
+        }
+        q.copy_from_slice(&trial);
+    }
+}
+
 /// Every distinct solution found for the tip pose `target` (base frame), up to
 /// `opts.max_solutions`, each within [`CHAIN_TOL`] by FK.
 pub fn solve(
@@ -296,7 +428,7 @@ pub fn solve(
         let s = seed_config(chain, i, seed, &mut rng);
         q.copy_from_slice(&s);
         into_limits(chain, &mut q);
-        let (ep, er) = descend(chain, target, &mut q, opts);
+        let (ep, er) = descend(chain, target, &mut q, opts, false);
         if ep + er < best.0 + best.1 {
             best = (ep, er);
         }

@@ -114,6 +114,29 @@ impl ChainSolver {
         self.ik(&rigid_from_matrix(t)?, seed)
     }
 
+    /// The solutions to follow a path with, from `previous` (the configuration of the last
+    /// sample): the closed forms' every solution (the caller takes the nearest); for the
+    /// numerical solver the one descent from `previous`
+    /// ([`numeric::descend_from`]: a redundant arm's redundancy resolved by the least joint
+    /// motion, kept away from the limits). When that descent does not converge the path has
+    /// left what the arm reaches continuously from there: another seed's solution would be a
+    /// jump, so none is sought (`NotConverged` with the residual of the descent).
+    pub fn ik_track(
+        &self,
+        target: &Xform,
+        previous: &[f64],
+    ) -> Result<ChainSolutions, ChainIkError> {
+        if self.method() != Method::Numeric {
+            return self.ik_xform(target, previous);
+        }
+        match numeric::descend_from(&self.chain, target, previous, &self.options)? {
+            Ok(s) => Ok(ChainSolutions { method: Method::Numeric, solutions: vec![s] }),
+            Err((position_error, rotation_error)) => {
+                Err(ChainIkError::NotConverged { seeds: 1, position_error, rotation_error })
+            }
+        }
+    }
+
     /// The first solution the solver finds (numerical: the first seed that converges).
     pub fn ik_first(&self, target: &Xform, seed: &[f64]) -> Result<ChainSolution, ChainIkError> {
         match self.method() {
