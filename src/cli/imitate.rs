@@ -5,6 +5,7 @@
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
+use super::robot_args::RobotArgs;
 use super::{CliError, CliResult};
 use crate::imitation::{Imitator, Outcome};
 use crate::scene::Scene;
@@ -60,27 +61,8 @@ pub struct ImitateArgs {
     /// (sensor_msgs/msg/Image, bgr8, 30 fps), time-stamped from the wall clock at the start.
     #[arg(long, value_name = "BAG.mcap")]
     bag: Option<PathBuf>,
-    /// The arm: a name (KB/robots/NAME.json or NAME.urdf, then the built-in puma560, ur5e,
-    /// panda) or a path to a DH robot file (.json) or a six-joint URDF (.urdf). Default: the
-    /// PUMA 560. A URDF arm is placed at the table by NAME.mount.json next to it (the built-in
-    /// ur5e has one) or by --mount.
-    #[arg(long, value_name = "NAME|PATH")]
-    robot: Option<String>,
-    /// URDF only: the base link (default: the root link).
-    #[arg(long, value_name = "LINK")]
-    base: Option<String>,
-    /// URDF only: the tip link the tool is fixed to (default: the end of the longest chain of
-    /// movable joints).
-    #[arg(long, value_name = "LINK")]
-    tip: Option<String>,
-    /// URDF only: the base link's pose in the table frame, position (m) and roll, pitch, yaw
-    /// (rad, or degrees with --deg), instead of the mount file's.
-    #[arg(long, num_args = 6, allow_negative_numbers = true,
-          value_names = ["X", "Y", "Z", "ROLL", "PITCH", "YAW"])]
-    mount: Option<Vec<f64>>,
-    /// --mount's angles are in degrees.
-    #[arg(long)]
-    deg: bool,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// The most objects the scene may hold (more is bad input: matching grows with the
     /// square of the count).
     #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_OBJECTS)]
@@ -89,29 +71,7 @@ pub struct ImitateArgs {
 
 /// The imitator with the arm `--robot`, `--base`, `--tip`, `--mount` ask for.
 fn load_imitator(a: &ImitateArgs) -> Result<Imitator, CliError> {
-    let mount = match &a.mount {
-        None => None,
-        Some(m) => {
-            if let Some(v) = m.iter().find(|v| !v.is_finite()) {
-                return Err(CliError::bad_input(format!("--mount: {v} is not a finite number")));
-            }
-            let unit = |x: f64| if a.deg { x.to_radians() } else { x };
-            let pose = crate::motor::pose_from_xyz_rpy(
-                [m[0], m[1], m[2]],
-                [unit(m[3]), unit(m[4]), unit(m[5])],
-            )
-            .map_err(|e| CliError::bad_input(format!("--mount: {e}")))?;
-            Some(pose)
-        }
-    };
-    let arm = crate::motor::load_arm(
-        a.robot.as_deref(),
-        &a.kb,
-        a.base.as_deref(),
-        a.tip.as_deref(),
-        mount,
-    )
-    .map_err(CliError::bad_input)?;
+    let arm = a.robot.load(&a.kb)?;
     Imitator::load_with_arm(&a.rules, &a.kb, arm).map_err(CliError::bad_input)
 }
 

@@ -18,6 +18,7 @@ mod learn;
 mod logic;
 mod motor;
 mod perception;
+mod robot_args;
 mod serve;
 #[cfg(feature = "vision")]
 mod watch;

@@ -5,6 +5,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use super::robot_args::RobotArgs;
 use super::{CliError, CliResult};
 use crate::imitation::Imitator;
 use crate::scene::{Calibration, Scene};
@@ -67,6 +68,9 @@ pub struct WatchArgs {
     /// With --execute: do not render the execution videos (faster).
     #[arg(long)]
     no_video: bool,
+    /// With --execute: the arm that runs the fired tasks (as `mimesis imitate`).
+    #[command(flatten)]
+    robot: RobotArgs,
 }
 
 fn watch_err(e: WatchError) -> CliError {
@@ -158,8 +162,18 @@ pub fn run(a: WatchArgs) -> CliResult {
     let program = crate::logic::program::Program::load_dirs(&a.rules, &a.kb)
         .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
     let concepts = super::logic::concept_source(&a.kb)?;
+    let given = a.robot.robot.is_some()
+        || a.robot.base.is_some()
+        || a.robot.tip.is_some()
+        || a.robot.mount.is_some();
+    if given && !a.execute {
+        return Err(CliError::bad_input(
+            "--robot, --base, --tip and --mount choose the arm of --execute: give --execute too",
+        ));
+    }
     let imitator = if a.execute {
-        Some(Imitator::load(&a.rules, &a.kb).map_err(CliError::bad_input)?)
+        let arm = a.robot.load(&a.kb)?;
+        Some(Imitator::load_with_arm(&a.rules, &a.kb, arm).map_err(CliError::bad_input)?)
     } else {
         None
     };

@@ -250,6 +250,22 @@ fn execute_runs_the_fired_task_and_a_failing_run_stops_the_watch() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("outcome.json")).unwrap()).unwrap();
     assert_eq!(outcome["goal_holds"], true);
     assert!(dir.join("trajectory.json").is_file());
+    // The same on another arm (the flags of `imitate`): the UR5e's joints run it.
+    let out3 = s.dir.join("out3");
+    let o = watch(
+        &s,
+        &s.video,
+        &["--json", "--execute", "--no-video", "--robot", "ur5e", "--out", out3.to_str().unwrap()],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let ev = events(&o);
+    let x = &ev.iter().find(|e| e["event"] == "fired").unwrap()["execution"];
+    assert_eq!(x["status"], "done", "{x}");
+    let dir = PathBuf::from(x["dir"].as_str().unwrap());
+    let t: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("trajectory.json")).unwrap())
+            .unwrap();
+    assert_eq!(t["joint_names"][0], "shoulder_pan_joint", "{}", t["joint_names"]);
     // The same, with the run's directory blocked by a file: the run fails, the watch stops
     // right there with exit 1 and an end event naming the task.
     let out2 = s.dir.join("out2");
@@ -338,6 +354,15 @@ fn bad_rules_and_inputs_exit_2_with_a_clear_message() {
     let (code, err, _) = run(None, &s.video, &["--execute"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("--out"), "{err}");
+    // The arm's flags choose the arm of --execute; an unknown arm is named.
+    let (code, err, _) = run(None, &s.video, &["--robot", "ur5e"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--execute"), "{err}");
+    let out = s.dir.join("o");
+    let o = out.to_str().unwrap();
+    let (code, err, _) = run(None, &s.video, &["--execute", "--out", o, "--robot", "kuka"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("kuka"), "{err}");
 }
 
 const SORT_TRIGGERS: &str = "
