@@ -74,10 +74,12 @@ impl ParallelArm {
         let psi = p5.y.atan2(p5.x);
         let acos1 = (d4 / rho.max(1e-300)).clamp(-1.0, 1.0).acos();
         let seed_dh = |i: usize| f.theta(i, seed[i]);
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(8);
         let mut reason = String::new();
         for t1 in [psi + FRAC_PI_2 + acos1, psi + FRAC_PI_2 - acos1] {
             let (s1, c1) = t1.sin_cos();
+            // Frame 1 seen from frame 0's side once per shoulder branch.
+            let a1_t06 = dh(t1, d1, 0.0, ALPHA[0]).inverse().then(&t06);
             let c5 = (p.x * s1 - p.y * c1 - d4) / d6;
             if c5.abs() > 1.0 + 1e-12 {
                 reason =
@@ -93,10 +95,9 @@ impl ParallelArm {
                     ((-r[(0, 1)] * s1 + r[(1, 1)] * c1) / s5)
                         .atan2((r[(0, 0)] * s1 - r[(1, 0)] * c1) / s5)
                 };
-                let a1 = dh(t1, d1, 0.0, ALPHA[0]);
                 let a5 = dh(t5, d5, 0.0, ALPHA[4]);
                 let a6 = dh(t6, d6, 0.0, ALPHA[5]);
-                let t14 = a1.inverse().then(&t06).then(&a5.then(&a6).inverse());
+                let t14 = a1_t06.then(&a5.then(&a6).inverse());
                 let (px, py) = (t14.p.x, t14.p.y);
                 let c3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
                 if c3.abs() > 1.0 + 1e-12 {
