@@ -395,3 +395,42 @@ fn run_writes_the_output_relations_and_query_asks_any_relation() {
         "{err}"
     );
 }
+
+#[test]
+fn aggregates_run_and_query_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let program = ".decl weight(item: symbol, kg: number)\n.input weight\n\
+        .decl load(n: number, kg: number)\n.output load\n\
+        load(N, S) :- N = count : { weight(_, _) }, S = sum K : { weight(I, K) }.\n\
+        lightest(I) :- weight(I, K), K = min L : { weight(J, L) }.\n";
+    std::fs::write(d.join("p.rules"), program).unwrap();
+    std::fs::write(d.join("weight.facts"), "apple\t0.2\nbolt\t0.2\nbrick\t2\n").unwrap();
+    let (p, out) = (d.join("p.rules").display().to_string(), d.join("out").display().to_string());
+    let (code, _, err) = mimesis(&["run", &p, "--output", &out]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(d.join("out/load.facts")).unwrap(), "3\t2.4\n");
+    let rules = d.display().to_string();
+    let (code, json, err) = mimesis(&["query", "--rules", &rules, "lightest(I)", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["bindings"].as_array().unwrap().len(), 2, "{json}");
+    assert_eq!(v["bindings"][0]["vars"]["I"], "apple");
+    // Recursion through an aggregate: refused at load, file:line:col, exit 2.
+    std::fs::write(d.join("p.rules"), "e(a, b).\np(X, N) :- e(X, _), N = count : { p(X, _) }.\n")
+        .unwrap();
+    let (code, _, err) = mimesis(&["run", &p, "--output", &out]);
+    assert_eq!(code, 2);
+    assert!(err.contains("p.rules:2:25"), "{err}");
+    assert!(err.contains("recursion through an aggregate"), "{err}");
+    // A sum out of range: an error at the aggregate, exit 2, no output written.
+    std::fs::write(
+        d.join("p.rules"),
+        ".decl s/1\n.output s\nw(a, N) :- N = 2000000000000000 * 1000.\n\
+         w(b, N) :- N = 2000000000000000 * 1001.\ns(S) :- S = sum W : { w(X, W) }.\n",
+    )
+    .unwrap();
+    let (code, _, err) = mimesis(&["run", &p, "--output", &out]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("p.rules:5:13: overflow"), "{err}");
+}

@@ -108,6 +108,31 @@ impl ArithOp {
     }
 }
 
+/// An aggregate function (Soufflé's `count`, `sum`, `min`, `max`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum AggFunc {
+    /// `count : { body }`: how many distinct bindings the body has (0 when none).
+    Count,
+    /// `sum T : { body }`: the sum of `T` over the body's distinct bindings (0 when none).
+    Sum,
+    /// `min T : { body }`: the least `T` (no value when the body has no binding).
+    Min,
+    /// `max T : { body }`: the greatest `T` (no value when the body has no binding).
+    Max,
+}
+
+impl AggFunc {
+    /// The function's name as written.
+    pub fn name(self) -> &'static str {
+        match self {
+            AggFunc::Count => "count",
+            AggFunc::Sum => "sum",
+            AggFunc::Min => "min",
+            AggFunc::Max => "max",
+        }
+    }
+}
+
 /// A body literal.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Literal {
@@ -131,6 +156,22 @@ pub enum Literal {
         /// The span of the expression it computes (errors point at it).
         span: Span,
     },
+    /// `dst = func target : { body }`: an aggregate over the body's bindings, grouped by the
+    /// body's variables that also occur outside it (as the parser lowers an aggregate
+    /// written anywhere in an expression).
+    Agg {
+        /// The result: a variable (bound here, or checked when already bound) or a constant.
+        dst: Term,
+        /// The function.
+        func: AggFunc,
+        /// The value aggregated (`sum`, `min`, `max`; `None` for `count`): a term of the
+        /// body, or the fresh variable an expression's steps (appended to `body`) compute.
+        target: Option<Term>,
+        /// The aggregate's body.
+        body: Vec<Literal>,
+        /// The span of the whole aggregate (`count : { … }`).
+        span: Span,
+    },
 }
 
 impl Literal {
@@ -138,9 +179,10 @@ impl Literal {
     pub fn span(&self) -> Span {
         match self {
             Literal::Pos(a) => a.span.clone(),
-            Literal::Neg(_, s) | Literal::Cmp(_, _, _, s) | Literal::Arith { span: s, .. } => {
-                s.clone()
-            }
+            Literal::Neg(_, s)
+            | Literal::Cmp(_, _, _, s)
+            | Literal::Arith { span: s, .. }
+            | Literal::Agg { span: s, .. } => s.clone(),
         }
     }
 }

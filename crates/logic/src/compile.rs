@@ -5,8 +5,9 @@
 use rustc_hash::FxHashMap;
 
 use super::ast::{Atom, Literal, Span, Term};
+use super::compile_agg::{assign_keys, check_aggregates};
 use super::diag::{did_you_mean, DiagKind, Diagnostic, SourceFile};
-use super::ir::{Arg, CLit, CRule, LitKind, Pred, PredKind};
+use super::ir::{Aggregate, Arg, CLit, CRule, LitKind, Pred, PredKind};
 use super::plan::bound_vars;
 use super::value::{Symbols, Val, MAX_ARITY, MAX_BODY, MAX_VARS};
 
@@ -20,6 +21,8 @@ pub(crate) struct Loader {
     pub(crate) symbols: Symbols,
     /// Each arithmetic literal's file and span (errors at evaluation point here).
     pub(crate) arith_sites: Vec<(usize, Span)>,
+    /// The aggregates of every rule compiled so far.
+    pub(crate) aggs: Vec<Aggregate>,
 }
 
 impl Loader {
@@ -32,6 +35,7 @@ impl Loader {
             pred_ids: FxHashMap::default(),
             symbols: Symbols::default(),
             arith_sites: Vec::new(),
+            aggs: Vec::new(),
         }
     }
 
@@ -151,8 +155,8 @@ impl Vars {
 }
 
 /// A body compiled in source order: the literals, their text and their spans.
-struct Body {
-    lits: Vec<CLit>,
+pub(crate) struct Body {
+    pub(crate) lits: Vec<CLit>,
     texts: Vec<String>,
     spans: Vec<Span>,
 }
@@ -182,7 +186,16 @@ pub(crate) fn compile_rule(
         ld.err(DiagKind::Caps, file, over, msg, "beyond the limit", hint);
         return None;
     }
+    let first_agg = ld.aggs.len();
     let b = compile_body(ld, file, body, &mut vars);
+    if ld.diags.len() > before {
+        return None;
+    }
+    for a in &mut ld.aggs[first_agg..] {
+        a.nvars = vars.names.len();
+    }
+    assign_keys(&mut ld.aggs, &b.lits, &head_args);
+    check_aggregates(ld, file, body, &b.lits, vec![false; vars.names.len()], &vars.names);
     if ld.diags.len() > before {
         return None;
     }
@@ -271,6 +284,24 @@ fn compile_body(ld: &mut Loader, file: usize, body: &[Literal], vars: &mut Vars)
                 let site = ld.arith_sites.len() as u32 - 1;
                 (LitKind::Arith(*op), site, vec![dst, a, b], false)
             }
+            Literal::Agg { dst, func, target, body, span } => {
+                ld.arith_sites.push((file, span.clone()));
+                let site = ld.arith_sites.len() as u32 - 1;
+                let inner = compile_body(ld, file, body, vars);
+                let target = target.as_ref().map(|t| vars.arg(ld, file, t, false));
+                let text = ld.sources[file].text.get(span.clone()).unwrap_or("").trim().to_string();
+                ld.aggs.push(Aggregate {
+                    func: *func,
+                    target,
+                    keys: Vec::new(),
+                    src_lits: inner.lits,
+                    lits: Vec::new(),
+                    nvars: 0,
+                    text,
+                    site,
+                });
+                (LitKind::Agg(*func), ld.aggs.len() as u32 - 1, vec![dst], false)
+            }
             Literal::Pos(a) | Literal::Neg(a, _) => {
                 let neg = matches!(l, Literal::Neg(..));
                 let Some(id) = resolve(ld, file, a) else { continue };
@@ -334,7 +365,7 @@ fn check_safety(
     names: &[String],
     role: HeadRole,
 ) {
-    let bound = bound_vars(lits, names.len());
+    let bound = bound_vars(lits, names.len(), &ld.aggs);
     let unsafe_var = |ld: &mut Loader, name: &str, span: Span, what: &str| {
         let msg = format!("unsafe variable `{name}`: it appears {what} but in no positive literal");
         let hint = Some(format!("bind `{name}` with a positive literal, e.g. `object({name})`"));
@@ -349,6 +380,24 @@ fn check_safety(
             }
         }
     }
+    check_tests(ld, file, body, lits, names, &bound);
+}
+
+/// Every variable of a negation, a comparison (bar `=` binding) or an arithmetic step's
+/// operands must be in `bound`.
+pub(crate) fn check_tests(
+    ld: &mut Loader,
+    file: usize,
+    body: &[Literal],
+    lits: &[CLit],
+    names: &[String],
+    bound: &[bool],
+) {
+    let unsafe_var = |ld: &mut Loader, name: &str, span: Span, what: &str| {
+        let msg = format!("unsafe variable `{name}`: it appears {what} but in no positive literal");
+        let hint = Some(format!("bind `{name}` with a positive literal, e.g. `object({name})`"));
+        ld.err(DiagKind::UnsafeVariable, file, span, msg, "not bound by the body", hint);
+    };
     for (l, src) in lits.iter().zip(body.iter()) {
         if !matches!(
             l.kind,
@@ -361,6 +410,8 @@ fn check_safety(
             // The operands must be bound; the result is bound by the step itself.
             Literal::Arith { a, b, .. } => vec![a, b],
             Literal::Neg(a, _) | Literal::Pos(a) => a.args.iter().collect(),
+            // Checked by `check_aggregates`.
+            Literal::Agg { .. } => continue,
         };
         let what = match l.kind {
             LitKind::Cmp(_) => "in a comparison",

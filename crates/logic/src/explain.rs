@@ -6,7 +6,7 @@ use std::ops::ControlFlow;
 
 use super::answer::{Explanation, NearMiss, MAX_CLOSEST, SURVIVOR_CAP};
 use super::bind::{arg_val, EMPTY_ENV};
-use super::ir::{Arg, CLit, CRule, LitKind, PredKind};
+use super::ir::{Aggregate, Arg, CLit, CRule, LitKind, PredKind};
 use super::model::Model;
 use super::plan::order_body;
 use super::topdown::{count, search};
@@ -73,7 +73,7 @@ impl Model<'_> {
         let mut survivors = 1u64;
         let mut prev_evaluable: Vec<usize> = Vec::new();
         for k in 1..=rule.src_lits.len() {
-            let ev = evaluable(&rule.src_lits[..k], rule.var_names.len());
+            let ev = evaluable(&rule.src_lits[..k], rule.var_names.len(), &self.prog.aggs);
             if ev == prev_evaluable {
                 continue;
             }
@@ -138,7 +138,7 @@ impl Model<'_> {
         let object_pred = self.prog.pred_id("object").unwrap_or(0);
         let mut lits: Vec<CLit> =
             rule.src_lits.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, l)| *l).collect();
-        let mut bound = bound_vars(&lits, rule.var_names.len());
+        let mut bound = bound_vars(&lits, rule.var_names.len(), &self.prog.aggs);
         for v in c.head_vars() {
             if !bound[v as usize] {
                 let mut args = [Arg::Any; MAX_ARITY];
@@ -154,12 +154,12 @@ impl Model<'_> {
                 bound[v as usize] = true;
             }
         }
-        if !safe(&lits, &bound) {
+        if !safe(&lits, &bound, &self.prog.aggs) {
             return None;
         }
         let mut r2 = rule.clone();
         r2.src_lits = lits;
-        order_body(&mut r2, &self.prog.preds);
+        order_body(&mut r2, &self.prog.preds, &self.prog.aggs);
         self.ensure_indexes(&r2);
         Some(r2)
     }
@@ -220,6 +220,10 @@ impl Model<'_> {
                 op.text(),
                 show(&l.args[2])
             ),
+            LitKind::Agg(_) => {
+                let text = self.prog.aggs.get(l.pred as usize).map_or("", |a| a.text.as_str());
+                format!("{} = {text}", show(&l.args[0]))
+            }
             _ => {
                 let name = &self.prog.preds[l.pred as usize].name;
                 let args: Vec<String> = l.args[..l.arity as usize].iter().map(show).collect();
@@ -238,39 +242,50 @@ impl Model<'_> {
     fn count_lits(&mut self, rule: &CRule, which: &[usize]) -> u64 {
         let mut r2 = rule.clone();
         r2.src_lits = which.iter().map(|&i| rule.src_lits[i]).collect();
-        order_body(&mut r2, &self.prog.preds);
+        order_body(&mut r2, &self.prog.preds, &self.prog.aggs);
         self.ensure_indexes(&r2);
         count(self, &r2.lits, SURVIVOR_CAP)
     }
 }
 
 /// Variables bound by the positive literals (and `=` chains) of `lits`.
-fn bound_vars(lits: &[CLit], nvars: usize) -> Vec<bool> {
-    super::plan::bound_vars(lits, nvars.max(MAX_VARS))
+fn bound_vars(lits: &[CLit], nvars: usize, aggs: &[Aggregate]) -> Vec<bool> {
+    super::plan::bound_vars(lits, nvars.max(MAX_VARS), aggs)
 }
 
-fn lit_safe(l: &CLit, bound: &[bool]) -> bool {
+/// Whether a test's variables are bound (an aggregate's: its group keys).
+fn lit_safe(l: &CLit, bound: &[bool], aggs: &[Aggregate]) -> bool {
+    if let LitKind::Agg(_) = l.kind {
+        return super::plan::aggregate_ready(l, bound, aggs);
+    }
     l.args[..l.arity as usize].iter().all(|a| match a {
         Arg::Var(v) => bound[*v as usize],
         _ => true,
     })
 }
 
-fn safe(lits: &[CLit], bound: &[bool]) -> bool {
+fn safe(lits: &[CLit], bound: &[bool], aggs: &[Aggregate]) -> bool {
     lits.iter().all(|l| {
-        !matches!(l.kind, LitKind::Neg | LitKind::NegLazy(_) | LitKind::Cmp(_) | LitKind::Arith(_))
-            || lit_safe(l, bound)
+        !matches!(
+            l.kind,
+            LitKind::Neg
+                | LitKind::NegLazy(_)
+                | LitKind::Cmp(_)
+                | LitKind::Arith(_)
+                | LitKind::Agg(_)
+        ) || lit_safe(l, bound, aggs)
     })
 }
 
 /// Indices of the literals of a prefix that can be evaluated within it (their variables bound
 /// by the prefix's positive literals).
-fn evaluable(prefix: &[CLit], nvars: usize) -> Vec<usize> {
-    let bound = bound_vars(prefix, nvars);
+fn evaluable(prefix: &[CLit], nvars: usize, aggs: &[Aggregate]) -> Vec<usize> {
+    let bound = bound_vars(prefix, nvars, aggs);
     (0..prefix.len())
         .filter(|&i| {
             let l = &prefix[i];
-            matches!(l.kind, LitKind::Base | LitKind::Rec | LitKind::Lazy(_)) || lit_safe(l, &bound)
+            matches!(l.kind, LitKind::Base | LitKind::Rec | LitKind::Lazy(_))
+                || lit_safe(l, &bound, aggs)
         })
         .collect()
 }

@@ -4,7 +4,7 @@
 
 use std::ops::Range;
 
-use super::ast::{ArithOp, Atom, CmpOp, ColType, Span};
+use super::ast::{AggFunc, ArithOp, Atom, CmpOp, ColType, Span};
 use super::builtin::Builtin;
 use super::value::{Val, MAX_ARITY};
 
@@ -135,6 +135,10 @@ pub enum LitKind {
     /// otherwise; `pred` is the index of its site in [`crate::Program`]'s arithmetic sites
     /// (where a division by zero or an overflow is reported).
     Arith(ArithOp),
+    /// `args[0] = func … : { … }`: binds (or checks) `args[0]` to the aggregate's value once
+    /// its group keys are bound; `pred` is the index of the aggregate in
+    /// [`crate::Program`]'s aggregates ([`Aggregate`]).
+    Agg(AggFunc),
 }
 
 /// A body literal, compiled: Copy, so crepe can hold it as data.
@@ -153,6 +157,29 @@ pub struct CLit {
     pub(crate) mask: u8,
     /// Position of the literal in the source body.
     pub(crate) src: u8,
+}
+
+/// An aggregate of a rule's body, compiled: its body shares the rule's variable numbering.
+#[derive(Debug, Clone)]
+pub struct Aggregate {
+    /// The function.
+    pub(crate) func: AggFunc,
+    /// The value aggregated (`sum`, `min`, `max`), bound by the body; `None` for `count`.
+    pub(crate) target: Option<Arg>,
+    /// The group keys: the body's variables that also occur outside the aggregate, bound
+    /// before it is evaluated (each distinct key gives its own value).
+    pub(crate) keys: Vec<u8>,
+    /// The body in source order.
+    pub(crate) src_lits: Vec<CLit>,
+    /// The body in the planned join order (the keys bound from the start).
+    pub(crate) lits: Vec<CLit>,
+    /// The number of variables of the rule it is in.
+    pub(crate) nvars: usize,
+    /// The aggregate's source text, e.g. `count : { in_zone(X, bin) }`.
+    pub(crate) text: String,
+    /// The index of its site in [`crate::Program`]'s arithmetic sites (its file and span,
+    /// where an overflow of `sum` is reported).
+    pub(crate) site: u32,
 }
 
 /// A rule (or fact, or task precondition, or trigger condition), compiled.

@@ -51,12 +51,14 @@
 //! 6. `load` (files, directories, the whole load), `query`, `relation` (any relation asked),
 //!    `triggers`.
 
+mod aggregate;
 pub mod answer;
 pub mod ask;
 pub mod ast;
 mod bind;
 pub mod builtin;
 mod compile;
+mod compile_agg;
 mod compile_trigger;
 mod declare;
 mod derive;

@@ -17,7 +17,7 @@ use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
 use super::expand::{compile_plan, declare_composites, declare_tasks, Expander};
 use super::ir::{CRule, PredKind, Task, Trigger};
 use super::parse::parse_file;
-use super::plan::{order_body, stratify};
+use super::plan::{order_aggregates, order_body, stratify};
 use super::program::Program;
 
 /// Why a program could not be loaded.
@@ -108,7 +108,7 @@ impl Program {
         let task_decls = declare_tasks(&mut ld, &items, &composites);
         let ex = Expander { comps: &composites, tasks: &task_decls };
         let Compiled { mut rules, mut tasks, mut triggers } = compile_items(&mut ld, &items, &ex);
-        let strata = match stratify(&mut ld.preds, &mut rules) {
+        let strata = match stratify(&mut ld.preds, &mut rules, &ld.aggs) {
             Ok(s) => s,
             Err(d) => {
                 ld.diags.push(d);
@@ -116,14 +116,15 @@ impl Program {
             }
         };
         for r in rules.iter_mut() {
-            order_body(r, &ld.preds);
+            order_body(r, &ld.preds, &ld.aggs);
         }
+        order_aggregates(&mut ld.aggs, &ld.preds);
         // Tasks and triggers run after every stratum, on complete facts.
         for r in
             tasks.iter_mut().map(|t| &mut t.rule).chain(triggers.iter_mut().map(|t| &mut t.rule))
         {
             r.stratum = strata.len();
-            order_body(r, &ld.preds);
+            order_body(r, &ld.preds, &ld.aggs);
         }
         if !ld.diags.is_empty() {
             return Err(Diagnostics { sources, items: sorted_once(ld.diags) });
@@ -141,6 +142,7 @@ impl Program {
             actions: composites.keys().cloned().collect(),
             input_facts: Vec::new(),
             arith_sites: ld.arith_sites,
+            aggs: ld.aggs,
         }
         .with_trigger_dependencies())
     }
@@ -159,6 +161,11 @@ fn out_of_range(ld: &mut Loader, file: usize, it: &Item) {
                 Literal::Pos(a) | Literal::Neg(a, _) => of_atom(a, out),
                 Literal::Cmp(x, _, y, _) => out.extend([x, y]),
                 Literal::Arith { dst, a, b, .. } => out.extend([dst, a, b]),
+                Literal::Agg { dst, target, body, .. } => {
+                    out.push(dst);
+                    out.extend(target);
+                    of_body(body, out);
+                }
             }
         }
     }

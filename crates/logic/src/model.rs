@@ -8,6 +8,7 @@ use std::sync::Mutex;
 
 use rustc_hash::{FxHashMap, FxHashSet};
 
+use super::aggregate::AggCache;
 use super::ast::CmpOp;
 use super::bind::{arg_val, compare, instantiate, key_of, project, unify};
 use super::builtin::{measure, metric, on_holds, pair_holds, unary, Builtin};
@@ -99,6 +100,8 @@ pub struct Model<'p> {
     pub(crate) graded: FxHashMap<(u32, Val), f64>,
     /// The first arithmetic fault met (site, fault, operands), reported after the run.
     pub(crate) arith_fault: Mutex<Option<(u32, ArithFault, Val, Val)>>,
+    /// The aggregates' values computed so far (`aggregate.rs`).
+    pub(crate) agg_cache: AggCache,
 }
 
 /// Iterator over the extensions of a partial binding by one literal, with the score of the
@@ -206,6 +209,7 @@ impl<'p> Model<'p> {
             needed,
             graded: FxHashMap::default(),
             arith_fault: Mutex::new(None),
+            agg_cache: AggCache::default(),
         })
     }
 
@@ -303,6 +307,7 @@ impl<'p> Model<'p> {
                 .map(|r| &r.lits)
                 .chain(self.prog.tasks.iter().map(|t| &t.rule.lits))
                 .chain(self.prog.triggers.iter().map(|t| &t.rule.lits))
+                .chain(self.prog.aggs.iter().map(|a| &a.lits))
                 .flatten()
                 .any(|l| l.pred == p_near || l.pred == p_on),
         };
@@ -386,6 +391,9 @@ impl<'p> Model<'p> {
 
     /// Builds the index one literal looks up, if it needs one and it is not built yet.
     pub(crate) fn ensure_lit_index(&mut self, l: &CLit) {
+        if let LitKind::Agg(_) = l.kind {
+            return self.ensure_aggregate_indexes(l.pred);
+        }
         let full = (1u8 << l.arity) - 1;
         let needs = match l.kind {
             LitKind::Base => l.mask != full,
@@ -554,6 +562,7 @@ impl<'p> Model<'p> {
                 }
             }
             LitKind::Rec => StepIter::Empty,
+            LitKind::Agg(_) => self.step_aggregate(l, env),
             LitKind::Neg => {
                 let any = l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any));
                 let exists = if any {

@@ -3,7 +3,7 @@
 
 use chumsky::prelude::*;
 
-use super::ast::{ArithOp, Atom, CmpOp, ColType, IoDir, Item, Literal, Span, Term};
+use super::ast::{AggFunc, ArithOp, Atom, CmpOp, ColType, IoDir, Item, Literal, Span, Term};
 use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
 
 type Ex<'a> = extra::Err<Rich<'a, char>>;
@@ -104,13 +104,16 @@ enum PExpr {
     T(Term),
     /// `a op b`, with the expression's span.
     Bin(ArithOp, Box<PExpr>, Box<PExpr>, Span),
+    /// `func target : { body }`, with the aggregate's span.
+    Agg(AggFunc, Option<Box<PExpr>>, Vec<Literal>, Span),
 }
 
 /// `+ -` below `* / mod`, left-associative; unary minus and parentheses. `%` stays the
 /// comment character (Prolog's), so the remainder is written `mod`.
 fn expr<'a>() -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone {
     recursive(|e| {
-        let primary = term().map(PExpr::T).or(e.delimited_by(sym("("), sym(")")));
+        let primary =
+            aggregate(e.clone()).or(term().map(PExpr::T)).or(e.delimited_by(sym("("), sym(")")));
         let unary = recursive(|u| {
             primary.or(just('-').then_ignore(ws()).ignore_then(u).map_with(|x, ex| {
                 let sp = range(ex.span());
@@ -136,6 +139,36 @@ fn expr<'a>() -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone {
     .labelled("an expression")
 }
 
+/// An aggregate as Soufflé writes it: `count : { body }`, `sum T : { body }`, `min T : …`,
+/// `max T : …`, the body a conjunction in braces or a single atom. Tried before a term, so
+/// `count`, `sum`, `min` and `max` stay usable as symbols where no `:` follows.
+fn aggregate<'a, E>(e: E) -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone
+where
+    E: Parser<'a, &'a str, PExpr, Ex<'a>> + Clone + 'a,
+{
+    // `:` but not the `:-` of a rule (`p(count) :- …`).
+    let colon = just(':').and_is(just(":-").not()).then_ignore(ws());
+    let braced = literal_on(e.clone())
+        .separated_by(sym(","))
+        .at_least(1)
+        .collect::<Vec<Vec<Literal>>>()
+        .map(|v| v.into_iter().flatten().collect::<Vec<_>>())
+        .delimited_by(sym("{"), sym("}"));
+    let body = braced.or(atom().map(|a| vec![Literal::Pos(a)]));
+    let func = choice((
+        keyword("sum").to(AggFunc::Sum),
+        keyword("min").to(AggFunc::Min),
+        keyword("max").to(AggFunc::Max),
+    ));
+    let head =
+        keyword("count").to((AggFunc::Count, None)).or(func.then(e.map(|t| Some(Box::new(t)))));
+    head.then_ignore(colon)
+        .then(body)
+        .map_with(|((f, target), body), ex| PExpr::Agg(f, target, body, range(ex.span())))
+        .labelled("an aggregate")
+        .boxed()
+}
+
 /// A fresh variable for the value of the expression at `span`: `#start-end` (no rule can
 /// write `#`, and no two sub-expressions of a file share a span).
 fn fresh(span: &Span) -> Term {
@@ -154,6 +187,13 @@ fn lower_expr(e: PExpr, dst: Option<Term>, out: &mut Vec<Literal>) -> Term {
             out.push(Literal::Arith { dst: dst.clone(), op, a, b, span });
             dst
         }
+        PExpr::Agg(func, target, mut body, span) => {
+            // The target's steps belong to the aggregate's body, not the rule's.
+            let target = target.map(|t| lower_expr(*t, None, &mut body));
+            let dst = dst.unwrap_or_else(|| fresh(&span));
+            out.push(Literal::Agg { dst: dst.clone(), func, target, body, span });
+            dst
+        }
     }
 }
 
@@ -162,10 +202,10 @@ fn lower_expr(e: PExpr, dst: Option<Term>, out: &mut Vec<Literal>) -> Term {
 fn lower_cmp(l: PExpr, op: CmpOp, r: PExpr, span: Span) -> Vec<Literal> {
     let mut out = Vec::new();
     match (l, r) {
-        (PExpr::T(v @ Term::Var(..)), r @ PExpr::Bin(..)) if op == CmpOp::Eq => {
+        (PExpr::T(v @ Term::Var(..)), r @ (PExpr::Bin(..) | PExpr::Agg(..))) if op == CmpOp::Eq => {
             lower_expr(r, Some(v), &mut out);
         }
-        (l @ PExpr::Bin(..), PExpr::T(v @ Term::Var(..))) if op == CmpOp::Eq => {
+        (l @ (PExpr::Bin(..) | PExpr::Agg(..)), PExpr::T(v @ Term::Var(..))) if op == CmpOp::Eq => {
             lower_expr(l, Some(v), &mut out);
         }
         (l, r) => {
@@ -210,6 +250,14 @@ fn atom<'a>() -> impl Parser<'a, &'a str, Atom, Ex<'a>> + Clone {
 
 /// One literal as written; a comparison of expressions gives its `Arith` steps too.
 fn literal<'a>() -> impl Parser<'a, &'a str, Vec<Literal>, Ex<'a>> + Clone {
+    literal_on(expr())
+}
+
+/// [`literal`] over a given expression parser (an aggregate's body is parsed inside one).
+fn literal_on<'a, E>(e: E) -> impl Parser<'a, &'a str, Vec<Literal>, Ex<'a>> + Clone
+where
+    E: Parser<'a, &'a str, PExpr, Ex<'a>> + Clone + 'a,
+{
     let op = choice((
         just("!=").to(CmpOp::Ne),
         just("<=").to(CmpOp::Le),
@@ -222,9 +270,10 @@ fn literal<'a>() -> impl Parser<'a, &'a str, Vec<Literal>, Ex<'a>> + Clone {
     .labelled("a comparison");
     let neg =
         keyword("not").ignore_then(atom()).map_with(|a, e| vec![Literal::Neg(a, range(e.span()))]);
-    let cmp = expr()
+    let cmp = e
+        .clone()
         .then(op)
-        .then(expr())
+        .then(e)
         .map_with(|((l, o), r), e| lower_cmp(l, o, r, trim(range(e.span()))));
     choice((neg, cmp, atom().map(|a| vec![Literal::Pos(a)]))).labelled("a literal")
 }

@@ -3,25 +3,61 @@
 
 use super::ast::CmpOp;
 use super::diag::{DiagKind, Diagnostic};
-use super::ir::{Arg, CLit, CRule, LitKind, Pred, PredKind};
+use super::ir::{Aggregate, Arg, CLit, CRule, LitKind, Pred, PredKind};
 
-/// Assigns each derived predicate a stratum (negation only on strictly lower strata, as few
-/// strata as possible), marks same-stratum positive literals as recursive, and groups the rule
-/// ids by stratum. Errs on negation through recursion, naming the cycle.
-pub fn stratify(preds: &mut [Pred], rules: &mut [CRule]) -> Result<Vec<Vec<u32>>, Diagnostic> {
+/// How a rule's head depends on a body predicate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Dep {
+    /// A positive literal: the same stratum may hold both.
+    Pos,
+    /// Under `not`: the predicate must be complete first.
+    Neg,
+    /// Inside an aggregate: the predicate must be complete first.
+    Agg,
+}
+
+/// The predicates an aggregate's body names (nested aggregates' included), with no
+/// repetition: the arithmetic and comparison literals name none.
+pub(crate) fn aggregate_preds(aggs: &[Aggregate], agg: u32, out: &mut Vec<u32>) {
+    for l in &aggs[agg as usize].src_lits {
+        match l.kind {
+            LitKind::Agg(_) => aggregate_preds(aggs, l.pred, out),
+            LitKind::Cmp(_) | LitKind::Arith(_) => {}
+            _ if out.contains(&l.pred) => {}
+            _ => out.push(l.pred),
+        }
+    }
+}
+
+/// Assigns each derived predicate a stratum (negation and aggregates only on strictly lower
+/// strata, as few strata as possible), marks same-stratum positive literals as recursive, and
+/// groups the rule ids by stratum. Errs on negation or an aggregate through recursion,
+/// naming the cycle.
+pub fn stratify(
+    preds: &mut [Pred],
+    rules: &mut [CRule],
+    aggs: &[Aggregate],
+) -> Result<Vec<Vec<u32>>, Diagnostic> {
     let n = preds.len();
-    // Edges head -> body predicate, with negation flag and the literal's place.
-    let mut edges: Vec<Vec<(usize, bool, usize, usize)>> = vec![Vec::new(); n];
+    // Edges head -> body predicate, with how it depends and the literal's place.
+    let mut edges: Vec<Vec<(usize, Dep, usize, usize)>> = vec![Vec::new(); n];
     for (ri, r) in rules.iter().enumerate() {
         let h = r.head_pred as usize;
         for (li, l) in r.src_lits.iter().enumerate() {
-            let neg = match l.kind {
-                LitKind::Base | LitKind::Rec => false,
-                LitKind::Neg => true,
+            let (dep, on) = match l.kind {
+                LitKind::Base | LitKind::Rec => (Dep::Pos, vec![l.pred]),
+                LitKind::Neg => (Dep::Neg, vec![l.pred]),
+                LitKind::Agg(_) => {
+                    let mut v = Vec::new();
+                    aggregate_preds(aggs, l.pred, &mut v);
+                    (Dep::Agg, v)
+                }
                 _ => continue,
             };
-            if preds[l.pred as usize].kind == PredKind::Derived {
-                edges[h].push((l.pred as usize, neg, ri, li));
+            for q in on {
+                if preds[q as usize].kind == PredKind::Derived {
+                    edges[h].push((q as usize, dep, ri, li));
+                }
             }
         }
     }
@@ -36,9 +72,27 @@ pub fn stratify(preds: &mut [Pred], rules: &mut [CRule]) -> Result<Vec<Vec<u32>>
     for c in 0..ncomp {
         let mut s = 0;
         for &p in &members[c] {
-            for &(q, neg, ri, li) in &edges[p] {
+            for &(q, dep, ri, li) in &edges[p] {
                 let cq = comp[q];
+                let neg = dep != Dep::Pos;
                 if cq == c {
+                    if dep == Dep::Agg {
+                        let r = &rules[ri];
+                        let names: Vec<&str> =
+                            members[c].iter().map(|&m| preds[m].name.as_str()).collect();
+                        return Err(Diagnostic {
+                            kind: DiagKind::Unstratifiable,
+                            file: r.file,
+                            span: r.lit_spans[li].clone(),
+                            message: if p == q {
+                                format!("recursion through an aggregate: `{}` aggregates over itself", preds[p].name)
+                            } else {
+                                format!("recursion through an aggregate: `{}` aggregates over `{}`, which depends on `{}` again", preds[p].name, preds[q].name, preds[p].name)
+                            },
+                            label: "this aggregate is inside a recursive cycle".into(),
+                            hint: Some(format!("the cycle is {{{}}}; an aggregate needs its relations fully known first — break the cycle", names.join(", "))),
+                        });
+                    }
                     if neg {
                         let r = &rules[ri];
                         let names: Vec<&str> =
@@ -85,7 +139,7 @@ pub fn stratify(preds: &mut [Pred], rules: &mut [CRule]) -> Result<Vec<Vec<u32>>
 
 /// Strongly connected components (iterative Tarjan); ids in reverse topological order, so a
 /// component's dependencies have smaller ids.
-fn tarjan(edges: &[Vec<(usize, bool, usize, usize)>]) -> Vec<usize> {
+fn tarjan<D>(edges: &[Vec<(usize, D, usize, usize)>]) -> Vec<usize> {
     let n = edges.len();
     let mut index = vec![usize::MAX; n];
     let mut low = vec![0; n];
@@ -143,14 +197,48 @@ fn tarjan(edges: &[Vec<(usize, bool, usize, usize)>]) -> Vec<usize> {
 /// comparisons, fully bound atoms) as soon as their variables are bound, then the positive
 /// literal with the most bound arguments (selective first, anchored before dense built-ins),
 /// source order breaking ties.
-pub fn order_body(r: &mut CRule, preds: &[Pred]) {
-    let mut bound = vec![false; r.var_names.len()];
-    let mut left: Vec<usize> = (0..r.src_lits.len()).collect();
+pub fn order_body(r: &mut CRule, preds: &[Pred], aggs: &[Aggregate]) {
+    r.lits = order_lits(&r.src_lits, vec![false; r.var_names.len()], preds, aggs);
+}
+
+/// Plans every aggregate's body: its group keys bound from the start.
+pub(crate) fn order_aggregates(aggs: &mut [Aggregate], preds: &[Pred]) {
+    for i in 0..aggs.len() {
+        let a = &aggs[i];
+        // Sized by the variables it names too: an aggregate of a rule refused mid-way (its
+        // diagnostics already recorded) is still planned, and must not panic.
+        let named = a.src_lits.iter().flat_map(|l| l.args[..l.arity as usize].iter());
+        let top = named
+            .chain(a.target.iter())
+            .filter_map(|x| match x {
+                Arg::Var(v) => Some(*v as usize + 1),
+                _ => None,
+            })
+            .chain(a.keys.iter().map(|&k| k as usize + 1))
+            .max()
+            .unwrap_or(0);
+        let mut bound = vec![false; a.nvars.max(top)];
+        for &k in &a.keys {
+            bound[k as usize] = true;
+        }
+        let lits = order_lits(&a.src_lits, bound, preds, aggs);
+        aggs[i].lits = lits;
+    }
+}
+
+/// [`order_body`] of a list of literals, the variables of `bound` bound before the first.
+fn order_lits(
+    src_lits: &[CLit],
+    mut bound: Vec<bool>,
+    preds: &[Pred],
+    aggs: &[Aggregate],
+) -> Vec<CLit> {
+    let mut left: Vec<usize> = (0..src_lits.len()).collect();
     let mut out = Vec::with_capacity(left.len());
     while !left.is_empty() {
         let mut best: Option<(u32, usize, usize)> = None;
         for (k, &i) in left.iter().enumerate() {
-            let Some(cost) = join_cost(&r.src_lits[i], &bound, preds) else { continue };
+            let Some(cost) = join_cost(&src_lits[i], &bound, preds, aggs) else { continue };
             if best.map_or(true, |b| (cost, i) < (b.0, b.1)) {
                 best = Some((cost, i, k));
             }
@@ -158,7 +246,7 @@ pub fn order_body(r: &mut CRule, preds: &[Pred]) {
         // Safety was checked, so something is always placeable; guard anyway.
         let (_, i, k) = best.unwrap_or((0, left[0], 0));
         left.remove(k);
-        let mut l = r.src_lits[i];
+        let mut l = src_lits[i];
         let mut mask = 0u8;
         for (j, a) in l.args[..l.arity as usize].iter().enumerate() {
             if is_bound(a, &bound) && !matches!(a, Arg::Any) {
@@ -173,6 +261,7 @@ pub fn order_body(r: &mut CRule, preds: &[Pred]) {
                 | LitKind::Lazy(_)
                 | LitKind::Cmp(CmpOp::Eq)
                 | LitKind::Arith(_)
+                | LitKind::Agg(_)
         ) {
             for a in &l.args[..l.arity as usize] {
                 if let Arg::Var(v) = a {
@@ -182,7 +271,7 @@ pub fn order_body(r: &mut CRule, preds: &[Pred]) {
         }
         out.push(l);
     }
-    r.lits = out;
+    out
 }
 
 /// Whether an argument is bound (a constant, `_`, or a bound variable).
@@ -195,7 +284,7 @@ fn is_bound(a: &Arg, bound: &[bool]) -> bool {
 
 /// The cost of joining literal `l` next, given the bound variables (lower first); `None`
 /// when it cannot be placed yet (a test with an unbound variable).
-fn join_cost(l: &CLit, bound: &[bool], preds: &[Pred]) -> Option<u32> {
+fn join_cost(l: &CLit, bound: &[bool], preds: &[Pred], aggs: &[Aggregate]) -> Option<u32> {
     let args = &l.args[..l.arity as usize];
     let nb = args.iter().filter(|a| is_bound(a, bound)).count();
     let all = nb == args.len();
@@ -224,6 +313,14 @@ fn join_cost(l: &CLit, bound: &[bool], preds: &[Pred]) -> Option<u32> {
                 return None;
             }
         }
+        // Placeable once its group keys are bound; it binds (or checks) its result.
+        LitKind::Agg(_) => {
+            if aggregate_ready(l, bound, aggs) {
+                2
+            } else {
+                return None;
+            }
+        }
         LitKind::Base | LitKind::Rec => {
             if all {
                 1
@@ -248,11 +345,20 @@ fn join_cost(l: &CLit, bound: &[bool], preds: &[Pred]) -> Option<u32> {
     Some(cost)
 }
 
+/// Whether an aggregate literal's group keys are all bound.
+pub(crate) fn aggregate_ready(l: &CLit, bound: &[bool], aggs: &[Aggregate]) -> bool {
+    aggs.get(l.pred as usize).is_some_and(|a| a.keys.iter().all(|&k| bound[k as usize]))
+}
+
 /// Which of `nvars` variables the literals bind: those of positive literals, then, to a
-/// fixpoint, the other side of an `=` whose one side is bound and the result of an
-/// arithmetic step whose operands are bound.
-pub fn bound_vars(lits: &[CLit], nvars: usize) -> Vec<bool> {
-    let mut bound = vec![false; nvars];
+/// fixpoint, the other side of an `=` whose one side is bound, the result of an
+/// arithmetic step whose operands are bound and that of an aggregate whose keys are.
+pub fn bound_vars(lits: &[CLit], nvars: usize, aggs: &[Aggregate]) -> Vec<bool> {
+    bound_from(lits, vec![false; nvars], aggs)
+}
+
+/// [`bound_vars`], the variables of `bound` bound to begin with.
+pub(crate) fn bound_from(lits: &[CLit], mut bound: Vec<bool>, aggs: &[Aggregate]) -> Vec<bool> {
     for l in lits {
         if matches!(l.kind, LitKind::Base | LitKind::Rec | LitKind::Lazy(_)) {
             for a in &l.args[..l.arity as usize] {
@@ -271,6 +377,12 @@ pub fn bound_vars(lits: &[CLit], nvars: usize) -> Vec<bool> {
             };
             if let (LitKind::Arith(_), Arg::Var(d)) = (l.kind, l.args[0]) {
                 if !bound[d as usize] && b(&l.args[1], &bound) && b(&l.args[2], &bound) {
+                    bound[d as usize] = true;
+                    changed = true;
+                }
+            }
+            if let (LitKind::Agg(_), Arg::Var(d)) = (l.kind, l.args[0]) {
+                if !bound[d as usize] && aggregate_ready(l, &bound, aggs) {
                     bound[d as usize] = true;
                     changed = true;
                 }

@@ -5,7 +5,7 @@
 use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::diag::{did_you_mean, DiagKind, Diagnostic, Diagnostics, SourceFile};
-use super::ir::{AnchorDomain, CRule, LitKind, Pred, PredKind, Task, Trigger};
+use super::ir::{Aggregate, AnchorDomain, CRule, LitKind, Pred, PredKind, Task, Trigger};
 use super::situation::Concepts;
 use super::value::{Symbols, Tuple};
 
@@ -54,8 +54,11 @@ pub struct Program {
     pub(crate) actions: Vec<String>,
     /// The tuples of the `.input` relations, read from facts files (`facts.rs`).
     pub(crate) input_facts: Vec<(u32, Tuple)>,
-    /// Each arithmetic literal's file and span, by site index (`CLit::pred` of an `Arith`).
+    /// Each arithmetic literal's and aggregate's file and span, by site index (`CLit::pred`
+    /// of an `Arith`, [`Aggregate::site`]).
     pub(crate) arith_sites: Vec<(usize, super::ast::Span)>,
+    /// The aggregates of every rule, task and trigger, by index (`CLit::pred` of an `Agg`).
+    pub(crate) aggs: Vec<Aggregate>,
 }
 
 /// What a name already means to a program: what a new task of that name would clash with
@@ -127,7 +130,7 @@ impl Program {
 
     /// The predicates a rule's body rests on, transitively.
     pub fn rule_dependencies(&self, rule: &CRule) -> Vec<u32> {
-        self.reachable(body_preds(rule).collect())
+        self.reachable(body_preds(&self.aggs, rule))
     }
 
     /// The predicates reachable from `start` through the bodies of their rules, `start`
@@ -141,7 +144,7 @@ impl Program {
             }
             out.push(p);
             for r in self.rules.iter().filter(|r| r.head_pred == p) {
-                stack.extend(body_preds(r));
+                stack.extend(body_preds(&self.aggs, r));
             }
         }
         out.sort();
@@ -265,11 +268,16 @@ impl Program {
     }
 }
 
-/// The predicates a rule's body names: comparisons name none, and an arithmetic literal's
-/// `pred` is its site, not a predicate.
-fn body_preds(rule: &CRule) -> impl Iterator<Item = u32> + '_ {
-    rule.src_lits
-        .iter()
-        .filter(|l| !matches!(l.kind, LitKind::Cmp(_) | LitKind::Arith(_)))
-        .map(|l| l.pred)
+/// The predicates a rule's body names, those inside its aggregates included: comparisons
+/// name none, and an arithmetic literal's `pred` is its site, an aggregate's its index.
+fn body_preds(aggs: &[Aggregate], rule: &CRule) -> Vec<u32> {
+    let mut out = Vec::new();
+    for l in &rule.src_lits {
+        match l.kind {
+            LitKind::Cmp(_) | LitKind::Arith(_) => {}
+            LitKind::Agg(_) => super::plan::aggregate_preds(aggs, l.pred, &mut out),
+            _ => out.push(l.pred),
+        }
+    }
+    out
 }

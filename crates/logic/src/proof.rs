@@ -120,6 +120,11 @@ impl Model<'_> {
                             "arithmetic",
                             None,
                         ),
+                        LitKind::Agg(_) => Proof::leaf(
+                            r.lit_text.get(i).cloned().unwrap_or_default(),
+                            "aggregate",
+                            None,
+                        ),
                     });
                 }
                 Proof { fact, how: "derived", score: Some(score), rule: at, premises }

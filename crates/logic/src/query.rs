@@ -219,7 +219,7 @@ impl Model<'_> {
         for (k, l) in rule.src_lits.iter_mut().enumerate() {
             l.src = k as u8;
         }
-        order_body(&mut rule, &self.prog.preds);
+        order_body(&mut rule, &self.prog.preds, &self.prog.aggs);
         self.ensure_indexes(&rule);
         CompiledQuery { rule, params, npins }
     }

@@ -4,10 +4,10 @@
 
 use std::collections::BTreeMap;
 
-use super::ast::CmpOp;
+use super::ast::{AggFunc, CmpOp};
 use super::bind::{arg_val, compare, instantiate, unify, EMPTY_ENV};
 use super::builtin::{measure, metric, on_holds, pair_holds, Builtin, NEAR_GAP};
-use super::ir::{AnchorDomain, Arg, CLit, CRule, LitKind, PredKind};
+use super::ir::{Aggregate, AnchorDomain, Arg, CLit, CRule, LitKind, PredKind};
 use super::program::Program;
 use super::situation::{Concepts, Situation};
 use super::value::{arith, Env, Symbols, Tuple, Val, MAX_ARITY};
@@ -162,7 +162,7 @@ fn derive(prog: &Program, facts: &mut [BTreeMap<Tuple, f64>]) {
             let mut changed = false;
             for &rid in stratum {
                 let r = &prog.rules[rid as usize];
-                for (env, s) in bindings(r, facts) {
+                for (env, s) in bindings(prog, r, facts) {
                     let h = instantiate(&r.head, &env);
                     let e = facts[r.head_pred as usize].entry(h).or_insert(0.0);
                     if s > *e + 1e-12 {
@@ -192,7 +192,7 @@ fn report(prog: &Program, facts: &[BTreeMap<Tuple, f64>], syms: &Symbols) -> Ref
     }
     for task in &prog.tasks {
         let mut m: BTreeMap<Vec<String>, f64> = BTreeMap::new();
-        for (env, s) in bindings(&task.rule, facts) {
+        for (env, s) in bindings(prog, &task.rule, facts) {
             let key: Vec<String> = task.rule.head[..task.rule.head_arity]
                 .iter()
                 .map(|a| match a {
@@ -216,9 +216,49 @@ fn positive(l: &CLit) -> bool {
 }
 
 /// Every complete binding of a body, with the product of its positive facts' scores.
-fn bindings(r: &CRule, facts: &[BTreeMap<Tuple, f64>]) -> Vec<(Env, f64)> {
-    let mut envs: Vec<(Env, f64)> = vec![(EMPTY_ENV, 1.0)];
-    for l in r.src_lits.iter().filter(|l| positive(l)) {
+fn bindings(prog: &Program, r: &CRule, facts: &[BTreeMap<Tuple, f64>]) -> Vec<(Env, f64)> {
+    bindings_of(prog, &r.src_lits, EMPTY_ENV, facts)
+}
+
+/// The value of an aggregate for the keys bound in `env`: its body's distinct bindings
+/// (every fact counts, whatever its score) folded; `None` for `min`/`max` of nothing, a
+/// symbol summed or compared, or a sum out of range.
+fn aggregate(
+    prog: &Program,
+    a: &Aggregate,
+    env: &Env,
+    facts: &[BTreeMap<Tuple, f64>],
+) -> Option<Val> {
+    let mut start = EMPTY_ENV;
+    for &k in &a.keys {
+        start[k as usize] = env[k as usize];
+    }
+    let envs = bindings_of(prog, &a.src_lits, start, facts);
+    let vals: Option<Vec<i128>> =
+        envs.iter().map(|(e, _)| a.target.and_then(|t| arg_val(&t, e).as_micro())).collect();
+    match a.func {
+        AggFunc::Count => Val::int(envs.len() as i64),
+        AggFunc::Sum => Val::from_micro(vals?.iter().sum()),
+        AggFunc::Min => vals?.into_iter().min().and_then(Val::from_micro),
+        AggFunc::Max => vals?.into_iter().max().and_then(Val::from_micro),
+    }
+}
+
+/// Whether an aggregate literal's keys are bound in `env`.
+fn keys_bound(prog: &Program, l: &CLit, env: &Env) -> bool {
+    prog.aggs[l.pred as usize].keys.iter().all(|&k| !env[k as usize].is_none())
+}
+
+/// Every complete binding of a conjunction extending `start`, with the product of its
+/// positive facts' scores.
+fn bindings_of(
+    prog: &Program,
+    lits: &[CLit],
+    start: Env,
+    facts: &[BTreeMap<Tuple, f64>],
+) -> Vec<(Env, f64)> {
+    let mut envs: Vec<(Env, f64)> = vec![(start, 1.0)];
+    for l in lits.iter().filter(|l| positive(l)) {
         let mut next = Vec::new();
         for (env, s) in &envs {
             for (t, fs) in &facts[l.pred as usize] {
@@ -229,7 +269,7 @@ fn bindings(r: &CRule, facts: &[BTreeMap<Tuple, f64>]) -> Vec<(Env, f64)> {
         }
         envs = next;
     }
-    let tests: Vec<&CLit> = r.src_lits.iter().filter(|l| !positive(l)).collect();
+    let tests: Vec<&CLit> = lits.iter().filter(|l| !positive(l)).collect();
     let mut out: BTreeMap<Env, f64> = BTreeMap::new();
     'env: for (mut env, s) in envs {
         // `=` binds an unbound side; repeat until nothing more binds.
@@ -241,6 +281,15 @@ fn bindings(r: &CRule, facts: &[BTreeMap<Tuple, f64>]) -> Vec<(Env, f64)> {
                     if env[d as usize].is_none() {
                         if let Ok(Some(r)) = arith(op, a, b) {
                             env[d as usize] = r;
+                            bound = true;
+                        }
+                    }
+                }
+                if let (LitKind::Agg(_), Arg::Var(d)) = (l.kind, l.args[0]) {
+                    if env[d as usize].is_none() && keys_bound(prog, l, &env) {
+                        let a = &prog.aggs[l.pred as usize];
+                        if let Some(v) = aggregate(prog, a, &env, facts) {
+                            env[d as usize] = v;
                             bound = true;
                         }
                     }
@@ -281,6 +330,11 @@ fn bindings(r: &CRule, facts: &[BTreeMap<Tuple, f64>]) -> Vec<(Env, f64)> {
                     let (a, b) = (arg_val(&l.args[1], &env), arg_val(&l.args[2], &env));
                     let d = arg_val(&l.args[0], &env);
                     matches!(arith(op, a, b), Ok(Some(r)) if r == d)
+                }
+                LitKind::Agg(_) => {
+                    let a = &prog.aggs[l.pred as usize];
+                    keys_bound(prog, l, &env)
+                        && aggregate(prog, a, &env, facts) == Some(arg_val(&l.args[0], &env))
                 }
                 _ => !facts[l.pred as usize].keys().any(|t| unify(l, &env, t).is_some()),
             };
