@@ -20,8 +20,40 @@ fn atom(rng: &mut ChaCha8Rng, name: &str, arity: usize) -> String {
     format!("{name}({})", args.join(", "))
 }
 
+/// A random aggregate literal for a rule of `p{i}` (its own variables suffixed `k`): a count,
+/// sum, min or max over a lower predicate (when there is one), a built-in or a concept,
+/// compared to a constant; `X`, `Y`, `Z` inside are group keys.
+fn aggregate(rng: &mut ChaCha8Rng, i: usize, k: usize) -> String {
+    let key = VARS[rng.gen_range(0..3)];
+    let lower = |rng: &mut ChaCha8Rng| {
+        let j = rng.gen_range(0..i);
+        if ARITY[j] == 1 {
+            format!("p{j}(L{k})")
+        } else if rng.gen_bool(0.5) {
+            format!("p{j}({key}, L{k})")
+        } else {
+            format!("p{j}(L{k}, _)")
+        }
+    };
+    match rng.gen_range(0..6) {
+        0 if i > 0 => format!("count : {{ {} }} >= {}", lower(rng), rng.gen_range(0..3)),
+        1 if i > 0 => {
+            format!(
+                "N{k} = count : {{ {}, not c0(L{k}) }}, N{k} mod 2 = {}",
+                lower(rng),
+                rng.gen_range(0..2)
+            )
+        }
+        0 | 1 => format!("count : {{ c0(L{k}) }} >= {}", rng.gen_range(0..3)),
+        2 => format!("S{k} = sum V{k} : {{ near({key}, L{k}), width(L{k}, V{k}) }}, S{k} < 0.06"),
+        3 => format!("M{k} = min V{k} : {{ distance({key}, L{k}, V{k}) }}, M{k} < 0.27"),
+        4 => format!("max V{k} : {{ width(L{k}, V{k}), c1(L{k}) }} > 0.03"),
+        _ => format!("N{k} = count : {{ left_of({key}, L{k}) }}, N{k} > 1"),
+    }
+}
+
 /// A random stratifiable program: predicates p0..p3, positive recursion allowed on the same
-/// or lower predicates, negation only of lower ones.
+/// or lower predicates, negation and aggregates only of lower ones, arithmetic.
 fn program(seed: u64) -> String {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut out = String::from("anchored c0/1, c1/1 in color.\n");
@@ -30,7 +62,21 @@ fn program(seed: u64) -> String {
             let head = atom(&mut rng, &format!("p{i}"), arity);
             let mut body = Vec::new();
             for _ in 0..rng.gen_range(1..=3) {
-                let lit = match rng.gen_range(0..12) {
+                let k = body.len() + 10 * i;
+                let lit = match rng.gen_range(0..18) {
+                    // Arithmetic on the scene's numbers.
+                    12 => format!(
+                        "width({}, W{k}), W{k} * 2 - 0.01 < 0.07",
+                        VARS[rng.gen_range(0..3)]
+                    ),
+                    13 => format!(
+                        "distance({}, {}, D{k}), E{k} = D{k} / 2 + 0.01, E{k} < 0.12",
+                        VARS[rng.gen_range(0..3)],
+                        VARS[rng.gen_range(0..3)]
+                    ),
+                    // Aggregates over lower predicates, the scene and the concepts, grouped
+                    // by the rule's variables they name.
+                    14..=17 => aggregate(&mut rng, i, k),
                     11 => format!("width({}, W), W < 0.05", VARS[rng.gen_range(0..3)]),
                     0 => atom(&mut rng, "c0", 1),
                     1 => atom(&mut rng, "c1", 1),
@@ -160,13 +206,18 @@ proptest! {
 fn random_programs_are_not_trivial() {
     // The generator must produce programs where the task often has bindings and derived
     // predicates often have facts, or the property above would test little.
-    let (mut nonempty, mut facts) = (0, 0);
+    let (mut nonempty, mut facts, mut aggs, mut arith) = (0, 0, 0, 0);
     for seed in 0..60 {
-        let prog = Program::from_sources(&[("r".into(), program(seed))]).unwrap();
+        let text = program(seed);
+        aggs += usize::from(text.contains(" : {"));
+        arith += usize::from(text.contains(" / 2 + ") || text.contains(" * 2 - "));
+        let prog = Program::from_sources(&[("r".into(), text)]).unwrap();
         let r = evaluate(&prog, &scene(seed), &concepts());
         nonempty += usize::from(!r.tasks["t"].is_empty());
         facts += r.facts.values().filter(|f| !f.is_empty()).count();
     }
     assert!(nonempty >= 10, "only {nonempty} of 60 tasks have bindings");
     assert!(facts >= 100, "only {facts} non-empty derived predicates");
+    assert!(aggs >= 30, "only {aggs} of 60 programs have an aggregate");
+    assert!(arith >= 20, "only {arith} of 60 programs have arithmetic");
 }
