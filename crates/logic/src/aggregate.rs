@@ -8,9 +8,8 @@
 //! of them), so a derived fact's score is the product of its other positive literals'.
 
 use std::ops::ControlFlow;
-use std::sync::Mutex;
 
-use rustc_hash::{FxHashMap, FxHashSet};
+use rustc_hash::FxHashSet;
 
 use super::ast::AggFunc;
 use super::bind::{arg_val, EMPTY_ENV};
@@ -18,11 +17,6 @@ use super::ir::{Aggregate, Arg, CLit};
 use super::model::{Model, StepIter};
 use super::topdown::search;
 use super::value::{ArithFault, Env, Val};
-
-/// The values of the aggregates computed so far, by (aggregate index, group key values);
-/// `None`: the aggregate has no value for that key (`min`/`max` of nothing, or a symbol
-/// summed or compared).
-pub(crate) type AggCache = Mutex<FxHashMap<(u32, Vec<Val>), Option<Val>>>;
 
 impl Model<'_> {
     /// The extension of `env` by an aggregate literal: its result bound (or checked).

@@ -5,7 +5,7 @@
 use rustc_hash::FxHashMap;
 
 use super::ast::{Atom, Literal, Span, Term};
-use super::compile_agg::{assign_keys, check_aggregates};
+use super::compile_agg::{assign_keys, check_aggregates, check_tests};
 use super::diag::{did_you_mean, DiagKind, Diagnostic, SourceFile};
 use super::ir::{Aggregate, Arg, CLit, CRule, LitKind, Pred, PredKind};
 use super::plan::bound_vars;
@@ -195,7 +195,8 @@ pub(crate) fn compile_rule(
         a.nvars = vars.names.len();
     }
     assign_keys(&mut ld.aggs, &b.lits, &head_args);
-    check_aggregates(ld, file, body, &b.lits, vec![false; vars.names.len()], &vars.names);
+    let init = vec![false; vars.names.len()];
+    check_aggregates(&mut ld.diags, &ld.aggs, file, body, &b.lits, init, &vars.names);
     if ld.diags.len() > before {
         return None;
     }
@@ -380,53 +381,7 @@ fn check_safety(
             }
         }
     }
-    check_tests(ld, file, body, lits, names, &bound);
-}
-
-/// Every variable of a negation, a comparison (bar `=` binding) or an arithmetic step's
-/// operands must be in `bound`.
-pub(crate) fn check_tests(
-    ld: &mut Loader,
-    file: usize,
-    body: &[Literal],
-    lits: &[CLit],
-    names: &[String],
-    bound: &[bool],
-) {
-    let unsafe_var = |ld: &mut Loader, name: &str, span: Span, what: &str| {
-        let msg = format!("unsafe variable `{name}`: it appears {what} but in no positive literal");
-        let hint = Some(format!("bind `{name}` with a positive literal, e.g. `object({name})`"));
-        ld.err(DiagKind::UnsafeVariable, file, span, msg, "not bound by the body", hint);
-    };
-    for (l, src) in lits.iter().zip(body.iter()) {
-        if !matches!(
-            l.kind,
-            LitKind::Neg | LitKind::NegLazy(_) | LitKind::Cmp(_) | LitKind::Arith(_)
-        ) {
-            continue;
-        }
-        let terms: Vec<&Term> = match src {
-            Literal::Cmp(a, _, b, _) => vec![a, b],
-            // The operands must be bound; the result is bound by the step itself.
-            Literal::Arith { a, b, .. } => vec![a, b],
-            Literal::Neg(a, _) | Literal::Pos(a) => a.args.iter().collect(),
-            // Checked by `check_aggregates`.
-            Literal::Agg { .. } => continue,
-        };
-        let what = match l.kind {
-            LitKind::Cmp(_) => "in a comparison",
-            LitKind::Arith(_) => "in an arithmetic expression",
-            _ => "in a negation",
-        };
-        for t in terms {
-            if let Term::Var(n, s) = t {
-                let v = names.iter().position(|x| x == n).unwrap_or(0);
-                if !bound[v] {
-                    unsafe_var(ld, n, s.clone(), what);
-                }
-            }
-        }
-    }
+    check_tests(&mut ld.diags, file, body, lits, names, &bound);
 }
 
 /// The id of the predicate an atom names, checking its arity; `None` (with a diagnostic and a

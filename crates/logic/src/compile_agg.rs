@@ -1,12 +1,12 @@
 //! Aggregates at load time: each one's group keys (Soufflé's rule: the variables of its body
 //! that also occur outside it) and its safety — keys bound outside, the aggregated value
-//! bound inside, every test of its body bound.
+//! bound inside, every test of its body bound — and the safety of a conjunction's tests,
+//! which rules and aggregate bodies share.
 
 use std::collections::BTreeSet;
 
-use super::ast::{Literal, Term};
-use super::compile::{check_tests, Loader};
-use super::diag::DiagKind;
+use super::ast::{Literal, Span, Term};
+use super::diag::{DiagKind, Diagnostic};
 use super::ir::{Aggregate, Arg, CLit, LitKind};
 use super::plan::{aggregate_ready, bound_from};
 use super::value::MAX_ARITY;
@@ -71,21 +71,22 @@ fn assign_in(aggs: &mut [Aggregate], scope: &[CLit], outside: &BTreeSet<u8>) {
 /// without it, its target and every test of its body bound inside; then their bodies'
 /// aggregates, recursively.
 pub(crate) fn check_aggregates(
-    ld: &mut Loader,
+    diags: &mut Vec<Diagnostic>,
+    aggs: &[Aggregate],
     file: usize,
     body: &[Literal],
     lits: &[CLit],
     init: Vec<bool>,
     names: &[String],
 ) {
-    let bound = bound_from(lits, init, &ld.aggs);
+    let bound = bound_from(lits, init, aggs);
     for (l, src) in lits.iter().zip(body) {
         let (LitKind::Agg(func), Literal::Agg { target, body: sub, span, .. }) = (l.kind, src)
         else {
             continue;
         };
-        let agg = ld.aggs[l.pred as usize].clone();
-        if !aggregate_ready(l, &bound, &ld.aggs) {
+        let agg = &aggs[l.pred as usize];
+        if !aggregate_ready(l, &bound, aggs) {
             for &k in agg.keys.iter().filter(|&&k| !bound[k as usize]) {
                 let name = &names[k as usize];
                 let msg = format!(
@@ -96,14 +97,7 @@ pub(crate) fn check_aggregates(
                     "bind `{name}` outside the aggregate (e.g. `object({name}), N = count : {{ … }}`), \
                      or rename it inside the aggregate to make it the aggregate's own"
                 ));
-                ld.err(
-                    DiagKind::UnsafeVariable,
-                    file,
-                    span.clone(),
-                    msg,
-                    "group key not bound",
-                    hint,
-                );
+                err(diags, file, span.clone(), msg, "group key not bound", hint);
             }
             continue;
         }
@@ -112,7 +106,7 @@ pub(crate) fn check_aggregates(
             // Inside, only the keys are bound at the start (the others are the aggregate's own).
             *b = agg.keys.contains(&(v as u8));
         }
-        let inner_bound = bound_from(&agg.src_lits, inner.clone(), &ld.aggs);
+        let inner_bound = bound_from(&agg.src_lits, inner.clone(), aggs);
         let target = match target {
             Some(Term::Wild(s)) => Some(("_".to_string(), s.clone())),
             // A fresh variable (`#…`) is an expression's value: its steps are checked below.
@@ -125,7 +119,7 @@ pub(crate) fn check_aggregates(
                     format!("`{} _` aggregates nothing: `_` is a fresh variable", func.name());
                 let hint =
                     Some(format!("name the value, e.g. `{} W : {{ weight(X, W) }}`", func.name()));
-                ld.err(DiagKind::UnsafeVariable, file, s.clone(), msg, "anonymous variable", hint);
+                err(diags, file, s.clone(), msg, "anonymous variable", hint);
             } else if !inner_bound[v as usize] {
                 let what = func.name();
                 let msg = format!(
@@ -135,17 +129,69 @@ pub(crate) fn check_aggregates(
                 let hint = Some(format!(
                     "name `{n}` in a positive literal inside the braces, e.g. `{what} {n} : {{ weight(X, {n}) }}`"
                 ));
-                ld.err(
-                    DiagKind::UnsafeVariable,
-                    file,
-                    s.clone(),
-                    msg,
-                    "not bound by the body",
-                    hint,
-                );
+                err(diags, file, s.clone(), msg, "not bound by the body", hint);
             }
         }
-        check_tests(ld, file, sub, &agg.src_lits, names, &inner_bound);
-        check_aggregates(ld, file, sub, &agg.src_lits, inner, names);
+        check_tests(diags, file, sub, &agg.src_lits, names, &inner_bound);
+        check_aggregates(diags, aggs, file, sub, &agg.src_lits, inner, names);
+    }
+}
+
+/// Records an unsafe-variable diagnostic.
+fn err(
+    diags: &mut Vec<Diagnostic>,
+    file: usize,
+    span: Span,
+    message: String,
+    label: &str,
+    hint: Option<String>,
+) {
+    let label = label.to_string();
+    diags.push(Diagnostic { kind: DiagKind::UnsafeVariable, file, span, message, label, hint });
+}
+
+/// Every variable of a negation, a comparison (bar `=` binding) or an arithmetic step's
+/// operands must be in `bound`.
+pub(crate) fn check_tests(
+    diags: &mut Vec<Diagnostic>,
+    file: usize,
+    body: &[Literal],
+    lits: &[CLit],
+    names: &[String],
+    bound: &[bool],
+) {
+    let mut unsafe_var = |name: &str, span: Span, what: &str| {
+        let msg = format!("unsafe variable `{name}`: it appears {what} but in no positive literal");
+        let hint = Some(format!("bind `{name}` with a positive literal, e.g. `object({name})`"));
+        err(diags, file, span, msg, "not bound by the body", hint);
+    };
+    for (l, src) in lits.iter().zip(body.iter()) {
+        if !matches!(
+            l.kind,
+            LitKind::Neg | LitKind::NegLazy(_) | LitKind::Cmp(_) | LitKind::Arith(_)
+        ) {
+            continue;
+        }
+        let terms: Vec<&Term> = match src {
+            Literal::Cmp(a, _, b, _) => vec![a, b],
+            // The operands must be bound; the result is bound by the step itself.
+            Literal::Arith { a, b, .. } => vec![a, b],
+            Literal::Neg(a, _) | Literal::Pos(a) => a.args.iter().collect(),
+            // Checked by `check_aggregates`.
+            Literal::Agg { .. } => continue,
+        };
+        let what = match l.kind {
+            LitKind::Cmp(_) => "in a comparison",
+            LitKind::Arith(_) => "in an arithmetic expression",
+            _ => "in a negation",
+        };
+        for t in terms {
+            if let Term::Var(n, s) = t {
+                let v = names.iter().position(|x| x == n).unwrap_or(0);
+                if !bound[v] {
+                    unsafe_var(n, s.clone(), what);
+                }
+            }
+        }
     }
 }

@@ -8,7 +8,6 @@ use std::sync::Mutex;
 
 use rustc_hash::{FxHashMap, FxHashSet};
 
-use super::aggregate::AggCache;
 use super::ast::CmpOp;
 use super::bind::{arg_val, compare, instantiate, key_of, project, unify};
 use super::builtin::{measure, metric, on_holds, pair_holds, unary, Builtin};
@@ -100,8 +99,10 @@ pub struct Model<'p> {
     pub(crate) graded: FxHashMap<(u32, Val), f64>,
     /// The first arithmetic fault met (site, fault, operands), reported after the run.
     pub(crate) arith_fault: Mutex<Option<(u32, ArithFault, Val, Val)>>,
-    /// The aggregates' values computed so far (`aggregate.rs`).
-    pub(crate) agg_cache: AggCache,
+    /// The aggregates' values computed so far, by (aggregate, group key values); `None`: no
+    /// value for that key (`aggregate.rs`).
+    #[allow(clippy::type_complexity)]
+    pub(crate) agg_cache: Mutex<FxHashMap<(u32, Vec<Val>), Option<Val>>>,
 }
 
 /// Iterator over the extensions of a partial binding by one literal, with the score of the
@@ -209,7 +210,7 @@ impl<'p> Model<'p> {
             needed,
             graded: FxHashMap::default(),
             arith_fault: Mutex::new(None),
-            agg_cache: AggCache::default(),
+            agg_cache: Mutex::default(),
         })
     }
 
