@@ -86,7 +86,7 @@ impl Model<'_> {
                 } else {
                     newly.first().copied().unwrap_or(k - 1)
                 };
-                return (self.render(&rule.src_lits[pick], names, pinned), survivors);
+                return (self.render(&rule.src_lits[pick], names, pinned, rule.file), survivors);
             }
             survivors = count;
             prev_evaluable = ev;
@@ -173,7 +173,7 @@ impl Model<'_> {
         e: &Env,
         s: f64,
     ) -> NearMiss {
-        let missing = self.render(dropped, names, e);
+        let missing = self.render(dropped, names, e, c.rule.file);
         let object = dropped.args[..dropped.arity as usize]
             .iter()
             .filter_map(|a| match a {
@@ -198,12 +198,20 @@ impl Model<'_> {
     }
 
     /// Renders a literal with the given variable names, values taken from `env` where bound.
-    fn render(&self, l: &CLit, names: &[String], env: &Env) -> String {
+    /// An unbound fresh variable (`#start-end`, an expression's or aggregate's value) is shown
+    /// as the source text it stands for, in `file`.
+    fn render(&self, l: &CLit, names: &[String], env: &Env, file: usize) -> String {
+        let written = |name: &str| -> Option<String> {
+            let (a, b) = name.strip_prefix('#')?.split_once('-')?;
+            let span = a.parse::<usize>().ok()?..b.parse::<usize>().ok()?;
+            Some(self.prog.sources.get(file)?.text.get(span)?.trim().to_string())
+        };
         let show = |a: &Arg| match a {
             Arg::Var(v) => {
                 let x = env[*v as usize];
                 if x.is_none() {
-                    names[*v as usize].clone()
+                    let name = &names[*v as usize];
+                    written(name).unwrap_or_else(|| name.clone())
                 } else {
                     self.syms.show(x)
                 }

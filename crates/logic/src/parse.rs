@@ -539,6 +539,39 @@ mod tests {
     }
 
     #[test]
+    fn parses_aggregates_and_keeps_their_names_usable() {
+        let src = "n(N) :- N = count : { p(X), not q(X) }.\n\
+            s(X, S) :- r(X), S = sum W * 2 : r(X, W).\n\
+            h(X, max D : { d(X, Y, D) }) :- r(X).\n\
+            c(count, min) :- p(sum), max(count).\n";
+        let (items, diags) = parse_file(src, 0);
+        assert!(diags.is_empty(), "{diags:?}");
+        match &items[0] {
+            Item::Rule { body, .. } => match &body[0] {
+                Literal::Agg { func: AggFunc::Count, target: None, body, .. } => {
+                    assert_eq!(body.len(), 2)
+                }
+                other => panic!("{other:?}"),
+            },
+            other => panic!("{other:?}"),
+        }
+        match &items[1] {
+            // The target's `W * 2` is a step of the aggregate's body.
+            Item::Rule { body, .. } => match &body[1] {
+                Literal::Agg { func: AggFunc::Sum, target: Some(_), body, .. } => {
+                    assert!(matches!(body[1], Literal::Arith { .. }))
+                }
+                other => panic!("{other:?}"),
+            },
+            other => panic!("{other:?}"),
+        }
+        assert!(
+            matches!(&items[2], Item::Rule { body, .. } if matches!(body.last(), Some(Literal::Agg { func: AggFunc::Max, .. })))
+        );
+        assert!(matches!(&items[3], Item::Rule { head, .. } if head.args.len() == 2));
+    }
+
+    #[test]
     fn reports_a_missing_dot_and_recovers() {
         let src = "p(X) :- q(X)\nq(a).\nr(X) :- p(X).\n";
         let (items, diags) = parse_file(src, 0);
