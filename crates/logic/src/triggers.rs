@@ -102,7 +102,9 @@ impl Model<'_> {
             .var_names
             .iter()
             .enumerate()
-            .filter(|(_, n)| !is_wild_name(n))
+            // Not `_`, not an expression's fresh value (`#…`), not an aggregate's own variable
+            // (never bound outside it).
+            .filter(|(i, n)| !is_wild_name(n) && !n.starts_with('#') && !env[*i].is_none())
             .map(|(i, n)| (n.clone(), self.syms.show(env[i])))
             .collect();
         let mut grounding = Vec::new();
