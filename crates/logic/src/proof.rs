@@ -184,6 +184,7 @@ impl Model<'_> {
                 LitKind::Arith(_) => {
                     Proof::leaf(self.condition_text(r, i, env), "arithmetic", None)
                 }
+                LitKind::Agg(_) => Proof::leaf(self.condition_text(r, i, env), "aggregate", None),
             });
         }
         premises
