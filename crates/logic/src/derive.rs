@@ -8,6 +8,7 @@ use super::ir::{CRule, LitKind};
 use super::meta;
 use super::model::{Model, ModelError};
 use super::program::Program;
+use super::seminaive;
 use super::situation::{Concepts, Situation};
 use super::value::Tuple;
 
@@ -73,6 +74,7 @@ impl<'p> Model<'p> {
         let mut model = Model::new(prog, situation, needed)?;
         model.scene_facts();
         model.anchor(concepts);
+        let mut derivations = 0usize;
         for stratum in &prog.strata {
             let rules: Vec<&CRule> = stratum
                 .iter()
@@ -98,9 +100,21 @@ impl<'p> Model<'p> {
                 .iter()
                 .flat_map(|&p| model.facts[p as usize].keys().map(move |t| (p, *t)))
                 .collect();
-            let complete = meta::run_seeded(&model, &rules, seeds);
+            // A stratum with recursion runs semi-naively beside crepe (`seminaive.rs` says
+            // why); the others on crepe.
+            let recursive = !seeds.is_empty()
+                || rules.iter().any(|r| r.lits.iter().any(|l| l.kind == LitKind::Rec));
+            let complete = if recursive {
+                seminaive::run(&mut model, &rules, seeds, prog.max_derivations)?
+            } else {
+                meta::run_seeded(&model, &rules, seeds)
+            };
             if let Some(e) = model.take_arith_fault() {
                 return Err(e);
+            }
+            derivations += complete.len();
+            if derivations > prog.max_derivations {
+                return Err(ModelError::Limit { limit: prog.max_derivations });
             }
             model.absorb(&rules, complete);
         }

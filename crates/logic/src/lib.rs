@@ -79,6 +79,7 @@ pub mod query;
 pub mod reference;
 pub mod regions;
 pub mod relation;
+mod seminaive;
 pub mod situation;
 mod solve;
 mod topdown;

@@ -141,6 +141,7 @@ impl Program {
             actions: composites.keys().cloned().collect(),
             input_facts: Vec::new(),
             arith_sites: ld.arith_sites,
+            max_derivations: super::program::DEFAULT_MAX_DERIVATIONS,
         }
         .with_trigger_dependencies())
     }

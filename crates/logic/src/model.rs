@@ -146,6 +146,12 @@ pub enum ModelError {
     /// Two objects share an id, or an object id equals a motion or zone id.
     #[error("id `{0}` is used twice in the scene (objects, zones and motions need distinct ids)")]
     DuplicateId(String),
+    /// The evaluation found more complete rule bindings (derivations) than its bound.
+    #[error("the rules derive more than {limit} facts and derivations (the evaluation's bound)")]
+    Limit {
+        /// The bound: most derivations (complete rule bindings) one model may hold.
+        limit: usize,
+    },
     /// An arithmetic step divided by zero or overflowed while the rules were evaluated.
     #[error("{location}: {fault} in `{expression}` (with {operands})")]
     Arithmetic {

@@ -56,7 +56,13 @@ pub struct Program {
     pub(crate) input_facts: Vec<(u32, Tuple)>,
     /// Each arithmetic literal's file and span, by site index (`CLit::pred` of an `Arith`).
     pub(crate) arith_sites: Vec<(usize, super::ast::Span)>,
+    /// The most derivations (complete rule bindings) a model of the program may hold.
+    pub(crate) max_derivations: usize,
 }
+
+/// The default of [`Program::set_max_derivations`]: about 1 GB of derived facts, their
+/// indexes and best derivations.
+pub const DEFAULT_MAX_DERIVATIONS: usize = 5_000_000;
 
 /// What a name already means to a program: what a new task of that name would clash with
 /// (or shadow), so a learner can refuse it before writing anything.
@@ -80,6 +86,19 @@ pub enum NameUse {
 }
 
 impl Program {
+    /// Bounds the evaluation: a model whose rules find more than `n` derivations (complete
+    /// bindings of a rule's body; each derived fact has at least one) fails with
+    /// [`crate::ModelError::Limit`] instead of growing on. Default
+    /// [`DEFAULT_MAX_DERIVATIONS`].
+    pub fn set_max_derivations(&mut self, n: usize) {
+        self.max_derivations = n;
+    }
+
+    /// The bound of [`Program::set_max_derivations`].
+    pub fn max_derivations(&self) -> usize {
+        self.max_derivations
+    }
+
     /// The task of this name.
     pub fn task(&self, name: &str) -> Option<&Task> {
         self.tasks.iter().find(|t| t.name == name)

@@ -1,0 +1,322 @@
+//! Semi-naive evaluation of a recursive stratum, beside crepe.
+//!
+//! crepe's generated joins iterate a rule's body clauses in the order written, the first one
+//! in full. In the meta-interpreter a recursive literal joins `Partial` (every partial binding
+//! of every rule) with the stratum's own facts, so each round in which only facts are new
+//! scans every stored partial binding: quadratic in the rounds, 20 s on a points-to analysis
+//! of 50,000 facts that compiled crepe does in under 1 s. Here each rule runs once per
+//! recursive literal per round, that literal drawn from the round's new facts (the delta) and
+//! placed first, the literals before it in the plan restricted to older facts and those after
+//! it to all facts so far: each complete binding is found exactly once, in the round its last
+//! same-stratum fact arrived. The other literals go through the model's step function (the
+//! same indexes, negations, comparisons, arithmetic and dense built-ins as the crepe path),
+//! with lookup shapes recomputed for the literal moved first. Partial bindings are never
+//! stored: only facts, their per-shape indexes, and the complete bindings (which the scoring
+//! fold needs).
+
+use rustc_hash::FxHashMap;
+
+use super::bind::{key_of, unify, EMPTY_ENV};
+use super::ir::{Arg, CLit, CRule, LitKind};
+use super::model::{Model, ModelError};
+use super::value::{Env, Tuple};
+
+/// One predicate of the stratum: its facts with the round each arrived in.
+#[derive(Default)]
+struct Rel {
+    /// Every fact and its round.
+    round: FxHashMap<Tuple, u32>,
+    /// Every fact and its round, in arrival order (so in round order).
+    list: Vec<(Tuple, u32)>,
+    /// Per lookup shape (mask): key → facts and their rounds, in arrival order.
+    idx: FxHashMap<u8, FxHashMap<Tuple, Vec<(Tuple, u32)>>>,
+}
+
+impl Rel {
+    fn insert(&mut self, t: Tuple, round: u32) {
+        self.round.insert(t, round);
+        self.list.push((t, round));
+        for (&m, ix) in self.idx.iter_mut() {
+            ix.entry(super::bind::project(&t, m)).or_default().push((t, round));
+        }
+    }
+
+    fn ensure_index(&mut self, mask: u8) {
+        if mask == 0 || self.idx.contains_key(&mask) {
+            return;
+        }
+        let mut ix: FxHashMap<Tuple, Vec<(Tuple, u32)>> = FxHashMap::default();
+        for &(t, r) in &self.list {
+            ix.entry(super::bind::project(&t, mask)).or_default().push((t, r));
+        }
+        self.idx.insert(mask, ix);
+    }
+}
+
+/// A rule's body in one evaluation order: its literals with their lookup shapes, and for each
+/// recursive literal which facts it may use.
+struct Plan<'r> {
+    rule: &'r CRule,
+    lits: Vec<(CLit, Use)>,
+}
+
+/// Which facts of the stratum a recursive literal joins in a plan.
+#[derive(Clone, Copy, PartialEq)]
+enum Use {
+    /// Not a recursive literal.
+    Base,
+    /// Facts of earlier rounds only (it precedes the delta literal in the rule's plan).
+    Old,
+    /// Every fact so far.
+    All,
+    /// The current round's new facts (the delta literal, first in the order).
+    Delta,
+}
+
+/// The variables an evaluated literal leaves bound (as a bit set), given those bound before.
+fn binds(l: &CLit, bound: u32) -> u32 {
+    let var_bits = |args: &[Arg]| {
+        args.iter().fold(0u32, |b, a| if let Arg::Var(v) = a { b | 1 << v } else { b })
+    };
+    match l.kind {
+        LitKind::Base | LitKind::Rec | LitKind::Lazy(_) => {
+            bound | var_bits(&l.args[..l.arity as usize])
+        }
+        LitKind::Cmp(_) => bound | var_bits(&l.args[..2]),
+        LitKind::Arith(_) => bound | var_bits(&l.args[..1]),
+        LitKind::Neg | LitKind::NegLazy(_) => bound,
+    }
+}
+
+/// The literal with its lookup shape for these bound variables.
+fn reshaped(l: &CLit, bound: u32) -> CLit {
+    let mut l = *l;
+    if matches!(l.kind, LitKind::Base | LitKind::Rec | LitKind::Neg) {
+        let mut mask = 0u8;
+        for i in 0..l.arity as usize {
+            match l.args[i] {
+                Arg::Const(_) => mask |= 1 << i,
+                Arg::Var(v) if bound & (1 << v) != 0 => mask |= 1 << i,
+                _ => {}
+            }
+        }
+        l.mask = mask;
+    }
+    l
+}
+
+/// Whether every variable of `args` is in `bound` (`_` needs nothing).
+fn all_bound(args: &[Arg], bound: u32) -> bool {
+    args.iter().all(|a| !matches!(a, Arg::Var(v) if bound & (1 << v) == 0))
+}
+
+/// The order a rule's body is evaluated in when literal `d` comes first: then, greedily, the
+/// first literal of the plan that filters (a negation, comparison or arithmetic whose inputs
+/// are bound), else the first fact literal sharing a bound variable, else the plan's next.
+/// The plan's own order was chosen for its first literal; this keeps joins connected (no
+/// cross product where the plan had a join) and every literal safe where the plan had it so.
+fn order_from(lits: &[CLit], d: usize) -> Vec<usize> {
+    let mut order = vec![d];
+    let mut bound = binds(&reshaped(&lits[d], 0), 0);
+    let mut left: Vec<usize> = (0..lits.len()).filter(|&j| j != d).collect();
+    while !left.is_empty() {
+        let ready = |j: usize| {
+            let l = &lits[j];
+            match l.kind {
+                LitKind::Neg | LitKind::NegLazy(_) => all_bound(&l.args[..l.arity as usize], bound),
+                LitKind::Cmp(super::ast::CmpOp::Eq) => {
+                    all_bound(&l.args[..1], bound) || all_bound(&l.args[1..2], bound)
+                }
+                LitKind::Cmp(_) => all_bound(&l.args[..2], bound),
+                LitKind::Arith(_) => all_bound(&l.args[1..3], bound),
+                _ => false,
+            }
+        };
+        let connected = |j: usize| {
+            let l = &lits[j];
+            matches!(l.kind, LitKind::Base | LitKind::Rec) && reshaped(l, bound).mask != 0
+        };
+        let at = (0..left.len())
+            .find(|&i| ready(left[i]))
+            .or_else(|| (0..left.len()).find(|&i| connected(left[i])))
+            .unwrap_or(0);
+        let j = left.remove(at);
+        bound = binds(&reshaped(&lits[j], bound), bound);
+        order.push(j);
+    }
+    order
+}
+
+/// The stratum's rules run to their fixpoint on the model: every complete binding `(rule id,
+/// env)`, each once. `seeds` are facts of the stratum's predicates known before it runs.
+/// More than `limit` complete bindings is [`ModelError::Limit`].
+pub(crate) fn run(
+    model: &mut Model<'_>,
+    rules: &[&CRule],
+    seeds: Vec<(u32, Tuple)>,
+    limit: usize,
+) -> Result<Vec<(u32, Env)>, ModelError> {
+    let mut rels: FxHashMap<u32, Rel> = FxHashMap::default();
+    for r in rules {
+        rels.entry(r.head_pred).or_default();
+        for l in r.lits.iter().filter(|l| l.kind == LitKind::Rec) {
+            rels.entry(l.pred).or_default();
+        }
+    }
+    for (p, t) in seeds {
+        let rel = rels.entry(p).or_default();
+        if !rel.round.contains_key(&t) {
+            rel.insert(t, 0);
+        }
+    }
+    // The plans: rules without recursive literals in their own order (run once), the others
+    // once per recursive literal, that literal first.
+    let mut once = Vec::new();
+    let mut per_delta = Vec::new();
+    for r in rules {
+        let recs: Vec<usize> =
+            (0..r.lits.len()).filter(|&i| r.lits[i].kind == LitKind::Rec).collect();
+        if recs.is_empty() {
+            once.push(Plan { rule: r, lits: r.lits.iter().map(|l| (*l, Use::Base)).collect() });
+            continue;
+        }
+        for &d in &recs {
+            let mut bound = 0u32;
+            let mut lits = Vec::with_capacity(r.lits.len());
+            for j in order_from(&r.lits, d) {
+                let l = reshaped(&r.lits[j], bound);
+                bound = binds(&l, bound);
+                let u = match l.kind {
+                    LitKind::Rec if j == d => Use::Delta,
+                    LitKind::Rec if j < d => Use::Old,
+                    LitKind::Rec => Use::All,
+                    _ => Use::Base,
+                };
+                lits.push((l, u));
+            }
+            per_delta.push(Plan { rule: r, lits });
+        }
+    }
+    for p in once.iter().chain(&per_delta) {
+        for (l, u) in &p.lits {
+            if *u == Use::Base {
+                model.ensure_lit_index(l);
+            } else if let Some(rel) = rels.get_mut(&l.pred) {
+                if *u != Use::Delta {
+                    rel.ensure_index(l.mask);
+                }
+            }
+        }
+    }
+    let model: &Model<'_> = model;
+    let mut out: Vec<(u32, Env)> = Vec::new();
+    let mut new: Vec<(u32, Tuple)> = Vec::new();
+    let mut ev = Eval { model, rels: &rels, round: 0, out: &mut out, new: &mut new, limit };
+    for p in &once {
+        ev.extend(p, 0, EMPTY_ENV);
+    }
+    // Round 0's delta: the seeds.
+    let mut delta: FxHashMap<u32, Vec<Tuple>> = FxHashMap::default();
+    for (&p, rel) in &rels {
+        if !rel.list.is_empty() {
+            delta.insert(p, rel.list.iter().map(|&(t, _)| t).collect());
+        }
+    }
+    let mut round = 0u32;
+    loop {
+        let mut ev = Eval { model, rels: &rels, round, out: &mut out, new: &mut new, limit };
+        for p in &per_delta {
+            let (l, _) = &p.lits[0];
+            let Some(ts) = delta.get(&l.pred) else { continue };
+            for t in ts {
+                if let Some(e) = unify(l, &EMPTY_ENV, t) {
+                    ev.extend(p, 1, e);
+                }
+            }
+        }
+        if out.len() > limit {
+            return Err(ModelError::Limit { limit });
+        }
+        round += 1;
+        delta.clear();
+        for (p, t) in new.drain(..) {
+            let rel = rels.get_mut(&p).expect("a head of the stratum");
+            if !rel.round.contains_key(&t) {
+                rel.insert(t, round);
+                delta.entry(p).or_default().push(t);
+            }
+        }
+        if delta.is_empty() {
+            break;
+        }
+    }
+    Ok(out)
+}
+
+/// One round's evaluation: the facts so far, and what it finds.
+struct Eval<'a, 'm> {
+    model: &'a Model<'m>,
+    rels: &'a FxHashMap<u32, Rel>,
+    round: u32,
+    out: &'a mut Vec<(u32, Env)>,
+    /// Heads found this round (deduplicated when the round ends).
+    new: &'a mut Vec<(u32, Tuple)>,
+    /// The most complete bindings: past it the evaluation stops (and the caller fails).
+    limit: usize,
+}
+
+impl Eval<'_, '_> {
+    /// Extends `env` by the plan's literals from the `k`-th on.
+    fn extend(&mut self, p: &Plan<'_>, k: usize, env: Env) {
+        if self.out.len() > self.limit {
+            return;
+        }
+        let Some((l, u)) = p.lits.get(k) else {
+            let r = p.rule;
+            let head = super::bind::instantiate(&r.head, &env);
+            if !self.rels[&r.head_pred].round.contains_key(&head) {
+                self.new.push((r.head_pred, head));
+            }
+            self.out.push((r.id, env));
+            return;
+        };
+        if *u == Use::Base {
+            for (e, _) in self.model.step(l, &env) {
+                self.extend(p, k + 1, e);
+            }
+            return;
+        }
+        let rels = self.rels;
+        let rel = &rels[&l.pred];
+        let round = self.round;
+        // Every fact in `rel` arrived by this round; `Old` takes the earlier rounds'.
+        let fresh = |r: u32| *u != Use::Old || r < round;
+        let full = (1u8 << l.arity) - 1;
+        if l.mask == full {
+            let t = super::bind::instantiate(&l.args, &env);
+            if rel.round.get(&t).is_some_and(|&r| fresh(r)) {
+                self.extend(p, k + 1, env);
+            }
+        } else if l.mask == 0 {
+            let n = rel.list.len();
+            for i in 0..n {
+                let (t, r) = rel.list[i];
+                if !fresh(r) {
+                    break; // arrival order is round order
+                }
+                if let Some(e) = unify(l, &env, &t) {
+                    self.extend(p, k + 1, e);
+                }
+            }
+        } else if let Some(ts) = rel.idx.get(&l.mask).and_then(|ix| ix.get(&key_of(l, &env))) {
+            for (t, r) in ts {
+                if !fresh(*r) {
+                    break;
+                }
+                if let Some(e) = unify(l, &env, t) {
+                    self.extend(p, k + 1, e);
+                }
+            }
+        }
+    }
+}
