@@ -54,6 +54,10 @@ pub struct QueryArgs {
     /// (ask for the best with --limit K, or raise this).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_BINDINGS)]
     max_bindings: usize,
+    /// The most derivations (complete bindings of a rule's body) the rules may find: more is
+    /// bad input, the evaluation stops there (about 300 bytes of memory each).
+    #[arg(long, value_name = "N", default_value_t = crate::logic::program::DEFAULT_MAX_DERIVATIONS)]
+    max_derivations: usize,
 }
 
 /// The default of `query --max-bindings`: far more than a person reads, small enough that the
@@ -77,6 +81,9 @@ pub fn concept_source(kb: &std::path::Path) -> Result<Box<dyn Concepts>, CliErro
 fn model_error(scene_name: &str, e: crate::logic::ModelError) -> CliError {
     match e {
         crate::logic::ModelError::Arithmetic { .. } => CliError::bad_input(e),
+        crate::logic::ModelError::Limit { limit } => CliError::bad_input(format!(
+            "the rules derive more than {limit} facts and derivations (the limit of --max-derivations): raise it with --max-derivations N"
+        )),
         other => CliError::bad_input(format!("{scene_name}: {other}")),
     }
 }
@@ -95,6 +102,7 @@ pub fn run(a: QueryArgs) -> CliResult {
     let mut prog = Program::load_dirs(&a.rules, &a.kb)
         .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
     load_facts(&mut prog, a.facts.as_deref().unwrap_or(&a.rules))?;
+    prog.set_max_derivations(a.max_derivations);
     let sit = match &a.scene {
         Some(scene) => crate::imitation::input::load_situation(scene, a.calib.as_deref())
             .map_err(CliError::bad_input)?,
@@ -197,6 +205,10 @@ pub struct RunArgs {
     /// sorted); created if missing.
     #[arg(long, short = 'D', value_name = "DIR", default_value = ".")]
     output: PathBuf,
+    /// The most derivations (complete bindings of a rule's body) the rules may find: more is
+    /// bad input, the evaluation stops there (about 300 bytes of memory each).
+    #[arg(long, value_name = "N", default_value_t = crate::logic::program::DEFAULT_MAX_DERIVATIONS)]
+    max_derivations: usize,
 }
 
 /// Runs `mimesis run`: evaluates the program (no scene) and writes its `.output` relations.
@@ -216,9 +228,10 @@ pub fn run_program(a: RunArgs) -> CliResult {
     let facts_dir = a.facts.clone().unwrap_or(default_dir);
     let facts_dir = if facts_dir.as_os_str().is_empty() { PathBuf::from(".") } else { facts_dir };
     load_facts(&mut prog, &facts_dir)?;
+    prog.set_max_derivations(a.max_derivations);
     let outputs = prog.output_relations();
-    let model =
-        Model::build(&prog, &Situation::default(), &NoConcepts).map_err(CliError::bad_input)?;
+    let model = Model::build(&prog, &Situation::default(), &NoConcepts)
+        .map_err(|e| model_error(&a.program.display().to_string(), e))?;
     std::fs::create_dir_all(&a.output)
         .map_err(|e| CliError::bad_input(format!("cannot create {}: {e}", a.output.display())))?;
     for p in outputs {

@@ -395,3 +395,48 @@ fn run_writes_the_output_relations_and_query_asks_any_relation() {
         "{err}"
     );
 }
+
+/// A chain of 100,000 `.input` edges: reachability from its start (100,000 facts, one new a
+/// round) finishes; the full closure (5·10⁹ pairs) stops at the derivation bound with exit 2,
+/// naming the flag that raises it, and writes nothing.
+#[test]
+fn a_closure_over_100k_facts_finishes_or_stops_at_the_derivation_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let edges: String = (0..100_000).map(|i| format!("n{i}\tn{}\n", i + 1)).collect();
+    std::fs::write(d.join("e.facts"), edges).unwrap();
+    std::fs::write(
+        d.join("reach.rules"),
+        ".decl e(x: symbol, y: symbol)\n.input e\n.output reach\n\
+         reach(n0).\nreach(Y) :- reach(X), e(X, Y).\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("closure.rules"),
+        ".decl e(x: symbol, y: symbol)\n.input e\n.output path\n\
+         path(X, Y) :- e(X, Y).\npath(X, Z) :- path(X, Y), e(Y, Z).\n",
+    )
+    .unwrap();
+    let s = |p: &Path| p.display().to_string();
+    let out = d.join("out");
+    let (code, _, err) =
+        mimesis(&["run", &s(&d.join("reach.rules")), "--facts", &s(d), "--output", &s(&out)]);
+    assert_eq!(code, 0, "{err}");
+    let reach = std::fs::read_to_string(out.join("reach.facts")).unwrap();
+    assert_eq!(reach.lines().count(), 100_001);
+    assert!(reach.lines().any(|l| l == "n100000"));
+    let (code, stdout, err) = mimesis(&[
+        "run",
+        &s(&d.join("closure.rules")),
+        "--facts",
+        &s(d),
+        "--output",
+        &s(&out),
+        "--max-derivations",
+        "1000000",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("more than 1000000") && err.contains("--max-derivations"), "{err}");
+    assert!(!err.contains("panicked") && stdout.is_empty(), "{err}");
+    assert!(!out.join("path.facts").exists());
+}

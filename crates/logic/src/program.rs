@@ -60,9 +60,9 @@ pub struct Program {
     pub(crate) max_derivations: usize,
 }
 
-/// The default of [`Program::set_max_derivations`]: about 1 GB of derived facts, their
+/// The default of [`Program::set_max_derivations`]: about 600 MB of derived facts, their
 /// indexes and best derivations.
-pub const DEFAULT_MAX_DERIVATIONS: usize = 5_000_000;
+pub const DEFAULT_MAX_DERIVATIONS: usize = 2_000_000;
 
 /// What a name already means to a program: what a new task of that name would clash with
 /// (or shadow), so a learner can refuse it before writing anything.
