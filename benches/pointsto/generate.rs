@@ -5,8 +5,9 @@
 //! module), so the points-to sets grow with the program rather than with its square. About
 //! 1,000 facts per module.
 //!
-//! Shared by the points-to bench (`benches/pointsto.rs`) and the conformance test that checks
-//! the engine against the reference evaluator on a small instance.
+//! Shared by the points-to bench (`benches/pointsto.rs`) and `examples/pointsto_facts.rs`,
+//! which wrote the conformance case's facts (tests/logic/facts/pointsto: 2 modules) and the
+//! compiled program's output its expected output was checked against.
 
 #![allow(dead_code)] // each includer uses part of it
 
