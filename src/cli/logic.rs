@@ -37,6 +37,10 @@ pub struct AskInput {
     /// with the square of the count).
     #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_OBJECTS)]
     max_objects: usize,
+    /// The most derivations (complete bindings of a rule's body) the rules may find: more is
+    /// bad input, the evaluation stops there (about 300 bytes of memory each).
+    #[arg(long, value_name = "N", default_value_t = crate::logic::program::DEFAULT_MAX_DERIVATIONS)]
+    max_derivations: usize,
 }
 
 /// The loaded [`AskInput`]: the program with its facts, the situation, its name for messages
@@ -58,6 +62,7 @@ impl AskInput {
         let mut prog = Program::load_dirs(&self.rules, &self.kb)
             .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
         load_facts(&mut prog, self.facts.as_deref().unwrap_or(&self.rules))?;
+        prog.set_max_derivations(self.max_derivations);
         let sit = match &self.scene {
             Some(scene) => crate::imitation::input::load_situation(scene, self.calib.as_deref())
                 .map_err(CliError::bad_input)?,
@@ -118,6 +123,9 @@ pub fn concept_source(kb: &std::path::Path) -> Result<Box<dyn Concepts>, CliErro
 fn model_error(scene_name: &str, e: crate::logic::ModelError) -> CliError {
     match e {
         crate::logic::ModelError::Arithmetic { .. } => CliError::bad_input(e),
+        crate::logic::ModelError::Limit { limit } => CliError::bad_input(format!(
+            "the rules derive more than {limit} facts and derivations (the limit of --max-derivations): raise it with --max-derivations N"
+        )),
         other => CliError::bad_input(format!("{scene_name}: {other}")),
     }
 }
@@ -231,6 +239,10 @@ pub struct RunArgs {
     /// sorted); created if missing.
     #[arg(long, short = 'D', value_name = "DIR", default_value = ".")]
     output: PathBuf,
+    /// The most derivations (complete bindings of a rule's body) the rules may find: more is
+    /// bad input, the evaluation stops there (about 300 bytes of memory each).
+    #[arg(long, value_name = "N", default_value_t = crate::logic::program::DEFAULT_MAX_DERIVATIONS)]
+    max_derivations: usize,
 }
 
 /// Runs `mimesis run`: evaluates the program (no scene) and writes its `.output` relations.
@@ -250,9 +262,10 @@ pub fn run_program(a: RunArgs) -> CliResult {
     let facts_dir = a.facts.clone().unwrap_or(default_dir);
     let facts_dir = if facts_dir.as_os_str().is_empty() { PathBuf::from(".") } else { facts_dir };
     load_facts(&mut prog, &facts_dir)?;
+    prog.set_max_derivations(a.max_derivations);
     let outputs = prog.output_relations();
-    let model =
-        Model::build(&prog, &Situation::default(), &NoConcepts).map_err(CliError::bad_input)?;
+    let model = Model::build(&prog, &Situation::default(), &NoConcepts)
+        .map_err(|e| model_error(&a.program.display().to_string(), e))?;
     std::fs::create_dir_all(&a.output)
         .map_err(|e| CliError::bad_input(format!("cannot create {}: {e}", a.output.display())))?;
     for p in outputs {

@@ -143,6 +143,7 @@ impl Program {
             input_facts: Vec::new(),
             arith_sites: ld.arith_sites,
             aggs: ld.aggs,
+            max_derivations: super::program::DEFAULT_MAX_DERIVATIONS,
         }
         .with_trigger_dependencies())
     }
