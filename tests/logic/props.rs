@@ -7,6 +7,7 @@ use mimesis::logic::query::{facts_of, TaskEngine, Want};
 use mimesis::logic::reference::evaluate;
 use mimesis::logic::regions::EllipsoidConcepts;
 use mimesis::logic::situation::Situation;
+use mimesis::logic::DiagKind;
 use mimesis::scene::{Hsv, Pose, Scene, SceneObject, Shape};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -166,7 +167,15 @@ proptest! {
     #[test]
     fn crepe_engine_matches_reference(seed in any::<u64>()) {
         let text = program(seed);
-        let prog = Program::from_sources(&[("random.rules".into(), text.clone())]).map_err(|d| TestCaseError::fail(format!("{d}\n{text}")))?;
+        let prog = match Program::from_sources(&[("random.rules".into(), text.clone())]) {
+            Ok(p) => p,
+            // The generator's fresh aggregate variables can pass the engine's 12-variable cap:
+            // such a program is refused as it should be, and compares nothing.
+            Err(d) if d.items.iter().all(|i| i.kind == DiagKind::Caps) => {
+                return Err(TestCaseError::reject("over the engine's caps"));
+            }
+            Err(d) => return Err(TestCaseError::fail(format!("{d}\n{text}"))),
+        };
         let sit = scene(seed);
         let c = concepts();
         let reference = evaluate(&prog, &sit, &c);
