@@ -120,7 +120,7 @@ pub fn concept_source(kb: &std::path::Path) -> Result<Box<dyn Concepts>, CliErro
 
 /// A model that could not be built: an arithmetic fault names its own place in the rules; a
 /// scene fault is prefixed with the scene.
-fn model_error(scene_name: &str, e: crate::logic::ModelError) -> CliError {
+pub fn model_error(scene_name: &str, e: crate::logic::ModelError) -> CliError {
     match e {
         crate::logic::ModelError::Arithmetic { .. } => CliError::bad_input(e),
         crate::logic::ModelError::Limit { limit } => CliError::bad_input(format!(
@@ -170,7 +170,9 @@ pub fn run(a: QueryArgs) -> CliResult {
     };
     let answer =
         crate::logic::ask(&prog, &sit, concepts.as_ref(), &a.query, want).map_err(|e| match e {
-            AskError::Model(e) => model_error(&scene_name, e),
+            AskError::Model(e) | AskError::Query(QueryError::Arithmetic(e)) => {
+                model_error(&scene_name, e)
+            }
             AskError::Query(QueryError::Syntax(d)) => bad_query(&a.query, d),
             other => CliError::bad_input(other),
         })?;

@@ -593,3 +593,25 @@ fn a_closure_over_100k_facts_finishes_or_stops_at_the_derivation_bound() {
     assert!(!err.contains("panicked") && stdout.is_empty(), "{err}");
     assert!(!out.join("path.facts").exists());
 }
+
+#[test]
+fn a_task_whose_witnesses_pass_the_derivation_bound_is_refused_not_enumerated() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (_, kb, scene) = setup(tmp.path());
+    let rules = tmp.path().join("cross");
+    std::fs::create_dir_all(&rules).unwrap();
+    std::fs::write(
+        rules.join("t.rules"),
+        "task t(X) :- object(X), object(Y), object(Z), object(W), Y != Z => reach(X).\n",
+    )
+    .unwrap();
+    let r = rules.display().to_string();
+    let args = ["query", "--rules", &r, "--kb", &kb, "--scene", &scene, "t(X)"];
+    let (code, out, err) = mimesis(&[&args[..], &["--max-derivations", "10"]].concat());
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(err.contains("more than 10") && err.contains("--max-derivations"), "{err}");
+    assert!(out.is_empty(), "nothing answered: {out}");
+    // Under the default bound the same query is answered.
+    let (code, _, err) = mimesis(&args);
+    assert_eq!(code, 0, "{err}");
+}

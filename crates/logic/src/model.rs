@@ -99,6 +99,8 @@ pub struct Model<'p> {
     pub(crate) graded: FxHashMap<(u32, Val), f64>,
     /// The first arithmetic fault met (site, fault, operands), reported after the run.
     pub(crate) arith_fault: Mutex<Option<(u32, ArithFault, Val, Val)>>,
+    /// Whether a query's enumeration passed the evaluation's bound (reported after it).
+    pub(crate) over_bound: std::sync::atomic::AtomicBool,
     /// The aggregates' values computed so far, by (aggregate, group key values); `None`: no
     /// value for that key (`aggregate.rs`).
     #[allow(clippy::type_complexity)]
@@ -216,6 +218,7 @@ impl<'p> Model<'p> {
             needed,
             graded: FxHashMap::default(),
             arith_fault: Mutex::new(None),
+            over_bound: std::sync::atomic::AtomicBool::new(false),
             agg_cache: Mutex::default(),
         })
     }

@@ -48,7 +48,8 @@ pub enum QueryError {
         /// The count given.
         given: usize,
     },
-    /// Evaluating the query divided by zero or overflowed.
+    /// Evaluating the query divided by zero or overflowed, or found more bindings of the
+    /// task's body than the evaluation's bound ([`super::model::ModelError::Limit`]).
     #[error("{0}")]
     Arithmetic(super::model::ModelError),
     /// No relation (predicate) of that name.
@@ -114,6 +115,10 @@ impl Model<'_> {
         let found = self.solve_with(&c.rule, want, engine);
         if let Some(e) = self.take_arith_fault() {
             return Err(QueryError::Arithmetic(e));
+        }
+        if self.over_bound.swap(false, std::sync::atomic::Ordering::Relaxed) {
+            let limit = prog.max_derivations;
+            return Err(QueryError::Arithmetic(super::model::ModelError::Limit { limit }));
         }
         let bindings: Vec<Binding> =
             found.iter().map(|(env, s)| self.binding(task, &c, env, *s)).collect();

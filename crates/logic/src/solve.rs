@@ -105,11 +105,22 @@ impl Model<'_> {
                 // A task's precondition is one conjunctive query over complete facts (tasks
                 // are not predicates, so never recursive): enumerate it top-down, storing no
                 // partial bindings.
+                // Every complete binding counts against the evaluation's bound, so a cross
+                // product of witnesses stops there instead of running for hours.
+                let (limit, mut n) = (self.prog.max_derivations, 0usize);
                 let mut floor = -1.0;
                 let _ = search(self, &rule.lits, &EMPTY_ENV, 1.0, &mut floor, &mut |env, s| {
                     best.offer(env, s);
+                    n += 1;
+                    if n > limit {
+                        return ControlFlow::Break(());
+                    }
                     ControlFlow::Continue(-1.0)
                 });
+                if n > limit {
+                    self.over_bound.store(true, std::sync::atomic::Ordering::Relaxed);
+                    return Vec::new();
+                }
             }
             (Want::Exists, _) => self.search_best(rule, 1, true, &mut best),
             (Want::Limit(0), _) => return Vec::new(),
