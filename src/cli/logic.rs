@@ -293,10 +293,9 @@ pub fn human(query: &str, a: &Answer) -> String {
         let n = a.bindings.len();
         s += &format!("{query}: can do ({n} binding{})\n", if n == 1 { "" } else { "s" });
         for b in &a.bindings {
-            let vars: Vec<String> = b.vars.iter().map(|(k, v)| format!("{k} = {v}")).collect();
             s += &format!(
                 "  {}  (score {:.3})\n    plan: {}\n",
-                vars.join(", "),
+                vars_text(&b.vars),
                 b.score,
                 b.plan.join(", ")
             );
@@ -310,10 +309,7 @@ pub fn human(query: &str, a: &Answer) -> String {
                 );
             }
             for g in &b.grounding {
-                s += &format!(
-                    "    {}({}) in {} with typicality {:.3}\n",
-                    g.symbol, g.object, g.domain, g.typicality
-                );
+                s += &grounding_text(g);
             }
         }
     } else {
@@ -325,6 +321,17 @@ pub fn human(query: &str, a: &Answer) -> String {
     s
 }
 
+/// A binding's variables for people: `A = o1, B = o2`.
+fn vars_text(vars: &[(String, String)]) -> String {
+    let vars: Vec<String> = vars.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    vars.join(", ")
+}
+
+/// One anchored fact a binding rests on, for people, as a line of its own.
+fn grounding_text(g: &crate::logic::AnchoredFact) -> String {
+    format!("    {}({}) in {} with typicality {:.3}\n", g.symbol, g.object, g.domain, g.typicality)
+}
+
 /// Why a task cannot be done, for people: the literal no binding survives, the near misses.
 pub fn human_explanation(e: &crate::logic::Explanation) -> String {
     let mut s = format!(
@@ -334,10 +341,9 @@ pub fn human_explanation(e: &crate::logic::Explanation) -> String {
         if e.survivors == 1 { "" } else { "s" }
     );
     for c in &e.closest {
-        let vars: Vec<String> = c.vars.iter().map(|(k, v)| format!("{k} = {v}")).collect();
         s += &format!(
             "  closest: {} (typicality {:.3}) misses {}\n",
-            vars.join(", "),
+            vars_text(&c.vars),
             c.typicality,
             c.missing.join(", ")
         );
@@ -447,7 +453,6 @@ pub fn human_firings(scene: &str, firings: &[Firing]) -> String {
         }
     );
     for f in firings {
-        let vars: Vec<String> = f.vars.iter().map(|(k, v)| format!("{k} = {v}")).collect();
         s += &format!(
             "  fire {}  (score {:.3})  by trigger {} [{}]\n",
             f.call(),
@@ -456,14 +461,11 @@ pub fn human_firings(scene: &str, firings: &[Firing]) -> String {
             f.location
         );
         s += &format!("    {}\n", f.source.split_whitespace().collect::<Vec<_>>().join(" "));
-        if !vars.is_empty() {
-            s += &format!("    {}\n", vars.join(", "));
+        if !f.vars.is_empty() {
+            s += &format!("    {}\n", vars_text(&f.vars));
         }
         for g in &f.grounding {
-            s += &format!(
-                "    {}({}) in {} with typicality {:.3}\n",
-                g.symbol, g.object, g.domain, g.typicality
-            );
+            s += &grounding_text(g);
         }
     }
     s

@@ -60,9 +60,9 @@ fn fractions(seed: u64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Every JSON file of the kb parses; every reader of the kb accepts it.
-fn kb_is_whole(dir: &Path, what: &str) {
-    for e in walk(&dir.join("kb")) {
+/// Every JSON file below `dir` parses: none was left half-written.
+fn json_is_whole(dir: &Path, what: &str) {
+    for e in walk(dir) {
         if e.extension().is_some_and(|x| x == "json") {
             let text = std::fs::read_to_string(&e).unwrap();
             assert!(
@@ -72,6 +72,11 @@ fn kb_is_whole(dir: &Path, what: &str) {
             );
         }
     }
+}
+
+/// Every JSON file of the kb parses; every reader of the kb accepts it.
+fn kb_is_whole(dir: &Path, what: &str) {
+    json_is_whole(&dir.join("kb"), what);
     let (code, err) = mimesis(dir, &["kb", "list"]);
     assert_eq!(code, 0, "{what}: kb list: {err}");
     let (code, err) = mimesis(dir, &["query", "--scene", "s/scene.json", "place_next_to(A, B)"]);
@@ -165,18 +170,7 @@ fn sigkill_at_random_points_leaves_every_output_whole_or_refused() {
         ],
         4,
         KILLS,
-        |what| {
-            for f in walk(&p.join("run")) {
-                if f.extension().is_some_and(|x| x == "json") {
-                    let text = std::fs::read_to_string(&f).unwrap();
-                    assert!(
-                        serde_json::from_str::<serde_json::Value>(&text).is_ok(),
-                        "{what}: {} is not whole",
-                        f.display()
-                    );
-                }
-            }
-        },
+        |what| json_is_whole(&p.join("run"), what),
     );
 
     // run: each .output relation's file is absent or whole (every line ended).

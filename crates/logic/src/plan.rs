@@ -76,24 +76,17 @@ pub fn stratify(
                 let cq = comp[q];
                 let neg = dep != Dep::Pos;
                 if cq == c {
-                    if dep == Dep::Agg {
-                        let r = &rules[ri];
-                        let names: Vec<&str> =
-                            members[c].iter().map(|&m| preds[m].name.as_str()).collect();
-                        return Err(Diagnostic {
-                            kind: DiagKind::Unstratifiable,
-                            file: r.file,
-                            span: r.lit_spans[li].clone(),
-                            message: if p == q {
-                                format!("recursion through an aggregate: `{}` aggregates over itself", preds[p].name)
-                            } else {
-                                format!("recursion through an aggregate: `{}` aggregates over `{}`, which depends on `{}` again", preds[p].name, preds[q].name, preds[p].name)
-                            },
-                            label: "this aggregate is inside a recursive cycle".into(),
-                            hint: Some(format!("the cycle is {{{}}}; an aggregate needs its relations fully known first — break the cycle", names.join(", "))),
-                        });
-                    }
                     if neg {
+                        // An aggregate or a negation inside a recursive cycle: both need their
+                        // relations fully known first.
+                        let (p_name, q_name) = (&preds[p].name, &preds[q].name);
+                        let (message, what) = if dep == Dep::Agg && p == q {
+                            (format!("recursion through an aggregate: `{p_name}` aggregates over itself"), "an aggregate needs its relations")
+                        } else if dep == Dep::Agg {
+                            (format!("recursion through an aggregate: `{p_name}` aggregates over `{q_name}`, which depends on `{p_name}` again"), "an aggregate needs its relations")
+                        } else {
+                            (format!("negation through recursion: `{p_name}` depends on `not {q_name}`, which depends on `{p_name}` again"), "negation needs its predicate")
+                        };
                         let r = &rules[ri];
                         let names: Vec<&str> =
                             members[c].iter().map(|&m| preds[m].name.as_str()).collect();
@@ -101,9 +94,15 @@ pub fn stratify(
                             kind: DiagKind::Unstratifiable,
                             file: r.file,
                             span: r.lit_spans[li].clone(),
-                            message: format!("negation through recursion: `{}` depends on `not {}`, which depends on `{}` again", preds[p].name, preds[q].name, preds[p].name),
-                            label: "this negation is inside a recursive cycle".into(),
-                            hint: Some(format!("the cycle is {{{}}}; negation needs its predicate fully known first — break the cycle", names.join(", "))),
+                            message,
+                            label: format!(
+                                "this {} is inside a recursive cycle",
+                                if dep == Dep::Agg { "aggregate" } else { "negation" }
+                            ),
+                            hint: Some(format!(
+                                "the cycle is {{{}}}; {what} fully known first — break the cycle",
+                                names.join(", ")
+                            )),
                         });
                     }
                 } else {
