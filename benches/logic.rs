@@ -370,17 +370,18 @@ fn zoned_scene(n: usize) -> Situation {
 #[divan::bench(args = SIZES, sample_count = 20)]
 fn triggers_per_scene(b: Bencher, n: usize) {
     let (prog, sit, c) = (trigger_program(), zoned_scene(n), concepts());
-    let fired = Model::build_for_triggers(&prog, &sit, &c).unwrap().firings().len();
+    let fired = Model::build_for_triggers(&prog, &sit, &c).unwrap().firings().unwrap().len();
     assert!(fired > 0, "n = {n}: the benchmark triggers must fire");
     if std::env::var("MIMESIS_BENCH_COUNTS").is_ok() {
         let m = Model::build_for_triggers(&prog, &sit, &c).unwrap();
-        let per: Vec<usize> = (0..prog.triggers().len()).map(|t| m.firings_of(t).len()).collect();
+        let per: Vec<usize> =
+            (0..prog.triggers().len()).map(|t| m.firings_of(t).unwrap().len()).collect();
         eprintln!("n = {n}: firings per trigger {per:?}");
     }
     b.bench(|| {
         let m = Model::build_for_triggers(&prog, &sit, &c).unwrap();
         let mut monitor = TriggerMonitor::new();
-        black_box(monitor.check(&m).len())
+        black_box(monitor.check(&m).unwrap().len())
     });
 }
 
@@ -389,7 +390,7 @@ fn triggers_per_scene(b: Bencher, n: usize) {
 fn triggers_firings_only(b: Bencher, n: usize) {
     let (prog, sit, c) = (trigger_program(), zoned_scene(n), concepts());
     let m = Model::build_for_triggers(&prog, &sit, &c).unwrap();
-    b.bench(|| black_box(m.firings().len()));
+    b.bench(|| black_box(m.firings().unwrap().len()));
 }
 
 /// A scene where everything has fired already: evaluation plus the monitor's filtering.
@@ -398,6 +399,6 @@ fn triggers_nothing_new(b: Bencher, n: usize) {
     let (prog, sit, c) = (trigger_program(), zoned_scene(n), concepts());
     let m = Model::build_for_triggers(&prog, &sit, &c).unwrap();
     let mut monitor = TriggerMonitor::new();
-    monitor.check(&m);
-    b.bench_local(|| black_box(monitor.check(&m).len()));
+    monitor.check(&m).unwrap();
+    b.bench_local(|| black_box(monitor.check(&m).unwrap().len()));
 }

@@ -26,7 +26,7 @@ pub mod demo;
 
 pub use mimesis_bag as bag;
 pub use mimesis_concepts as concepts;
-pub use mimesis_core::{catalog, geom, kb, motion, scene};
+pub use mimesis_core::{catalog, geom, kb, memory, motion, scene};
 pub use mimesis_imitation as imitation;
 pub use mimesis_logic as logic;
 #[cfg(feature = "vision")]

@@ -37,10 +37,29 @@ pub struct AskInput {
     /// with the square of the count).
     #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_OBJECTS)]
     max_objects: usize,
+    #[command(flatten)]
+    bounds: EvalBounds,
+}
+
+/// The bounds of one evaluation of the rules, shared by every command that evaluates them.
+#[derive(Debug, clap::Args)]
+pub struct EvalBounds {
     /// The most derivations (complete bindings of a rule's body) the rules may find: more is
     /// bad input, the evaluation stops there (about 300 bytes of memory each).
     #[arg(long, value_name = "N", default_value_t = crate::logic::program::DEFAULT_MAX_DERIVATIONS)]
     max_derivations: usize,
+    /// The most heap, in MiB, the command may hold while the rules are evaluated: more is bad
+    /// input, the evaluation stops there.
+    #[arg(long, value_name = "MIB", default_value_t = DEFAULT_MAX_MEMORY_MIB)]
+    max_memory: usize,
+}
+
+impl EvalBounds {
+    /// Sets both bounds on the program.
+    pub fn apply(&self, prog: &mut Program) {
+        prog.set_max_derivations(self.max_derivations);
+        prog.set_max_memory(self.max_memory.saturating_mul(1 << 20));
+    }
 }
 
 /// The loaded [`AskInput`]: the program with its facts, the situation, its name for messages
@@ -62,7 +81,7 @@ impl AskInput {
         let mut prog = Program::load_dirs(&self.rules, &self.kb)
             .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
         load_facts(&mut prog, self.facts.as_deref().unwrap_or(&self.rules))?;
-        prog.set_max_derivations(self.max_derivations);
+        self.bounds.apply(&mut prog);
         let sit = match &self.scene {
             Some(scene) => crate::imitation::input::load_situation(scene, self.calib.as_deref())
                 .map_err(CliError::bad_input)?,
@@ -102,6 +121,9 @@ pub struct QueryArgs {
     max_bindings: usize,
 }
 
+/// The default of `--max-memory`, in MiB (the engine's default bound).
+pub const DEFAULT_MAX_MEMORY_MIB: usize = crate::memory::DEFAULT_MAX_MEMORY >> 20;
+
 /// The default of `query --max-bindings`: far more than a person reads, small enough that the
 /// answer's JSON stays a few megabytes.
 pub const DEFAULT_MAX_BINDINGS: usize = 10_000;
@@ -125,6 +147,10 @@ pub fn model_error(scene_name: &str, e: crate::logic::ModelError) -> CliError {
         crate::logic::ModelError::Arithmetic { .. } => CliError::bad_input(e),
         crate::logic::ModelError::Limit { limit } => CliError::bad_input(format!(
             "the rules derive more than {limit} facts and derivations (the limit of --max-derivations): raise it with --max-derivations N"
+        )),
+        crate::logic::ModelError::Memory { limit } => CliError::bad_input(format!(
+            "the evaluation used more than {} MiB of memory (the limit of --max-memory): raise it with --max-memory MIB",
+            limit >> 20
         )),
         other => CliError::bad_input(format!("{scene_name}: {other}")),
     }
@@ -241,10 +267,8 @@ pub struct RunArgs {
     /// sorted); created if missing.
     #[arg(long, short = 'D', value_name = "DIR", default_value = ".")]
     output: PathBuf,
-    /// The most derivations (complete bindings of a rule's body) the rules may find: more is
-    /// bad input, the evaluation stops there (about 300 bytes of memory each).
-    #[arg(long, value_name = "N", default_value_t = crate::logic::program::DEFAULT_MAX_DERIVATIONS)]
-    max_derivations: usize,
+    #[command(flatten)]
+    bounds: EvalBounds,
 }
 
 /// Runs `mimesis run`: evaluates the program (no scene) and writes its `.output` relations.
@@ -264,7 +288,7 @@ pub fn run_program(a: RunArgs) -> CliResult {
     let facts_dir = a.facts.clone().unwrap_or(default_dir);
     let facts_dir = if facts_dir.as_os_str().is_empty() { PathBuf::from(".") } else { facts_dir };
     load_facts(&mut prog, &facts_dir)?;
-    prog.set_max_derivations(a.max_derivations);
+    a.bounds.apply(&mut prog);
     let outputs = prog.output_relations();
     let model = Model::build(&prog, &Situation::default(), &NoConcepts)
         .map_err(|e| model_error(&a.program.display().to_string(), e))?;
@@ -372,6 +396,8 @@ pub struct TriggersArgs {
     /// Print the firings as one JSON document (stdout carries only it).
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    bounds: EvalBounds,
 }
 
 /// The `mimesis triggers --json` document.
@@ -400,7 +426,7 @@ pub struct SceneFirings {
 
 /// Runs `mimesis triggers`: exit 0 when something fired, 1 when nothing did, 2 on bad input.
 pub fn run_triggers(a: TriggersArgs) -> CliResult {
-    let prog = Program::load_dirs(&a.rules, &a.kb)
+    let mut prog = Program::load_dirs(&a.rules, &a.kb)
         .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
     if prog.triggers().is_empty() {
         return Err(CliError::bad_input(format!(
@@ -409,6 +435,7 @@ pub fn run_triggers(a: TriggersArgs) -> CliResult {
             a.kb.display()
         )));
     }
+    a.bounds.apply(&mut prog);
     let concepts = concept_source(&a.kb)?;
     let mut monitor = TriggerMonitor::new();
     let mut scenes = Vec::new();
@@ -416,7 +443,7 @@ pub fn run_triggers(a: TriggersArgs) -> CliResult {
         let sit = crate::imitation::input::load_situation(path, a.calib.as_deref())
             .map_err(CliError::bad_input)?;
         let model = Model::build_for_triggers(&prog, &sit, concepts.as_ref())
-            .map_err(|e| CliError::bad_input(format!("{}: {e}", path.display())))?;
+            .map_err(|e| model_error(&path.display().to_string(), e))?;
         let warnings = model.trigger_warnings();
         for w in &warnings {
             eprintln!(
@@ -427,7 +454,8 @@ pub fn run_triggers(a: TriggersArgs) -> CliResult {
                 w.message
             );
         }
-        let firings = monitor.check(&model);
+        let firings =
+            monitor.check(&model).map_err(|e| model_error(&path.display().to_string(), e))?;
         if !a.json {
             print!("{}", human_firings(&path.display().to_string(), &firings));
         }

@@ -615,3 +615,60 @@ fn a_task_whose_witnesses_pass_the_derivation_bound_is_refused_not_enumerated() 
     let (code, _, err) = mimesis(&args);
     assert_eq!(code, 0, "{err}");
 }
+
+#[test]
+fn an_evaluation_past_the_memory_bound_stops_with_exit_2_naming_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let names: String = (0..2000).map(|i| format!("n{i}\n")).collect();
+    std::fs::write(d.join("e.facts"), names).unwrap();
+    // 2,000^4 bindings of a body whose head holds 2,000 facts: only the bindings grow.
+    std::fs::write(
+        d.join("cross.rules"),
+        ".decl e(x: symbol)\n.input e\n.decl q(x: symbol)\n.output q\n\
+         q(A) :- e(A), e(B), e(C), e(D), A != B, B != C, C != D.\n",
+    )
+    .unwrap();
+    let s = |p: &Path| p.display().to_string();
+    let out = d.join("out");
+    let t = std::time::Instant::now();
+    let (code, stdout, err) = mimesis(&[
+        "run",
+        &s(&d.join("cross.rules")),
+        "--facts",
+        &s(d),
+        "--output",
+        &s(&out),
+        "--max-derivations",
+        "1000000000000",
+        "--max-memory",
+        "200",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("more than 200 MiB") && err.contains("--max-memory"), "{err}");
+    assert!(!err.contains("panicked") && stdout.is_empty(), "{err}");
+    assert!(!out.join("q.facts").exists());
+    // Stopped near the bound, not after the whole product (hours).
+    assert!(t.elapsed().as_secs() < 60, "{:?}", t.elapsed());
+}
+
+#[test]
+fn triggers_past_the_derivation_bound_are_refused_not_silently_dropped() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (_, kb, scene) = setup(tmp.path());
+    let rules = tmp.path().join("wide");
+    std::fs::create_dir_all(&rules).unwrap();
+    std::fs::write(
+        rules.join("t.rules"),
+        "task t(X) :- object(X) => reach(X).\n\
+         when object(X), object(Y), object(Z), Y != Z => t(X).\n",
+    )
+    .unwrap();
+    let r = rules.display().to_string();
+    let args = ["triggers", "--rules", &r, "--kb", &kb, "--scene", &scene];
+    let (code, _, err) = mimesis(&args);
+    assert_eq!(code, 0, "under the default bound they fire: {err}");
+    let (code, out, err) = mimesis(&[&args[..], &["--max-derivations", "5"]].concat());
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(err.contains("more than 5") && err.contains("--max-derivations"), "{err}");
+}

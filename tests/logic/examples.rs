@@ -93,7 +93,7 @@ fn run_case(path: &Path) -> String {
         }
     }
     if !directives(&text, "triggers").is_empty() {
-        for f in model.firings() {
+        for f in model.firings().unwrap() {
             let vars: Vec<String> = f.vars.iter().map(|(k, v)| format!("{k} = {v}")).collect();
             let g: Vec<String> = f
                 .grounding

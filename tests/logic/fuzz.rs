@@ -55,7 +55,7 @@ fn check(text: &str) -> Result<(), TestCaseError> {
                 }
             }
             // Triggers: every firing names a trigger and a task of the program.
-            for f in m.firings() {
+            for f in m.firings().unwrap() {
                 prop_assert!(f.trigger < prog.triggers().len());
                 prop_assert!(prog.task(&f.task).is_some());
             }

@@ -183,8 +183,8 @@ proptest! {
             let sit = scene(seed.wrapping_add(k));
             let mut full = Model::build(&prog, &sit, &c).unwrap();
             let lean = Model::build_for_triggers(&prog, &sit, &c).unwrap();
-            let firings = lean.firings();
-            prop_assert_eq!(&firings, &full.firings(), "{}", text);
+            let firings = lean.firings().unwrap();
+            prop_assert_eq!(&firings, &full.firings().unwrap(), "{}", text);
             let q = if params.is_empty() { "probe".to_string() } else { format!("probe({})", params.join(", ")) };
             let answer = full.query(&q, Want::All).unwrap();
             let mut want: BTreeMap<Vec<String>, f64> = BTreeMap::new();
@@ -248,8 +248,8 @@ proptest! {
         let mut seen: BTreeSet<(usize, Vec<String>)> = BTreeSet::new();
         for k in 0..5 {
             let m = Model::build_for_triggers(&prog, &scene(seed.wrapping_add(k % 3)), &c).unwrap();
-            let all: BTreeSet<(usize, Vec<String>)> = m.firings().into_iter().map(|f| (f.trigger, f.args)).collect();
-            let new: Vec<(usize, Vec<String>)> = monitor.check(&m).into_iter().map(|f| (f.trigger, f.args)).collect();
+            let all: BTreeSet<(usize, Vec<String>)> = m.firings().unwrap().into_iter().map(|f| (f.trigger, f.args)).collect();
+            let new: Vec<(usize, Vec<String>)> = monitor.check(&m).unwrap().into_iter().map(|f| (f.trigger, f.args)).collect();
             let want: BTreeSet<_> = all.difference(&seen).cloned().collect();
             prop_assert_eq!(new.iter().cloned().collect::<BTreeSet<_>>(), want, "{}", text);
             prop_assert_eq!(new.len(), new.iter().collect::<BTreeSet<_>>().len());
@@ -298,7 +298,7 @@ fn random_triggers_are_not_trivial() {
         let (text, _, _) = trigger_and_probe(seed);
         let prog = Program::from_sources(&[("r".into(), text)]).unwrap();
         let m = Model::build(&prog, &scene(seed), &concepts()).unwrap();
-        if m.firings().is_empty() {
+        if m.firings().unwrap().is_empty() {
             silent += 1;
         } else {
             fired += 1;

@@ -60,7 +60,7 @@ fn each_binding_fires_once_over_a_sequence_of_scenes() {
     // 1: a red object on the table and a blue one in the inbox: both fire.
     let s1 = situation(vec![obj("o1", 2.0, 0.5, 0.5), obj("o2", 220.0, 0.6, 0.2)], zones());
     let m = Model::build_for_triggers(&prog, &s1, &c).unwrap();
-    let f = monitor.check(&m);
+    let f = monitor.check(&m).unwrap();
     let calls: Vec<String> = f.iter().map(|f| f.call()).collect();
     assert_eq!(calls, ["sort_into(o1, red_bin)", "sort_into(o2, blue_bin)"]);
     assert_eq!(f[0].trigger, 0);
@@ -81,19 +81,19 @@ fn each_binding_fires_once_over_a_sequence_of_scenes() {
     assert_eq!(a.bindings[0].plan[2], "transfer_zone(o1, red_bin)");
     // 2: the same scene again: nothing new.
     let m = Model::build_for_triggers(&prog, &s1, &c).unwrap();
-    assert_eq!(m.firings().len(), 2);
-    assert!(monitor.check(&m).is_empty());
+    assert_eq!(m.firings().unwrap().len(), 2);
+    assert!(monitor.check(&m).unwrap().is_empty());
     // 3: o1 sorted, o2 still in the inbox, a new red object o3 arrives: only o3 fires.
     let s3 = situation(
         vec![obj("o1", 2.0, 0.2, 0.6), obj("o2", 220.0, 0.6, 0.2), obj("o3", 355.0, 0.8, 0.4)],
         zones(),
     );
     let m = Model::build_for_triggers(&prog, &s3, &c).unwrap();
-    let f = monitor.check(&m);
+    let f = monitor.check(&m).unwrap();
     assert_eq!(f.iter().map(|f| f.call()).collect::<Vec<_>>(), ["sort_into(o3, red_bin)"]);
     // 4: o1 taken out of its bin again: its condition holds again, but it fired already.
     let m = Model::build_for_triggers(&prog, &s1, &c).unwrap();
-    assert!(monitor.check(&m).is_empty());
+    assert!(monitor.check(&m).unwrap().is_empty());
     assert!(monitor.has_fired(0, &["o1".into(), "red_bin".into()]));
     assert_eq!(monitor.fired().len(), 3);
 }
@@ -120,7 +120,7 @@ fn a_trigger_resting_on_a_dead_predicate_any_depth_below_is_said_never_to_fire()
     let msg = &w[0].message;
     assert!(msg.contains("zone `inbox` is not one of the scene's zones (red_bin), which `p0` needs, which `p1` needs"), "{msg}");
     assert!(msg.contains("(54 more)") && msg.ends_with("which `p59` needs"), "{msg}");
-    assert_eq!(m.firings().len(), 1, "live(o1) fires");
+    assert_eq!(m.firings().unwrap().len(), 1, "live(o1) fires");
 }
 
 #[test]
@@ -148,7 +148,7 @@ fn scene_time_warnings_name_the_missing_zone_and_concept() {
     assert_eq!(w.len(), 1, "{w:?}");
     assert_eq!(w[0].trigger, 1);
     assert!(w[0].message.contains("fires `sort_into`, whose plan carries an object into zone `blue_bin`, not one of the scene's zones (red_bin, inbox)"), "{}", w[0].message);
-    assert_eq!(m.firings().len(), 1);
+    assert_eq!(m.firings().unwrap().len(), 1);
     // A kb without `blue`: the second trigger can never fire; the first still can.
     let c =
         EllipsoidConcepts::default().with("color", "red", &[0.0, 0.85, 0.85], &[20.0, 0.4, 0.4]);
@@ -157,10 +157,10 @@ fn scene_time_warnings_name_the_missing_zone_and_concept() {
     let w = m.trigger_warnings();
     assert_eq!(w.len(), 1, "{w:?}");
     assert!(w[0].message.contains("concept `blue` not in kb (domain color)"), "{}", w[0].message);
-    assert_eq!(m.firings().len(), 1);
+    assert_eq!(m.firings().unwrap().len(), 1);
     // A model built for one task does not derive what the triggers need: said, not guessed.
     let m = Model::build_for(&prog, &s, &c, Some(&["sort_into"])).unwrap();
-    assert!(m.firings().is_empty());
+    assert!(m.firings().unwrap().is_empty());
     let w = m.trigger_warnings();
     assert_eq!(w.len(), 2, "{w:?}");
     assert!(w.iter().all(|w| w.message.starts_with("not evaluated")), "{w:?}");
@@ -175,7 +175,7 @@ fn odd_ids_are_quoted_in_the_call() {
     .unwrap();
     let s = situation(vec![obj("Box-1", 2.0, 0.5, 0.5)], Vec::new());
     let mut m = Model::build_for_triggers(&prog, &s, &concepts()).unwrap();
-    let f = m.firings();
+    let f = m.firings().unwrap();
     assert_eq!(f[0].call(), "take('Box-1')");
     assert!(m.query(&f[0].call(), Want::All).unwrap().can_do);
 }
@@ -275,7 +275,7 @@ fn the_shipped_sorting_triggers_fire_only_where_the_bin_is() {
         vec![zone("red_bin", 0.2, 0.6), zone("blue_bin", 1.0, 0.6)],
     );
     let m = Model::build_for_triggers(&prog, &s, &c).unwrap();
-    let calls: Vec<String> = m.firings().iter().map(|f| f.call()).collect();
+    let calls: Vec<String> = m.firings().unwrap().iter().map(|f| f.call()).collect();
     assert_eq!(calls, ["put_in_zone(o1, red_bin)"]);
     let w = m.trigger_warnings();
     let green = w.iter().find(|w| w.message.contains("green_bin"));

@@ -112,6 +112,9 @@ impl<'p> Model<'p> {
             if let Some(e) = model.take_arith_fault() {
                 return Err(e);
             }
+            if let Some(e) = model.take_bound_error() {
+                return Err(e);
+            }
             derivations += complete.len();
             if derivations > prog.max_derivations {
                 return Err(ModelError::Limit { limit: prog.max_derivations });

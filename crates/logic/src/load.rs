@@ -144,6 +144,7 @@ impl Program {
             arith_sites: ld.arith_sites,
             aggs: ld.aggs,
             max_derivations: super::program::DEFAULT_MAX_DERIVATIONS,
+            max_memory: mimesis_core::memory::DEFAULT_MAX_MEMORY,
         }
         .with_trigger_dependencies())
     }

@@ -101,6 +101,11 @@ pub struct Model<'p> {
     pub(crate) arith_fault: Mutex<Option<(u32, ArithFault, Val, Val)>>,
     /// Whether a query's enumeration passed the evaluation's bound (reported after it).
     pub(crate) over_bound: std::sync::atomic::AtomicBool,
+    /// Whether the process's heap passed the program's memory bound during an evaluation
+    /// (every step then finds nothing, so the evaluation winds down and fails).
+    over_memory: std::sync::atomic::AtomicBool,
+    /// Steps taken since the heap was last looked at ([`Model::out_of_memory`]).
+    ticks: std::sync::atomic::AtomicU32,
     /// The aggregates' values computed so far, by (aggregate, group key values); `None`: no
     /// value for that key (`aggregate.rs`).
     #[allow(clippy::type_complexity)]
@@ -156,6 +161,13 @@ pub enum ModelError {
     #[error("the rules derive more than {limit} facts and derivations (the evaluation's bound)")]
     Limit {
         /// The bound: most derivations (complete rule bindings) one model may hold.
+        limit: usize,
+    },
+    /// The process held more heap than the evaluation's memory bound while the rules were
+    /// evaluated ([`Program::set_max_memory`]).
+    #[error("the evaluation used more than {} MiB of memory (the evaluation's bound)", limit >> 20)]
+    Memory {
+        /// The bound, in bytes of heap.
         limit: usize,
     },
     /// An arithmetic step divided by zero or overflowed while the rules were evaluated.
@@ -219,8 +231,41 @@ impl<'p> Model<'p> {
             graded: FxHashMap::default(),
             arith_fault: Mutex::new(None),
             over_bound: std::sync::atomic::AtomicBool::new(false),
+            over_memory: std::sync::atomic::AtomicBool::new(false),
+            ticks: std::sync::atomic::AtomicU32::new(0),
             agg_cache: Mutex::default(),
         })
+    }
+
+    /// Whether the process holds more heap than the program's bound
+    /// ([`Program::set_max_memory`]); looked at once every 4,096 calls, so it costs one
+    /// counter per step. Once true it stays true for this model.
+    pub(crate) fn out_of_memory(&self) -> bool {
+        use std::sync::atomic::Ordering::Relaxed;
+        if self.over_memory.load(Relaxed) {
+            return true;
+        }
+        // A plain load and store, not an atomic add: a lost tick under a race only delays
+        // the next look.
+        let n = self.ticks.load(Relaxed).wrapping_add(1);
+        self.ticks.store(n, Relaxed);
+        if n % 4096 != 0 || !mimesis_core::memory::over(self.prog.max_memory) {
+            return false;
+        }
+        self.over_memory.store(true, Relaxed);
+        true
+    }
+
+    /// The bound an evaluation passed (derivations or memory), as an error, if it did; the
+    /// derivation flag is forgotten (a later query may stay within it), the memory one kept.
+    pub(crate) fn take_bound_error(&self) -> Option<ModelError> {
+        use std::sync::atomic::Ordering::Relaxed;
+        if self.over_memory.load(Relaxed) {
+            return Some(ModelError::Memory { limit: self.prog.max_memory });
+        }
+        self.over_bound
+            .swap(false, Relaxed)
+            .then_some(ModelError::Limit { limit: self.prog.max_derivations })
     }
 
     /// The first arithmetic fault met so far, as an error (and forgets it).
@@ -556,6 +601,9 @@ impl<'p> Model<'p> {
 
     /// The extensions of `env` by literal `l` (not `Rec`, which crepe joins itself).
     pub(crate) fn step<'a>(&'a self, l: &CLit, env: &Env) -> StepIter<'a> {
+        if self.out_of_memory() {
+            return StepIter::Empty;
+        }
         match l.kind {
             LitKind::Base => {
                 let full = (1u8 << l.arity) - 1;

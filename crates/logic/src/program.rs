@@ -61,6 +61,9 @@ pub struct Program {
     pub(crate) aggs: Vec<Aggregate>,
     /// The most derivations (complete rule bindings) a model of the program may hold.
     pub(crate) max_derivations: usize,
+    /// The most heap, in bytes, the process may hold while a model of the program is built
+    /// or asked.
+    pub(crate) max_memory: usize,
 }
 
 /// The default of [`Program::set_max_derivations`]: about 600 MB of derived facts, their
@@ -100,6 +103,20 @@ impl Program {
     /// The bound of [`Program::set_max_derivations`].
     pub fn max_derivations(&self) -> usize {
         self.max_derivations
+    }
+
+    /// Bounds the heap: while a model of the program is built or asked, a process holding
+    /// more than `bytes` of heap stops the evaluation with [`crate::ModelError::Memory`].
+    /// The heap is known only when the binary counts it
+    /// ([`mimesis_core::memory::CountingAlloc`]); otherwise this bound never stops anything.
+    /// Default [`mimesis_core::memory::DEFAULT_MAX_MEMORY`].
+    pub fn set_max_memory(&mut self, bytes: usize) {
+        self.max_memory = bytes;
+    }
+
+    /// The bound of [`Program::set_max_memory`], in bytes.
+    pub fn max_memory(&self) -> usize {
+        self.max_memory
     }
 
     /// The task of this name.

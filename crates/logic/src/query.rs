@@ -116,9 +116,8 @@ impl Model<'_> {
         if let Some(e) = self.take_arith_fault() {
             return Err(QueryError::Arithmetic(e));
         }
-        if self.over_bound.swap(false, std::sync::atomic::Ordering::Relaxed) {
-            let limit = prog.max_derivations;
-            return Err(QueryError::Arithmetic(super::model::ModelError::Limit { limit }));
+        if let Some(e) = self.take_bound_error() {
+            return Err(QueryError::Arithmetic(e));
         }
         let bindings: Vec<Binding> =
             found.iter().map(|(env, s)| self.binding(task, &c, env, *s)).collect();

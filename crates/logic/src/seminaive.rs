@@ -269,7 +269,7 @@ struct Eval<'a, 'm> {
 impl Eval<'_, '_> {
     /// Extends `env` by the plan's literals from the `k`-th on.
     fn extend(&mut self, p: &Plan<'_>, k: usize, env: Env) {
-        if self.out.len() > self.limit {
+        if self.out.len() > self.limit || self.model.out_of_memory() {
             return;
         }
         let Some((l, u)) = p.lits.get(k) else {

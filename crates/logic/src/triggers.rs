@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use super::answer::{call_text, ser_vars, AnchoredFact};
 use super::ir::{Arg, CLit, CRule, LitKind, PlanArg, PredKind, Trigger};
-use super::model::Model;
+use super::model::{Model, ModelError};
 use super::solve::Want;
 use super::value::Env;
 
@@ -62,27 +62,29 @@ impl Model<'_> {
     /// distinct instantiation of its call, best score first, with the best binding's
     /// variables and grounding. Triggers whose condition the model was not built to derive
     /// (a model built for some tasks only: use [`Model::build_for_triggers`]) are skipped and
-    /// reported by [`Model::trigger_warnings`].
-    pub fn firings(&self) -> Vec<Firing> {
+    /// reported by [`Model::trigger_warnings`]. A condition with more bindings than the
+    /// evaluation's bounds ([`crate::Program::set_max_derivations`], [`crate::Program::set_max_memory`])
+    /// is that bound's [`ModelError`], never a silently shorter list.
+    pub fn firings(&self) -> Result<Vec<Firing>, ModelError> {
         let mut out = Vec::new();
-        for t in &self.prog.triggers {
-            if !self.derives(&t.deps) {
-                continue;
-            }
-            for (env, score) in self.solve(&t.rule, Want::All) {
-                out.push(self.firing(t, &env, score));
-            }
+        for t in 0..self.prog.triggers.len() {
+            out.extend(self.firings_of(t)?);
         }
-        out
+        Ok(out)
     }
 
-    /// The firings of one trigger (see [`Model::firings`]).
-    pub fn firings_of(&self, trigger: usize) -> Vec<Firing> {
-        let Some(t) = self.prog.triggers.get(trigger) else { return Vec::new() };
+    /// The firings of one trigger (see [`Model::firings`]); none for an index past the
+    /// program's triggers.
+    pub fn firings_of(&self, trigger: usize) -> Result<Vec<Firing>, ModelError> {
+        let Some(t) = self.prog.triggers.get(trigger) else { return Ok(Vec::new()) };
         if !self.derives(&t.deps) {
-            return Vec::new();
+            return Ok(Vec::new());
         }
-        self.solve(&t.rule, Want::All).into_iter().map(|(e, s)| self.firing(t, &e, s)).collect()
+        let found = self.solve(&t.rule, Want::All);
+        if let Some(e) = self.take_bound_error() {
+            return Err(e);
+        }
+        Ok(found.into_iter().map(|(e, s)| self.firing(t, &e, s)).collect())
     }
 
     /// The call's arguments under a binding, as text.
@@ -398,13 +400,17 @@ impl TriggerMonitor {
     /// Evaluates every trigger in the model's scene and returns the new firings (as
     /// `new_firings(model.firings())`, but the bindings that fired before are dropped before
     /// their grounding is traced).
-    pub fn check(&mut self, model: &Model<'_>) -> Vec<Firing> {
+    pub fn check(&mut self, model: &Model<'_>) -> Result<Vec<Firing>, ModelError> {
         let mut out = Vec::new();
         for t in &model.prog.triggers {
             if !model.derives(&t.deps) {
                 continue;
             }
-            for (env, score) in model.solve(&t.rule, Want::All) {
+            let found = model.solve(&t.rule, Want::All);
+            if let Some(e) = model.take_bound_error() {
+                return Err(e);
+            }
+            for (env, score) in found {
                 let key = (t.index, model.call_args(t, &env));
                 if self.fired.contains(&key) {
                     continue;
@@ -414,7 +420,7 @@ impl TriggerMonitor {
                 out.push(model.firing(t, &env, score));
             }
         }
-        out
+        Ok(out)
     }
 
     /// Whether this (trigger, arguments) has fired.

@@ -78,7 +78,11 @@ impl<'a> TriggerWatch<'a> {
             })
             .filter(|m| self.warned.insert(m.clone()))
             .collect();
-        Ok((self.monitor.check(&model), warnings))
+        let firings = self
+            .monitor
+            .check(&model)
+            .map_err(|e| format!("the triggers cannot be evaluated on this scene: {e}"))?;
+        Ok((firings, warnings))
     }
 }
 

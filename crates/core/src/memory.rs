@@ -1,0 +1,87 @@
+//! The heap the process holds, counted by an allocator the binary installs, so that a long
+//! evaluation can stop at a memory bound with an error instead of growing until the system
+//! kills it.
+//!
+//! A library used without [`CountingAlloc`] as its global allocator knows nothing of its heap:
+//! [`heap_bytes`] is then `None`, and every bound on it holds.
+//!
+//! ```
+//! // In a binary: `#[global_allocator] static A: mimesis_core::memory::CountingAlloc =
+//! // mimesis_core::memory::CountingAlloc;`. Here (a doctest) it is not installed:
+//! assert_eq!(mimesis_core::memory::heap_bytes(), None);
+//! assert!(!mimesis_core::memory::over(1));
+//! ```
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Bytes allocated and not yet freed through [`CountingAlloc`].
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+/// Whether any allocation went through [`CountingAlloc`] (it is the global allocator).
+static COUNTING: AtomicBool = AtomicBool::new(false);
+
+/// The system allocator, counting the bytes it holds for the process (one relaxed atomic
+/// add per allocation and per free).
+pub struct CountingAlloc;
+
+// SAFETY: every call is forwarded to `System` with the same arguments; the counter is
+// bookkeeping only.
+unsafe impl GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        // SAFETY: forwarded as is.
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            LIVE.fetch_add(layout.size(), Ordering::Relaxed);
+            if !COUNTING.load(Ordering::Relaxed) {
+                COUNTING.store(true, Ordering::Relaxed);
+            }
+        }
+        p
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        // SAFETY: forwarded as is.
+        let p = unsafe { System.alloc_zeroed(layout) };
+        if !p.is_null() {
+            LIVE.fetch_add(layout.size(), Ordering::Relaxed);
+            if !COUNTING.load(Ordering::Relaxed) {
+                COUNTING.store(true, Ordering::Relaxed);
+            }
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded as is.
+        unsafe { System.dealloc(ptr, layout) };
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        // SAFETY: forwarded as is.
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            if new_size >= layout.size() {
+                LIVE.fetch_add(new_size - layout.size(), Ordering::Relaxed);
+            } else {
+                LIVE.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
+            }
+        }
+        p
+    }
+}
+
+/// The heap the process holds now, in bytes; `None` when [`CountingAlloc`] is not the
+/// global allocator.
+pub fn heap_bytes() -> Option<usize> {
+    COUNTING.load(Ordering::Relaxed).then(|| LIVE.load(Ordering::Relaxed))
+}
+
+/// Whether the process holds more than `limit` bytes of heap (never, when it is not counted).
+pub fn over(limit: usize) -> bool {
+    heap_bytes().is_some_and(|b| b > limit)
+}
+
+/// The default bound on the heap of one evaluation, in bytes (1.5 GiB: with the rest of a
+/// command, below 2 GB).
+pub const DEFAULT_MAX_MEMORY: usize = 1536 << 20;
