@@ -1,4 +1,4 @@
-//! `mimesis check`: validate a scene or calibration file.
+//! `mimesis check`: validate a scene, observation or calibration file.
 
 use std::path::PathBuf;
 
@@ -8,7 +8,8 @@ use crate::scene::{Calibration, Scene, Strictness};
 /// Arguments of `mimesis check`.
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
-    /// The file: a scene JSON, or a calibration JSON with `--calib`.
+    /// The file: a scene JSON, an observation JSON (`observe --json`: checked as the scene
+    /// commands read it, its last key-frame's objects), or a calibration JSON with `--calib`.
     file: PathBuf,
     /// The file is a calibration (image/table point pairs), not a scene.
     #[arg(long)]
@@ -29,6 +30,18 @@ pub fn run(args: CheckArgs) -> CliResult {
             c.image_size[0],
             c.image_size[1]
         );
+    } else if let Some(keyframes) = observation_keyframes(&args.file) {
+        let sit = crate::imitation::input::load_situation(&args.file, None)
+            .map_err(CliError::bad_input)?;
+        if args.physical {
+            sit.scene.validate(&args.file, Strictness::Physical).map_err(CliError::bad_input)?;
+        }
+        println!(
+            "{}: observation with {keyframes} key-frames; as a scene, {} objects (its last key-frame's) and {} motions: ok",
+            args.file.display(),
+            sit.scene.objects.len(),
+            sit.motions.len()
+        );
     } else {
         let s = Scene::load(&args.file).map_err(CliError::bad_input)?;
         if args.physical {
@@ -42,4 +55,12 @@ pub fn run(args: CheckArgs) -> CliResult {
         );
     }
     Ok(0)
+}
+
+/// The key-frame count of a file that is an observation (JSON with `objects_at_keyframes`);
+/// `None` for anything else, which is then read as a scene (and its errors named as such).
+fn observation_keyframes(path: &std::path::Path) -> Option<usize> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v.get("objects_at_keyframes")?.as_array().map(Vec::len)
 }

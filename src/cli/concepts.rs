@@ -15,7 +15,7 @@ use crate::concepts::{
     DefaultKbParams, Knowledge, PerceptionNoise, PerceptualSpace, RegionParams, SomParams, COLOR,
     SHAPE, UNKNOWN,
 };
-use crate::scene::{Scene, SCHEMA_VERSION};
+use crate::scene::SCHEMA_VERSION;
 
 /// Perceptual concepts (colour, shape): train, classify, list, inspect, sample.
 #[derive(Debug, clap::Args)]
@@ -68,7 +68,7 @@ struct ConceptsClassifyArgs {
     /// An objects CSV (labels, if present, give the accuracy).
     #[arg(long, conflicts_with = "scene", required_unless_present = "scene")]
     csv: Option<PathBuf>,
-    /// A scene JSON (docs/formats.md).
+    /// A scene JSON or an observation JSON (its last key-frame's objects; docs/formats.md).
     #[arg(long)]
     scene: Option<PathBuf>,
     /// The knowledge base directory.
@@ -402,8 +402,9 @@ fn concepts_classify(a: ConceptsClassifyArgs) -> CliResult {
                 .collect()
         } else {
             let path = a.scene.as_ref().expect("clap requires --csv or --scene");
-            let scene = Scene::load(path).map_err(CliError::bad_input)?;
-            scene.objects.into_iter().map(|o| (o, None, None)).collect()
+            let sit =
+                crate::imitation::input::load_situation(path, None).map_err(CliError::bad_input)?;
+            sit.scene.objects.into_iter().map(|o| (o, None, None)).collect()
         };
     let space = PerceptualSpace::load(&a.kb).map_err(cli_err)?;
     let mut preds = Vec::new();

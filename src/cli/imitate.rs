@@ -31,7 +31,8 @@ pub struct ImitateArgs {
     /// The task: its name as the rules or the learned tasks (KB/tasks) define it, e.g.
     /// place_next_to.
     task: String,
-    /// The scene: a scene JSON file, or an image of the table with --calib.
+    /// The scene: a scene JSON file, an observation JSON (its last key-frame's objects), or
+    /// an image of the table with --calib.
     #[arg(long)]
     scene: PathBuf,
     /// Calibration JSON of the camera that took the scene image (perceives the image).
@@ -75,32 +76,12 @@ fn load_imitator(a: &ImitateArgs) -> Result<Imitator, CliError> {
     Imitator::load_with_arm(&a.rules, &a.kb, arm).map_err(CliError::bad_input)
 }
 
-/// Reads the scene: a scene JSON, or an image perceived with the calibration.
+/// Reads the scene as every scene reader does (`imitation::input`): a scene JSON, an
+/// observation (its last key-frame's objects), or an image perceived with the calibration.
 fn load_scene(scene: &Path, calib: Option<&Path>) -> Result<Scene, CliError> {
-    match calib {
-        None => {
-            let is_image = scene.extension().and_then(|e| e.to_str()).is_some_and(|e| {
-                ["png", "jpg", "jpeg", "bmp"].contains(&e.to_ascii_lowercase().as_str())
-            });
-            if is_image {
-                return Err(CliError::bad_input(format!(
-                    "{} is an image: give the camera's calibration with --calib",
-                    scene.display()
-                )));
-            }
-            Scene::load(scene).map_err(CliError::bad_input)
-        }
-        #[cfg(feature = "vision")]
-        Some(c) => {
-            let calib = crate::scene::Calibration::load(c).map_err(CliError::bad_input)?;
-            crate::perception::perceive_scene(scene, &calib)
-                .map_err(|e| CliError::bad_input(format!("{}: {e}", scene.display())))
-        }
-        #[cfg(not(feature = "vision"))]
-        Some(_) => Err(CliError::bad_input(
-            "perceiving a scene image needs the `vision` feature (OpenCV); give a scene JSON",
-        )),
-    }
+    crate::imitation::input::load_situation(scene, calib)
+        .map(|s| s.scene)
+        .map_err(CliError::bad_input)
 }
 
 /// Asks for a demonstration on the terminal; `None` when skipped.

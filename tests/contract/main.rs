@@ -9,6 +9,7 @@ mod concurrency;
 mod exit_codes;
 mod generated;
 mod killed;
+mod readers;
 
 /// A scratch directory holding copies of the repository's `rules/` and `kb/`, and a simulated
 /// scene `s/` made by `mimesis world scene SCENE_ARGS --out s`.

@@ -39,6 +39,10 @@ static void set_err(char *err, const char *msg) {
 // unless the user asked for FFmpeg's log (OpenCV reads this variable when its FFmpeg backend
 // starts, after the shim is loaded).
 static const int ffmpeg_quiet = setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);
+// When FFmpeg cannot open a file, the fallback must not be GStreamer: it reads nothing FFmpeg
+// does not, and on a file it cannot play it prints GLib criticals ("Trying to dispose element
+// pipeline0…") from its own threads, past OpenCV's log level. Off unless the user sets it.
+static const int gstreamer_off = setenv("OPENCV_VIDEOIO_PRIORITY_GSTREAMER", "0", 0);
 
 extern "C" {
 
@@ -49,9 +53,10 @@ int mm_abi_version() { return 1; }
 void *mm_capture_open(const char *path, char *err) {
   try {
     (void)ffmpeg_quiet;
+    (void)gstreamer_off;
     auto *cap = new cv::VideoCapture(path, cv::CAP_FFMPEG);
     if (!cap->isOpened()) {
-      // The other backends (GStreamer, image sequences) log their own failures as warnings
+      // The other backends (image sequences, V4L) log their own failures as warnings
       // and errors; the caller reports one clear error instead.
       auto level = cv::utils::logging::getLogLevel();
       cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
