@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 
 use super::robot_args::RobotArgs;
 use super::{CliError, CliResult};
-use crate::imitation::{Imitator, Outcome};
+use crate::imitation::{ImitationError, Imitator, Outcome};
 use crate::scene::Scene;
-use crate::world::sim::{bag::now_ns, imitate_in_sim_with, ImitateRun, SimOptions};
+use crate::world::sim::{bag::now_ns, imitate_in_sim_with, ImitateRun, SimError, SimOptions};
 
 /// Arguments of `mimesis imitate`.
 #[derive(Debug, clap::Args)]
@@ -68,12 +68,27 @@ pub struct ImitateArgs {
     /// square of the count).
     #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_OBJECTS)]
     max_objects: usize,
+    #[command(flatten)]
+    bounds: super::logic::EvalBounds,
 }
 
 /// The imitator with the arm `--robot`, `--base`, `--tip`, `--mount` ask for.
 fn load_imitator(a: &ImitateArgs) -> Result<Imitator, CliError> {
     let arm = a.robot.load(&a.kb)?;
-    Imitator::load_with_arm(&a.rules, &a.kb, arm).map_err(CliError::bad_input)
+    let mut im = Imitator::load_with_arm(&a.rules, &a.kb, arm).map_err(CliError::bad_input)?;
+    a.bounds.apply(&mut im.program);
+    Ok(im)
+}
+
+/// A failed run for people: an evaluation past its bounds names the flag that raises it.
+fn run_error(e: SimError) -> CliError {
+    use crate::logic::ModelError;
+    match e {
+        SimError::Imitation(ImitationError::Scene(
+            m @ (ModelError::Limit { .. } | ModelError::Memory { .. }),
+        )) => super::logic::model_error("", m),
+        e => CliError::bad_input(e),
+    }
 }
 
 /// Reads the scene as every scene reader does (`imitation::input`): a scene JSON, an
@@ -103,8 +118,7 @@ pub fn run(a: ImitateArgs) -> CliResult {
     let scene = load_scene(&a.scene, a.calib.as_deref())?;
     super::check_scene_size(&a.scene, scene.objects.len(), a.max_objects)?;
     let opts = SimOptions { video: !a.no_video, bag: a.bag.clone(), bag_start_ns: now_ns() };
-    let mut run =
-        imitate_in_sim_with(&im, &a.task, &scene, &a.out, &opts).map_err(CliError::bad_input)?;
+    let mut run = imitate_in_sim_with(&im, &a.task, &scene, &a.out, &opts).map_err(run_error)?;
     let interactive =
         !a.no_prompt && std::io::stdin().is_terminal() && std::io::stderr().is_terminal();
     if run.outcome.needs_demonstration() && interactive {
@@ -117,7 +131,7 @@ pub fn run(a: ImitateArgs) -> CliResult {
                     im = load_imitator(&a)?;
                     let opts = SimOptions { bag_start_ns: now_ns(), ..opts };
                     run = imitate_in_sim_with(&im, &a.task, &scene, &a.out, &opts)
-                        .map_err(CliError::bad_input)?;
+                        .map_err(run_error)?;
                 }
                 Err(e) => run.outcome.warnings_mut().push(e),
             }

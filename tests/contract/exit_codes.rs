@@ -220,3 +220,19 @@ fn limits_on_scene_size_and_answer_size_say_which_and_how_to_raise_them() {
         run(p, &["query", "--rules", "pairs", "--scene", &six, "pair(X, Y)", "--limit", "3"]);
     assert_eq!(code, 0, "{err}");
 }
+
+#[test]
+fn imitate_past_an_evaluation_bound_is_bad_input_naming_the_flag_and_moves_nothing() {
+    let d = workdir();
+    let p = d.path();
+    let base = ["imitate", "place_next_to", "--scene", "s/scene.json", "--no-prompt", "--no-video"];
+    // (--max-memory takes the same path; a scene this small never holds a MiB of bindings.)
+    let (code, out, err) =
+        run(p, &[&base[..], &["--out", "r", "--max-derivations", "10"]].concat());
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(err.contains("more than 10") && err.contains("--max-derivations"), "{err}");
+    assert!(!err.contains("scene:"), "a bound is not the scene's fault: {err}");
+    assert!(!p.join("r/trajectory.json").exists(), "nothing executed");
+    let (code, _, err) = run(p, &[&base[..], &["--out", "r"]].concat());
+    assert_eq!(code, 0, "under the default bounds it is done: {err}");
+}

@@ -65,9 +65,19 @@ pub enum ImitationError {
         /// The tasks the rules define.
         known: Vec<String>,
     },
-    /// The scene is unusable for the logic (e.g. duplicate ids).
-    #[error("scene: {0}")]
+    /// The scene is unusable for the logic (e.g. duplicate ids), or its evaluation passed
+    /// the program's bounds ([`ModelError::Limit`], [`ModelError::Memory`]).
+    #[error("{}", scene_error_text(.0))]
     Scene(#[from] ModelError),
+}
+
+/// A model error as people read it: the scene's faults say they are the scene's; a bound
+/// passed is the evaluation's, whatever the scene.
+fn scene_error_text(e: &ModelError) -> String {
+    match e {
+        ModelError::Limit { .. } | ModelError::Memory { .. } => e.to_string(),
+        _ => format!("scene: {e}"),
+    }
 }
 
 /// Everything imitation mode needs: the rules, the concepts, the Action Space, the robot.

@@ -115,6 +115,10 @@ impl<'p> Model<'p> {
             if let Some(e) = model.take_bound_error() {
                 return Err(e);
             }
+            // Also after each stratum: one too small to take 4,096 steps is looked at here.
+            if mimesis_core::memory::over(prog.max_memory) {
+                return Err(ModelError::Memory { limit: prog.max_memory });
+            }
             derivations += complete.len();
             if derivations > prog.max_derivations {
                 return Err(ModelError::Limit { limit: prog.max_derivations });
