@@ -672,3 +672,24 @@ fn triggers_past_the_derivation_bound_are_refused_not_silently_dropped() {
     assert_eq!(code, 2, "{out}{err}");
     assert!(err.contains("more than 5") && err.contains("--max-derivations"), "{err}");
 }
+
+#[test]
+fn a_chain_of_100k_rules_is_evaluated_in_linear_time() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let n = 100_000;
+    let mut text = String::from(".output p0\ne(a).\n");
+    for i in 0..n {
+        text += &format!("p{i}(X) :- p{}(X).\n", i + 1);
+    }
+    text += &format!("p{n}(X) :- e(X).\n");
+    std::fs::write(d.join("chain.rules"), text).unwrap();
+    let s = |p: &Path| p.display().to_string();
+    let t = std::time::Instant::now();
+    let (code, _, err) =
+        mimesis(&["run", &s(&d.join("chain.rules")), "--output", &s(&d.join("out"))]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(d.join("out/p0.facts")).unwrap(), "a\n");
+    // One stratum of 100,001 rounds: every round looking at every rule took hours.
+    assert!(t.elapsed().as_secs() < 60, "{:?}", t.elapsed());
+}

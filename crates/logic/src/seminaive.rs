@@ -223,10 +223,26 @@ pub(crate) fn run(
             delta.insert(p, rel.list.iter().map(|&(t, _)| t).collect());
         }
     }
+    // The plans by their delta predicate: a round runs only those with news (a chain of
+    // 40,000 rules has 40,000 rounds; looking at every plan in each was quadratic).
+    let mut by_delta: FxHashMap<u32, Vec<usize>> = FxHashMap::default();
+    for (i, p) in per_delta.iter().enumerate() {
+        by_delta.entry(p.lits[0].0.pred).or_default().push(i);
+    }
     let mut round = 0u32;
+    let mut news: Vec<u32> = Vec::new();
     loop {
         let mut ev = Eval { model, rels: &rels, round, out: &mut out, new: &mut new, limit };
-        for p in &per_delta {
+        // In plan order, as before, so bindings come out in the same order.
+        let mut plans: Vec<usize> = Vec::new();
+        news.clear();
+        news.extend(delta.keys().copied());
+        for p in &news {
+            plans.extend(by_delta.get(p).into_iter().flatten().copied());
+        }
+        plans.sort_unstable();
+        for &i in &plans {
+            let p = &per_delta[i];
             let (l, _) = &p.lits[0];
             let Some(ts) = delta.get(&l.pred) else { continue };
             for t in ts {
