@@ -1,4 +1,5 @@
-//! SIGKILL at random points of every command that writes. After each kill: the kb is readable
+//! SIGKILL at random points of every command that writes (world demo, scene and motions,
+//! learn, actions train, concepts train, imitate, run). After each kill: the kb is readable
 //! by every command that reads it, each of its files whole (the old one or the new one, never
 //! a half), its lock free for the next writer; a killed command's other outputs are either
 //! absent or read back with the 0/1/2 contract (a video cut short is refused as such, never a
@@ -188,7 +189,48 @@ fn sigkill_at_random_points_leaves_every_output_whole_or_refused() {
         },
     );
 
-    eprintln!("SIGKILL suite: {killed} of {} runs killed mid-way", 3 * KILLS + 2 * (KILLS / 2));
+    // concepts train: each concept file is the old one or the new one (kb_is_whole anchors
+    // the query's colours and shapes with them).
+    let (code, err) =
+        mimesis(p, &["concepts", "sample", "--seed", "1", "--count", "400", "--out", "o.csv"]);
+    assert_eq!(code, 0, "{err}");
+    killed += kill_suite(p, &["concepts", "train", "--csv", "o.csv"], 6, KILLS, |_| {});
+
+    // world scene and world motions: their JSON whole, their image and CSV read back with
+    // the contract.
+    killed += kill_suite(
+        p,
+        &["world", "scene", "--seed", "9", "--objects", "8", "--out", "w"],
+        7,
+        KILLS,
+        |what| {
+            json_is_whole(&p.join("w"), what);
+            if p.join("w/scene.png").is_file() && p.join("w/calibration.json").is_file() {
+                let (code, err) = mimesis(
+                    p,
+                    &["observe", "--scene", "w/scene.png", "--calib", "w/calibration.json"],
+                );
+                assert!([0, 1, 2].contains(&code), "{what}: observe exit {code}: {err}");
+                assert!(!err.contains("panicked"), "{what}: {err}");
+            }
+        },
+    );
+    killed += kill_suite(
+        p,
+        &["world", "motions", "--seeds", "1..40", "--out", "m2.csv"],
+        8,
+        KILLS,
+        |what| {
+            if p.join("m2.csv").is_file() {
+                let (code, err) = mimesis(p, &["actions", "classify", "--csv", "m2.csv"]);
+                assert!([0, 1, 2].contains(&code), "{what}: classify exit {code}: {err}");
+                assert!(!err.contains("panicked"), "{what}: {err}");
+            }
+        },
+    );
+
+    let runs = 6 * KILLS + 2 * (KILLS / 2);
+    eprintln!("SIGKILL suite: {killed} of {runs} runs killed mid-way");
     // At least some kills must land mid-run, or the suite would test nothing.
     assert!(killed >= KILLS / 2, "only {killed} runs were killed mid-way");
 }
