@@ -20,6 +20,18 @@ static LIVE: AtomicUsize = AtomicUsize::new(0);
 /// Whether any allocation went through [`CountingAlloc`] (it is the global allocator).
 static COUNTING: AtomicBool = AtomicBool::new(false);
 
+/// Counts a new block (when there is one) and returns it.
+#[inline]
+fn counted(p: *mut u8, layout: Layout) -> *mut u8 {
+    if !p.is_null() {
+        LIVE.fetch_add(layout.size(), Ordering::Relaxed);
+        if !COUNTING.load(Ordering::Relaxed) {
+            COUNTING.store(true, Ordering::Relaxed);
+        }
+    }
+    p
+}
+
 /// The system allocator, counting the bytes it holds for the process (one relaxed atomic
 /// add per allocation and per free).
 pub struct CountingAlloc;
@@ -29,26 +41,12 @@ pub struct CountingAlloc;
 unsafe impl GlobalAlloc for CountingAlloc {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         // SAFETY: forwarded as is.
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            LIVE.fetch_add(layout.size(), Ordering::Relaxed);
-            if !COUNTING.load(Ordering::Relaxed) {
-                COUNTING.store(true, Ordering::Relaxed);
-            }
-        }
-        p
+        counted(unsafe { System.alloc(layout) }, layout)
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
         // SAFETY: forwarded as is.
-        let p = unsafe { System.alloc_zeroed(layout) };
-        if !p.is_null() {
-            LIVE.fetch_add(layout.size(), Ordering::Relaxed);
-            if !COUNTING.load(Ordering::Relaxed) {
-                COUNTING.store(true, Ordering::Relaxed);
-            }
-        }
-        p
+        counted(unsafe { System.alloc_zeroed(layout) }, layout)
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
