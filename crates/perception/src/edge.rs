@@ -256,6 +256,19 @@ pub fn halfway_crossings(
     contour: &[[f64; 2]],
     normals: &[[f64; 2]],
 ) -> Vec<[f64; 2]> {
+    halfway_crossings_of(EdgeSignal::Colour, bgr, w, h, contour, normals)
+}
+
+/// [`halfway_crossings`] of a `signal` (colour, or luma alone; a point is put half a pixel
+/// out when that signal's contrast across it is under 20 levels).
+pub fn halfway_crossings_of(
+    signal: EdgeSignal,
+    bgr: &[u8],
+    w: usize,
+    h: usize,
+    contour: &[[f64; 2]],
+    normals: &[[f64; 2]],
+) -> Vec<[f64; 2]> {
     let at = |p: &[f64; 2], n: &[f64; 2], s: f64| {
         sample_bgr(bgr, w, h, p[0] + s * n[0], p[1] + s * n[1])
     };
@@ -266,11 +279,11 @@ pub fn halfway_crossings(
             let e = (|| {
                 let (cin, cout) = (at(p, n, -2.5)?, at(p, n, 3.5)?);
                 let d = [cin[0] - cout[0], cin[1] - cout[1], cin[2] - cout[2]];
-                let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                let dd = contrast_of(signal, d);
                 if dd < 400.0 {
                     return None; // too little contrast to locate the edge
                 }
-                halfway_crossing(|s: f64| at(p, n, s).map(|c| fraction(c, cout, d, dd)))
+                halfway_crossing(|s: f64| at(p, n, s).map(|c| fraction_of(signal, c, cout, d, dd)))
             })()
             .unwrap_or(0.5);
             [p[0] + e * n[0], p[1] + e * n[1]]
@@ -286,6 +299,19 @@ pub fn halfway_crossings(
 /// objects) and near corners of the outline. [`Esf::profile`] gives the mean per grid point.
 /// `None` when there are too few pixels inside or outside, or their colours are too alike.
 pub fn spread_profile(
+    bgr: &[u8],
+    w: usize,
+    h: usize,
+    outline: &[[f64; 2]],
+    skip: impl Fn(usize, usize, f64) -> bool,
+) -> Option<Esf> {
+    spread_profile_of(EdgeSignal::Colour, bgr, w, h, outline, skip)
+}
+
+/// [`spread_profile`] of a `signal` (colour, or luma alone: then its
+/// [`Esf::luma_share`] is 1).
+pub fn spread_profile_of(
+    signal: EdgeSignal,
     bgr: &[u8],
     w: usize,
     h: usize,
@@ -354,17 +380,22 @@ pub fn spread_profile(
     let cin = cin.map(|v| v / nin as f64);
     let cout = cout.map(|v| v / nout as f64);
     let d = [cin[0] - cout[0], cin[1] - cout[1], cin[2] - cout[2]];
-    let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let dd = contrast_of(signal, d);
     if dd < 400.0 {
         return None;
     }
+    // A luma profile's contrast is all luma.
+    let contrast = match signal {
+        EdgeSignal::Colour => d,
+        EdgeSignal::Luma => [luma(d); 3],
+    };
     // Each pixel is shared between the two grid points either side of its distance, in
     // proportion to how near it is to each.
-    let mut esf = Esf { sum: vec![0.0; G_LEN], weight: vec![0.0; G_LEN], contrast: d };
+    let mut esf = Esf { sum: vec![0.0; G_LEN], weight: vec![0.0; G_LEN], contrast };
     for (t, c) in band {
         let u = (t - G_START) / GRID;
         let (k, f) = (u.floor(), u - u.floor());
-        let v = fraction(c, cout, d, dd);
+        let v = fraction_of(signal, c, cout, d, dd);
         for (kk, wt) in [(k, 1.0 - f), (k + 1.0, f)] {
             if (0.0..G_LEN as f64).contains(&kk) {
                 esf.sum[kk as usize] += wt * v;
@@ -553,11 +584,31 @@ pub struct RimFit {
 /// with non-finite values, and when even the better model leaves an RMS residual above 0.04
 /// of the contrast (a shadow beside the object, JPEG blocks: the profile is not an edge's).
 pub fn fit_rim(esf: &[f64], g: &StepResponse) -> Option<RimFit> {
-    if esf.len() != G_LEN || esf.iter().any(|v| !v.is_finite()) {
+    fit_edge(&[EdgeProfile { esf, g, levels: RIM_LEVEL }])
+}
+
+/// One signal's profile of an edge.
+#[derive(Debug, Clone, Copy)]
+struct EdgeProfile<'a> {
+    /// The edge spread function, on [`grid`].
+    esf: &'a [f64],
+    /// How the camera spreads this signal's edges.
+    g: &'a StepResponse,
+    /// The range of rim levels fitted.
+    levels: (f64, f64),
+}
+
+/// The least-squares edge of [`fit_rim`] (one geometry over several profiles of the same edge,
+/// their squared residuals summed; the level returned is the first profile's).
+fn fit_edge(parts: &[EdgeProfile<'_>]) -> Option<RimFit> {
+    if parts.is_empty()
+        || parts.iter().any(|p| p.esf.len() != G_LEN || p.esf.iter().any(|v| !v.is_finite()))
+    {
         return None;
     }
     let ts: Vec<f64> = grid().collect();
-    let eval = |t_out: f64, w: f64| -> (f64, f64) {
+    let eval_one = |part: &EdgeProfile<'_>, t_out: f64, w: f64| -> (f64, f64) {
+        let (esf, g) = (part.esf, part.g);
         if w < 1e-9 {
             let e: f64 = ts.iter().zip(esf).map(|(t, m)| (m - g.at(t - t_out)).powi(2)).sum();
             return (e, 1.0);
@@ -570,7 +621,7 @@ pub fn fit_rim(esf: &[f64], g: &StepResponse) -> Option<RimFit> {
             sxx += x * x;
             sxy += x * (m - gi);
         }
-        let r = if sxx > 1e-9 { (sxy / sxx).clamp(RIM_LEVEL.0, RIM_LEVEL.1) } else { 1.0 };
+        let r = if sxx > 1e-9 { (sxy / sxx).clamp(part.levels.0, part.levels.1) } else { 1.0 };
         let e: f64 = ts
             .iter()
             .zip(esf)
@@ -580,6 +631,18 @@ pub fn fit_rim(esf: &[f64], g: &StepResponse) -> Option<RimFit> {
             })
             .sum();
         (e, r)
+    };
+    let eval = |t_out: f64, w: f64| -> (f64, f64) {
+        let mut total = 0.0;
+        let mut first = 1.0;
+        for (k, part) in parts.iter().enumerate() {
+            let (e, r) = eval_one(part, t_out, w);
+            total += e;
+            if k == 0 {
+                first = r;
+            }
+        }
+        (total, first)
     };
     // (squared error, t_out, w, r)
     let search =
@@ -605,7 +668,7 @@ pub fn fit_rim(esf: &[f64], g: &StepResponse) -> Option<RimFit> {
     let fine_w: Vec<f64> =
         (-10..=10).map(|i| w + 0.02 * i as f64).filter(|v| *v >= RIM_MIN_WIDTH).collect();
     search(&mut best, &mut (-10..=10).map(|i| o + 0.005 * i as f64), &fine_w);
-    let rms = |e: f64| (e / G_LEN as f64).sqrt();
+    let rms = |e: f64| (e / (G_LEN * parts.len()) as f64).sqrt();
     // (A NaN residual keeps the plain edge.)
     if best.0 >= RIM_GAIN * RIM_GAIN * plain.0 || best.0.is_nan() || rms(best.0) > RIM_MAX_RMS {
         best = plain;
@@ -621,6 +684,93 @@ pub fn fit_rim(esf: &[f64], g: &StepResponse) -> Option<RimFit> {
 /// `cout + d`; `dd` = |d|²).
 fn fraction(c: [f64; 3], cout: [f64; 3], d: [f64; 3], dd: f64) -> f64 {
     ((c[0] - cout[0]) * d[0] + (c[1] - cout[1]) * d[1] + (c[2] - cout[2]) * d[2]) / dd
+}
+
+/// What an edge's profile is measured on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EdgeSignal {
+    /// The whole colour difference (B, G, R): the fraction of the way from the outside colour
+    /// to the inside one. Any contrast counts, but where chroma is stored at a lower
+    /// resolution its part of the edge is spread wider than luma's.
+    #[default]
+    Colour,
+    /// Luma alone (BT.601 Y): as sharp as the camera, whatever its chroma resolution, for
+    /// edges with enough brightness contrast ([`LUMA_MIN_CONTRAST`]).
+    Luma,
+}
+
+/// Smallest luma contrast (levels of 255) across an edge for [`EdgeSignal::Luma`] to locate
+/// it: a few times the noise of a compressed video's luma.
+pub const LUMA_MIN_CONTRAST: f64 = 24.0;
+
+/// The signal's contrast between `cin` and `cout` (squared, as [`fraction_of`] divides by
+/// it) and its fraction of `c`.
+fn contrast_of(signal: EdgeSignal, d: [f64; 3]) -> f64 {
+    match signal {
+        EdgeSignal::Colour => d[0] * d[0] + d[1] * d[1] + d[2] * d[2],
+        EdgeSignal::Luma => luma(d).powi(2),
+    }
+}
+
+/// The fraction of "inside" signal of `c` (see [`fraction`]); `dd` from [`contrast_of`].
+fn fraction_of(signal: EdgeSignal, c: [f64; 3], cout: [f64; 3], d: [f64; 3], dd: f64) -> f64 {
+    match signal {
+        EdgeSignal::Colour => fraction(c, cout, d, dd),
+        EdgeSignal::Luma => {
+            let diff = [c[0] - cout[0], c[1] - cout[1], c[2] - cout[2]];
+            luma(diff) * luma(d) / dd
+        }
+    }
+}
+
+/// BT.601 luma of a B, G, R triple (or difference).
+fn luma(c: [f64; 3]) -> f64 {
+    LUMA_BGR[0] * c[0] + LUMA_BGR[1] * c[1] + LUMA_BGR[2] * c[2]
+}
+
+/// The median luma (levels of 255) 2.5 px inside and 3.5 px outside `contour` along its
+/// outward `normals` (where [`halfway_crossings`] takes the two sides' colours): the object's
+/// face and the table beside it. `None` without samples.
+pub fn luma_levels(
+    bgr: &[u8],
+    w: usize,
+    h: usize,
+    contour: &[[f64; 2]],
+    normals: &[[f64; 2]],
+) -> Option<(f64, f64)> {
+    let (mut fin, mut fout) = (Vec::new(), Vec::new());
+    for (p, n) in contour.iter().zip(normals) {
+        let cin = sample_bgr(bgr, w, h, p[0] - 2.5 * n[0], p[1] - 2.5 * n[1]);
+        let cout = sample_bgr(bgr, w, h, p[0] + 3.5 * n[0], p[1] + 3.5 * n[1]);
+        if let (Some(a), Some(b)) = (cin, cout) {
+            fin.push(luma(a));
+            fout.push(luma(b));
+        }
+    }
+    if fin.is_empty() {
+        return None;
+    }
+    let median = |v: &mut Vec<f64>| {
+        let k = v.len() / 2;
+        *v.select_nth_unstable_by(k, f64::total_cmp).1
+    };
+    Some((median(&mut fin), median(&mut fout)))
+}
+
+/// How dark a shaded rim may be, as a share of its face's luma, for [`luma_sees_rim`]: the
+/// world's rims are 0.82 of the face; real edges turning from the light darker still.
+pub const SHADED_RIM: f64 = 0.7;
+
+/// Whether an edge between a face of luma `face` and a table of luma `table` (levels, from
+/// [`luma_levels`]) can be located on luma alone, rim included: the face differs from the
+/// table by [`LUMA_MIN_CONTRAST`], and so would a rim shaded down to [`SHADED_RIM`] of the
+/// face. A darker face always qualifies (shading takes its rim further from the table); a
+/// face only a little brighter than the table may have a rim as bright as the table, which
+/// luma cannot tell from it (a yellow on the world's grey table: its luma edge lies a pixel
+/// inside the object), so its edge is located on colour.
+pub fn luma_sees_rim(levels: Option<(f64, f64)>) -> bool {
+    let Some((face, table)) = levels else { return false };
+    table - face >= LUMA_MIN_CONTRAST || SHADED_RIM * face - table >= LUMA_MIN_CONTRAST
 }
 
 #[cfg(test)]
@@ -817,6 +967,91 @@ mod tests {
         let mean: f64 =
             pts.iter().map(|p| (p[0] - cx).hypot(p[1] - cy) - r).sum::<f64>() / pts.len() as f64;
         assert!(mean.abs() < 0.1, "mean radial error {mean:.3} px");
+    }
+
+    /// The contour points of a disc image: the outermost pixels unlike the table, one per ray.
+    fn outermost(img: &[u8], cx: f64, cy: f64, r: f64) -> Vec<[f64; 2]> {
+        (0..96)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / 96.0;
+                let mut s = r + 3.0;
+                loop {
+                    let (x, y) = ((cx + s * a.cos()).round(), (cy + s * a.sin()).round());
+                    let v = &img[3 * (y as usize * 80 + x as usize)..][..3];
+                    let far = v.iter().map(|c| (*c as f64 - 150.0).abs()).fold(0.0, f64::max);
+                    if far > 25.0 {
+                        return [x, y];
+                    }
+                    s -= 0.5;
+                }
+            })
+            .collect()
+    }
+
+    /// `img` with its chroma (each pixel's colour less its luma) box-blurred over 5 × 5
+    /// pixels, its luma kept: as a video stores chroma at a lower resolution than luma.
+    fn chroma_blurred(img: &[u8]) -> Vec<u8> {
+        let px = |x: usize, y: usize| {
+            let c = &img[3 * (y * 80 + x)..][..3];
+            [c[0] as f64, c[1] as f64, c[2] as f64]
+        };
+        let mut out = img.to_vec();
+        for y in 2..78 {
+            for x in 2..78 {
+                let mut chroma = [0.0; 3];
+                for dy in 0..5 {
+                    for dx in 0..5 {
+                        let c = px(x + dx - 2, y + dy - 2);
+                        let l = luma(c);
+                        for k in 0..3 {
+                            chroma[k] += (c[k] - l) / 25.0;
+                        }
+                    }
+                }
+                let l = luma(px(x, y));
+                for k in 0..3 {
+                    out[3 * (y * 80 + x) + k] = (l + chroma[k]).round().clamp(0.0, 255.0) as u8;
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn luma_crossings_keep_their_place_when_chroma_is_blurred() {
+        let (cx, cy, r) = (40.3, 39.6, 17.2);
+        // A red disc, darker than the grey table.
+        let img = chroma_blurred(&disc_image(cx, cy, r, [40.0, 40.0, 200.0], [40.0, 40.0, 200.0]));
+        let contour = outermost(&img, cx, cy, r);
+        let normals = crate::contour::outward_normals(&contour, 2);
+        let err = |signal| {
+            let pts = halfway_crossings_of(signal, &img, 80, 80, &contour, &normals);
+            let e: Vec<f64> = pts.iter().map(|p| (p[0] - cx).hypot(p[1] - cy) - r).collect();
+            let mean = e.iter().sum::<f64>() / e.len() as f64;
+            let spread =
+                (e.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / e.len() as f64).sqrt();
+            (mean, spread)
+        };
+        let (mean, spread) = err(EdgeSignal::Luma);
+        assert!(mean.abs() < 0.1 && spread < 0.1, "luma: mean {mean:.3}, spread {spread:.3} px");
+        assert!(luma_sees_rim(luma_levels(&img, 80, 80, &contour, &normals)));
+        // Its luma ESF is all luma.
+        let esf =
+            spread_profile_of(EdgeSignal::Luma, &img, 80, 80, &circle(cx, cy, r), |_, _, _| false)
+                .unwrap();
+        assert_eq!(esf.luma_share(), 1.0);
+    }
+
+    #[test]
+    fn a_face_a_little_brighter_than_the_table_is_located_on_colour() {
+        // Table 128: a black face, a white one, and a yellow one (luma 190) whose rim shaded
+        // to 70 % would be as bright as the table.
+        assert!(luma_sees_rim(Some((30.0, 128.0))));
+        assert!(luma_sees_rim(Some((235.0, 128.0))));
+        assert!(!luma_sees_rim(Some((190.0, 128.0))));
+        // Too little contrast either way, or nothing sampled.
+        assert!(!luma_sees_rim(Some((120.0, 128.0))));
+        assert!(!luma_sees_rim(None));
     }
 
     #[test]

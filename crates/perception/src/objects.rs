@@ -30,8 +30,11 @@ use super::calibrate::TableView;
 use super::chroma::CHROMA_420_SIGMA;
 use super::colour::mean_colour;
 use super::contour::outward_normals;
-use super::edge::{blur_shifts, fit_rim, halfway_crossings, spread_profile, StepResponse};
-use super::fit::fit_contour_masked;
+use super::edge::{
+    blur_shifts, fit_rim, halfway_crossings_of, luma_levels, luma_sees_rim, spread_profile_of,
+    EdgeSignal, StepResponse,
+};
+use super::fit::{fit_contour_masked, Fit, FitError};
 use super::hand::{sleeve_mask, SkinThresholds};
 use super::split::{split_at_necks, split_by_colour};
 use mimesis_core::scene::{Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
@@ -351,6 +354,19 @@ fn photo_masks(frame: &Mat, ctx: &SceneContext, model: &TableModel) -> opencv::R
     Ok(Masks { candidates: objects.clone(), arm, objects, colour_sample: Some(sure) })
 }
 
+/// An object's edge located on one [`EdgeSignal`].
+struct Located {
+    /// The contour points moved to their halfway crossings, pixels.
+    halfway: Vec<[f64; 2]>,
+    /// The superellipse fitted to them, on the table.
+    first: Fit,
+    /// The share of the edge's contrast that is luma ([`super::edge::Esf::luma_share`]).
+    luma: f64,
+    /// Where the outer edge lies beyond the first outline, pixels; `None` when no edge model
+    /// fits the edge's profile.
+    outer: Option<f64>,
+}
+
 /// [`detect`], also returning the arm mask.
 pub fn detect_with_arm(
     frame: &Mat,
@@ -439,36 +455,67 @@ pub fn detect_with_arm(
             .collect();
         let visible: Vec<bool> = hidden.iter().map(|h| !h).collect();
         let normals = outward_normals(&px, 2);
-        let halfway = halfway_crossings(bgr, wu, hu, &px, &normals);
         let to_table = |pts: &[[f64; 2]]| -> Option<Vec<[f64; 2]>> {
             pts.iter().map(|p| ctx.view.to_table(*p)).collect()
         };
-        let Some(mapped) = to_table(&halfway) else { continue };
         let nvis = visible.iter().filter(|v| **v).count();
         let occluded = nvis < visible.len();
-        let first = match fit_contour_masked(&mapped, Some(&visible)) {
-            Ok(f) => f,
-            Err(e) => {
-                warnings
-                    .push(format!("object near ({:.3}, {:.3}) m not fitted: {e}", mom.cx, mom.cy));
-                continue;
-            }
-        };
-        // The edge as this camera and the object's rim make it, measured around the first
-        // outline; the halfway points move out by where its outer edge lies, and are fitted
-        // again.
-        let around: Option<Vec<[f64; 2]>> =
-            first.shape.outline(256).iter().map(|p| ctx.view.to_image(*p)).collect();
         let skip = |x: usize, y: usize, t: f64| {
             let i = y * wu + x;
             arm_b[i] != 0 || (t > 1.0 && not_table[i] != 0)
         };
-        let esf = around.and_then(|o| spread_profile(bgr, wu, hu, &o, skip));
-        let luma = esf.as_ref().map_or(1.0, |e| e.luma_share());
-        let shift = esf
-            .and_then(|esf| esf.profile())
-            .and_then(|esf| fit_rim(&esf, &ctx.step_for(luma)))
-            .map_or(-ctx.step.half_point(), |r| r.outer);
+        // The edge located on one signal: halfway points, a first fit to them, and around
+        // that first outline the edge as this camera and the object's rim make it.
+        let locate = |signal: EdgeSignal| -> Option<Result<Located, FitError>> {
+            let halfway = halfway_crossings_of(signal, bgr, wu, hu, &px, &normals);
+            let mapped = to_table(&halfway)?;
+            let first = match fit_contour_masked(&mapped, Some(&visible)) {
+                Ok(f) => f,
+                Err(e) => return Some(Err(e)),
+            };
+            let around: Option<Vec<[f64; 2]>> =
+                first.shape.outline(256).iter().map(|p| ctx.view.to_image(*p)).collect();
+            let esf_of = |signal| {
+                around.as_ref().and_then(|o| spread_profile_of(signal, bgr, wu, hu, o, skip))
+            };
+            let colour = esf_of(EdgeSignal::Colour);
+            let luma = colour.as_ref().map_or(1.0, |e| e.luma_share());
+            let colour = colour.and_then(|e| e.profile());
+            let outer = match signal {
+                EdgeSignal::Colour => colour.and_then(|p| fit_rim(&p, &ctx.step_for(luma))),
+                EdgeSignal::Luma => esf_of(EdgeSignal::Luma)
+                    .and_then(|e| e.profile())
+                    .and_then(|y| fit_rim(&y, &ctx.step)),
+            }
+            .map(|r| r.outer);
+            let luma = if signal == EdgeSignal::Luma { 1.0 } else { luma };
+            Some(Ok(Located { halfway, first, luma, outer }))
+        };
+        // Where chroma is interpolated from half resolution, an edge with brightness contrast
+        // enough is located on luma, which keeps the camera's sharpness (its corners too),
+        // when an edge model fits it; otherwise on its colour, as with full chroma.
+        let on_luma = (ctx.chroma_step.is_some()
+            && luma_sees_rim(luma_levels(bgr, wu, hu, &px, &normals)))
+        .then(|| locate(EdgeSignal::Luma))
+        .flatten()
+        .and_then(Result::ok)
+        .filter(|l| l.outer.is_some());
+        let Located { halfway, first, luma, outer } = match on_luma {
+            Some(l) => l,
+            None => match locate(EdgeSignal::Colour) {
+                None => continue,
+                Some(Err(e)) => {
+                    warnings.push(format!(
+                        "object near ({:.3}, {:.3}) m not fitted: {e}",
+                        mom.cx, mom.cy
+                    ));
+                    continue;
+                }
+                Some(Ok(l)) => l,
+            },
+        };
+        // The halfway points move out by where the outer edge lies, and are fitted again.
+        let shift = outer.unwrap_or(-ctx.step.half_point());
         let moved: Vec<[f64; 2]> = halfway
             .iter()
             .zip(&normals)

@@ -148,6 +148,24 @@ impl Score {
                 if eb > 0.03 {
                     self.b_bad += 1;
                 }
+                if ea > 0.03 || eb > 0.03 {
+                    self.notes.push(format!(
+                        "{name} kf {}: {} size off (a {:.2} b {:.2} m {:.2} θ {:.1}°, truth {:.2} {:.2} {:.2} {:.1}°; mm; hsv {:.0} {:.2} {:.2})",
+                        tk.frame,
+                        t.id,
+                        o.shape.a * 1e3,
+                        o.shape.b * 1e3,
+                        o.shape.m,
+                        o.pose.theta.to_degrees(),
+                        t.shape.a * 1e3,
+                        t.shape.b * 1e3,
+                        t.shape.m,
+                        t.pose.theta.to_degrees(),
+                        t.color.h,
+                        t.color.s,
+                        t.color.v
+                    ));
+                }
                 if d > 0.002 {
                     self.centre_bad += 1;
                     self.notes.push(format!(
