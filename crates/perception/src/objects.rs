@@ -475,20 +475,14 @@ pub fn detect_with_arm(
             };
             let around: Option<Vec<[f64; 2]>> =
                 first.shape.outline(256).iter().map(|p| ctx.view.to_image(*p)).collect();
-            let esf_of = |signal| {
-                around.as_ref().and_then(|o| spread_profile_of(signal, bgr, wu, hu, o, skip))
-            };
-            let colour = esf_of(EdgeSignal::Colour);
-            let luma = colour.as_ref().map_or(1.0, |e| e.luma_share());
-            let colour = colour.and_then(|e| e.profile());
-            let outer = match signal {
-                EdgeSignal::Colour => colour.and_then(|p| fit_rim(&p, &ctx.step_for(luma))),
-                EdgeSignal::Luma => esf_of(EdgeSignal::Luma)
-                    .and_then(|e| e.profile())
-                    .and_then(|y| fit_rim(&y, &ctx.step)),
-            }
-            .map(|r| r.outer);
-            let luma = if signal == EdgeSignal::Luma { 1.0 } else { luma };
+            // The edge's profile in its signal (a luma profile's contrast is all luma), and
+            // where its outer edge lies.
+            let esf = around.and_then(|o| spread_profile_of(signal, bgr, wu, hu, &o, skip));
+            let luma = esf.as_ref().map_or(1.0, |e| e.luma_share());
+            let outer = esf
+                .and_then(|e| e.profile())
+                .and_then(|p| fit_rim(&p, &ctx.step_for(luma)))
+                .map(|r| r.outer);
             Some(Ok(Located { halfway, first, luma, outer }))
         };
         // Where chroma is interpolated from half resolution, an edge with brightness contrast
