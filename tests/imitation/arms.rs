@@ -243,11 +243,10 @@ fn the_ur5e_in_200_new_scenes() {
     assert!(a >= 98 && b >= 98, "{a}/100, {b}/100");
 }
 
-/// The Panda's rate is below the 98 % of the other arms (docs/imitation.md: its straight carry
-/// legs cross the patch under its shoulder it cannot point down in); the floor asserted is
-/// the rate measured, so that a regression shows.
+/// The Panda from its mount file, measured as the UR5e is (the same seeds; the mount was chosen
+/// on other seeds, 25000–25039 and 27000–27039, and from the arm's published geometry).
 #[test]
-#[ignore = "100 + 100 scenes on the Panda: about four minutes"]
+#[ignore = "100 + 100 scenes on the Panda: about a minute"]
 fn the_panda_in_200_new_scenes() {
     let im = arm("panda", &root().join("kb"));
     let (a, fa) = campaign(&im, "place_next_to", "place_next_to", 15000..15100);
@@ -261,5 +260,5 @@ fn the_panda_in_200_new_scenes() {
     let im = arm("panda", kb.path());
     let (b, fb) = campaign(&im, "put_beside", "place_next_to", 17000..17100);
     eprintln!("Panda put_beside: goal holds in {b}/100; failures: {fb:#?}");
-    assert!(a >= 75 && b >= 64, "{a}/100, {b}/100");
+    assert!(a >= 98 && b >= 98, "{a}/100, {b}/100");
 }

@@ -1,5 +1,5 @@
 //! A URDF arm placed at the table: the UR5e's mount file reaches the whole table with the tool
-//! pointing down, a chain's trajectory and tool pose agree with its FK, and mount files are
+//! pointing down, the Panda's the band objects are set in, a chain's trajectory and tool pose agree with its FK, and mount files are
 //! parsed without panics, bad ones refused naming the file.
 
 use std::path::Path;
@@ -45,6 +45,45 @@ fn the_ur5e_at_its_mount_reaches_the_whole_table_pointing_down_at_any_yaw() {
         }
     }
     assert!(missed.is_empty(), "{} of 25500 out of reach: {:?}", missed.len(), &missed[..5]);
+}
+
+/// The Panda at its mount (kb/robots/panda.mount.json) points its hand down over every place an
+/// object's centre can be in the world's scenes (outlines within x 0.15–1.05 m, y 0.12–0.68 m,
+/// so centres at least the smallest catalogue half-width, 0.02 m, inside), at the grasp and
+/// carry heights and any yaw, every pose solved within the limits by the full numerical
+/// solver; its patch under the shoulder lies nearer the edge than that.
+#[test]
+fn the_panda_at_its_mount_reaches_the_object_band_pointing_down_at_any_yaw() {
+    let arm = load_arm(Some("panda"), &root().join("kb"), None, None, None).unwrap();
+    let ArmModel::Chain(c) = &arm else { panic!("the Panda is a URDF chain") };
+    let home = arm.home();
+    assert!(arm.tool_pose(&home).distance(&ToolPose::new(0.6, 0.4, 0.1, 0.0)) < 1e-9);
+    let (band_x, band_y) = ((0.17, 1.03), (0.14, 0.66));
+    let mut missed = Vec::new();
+    let mut total = 0;
+    for i in 0..=9 {
+        for j in 0..=7 {
+            for z in [0.01, 0.1] {
+                for k in 0..6 {
+                    let x = band_x.0 + (band_x.1 - band_x.0) * i as f64 / 9.0;
+                    let y = band_y.0 + (band_y.1 - band_y.0) * j as f64 / 7.0;
+                    let p = ToolPose::new(x, y, z, k as f64 * std::f64::consts::PI / 3.0);
+                    total += 1;
+                    let found = c.solver().ik(&c.tip_for(&p), &home).ok().and_then(|s| {
+                        s.best_for(c.chain(), &home).map(|s| arm.tool_pose(&s.q).distance(&p))
+                    });
+                    match found {
+                        Some(d) => assert!(d < 1e-9, "{p:?}: {d}"),
+                        None => missed.push(p),
+                    }
+                }
+            }
+        }
+    }
+    assert!(missed.is_empty(), "{} of {total} out of reach: {:?}", missed.len(), missed);
+    // Right under the shoulder, off the band, the hand cannot point down: refused, not faked.
+    let under = ToolPose::new(0.6, 0.083, 0.1, 0.0);
+    assert!(c.solver().ik(&c.tip_for(&under), &home).is_err());
 }
 
 #[test]
