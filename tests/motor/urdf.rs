@@ -87,7 +87,7 @@ fn ur5e_closed_form_gives_all_eight_with_the_generator() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
     let opts = NumericOptions { max_seeds: 60, ..NumericOptions::default() };
     let numeric_only = |t: &Xform, q: &[f64]| mimesis::motor::ik::numeric::solve(&c, t, q, &opts);
-    let (mut eight, mut cross_checked) = (0, 0);
+    let (mut eight, mut cross_checked, mut worst) = (0, 0, (0.0f64, 0.0f64));
     for _ in 0..3000 {
         let q: Vec<f64> = (0..6).map(|_| rng.gen_range(-3.1..3.1)).collect();
         let t = c.fk_xform(&q);
@@ -96,6 +96,12 @@ fn ur5e_closed_form_gives_all_eight_with_the_generator() {
         eight += usize::from(sols.len() == 8);
         for s in &sols {
             assert!(s.position_error <= 1e-9 && s.rotation_error <= 1e-9, "{s:?}");
+            // The closed form checks itself by its DH model's FK from its own sines and
+            // cosines; the chain's FK of the joint values returned agrees.
+            let e = pose_error(&c.fk_xform(&s.q), &t);
+            let (ep, er) = (e.fixed_rows::<3>(0).norm(), e.fixed_rows::<3>(3).norm());
+            assert!(ep <= 1e-9 && er <= 1e-9, "{s:?}: chain FK {ep:e} m, {er:e} rad");
+            worst = (worst.0.max(ep), worst.1.max(er));
         }
         let back = sols.iter().any(|s| s.q.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7));
         assert!(back, "the generating configuration {q:?} is missing");
@@ -112,6 +118,10 @@ fn ur5e_closed_form_gives_all_eight_with_the_generator() {
     }
     // Measured: 2327 of 3000 random configurations' poses have all eight within reach.
     assert!(eight > 2000, "only {eight} of 3000 poses had eight solutions");
+    eprintln!(
+        "UR5e closed form: {eight} of 3000 with eight; worst by the chain's FK {:e} m, {:e} rad",
+        worst.0, worst.1
+    );
 }
 
 #[test]

@@ -234,15 +234,20 @@ impl DhFit {
     /// position and orientation compared (the same residuals as in the chain's base frame:
     /// the base and tip transforms are rigid).
     pub fn residual(&self, theta: &[f64; 6], t06: &Xform) -> (f64, f64) {
+        self.residual_sc(&theta.map(f64::sin_cos), t06)
+    }
+
+    /// [`DhFit::residual`] from the DH angles' (sine, cosine) pairs.
+    pub fn residual_sc(&self, sc: &[(f64, f64); 6], t06: &Xform) -> (f64, f64) {
         let mut f = Frame::IDENTITY;
-        for (dh, th) in self.dh.iter().zip(theta) {
-            f = f.then_dh(dh, *th);
+        for (dh, &(s, c)) in self.dh.iter().zip(sc) {
+            f = f.then_dh_sc(dh, s, c);
         }
         let f = from_frame(&f);
         let pe = self.tip.p;
         let dp = (f.r * pe + f.p) - (t06.r * pe + t06.p);
         let m = t06.r * f.r.transpose();
-        (dp.norm(), crate::ik::numeric::rotation_vector(&m).norm())
+        (dp.norm(), crate::ik::numeric::rotation_angle(&m))
     }
 
     /// The chain's tip in its base frame, through the DH model.

@@ -24,6 +24,12 @@ impl Frame {
     #[inline(always)]
     pub(crate) fn then_dh(&self, dh: &Dh, theta: f64) -> Frame {
         let (st, ct) = theta.sin_cos();
+        self.then_dh_sc(dh, st, ct)
+    }
+
+    /// [`Frame::then_dh`] from the DH angle's sine and cosine (a closed form has them already).
+    #[inline(always)]
+    pub(crate) fn then_dh_sc(&self, dh: &Dh, st: f64, ct: f64) -> Frame {
         // A = [[ct, -st ca, st sa, a ct], [st, ct ca, -ct sa, a st], [0, sa, ca, d]]
         let m = &self.r;
         let mut r = [[0.0; 3]; 3];

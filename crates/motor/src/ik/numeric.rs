@@ -70,6 +70,19 @@ pub fn rotation_vector(m: &Matrix3<f64>) -> Vector3<f64> {
     }
 }
 
+/// The angle (radians) of a rotation matrix: [`rotation_vector`]'s norm, without its `atan2`
+/// where the rotation is tiny (below 1e-6 rad, `sin θ` is `θ` to 2e-13 relative), what a
+/// solution's check meets.
+pub fn rotation_angle(m: &Matrix3<f64>) -> f64 {
+    let v = 0.5 * Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]);
+    let s = v.norm();
+    if s < 1e-6 && m.trace() > 1.0 {
+        s
+    } else {
+        rotation_vector(m).norm()
+    }
+}
+
 /// Tip pose and geometric Jacobian (one 6-vector column per joint: linear then angular
 /// velocity of the tip in the base frame per unit joint speed).
 fn fk_jacobian(chain: &Chain, q: &[f64], cols: &mut [Vector6<f64>]) -> Xform {

@@ -217,7 +217,9 @@ pub enum IkError {
 #[inline]
 pub(crate) fn shift_into(q: f64, lo: f64, hi: f64, target: f64) -> (f64, bool) {
     // The representative nearest the target; when it is within the limits it is the answer.
-    let base = q + TAU * ((target - q) / TAU).round();
+    // Within half a turn of the target the nearest representative is q itself (the common
+    // case, skipping `round`, a library call on baseline x86-64).
+    let base = if (target - q).abs() < PI { q } else { q + TAU * ((target - q) / TAU).round() };
     if base >= lo - LIMIT_SLACK && base <= hi + LIMIT_SLACK {
         return (base, true);
     }
