@@ -136,3 +136,40 @@ fn learn_reads_a_demo_directory_holding_a_bag() {
     assert_eq!(v["steps"].as_array().unwrap().len(), 1);
     assert_eq!(v["steps"][0]["placement"], "relative", "{out}");
 }
+
+/// Bags written by other tools (`tests/data/bags/SOURCES.md`: the `mcap` Python package's
+/// writer with zstd and lz4 chunks, the messages serialized by `rosbags`): `mimesis observe
+/// --topic` reads the camera topic of each, the two give the same observation, and the hand
+/// is where the world put it (the truth of those frames) within the camera targets (3 mm, 3°).
+#[test]
+fn observe_reads_compressed_bags_written_by_outside_tools() {
+    let dir = crate::support::root().join("tests/data/bags");
+    let calib = dir.join("outside.calibration.json").display().to_string();
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("outside.truth.json")).unwrap())
+            .unwrap();
+    let mut seen = Vec::new();
+    for name in ["zstd", "lz4"] {
+        let bag = dir.join(format!("outside_{name}.mcap")).display().to_string();
+        let o = Command::new(env!("CARGO_BIN_EXE_mimesis"))
+            .args(["observe", &bag, "--topic", "/camera/image_raw/compressed", "--calib", &calib])
+            .args(["--json", "--quiet"])
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        let mut v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["frames"], 3, "{name}");
+        assert!((v["fps"].as_f64().unwrap() - 30.0).abs() < 1e-6, "{name}");
+        for (h, t) in v["hand"].as_array().unwrap().iter().zip(truth["hand"].as_array().unwrap()) {
+            assert_eq!(h["visible"], true, "{name}");
+            let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+            let d = (f(h, "x") - f(t, "x")).hypot(f(h, "y") - f(t, "y"));
+            let dt = mimesis::geom::wrap_angle(f(h, "theta") - f(t, "theta")).abs();
+            assert!(d <= 0.003 && dt <= 3f64.to_radians(), "{name}: {h} vs {t}");
+        }
+        v.as_object_mut().unwrap().remove("timing");
+        seen.push(v);
+    }
+    assert_eq!(seen[0], seen[1], "the zstd and the lz4 bag are observed alike");
+}

@@ -325,6 +325,51 @@ fn our_reader_gives_back_every_message() {
     assert_eq!(bag.default_image_topic().unwrap().name, "/camera/image_raw");
 }
 
+/// Bags written by other tools (`tests/data/bags/SOURCES.md`): the `mcap` Python package's
+/// writer with zstd and lz4 chunks, every message serialized by the `rosbags` package's CDR
+/// serializer under its own ROS 2 Humble definitions. Read by ours, the chunks' compression as
+/// the mcap crate's summary says, each message decoded by our reader and, independently, by
+/// the definitions embedded (rosbags' texts, not ours); both bags hold the same messages.
+#[test]
+fn compressed_bags_written_by_outside_tools_are_read() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/bags");
+    let topic = "/camera/image_raw/compressed";
+    let mut all = Vec::new();
+    for name in ["zstd", "lz4"] {
+        let path = dir.join(format!("outside_{name}.mcap"));
+        let bytes = std::fs::read(&path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+        assert!(summary.chunk_indexes.len() >= 2, "{name}: several chunks");
+        assert!(summary.chunk_indexes.iter().all(|c| c.compression == name), "{name}");
+        let bag = Bag::open(&path).unwrap();
+        let t = bag.topic(topic).unwrap();
+        assert_eq!((t.messages, t.message_type.as_str()), (3, "sensor_msgs/msg/CompressedImage"));
+        let ours: Vec<_> = bag.images(topic).unwrap().map(|m| m.unwrap()).collect();
+        let mut k = 0;
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            let m = m.unwrap();
+            let s = m.channel.schema.as_ref().unwrap();
+            assert_eq!(
+                (s.name.as_str(), s.encoding.as_str()),
+                (t.message_type.as_str(), "ros2msg")
+            );
+            let v = decode(&s.name, std::str::from_utf8(&s.data).unwrap(), &m.data);
+            let (log_time, mimesis_bag::ImageMessage::Compressed(img)) = &ours[k] else {
+                panic!("{name}: message {k} is not a compressed image")
+            };
+            assert_eq!(*log_time, m.log_time);
+            assert_eq!(v.get("format").str(), img.format);
+            assert_eq!(v.get("data"), &V::Bytes(img.data.clone()));
+            assert_eq!(v.get("header").get("frame_id").str(), img.header.frame_id);
+            assert_eq!(&img.data[..2], &[0xff, 0xd8], "a JPEG");
+            k += 1;
+        }
+        assert_eq!(k, 3);
+        all.push(ours);
+    }
+    assert_eq!(all[0], all[1], "the zstd and the lz4 bag hold the same messages");
+}
+
 #[test]
 fn zstd_and_lz4_compressed_bags_read_back_the_same() {
     let dir = tempfile::tempdir().unwrap();
