@@ -52,7 +52,7 @@ pub fn run_demo(a: DemoArgs) -> CliResult {
         && m.runs.iter().all(|r| r.goal_holds)
         && m.refusal.as_ref().is_some_and(|r| r.nothing_moved && r.failed_step.is_some());
     let all = s.imitations.iter().all(|(_, ok)| *ok)
-        && s.other_arm.1
+        && s.other_arms.iter().all(|a| a.2)
         && s.refused
         && s.after_teaching
         && composite;

@@ -5,7 +5,8 @@
 //!    become Perceptual Space points, the motions Action Space points; the task is written as
 //!    rules to `OUT/kb/tasks/`.
 //! 3. Imitation mode in several new scenes (other positions, orientations, distractors);
-//!    3b. the same task by another arm, the UR5e of its URDF at its mount.
+//!    3b. the same task by other arms, the UR5e and the 7-joint Panda of their URDFs at their
+//!    mounts.
 //! 4. A scene where the task cannot be done (no red sponge): the system explains and asks for
 //!    a demonstration; the demo answers by generating one, the task is widened and tried again.
 //! 5. A task of several steps: the teacher sorts three objects into their bins; observation

@@ -49,9 +49,9 @@ pub struct DemoSummary {
     pub learned: String,
     /// Per new scene: its seed and whether the goal held.
     pub imitations: Vec<(u64, bool)>,
-    /// Part 3b, the learned task by another arm than the PUMA (the UR5e from its URDF): its
-    /// new scene's seed and whether the goal held.
-    pub other_arm: (u64, bool),
+    /// Part 3b, the learned task by other arms than the PUMA (the UR5e and the Panda from their
+    /// URDFs): per arm its robot name, its new scene's seed and whether the goal held.
+    pub other_arms: Vec<(&'static str, u64, bool)>,
     /// Whether the impossible scene was refused before anything moved.
     pub refused: bool,
     /// Whether, after the second demonstration, the task was done in that scene.
@@ -367,34 +367,47 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
     }
     report.sections.push(sec);
 
-    // 3b. The same learned task by another arm: the UR5e of its URDF, at its mount.
-    let arm = crate::motor::load_arm(Some("ur5e"), &kb, None, None, None)
-        .map_err(crate::imitation::ImitationError::from)?;
-    let im_ur = Imitator::load_with_arm(&rules, &kb, arm)?;
+    // 3b. The same learned task by other arms, in the same new scene: the UR5e and the 7-joint
+    // Panda of their URDFs, at their mounts.
+    let mut other_arms = Vec::new();
     let seed = opts.seed * 1000 + 200;
     let g = generate_scene(seed, 3, Some(spec))?;
-    let sp = spinner(&format!("imitating {LEARNED_TASK} with the UR5e (seed {seed})"));
-    let (o, stills) =
-        imitate_in(&im_ur, LEARNED_TASK, &g.scene, &out.join("imitation-ur5e"), opts.video)?;
-    sp.finish_and_clear();
-    let status = if o.goal_holds() {
-        "done, goal holds".to_string()
-    } else {
-        o.message().unwrap_or_else(|| "the goal does not hold".into())
-    };
-    println!("3b. the UR5e in a new scene (seed {seed}): {status}");
-    let other_arm = (seed, o.goal_holds());
-    let mut sec = Section::new("3b. Another arm: the UR5e").para(format!(
-        "The same learned task, planned for a UR5e read from its URDF (kb/robots/ur5e.urdf) and \
-         placed by kb/robots/ur5e.mount.json: closed-form IK of its three parallel axes, the same \
-         checks, the arm drawn from its chain's link frames. Goal holds: {}.",
-        o.goal_holds()
-    ));
-    for (k, f) in stills.iter().enumerate().filter(|(k, _)| k % 2 == 1) {
-        let rel = f.strip_prefix(out).unwrap_or(f).to_path_buf();
-        sec = sec.figure(rel, format!("The UR5e imitating, still {} of {}.", k + 1, stills.len()));
+    for (robot, name, how) in [
+        ("ur5e", "UR5e", "closed-form IK of its three parallel axes"),
+        (
+            "panda",
+            "Panda",
+            "seven joints, numerical IK, the redundancy resolved by the least joint motion \
+             along the path and its self-motion away from the joint limits",
+        ),
+    ] {
+        let arm = crate::motor::load_arm(Some(robot), &kb, None, None, None)
+            .map_err(crate::imitation::ImitationError::from)?;
+        let im_arm = Imitator::load_with_arm(&rules, &kb, arm)?;
+        let sp = spinner(&format!("imitating {LEARNED_TASK} with the {name} (seed {seed})"));
+        let dir = out.join(format!("imitation-{robot}"));
+        let (o, stills) = imitate_in(&im_arm, LEARNED_TASK, &g.scene, &dir, opts.video)?;
+        sp.finish_and_clear();
+        let status = if o.goal_holds() {
+            "done, goal holds".to_string()
+        } else {
+            o.message().unwrap_or_else(|| "the goal does not hold".into())
+        };
+        println!("3b. the {name} in a new scene (seed {seed}): {status}");
+        other_arms.push((robot, seed, o.goal_holds()));
+        let mut sec = Section::new(format!("3b. Another arm: the {name}")).para(format!(
+            "The same learned task, planned for a {name} read from its URDF \
+             (kb/robots/{robot}.urdf) and placed by kb/robots/{robot}.mount.json: {how}; the \
+             same checks, the arm drawn from its chain's link frames. Goal holds: {}.",
+            o.goal_holds()
+        ));
+        for (k, f) in stills.iter().enumerate().filter(|(k, _)| k % 2 == 1) {
+            let rel = f.strip_prefix(out).unwrap_or(f).to_path_buf();
+            sec = sec
+                .figure(rel, format!("The {name} imitating, still {} of {}.", k + 1, stills.len()));
+        }
+        report.sections.push(sec);
     }
-    report.sections.push(sec);
 
     // 4. A scene where the task cannot be done.
     let second = scene_without_red(opts.seed * 1000 + 500)?;
@@ -510,7 +523,7 @@ pub fn run(opts: &DemoOptions) -> Result<DemoSummary, DemoError> {
         report: index,
         learned: learned.text,
         imitations,
-        other_arm,
+        other_arms,
         refused,
         after_teaching: retry.goal_holds(),
         multistep,

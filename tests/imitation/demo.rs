@@ -34,7 +34,11 @@ fn the_demo_tells_the_whole_story_including_a_task_of_several_steps() {
     assert!(s.learned.contains("task place_beside("), "{}", s.learned);
     assert_eq!(s.imitations.len(), 1);
     assert!(s.imitations.iter().all(|(_, ok)| *ok), "{:?}", s.imitations);
-    assert!(s.other_arm.1, "the UR5e did not do the task in seed {}", s.other_arm.0);
+    let arms: Vec<_> = s.other_arms.iter().map(|a| a.0).collect();
+    assert_eq!(arms, ["ur5e", "panda"]);
+    for (robot, seed, done) in &s.other_arms {
+        assert!(done, "the {robot} did not do the task in seed {seed}");
+    }
     assert!(s.refused, "the scene without a red sponge was not refused");
     assert!(s.after_teaching, "not done after the second demonstration");
 
