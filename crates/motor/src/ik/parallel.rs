@@ -131,7 +131,7 @@ impl ParallelArm {
                 } else {
                     let y = (-r[(0, 1)] * s1 + r[(1, 1)] * c1) / s5;
                     let x = (r[(0, 0)] * s1 - r[(1, 0)] * c1) / s5;
-                    let h = x.hypot(y);
+                    let h = (x * x + y * y).sqrt();
                     (y.atan2(x), y / h, x / h)
                 };
                 let a5 = dh_sc(s5, c5, d5, -1.0);
@@ -152,19 +152,19 @@ impl ParallelArm {
                 }
                 let c3a = c3.clamp(-1.0, 1.0);
                 let (t3a, s3a) = (c3a.acos(), ((1.0 - c3a) * (1.0 + c3a)).sqrt());
-                let phi = py.atan2(px);
                 let t234 = t14.r[(1, 0)].atan2(t14.r[(0, 0)]);
-                let h = t14.r[(1, 0)].hypot(t14.r[(0, 0)]);
+                let h = (t14.r[(1, 0)] * t14.r[(1, 0)] + t14.r[(0, 0)] * t14.r[(0, 0)]).sqrt();
                 let (s234, c234) = (t14.r[(1, 0)] / h, t14.r[(0, 0)] / h);
                 for (t3, s3, c3) in [(t3a, s3a, c3a), (-t3a, -s3a, c3a)] {
+                    // θ2 = atan2(py, px) − atan2(v, u), with |(u, v)| = |(px, py)| (the law of
+                    // cosines): its sine and cosine by the angle-difference rule, θ2 their
+                    // atan2; θ4 = θ234 − θ2 − θ3, its sine and cosine by the angle-sum rules,
+                    // so the check by the DH model's FK costs no more trigonometry.
                     let (u, v) = (a2 + a3 * c3, a3 * s3);
-                    let t2 = phi - v.atan2(u);
-                    let t4 = t234 - t2 - t3;
-                    // θ2 = φ − atan2(v, u) with |(u, v)| = |(px, py)| (the law of cosines),
-                    // θ4 = θ234 − θ2 − θ3: their sines and cosines by the angle-sum rules, so
-                    // the check by the DH model's FK costs no more trigonometry.
                     let k = u * u + v * v;
                     let (s2, c2) = ((py * u - px * v) / k, (px * u + py * v) / k);
+                    let t2 = s2.atan2(c2);
+                    let t4 = t234 - t2 - t3;
                     let (s23, c23) = (s2 * c3 + c2 * s3, c2 * c3 - s2 * s3);
                     let (s4, c4) = (s234 * c23 - c234 * s23, c234 * c23 + s234 * s23);
                     let res = check(f, &a1, [(s2, c2), (s23, c23), (s4, c4)], &a56, &t06);
