@@ -129,6 +129,30 @@ fn the_panda_imitates_with_seven_joints_from_the_library() {
     }
 }
 
+/// The Panda at its mount cannot point its hand down at the table's far corners beyond the
+/// band objects are set in (docs/motor.md): a task placing there is refused with the reach
+/// check's reason before anything moves.
+#[test]
+fn the_panda_refuses_a_place_beyond_its_reach_before_anything_moves() {
+    let kb = kb_with_task(
+        "far_corner",
+        "anchored yellow/1 in color.\nanchored rectangle/1 in shape.\n\
+         task far_corner(Obj) :- yellow(Obj), rectangle(Obj)\n    \
+         => reach(Obj), grasp(Obj), transfer_absolute(Obj, 1.12, 0.74, 0.0).\n",
+    );
+    let im = arm("panda", kb.path());
+    let g = generate_scene(11, 3, Some(task("place_next_to").unwrap())).unwrap();
+    let robot = im.robot.clone();
+    let home = robot.home();
+    let mut sim = SimArm::new(robot, home.clone(), g.scene.clone());
+    let (o, plan) =
+        im.imitate("far_corner", &g.scene, &mut sim, |a: &SimArm| Ok(a.scene().clone())).unwrap();
+    assert!(plan.is_none() && !o.can_do() && !o.executed(), "{o:?}");
+    let msg = o.message().unwrap();
+    assert!(msg.contains("can't reach") && msg.contains("segment"), "{msg}");
+    assert!(sim.samples().is_empty() && sim.current() == home);
+}
+
 #[test]
 fn a_urdf_without_mount_or_with_too_few_joints_is_refused_by_name() {
     let kb = root().join("kb");
