@@ -129,6 +129,30 @@ fn the_panda_imitates_with_seven_joints_from_the_library() {
     }
 }
 
+/// The Panda at its mount cannot point its hand down at the table's far corners beyond the
+/// band objects are set in (docs/motor.md): a task placing there is refused with the reach
+/// check's reason before anything moves.
+#[test]
+fn the_panda_refuses_a_place_beyond_its_reach_before_anything_moves() {
+    let kb = kb_with_task(
+        "far_corner",
+        "anchored yellow/1 in color.\nanchored rectangle/1 in shape.\n\
+         task far_corner(Obj) :- yellow(Obj), rectangle(Obj)\n    \
+         => reach(Obj), grasp(Obj), transfer_absolute(Obj, 1.12, 0.74, 0.0).\n",
+    );
+    let im = arm("panda", kb.path());
+    let g = generate_scene(11, 3, Some(task("place_next_to").unwrap())).unwrap();
+    let robot = im.robot.clone();
+    let home = robot.home();
+    let mut sim = SimArm::new(robot, home.clone(), g.scene.clone());
+    let (o, plan) =
+        im.imitate("far_corner", &g.scene, &mut sim, |a: &SimArm| Ok(a.scene().clone())).unwrap();
+    assert!(plan.is_none() && !o.can_do() && !o.executed(), "{o:?}");
+    let msg = o.message().unwrap();
+    assert!(msg.contains("can't reach") && msg.contains("segment"), "{msg}");
+    assert!(sim.samples().is_empty() && sim.current() == home);
+}
+
 #[test]
 fn a_urdf_without_mount_or_with_too_few_joints_is_refused_by_name() {
     let kb = root().join("kb");
@@ -243,11 +267,10 @@ fn the_ur5e_in_200_new_scenes() {
     assert!(a >= 98 && b >= 98, "{a}/100, {b}/100");
 }
 
-/// The Panda's rate is below the 98 % of the other arms (docs/imitation.md: its straight carry
-/// legs cross the patch under its shoulder it cannot point down in); the floor asserted is
-/// the rate measured, so that a regression shows.
+/// The Panda from its mount file, measured as the UR5e is (the same seeds; the mount was chosen
+/// on other seeds, 25000–25039 and 27000–27039, and from the arm's published geometry).
 #[test]
-#[ignore = "100 + 100 scenes on the Panda: about four minutes"]
+#[ignore = "100 + 100 scenes on the Panda: about a minute"]
 fn the_panda_in_200_new_scenes() {
     let im = arm("panda", &root().join("kb"));
     let (a, fa) = campaign(&im, "place_next_to", "place_next_to", 15000..15100);
@@ -261,5 +284,5 @@ fn the_panda_in_200_new_scenes() {
     let im = arm("panda", kb.path());
     let (b, fb) = campaign(&im, "put_beside", "place_next_to", 17000..17100);
     eprintln!("Panda put_beside: goal holds in {b}/100; failures: {fb:#?}");
-    assert!(a >= 75 && b >= 64, "{a}/100, {b}/100");
+    assert!(a >= 98 && b >= 98, "{a}/100, {b}/100");
 }
