@@ -110,8 +110,8 @@ impl Program {
         let Compiled { mut rules, mut tasks, mut triggers } = compile_items(&mut ld, &items, &ex);
         let strata = match stratify(&mut ld.preds, &mut rules, &ld.aggs) {
             Ok(s) => s,
-            Err(d) => {
-                ld.diags.push(d);
+            Err(ds) => {
+                ld.diags.extend(ds);
                 Vec::new()
             }
         };

@@ -485,6 +485,19 @@ impl<'p> Model<'p> {
         }
         rec_at.push(rec.len());
         let nall = head.len();
+        let mut best: Vec<Option<(f64, u32)>> = vec![None; fact_key.len()];
+        if rec.is_empty() {
+            // No binding waits for another (a stratum without recursion): each fact's best
+            // binding is the highest-scoring, the earliest on ties — what the queue below
+            // would take first.
+            for i in 0..nall {
+                let b = &mut best[head[i] as usize];
+                if b.map_or(true, |(s, _)| base[i].total_cmp(&s).is_gt()) {
+                    *b = Some((base[i], i as u32));
+                }
+            }
+            return self.absorb_best(&complete, &fact_key, best, nreal);
+        }
         // Who waits for each fact, and for how many facts each binding still waits.
         let mut waiters: Vec<Vec<u32>> = vec![Vec::new(); fact_key.len()];
         let mut waiting: Vec<usize> = vec![0; nall];
@@ -511,7 +524,6 @@ impl<'p> Model<'p> {
         }
         let mut heap: std::collections::BinaryHeap<Candidate> =
             (0..nall).filter(|&i| waiting[i] == 0).map(|i| Candidate(base[i], i as u32)).collect();
-        let mut best: Vec<Option<(f64, u32)>> = vec![None; fact_key.len()];
         while let Some(Candidate(s, i)) = heap.pop() {
             let f = head[i as usize] as usize;
             if best[f].is_some() {
@@ -538,6 +550,18 @@ impl<'p> Model<'p> {
                 best[f] = Some((0.0, i as u32));
             }
         }
+        self.absorb_best(&complete, &fact_key, best, nreal);
+    }
+
+    /// Adds each fact of `fact_key` with its best binding (`best`: score and index into
+    /// `complete`; indexes from `nreal` on are seeds, already facts).
+    fn absorb_best(
+        &mut self,
+        complete: &[(u32, Env)],
+        fact_key: &[(u32, Tuple)],
+        best: Vec<Option<(f64, u32)>>,
+        nreal: usize,
+    ) {
         for (f, b) in best.into_iter().enumerate() {
             let Some((s, i)) = b else { continue };
             let (p, t) = fact_key[f];

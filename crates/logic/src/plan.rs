@@ -29,15 +29,16 @@ pub(crate) fn aggregate_preds(aggs: &[Aggregate], agg: u32, out: &mut Vec<u32>) 
     }
 }
 
-/// Assigns each derived predicate a stratum (negation and aggregates only on strictly lower
-/// strata, as few strata as possible), marks same-stratum positive literals as recursive, and
-/// groups the rule ids by stratum. Errs on negation or an aggregate through recursion,
-/// naming the cycle.
+/// Assigns each derived predicate a stratum (its strongly connected component of the
+/// dependency graph, dependencies first: negation and aggregates only on strictly lower
+/// strata), marks same-stratum positive literals as recursive, and
+/// groups the rule ids by stratum. Errs on negation or an aggregate through recursion: one
+/// diagnostic for each such literal, naming its cycle.
 pub fn stratify(
     preds: &mut [Pred],
     rules: &mut [CRule],
     aggs: &[Aggregate],
-) -> Result<Vec<Vec<u32>>, Diagnostic> {
+) -> Result<Vec<Vec<u32>>, Vec<Diagnostic>> {
     let n = preds.len();
     // Edges head -> body predicate, with how it depends and the literal's place.
     let mut edges: Vec<Vec<(usize, Dep, usize, usize)>> = vec![Vec::new(); n];
@@ -62,55 +63,70 @@ pub fn stratify(
         }
     }
     let comp = tarjan(&edges);
-    // Components come out dependencies first; stratum = longest path counting negations.
+    // Components come out dependencies first. Each component of derived predicates is its
+    // own stratum, in that order: a literal is recursive (same stratum) only when its
+    // predicate really depends on the head again, so every other literal joins complete
+    // facts of a lower stratum, and only the strongly connected parts of a program run to a
+    // fixpoint (a program without negation would otherwise be one recursive stratum).
     let ncomp = comp.iter().copied().max().map_or(0, |m| m + 1);
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); ncomp];
     for (p, &c) in comp.iter().enumerate() {
         members[c].push(p);
     }
     let mut cstrat = vec![0usize; ncomp];
-    for c in 0..ncomp {
-        let mut s = 0;
-        for &p in &members[c] {
+    let mut next = 0;
+    for (c, ms) in members.iter().enumerate() {
+        if ms.iter().any(|&p| preds[p].kind == PredKind::Derived) {
+            cstrat[c] = next;
+            next += 1;
+        }
+    }
+    let mut errors: Vec<Diagnostic> = Vec::new();
+    // The literals already reported (an aggregate over two predicates of its cycle is one).
+    let mut reported: Vec<(usize, usize)> = Vec::new();
+    for (c, ms) in members.iter().enumerate() {
+        for &p in ms {
             for &(q, dep, ri, li) in &edges[p] {
-                let cq = comp[q];
-                let neg = dep != Dep::Pos;
-                if cq == c {
-                    if neg {
-                        // An aggregate or a negation inside a recursive cycle: both need their
-                        // relations fully known first.
-                        let (p_name, q_name) = (&preds[p].name, &preds[q].name);
-                        let (message, what) = if dep == Dep::Agg && p == q {
-                            (format!("recursion through an aggregate: `{p_name}` aggregates over itself"), "an aggregate needs its relations")
-                        } else if dep == Dep::Agg {
-                            (format!("recursion through an aggregate: `{p_name}` aggregates over `{q_name}`, which depends on `{p_name}` again"), "an aggregate needs its relations")
-                        } else {
-                            (format!("negation through recursion: `{p_name}` depends on `not {q_name}`, which depends on `{p_name}` again"), "negation needs its predicate")
-                        };
-                        let r = &rules[ri];
-                        let names: Vec<&str> =
-                            members[c].iter().map(|&m| preds[m].name.as_str()).collect();
-                        return Err(Diagnostic {
-                            kind: DiagKind::Unstratifiable,
-                            file: r.file,
-                            span: r.lit_spans[li].clone(),
-                            message,
-                            label: format!(
-                                "this {} is inside a recursive cycle",
-                                if dep == Dep::Agg { "aggregate" } else { "negation" }
+                if comp[q] == c && dep != Dep::Pos && !reported.contains(&(ri, li)) {
+                    reported.push((ri, li));
+                    // An aggregate or a negation inside a recursive cycle: both need their
+                    // relations fully known first.
+                    let (p_name, q_name) = (&preds[p].name, &preds[q].name);
+                    let (message, what) = if dep == Dep::Agg && p == q {
+                        (
+                            format!(
+                                "recursion through an aggregate: `{p_name}` aggregates over itself"
                             ),
-                            hint: Some(format!(
-                                "the cycle is {{{}}}; {what} fully known first — break the cycle",
-                                names.join(", ")
-                            )),
-                        });
-                    }
-                } else {
-                    s = s.max(cstrat[cq] + usize::from(neg));
+                            "an aggregate needs its relations",
+                        )
+                    } else if dep == Dep::Agg {
+                        (format!("recursion through an aggregate: `{p_name}` aggregates over `{q_name}`, which depends on `{p_name}` again"), "an aggregate needs its relations")
+                    } else {
+                        (format!("negation through recursion: `{p_name}` depends on `not {q_name}`, which depends on `{p_name}` again"), "negation needs its predicate")
+                    };
+                    let r = &rules[ri];
+                    let names: Vec<&str> =
+                        members[c].iter().map(|&m| preds[m].name.as_str()).collect();
+                    errors.push(Diagnostic {
+                        kind: DiagKind::Unstratifiable,
+                        file: r.file,
+                        span: r.lit_spans[li].clone(),
+                        message,
+                        label: format!(
+                            "this {} is inside a recursive cycle",
+                            if dep == Dep::Agg { "aggregate" } else { "negation" }
+                        ),
+                        hint: Some(format!(
+                            "the cycle is {{{}}}; {what} fully known first — break the cycle",
+                            names.join(", ")
+                        )),
+                    });
                 }
             }
         }
-        cstrat[c] = s;
+    }
+    if !errors.is_empty() {
+        return Err(errors);
     }
     for (p, pr) in preds.iter_mut().enumerate() {
         if pr.kind == PredKind::Derived {

@@ -231,26 +231,26 @@ impl Model<'_> {
         let query = text.trim().to_string();
         let prog = self.prog;
         if let Some(task) = prog.task(&atom.name) {
-            let answer = self.query(text, Want::Limit(1))?;
+            // One solve: the query's best binding is the one proved.
+            let (answer, c, found) =
+                self.query_found(text, Want::Limit(1), super::solve::TaskEngine::default())?;
             let mut proof = None;
-            if answer.can_do {
-                let c = self.compile(task, &atom.args);
-                if let Some((env, score)) = self.solve(&c.rule, Want::Limit(1)).first() {
-                    let args: Vec<String> =
-                        c.params.iter().map(|(v, _)| self.syms.show(env[*v as usize])).collect();
-                    let mut budget = MAX_PROOF_NODES;
-                    let mut shown = rustc_hash::FxHashSet::default();
-                    let premises = self.premises(&c.rule, env, c.npins, 0, &mut budget, &mut shown);
-                    proof = Some(Proof {
-                        fact: format!("{}({})", task.name, args.join(", ")),
-                        how: "task",
-                        score: Some(*score),
-                        rule: self.rule_at(&task.rule),
-                        domain: None,
-                        point: None,
-                        premises,
-                    });
-                }
+            // Bindings are found only when the task can be done.
+            if let Some((env, score)) = found.first() {
+                let args: Vec<String> =
+                    c.params.iter().map(|(v, _)| self.syms.show(env[*v as usize])).collect();
+                let mut budget = MAX_PROOF_NODES;
+                let mut shown = rustc_hash::FxHashSet::default();
+                let premises = self.premises(&c.rule, env, c.npins, 0, &mut budget, &mut shown);
+                proof = Some(Proof {
+                    fact: format!("{}({})", task.name, args.join(", ")),
+                    how: "task",
+                    score: Some(*score),
+                    rule: self.rule_at(&task.rule),
+                    domain: None,
+                    point: None,
+                    premises,
+                });
             }
             return Ok(Explained {
                 version: 1,

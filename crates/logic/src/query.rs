@@ -80,6 +80,9 @@ pub enum QueryError {
     },
 }
 
+/// A complete binding of a task's variables and its score.
+type Found = (Env, f64);
+
 impl Model<'_> {
     /// Asks a query like `place_next_to(A, B)` (constants fix a parameter:
     /// `place_next_to(o3, B)`); every binding is enumerated by the default [`TaskEngine`].
@@ -94,6 +97,18 @@ impl Model<'_> {
         want: Want,
         engine: TaskEngine,
     ) -> Result<Answer, QueryError> {
+        self.query_found(text, want, engine).map(|(answer, ..)| answer)
+    }
+
+    /// Like [`Model::query_with`], also returning the compiled query and the complete
+    /// bindings found (best first), from which the answer's bindings were built: what a proof
+    /// of the best answer starts from, without solving the task again.
+    pub(crate) fn query_found(
+        &mut self,
+        text: &str,
+        want: Want,
+        engine: TaskEngine,
+    ) -> Result<(Answer, CompiledQuery, Vec<Found>), QueryError> {
         let atom = parse_query(text).map_err(QueryError::Syntax)?;
         let prog = self.prog;
         let Some(task) = prog.task(&atom.name) else {
@@ -124,7 +139,7 @@ impl Model<'_> {
             found.iter().map(|(env, s)| self.binding(task, &c, env, *s)).collect();
         let can_do = !bindings.is_empty();
         let explanation = (!can_do).then(|| self.explain(&c));
-        Ok(Answer {
+        let answer = Answer {
             version: 1,
             task: task.name.clone(),
             can_do,
@@ -132,7 +147,8 @@ impl Model<'_> {
             explanation,
             needs_demonstration: !can_do,
             warnings,
-        })
+        };
+        Ok((answer, c, found))
     }
 
     /// Refuses a task resting on concepts the knowledge base lacks; the warnings for the
