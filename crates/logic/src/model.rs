@@ -88,6 +88,9 @@ pub struct Model<'p> {
     pub(crate) facts: Vec<FxHashMap<Tuple, f64>>,
     /// How each fact came to be.
     pub(crate) origin: FxHashMap<(u32, Tuple), FactOrigin>,
+    /// Per predicate: whether every fact of it so far has score 1 (facts files, built-ins),
+    /// so that scoring a binding need not look its facts up.
+    unit_scores: Vec<bool>,
     index: FxHashMap<(u32, u8, Tuple), Vec<(Tuple, f64)>>,
     indexed: FxHashSet<(u32, u8)>,
     /// Anchored predicates whose concept the knowledge base lacks.
@@ -212,6 +215,7 @@ impl<'p> Model<'p> {
             situation: situation.clone(),
             facts: vec![FxHashMap::default(); prog.preds.len()],
             origin: FxHashMap::default(),
+            unit_scores: vec![true; prog.preds.len()],
             index: FxHashMap::default(),
             indexed: FxHashSet::default(),
             missing_concepts: Vec::new(),
@@ -265,6 +269,7 @@ impl<'p> Model<'p> {
 
     fn add_fact(&mut self, pred: u32, t: Tuple, score: f64, origin: FactOrigin) {
         self.facts[pred as usize].insert(t, score);
+        self.unit_scores[pred as usize] &= score == 1.0;
         if !matches!(origin, FactOrigin::Builtin) {
             self.origin.insert((pred, t), origin);
         }
@@ -459,6 +464,8 @@ impl<'p> Model<'p> {
             rec_at.push(rec.len());
             for l in &r.lits {
                 match l.kind {
+                    // A factor of 1 changes no product.
+                    LitKind::Base if self.unit_scores[l.pred as usize] => {}
                     LitKind::Base => {
                         s *= self.facts[l.pred as usize]
                             .get(&instantiate(&l.args, env))
@@ -499,12 +506,23 @@ impl<'p> Model<'p> {
             return self.absorb_best(&complete, &fact_key, best, nreal);
         }
         // Who waits for each fact, and for how many facts each binding still waits.
-        let mut waiters: Vec<Vec<u32>> = vec![Vec::new(); fact_key.len()];
+        // The waiters of fact f are `waiters[wait_at[f]..wait_at[f + 1]]` (one allocation,
+        // not one per fact).
+        let mut wait_at: Vec<usize> = vec![0; fact_key.len() + 1];
+        for &f in &rec {
+            wait_at[f as usize + 1] += 1;
+        }
+        for f in 0..fact_key.len() {
+            wait_at[f + 1] += wait_at[f];
+        }
+        let mut fill = wait_at.clone();
+        let mut waiters: Vec<u32> = vec![0; rec.len()];
         let mut waiting: Vec<usize> = vec![0; nall];
         for i in 0..nall {
             waiting[i] = rec_at[i + 1] - rec_at[i];
             for &f in &rec[rec_at[i]..rec_at[i + 1]] {
-                waiters[f as usize].push(i as u32);
+                waiters[fill[f as usize]] = i as u32;
+                fill[f as usize] += 1;
             }
         }
         // Best candidate first; ties to the earlier binding, so the result does not depend on
@@ -530,7 +548,7 @@ impl<'p> Model<'p> {
                 continue;
             }
             best[f] = Some((s, i));
-            for &w in &waiters[f] {
+            for &w in &waiters[wait_at[f]..wait_at[f + 1]] {
                 let w = w as usize;
                 waiting[w] -= 1;
                 if waiting[w] == 0 {
