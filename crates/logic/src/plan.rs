@@ -29,9 +29,10 @@ pub(crate) fn aggregate_preds(aggs: &[Aggregate], agg: u32, out: &mut Vec<u32>) 
     }
 }
 
-/// Assigns each derived predicate a stratum (its strongly connected component of the
-/// dependency graph, dependencies first: negation and aggregates only on strictly lower
-/// strata), marks same-stratum positive literals as recursive, and
+/// Assigns each derived predicate a stratum (the longest chain of strongly connected
+/// components of the dependency graph below its own: negation and aggregates only on
+/// strictly lower strata), marks positive literals of the head's own component as
+/// recursive, and
 /// groups the rule ids by stratum. Errs on negation or an aggregate through recursion: one
 /// diagnostic for each such literal, naming its cycle.
 pub fn stratify(
@@ -63,22 +64,25 @@ pub fn stratify(
         }
     }
     let comp = tarjan(&edges);
-    // Components come out dependencies first. Each component of derived predicates is its
-    // own stratum, in that order: a literal is recursive (same stratum) only when its
-    // predicate really depends on the head again, so every other literal joins complete
-    // facts of a lower stratum, and only the strongly connected parts of a program run to a
-    // fixpoint (a program without negation would otherwise be one recursive stratum).
+    // Components come out dependencies first. A literal is recursive only when its
+    // predicate is in the head's component (it really depends on the head again), so every
+    // other literal joins complete facts of a lower stratum and only the strongly connected
+    // parts of a program run to a fixpoint (a program without negation would otherwise be
+    // one recursive stratum). A component's stratum is the longest chain of components below
+    // it: components of one stratum never depend on each other, so they run together.
     let ncomp = comp.iter().copied().max().map_or(0, |m| m + 1);
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); ncomp];
     for (p, &c) in comp.iter().enumerate() {
         members[c].push(p);
     }
     let mut cstrat = vec![0usize; ncomp];
-    let mut next = 0;
     for (c, ms) in members.iter().enumerate() {
-        if ms.iter().any(|&p| preds[p].kind == PredKind::Derived) {
-            cstrat[c] = next;
-            next += 1;
+        for &p in ms {
+            for &(q, ..) in &edges[p] {
+                if comp[q] != c {
+                    cstrat[c] = cstrat[c].max(cstrat[comp[q]] + 1);
+                }
+            }
         }
     }
     let mut errors: Vec<Diagnostic> = Vec::new();
@@ -141,7 +145,7 @@ pub fn stratify(
         for l in r.src_lits.iter_mut() {
             if l.kind == LitKind::Base
                 && preds[l.pred as usize].kind == PredKind::Derived
-                && preds[l.pred as usize].stratum == s
+                && comp[l.pred as usize] == comp[r.head_pred as usize]
             {
                 l.kind = LitKind::Rec;
             }
