@@ -70,7 +70,7 @@ crepe! {
 
     Partial(r, 0, EMPTY_ENV) <- Start(r);
     Partial(r, d + 1, e2) <-
-        Partial(r, d, e), StepBase(r, d, l), Ctx(c), for e2 in c.0.step(&l, &e).map(|x| x.0);
+        Partial(r, d, e), StepBase(r, d, l), Ctx(c), for e2 in c.0.extensions(&l, &e);
     Partial(r, d + 1, e2) <-
         Partial(r, d, e), StepRec(r, d, l),
         let p = l.pred, let m = l.mask, let k = key_of(&l, &e),
@@ -78,7 +78,7 @@ crepe! {
         let Some(e2) = unify(&l, &e, &t);
     // The last literal completes the rule directly: no partial is stored at full depth.
     Complete(r, e2) <-
-        Partial(r, d, e), LastBase(r, d, l), Ctx(c), for e2 in c.0.step(&l, &e).map(|x| x.0);
+        Partial(r, d, e), LastBase(r, d, l), Ctx(c), for e2 in c.0.extensions(&l, &e);
     Complete(r, e2) <-
         Partial(r, d, e), LastRec(r, d, l),
         let p = l.pred, let m = l.mask, let k = key_of(&l, &e),

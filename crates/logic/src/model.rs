@@ -641,6 +641,13 @@ impl<'p> Model<'p> {
         self.obj_by_sym.get(&v).copied()
     }
 
+    /// The extensions of `env` by literal `l` without their scores, each counted against the
+    /// memory bound (one step can yield thousands: a join on an unbound variable), and none
+    /// once the heap is past it.
+    pub(crate) fn extensions<'a>(&'a self, l: &CLit, env: &Env) -> impl Iterator<Item = Env> + 'a {
+        self.step(l, env).map(|x| x.0).take_while(move |_| !self.out_of_memory())
+    }
+
     /// The extensions of `env` by literal `l` (not `Rec`, which crepe joins itself).
     pub(crate) fn step<'a>(&'a self, l: &CLit, env: &Env) -> StepIter<'a> {
         if self.out_of_memory() {
