@@ -67,27 +67,7 @@ fn engine_with_facts(b: Bencher, departments: usize) {
 /// is) and facts, as a process: skipped when `clingo` is not on PATH.
 #[divan::bench(args = SIZES, sample_count = 3)]
 fn clingo(b: Bencher, departments: usize) {
-    let ok = std::process::Command::new("clingo").arg("--version").output().is_ok();
-    if !ok {
-        eprintln!("clingo is not installed: skipped");
-        return;
-    }
     let dir = facts_dir(departments);
-    let text = std::fs::read_to_string(RULES).expect("run from the crate root");
-    let asp: String = text
-        .lines()
-        .filter(|l| !l.trim_start().starts_with('.'))
-        .map(|l| l.to_string() + "\n")
-        .collect();
-    let lp = dir.join("university.lp");
-    std::fs::write(&lp, asp).expect("write university.lp");
-    b.bench(|| {
-        let out = std::process::Command::new("clingo")
-            .args([lp.as_os_str(), dir.join("facts.lp").as_os_str()])
-            .args(["-q", "-V0"])
-            .output()
-            .expect("run clingo");
-        // clingo exits 30 (satisfiable, all models found) on a stratified program.
-        assert!(matches!(out.status.code(), Some(10 | 30)), "clingo failed: {out:?}");
-    });
+    let Some(lp) = generate::clingo_program(RULES, &dir, "university") else { return };
+    b.bench(|| generate::run_clingo(&lp, &dir));
 }

@@ -11,13 +11,12 @@
 
 #![allow(dead_code)] // each includer uses part of it
 
-use std::path::Path;
-
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// The relations' tuples, by relation name (fields as written in a facts file).
-pub type Facts = Vec<(&'static str, Vec<Vec<String>>)>;
+#[path = "../common/facts_io.rs"]
+mod facts_io;
+pub use facts_io::*;
 
 const METHODS_PER_MODULE: usize = 40;
 const CLASSES_PER_MODULE: usize = 8;
@@ -135,34 +134,4 @@ pub fn generate(modules: usize, seed: u64) -> Facts {
         }
     }
     out
-}
-
-/// How many facts there are in all.
-pub fn count(facts: &Facts) -> usize {
-    facts.iter().map(|(_, t)| t.len()).sum()
-}
-
-/// Writes each relation as `NAME.facts` (tab-separated) into `dir`.
-pub fn write_facts(facts: &Facts, dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    for (rel, tuples) in facts {
-        let mut text = String::new();
-        for t in tuples {
-            text += &t.join("\t");
-            text.push('\n');
-        }
-        std::fs::write(dir.join(format!("{rel}.facts")), text)?;
-    }
-    Ok(())
-}
-
-/// The facts as ASP text (`alloc(v0_1,h0_0,m0).`), for clingo.
-pub fn asp_facts(facts: &Facts) -> String {
-    let mut text = String::new();
-    for (rel, tuples) in facts {
-        for t in tuples {
-            text += &format!("{rel}({}).\n", t.join(","));
-        }
-    }
-    text
 }

@@ -13,13 +13,12 @@
 
 #![allow(dead_code)] // each includer uses part of it
 
-use std::path::Path;
-
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// The relations' tuples, by relation name (fields as written in a facts file).
-pub type Facts = Vec<(&'static str, Vec<Vec<String>>)>;
+#[path = "../common/facts_io.rs"]
+mod facts_io;
+pub use facts_io::*;
 
 const DEPARTMENTS_PER_UNIVERSITY: usize = 15;
 /// Universities degrees may come from (UBA takes 1,000; the rules only join on them).
@@ -166,34 +165,4 @@ pub fn generate(departments: usize, seed: u64) -> Facts {
         tuples.dedup();
     }
     out
-}
-
-/// How many facts.
-pub fn count(facts: &Facts) -> usize {
-    facts.iter().map(|(_, t)| t.len()).sum()
-}
-
-/// Writes each relation as `NAME.facts` (tab-separated) into `dir`.
-pub fn write_facts(facts: &Facts, dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    for (rel, tuples) in facts {
-        let mut text = String::new();
-        for t in tuples {
-            text += &t.join("\t");
-            text.push('\n');
-        }
-        std::fs::write(dir.join(format!("{rel}.facts")), text)?;
-    }
-    Ok(())
-}
-
-/// The facts as ASP text (`advisor(u0_d0_gs3,u0_d0_fp1).`), for clingo.
-pub fn asp_facts(facts: &Facts) -> String {
-    let mut text = String::new();
-    for (rel, tuples) in facts {
-        for t in tuples {
-            text += &format!("{rel}({}).\n", t.join(","));
-        }
-    }
-    text
 }

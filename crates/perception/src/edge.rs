@@ -946,22 +946,7 @@ mod tests {
     fn halfway_crossings_of_a_plain_disc_lie_on_it() {
         let (cx, cy, r) = (40.3, 39.6, 17.2);
         let img = disc_image(cx, cy, r, [40.0, 40.0, 200.0], [40.0, 40.0, 200.0]);
-        // The outermost pixels, one per ray.
-        let contour: Vec<[f64; 2]> = (0..96)
-            .map(|i| {
-                let a = std::f64::consts::TAU * i as f64 / 96.0;
-                let mut s = r + 3.0;
-                loop {
-                    let (x, y) = ((cx + s * a.cos()).round(), (cy + s * a.sin()).round());
-                    let v = &img[3 * (y as usize * 80 + x as usize)..][..3];
-                    let far = v.iter().map(|c| (*c as f64 - 150.0).abs()).fold(0.0, f64::max);
-                    if far > 25.0 {
-                        return [x, y];
-                    }
-                    s -= 0.5;
-                }
-            })
-            .collect();
+        let contour = outermost(&img, cx, cy, r);
         let normals = crate::contour::outward_normals(&contour, 2);
         let pts = halfway_crossings(&img, 80, 80, &contour, &normals);
         let mean: f64 =
