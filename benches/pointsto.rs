@@ -21,9 +21,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use divan::{black_box, Bencher};
-use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
-use mimesis::logic::situation::{NoConcepts, Situation};
 
 /// Modules of the generated program (about 1,000 facts each).
 const SIZES: [usize; 3] = [2, 8, 52];
@@ -78,25 +76,15 @@ fn main() {
 
 /// The facts directory of a size, written once per bench run (under the target directory).
 fn facts_dir(modules: usize) -> PathBuf {
-    let target =
-        std::env::var_os("CARGO_TARGET_DIR").map_or(PathBuf::from("target"), PathBuf::from);
-    let dir = target.join(format!("pointsto-bench/{modules}"));
     let facts = generate::generate(modules, 7);
-    generate::write_facts(&facts, &dir).expect("write the facts");
-    std::fs::write(dir.join("facts.lp"), generate::asp_facts(&facts)).expect("write facts.lp");
-    dir
+    generate::bench_dir("pointsto", modules, &facts)
 }
 
 fn program(facts: &Path) -> Program {
-    let text = std::fs::read_to_string(RULES).expect("run from the crate root");
-    let mut p = Program::from_sources(&[(RULES.into(), text)]).unwrap_or_else(|d| panic!("{d}"));
-    p.load_facts(facts).expect("read the facts");
-    p
+    generate::program(RULES, facts)
 }
 
-fn derive(p: &Program) -> usize {
-    Model::build(p, &Situation::default(), &NoConcepts).expect("derive").fact_count()
-}
+use generate::derive;
 
 #[divan::bench(args = SIZES, sample_count = 5)]
 fn engine(b: Bencher, modules: usize) {

@@ -16,9 +16,7 @@ mod generate;
 use std::path::{Path, PathBuf};
 
 use divan::{black_box, Bencher};
-use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
-use mimesis::logic::situation::{NoConcepts, Situation};
 
 /// Departments of the generated universities (about 4,000 facts each).
 const SIZES: [usize; 3] = [1, 8, 25];
@@ -30,26 +28,16 @@ fn main() {
 
 /// The facts directory of a size, written once per bench run (under the target directory).
 fn facts_dir(departments: usize) -> PathBuf {
-    let target =
-        std::env::var_os("CARGO_TARGET_DIR").map_or(PathBuf::from("target"), PathBuf::from);
-    let dir = target.join(format!("university-bench/{departments}"));
     let facts = generate::generate(departments, 7);
-    generate::write_facts(&facts, &dir).expect("write the facts");
-    std::fs::write(dir.join("facts.lp"), generate::asp_facts(&facts)).expect("write facts.lp");
     eprintln!("{departments} departments: {} facts", generate::count(&facts));
-    dir
+    generate::bench_dir("university", departments, &facts)
 }
 
 fn program(facts: &Path) -> Program {
-    let text = std::fs::read_to_string(RULES).expect("run from the crate root");
-    let mut p = Program::from_sources(&[(RULES.into(), text)]).unwrap_or_else(|d| panic!("{d}"));
-    p.load_facts(facts).expect("read the facts");
-    p
+    generate::program(RULES, facts)
 }
 
-fn derive(p: &Program) -> usize {
-    Model::build(p, &Situation::default(), &NoConcepts).expect("derive").fact_count()
-}
+use generate::derive;
 
 #[divan::bench(args = SIZES, sample_count = 5)]
 fn engine(b: Bencher, departments: usize) {

@@ -66,3 +66,31 @@ pub fn run_clingo(lp: &Path, dir: &Path) {
     // clingo exits 30 (satisfiable, all models found) on a stratified program.
     assert!(matches!(out.status.code(), Some(10 | 30)), "clingo failed: {out:?}");
 }
+
+/// Writes `facts` (facts files and `facts.lp`) into `TARGET/BENCH-bench/SIZE` once per bench
+/// run, under the target directory; returns that directory.
+pub fn bench_dir(bench: &str, size: usize, facts: &Facts) -> PathBuf {
+    let target =
+        std::env::var_os("CARGO_TARGET_DIR").map_or(PathBuf::from("target"), PathBuf::from);
+    let dir = target.join(format!("{bench}-bench/{size}"));
+    write_facts(facts, &dir).expect("write the facts");
+    std::fs::write(dir.join("facts.lp"), asp_facts(facts)).expect("write facts.lp");
+    dir
+}
+
+/// The program of the rules file `rules` with its `.input` facts read from `facts`.
+pub fn program(rules: &str, facts: &Path) -> mimesis::logic::program::Program {
+    let text = std::fs::read_to_string(rules).expect("run from the crate root");
+    let mut p = mimesis::logic::program::Program::from_sources(&[(rules.into(), text)])
+        .unwrap_or_else(|d| panic!("{d}"));
+    p.load_facts(facts).expect("read the facts");
+    p
+}
+
+/// Derives every relation of `p` (no scene); the number of facts.
+pub fn derive(p: &mimesis::logic::program::Program) -> usize {
+    use mimesis::logic::situation::{NoConcepts, Situation};
+    mimesis::logic::model::Model::build(p, &Situation::default(), &NoConcepts)
+        .expect("derive")
+        .fact_count()
+}
