@@ -80,6 +80,8 @@ pub fn over(limit: usize) -> bool {
     heap_bytes().is_some_and(|b| b > limit)
 }
 
-/// The default bound on the heap of one evaluation, in bytes (1.5 GiB: with the rest of a
-/// command, below 2 GB).
-pub const DEFAULT_MAX_MEMORY: usize = 1536 << 20;
+/// The default bound on the heap of one evaluation, in bytes (384 MiB). An evaluation can
+/// overshoot its bound by what is in flight when it is passed (crepe's batch of bindings and
+/// the growth of its tables: about 3× on a cross product, docs/internals.md); from this bound
+/// a command stays below 2 GB.
+pub const DEFAULT_MAX_MEMORY: usize = 384 << 20;
