@@ -449,18 +449,23 @@ impl Esf {
 
     /// The mean fraction per grid point. An outline that meets the pixel grid at few phases
     /// (a circle centred on a pixel, say) leaves grid points nearly without pixels: those are
-    /// interpolated from their neighbours, unless they are an end of the grid or two in a
-    /// row (then `None`).
+    /// interpolated from their neighbours (an end of the grid, flat 3 px from the edge, from
+    /// its one neighbour), unless two are in a row (then `None`).
     pub fn profile(&self) -> Option<Vec<f64>> {
         let ok: Vec<bool> = self.weight.iter().map(|w| *w >= MIN_WEIGHT).collect();
-        if !ok[0] || !ok[G_LEN - 1] || ok.windows(2).any(|p| !p[0] && !p[1]) {
+        if ok.windows(2).any(|p| !p[0] && !p[1]) {
             return None;
         }
         let mean: Vec<f64> =
             self.sum.iter().zip(&self.weight).map(|(s, w)| s / w.max(1e-12)).collect();
         Some(
             (0..G_LEN)
-                .map(|i| if ok[i] { mean[i] } else { 0.5 * (mean[i - 1] + mean[i + 1]) })
+                .map(|i| match i {
+                    _ if ok[i] => mean[i],
+                    0 => mean[1],
+                    _ if i == G_LEN - 1 => mean[i - 1],
+                    _ => 0.5 * (mean[i - 1] + mean[i + 1]),
+                })
                 .collect(),
         )
     }
