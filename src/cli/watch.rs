@@ -71,6 +71,9 @@ pub struct WatchArgs {
     /// With --execute: the arm that runs the fired tasks (as `mimesis imitate`).
     #[command(flatten)]
     robot: RobotArgs,
+    /// The bounds of each evaluation of the rules (the triggers', and the fired tasks').
+    #[command(flatten)]
+    bounds: super::logic::EvalBounds,
 }
 
 fn watch_err(e: WatchError) -> CliError {
@@ -159,8 +162,9 @@ pub fn run(a: WatchArgs) -> CliResult {
         }
     }
     let calib = Calibration::load(&a.calib).map_err(CliError::bad_input)?;
-    let program = crate::logic::program::Program::load_dirs(&a.rules, &a.kb)
+    let mut program = crate::logic::program::Program::load_dirs(&a.rules, &a.kb)
         .map_err(|e| CliError::bad_input(format!("cannot load the rules\n{e}")))?;
+    a.bounds.apply(&mut program);
     let concepts = super::logic::concept_source(&a.kb)?;
     let given = a.robot.robot.is_some()
         || a.robot.base.is_some()
@@ -173,7 +177,9 @@ pub fn run(a: WatchArgs) -> CliResult {
     }
     let imitator = if a.execute {
         let arm = a.robot.load(&a.kb)?;
-        Some(Imitator::load_with_arm(&a.rules, &a.kb, arm).map_err(CliError::bad_input)?)
+        let mut im = Imitator::load_with_arm(&a.rules, &a.kb, arm).map_err(CliError::bad_input)?;
+        a.bounds.apply(&mut im.program);
+        Some(im)
     } else {
         None
     };
