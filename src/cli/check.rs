@@ -30,8 +30,12 @@ pub fn run(args: CheckArgs) -> CliResult {
             c.image_size[0],
             c.image_size[1]
         );
-    } else if let Some(keyframes) = observation_keyframes(&args.file) {
-        let sit = crate::imitation::input::load_situation(&args.file, None)
+        return Ok(0);
+    }
+    // Read once; an unreadable file is left to the scene reader, which names the cause.
+    let text = std::fs::read_to_string(&args.file).ok();
+    if let Some((text, keyframes)) = text.as_deref().and_then(|t| Some((t, keyframes_of(t)?))) {
+        let sit = crate::imitation::input::situation_from_json(text, &args.file)
             .map_err(CliError::bad_input)?;
         if args.physical {
             sit.scene.validate(&args.file, Strictness::Physical).map_err(CliError::bad_input)?;
@@ -43,7 +47,11 @@ pub fn run(args: CheckArgs) -> CliResult {
             sit.motions.len()
         );
     } else {
-        let s = Scene::load(&args.file).map_err(CliError::bad_input)?;
+        let s = match &text {
+            Some(t) => Scene::from_json_str(t, &args.file),
+            None => Scene::load(&args.file),
+        }
+        .map_err(CliError::bad_input)?;
         if args.physical {
             s.validate(&args.file, Strictness::Physical).map_err(CliError::bad_input)?;
         }
@@ -57,10 +65,9 @@ pub fn run(args: CheckArgs) -> CliResult {
     Ok(0)
 }
 
-/// The key-frame count of a file that is an observation (JSON with `objects_at_keyframes`);
+/// The key-frame count of a text that is an observation (JSON with `objects_at_keyframes`);
 /// `None` for anything else, which is then read as a scene (and its errors named as such).
-fn observation_keyframes(path: &std::path::Path) -> Option<usize> {
-    let text = std::fs::read_to_string(path).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v.get("objects_at_keyframes")?.as_array().map(Vec::len)
+fn keyframes_of(text: &str) -> Option<usize> {
+    let v: serde_json::Value = serde_json::from_str(text).ok()?;
+    Some(v.get("objects_at_keyframes")?.as_array()?.len())
 }

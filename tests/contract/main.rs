@@ -11,9 +11,8 @@ mod generated;
 mod killed;
 mod readers;
 
-/// A scratch directory holding copies of the repository's `rules/` and `kb/`, and a simulated
-/// scene `s/` made by `mimesis world scene SCENE_ARGS --out s`.
-fn workdir(scene_args: &[&str]) -> tempfile::TempDir {
+/// A scratch directory holding copies of the repository's `rules/` and `kb/`.
+fn scratch() -> tempfile::TempDir {
     let d = tempfile::tempdir().unwrap();
     let root = support::root();
     for sub in ["rules", "kb"] {
@@ -25,6 +24,13 @@ fn workdir(scene_args: &[&str]) -> tempfile::TempDir {
             .unwrap();
         assert!(st.success());
     }
+    d
+}
+
+/// A [`scratch`] directory with a simulated scene `s/` made by `mimesis world scene
+/// SCENE_ARGS --out s`.
+fn workdir(scene_args: &[&str]) -> tempfile::TempDir {
+    let d = scratch();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_mimesis"))
         .args(["world", "scene"])
         .args(scene_args)

@@ -65,12 +65,8 @@ proptest! {
         steps in 2usize..5,
         difficulty in 0..DIFFICULTIES.len(),
     ) {
-        let d = tempfile::tempdir().unwrap();
+        let d = super::scratch();
         let p = d.path();
-        for sub in ["rules", "kb"] {
-            let st = Command::new("cp").arg("-r").arg(super::support::root().join(sub)).arg(p).status();
-            prop_assert!(st.unwrap().success());
-        }
         let (seed, objects, steps) = (seed.to_string(), (objects + 1).to_string(), steps.to_string());
         let mut args = vec!["world", "scene", "--seed", &seed, "--objects", &objects, "--out", "w",
             "--difficulty", DIFFICULTIES[difficulty]];
@@ -101,12 +97,8 @@ proptest! {
         seed in 0u64..1_000_000_000,
         task in 0usize..3,
     ) {
-        let d = tempfile::tempdir().unwrap();
+        let d = super::scratch();
         let p = d.path();
-        for sub in ["rules", "kb"] {
-            let st = Command::new("cp").arg("-r").arg(super::support::root().join(sub)).arg(p).status();
-            prop_assert!(st.unwrap().success());
-        }
         let seed = seed.to_string();
         done(p, &["world", "demo", "--task", TASKS[task], "--seed", &seed, "--out", "d"])?;
         let obs = done(p, &["observe", "d/demo.avi", "--calib", "d/calibration.json", "--json"])?;

@@ -13,6 +13,17 @@ fn mimesis(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// `mimesis COMMAND --rules RULES --kb KB --scene SCENE ARGS…`, over the paths [`setup`]
+/// gives.
+fn ask(
+    command: &str,
+    (rules, kb, scene): (&str, &str, &str),
+    args: &[&str],
+) -> (i32, String, String) {
+    let head = [command, "--rules", rules, "--kb", kb, "--scene", scene];
+    mimesis(&[&head[..], args].concat())
+}
+
 const RULES: &str = "
 % no anchored predicates: answerable without a concept knowledge base
 graspable(X) :- width(X, W), W <= 0.08.
@@ -42,17 +53,8 @@ fn setup(dir: &Path) -> (String, String, String) {
 fn query_can_do_prints_the_json_contract() {
     let tmp = tempfile::tempdir().unwrap();
     let (rules, kb, scene) = setup(tmp.path());
-    let (code, out, err) = mimesis(&[
-        "query",
-        "--rules",
-        &rules,
-        "--kb",
-        &kb,
-        "--scene",
-        &scene,
-        "stack_on_red_zone(A, B)",
-        "--json",
-    ]);
+    let (code, out, err) =
+        ask("query", (&rules, &kb, &scene), &["stack_on_red_zone(A, B)", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["version"], 1);
@@ -63,33 +65,12 @@ fn query_can_do_prints_the_json_contract() {
     assert_eq!(b.len(), 5, "{out}");
     assert!(b.iter().all(|x| x["vars"]["B"] == "o5"));
     assert_eq!(b[0]["plan"][0], format!("reach({})", b[0]["vars"]["A"].as_str().unwrap()));
-    let (code, out, _) = mimesis(&[
-        "query",
-        "--rules",
-        &rules,
-        "--kb",
-        &kb,
-        "--scene",
-        &scene,
-        "stack_on_red_zone(A, B)",
-        "--json",
-        "--limit",
-        "2",
-    ]);
+    let (code, out, _) =
+        ask("query", (&rules, &kb, &scene), &["stack_on_red_zone(A, B)", "--json", "--limit", "2"]);
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["bindings"].as_array().unwrap().len(), 2);
-    let (code, out, _) = mimesis(&[
-        "query",
-        "--rules",
-        &rules,
-        "--kb",
-        &kb,
-        "--scene",
-        &scene,
-        "learned(X)",
-        "--exists",
-    ]);
+    let (code, out, _) = ask("query", (&rules, &kb, &scene), &["learned(X)", "--exists"]);
     assert_eq!(code, 0, "the kb's learned task is loaded");
     assert!(out.contains("can do"), "{out}");
 }
@@ -98,24 +79,13 @@ fn query_can_do_prints_the_json_contract() {
 fn query_cannot_explains_with_exit_1() {
     let tmp = tempfile::tempdir().unwrap();
     let (rules, kb, scene) = setup(tmp.path());
-    let (code, out, _) = mimesis(&[
-        "query",
-        "--rules",
-        &rules,
-        "--kb",
-        &kb,
-        "--scene",
-        &scene,
-        "push_big(X)",
-        "--json",
-    ]);
+    let (code, out, _) = ask("query", (&rules, &kb, &scene), &["push_big(X)", "--json"]);
     assert_eq!(code, 1, "{out}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["can_do"], false);
     assert_eq!(v["needs_demonstration"], true);
     assert_eq!(v["explanation"]["literal"], "near(X, o1)", "{out}");
-    let (code, out, _) =
-        mimesis(&["query", "--rules", &rules, "--kb", &kb, "--scene", &scene, "push_big(X)"]);
+    let (code, out, _) = ask("query", (&rules, &kb, &scene), &["push_big(X)"]);
     assert_eq!(code, 1);
     assert!(out.contains("needs a demonstration"), "{out}");
 }
@@ -124,8 +94,7 @@ fn query_cannot_explains_with_exit_1() {
 fn bad_input_exits_2_with_a_clear_reason() {
     let tmp = tempfile::tempdir().unwrap();
     let (rules, kb, scene) = setup(tmp.path());
-    let (code, _, err) =
-        mimesis(&["query", "--rules", &rules, "--kb", &kb, "--scene", &scene, "stack(A, B)"]);
+    let (code, _, err) = ask("query", (&rules, &kb, &scene), &["stack(A, B)"]);
     assert_eq!(code, 2);
     assert!(
         err.contains("unknown task `stack`")
@@ -160,8 +129,7 @@ fn bad_input_exits_2_with_a_clear_reason() {
     assert_eq!(code, 2);
     assert!(err.contains("colour"), "{err}");
     std::fs::write(Path::new(&rules).join("broken.rules"), "p(X) :- objekt(X).\n").unwrap();
-    let (code, _, err) =
-        mimesis(&["query", "--rules", &rules, "--kb", &kb, "--scene", &scene, "push_big(X)"]);
+    let (code, _, err) = ask("query", (&rules, &kb, &scene), &["push_big(X)"]);
     assert_eq!(code, 2);
     assert!(err.contains("broken.rules:1:9") && err.contains("did you mean `object`?"), "{err}");
 }
@@ -195,8 +163,7 @@ task bin(X) :- object(X) => transfer_zone(X, inbox), release(X).
 task fetch_and_bin(X) :- graspable(X), not in_zone(X, inbox) => fetch(X), bin(X).\n",
     )
     .unwrap();
-    let (code, out, err) =
-        mimesis(&["query", "--rules", &rules, "--kb", &kb, "--scene", &scene, "fetch_and_bin(o1"]);
+    let (code, out, err) = ask("query", (&rules, &kb, &scene), &["fetch_and_bin(o1"]);
     // An unclosed call is not a query: bad input.
     assert_eq!(code, 2, "{out}{err}");
     let args = ["query", "--rules", &rules, "--kb", &kb, "--scene", &scene, "fetch_and_bin(o1)"];
@@ -220,17 +187,7 @@ task fetch_and_bin(X) :- graspable(X), not in_zone(X, inbox) => fetch(X), bin(X)
     assert!(out.contains("steps 1..2 of the plan: fetch(o1)"), "{out}");
     assert!(out.contains("steps 3..4 of the plan: bin(o1)"), "{out}");
     // A task without calls has no `subtasks` key: the JSON of existing tasks is unchanged.
-    let (code, out, _) = mimesis(&[
-        "query",
-        "--rules",
-        &rules,
-        "--kb",
-        &kb,
-        "--scene",
-        &scene,
-        "fetch(o1)",
-        "--json",
-    ]);
+    let (code, out, _) = ask("query", (&rules, &kb, &scene), &["fetch(o1)", "--json"]);
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v["bindings"][0].get("subtasks").is_none(), "{out}");
@@ -330,8 +287,7 @@ fn query_refuses_a_body_of_20000_literals_as_bad_input() {
         format!("task big(X) :- {body} => reach(X).\n"),
     )
     .unwrap();
-    let (code, _, err) =
-        mimesis(&["query", "--rules", &rules, "--kb", &kb, "--scene", &scene, "big(X)"]);
+    let (code, _, err) = ask("query", (&rules, &kb, &scene), &["big(X)"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("at most 200"), "{err}");
 }
@@ -461,21 +417,10 @@ fn explain_says_why_not_and_proves_relations_over_input_facts() {
     let tmp = tempfile::tempdir().unwrap();
     let (rules, kb, scene) = setup(tmp.path());
     // A task that cannot be done: exit 1 with the query's explanation.
-    let (code, out, err) =
-        mimesis(&["explain", "--rules", &rules, "--kb", &kb, "--scene", &scene, "push_big(A)"]);
+    let (code, out, err) = ask("explain", (&rules, &kb, &scene), &["push_big(A)"]);
     assert_eq!(code, 1, "{err}");
     assert!(out.contains("cannot do it here") && out.contains("no binding survives"), "{out}");
-    let (code, out, _) = mimesis(&[
-        "explain",
-        "--rules",
-        &rules,
-        "--kb",
-        &kb,
-        "--scene",
-        &scene,
-        "push_big(A)",
-        "--json",
-    ]);
+    let (code, out, _) = ask("explain", (&rules, &kb, &scene), &["push_big(A)", "--json"]);
     assert_eq!(code, 1);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!((v["holds"].as_bool(), v["proof"].is_null()), (Some(false), true));

@@ -230,14 +230,12 @@ pub(crate) fn run(
         by_delta.entry(p.lits[0].0.pred).or_default().push(i);
     }
     let mut round = 0u32;
-    let mut news: Vec<u32> = Vec::new();
+    let mut plans: Vec<usize> = Vec::new();
     loop {
         let mut ev = Eval { model, rels: &rels, round, out: &mut out, new: &mut new, limit };
-        // In plan order, as before, so bindings come out in the same order.
-        let mut plans: Vec<usize> = Vec::new();
-        news.clear();
-        news.extend(delta.keys().copied());
-        for p in &news {
+        // In plan order, so bindings come out in the same order whatever the news.
+        plans.clear();
+        for p in delta.keys() {
             plans.extend(by_delta.get(p).into_iter().flatten().copied());
         }
         plans.sort_unstable();
