@@ -90,17 +90,8 @@ fn an_arm_mounted_out_of_reach_refuses_before_anything_moves() {
     let mount = pose_from_xyz_rpy([-0.2, 0.4, 0.0], [0.0; 3]).unwrap();
     let arm = load_arm(Some("ur5e"), kb.path(), None, None, Some(mount)).unwrap();
     let im = Imitator::load_with_arm(&root().join("rules"), kb.path(), arm).unwrap();
-    let g = generate_scene(11, 3, Some(task("place_next_to").unwrap())).unwrap();
-    let robot = im.robot.clone();
-    let home = robot.home();
-    let mut arm = SimArm::new(robot, home.clone(), g.scene.clone());
-    let (o, plan) =
-        im.imitate("far_corner", &g.scene, &mut arm, |a: &SimArm| Ok(a.scene().clone())).unwrap();
-    assert!(plan.is_none() && !o.can_do() && !o.executed(), "{o:?}");
-    let msg = o.message().unwrap();
-    assert!(msg.contains("can't reach") && msg.contains("segment"), "{msg}");
+    let msg = refused_by_reach(&im, "far_corner");
     assert!(msg.contains("out of reach") || msg.contains("none within"), "{msg}");
-    assert!(arm.samples().is_empty() && arm.current() == home);
 }
 
 #[test]
@@ -141,16 +132,23 @@ fn the_panda_refuses_a_place_beyond_its_reach_before_anything_moves() {
          => reach(Obj), grasp(Obj), transfer_absolute(Obj, 1.12, 0.74, 0.0).\n",
     );
     let im = arm("panda", kb.path());
+    refused_by_reach(&im, "far_corner");
+}
+
+/// Imitates `name` in a new scene and checks it was refused by the reach check before the
+/// arm moved; the refusal's message.
+fn refused_by_reach(im: &Imitator, name: &str) -> String {
     let g = generate_scene(11, 3, Some(task("place_next_to").unwrap())).unwrap();
     let robot = im.robot.clone();
     let home = robot.home();
     let mut sim = SimArm::new(robot, home.clone(), g.scene.clone());
     let (o, plan) =
-        im.imitate("far_corner", &g.scene, &mut sim, |a: &SimArm| Ok(a.scene().clone())).unwrap();
+        im.imitate(name, &g.scene, &mut sim, |a: &SimArm| Ok(a.scene().clone())).unwrap();
     assert!(plan.is_none() && !o.can_do() && !o.executed(), "{o:?}");
     let msg = o.message().unwrap();
     assert!(msg.contains("can't reach") && msg.contains("segment"), "{msg}");
     assert!(sim.samples().is_empty() && sim.current() == home);
+    msg
 }
 
 #[test]
