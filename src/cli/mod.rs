@@ -5,6 +5,15 @@
 
 use clap::{Parser, Subcommand};
 
+/// Prints a line on stdout; a closed pipe (`| head`) ends the output quietly, not in a panic.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($t)*);
+    }};
+}
+
+mod actions;
 mod check;
 mod concepts;
 #[cfg(feature = "vision")]
@@ -98,7 +107,7 @@ enum Command {
     /// Perceptual concepts (colour, shape): train, classify, list, show, sample.
     Concepts(concepts::ConceptsArgs),
     /// The Action Space: train, classify, generate, sample, plot.
-    Actions(concepts::ActionsArgs),
+    Actions(actions::ActionsArgs),
     /// Learn a task from one demonstration (observation mode), written to KB/tasks/NAME.rules.
     #[cfg(feature = "vision")]
     Learn(learn::LearnArgs),
@@ -147,7 +156,7 @@ pub fn main() -> i32 {
         Command::Ground(a) => ground::run(a),
         Command::Check(a) => check::run(a),
         Command::Concepts(a) => concepts::run_concepts(a),
-        Command::Actions(a) => concepts::run_actions(a),
+        Command::Actions(a) => actions::run_actions(a),
         #[cfg(feature = "vision")]
         Command::Learn(a) => learn::run(a),
         Command::Kb(c) => kb::run(c),
