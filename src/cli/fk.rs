@@ -18,7 +18,7 @@ table frame; --json prints {\"version\":1, \"q\", \"within_limits\", \"flange_in
 
 With a URDF robot (--robot ur5e, panda, or a .urdf file) the pose is of the tip link in the
 base link's frame (--base, --tip; defaults: the root link and the end of the longest chain of
-movable joints); give one value per movable joint (radians, metres for prismatic joints);
+movable joints, stopping at the hand where a gripper's fingers fork off); give one value per movable joint (radians, metres for prismatic joints);
 --json prints {\"version\":1, \"q\", \"within_limits\", \"base_link\", \"tip_link\",
 \"joint_names\", \"tip_in_base\":{\"T\",\"xyz\",\"rpy\"}}.
 

@@ -22,7 +22,7 @@ wrist no-flip/flip), each joint shifted by a multiple of 2*pi into its limits wh
 
 With a URDF robot (--robot ur5e, panda, or a .urdf file) the pose is of the tip link in the
 base link's frame (--base, --tip; defaults: the root link and the end of the longest chain of
-movable joints). Arms with three parallel axes (UR-like) or the PUMA's spherical wrist,
+movable joints, stopping at the hand where a gripper's fingers fork off). Arms with three parallel axes (UR-like) or the PUMA's spherical wrist,
 recognised from the axes, are solved in closed form (up to 8 solutions); any other chain
 numerically (Levenberg-Marquardt from
 several seeds, up to 8 distinct solutions, each within 1e-9 m and 1e-9 rad), seeded with
@@ -61,7 +61,8 @@ pub struct RobotArgs {
     #[arg(long, value_name = "LINK")]
     base: Option<String>,
     /// URDF only: the tip link (default: the end of the longest chain of movable joints from
-    /// the base, fixed tool frames after it included).
+    /// the base, fixed tool frames after it included; the hand where a gripper's fingers fork
+    /// off it).
     #[arg(long, value_name = "LINK")]
     tip: Option<String>,
     /// Knowledge base whose robots/ directory names are looked up in.

@@ -19,7 +19,7 @@ pub struct RobotArgs {
     #[arg(long, value_name = "LINK")]
     pub base: Option<String>,
     /// URDF only: the tip link the tool is fixed to (default: the end of the longest chain of
-    /// movable joints).
+    /// movable joints, or the hand where a gripper's fingers fork off it).
     #[arg(long, value_name = "LINK")]
     pub tip: Option<String>,
     /// URDF only: the base link's pose in the table frame, position (m) and roll, pitch, yaw

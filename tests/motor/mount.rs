@@ -138,6 +138,23 @@ fn bad_mount_files_name_the_file() {
     assert!(e.contains("arm.mount.json") && e.contains("missing field"), "{e}");
 }
 
+/// An arm that cannot point down over the table's centre from its mount starts over the
+/// nearest point it can.
+#[test]
+fn the_home_is_the_reachable_point_nearest_the_centre() {
+    let kb = root().join("kb");
+    // Upright 0.5 m beyond the table's left end: the centre is 1.1 m away, beyond the UR5e.
+    let mount = mimesis::motor::pose_from_xyz_rpy([-0.5, 0.4, 0.0], [0.0; 3]).unwrap();
+    let arm = load_arm(Some("ur5e"), &kb, None, None, Some(mount)).unwrap();
+    let centre = ToolPose::new(0.6, 0.4, 0.1, 0.0);
+    assert!(arm.ik_tool_nearest(&centre, &arm.home()).is_err());
+    let at = arm.tool_pose(&arm.home());
+    assert!(
+        (at.z - 0.1).abs() < 1e-9 && at.x < 0.6 && (0.0..=TABLE_WIDTH).contains(&at.y),
+        "{at:?}"
+    );
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 

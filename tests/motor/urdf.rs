@@ -58,6 +58,33 @@ fn max_diff(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
     (a - b).abs().max()
 }
 
+/// The Panda as a simulator's package ships it (tests/data/urdf/SOURCES.md): a hand with two
+/// sliding fingers after the seventh joint. The default chain is the arm up to the hand (the
+/// fingers fork off there), and its FK is Franka's published table.
+#[test]
+fn a_third_party_panda_with_fingers_is_the_arm_up_to_its_hand() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/franka_panda/panda.urdf");
+    let c = load_chain(&path, None, None).unwrap();
+    assert_eq!(
+        (c.base_link.as_str(), c.tip_link.as_str(), c.dof()),
+        ("panda_link0", "panda_hand", 7)
+    );
+    let names: Vec<String> = (1..=7).map(|i| format!("panda_joint{i}")).collect();
+    assert_eq!(c.joint_names(), names);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(16);
+    let mut worst = 0.0f64;
+    for _ in 0..500 {
+        let q = random_q(&c, &mut rng);
+        let tcp = c.fk(&q).to_homogeneous() * tr(0.0, 0.0, 0.1034);
+        worst = worst.max(max_diff(&tcp, &panda_mdh(&q)));
+    }
+    // The file writes −π/4 to 12 digits.
+    assert!(worst < 1e-9, "largest FK difference {worst:e}");
+    // A finger is still a tip one can ask for.
+    assert_eq!(load_chain(&path, None, Some("panda_leftfinger")).unwrap().dof(), 8);
+}
+
 #[test]
 fn fk_equals_the_published_tables() {
     let (ur, panda, puma) = (chain("ur5e.urdf"), chain("panda.urdf"), Robot::puma560());

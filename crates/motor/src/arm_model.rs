@@ -62,7 +62,9 @@ pub trait ArmKinematics {
     ) -> Result<(Vec<f64>, Option<Branch>), ArmIkError>;
     /// A polyline through the links, table frame, base to tool centre point (for drawing).
     fn link_points(&self, q: &[f64]) -> Vec<Point3<f64>>;
-    /// A start configuration: the tool pointing down above the table's centre at 0.1 m.
+    /// A start configuration: the tool pointing down 0.1 m above the table's centre (a URDF
+    /// arm that cannot, from its mount: above the point of the table nearest the centre that
+    /// it can; over none: the middle of its joint ranges).
     fn home(&self) -> Vec<f64>;
 }
 
@@ -144,7 +146,11 @@ pub struct MountedChain {
     lower: Vec<f64>,
     upper: Vec<f64>,
     vmax: Vec<f64>,
+    home: Vec<f64>,
 }
+
+/// Height of the tool centre point over the table at the home configuration, metres.
+const HOME_HEIGHT: f64 = 0.1;
 
 impl MountedChain {
     /// The chain with its base link at `mount` (table frame), tool centre point at `tool`
@@ -175,7 +181,7 @@ impl MountedChain {
             chain.joints.iter().map(f).collect()
         };
         let (lower, upper, vmax) = (per(&|j| j.lower), per(&|j| j.upper), per(&|j| j.max_velocity));
-        Ok(MountedChain {
+        let mut arm = MountedChain {
             names: chain.joint_names(),
             solver: ChainSolver::new(chain),
             mount,
@@ -184,6 +190,37 @@ impl MountedChain {
             lower,
             upper,
             vmax,
+            home: Vec::new(),
+        };
+        arm.home = arm.find_home().unwrap_or_else(|| arm.chain().mid_configuration());
+        Ok(arm)
+    }
+
+    /// The tool pointing down `HOME_HEIGHT` over the table's centre, or, when the arm cannot
+    /// do that from its mount, over the point nearest the centre it can (a 13 × 9 grid over
+    /// the table); a redundant arm as far from its limits as its self-motion goes. `None` when
+    /// it points down over none of them (the arm then starts at the middle of its joint
+    /// ranges, and imitation explains that it cannot reach the objects).
+    fn find_home(&self) -> Option<Vec<f64>> {
+        use mimesis_core::scene::{TABLE_LENGTH, TABLE_WIDTH};
+        let (cx, cy) = (TABLE_LENGTH / 2.0, TABLE_WIDTH / 2.0);
+        let mut points: Vec<(f64, f64)> = (0..=12)
+            .flat_map(|i| {
+                (0..=8).map(move |j| (TABLE_LENGTH * i as f64 / 12.0, TABLE_WIDTH * j as f64 / 8.0))
+            })
+            .collect();
+        points.sort_by(|a, b| {
+            let d = |p: &(f64, f64)| (p.0 - cx).hypot(p.1 - cy);
+            d(a).total_cmp(&d(b))
+        });
+        let mid = self.chain().mid_configuration();
+        points.into_iter().find_map(|(x, y)| {
+            let target =
+                Xform::from_isometry(&self.tip_for(&ToolPose::new(x, y, HOME_HEIGHT, 0.0)));
+            let solutions = self.solver.ik_xform(&target, &mid).ok()?;
+            let mut q = solutions.best_for(self.chain(), &mid)?.q.clone();
+            relax_towards_middle(self.chain(), &target, &mut q, 500, 0.02, &self.solver.options);
+            Some(q)
         })
     }
 
@@ -266,20 +303,7 @@ impl ArmKinematics for MountedChain {
         pts
     }
     fn home(&self) -> Vec<f64> {
-        let pose = ToolPose::new(
-            mimesis_core::scene::TABLE_LENGTH / 2.0,
-            mimesis_core::scene::TABLE_WIDTH / 2.0,
-            0.1,
-            0.0,
-        );
-        let mid = self.chain().mid_configuration();
-        let target = Xform::from_isometry(&self.tip_for(&pose));
-        let Ok(s) = self.solver.ik_xform(&target, &mid) else { return mid };
-        let Some(best) = s.best_for(self.chain(), &mid) else { return mid };
-        let mut q = best.q.clone();
-        // A redundant arm starts as far from its limits as its self-motion goes.
-        relax_towards_middle(self.chain(), &target, &mut q, 500, 0.02, &self.solver.options);
-        q
+        self.home.clone()
     }
 }
 

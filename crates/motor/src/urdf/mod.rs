@@ -5,7 +5,10 @@
 //!
 //! Defaults: the base is the tree's root link; the tip is the end of the longest chain of
 //! movable joints from it (most movable joints, then most joints, then first in the file), so
-//! fixed tool frames after the last joint (`tool0`, a TCP) are included.
+//! fixed tool frames after the last joint (`tool0`, a TCP) are included — except that a chain
+//! ending in a gripper stops where the gripper's fingers fork off (the first link at which two
+//! or more branches with movable joints start, each shorter than the arm above it: a Panda's
+//! `panda_hand`, not one finger).
 //!
 //! The URDF specification lets `<axis>` default to (1, 0, 0); a moving joint without one is
 //! refused here, because a forgotten axis is a common mistake and a silent x axis makes the
@@ -358,6 +361,44 @@ impl UrdfTree {
         out
     }
 
+    /// Where the arm on the path from `base` to `end` ends: the first link, after at least one
+    /// movable joint, at which the tree forks into two or more branches holding movable joints
+    /// that each hold fewer of them than the path above (a gripper's fingers: a serial arm
+    /// does not fork, and its fingers are not arms); `end` when there is no such fork. A
+    /// torso that forks into two arms keeps the longest arm, as its branches are longer than
+    /// what is above them.
+    fn before_gripper(&self, base: &str, end: &str) -> String {
+        let Some(path) = self.path_to(base, end) else { return end.to_string() };
+        let mut moving = 0;
+        for &k in &path {
+            let link = &self.edges[k].parent;
+            if moving > 0 {
+                let branches: Vec<usize> = self
+                    .edges
+                    .iter()
+                    .filter(|e| &e.parent == link)
+                    .map(|e| usize::from(e.moving.is_some()) + self.most_moving_below(&e.child))
+                    .filter(|&n| n > 0)
+                    .collect();
+                if branches.len() >= 2 && branches.iter().all(|&n| n < moving) {
+                    return link.clone();
+                }
+            }
+            moving += usize::from(self.edges[k].moving.is_some());
+        }
+        end.to_string()
+    }
+
+    /// The most movable joints on any path down from `link`.
+    fn most_moving_below(&self, link: &str) -> usize {
+        self.edges
+            .iter()
+            .filter(|e| e.parent == link)
+            .map(|e| usize::from(e.moving.is_some()) + self.most_moving_below(&e.child))
+            .max()
+            .unwrap_or(0)
+    }
+
     /// The joints from `base` down to `link` (base first), if `link` hangs below `base`.
     fn path_to(&self, base: &str, link: &str) -> Option<Vec<usize>> {
         let mut out = Vec::new();
@@ -385,7 +426,8 @@ impl UrdfTree {
     }
 
     /// The chain from `base` (default: the root) to `tip` (default: the end of the longest
-    /// chain of movable joints below the base).
+    /// chain of movable joints below the base, or the link where a gripper's fingers fork off
+    /// it; see the module docs).
     pub fn chain(&self, base: Option<&str>, tip: Option<&str>) -> Result<Chain, UrdfError> {
         let base = match base {
             Some(b) => {
@@ -425,7 +467,8 @@ impl UrdfTree {
                         }
                     }
                 }
-                best.map(|(_, l)| l.clone()).unwrap_or_else(|| base.clone())
+                let end = best.map(|(_, l)| l.clone()).unwrap_or_else(|| base.clone());
+                self.before_gripper(&base, &end)
             }
         };
         let path = self.path_to(&base, &tip).ok_or_else(|| UrdfError::NoPath {
@@ -537,5 +580,95 @@ mod tests {
         assert!(matches!(e, UrdfError::NoJoint { .. }), "{e}");
         let c = tree.chain(Some("l1"), Some("l2")).unwrap();
         assert_eq!(c.dof(), 1);
+    }
+
+    /// A URDF text of `joints` (name, type, parent, child), every moving one about z.
+    fn tree_text(joints: &[(&str, &str, &str, &str)]) -> String {
+        let mut links: Vec<&str> = Vec::new();
+        for (_, _, p, c) in joints {
+            for l in [p, c] {
+                if !links.contains(l) {
+                    links.push(l);
+                }
+            }
+        }
+        let mut t = String::from("<robot name=\"t\">");
+        for l in links {
+            t += &format!("<link name=\"{l}\"/>");
+        }
+        for (n, kind, p, c) in joints {
+            t += &format!(
+                "<joint name=\"{n}\" type=\"{kind}\"><parent link=\"{p}\"/><child link=\"{c}\"/>\
+                 <origin xyz=\"0 0 0.1\"/><axis xyz=\"0 0 1\"/>\
+                 <limit lower=\"-1\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint>"
+            );
+        }
+        t + "</robot>"
+    }
+
+    #[test]
+    fn the_default_tip_stops_where_a_gripper_forks_off_but_not_at_a_torso() {
+        let arm = |n: usize, from: &str| -> Vec<(String, String, String, String)> {
+            (0..n)
+                .map(|i| {
+                    let p = if i == 0 { from.to_string() } else { format!("{from}_l{i}") };
+                    (
+                        format!("{from}_j{}", i + 1),
+                        "revolute".into(),
+                        p,
+                        format!("{from}_l{}", i + 1),
+                    )
+                })
+                .collect()
+        };
+        let text = |js: &[(String, String, String, String)]| {
+            let v: Vec<(&str, &str, &str, &str)> = js
+                .iter()
+                .map(|(a, b, c, d)| (a.as_str(), b.as_str(), c.as_str(), d.as_str()))
+                .collect();
+            tree_text(&v)
+        };
+        let s = |a: &str, b: &str, c: &str, d: &str| {
+            (a.to_string(), b.to_string(), c.to_string(), d.to_string())
+        };
+        // Seven joints, a hand, two sliding fingers and a fixed grasp frame (a Panda's shape).
+        let mut panda = arm(7, "base");
+        panda.push(s("hand_joint", "fixed", "base_l7", "hand"));
+        panda.push(s("finger1", "prismatic", "hand", "left"));
+        panda.push(s("finger2", "prismatic", "hand", "right"));
+        panda.push(s("grasp", "fixed", "hand", "grasp_target"));
+        let c = parse(&text(&panda)).unwrap();
+        assert_eq!((c.tip_link.as_str(), c.dof()), ("hand", 7));
+        // Six joints and a gripper whose fingers have two joints each (an xArm's shape).
+        let mut xarm = arm(6, "base");
+        xarm.push(s("fix", "fixed", "base_l6", "gripper"));
+        for side in ["l", "r"] {
+            xarm.push(s(&format!("{side}k"), "revolute", "gripper", &format!("{side}_knuckle")));
+            xarm.push(s(
+                &format!("{side}f"),
+                "revolute",
+                &format!("{side}_knuckle"),
+                &format!("{side}_finger"),
+            ));
+        }
+        let c = parse(&text(&xarm)).unwrap();
+        assert_eq!((c.tip_link.as_str(), c.dof()), ("gripper", 6));
+        // A one-joint torso forking into two three-joint arms keeps the first longest arm.
+        let mut torso = vec![s("waist", "revolute", "base", "torso")];
+        torso.extend(arm(3, "torso"));
+        let mut right = arm(3, "torso");
+        for j in &mut right {
+            j.0 = j.0.replace("torso_j", "right_j");
+            j.3 = j.3.replace("torso_l", "right_l");
+            if j.2 != "torso" {
+                j.2 = j.2.replace("torso_l", "right_l");
+            }
+        }
+        torso.extend(right);
+        let c = parse(&text(&torso)).unwrap();
+        assert_eq!((c.tip_link.as_str(), c.dof()), ("torso_l3", 4));
+        // A single chain is unchanged, and an explicit tip still reaches a finger.
+        let tree = UrdfTree::parse(&text(&panda), Path::new("t.urdf")).unwrap();
+        assert_eq!(tree.chain(None, Some("left")).unwrap().dof(), 8);
     }
 }
