@@ -28,6 +28,7 @@ mod learn;
 mod logic;
 mod motor;
 mod perception;
+mod reach;
 mod robot_args;
 mod serve;
 #[cfg(feature = "vision")]
@@ -119,6 +120,9 @@ enum Command {
     Ik(motor::IkArgs),
     /// Forward kinematics: the flange (or URDF tip link) pose for joint values, one or a batch.
     Fk(fk::FkArgs),
+    /// Where an arm reaches over the table from its mount, pointing down (what a mount is
+    /// chosen with): the share of poses per cell, optionally as a figure.
+    Reach(reach::ReachArgs),
     #[command(flatten)]
     Perception(perception::PerceptionCommand),
     /// The simulated table world: teacher demonstrations, scenes, training motions.
@@ -162,6 +166,7 @@ pub fn main() -> i32 {
         Command::Kb(c) => kb::run(c),
         Command::Ik(a) => motor::run_ik(a),
         Command::Fk(a) => fk::run_fk(a),
+        Command::Reach(a) => reach::run_reach(a),
         Command::Perception(c) => perception::run(c),
         Command::World(a) => world::run(a),
         Command::Query(a) => logic::run(a),

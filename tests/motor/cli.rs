@@ -214,3 +214,51 @@ fn a_non_finite_pose_is_named_by_the_value_given() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("T[0][3]"), "{err}");
 }
+
+/// `mimesis reach`: the UR5e at its mount points down everywhere; far from the table nowhere
+/// (exit 1); the map's figure is written; bad flags exit 2.
+#[test]
+fn reach_maps_where_an_arm_points_down() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("maps/ur5e.png");
+    let png_arg = png.display().to_string();
+    let (code, out, err) = mimesis(&["reach", "--robot", "ur5e", "--json", "--plot", &png_arg]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!((doc["columns"].as_u64(), doc["rows"].as_u64()), (Some(24), Some(16)));
+    assert_eq!(doc["cells"].as_array().unwrap().len(), 384);
+    assert_eq!((doc["coverage"].as_f64(), doc["object_band"].as_f64()), (Some(1.0), Some(1.0)));
+    assert_eq!(doc["tried"], 384 * 3 * 6);
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+    // Upright at the table's left end: the far end is out of reach, the near end is not (but
+    // right over the base, where the UR5e cannot point down within d4 of its first axis).
+    let (code, out, err) = mimesis(&[
+        "reach", "--robot", "ur5e", "--mount", "-0.1", "0.4", "0", "0", "0", "0", "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let cells: Vec<f64> =
+        doc["cells"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let coverage = doc["coverage"].as_f64().unwrap();
+    assert!(coverage > 0.2 && coverage < 0.9, "{coverage}");
+    let row = 8 * 24;
+    assert!(
+        cells[row] == 0.0 && cells[row + 5] == 1.0 && cells[row + 23] == 0.0,
+        "{:?}",
+        &cells[row..row + 24]
+    );
+    let (code, out, _) =
+        mimesis(&["reach", "--robot", "ur5e", "--mount", "5", "5", "0", "0", "0", "0"]);
+    assert_eq!(code, 1);
+    assert!(out.contains("0 of 6912 poses"), "{out}");
+    for (args, needle) in [
+        (vec!["--robot", "ur5e", "--mount", "0", "0", "nan", "0", "0", "0"], "--mount"),
+        (vec!["--robot", "kuka"], "no robot 'kuka'"),
+    ] {
+        let mut a = vec!["reach"];
+        a.extend(args);
+        let (code, _, err) = mimesis(&a);
+        assert_eq!(code, 2, "{a:?}: {err}");
+        assert!(err.contains(needle), "{err}");
+    }
+}

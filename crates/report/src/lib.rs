@@ -1,11 +1,14 @@
-//! Figures (plotters, embedded font) and the HTML report.
+//! Figures (plotters, embedded font): values over the table ([`draw_table_map`]); and the HTML
+//! report.
 //!
 //! Figures use the DejaVu Sans font compiled into the binary, so no system fonts or fontconfig
 //! are needed; call [`register_font`] before drawing text (the figure helpers do).
 
 mod html;
+mod table_map;
 
 pub use html::{escape, Block, Figure, Report, Section};
+pub use table_map::{draw_table_map, TableMap};
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
