@@ -95,10 +95,11 @@ fn newer_or_corrupt_files_are_errors_and_left_untouched() {
     assert!(e.to_string().contains("dimensions"), "{e}");
 }
 
-/// The default kb learns grey, pink and brown from people's colour names, and the world's
-/// objects keep the names they had: on objects sampled from the world's classes (seeds no
-/// build uses) it names as many right as a kb learned from the world alone, and colours a
-/// person names grey, pink or brown get those names.
+/// The default kb learns grey, pink and brown from people's colour names, and black and
+/// white also as a camera shows them under other light, and the world's objects keep the
+/// names they had: on objects sampled from the world's classes (seeds no build uses) it
+/// names as many right as a kb learned from the world alone, and colours a person names
+/// grey, pink or brown get those names, a black under a cast black.
 #[test]
 fn people_colours_leave_the_world_names_as_they_were() {
     use mimesis::catalog::{COLORS, UNTRAINED_COLORS};
@@ -106,7 +107,8 @@ fn people_colours_leave_the_world_names_as_they_were() {
     use mimesis::scene::{Hsv, Pose, SceneObject, Shape};
     let kb = PerceptualSpace::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("kb")).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let world_only = DefaultKbParams { people_colors: false, ..DefaultKbParams::new(1) };
+    let world_only =
+        DefaultKbParams { people_colors: false, camera_colors: false, ..DefaultKbParams::new(1) };
     build_default_kb(&world_only, dir.path()).unwrap();
     let world = PerceptualSpace::load(dir.path()).unwrap();
     let held = sample_objects(14, 4000, COLORS, &PerceptionNoise::default(), "h");
@@ -139,4 +141,15 @@ fn people_colours_leave_the_world_names_as_they_were() {
     assert_eq!(named(105.0, 0.027, 0.584), "grey");
     assert_eq!(named(330.0, 0.494, 1.0), "pink");
     assert_eq!(named(32.7, 1.0, 0.396), "brown");
+    // Black in a photo: a blade against a back light (v 0.04, its noise s 0.3), a pencil
+    // under a cyan cast; the world's own black and a black in no light are black still.
+    assert_eq!(named(110.0, 0.3, 0.04), "black");
+    assert_eq!(named(175.0, 0.23, 0.3), "black");
+    assert_eq!(named(0.0, 0.0, 0.12), "black");
+    assert_eq!(named(0.0, 0.0, 0.0), "black");
+    // A white ball under a tint, and over-exposed; a dark red and a navy are no black.
+    assert_eq!(named(124.0, 0.1, 0.95), "white");
+    assert_eq!(named(0.0, 0.0, 1.0), "white");
+    assert_ne!(named(0.0, 0.9, 0.35), "black");
+    assert_ne!(named(230.0, 0.9, 0.35), "black");
 }

@@ -54,6 +54,8 @@ struct Score {
     /// Marks whose colour the default kb has a concept for, and how many of them it names so.
     colours_named: usize,
     colours_right: usize,
+    /// Marks the kb gives another of its names (not "unknown"): worse than no name.
+    colours_wrong: usize,
     /// Marked colours the default kb has no concept for.
     missing_concepts: Vec<String>,
     failures: Vec<String>,
@@ -100,6 +102,7 @@ fn score(stem: &str) -> Score {
         worst_centre_px: 0.0,
         colours_named: 0,
         colours_right: 0,
+        colours_wrong: 0,
         missing_concepts: Vec::new(),
         failures: Vec::new(),
     };
@@ -132,6 +135,7 @@ fn score(stem: &str) -> Score {
         if named == m.color {
             s.colours_right += 1;
         } else {
+            s.colours_wrong += usize::from(named != mimesis::concepts::UNKNOWN);
             s.failures.push(format!(
                 "{}: {} named {named}, marked {} (hsv {:.0}°, {:.2}, {:.2})",
                 truth.image, m.name, m.color, o.color.h, o.color.s, o.color.v
@@ -151,7 +155,7 @@ fn score(stem: &str) -> Score {
     s.missing_concepts.sort();
     s.missing_concepts.dedup();
     eprintln!(
-        "{}{}: found {}/{}, phantoms {}, centre error max {:.1} px, colours right {}/{} (no kb concept: {:?})",
+        "{}{}: found {}/{}, phantoms {}, centre error max {:.1} px, colours right {}/{}, wrong {} (no kb concept: {:?})",
         s.image,
         if s.held_out { " (held out)" } else { "" },
         s.found,
@@ -160,6 +164,7 @@ fn score(stem: &str) -> Score {
         s.worst_centre_px,
         s.colours_right,
         s.colours_named,
+        s.colours_wrong,
         s.missing_concepts
     );
     for f in &s.failures {
@@ -181,6 +186,7 @@ fn stuff_five_things_on_a_wooden_table() {
     // Every marked colour has a kb concept (grey and pink learned from people's names).
     assert!(s.missing_concepts.is_empty(), "{:?}", s.missing_concepts);
     assert!(s.colours_right >= COLOURS_RIGHT_STUFF, "{:#?}", s.failures);
+    assert_eq!(s.colours_wrong, 0, "{:#?}", s.failures);
 }
 
 #[test]
@@ -189,6 +195,8 @@ fn smarties_fourteen_sweets_on_a_white_table() {
     assert_found(&s);
     assert!(s.missing_concepts.is_empty(), "{:?}", s.missing_concepts);
     assert!(s.colours_right >= COLOURS_RIGHT_SMARTIES, "{:#?}", s.failures);
+    // The orange sweet at 12° lies in the world's red (its hues 352–6°, orange's 22–32°).
+    assert!(s.colours_wrong <= 1, "{:#?}", s.failures);
 }
 
 /// Held out: never looked at while tuning (tests/data/photos/SOURCES.md).
@@ -197,9 +205,10 @@ fn pca_test1_six_blades_on_a_back_lit_panel_held_out() {
     let s = score("pca_test1");
     assert!(s.held_out);
     assert_found(&s);
-    // All six are black, a kb concept; none is named so yet (v 0.03–0.06, darker than the
-    // kb's black: docs/perception.md), so there is no floor to hold.
+    // All six are black (v 0.03–0.06, saturation 0.23–0.33: a back light's noise), named so
+    // since the kb learns black as a camera shows it (docs/perception.md).
     assert_eq!((s.colours_named, s.missing_concepts.len()), (6, 0));
+    assert_eq!(s.colours_right, 6, "{:#?}", s.failures);
 }
 
 /// Once held out; refused as having no table until the table model was started from several
@@ -215,11 +224,13 @@ fn coins_twenty_four_on_a_grey_background() {
     assert!(s.missing_concepts.is_empty(), "{:?}", s.missing_concepts);
 }
 
-/// Colours the default kb names as a person does, per photo, as measured on 17 December
-/// 2026 (docs/perception.md): the kb is learned from the simulator's palette and, for grey,
-/// pink and brown, from people's names of colours on screens, so real photos' colours fall
-/// partly outside its regions. A floor, so that a regression fails.
-const COLOURS_RIGHT_STUFF: usize = 2;
+/// Colours the default kb names as a person does, per photo, as measured on 18 December
+/// 2026 (docs/perception.md): the kb is learned from the simulator's palette, black and white
+/// also as a camera shows them, and grey, pink and brown from people's names of colours on
+/// screens, so real photos' colours fall partly outside its regions (stuff: the cap and the
+/// lighter; smarties: bright greens, dark browns, an orange at 12°). A floor, so that a regression
+/// fails.
+const COLOURS_RIGHT_STUFF: usize = 3;
 const COLOURS_RIGHT_SMARTIES: usize = 8;
 
 fn mimesis(args: &[&str]) -> (i32, String, String) {

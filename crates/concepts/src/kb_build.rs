@@ -4,8 +4,9 @@
 //!
 //! Perceptual concepts are learned from objects sampled from the world's classes
 //! (`world::catalog::{COLORS, SHAPES}`) with perception-like noise ([`super::PerceptionNoise`]),
-//! and the colour terms the world lacks (grey, pink, brown) from the colours people gave
-//! those names ([`super::color_names`]);
+//! black and white also as a camera shows them under other light ([`super::camera_colors`]:
+//! samples drawn from `1000·seed + 900`), and the colour terms the world lacks (grey, pink,
+//! brown) from the colours people gave those names ([`super::color_names`]);
 //! the action primitives (`move_forward`, `move_back`, `move_left`, `move_right`, the world's
 //! labels) from synthetic minimum-jerk reaches of 20 teachers
 //! ([`super::synthetic::world_like_reaches`], 6 per label each). Teachers and samples are
@@ -16,11 +17,13 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use super::camera_colors::{camera_seen_achromatic, CameraLight};
 use super::color_names::{people_named_objects, PEOPLE_TERMS};
 use super::synthetic::world_like_reaches;
 use super::{
     catalog_training_set, color_coords, learn_perceptual, ActionParams, ActionSpace, ConceptError,
 };
+use mimesis_core::catalog::COLORS;
 use mimesis_core::scene::SCHEMA_VERSION;
 
 /// What the default kb is built from.
@@ -39,6 +42,9 @@ pub struct DefaultKbParams {
     /// Whether the basic colour terms the world has no objects of (grey, pink, brown) are
     /// learned from people's colour names ([`super::color_names::PEOPLE_TERMS`]).
     pub people_colors: bool,
+    /// Whether black and white are also learned as a camera shows them under another light's
+    /// level and cast ([`super::camera_colors`]), as many of each as the world's own.
+    pub camera_colors: bool,
 }
 
 impl DefaultKbParams {
@@ -51,6 +57,7 @@ impl DefaultKbParams {
             reps: 6,
             action: ActionParams { seed, ..ActionParams::default() },
             people_colors: true,
+            camera_colors: true,
         }
     }
 
@@ -84,6 +91,11 @@ pub struct BuildReport {
 /// Builds the default kb under `kb` (all learning first, then the three atomic writes).
 pub fn build_default_kb(p: &DefaultKbParams, kb: &Path) -> Result<BuildReport, ConceptError> {
     let mut objects = catalog_training_set(p.seed, p.objects_per_40);
+    if p.camera_colors {
+        let per_class = 40 * p.objects_per_40 / COLORS.len();
+        let light = CameraLight::default();
+        objects.extend(camera_seen_achromatic(1000 * p.seed + 900, per_class, &light, "c"));
+    }
     let mut perceptual = learn_perceptual(&objects)?;
     if p.people_colors {
         // A colour some world concept's region already holds keeps the kb's name: people

@@ -25,6 +25,7 @@
 
 mod action;
 mod anchor;
+pub mod camera_colors;
 mod cluster;
 pub mod color_names;
 mod csv_util;

@@ -1,0 +1,130 @@
+//! Achromatic surfaces as a camera sees them: the examples the default kb widens black and
+//! white with, so that a black cap or a white ball in a photo keeps the name a person gives it.
+//!
+//! The world renders a black object as a dark grey of saturation ≤ 0.15 whatever the light;
+//! a camera measures the surface's reflectance times the light's level and colour, plus
+//! noise. For a dark surface that changes hue and saturation most: saturation is
+//! (max − min)/max of the channels, so a cast of the light or two levels of noise on a pixel of
+//! value 0.05 make it 0.3 or more (the back-lit blades of a photo measure s 0.23–0.33 at
+//! v 0.03–0.06; a black cap under a cyan cast s 0.36 at v 0.28). People still call these
+//! surfaces black, and call white a white surface under a tinted light.
+//!
+//! [`CameraLight`] is that model: the surface's sRGB colour times a shading gain, times one
+//! gain per channel (the light's cast), plus noise, quantised to 8 bits and read back as HSV.
+//! Only black and white are sampled so: every chromatic class keeps the world's own
+//! examples (its hue is what names it, and a cast moves it less than the world's noise).
+
+use rand::Rng;
+use rand::SeedableRng;
+
+use mimesis_core::catalog::{ColorClass, COLORS};
+use mimesis_core::scene::{Hsv, Pose, SceneObject, Shape};
+
+use super::objects::LabelledObject;
+
+/// The colour classes [`camera_seen_achromatic`] samples, each with the range of the light's
+/// level on it against the world's (the shading gain on all channels): a black surface from a
+/// back-lit blade (0.3) to a cap under a desk lamp (1.6); a white one only as bright or
+/// brighter than the world shows it (a white in shade is what people call grey on its own,
+/// and the kb has grey), its channels saturating at 1.
+pub const CAMERA_TERMS: [(&str, (f64, f64)); 2] = [("black", (0.3, 2.0)), ("white", (1.0, 1.3))];
+
+/// How a camera's light and sensor change a surface's colour (all uniform draws).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraLight {
+    /// Half-width of each channel's relative gain (the light's cast, white balance error):
+    /// each channel is multiplied by `1 ± cast`.
+    pub cast: f64,
+    /// Half-width of each channel's additive noise, in 8-bit levels.
+    pub noise_levels: f64,
+}
+
+impl Default for CameraLight {
+    /// A cast of ±20 % per channel (a photo's cast under mixed light), noise ±2 levels. (±25 %
+    /// names a black cap under a cyan cast black, but a dark brown sweet black too.)
+    fn default() -> Self {
+        CameraLight { cast: 0.2, noise_levels: 2.0 }
+    }
+}
+
+impl CameraLight {
+    /// A surface colour as this camera might measure it under a light of level `shading`
+    /// (a range of gains on all channels, drawn uniformly).
+    pub fn measure(&self, surface: Hsv, shading: (f64, f64), rng: &mut impl Rng) -> Hsv {
+        let g = rng.gen_range(shading.0..=shading.1);
+        let rgb = surface.to_rgb().map(|c| {
+            let cast = if self.cast > 0.0 { rng.gen_range(-self.cast..=self.cast) } else { 0.0 };
+            let n = if self.noise_levels > 0.0 {
+                rng.gen_range(-self.noise_levels..=self.noise_levels)
+            } else {
+                0.0
+            };
+            let level = (255.0 * c * g * (1.0 + cast) + n).round().clamp(0.0, 255.0);
+            level / 255.0
+        });
+        Hsv::from_rgb(rgb)
+    }
+}
+
+/// `per_class` objects of each of the world's black and white classes as `light` shows them,
+/// labelled in the colour domain only (their shape is unlabelled, so shape concepts never
+/// see them; it is set to a unit circle only because an object has one). Ids are
+/// `<id_prefix><n>`; the same seed gives the same objects.
+pub fn camera_seen_achromatic(
+    seed: u64,
+    per_class: usize,
+    light: &CameraLight,
+    id_prefix: &str,
+) -> Vec<LabelledObject> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let classes: Vec<(&ColorClass, (f64, f64))> = CAMERA_TERMS
+        .iter()
+        .filter_map(|(t, g)| COLORS.iter().find(|c| c.name == *t).map(|c| (c, *g)))
+        .collect();
+    let mut out = Vec::with_capacity(per_class * classes.len());
+    for i in 0..per_class * classes.len() {
+        let (class, shading) = classes[i % classes.len()];
+        let color = light.measure(class.sample(&mut rng), shading, &mut rng);
+        out.push(LabelledObject {
+            object: SceneObject {
+                id: format!("{id_prefix}{}", i + 1),
+                shape: Shape { a: 1.0, b: 1.0, m: 2.0 },
+                pose: Pose { x: 0.0, y: 0.0, theta: 0.0 },
+                color,
+            },
+            color: Some(class.name.to_string()),
+            shape: None,
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_light_change_keeps_the_surface_to_a_level() {
+        let none = CameraLight { cast: 0.0, noise_levels: 0.0 };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let c = none.measure(Hsv { h: 0.0, s: 0.0, v: 0.5 }, (1.0, 1.0), &mut rng);
+        assert!((c.v - 128.0 / 255.0).abs() < 1e-12 && c.s == 0.0);
+    }
+
+    #[test]
+    fn dark_surfaces_gain_saturation_bright_ones_little() {
+        let o = camera_seen_achromatic(1, 200, &CameraLight::default(), "c");
+        assert_eq!(o.len(), 400);
+        assert!(o.iter().all(|x| x.shape.is_none() && x.color.is_some()));
+        let of = |t: &'static str| o.iter().filter(move |x| x.color.as_deref() == Some(t));
+        let max_s = |t: &'static str| of(t).map(|x| x.object.color.s).fold(0.0, f64::max);
+        let min_v = |t: &'static str| of(t).map(|x| x.object.color.v).fold(1.0, f64::min);
+        // Black: as dark as a back-lit blade, as saturated as a cap under a cast.
+        assert!(min_v("black") < 0.04 && max_s("black") > 0.35, "{}", max_s("black"));
+        // White: the cast's saturation only, never a colour (s ≤ (1.2 − 0.8)/1.2 + 0.08),
+        // and never much darker than the world's white (0.9 × 0.8).
+        assert!(max_s("white") < 0.42 && min_v("white") > 0.7, "{}", min_v("white"));
+        assert_eq!(o, camera_seen_achromatic(1, 200, &CameraLight::default(), "c"));
+        assert_eq!(o[0].object.id, "c1");
+    }
+}
