@@ -213,15 +213,16 @@ fn pca_test1_six_blades_on_a_back_lit_panel_held_out() {
 
 /// Once held out; refused as having no table until the table model was started from several
 /// colours (the coins were the most common one), a change made on this photo, so it is a
-/// tuning photo now (tests/data/photos/SOURCES.md). It fails: the background is read as the
-/// table, but its lower right is lit more than the smooth model follows, so it merges with
-/// the coins there into one blob; 9 of 24 found, 1 phantom (docs/perception.md).
+/// tuning photo now (tests/data/photos/SOURCES.md). Its background is lit unevenly, more in
+/// the lower right than the cubic follows: the table's light grown from its own pixels
+/// (`background::ShadeMap`) keeps every coin apart (docs/perception.md).
 #[test]
-#[ignore = "9 of 24 coins found, 1 phantom (unevenly lit background): docs/perception.md"]
 fn coins_twenty_four_on_a_grey_background() {
     let s = score("coins");
     assert_found(&s);
     assert!(s.missing_concepts.is_empty(), "{:?}", s.missing_concepts);
+    // Every coin grey (greyscale: s = 0, v 0.4–0.8).
+    assert_eq!((s.colours_right, s.colours_wrong), (24, 0), "{:#?}", s.failures);
 }
 
 /// Colours the default kb names as a person does, per photo, as measured on 18 December

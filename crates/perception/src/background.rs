@@ -16,6 +16,13 @@
 //! on the dominant surface, not on an average of table and background (a back-lit panel in a
 //! dark room). When too little of the image agrees with any smooth surface (a close-up of
 //! fruit), there is no table and perception stops with [`NoTable`].
+//!
+//! **The light the cubic misses.** A lamp's pool of light bends faster than a cubic across
+//! the image; where the objects are dense the cubic then passes through them. So the table's
+//! brightness about the cubic is mapped too (`ShadeMap`): grown from the pixels of the
+//! surface's start colour, a Gaussian average of the table's pixels only, each round taking
+//! in the pixels next to the table that agree with the average around them; it follows the
+//! light and stops where an object's edge makes the colour jump.
 
 use std::collections::HashMap;
 
@@ -121,6 +128,123 @@ pub struct TableModel {
     pub surface_fraction: f64,
     /// The table's median brightness (B + G + R, 0–765): the unit of contrast.
     pub luma: f64,
+    /// The light the cubic does not follow ([`ShadeMap`]).
+    shade: ShadeMap,
+}
+
+/// What the cubic misses of the light on the table: ln(brightness ratio) of the table's
+/// pixels to the cubic, smoothed over [`SHADE_SIGMA`] of the reduced image by normalised
+/// convolution (a Gaussian average over the table's pixels only, so objects, which are not
+/// table, do not pull it), on the reduced image's grid. A lamp's pool of light on one side of
+/// a table bends faster than a cubic across the image can.
+#[derive(Debug, Clone, PartialEq)]
+struct ShadeMap {
+    /// ln factor per cell of the reduced grid, row by row.
+    grid: Vec<f32>,
+    /// Grid width and height, cells.
+    sw: usize,
+    sh: usize,
+}
+
+/// Standard deviation of the light's smoothing, cells of the reduced image (of
+/// [`FIT_SIDE`] = 160 on the long side): 1/32 of the image, about a gap between objects,
+/// narrower than a pool of light.
+const SHADE_SIGMA: f64 = 5.0;
+
+/// How far from the table's light around it a pixel may be and still be table: |ln ratio|
+/// within 4 σ of the table's own spread about the cubic, bounded as the surface fit's bands
+/// are (a coin's face is 0.4–0.7 above its background; a white ball 0.31 above pale wood,
+/// whose spread, 0.04, keeps the band at 0.16).
+const SHADE_BAND: (f64, f64) = (0.08, 0.25);
+
+/// Rounds of growth: each reaches about 2 [`SHADE_SIGMA`] farther, so 24 cross the image.
+const SHADE_ROUNDS: usize = 24;
+
+/// Weight of the wider view in the normalised convolution, in table cells' worth of a
+/// Gaussian window's density: where few table pixels are near (under an object, past the
+/// table's edge) the correction fades to that of the table 4× farther around.
+const SHADE_PRIOR: f64 = 0.05;
+
+/// Least share of the table among a cell's neighbours for the cell to join it: the table
+/// grows from the pixels it has, never jumps to a far patch of the same brightness (an
+/// object's face where the cubic passes through it).
+const NEAR_TABLE: f32 = 0.05;
+
+impl ShadeMap {
+    fn none(sw: usize, sh: usize) -> ShadeMap {
+        ShadeMap { grid: vec![0.0; sw * sh], sw, sh }
+    }
+
+    /// Fitted from the samples' ln ratios to the cubic `dq` at grid cells `cell`, starting
+    /// from the pixels of the surface's start colour `seed`: then the table's pixels are those
+    /// within `band` of the corrected model next to the table so far, re-chosen
+    /// [`SHADE_ROUNDS`] times, so the table grows from its
+    /// own colour along the light (a pool of light joins it from its edges) and stops at an
+    /// object's edge, where the colour jumps.
+    fn fit(
+        dq: &[f64],
+        cell: &[usize],
+        seed: &[bool],
+        (sw, sh): (usize, usize),
+        band: f64,
+    ) -> opencv::Result<Self> {
+        let mut map = ShadeMap::none(sw, sh);
+        // The share of the table among each cell's neighbours (the Gaussian window's).
+        let mut near = vec![0f32; sw * sh];
+        for it in 0..SHADE_ROUNDS {
+            let mut num = Mat::new_rows_cols_with_default(
+                sh as i32,
+                sw as i32,
+                core::CV_32FC1,
+                Scalar::all(0.0),
+            )?;
+            let mut den = num.clone();
+            {
+                let (nb, db) = (num.data_typed_mut::<f32>()?, den.data_typed_mut::<f32>()?);
+                for ((q, &c), &s) in dq.iter().zip(cell).zip(seed) {
+                    let on = if it == 0 {
+                        s
+                    } else {
+                        near[c] >= NEAR_TABLE && (q - f64::from(map.grid[c])).abs() < band
+                    };
+                    if on {
+                        nb[c] += *q as f32;
+                        db[c] += 1.0;
+                    }
+                }
+            }
+            let blur = |src: &Mat, sigma: f64| -> opencv::Result<Mat> {
+                let mut dst = Mat::default();
+                let k = Size::new(0, 0);
+                imgproc::gaussian_blur(src, &mut dst, k, sigma, sigma, core::BORDER_REFLECT)?;
+                Ok(dst)
+            };
+            let (ns, ds) = (blur(&num, SHADE_SIGMA)?, blur(&den, SHADE_SIGMA)?);
+            // Where few of the table's pixels are near, the table's light farther off.
+            let (nw, dw) = (blur(&num, 4.0 * SHADE_SIGMA)?, blur(&den, 4.0 * SHADE_SIGMA)?);
+            let (nb, db) = (ns.data_typed::<f32>()?, ds.data_typed::<f32>()?);
+            let (nwb, dwb) = (nw.data_typed::<f32>()?, dw.data_typed::<f32>()?);
+            let p = SHADE_PRIOR as f32;
+            near.copy_from_slice(db);
+            for (i, g) in map.grid.iter_mut().enumerate() {
+                let wide = nwb[i] / (dwb[i] + 1e-3 * p);
+                *g = (nb[i] + p * wide) / (db[i] + p);
+            }
+        }
+        Ok(map)
+    }
+
+    /// The ln factor at pixel (u, v) of an image `w × h`, bilinear between cells.
+    fn at(&self, u: f64, v: f64, w: f64, h: f64) -> f64 {
+        let gx = ((u + 0.5) * self.sw as f64 / w - 0.5).clamp(0.0, (self.sw - 1) as f64);
+        let gy = ((v + 0.5) * self.sh as f64 / h - 0.5).clamp(0.0, (self.sh - 1) as f64);
+        let (x0, y0) = (gx.floor() as usize, gy.floor() as usize);
+        let (x1, y1) = ((x0 + 1).min(self.sw - 1), (y0 + 1).min(self.sh - 1));
+        let (fx, fy) = (gx - x0 as f64, gy - y0 as f64);
+        let g = |x: usize, y: usize| f64::from(self.grid[y * self.sw + x]);
+        (1.0 - fy) * ((1.0 - fx) * g(x0, y0) + fx * g(x1, y0))
+            + fy * ((1.0 - fx) * g(x0, y1) + fx * g(x1, y1))
+    }
 }
 
 fn terms(x: f64, y: f64) -> [f64; TERMS] {
@@ -161,6 +285,7 @@ impl TableModel {
         let (sw, sh) = (size.width as usize, size.height as usize);
         let mut pos = Vec::new();
         let mut col = Vec::new();
+        let mut cell = Vec::new();
         for y in 0..sh {
             for x in 0..sw {
                 let i = y * sw + x;
@@ -171,6 +296,7 @@ impl TableModel {
                 let u = ((x as f64 + 0.5) * w as f64 / sw as f64) / w as f64 * 2.0 - 1.0;
                 let v = ((y as f64 + 0.5) * h as f64 / sh as f64) / h as f64 * 2.0 - 1.0;
                 pos.push(terms(u, v));
+                cell.push(i);
                 col.push([sb[3 * i] as f64, sb[3 * i + 1] as f64, sb[3 * i + 2] as f64]);
             }
         }
@@ -212,7 +338,7 @@ impl TableModel {
                 }
             }
         }
-        let Some(SurfaceFit { coef, sq, sc, inlier, fraction }) = best else {
+        let Some(SurfaceFit { coef, sq, sc, inlier, fraction, seed }) = best else {
             return Err(NoTable::NoSurface { fraction: 0.0, needed: MIN_SURFACE_FRACTION }.into());
         };
         if fraction < MIN_SURFACE_FRACTION {
@@ -226,7 +352,12 @@ impl TableModel {
             let k = on_luma.len() / 2;
             *on_luma.select_nth_unstable_by(k, f64::total_cmp).1
         };
+        // The light the cubic misses, from the pixels near the cubic's table.
+        let (dq, _) = residuals(&coef, &pos, &lc);
+        let band = (4.0 * sq).clamp(SHADE_BAND.0, SHADE_BAND.1);
+        let shade = ShadeMap::fit(&dq, &cell, &seed, (sw, sh), band)?;
         Ok(TableModel {
+            shade,
             luma,
             coef,
             w: w as f64,
@@ -237,7 +368,8 @@ impl TableModel {
         })
     }
 
-    /// The table's BGR colour (0–255) at pixel (u = column, v = row).
+    /// The table's BGR colour (0–255) at pixel (u = column, v = row): the cubic times the
+    /// light it misses there.
     pub fn at(&self, u: f64, v: f64) -> [f64; 3] {
         let t = terms((u + 0.5) / self.w * 2.0 - 1.0, (v + 0.5) / self.h * 2.0 - 1.0);
         let mut c = [0.0; 3];
@@ -246,7 +378,8 @@ impl TableModel {
                 c[k] += tk * ck[k];
             }
         }
-        c
+        let f = self.shade.at(u, v, self.w, self.h).exp();
+        c.map(|x| x * f)
     }
 
     /// The pixels unlike the table, and each pixel's contrast with the table. The mask
@@ -303,6 +436,8 @@ struct SurfaceFit {
     inlier: Vec<bool>,
     /// Share of the samples within [`SURFACE_LUMA`] and [`SURFACE_CHROMA`] of the fit.
     fraction: f64,
+    /// The samples of the start colour.
+    seed: Vec<bool>,
 }
 
 /// The cubic fitted robustly from the samples `inlier` marks (the start): 8 refits on the
@@ -312,8 +447,9 @@ fn refine(
     pos: &[[f64; TERMS]],
     col: &[[f64; 3]],
     lc: &[(f64, [f64; 2])],
-    mut inlier: Vec<bool>,
+    seed: Vec<bool>,
 ) -> Option<SurfaceFit> {
+    let mut inlier = seed.clone();
     let mut coef = [[0.0; 3]; TERMS];
     {
         let n = inlier.iter().filter(|b| **b).count().max(1) as f64;
@@ -357,7 +493,7 @@ fn refine(
     let (dq, dcs) = residuals(&coef, pos, lc);
     let on = dq.iter().zip(&dcs).filter(|(q, c)| q.abs() < SURFACE_LUMA && **c < SURFACE_CHROMA);
     let fraction = on.count() as f64 / col.len() as f64;
-    Some(SurfaceFit { coef, sq, sc, inlier, fraction })
+    Some(SurfaceFit { coef, sq, sc, inlier, fraction, seed })
 }
 
 /// ln(brightness ratio) and chromaticity distance of each sample from the model.
@@ -454,6 +590,35 @@ mod tests {
         let b = u.data_bytes().unwrap();
         assert_eq!(b[(60 * w + 60) as usize], 255, "the disc");
         for (x, y) in [(1, 1), (198, 148), (100, 75), (198, 2)] {
+            assert_eq!(b[(y * w + x) as usize], 0, "table at ({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn a_pool_of_light_among_bright_discs_is_table_and_the_discs_are_not() {
+        // A dark table lit more in one corner, under a grid of discs brighter than the table
+        // everywhere, 1.6× its lit corner: the light map must keep both apart. (A cubic alone
+        // passes here too; what it does not follow is coins.png's light, which
+        // tests/perception/photos.rs checks; a sharper pool than this one is beyond both.)
+        let (w, h) = (240, 180);
+        let centres: Vec<(i32, i32)> =
+            (0..5).flat_map(|i| (0..4).map(move |j| (26 + 47 * i, 24 + 44 * j))).collect();
+        let img = frame(w, h, |x, y| {
+            let (dx, dy) = ((x - 230) as f64 / 45.0, (y - 170) as f64 / 45.0);
+            let table = 45.0 + 100.0 * (-(dx * dx + dy * dy) / 2.0).exp();
+            let disc = centres.iter().any(|(cx, cy)| (x - cx).pow(2) + (y - cy).pow(2) < 16 * 16);
+            let v = if disc { 230.0 } else { table } as u8;
+            [v, v, v]
+        });
+        let mask = full(w, h);
+        let m = TableModel::fit(&img, &mask).unwrap();
+        let (u, _) = m.unlike(&img, &mask).unwrap();
+        let b = u.data_bytes().unwrap();
+        for (cx, cy) in &centres {
+            assert_eq!(b[(cy * w + cx) as usize], 255, "the disc at ({cx}, {cy})");
+        }
+        // The table between the discs, in the dark and in the pool of light.
+        for (x, y) in [(49, 46), (193, 156), (237, 178), (214, 134), (2, 2)] {
             assert_eq!(b[(y * w + x) as usize], 0, "table at ({x}, {y})");
         }
     }
