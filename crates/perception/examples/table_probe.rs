@@ -21,8 +21,10 @@ fn main() {
         }
     };
     eprintln!(
-        "surface {:.1} %, luma σ {:.3}, chroma σ {:.4}",
+        "surface {:.1} %, grown {:.1} %, explained {:.1} %, luma σ {:.3}, chroma σ {:.4}",
         100.0 * m.surface_fraction,
+        100.0 * m.grown_fraction,
+        100.0 * m.explained_fraction,
         m.luma_sigma,
         m.chroma_sigma
     );

@@ -126,6 +126,11 @@ pub struct TableModel {
     pub chroma_sigma: f64,
     /// Share of the table area within tolerance of the model, in [0, 1].
     pub surface_fraction: f64,
+    /// Share of the table area the table grown along the light holds, in [0, 1].
+    pub grown_fraction: f64,
+    /// Share of the table area within [`SURFACE_LUMA`] and [`SURFACE_CHROMA`] of the cubic
+    /// times the light map, in [0, 1].
+    pub explained_fraction: f64,
     /// The table's median brightness (B + G + R, 0–765): the unit of contrast.
     pub luma: f64,
     /// The light the cubic does not follow ([`ShadeMap`]).
@@ -141,6 +146,8 @@ pub struct TableModel {
 struct ShadeMap {
     /// ln factor per cell of the reduced grid, row by row.
     grid: Vec<f32>,
+    /// Share of the samples the grown table holds at the last round, in [0, 1].
+    grown: f64,
     /// Grid width and height, cells.
     sw: usize,
     sh: usize,
@@ -172,17 +179,18 @@ const NEAR_TABLE: f32 = 0.05;
 
 impl ShadeMap {
     fn none(sw: usize, sh: usize) -> ShadeMap {
-        ShadeMap { grid: vec![0.0; sw * sh], sw, sh }
+        ShadeMap { grid: vec![0.0; sw * sh], grown: 0.0, sw, sh }
     }
 
     /// Fitted from the samples' ln ratios to the cubic `dq` at grid cells `cell`, starting
     /// from the pixels of the surface's start colour `seed`: then the table's pixels are those
-    /// within `band` of the corrected model next to the table so far, re-chosen
+    /// of its chromaticity (`chroma_ok`) within `band` of the corrected model next to the
+    /// table so far, re-chosen
     /// [`SHADE_ROUNDS`] times, so the table grows from its
     /// own colour along the light (a pool of light joins it from its edges) and stops at an
     /// object's edge, where the colour jumps.
     fn fit(
-        dq: &[f64],
+        (dq, chroma_ok): (&[f64], &[bool]),
         cell: &[usize],
         seed: &[bool],
         (sw, sh): (usize, usize),
@@ -191,7 +199,9 @@ impl ShadeMap {
         let mut map = ShadeMap::none(sw, sh);
         // The share of the table among each cell's neighbours (the Gaussian window's).
         let mut near = vec![0f32; sw * sh];
+        let mut taken = 0usize;
         for it in 0..SHADE_ROUNDS {
+            taken = 0;
             let mut num = Mat::new_rows_cols_with_default(
                 sh as i32,
                 sw as i32,
@@ -201,13 +211,14 @@ impl ShadeMap {
             let mut den = num.clone();
             {
                 let (nb, db) = (num.data_typed_mut::<f32>()?, den.data_typed_mut::<f32>()?);
-                for ((q, &c), &s) in dq.iter().zip(cell).zip(seed) {
+                for (((q, &c), &s), &chroma) in dq.iter().zip(cell).zip(seed).zip(chroma_ok) {
                     let on = if it == 0 {
                         s
                     } else {
-                        near[c] >= NEAR_TABLE && (q - f64::from(map.grid[c])).abs() < band
+                        chroma && near[c] >= NEAR_TABLE && (q - f64::from(map.grid[c])).abs() < band
                     };
                     if on {
+                        taken += 1;
                         nb[c] += *q as f32;
                         db[c] += 1.0;
                     }
@@ -231,6 +242,7 @@ impl ShadeMap {
                 *g = (nb[i] + p * wide) / (db[i] + p);
             }
         }
+        map.grown = taken as f64 / dq.len().max(1) as f64;
         Ok(map)
     }
 
@@ -353,10 +365,24 @@ impl TableModel {
             *on_luma.select_nth_unstable_by(k, f64::total_cmp).1
         };
         // The light the cubic misses, from the pixels near the cubic's table.
-        let (dq, _) = residuals(&coef, &pos, &lc);
+        let (dq, dcs) = residuals(&coef, &pos, &lc);
         let band = (4.0 * sq).clamp(SHADE_BAND.0, SHADE_BAND.1);
-        let shade = ShadeMap::fit(&dq, &cell, &seed, (sw, sh), band)?;
+        // The light changes brightness, not the table's colour: as in the surface fit's bands.
+        let chroma_band = (4.0 * sc).clamp(0.012, 0.04);
+        let chroma_ok: Vec<bool> = dcs.iter().map(|c| *c < chroma_band).collect();
+        let shade = ShadeMap::fit((&dq, &chroma_ok), &cell, &seed, (sw, sh), band)?;
+        let explained = dq
+            .iter()
+            .zip(&dcs)
+            .zip(&cell)
+            .filter(|((q, c), &i)| {
+                (**q - f64::from(shade.grid[i])).abs() < SURFACE_LUMA && **c < SURFACE_CHROMA
+            })
+            .count() as f64
+            / dq.len() as f64;
         Ok(TableModel {
+            grown_fraction: shade.grown,
+            explained_fraction: explained,
             shade,
             luma,
             coef,
