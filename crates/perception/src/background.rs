@@ -185,10 +185,9 @@ impl ShadeMap {
     /// Fitted from the samples' ln ratios to the cubic `dq` at grid cells `cell`, starting
     /// from the pixels of the surface's start colour `seed`: then the table's pixels are those
     /// of its chromaticity (`chroma_ok`) within `band` of the corrected model next to the
-    /// table so far, re-chosen
-    /// [`SHADE_ROUNDS`] times, so the table grows from its
-    /// own colour along the light (a pool of light joins it from its edges) and stops at an
-    /// object's edge, where the colour jumps.
+    /// table so far, re-chosen [`SHADE_ROUNDS`] times, so the table grows from its own colour
+    /// along the light (a pool of light joins it from its edges) and stops at an object's
+    /// edge, where the brightness jumps.
     fn fit(
         (dq, chroma_ok): (&[f64], &[bool]),
         cell: &[usize],
