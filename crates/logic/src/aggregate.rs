@@ -12,15 +12,19 @@ use std::ops::ControlFlow;
 use rustc_hash::FxHashSet;
 
 use super::ast::AggFunc;
-use super::bind::{arg_val, EMPTY_ENV};
+use super::bind::arg_val;
 use super::ir::{Aggregate, Arg, CLit};
 use super::model::{Model, StepIter};
 use super::topdown::search;
-use super::value::{ArithFault, Env, Val};
+use super::value::{ArithFault, Val};
 
 impl Model<'_> {
     /// The extension of `env` by an aggregate literal: its result bound (or checked).
-    pub(crate) fn step_aggregate(&self, l: &CLit, env: &Env) -> StepIter<'_> {
+    pub(crate) fn step_aggregate<const V: usize>(
+        &self,
+        l: &CLit,
+        env: &[Val; V],
+    ) -> StepIter<'_, V> {
         let Some(v) = self.aggregate(l.pred, env) else { return StepIter::Empty };
         let mut e = *env;
         match l.args[0] {
@@ -42,20 +46,20 @@ impl Model<'_> {
     }
 
     /// The value of aggregate `id` for the group keys bound in `env`.
-    fn aggregate(&self, id: u32, env: &Env) -> Option<Val> {
+    fn aggregate<const V: usize>(&self, id: u32, env: &[Val; V]) -> Option<Val> {
         let agg = &self.prog.aggs[id as usize];
         let key: (u32, Vec<Val>) = (id, agg.keys.iter().map(|&k| env[k as usize]).collect());
         // The lock is not held while computing: a nested aggregate takes it again.
         if let Some(v) = self.agg_cache.lock().ok().and_then(|c| c.get(&key).copied()) {
             return v;
         }
-        let mut start = EMPTY_ENV;
+        let mut start = [Val::NONE; V];
         for &k in &agg.keys {
             start[k as usize] = env[k as usize];
         }
         // Distinct bindings of the body: the keys are fixed, so these are the distinct
         // tuples of the aggregate's own variables (Soufflé counts tuples, not derivations).
-        let mut seen: FxHashSet<Env> = FxHashSet::default();
+        let mut seen: FxHashSet<[Val; V]> = FxHashSet::default();
         let mut floor = -1.0;
         let _ = search(self, &agg.lits, &start, 1.0, &mut floor, &mut |e, _| {
             seen.insert(*e);
@@ -70,8 +74,8 @@ impl Model<'_> {
 
     /// Folds the bindings into the aggregate's value; an overflow of `sum` is recorded as the
     /// run's arithmetic fault (at the aggregate) and gives no value.
-    fn fold(&self, agg: &Aggregate, envs: &FxHashSet<Env>) -> Option<Val> {
-        let target = |e: &Env| agg.target.map_or(Val::NONE, |t| arg_val(&t, e));
+    fn fold<const V: usize>(&self, agg: &Aggregate, envs: &FxHashSet<[Val; V]>) -> Option<Val> {
+        let target = |e: &[Val; V]| agg.target.map_or(Val::NONE, |t| arg_val(&t, e));
         match agg.func {
             AggFunc::Count => Val::int(envs.len() as i64),
             AggFunc::Sum => {

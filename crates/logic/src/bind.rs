@@ -6,14 +6,19 @@
 
 use super::ast::CmpOp;
 use super::ir::{Arg, CLit};
-use super::value::{Env, Tuple, Val, MAX_ARITY, MAX_VARS};
+use super::value::{Env, Val, WideEnv, MAX_ARITY, MAX_VARS, NARROW_VARS};
+
+// Every function is generic over the binding's width `V` (and the tuple's, `A`): the narrow
+// path instantiates them at `Env` and `Tuple`, so its code is what it was before wide rules.
 
 /// A partial binding with nothing bound.
-pub const EMPTY_ENV: Env = [Val::NONE; MAX_VARS];
+pub const EMPTY_ENV: Env = [Val::NONE; NARROW_VARS];
+/// A wide partial binding with nothing bound.
+pub const EMPTY_WIDE_ENV: WideEnv = [Val::NONE; MAX_VARS];
 
 /// The value an argument has under a binding (`NONE` if unbound or `_`).
 #[inline]
-pub fn arg_val(a: &Arg, env: &Env) -> Val {
+pub fn arg_val<const V: usize>(a: &Arg, env: &[Val; V]) -> Val {
     match a {
         Arg::Var(v) => env[*v as usize],
         Arg::Const(c) => *c,
@@ -21,11 +26,14 @@ pub fn arg_val(a: &Arg, env: &Env) -> Val {
     }
 }
 
-/// The literal's arguments under a binding, as a tuple.
+/// The first `A` arguments under a binding, as a tuple (`A` at least the literal's arity).
 #[inline]
-pub fn instantiate(args: &[Arg; MAX_ARITY], env: &Env) -> Tuple {
-    let mut t = [Val::NONE; MAX_ARITY];
-    for i in 0..MAX_ARITY {
+pub fn instantiate<const A: usize, const V: usize>(
+    args: &[Arg; MAX_ARITY],
+    env: &[Val; V],
+) -> [Val; A] {
+    let mut t = [Val::NONE; A];
+    for i in 0..A {
         t[i] = arg_val(&args[i], env);
     }
     t
@@ -33,9 +41,9 @@ pub fn instantiate(args: &[Arg; MAX_ARITY], env: &Env) -> Tuple {
 
 /// The lookup key of a literal: its bound arguments (per its mask), the others `NONE`.
 #[inline]
-pub fn key_of(l: &CLit, env: &Env) -> Tuple {
-    let mut t = [Val::NONE; MAX_ARITY];
-    for i in 0..l.arity as usize {
+pub fn key_of<const A: usize, const V: usize>(l: &CLit, env: &[Val; V]) -> [Val; A] {
+    let mut t = [Val::NONE; A];
+    for i in 0..(l.arity as usize).min(A) {
         if l.mask & (1 << i) != 0 {
             t[i] = arg_val(&l.args[i], env);
         }
@@ -45,9 +53,9 @@ pub fn key_of(l: &CLit, env: &Env) -> Tuple {
 
 /// A tuple restricted to the positions of `mask`.
 #[inline]
-pub fn project(t: &Tuple, mask: u8) -> Tuple {
-    let mut k = [Val::NONE; MAX_ARITY];
-    for i in 0..MAX_ARITY {
+pub fn project<const A: usize>(t: &[Val; A], mask: u16) -> [Val; A] {
+    let mut k = [Val::NONE; A];
+    for i in 0..A {
         if mask & (1 << i) != 0 {
             k[i] = t[i];
         }
@@ -57,9 +65,13 @@ pub fn project(t: &Tuple, mask: u8) -> Tuple {
 
 /// Extends `env` so that the literal's arguments equal `t`, if consistent.
 #[inline]
-pub fn unify(l: &CLit, env: &Env, t: &Tuple) -> Option<Env> {
+pub fn unify<const A: usize, const V: usize>(
+    l: &CLit,
+    env: &[Val; V],
+    t: &[Val; A],
+) -> Option<[Val; V]> {
     let mut e = *env;
-    for i in 0..l.arity as usize {
+    for i in 0..(l.arity as usize).min(A) {
         match l.args[i] {
             Arg::Var(v) => {
                 let cur = e[v as usize];

@@ -9,7 +9,7 @@ use super::compile_agg::{assign_keys, check_aggregates, check_tests};
 use super::diag::{did_you_mean, DiagKind, Diagnostic, SourceFile};
 use super::ir::{Aggregate, Arg, CLit, CRule, LitKind, Pred, PredKind};
 use super::plan::bound_vars;
-use super::value::{Symbols, Val, MAX_ARITY, MAX_BODY, MAX_VARS};
+use super::value::{Symbols, Val, MAX_ARITY, MAX_BODY, MAX_VARS, NARROW_ARITY, NARROW_VARS};
 
 /// What loading has found so far: the sources, the diagnostics, the predicates declared and
 /// the symbols interned.
@@ -208,6 +208,24 @@ pub(crate) fn compile_rule(
         HeadRole::Rule => ld.pred_ids.get(&head.name).copied().unwrap_or(u32::MAX),
         HeadRole::Task | HeadRole::Trigger => u32::MAX,
     };
+    let wide_lit = |l: &CLit| l.is_wide();
+    let wide = head.args.len() > NARROW_ARITY
+        || vars.names.len() > NARROW_VARS
+        || b.lits.iter().any(wide_lit)
+        || ld.aggs[first_agg..].iter().any(|a| a.src_lits.iter().any(wide_lit));
+    if wide && role != HeadRole::Rule && vars.names.len() > NARROW_VARS {
+        // Tasks and triggers run on the narrow binding (their queries, explanations and
+        // plans hold it); a relation of any arity may be asked, with few variables.
+        let what = if role == HeadRole::Task { "task" } else { "trigger" };
+        let msg = format!(
+            "the {what} `{}` has {} variables; a {what} allows at most {NARROW_VARS}",
+            head.name,
+            vars.names.len()
+        );
+        let hint = Some("derive a relation with a rule (rules allow more) and ask it".into());
+        ld.err(DiagKind::Caps, file, span.clone(), msg, "too many variables", hint);
+        return None;
+    }
     Some(CRule {
         id: 0,
         head_pred,
@@ -221,6 +239,7 @@ pub(crate) fn compile_rule(
         stratum: 0,
         file,
         span: span.clone(),
+        wide: wide && role == HeadRole::Rule,
     })
 }
 
@@ -260,9 +279,9 @@ fn compile_head(
             head_args[i] = a;
         }
     }
-    if is_task && head.args.len() > MAX_ARITY {
+    if is_task && head.args.len() > NARROW_ARITY {
         let msg = format!(
-            "`{}` has {} parameters; the engine allows at most {MAX_ARITY}",
+            "`{}` has {} parameters; the engine allows at most {NARROW_ARITY}",
             head.name,
             head.args.len()
         );

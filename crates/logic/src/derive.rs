@@ -102,8 +102,9 @@ impl<'p> Model<'p> {
                 .collect();
             // A stratum with recursion runs semi-naively beside crepe (`seminaive.rs` says
             // why); the others on crepe.
+            // So does a stratum with a wide rule (crepe holds narrow bindings only).
             let recursive = !seeds.is_empty()
-                || rules.iter().any(|r| r.lits.iter().any(|l| l.kind == LitKind::Rec));
+                || rules.iter().any(|r| r.wide || r.lits.iter().any(|l| l.kind == LitKind::Rec));
             let complete = if recursive {
                 seminaive::run(&mut model, &rules, seeds, prog.max_derivations)?
             } else {

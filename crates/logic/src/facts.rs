@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use super::ast::ColType;
 use super::ir::PredKind;
 use super::program::Program;
-use super::value::{parse_number, Val, MAX_ARITY};
+use super::value::{parse_number, Val, MAX_ARITY, NARROW_ARITY};
 
 /// Why the facts of a program could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -99,7 +99,18 @@ impl Program {
             self.read_tuples(id as u32, &path, &text, sep, header, &mut out)?;
         }
         let n = out.len();
-        self.input_facts = out;
+        // Relations of more than four arguments are held wide (`Program::wide_input_facts`).
+        let (wide, narrow): (Vec<_>, Vec<_>) =
+            out.into_iter().partition(|(id, _)| self.preds[*id as usize].arity > NARROW_ARITY);
+        self.input_facts = narrow
+            .into_iter()
+            .map(|(id, w)| {
+                let mut t = [Val::NONE; NARROW_ARITY];
+                t.copy_from_slice(&w[..NARROW_ARITY]);
+                (id, t)
+            })
+            .collect();
+        self.wide_input_facts = wide;
         Ok(n)
     }
 

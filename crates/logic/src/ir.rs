@@ -154,7 +154,7 @@ pub struct CLit {
     pub(crate) args: [Arg; MAX_ARITY],
     /// Bit i set: argument i is bound (constant or bound variable) when this literal is reached
     /// in the planned order — the lookup shape of its index.
-    pub(crate) mask: u8,
+    pub(crate) mask: u16,
     /// Position of the literal in the source body.
     pub(crate) src: u8,
 }
@@ -209,6 +209,24 @@ pub struct CRule {
     pub(crate) file: usize,
     /// Its span.
     pub(crate) span: Span,
+    /// Whether it runs on the wide path: its head or a literal (its aggregates' included) has
+    /// more than [`crate::value::NARROW_ARITY`] arguments, or it has more than
+    /// [`crate::value::NARROW_VARS`] variables.
+    pub(crate) wide: bool,
+}
+
+impl CLit {
+    /// The lookup shape with every argument bound.
+    #[inline]
+    pub(crate) fn full_mask(&self) -> u16 {
+        ((1u32 << self.arity) - 1) as u16
+    }
+
+    /// Whether its predicate is wide (more than [`crate::value::NARROW_ARITY`] arguments).
+    #[inline]
+    pub(crate) fn is_wide(&self) -> bool {
+        self.arity as usize > crate::value::NARROW_ARITY
+    }
 }
 
 /// An argument of a plan step.

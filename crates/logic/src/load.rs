@@ -141,6 +141,7 @@ impl Program {
             anchored,
             actions: composites.keys().cloned().collect(),
             input_facts: Vec::new(),
+            wide_input_facts: Vec::new(),
             arith_sites: ld.arith_sites,
             aggs: ld.aggs,
             max_derivations: super::program::DEFAULT_MAX_DERIVATIONS,

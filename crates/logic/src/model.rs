@@ -15,7 +15,8 @@ use super::ir::{AnchorDomain, Arg, CLit, CRule, LitKind, PredKind};
 use super::near::{near_pairs, ObjGeom};
 use super::program::Program;
 use super::situation::{Concepts, Situation};
-use super::value::{arith, ArithFault, Env, Symbols, Tuple, Val, MAX_ARITY};
+use super::value::{arith, ArithFault, Env, Symbols, Tuple, Val};
+use super::value::{Rows, WideTuple, NARROW_ARITY};
 
 /// Where a fact comes from, for grounding.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,7 +35,8 @@ pub(crate) enum FactOrigin {
     Derived {
         /// The rule id.
         rule: u32,
-        /// The complete binding of the rule's variables.
+        /// The complete binding of the rule's variables (a wide rule's: `env[0]` is the
+        /// interned row of its binding, [`Model::wide_env`]).
         env: Env,
     },
 }
@@ -91,8 +93,15 @@ pub struct Model<'p> {
     /// Per predicate: whether every fact of it so far has score 1 (facts files, built-ins),
     /// so that scoring a binding need not look its facts up.
     unit_scores: Vec<bool>,
-    index: FxHashMap<(u32, u8, Tuple), Vec<(Tuple, f64)>>,
-    indexed: FxHashSet<(u32, u8)>,
+    index: FxHashMap<(u32, u16, Tuple), Vec<(Tuple, f64)>>,
+    indexed: FxHashSet<(u32, u16)>,
+    /// The interned rows: wide relations' tuples and wide rules' bindings (the keys `facts`
+    /// and `origin` hold for them).
+    pub(crate) rows: Rows,
+    /// The facts of each wide relation (more than [`NARROW_ARITY`] arguments) as the wide
+    /// path joins them, with their scores (the same facts as `facts`, keyed by row there).
+    pub(crate) wide_facts: FxHashMap<u32, FxHashMap<WideTuple, f64>>,
+    wide_index: FxHashMap<(u32, u16, WideTuple), Vec<(WideTuple, f64)>>,
     /// Anchored predicates whose concept the knowledge base lacks.
     pub(crate) missing_concepts: Vec<u32>,
     /// The predicates derived (`None`: all).
@@ -115,33 +124,50 @@ pub struct Model<'p> {
     pub(crate) agg_cache: Mutex<FxHashMap<(u32, Vec<Val>), Option<Val>>>,
 }
 
-/// Iterator over the extensions of a partial binding by one literal, with the score of the
-/// fact used (1 for tests and built-ins).
-pub(crate) enum StepIter<'a> {
+/// Iterator over the extensions of a partial binding (of `V` variables) by one literal, with
+/// the score of the fact used (1 for tests and built-ins).
+pub(crate) enum StepIter<'a, const V: usize = { super::value::NARROW_VARS }> {
     /// No extension.
     Empty,
     /// At most one.
-    One(Option<(Env, f64)>),
+    One(Option<([Val; V], f64)>),
     /// An index join.
     Join {
         /// The literal.
-        lit: CLit,
+        lit: &'a CLit,
         /// The binding so far.
-        env: Env,
+        env: [Val; V],
         /// The candidate facts.
         it: std::slice::Iter<'a, (Tuple, f64)>,
     },
+    /// An index join on a wide relation.
+    JoinWide {
+        /// The literal.
+        lit: &'a CLit,
+        /// The binding so far.
+        env: [Val; V],
+        /// The candidate facts.
+        it: std::slice::Iter<'a, (WideTuple, f64)>,
+    },
     /// Computed extensions (dense built-ins).
-    Many(std::vec::IntoIter<(Env, f64)>),
+    Many(std::vec::IntoIter<([Val; V], f64)>),
 }
 
-impl Iterator for StepIter<'_> {
-    type Item = (Env, f64);
-    fn next(&mut self) -> Option<(Env, f64)> {
+impl<const V: usize> Iterator for StepIter<'_, V> {
+    type Item = ([Val; V], f64);
+    fn next(&mut self) -> Option<([Val; V], f64)> {
         match self {
             StepIter::Empty => None,
             StepIter::One(o) => o.take(),
             StepIter::Join { lit, env, it } => {
+                for (t, s) in it.by_ref() {
+                    if let Some(e) = unify(lit, env, t) {
+                        return Some((e, *s));
+                    }
+                }
+                None
+            }
+            StepIter::JoinWide { lit, env, it } => {
                 for (t, s) in it.by_ref() {
                     if let Some(e) = unify(lit, env, t) {
                         return Some((e, *s));
@@ -230,6 +256,9 @@ impl<'p> Model<'p> {
             unit_scores: vec![true; prog.preds.len()],
             index: FxHashMap::default(),
             indexed: FxHashSet::default(),
+            rows: Rows::default(),
+            wide_facts: FxHashMap::default(),
+            wide_index: FxHashMap::default(),
             missing_concepts: Vec::new(),
             needed,
             graded: FxHashMap::default(),
@@ -313,6 +342,12 @@ impl<'p> Model<'p> {
     }
 
     fn add_fact(&mut self, pred: u32, t: Tuple, score: f64, origin: FactOrigin) {
+        if self.prog.preds[pred as usize].arity > NARROW_ARITY {
+            let mut w = [Val::NONE; super::value::MAX_ARITY];
+            let row = self.rows.get(t[0]);
+            w[..row.len()].copy_from_slice(row);
+            self.wide_facts.entry(pred).or_default().insert(w, score);
+        }
         self.facts[pred as usize].insert(t, score);
         self.unit_scores[pred as usize] &= score == 1.0;
         if !matches!(origin, FactOrigin::Builtin) {
@@ -321,9 +356,53 @@ impl<'p> Model<'p> {
     }
 
     fn tuple(vals: &[Val]) -> Tuple {
-        let mut t = [Val::NONE; MAX_ARITY];
+        let mut t = [Val::NONE; NARROW_ARITY];
         t[..vals.len()].copy_from_slice(vals);
         t
+    }
+
+    /// The key `facts` and `origin` hold for a fact of `pred` with these arguments: the
+    /// arguments themselves, or for a wide relation its interned row.
+    pub(crate) fn fact_key(&mut self, pred: u32, w: &WideTuple) -> Tuple {
+        let arity = self.prog.preds[pred as usize].arity;
+        let mut t = [Val::NONE; NARROW_ARITY];
+        if arity > NARROW_ARITY {
+            t[0] = self.rows.intern(&w[..arity]);
+        } else {
+            t.copy_from_slice(&w[..NARROW_ARITY]);
+        }
+        t
+    }
+
+    /// The key of a fact of `pred`, if the fact's row is interned (always, for narrow
+    /// relations).
+    pub(crate) fn find_key(&self, pred: u32, vals: &[Val]) -> Option<Tuple> {
+        let arity = self.prog.preds[pred as usize].arity;
+        let mut t = [Val::NONE; NARROW_ARITY];
+        if arity > NARROW_ARITY {
+            t[0] = self.rows.find(&vals[..arity])?;
+        } else {
+            t[..arity].copy_from_slice(&vals[..arity]);
+        }
+        Some(t)
+    }
+
+    /// A fact's arguments from its key (a wide relation's row expanded).
+    pub(crate) fn fact_args<'a>(&'a self, pred: u32, t: &'a Tuple) -> &'a [Val] {
+        let arity = self.prog.preds[pred as usize].arity;
+        if arity > NARROW_ARITY {
+            self.rows.get(t[0])
+        } else {
+            &t[..arity]
+        }
+    }
+
+    /// A wide rule's binding from the `env` its origin holds (the interned row expanded).
+    pub(crate) fn wide_env(&self, env: &Env) -> super::value::WideEnv {
+        let mut w = super::bind::EMPTY_WIDE_ENV;
+        let row = self.rows.get(env[0]);
+        w[..row.len()].copy_from_slice(row);
+        w
     }
 
     /// The materialised built-ins: object, motion, before, near, on, in_zone, zone.
@@ -340,6 +419,12 @@ impl<'p> Model<'p> {
         for &(p, t) in &self.prog.input_facts {
             if self.needed.as_ref().map_or(true, |n| n.contains(&p)) {
                 self.add_fact(p, t, 1.0, FactOrigin::Builtin);
+            }
+        }
+        for (p, w) in &self.prog.wide_input_facts {
+            if self.needed.as_ref().map_or(true, |n| n.contains(p)) {
+                let t = self.fact_key(*p, w);
+                self.add_fact(*p, t, 1.0, FactOrigin::Builtin);
             }
         }
         let syms: Vec<Val> = self.objs.iter().map(|o| o.sym).collect();
@@ -454,13 +539,22 @@ impl<'p> Model<'p> {
         if let LitKind::Agg(_) = l.kind {
             return self.ensure_aggregate_indexes(l.pred);
         }
-        let full = (1u8 << l.arity) - 1;
+        let full = l.full_mask();
         let needs = match l.kind {
             LitKind::Base => l.mask != full,
             LitKind::Neg => l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any)),
             _ => false,
         };
-        if needs && self.indexed.insert((l.pred, l.mask)) {
+        if needs && l.is_wide() && self.indexed.insert((l.pred, l.mask)) {
+            let mut groups: FxHashMap<WideTuple, Vec<(WideTuple, f64)>> = FxHashMap::default();
+            for (t, s) in self.wide_facts.get(&l.pred).into_iter().flatten() {
+                groups.entry(project(t, l.mask)).or_default().push((*t, *s));
+            }
+            for (k, mut v) in groups {
+                v.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+                self.wide_index.insert((l.pred, l.mask, k), v);
+            }
+        } else if needs && self.indexed.insert((l.pred, l.mask)) {
             let mut groups: FxHashMap<Tuple, Vec<(Tuple, f64)>> = FxHashMap::default();
             for (t, s) in &self.facts[l.pred as usize] {
                 groups.entry(project(t, l.mask)).or_default().push((*t, *s));
@@ -504,6 +598,36 @@ impl<'p> Model<'p> {
         let mut rec_at: Vec<usize> = Vec::with_capacity(complete.len() + 1);
         for (rid, env) in &complete {
             let r = by_id[rid];
+            if r.wide {
+                // The binding is an interned row; the facts are wide tuples or rows.
+                let we = self.wide_env(env);
+                let w = instantiate(&r.head, &we);
+                let hk = self.fact_key(r.head_pred, &w);
+                head.push(number((r.head_pred, hk), &mut fact_key));
+                let mut s = 1.0;
+                rec_at.push(rec.len());
+                for l in &r.lits {
+                    match l.kind {
+                        LitKind::Base if self.unit_scores[l.pred as usize] => {}
+                        LitKind::Base => {
+                            let w: WideTuple = instantiate(&l.args, &we);
+                            s *= self
+                                .find_key(l.pred, &w)
+                                .and_then(|k| self.facts[l.pred as usize].get(&k))
+                                .copied()
+                                .unwrap_or(0.0)
+                        }
+                        LitKind::Rec => {
+                            let w: WideTuple = instantiate(&l.args, &we);
+                            let k = self.fact_key(l.pred, &w);
+                            rec.push(number((l.pred, k), &mut fact_key))
+                        }
+                        _ => {}
+                    }
+                }
+                base.push(s);
+                continue;
+            }
             head.push(number((r.head_pred, instantiate(&r.head, env)), &mut fact_key));
             let mut s = 1.0;
             rec_at.push(rec.len());
@@ -513,7 +637,7 @@ impl<'p> Model<'p> {
                     LitKind::Base if self.unit_scores[l.pred as usize] => {}
                     LitKind::Base => {
                         s *= self.facts[l.pred as usize]
-                            .get(&instantiate(&l.args, env))
+                            .get(&instantiate::<NARROW_ARITY, _>(&l.args, env))
                             .copied()
                             .unwrap_or(0.0)
                     }
@@ -644,26 +768,67 @@ impl<'p> Model<'p> {
     /// The extensions of `env` by literal `l` without their scores, each counted against the
     /// memory bound (one step can yield thousands: a join on an unbound variable), and none
     /// once the heap is past it.
-    pub(crate) fn extensions<'a>(&'a self, l: &CLit, env: &Env) -> impl Iterator<Item = Env> + 'a {
+    pub(crate) fn extensions<'a>(
+        &'a self,
+        l: &'a CLit,
+        env: &Env,
+    ) -> impl Iterator<Item = Env> + 'a {
         self.step(l, env).map(|x| x.0).take_while(move |_| !self.out_of_memory())
     }
 
+    /// A literal on a wide relation (positive or negated), on the wide facts and indexes.
+    #[cold]
+    fn step_wide<'a, const V: usize>(&'a self, l: &'a CLit, env: &[Val; V]) -> StepIter<'a, V> {
+        let facts = self.wide_facts.get(&l.pred);
+        let full = l.full_mask();
+        if l.kind == LitKind::Neg {
+            let any = l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any));
+            let exists = if any {
+                self.wide_index.contains_key(&(l.pred, l.mask, key_of(l, env)))
+            } else {
+                facts.is_some_and(|f| {
+                    f.contains_key(&instantiate::<{ super::value::MAX_ARITY }, V>(&l.args, env))
+                })
+            };
+            return StepIter::One((!exists).then_some((*env, 1.0)));
+        }
+        if l.mask == full {
+            let t: WideTuple = instantiate(&l.args, env);
+            match facts.and_then(|f| f.get(&t)) {
+                Some(&s) => StepIter::One(Some((*env, s))),
+                None => StepIter::Empty,
+            }
+        } else {
+            match self.wide_index.get(&(l.pred, l.mask, key_of(l, env))) {
+                Some(v) => StepIter::JoinWide { lit: l, env: *env, it: v.iter() },
+                None => StepIter::Empty,
+            }
+        }
+    }
+
     /// The extensions of `env` by literal `l` (not `Rec`, which crepe joins itself).
-    pub(crate) fn step<'a>(&'a self, l: &CLit, env: &Env) -> StepIter<'a> {
+    pub(crate) fn step<'a, const V: usize>(
+        &'a self,
+        l: &'a CLit,
+        env: &[Val; V],
+    ) -> StepIter<'a, V> {
         if self.out_of_memory() {
             return StepIter::Empty;
         }
         match l.kind {
+            LitKind::Base | LitKind::Neg if l.is_wide() => self.step_wide(l, env),
             LitKind::Base => {
-                let full = (1u8 << l.arity) - 1;
+                let full = l.full_mask();
                 if l.mask == full {
-                    match self.facts[l.pred as usize].get(&instantiate(&l.args, env)) {
+                    match self.facts[l.pred as usize]
+                        .get(&instantiate::<NARROW_ARITY, V>(&l.args, env))
+                    {
                         Some(&s) => StepIter::One(Some((*env, s))),
                         None => StepIter::Empty,
                     }
                 } else {
                     match self.index.get(&(l.pred, l.mask, key_of(l, env))) {
-                        Some(v) => StepIter::Join { lit: *l, env: *env, it: v.iter() },
+                        Some(v) => StepIter::Join { lit: l, env: *env, it: v.iter() },
                         None => StepIter::Empty,
                     }
                 }
@@ -675,7 +840,8 @@ impl<'p> Model<'p> {
                 let exists = if any {
                     self.index.contains_key(&(l.pred, l.mask, key_of(l, env)))
                 } else {
-                    self.facts[l.pred as usize].contains_key(&instantiate(&l.args, env))
+                    self.facts[l.pred as usize]
+                        .contains_key(&instantiate::<NARROW_ARITY, V>(&l.args, env))
                 };
                 StepIter::One((!exists).then_some((*env, 1.0)))
             }
@@ -726,7 +892,7 @@ impl<'p> Model<'p> {
     }
 
     /// The candidate objects of an argument: the one it is bound to, or all.
-    fn candidates(&self, a: &Arg, env: &Env) -> Vec<usize> {
+    fn candidates<const V: usize>(&self, a: &Arg, env: &[Val; V]) -> Vec<usize> {
         let v = arg_val(a, env);
         if v.is_none() {
             (0..self.objs.len()).collect()
@@ -736,7 +902,7 @@ impl<'p> Model<'p> {
     }
 
     /// A dense built-in's extensions of `env`.
-    fn lazy(&self, b: Builtin, l: &CLit, env: &Env) -> Vec<(Env, f64)> {
+    fn lazy<const V: usize>(&self, b: Builtin, l: &CLit, env: &[Val; V]) -> Vec<([Val; V], f64)> {
         let mut out = Vec::new();
         let xs = self.candidates(&l.args[0], env);
         if unary(b) {

@@ -266,7 +266,7 @@ fn order_lits(
         let (_, i, k) = best.unwrap_or((0, left[0], 0));
         left.remove(k);
         let mut l = src_lits[i];
-        let mut mask = 0u8;
+        let mut mask = 0u16;
         for (j, a) in l.args[..l.arity as usize].iter().enumerate() {
             if is_bound(a, &bound) && !matches!(a, Arg::Any) {
                 mask |= 1 << j;

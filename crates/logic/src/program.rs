@@ -54,6 +54,8 @@ pub struct Program {
     pub(crate) actions: Vec<String>,
     /// The tuples of the `.input` relations, read from facts files (`facts.rs`).
     pub(crate) input_facts: Vec<(u32, Tuple)>,
+    /// The tuples of the `.input` relations of more than four arguments.
+    pub(crate) wide_input_facts: Vec<(u32, super::value::WideTuple)>,
     /// Each arithmetic literal's and aggregate's file and span, by site index (`CLit::pred`
     /// of an `Arith`, [`Aggregate::site`]).
     pub(crate) arith_sites: Vec<(usize, super::ast::Span)>,

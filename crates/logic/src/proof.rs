@@ -12,7 +12,7 @@ use super::model::{FactOrigin, Model};
 use super::parse::parse_query;
 use super::query::{QueryError, Want};
 use super::relation::RelationLiteral;
-use super::value::{Env, Tuple, Val, MAX_ARITY};
+use super::value::{Tuple, Val, MAX_ARITY};
 
 /// Deepest proof tree built: deeper premises are listed as `"how": "elided"`.
 pub const MAX_PROOF_DEPTH: usize = 12;
@@ -85,13 +85,14 @@ impl Model<'_> {
         if args.len() > MAX_ARITY || args.len() != self.prog.preds[p as usize].arity {
             return None;
         }
-        let mut t: Tuple = [Val::NONE; MAX_ARITY];
+        let mut w = [Val::NONE; MAX_ARITY];
         for (i, a) in args.iter().enumerate() {
-            t[i] = match a.parse::<f64>() {
+            w[i] = match a.parse::<f64>() {
                 Ok(x) => Val::num(x),
                 Err(_) => Val::sym(self.syms.get(a)?),
             };
         }
+        let t: Tuple = self.find_key(p, &w)?;
         let score = *self.facts[p as usize].get(&t)?;
         let mut budget = MAX_PROOF_NODES;
         let mut shown = rustc_hash::FxHashSet::default();
@@ -100,7 +101,7 @@ impl Model<'_> {
 
     fn fact_text(&self, p: u32, t: &Tuple) -> String {
         let pred = &self.prog.preds[p as usize];
-        let args: Vec<String> = t[..pred.arity].iter().map(|v| self.syms.show(*v)).collect();
+        let args: Vec<String> = self.fact_args(p, t).iter().map(|v| self.syms.show(*v)).collect();
         format!("{}({})", pred.name, args.join(", "))
     }
 
@@ -137,7 +138,11 @@ impl Model<'_> {
                 }
                 let r = &self.prog.rules[*rule as usize];
                 let at = self.rule_at(r);
-                let premises = self.premises(r, env, 0, depth, budget, shown);
+                let premises = if r.wide {
+                    self.premises(r, &self.wide_env(env), 0, depth, budget, shown)
+                } else {
+                    self.premises(r, env, 0, depth, budget, shown)
+                };
                 Proof {
                     fact,
                     how: "derived",
@@ -159,10 +164,10 @@ impl Model<'_> {
     }
 
     /// The proofs of `rule`'s source literals from the `skip`-th on, instantiated by `env`.
-    fn premises(
+    fn premises<const V: usize>(
         &self,
         r: &CRule,
-        env: &Env,
+        env: &[Val; V],
         skip: usize,
         depth: usize,
         budget: &mut usize,
@@ -170,7 +175,11 @@ impl Model<'_> {
     ) -> Vec<Proof> {
         let mut premises = Vec::new();
         for (i, l) in r.src_lits.iter().enumerate().skip(skip) {
-            let lt = instantiate(&l.args, env);
+            let w: super::value::WideTuple = instantiate(&l.args, env);
+            let lt = match l.kind {
+                LitKind::Base | LitKind::Rec => self.find_key(l.pred, &w).unwrap_or_default(),
+                _ => instantiate(&l.args, env),
+            };
             premises.push(match l.kind {
                 LitKind::Base | LitKind::Rec => {
                     let s = self.facts[l.pred as usize].get(&lt).copied().unwrap_or(0.0);
@@ -192,7 +201,7 @@ impl Model<'_> {
 
     /// A condition's source text followed by the values its variables have in `env`:
     /// `W <= 0.08 (W = 0.056103)`.
-    fn condition_text(&self, r: &CRule, i: usize, env: &Env) -> String {
+    fn condition_text<const V: usize>(&self, r: &CRule, i: usize, env: &[Val; V]) -> String {
         let text = r.lit_text.get(i).cloned().unwrap_or_default();
         let mut vals: Vec<String> = Vec::new();
         let mut seen = Vec::new();

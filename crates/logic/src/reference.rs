@@ -5,12 +5,13 @@
 use std::collections::BTreeMap;
 
 use super::ast::{AggFunc, CmpOp};
-use super::bind::{arg_val, compare, instantiate, unify, EMPTY_ENV};
+use super::bind::{arg_val, compare, instantiate, unify, EMPTY_WIDE_ENV as EMPTY_ENV};
 use super::builtin::{measure, metric, on_holds, pair_holds, Builtin, NEAR_GAP};
 use super::ir::{Aggregate, AnchorDomain, Arg, CLit, CRule, LitKind, PredKind};
 use super::program::Program;
 use super::situation::{Concepts, Situation};
-use super::value::{arith, Env, Symbols, Tuple, Val, MAX_ARITY};
+// Every relation and rule on the wide representation: one path, whatever the widths.
+use super::value::{arith, Symbols, Val, WideEnv as Env, WideTuple as Tuple, MAX_ARITY};
 use mimesis_core::geom::Superellipse;
 
 /// What the reference computes: every fact of every predicate with its score, and every
@@ -46,6 +47,9 @@ pub fn evaluate(prog: &Program, sit: &Situation, concepts: &dyn Concepts) -> Ref
         }
     }
     for (p, t) in &prog.input_facts {
+        facts[*p as usize].insert(tuple(t), 1.0);
+    }
+    for (p, t) in &prog.wide_input_facts {
         facts[*p as usize].insert(*t, 1.0);
     }
     derive(prog, &mut facts);

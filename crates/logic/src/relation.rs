@@ -6,7 +6,7 @@ use std::cmp::Ordering;
 use serde_json::{json, Map, Value as Json};
 
 use super::ast::Term;
-use super::bind::EMPTY_ENV;
+use super::bind::EMPTY_WIDE_ENV;
 use super::diag::did_you_mean;
 use super::ir::{Arg, CLit, LitKind, PredKind};
 use super::model::Model;
@@ -150,7 +150,10 @@ impl Model<'_> {
         let arity = self.prog.preds[pred as usize].arity;
         let mut rows: Vec<Vec<Value>> = facts
             .keys()
-            .map(|t| t[..arity].iter().map(|&v| Value::of(v, |v| self.syms.show(v))).collect())
+            .map(|t| {
+                let args = self.fact_args(pred, t);
+                args[..arity].iter().map(|&v| Value::of(v, |v| self.syms.show(v))).collect()
+            })
             .collect();
         rows.sort_by(|a, b| cmp_rows(a, b));
         let mut out = String::new();
@@ -206,7 +209,7 @@ impl Model<'_> {
             PredKind::Builtin(b) if !b.materialised() => LitKind::Lazy(b),
             _ => LitKind::Base,
         };
-        let mut mask = 0u8;
+        let mut mask = 0u16;
         for (i, a) in args[..pred.arity].iter().enumerate() {
             if matches!(a, Arg::Const(_)) {
                 mask |= 1 << i;
@@ -223,7 +226,7 @@ impl Model<'_> {
         let RelationLiteral { pred: pid, names, lit } = self.relation_literal(text)?;
         let pred = &self.prog.preds[pid as usize];
         let mut rows: Vec<Vec<(String, Value)>> = self
-            .step(&lit, &EMPTY_ENV)
+            .step(&lit, &EMPTY_WIDE_ENV)
             .map(|(env, _)| {
                 names
                     .iter()

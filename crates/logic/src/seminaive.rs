@@ -13,27 +13,41 @@
 //! with lookup shapes recomputed for the literal moved first. Partial bindings are never
 //! stored: only facts, their per-shape indexes, and the complete bindings (which the scoring
 //! fold needs).
+//!
+//! This is also the wide path: a stratum with a wide rule (a relation of more than four
+//! arguments, or more than twelve variables) runs here with tuples of
+//! [`MAX_ARITY`](super::value::MAX_ARITY) values and bindings of
+//! [`MAX_VARS`](super::value::MAX_VARS) (the evaluation is generic over both widths; the
+//! narrow instantiation is the one every other stratum uses).
 
 use rustc_hash::FxHashMap;
 
-use super::bind::{key_of, unify, EMPTY_ENV};
+use super::bind::{key_of, unify};
 use super::ir::{Arg, CLit, CRule, LitKind};
 use super::model::{Model, ModelError};
-use super::value::{Env, Tuple};
+use super::value::{Env, Tuple, Val, MAX_ARITY, MAX_VARS, NARROW_ARITY, NARROW_VARS};
 
-/// One predicate of the stratum: its facts with the round each arrived in.
-#[derive(Default)]
-struct Rel {
+/// Per key, the facts (`A` values wide) of that key and their rounds, in arrival order.
+type ByKey<const A: usize> = FxHashMap<[Val; A], Vec<([Val; A], u32)>>;
+
+/// One predicate of the stratum: its facts (`A` values wide) with the round each arrived in.
+struct Rel<const A: usize> {
     /// Every fact and its round.
-    round: FxHashMap<Tuple, u32>,
+    round: FxHashMap<[Val; A], u32>,
     /// Every fact and its round, in arrival order (so in round order).
-    list: Vec<(Tuple, u32)>,
+    list: Vec<([Val; A], u32)>,
     /// Per lookup shape (mask): key → facts and their rounds, in arrival order.
-    idx: FxHashMap<u8, FxHashMap<Tuple, Vec<(Tuple, u32)>>>,
+    idx: FxHashMap<u16, ByKey<A>>,
 }
 
-impl Rel {
-    fn insert(&mut self, t: Tuple, round: u32) {
+impl<const A: usize> Default for Rel<A> {
+    fn default() -> Self {
+        Rel { round: FxHashMap::default(), list: Vec::new(), idx: FxHashMap::default() }
+    }
+}
+
+impl<const A: usize> Rel<A> {
+    fn insert(&mut self, t: [Val; A], round: u32) {
         self.round.insert(t, round);
         self.list.push((t, round));
         for (&m, ix) in self.idx.iter_mut() {
@@ -41,11 +55,11 @@ impl Rel {
         }
     }
 
-    fn ensure_index(&mut self, mask: u8) {
+    fn ensure_index(&mut self, mask: u16) {
         if mask == 0 || self.idx.contains_key(&mask) {
             return;
         }
-        let mut ix: FxHashMap<Tuple, Vec<(Tuple, u32)>> = FxHashMap::default();
+        let mut ix: ByKey<A> = FxHashMap::default();
         for &(t, r) in &self.list {
             ix.entry(super::bind::project(&t, mask)).or_default().push((t, r));
         }
@@ -73,10 +87,13 @@ enum Use {
     Delta,
 }
 
+/// A set of variables (up to [`MAX_VARS`]) as bits.
+type VarSet = u128;
+
 /// The variables an evaluated literal leaves bound (as a bit set), given those bound before.
-fn binds(l: &CLit, bound: u32) -> u32 {
+fn binds(l: &CLit, bound: VarSet) -> VarSet {
     let var_bits = |args: &[Arg]| {
-        args.iter().fold(0u32, |b, a| if let Arg::Var(v) = a { b | 1 << v } else { b })
+        args.iter().fold(0, |b: VarSet, a| if let Arg::Var(v) = a { b | 1 << v } else { b })
     };
     match l.kind {
         LitKind::Base | LitKind::Rec | LitKind::Lazy(_) => {
@@ -90,10 +107,10 @@ fn binds(l: &CLit, bound: u32) -> u32 {
 }
 
 /// The literal with its lookup shape for these bound variables.
-fn reshaped(l: &CLit, bound: u32) -> CLit {
+fn reshaped(l: &CLit, bound: VarSet) -> CLit {
     let mut l = *l;
     if matches!(l.kind, LitKind::Base | LitKind::Rec | LitKind::Neg) {
-        let mut mask = 0u8;
+        let mut mask = 0u16;
         for i in 0..l.arity as usize {
             match l.args[i] {
                 Arg::Const(_) => mask |= 1 << i,
@@ -107,7 +124,7 @@ fn reshaped(l: &CLit, bound: u32) -> CLit {
 }
 
 /// Whether every variable of `args` is in `bound` (`_` needs nothing).
-fn all_bound(args: &[Arg], bound: u32) -> bool {
+fn all_bound(args: &[Arg], bound: VarSet) -> bool {
     args.iter().all(|a| !matches!(a, Arg::Var(v) if bound & (1 << v) == 0))
 }
 
@@ -150,24 +167,56 @@ fn order_from(lits: &[CLit], d: usize) -> Vec<usize> {
 
 /// The stratum's rules run to their fixpoint on the model: every complete binding `(rule id,
 /// env)`, each once. `seeds` are facts of the stratum's predicates known before it runs.
-/// More than `limit` complete bindings is [`ModelError::Limit`].
+/// More than `limit` complete bindings is [`ModelError::Limit`]. A stratum with a wide rule
+/// runs on wide tuples and bindings; a wide rule's binding comes back as its interned row
+/// (`env[0]`, [`Model::wide_env`]).
 pub(crate) fn run(
     model: &mut Model<'_>,
     rules: &[&CRule],
     seeds: Vec<(u32, Tuple)>,
     limit: usize,
 ) -> Result<Vec<(u32, Env)>, ModelError> {
-    let mut rels: FxHashMap<u32, Rel> = FxHashMap::default();
+    if !rules.iter().any(|r| r.wide) {
+        return run_width::<NARROW_ARITY, NARROW_VARS>(model, rules, &seeds, limit);
+    }
+    let wide = run_width::<MAX_ARITY, MAX_VARS>(model, rules, &seeds, limit)?;
+    let by_id: FxHashMap<u32, &CRule> = rules.iter().map(|r| (r.id, *r)).collect();
+    Ok(wide
+        .into_iter()
+        .map(|(id, w)| {
+            let mut e = super::bind::EMPTY_ENV;
+            let r = by_id[&id];
+            if r.wide {
+                e[0] = model.rows.intern(&w[..r.var_names.len()]);
+            } else {
+                e.copy_from_slice(&w[..NARROW_VARS]);
+            }
+            (id, e)
+        })
+        .collect())
+}
+
+/// [`run`] on tuples of `A` values and bindings of `V` variables.
+fn run_width<const A: usize, const V: usize>(
+    model: &mut Model<'_>,
+    rules: &[&CRule],
+    seeds: &[(u32, Tuple)],
+    limit: usize,
+) -> Result<Vec<(u32, [Val; V])>, ModelError> {
+    let mut rels: FxHashMap<u32, Rel<A>> = FxHashMap::default();
     for r in rules {
         rels.entry(r.head_pred).or_default();
         for l in r.lits.iter().filter(|l| l.kind == LitKind::Rec) {
             rels.entry(l.pred).or_default();
         }
     }
-    for (p, t) in seeds {
+    for &(p, t) in seeds {
+        let mut w = [Val::NONE; A];
+        let args = model.fact_args(p, &t);
+        w[..args.len()].copy_from_slice(args);
         let rel = rels.entry(p).or_default();
-        if !rel.round.contains_key(&t) {
-            rel.insert(t, 0);
+        if !rel.round.contains_key(&w) {
+            rel.insert(w, 0);
         }
     }
     // The plans: rules without recursive literals in their own order (run once), the others
@@ -182,7 +231,7 @@ pub(crate) fn run(
             continue;
         }
         for &d in &recs {
-            let mut bound = 0u32;
+            let mut bound: VarSet = 0;
             let mut lits = Vec::with_capacity(r.lits.len());
             for j in order_from(&r.lits, d) {
                 let l = reshaped(&r.lits[j], bound);
@@ -210,14 +259,14 @@ pub(crate) fn run(
         }
     }
     let model: &Model<'_> = model;
-    let mut out: Vec<(u32, Env)> = Vec::new();
-    let mut new: Vec<(u32, Tuple)> = Vec::new();
+    let mut out: Vec<(u32, [Val; V])> = Vec::new();
+    let mut new: Vec<(u32, [Val; A])> = Vec::new();
     let mut ev = Eval { model, rels: &rels, round: 0, out: &mut out, new: &mut new, limit };
     for p in &once {
-        ev.extend(p, 0, EMPTY_ENV);
+        ev.extend(p, 0, [Val::NONE; V]);
     }
     // Round 0's delta: the seeds.
-    let mut delta: FxHashMap<u32, Vec<Tuple>> = FxHashMap::default();
+    let mut delta: FxHashMap<u32, Vec<[Val; A]>> = FxHashMap::default();
     for (&p, rel) in &rels {
         if !rel.list.is_empty() {
             delta.insert(p, rel.list.iter().map(|&(t, _)| t).collect());
@@ -244,7 +293,7 @@ pub(crate) fn run(
             let (l, _) = &p.lits[0];
             let Some(ts) = delta.get(&l.pred) else { continue };
             for t in ts {
-                if let Some(e) = unify(l, &EMPTY_ENV, t) {
+                if let Some(e) = unify(l, &[Val::NONE; V], t) {
                     ev.extend(p, 1, e);
                 }
             }
@@ -269,26 +318,26 @@ pub(crate) fn run(
 }
 
 /// One round's evaluation: the facts so far, and what it finds.
-struct Eval<'a, 'm> {
+struct Eval<'a, 'm, const A: usize, const V: usize> {
     model: &'a Model<'m>,
-    rels: &'a FxHashMap<u32, Rel>,
+    rels: &'a FxHashMap<u32, Rel<A>>,
     round: u32,
-    out: &'a mut Vec<(u32, Env)>,
+    out: &'a mut Vec<(u32, [Val; V])>,
     /// Heads found this round (deduplicated when the round ends).
-    new: &'a mut Vec<(u32, Tuple)>,
+    new: &'a mut Vec<(u32, [Val; A])>,
     /// The most complete bindings: past it the evaluation stops (and the caller fails).
     limit: usize,
 }
 
-impl Eval<'_, '_> {
+impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
     /// Extends `env` by the plan's literals from the `k`-th on.
-    fn extend(&mut self, p: &Plan<'_>, k: usize, env: Env) {
+    fn extend(&mut self, p: &Plan<'_>, k: usize, env: [Val; V]) {
         if self.out.len() > self.limit || self.model.out_of_memory() {
             return;
         }
         let Some((l, u)) = p.lits.get(k) else {
             let r = p.rule;
-            let head = super::bind::instantiate(&r.head, &env);
+            let head: [Val; A] = super::bind::instantiate(&r.head, &env);
             if !self.rels[&r.head_pred].round.contains_key(&head) {
                 self.new.push((r.head_pred, head));
             }
@@ -306,9 +355,9 @@ impl Eval<'_, '_> {
         let round = self.round;
         // Every fact in `rel` arrived by this round; `Old` takes the earlier rounds'.
         let fresh = |r: u32| *u != Use::Old || r < round;
-        let full = (1u8 << l.arity) - 1;
+        let full = l.full_mask();
         if l.mask == full {
-            let t = super::bind::instantiate(&l.args, &env);
+            let t: [Val; A] = super::bind::instantiate(&l.args, &env);
             if rel.round.get(&t).is_some_and(|&r| fresh(r)) {
                 self.extend(p, k + 1, env);
             }
@@ -323,7 +372,9 @@ impl Eval<'_, '_> {
                     self.extend(p, k + 1, e);
                 }
             }
-        } else if let Some(ts) = rel.idx.get(&l.mask).and_then(|ix| ix.get(&key_of(l, &env))) {
+        } else if let Some(ts) =
+            rel.idx.get(&l.mask).and_then(|ix| ix.get(&key_of::<A, V>(l, &env)))
+        {
             for (t, r) in ts {
                 if !fresh(*r) {
                     break;

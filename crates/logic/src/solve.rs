@@ -12,7 +12,7 @@ use super::ir::{Arg, CRule, LitKind};
 use super::meta;
 use super::model::{FactOrigin, Model};
 use super::topdown::search;
-use super::value::{Env, Tuple, Val, MAX_ARITY};
+use super::value::{Env, Tuple, Val, MAX_ARITY, MAX_VARS};
 
 /// How many bindings a query asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -167,9 +167,54 @@ impl Model<'_> {
             .iter()
             .filter(|l| l.kind == LitKind::Base)
             .map(|l| {
-                self.facts[l.pred as usize].get(&instantiate(&l.args, env)).copied().unwrap_or(0.0)
+                let key = if l.is_wide() {
+                    self.find_key(l.pred, &instantiate::<MAX_ARITY, _>(&l.args, env))
+                } else {
+                    Some(instantiate(&l.args, env))
+                };
+                key.and_then(|k| self.facts[l.pred as usize].get(&k)).copied().unwrap_or(0.0)
             })
             .product()
+    }
+
+    /// [`Model::ground_rule`] of a wide rule's binding. Recursive through wide rules only
+    /// (the narrow ones below go back to the iterative walk).
+    fn ground_wide(
+        &self,
+        r: &CRule,
+        env: &[Val; MAX_VARS],
+        seen: &mut FxHashSet<(u32, Tuple)>,
+        out: &mut Vec<AnchoredFact>,
+    ) {
+        for l in &r.src_lits {
+            if !matches!(l.kind, LitKind::Base | LitKind::Rec) {
+                continue;
+            }
+            let w: [Val; MAX_ARITY] = instantiate(&l.args, env);
+            let Some(t) = self.find_key(l.pred, &w) else { continue };
+            match self.origin.get(&(l.pred, t)) {
+                Some(FactOrigin::Anchored { domain, typicality }) => {
+                    let g = AnchoredFact {
+                        symbol: self.prog.preds[l.pred as usize].name.clone(),
+                        domain: domain.name().to_string(),
+                        object: self.syms.show(t[0]),
+                        typicality: *typicality,
+                    };
+                    if !out.contains(&g) {
+                        out.push(g);
+                    }
+                }
+                Some(FactOrigin::Derived { rule, env }) if seen.insert((l.pred, t)) => {
+                    let r = &self.prog.rules[*rule as usize];
+                    if r.wide {
+                        self.ground_wide(r, &self.wide_env(env), seen, out);
+                    } else {
+                        self.ground_rule(r, env, out);
+                    }
+                }
+                _ => {}
+            }
+        }
     }
 
     /// The anchored facts a complete binding of `rule` rests on, through the best derivation
@@ -192,7 +237,12 @@ impl Model<'_> {
             if !matches!(l.kind, LitKind::Base | LitKind::Rec) {
                 continue;
             }
-            let t = instantiate(&l.args, &e);
+            let t = if l.is_wide() {
+                let w: [Val; MAX_ARITY] = instantiate(&l.args, &e);
+                self.find_key(l.pred, &w).unwrap_or_default()
+            } else {
+                instantiate(&l.args, &e)
+            };
             match self.origin.get(&(l.pred, t)) {
                 Some(FactOrigin::Anchored { domain, typicality }) => {
                     let g = AnchoredFact {
@@ -206,7 +256,13 @@ impl Model<'_> {
                     }
                 }
                 Some(FactOrigin::Derived { rule, env }) if seen.insert((l.pred, t)) => {
-                    stack.push((&self.prog.rules[*rule as usize], *env, 0));
+                    let r = &self.prog.rules[*rule as usize];
+                    if r.wide {
+                        // A wide rule's premises are grounded on their wide binding.
+                        self.ground_wide(r, &self.wide_env(env), &mut seen, out);
+                    } else {
+                        stack.push((r, *env, 0));
+                    }
                 }
                 _ => {}
             }

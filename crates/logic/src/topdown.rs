@@ -8,18 +8,21 @@ use std::ops::ControlFlow;
 use super::bind::EMPTY_ENV;
 use super::ir::{CLit, LitKind};
 use super::model::Model;
-use super::value::Env;
+use super::value::Val;
+
+/// What a search calls with each complete binding (of `V` variables) and its score.
+pub type Visit<'a, const V: usize> = dyn FnMut(&[Val; V], f64) -> ControlFlow<(), f64> + 'a;
 
 /// Calls `visit` for every complete binding (env, score) of `lits` from `env`, depth first.
 /// `visit` returns `Break` to stop, or `Continue(floor)`: branches whose score is not above
 /// `floor` are cut from then on (give `-1.0` to see everything).
-pub fn search(
+pub fn search<const V: usize>(
     model: &Model<'_>,
     lits: &[CLit],
-    env: &Env,
+    env: &[Val; V],
     score: f64,
     floor: &mut f64,
-    visit: &mut dyn FnMut(&Env, f64) -> ControlFlow<(), f64>,
+    visit: &mut Visit<'_, V>,
 ) -> ControlFlow<()> {
     if score <= *floor {
         return ControlFlow::Continue(());

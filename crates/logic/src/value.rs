@@ -1,13 +1,22 @@
-//! Values of the engine: one `Copy` word (a tag plus a symbol id or a fixed-point number),
-//! fixed-size tuples and partial bindings, and the symbol interner.
+//! Values of the engine: one `Copy` word (a tag plus a symbol id, a fixed-point number or an
+//! interned row), fixed-size tuples and partial bindings (narrow for the common case, wide for
+//! relations past four arguments and rules past twelve variables), and the symbol interner.
 
 use rustc_hash::FxHashMap;
 
-/// Highest arity of a relation (a predicate's number of arguments).
-pub const MAX_ARITY: usize = 4;
-/// Most distinct variables in one rule (anonymous `_` included), enough for composite tasks of
+/// Highest arity of a relation (a predicate's number of arguments). Relations of at most
+/// [`NARROW_ARITY`] arguments are held as [`Tuple`]s; wider ones as [`WideTuple`]s, stored
+/// under an interned row ([`Val::row`]).
+pub const MAX_ARITY: usize = 16;
+/// Arity of the fixed tuple every relation of at most four arguments is held in (what crepe
+/// hashes and moves on the narrow path).
+pub const NARROW_ARITY: usize = 4;
+/// Most distinct variables in one rule (anonymous `_` included). Rules of at most
+/// [`NARROW_VARS`] run on the narrow path ([`Env`]), the others on the wide one ([`WideEnv`]).
+pub const MAX_VARS: usize = 128;
+/// Variables of the fixed partial binding of the narrow path: enough for composite tasks of
 /// four steps over four objects with their distances.
-pub const MAX_VARS: usize = 12;
+pub const NARROW_VARS: usize = 12;
 /// Most literals in one body: the meta-interpreter numbers a rule's literals in a byte, and
 /// a longer body is no rule a person writes (one of 20,000 overflowed the search's stack).
 pub const MAX_BODY: usize = 200;
@@ -36,6 +45,17 @@ pub struct Val(u64);
 impl Val {
     /// No value: an unbound variable or an unused slot.
     pub const NONE: Val = Val(0);
+
+    /// The interned row `id` (a wide relation's tuple, or a wide rule's binding, as the key
+    /// the fact maps hold): tag 0 with a payload past `NONE`'s.
+    pub fn row(id: u32) -> Val {
+        Val(id as u64 + 1)
+    }
+
+    /// The row id, if an interned row.
+    pub fn as_row(self) -> Option<u32> {
+        (self.0 >> TAG_SHIFT == 0 && self.0 != 0).then(|| (self.0 - 1) as u32)
+    }
 
     /// The symbol with this interned id.
     pub fn sym(id: u32) -> Val {
@@ -116,10 +136,47 @@ impl Val {
     }
 }
 
-/// A fact's arguments; slots past the arity hold `Val::NONE`.
-pub type Tuple = [Val; MAX_ARITY];
-/// A partial binding of a rule's variables, indexed by variable number.
-pub type Env = [Val; MAX_VARS];
+/// A fact's arguments (relations of at most [`NARROW_ARITY`] arguments; a wide relation's
+/// fact is `[Val::row(id), NONE, …]`); slots past the arity hold `Val::NONE`.
+pub type Tuple = [Val; NARROW_ARITY];
+/// A wide relation's fact, as the wide path joins it; slots past the arity hold `Val::NONE`.
+pub type WideTuple = [Val; MAX_ARITY];
+/// A partial binding of a narrow rule's variables, indexed by variable number.
+pub type Env = [Val; NARROW_VARS];
+/// A partial binding of a wide rule's variables (more than [`NARROW_VARS`]).
+pub type WideEnv = [Val; MAX_VARS];
+
+/// Interned rows of values: a wide relation's tuples and a wide rule's bindings, each named
+/// by one [`Val::row`] so that the model's fact maps, origins and scoring keep one word per
+/// argument slot.
+#[derive(Debug, Clone, Default)]
+pub struct Rows {
+    list: Vec<Box<[Val]>>,
+    ids: FxHashMap<Box<[Val]>, u32>,
+}
+
+impl Rows {
+    /// The row of these values, interned if new.
+    pub fn intern(&mut self, vals: &[Val]) -> Val {
+        if let Some(&id) = self.ids.get(vals) {
+            return Val::row(id);
+        }
+        let id = self.list.len() as u32;
+        self.list.push(vals.into());
+        self.ids.insert(vals.into(), id);
+        Val::row(id)
+    }
+
+    /// The row's values (empty for a value that is no row of this table).
+    pub fn get(&self, v: Val) -> &[Val] {
+        v.as_row().and_then(|id| self.list.get(id as usize)).map_or(&[], |r| &r[..])
+    }
+
+    /// The row of these values, if interned.
+    pub fn find(&self, vals: &[Val]) -> Option<Val> {
+        self.ids.get(vals).map(|&id| Val::row(id))
+    }
+}
 
 /// The number a text writes (`3`, `-0.05`; no exponent), exactly, if it is one within range
 /// (digits past the sixth decimal are rounded, half away from zero).
