@@ -638,3 +638,53 @@ fn a_chain_of_100k_rules_is_evaluated_in_linear_time() {
     // One stratum of 100,001 rounds: every round looking at every rule took hours.
     assert!(t.elapsed().as_secs() < 60, "{:?}", t.elapsed());
 }
+
+#[test]
+fn wide_relations_run_query_and_explain_end_to_end() {
+    // A 7-argument input relation closed recursively by a wide rule, through the CLI.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("w.rules"),
+        ".decl e(a: symbol, b: symbol, c: number, d: number, e: number, f: number, g: symbol)\n\
+         .input e\n.output w\n\
+         w(A, B, C, D, E, F, G) :- e(A, B, C, D, E, F, G).\n\
+         w(A, Z, C2, D, E, F, G) :- w(A, B, C, D, E, F, G), e(B, Z, C1, _, _, _, _), C2 = C + C1.\n",
+    )
+    .unwrap();
+    std::fs::write(d.join("e.facts"), "a\tb\t1\t2\t3\t4\tx\nb\tc\t10\t0\t0\t0\ty\n").unwrap();
+    let (p, out) = (d.join("w.rules").display().to_string(), d.join("out").display().to_string());
+    let facts = d.display().to_string();
+    let (code, _, err) = mimesis(&["run", &p, "--facts", &facts, "--output", &out]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        std::fs::read_to_string(d.join("out/w.facts")).unwrap(),
+        "a\tb\t1\t2\t3\t4\tx\na\tc\t11\t2\t3\t4\tx\nb\tc\t10\t0\t0\t0\ty\n"
+    );
+    let rules = d.display().to_string();
+    let (code, json, err) =
+        mimesis(&["query", "--rules", &rules, "w(a, B, C, D, E, F, G)", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let b = &v["bindings"][1]["vars"];
+    assert_eq!(
+        (b["B"].as_str(), b["C"].as_i64(), b["G"].as_str()),
+        (Some("c"), Some(11), Some("x"))
+    );
+    let (code, _, err) = mimesis(&["query", "--rules", &rules, "w(a, B)"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("relation `w` has 7 arguments"), "{err}");
+    // The proof of a wide fact: its wide rule, the wide fact below it, the input tuple.
+    let (code, out, err) =
+        mimesis(&["explain", "--rules", &rules, "w(a, c, 11, 2, 3, 4, x)", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let p = &v["proof"];
+    assert_eq!(p["how"], "derived");
+    assert!(p["rule"].as_str().unwrap().ends_with("w.rules:5:1"), "{p}");
+    let facts: Vec<&str> =
+        p["premises"].as_array().unwrap().iter().map(|x| x["fact"].as_str().unwrap()).collect();
+    assert_eq!(facts[..2], ["w(a, b, 1, 2, 3, 4, x)", "e(b, c, 10, 0, 0, 0, y)"]);
+    assert_eq!(p["premises"][0]["premises"][0]["fact"], "e(a, b, 1, 2, 3, 4, x)");
+    assert_eq!(p["premises"][1]["how"], "input");
+}

@@ -9,3 +9,4 @@ mod props;
 mod robustness;
 mod trigger_props;
 mod triggers;
+mod wide_facts;

@@ -14,7 +14,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 const VARS: [&str; 3] = ["X", "Y", "Z"];
-const ARITY: [usize; 4] = [1, 2, 1, 2];
+/// The predicates' arities: `p4` is wide (more than four arguments: the engine's wide path).
+const ARITY: [usize; 5] = [1, 2, 1, 2, 6];
 
 fn atom(rng: &mut ChaCha8Rng, name: &str, arity: usize) -> String {
     let args: Vec<&str> = (0..arity).map(|_| VARS[rng.gen_range(0..3)]).collect();
@@ -28,12 +29,13 @@ fn aggregate(rng: &mut ChaCha8Rng, i: usize, k: usize) -> String {
     let key = VARS[rng.gen_range(0..3)];
     let lower = |rng: &mut ChaCha8Rng| {
         let j = rng.gen_range(0..i);
+        let rest = ", _".repeat(ARITY[j].saturating_sub(2));
         if ARITY[j] == 1 {
             format!("p{j}(L{k})")
         } else if rng.gen_bool(0.5) {
-            format!("p{j}({key}, L{k})")
+            format!("p{j}({key}, L{k}{rest})")
         } else {
-            format!("p{j}(L{k}, _)")
+            format!("p{j}(L{k}, _{rest})")
         }
     };
     match rng.gen_range(0..6) {
@@ -118,6 +120,10 @@ fn program(seed: u64) -> String {
     if rng.gen_bool(0.5) {
         body.push("not p0(X)".into());
     }
+    // A precondition on the wide relation (a narrow binding joining a wide literal).
+    if rng.gen_bool(0.3) {
+        body.push(atom(&mut rng, "p4", ARITY[4]));
+    }
     body.push("object(X), object(Y)".into());
     out.push_str(&format!(
         "task t(X, Y) :- {} => reach(X), grasp(X), transfer_relative(X, Y).\n",
@@ -169,8 +175,8 @@ proptest! {
         let text = program(seed);
         let prog = match Program::from_sources(&[("random.rules".into(), text.clone())]) {
             Ok(p) => p,
-            // The generator's fresh aggregate variables can pass the engine's 12-variable cap:
-            // such a program is refused as it should be, and compares nothing.
+            // A program over the engine's caps is refused as it should be, and compares
+            // nothing (the generator stays far below 128 variables and 16 arguments).
             Err(d) if d.items.iter().all(|i| i.kind == DiagKind::Caps) => {
                 return Err(TestCaseError::reject("over the engine's caps"));
             }
@@ -215,7 +221,7 @@ proptest! {
 fn random_programs_are_not_trivial() {
     // The generator must produce programs where the task often has bindings and derived
     // predicates often have facts, or the property above would test little.
-    let (mut nonempty, mut facts, mut aggs, mut arith) = (0, 0, 0, 0);
+    let (mut nonempty, mut facts, mut aggs, mut arith, mut wide) = (0, 0, 0, 0, 0);
     for seed in 0..60 {
         let text = program(seed);
         aggs += usize::from(text.contains(" : {"));
@@ -223,10 +229,12 @@ fn random_programs_are_not_trivial() {
         let prog = Program::from_sources(&[("r".into(), text)]).unwrap();
         let r = evaluate(&prog, &scene(seed), &concepts());
         nonempty += usize::from(!r.tasks["t"].is_empty());
+        wide += usize::from(r.facts["p4"].len() > 1);
         facts += r.facts.values().filter(|f| !f.is_empty()).count();
     }
     assert!(nonempty >= 10, "only {nonempty} of 60 tasks have bindings");
     assert!(facts >= 100, "only {facts} non-empty derived predicates");
     assert!(aggs >= 30, "only {aggs} of 60 programs have an aggregate");
     assert!(arith >= 20, "only {arith} of 60 programs have arithmetic");
+    assert!(wide >= 20, "only {wide} of 60 programs derive the wide relation");
 }

@@ -272,9 +272,13 @@ impl Model<'_> {
             });
         }
         let RelationLiteral { pred, lit, .. } = self.relation_literal(text)?;
+        // The wide binding: a query may name up to 16 variables.
         let mut found: Vec<(Tuple, f64)> = self
-            .step(&lit, &super::bind::EMPTY_ENV)
-            .map(|(e, s)| (instantiate(&lit.args, &e), s))
+            .step(&lit, &super::bind::EMPTY_WIDE_ENV)
+            .filter_map(|(e, s)| {
+                let w: [Val; MAX_ARITY] = instantiate(&lit.args, &e);
+                Some((self.find_key(pred, &w)?, s))
+            })
             .collect();
         found.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
         let proof = found.first().map(|&(t, s)| {

@@ -340,10 +340,9 @@ impl Model<'_> {
 /// Values shown by name, for tests and tools: every fact of a predicate, sorted.
 pub fn facts_of(model: &Model<'_>, pred: &str) -> Vec<(Vec<String>, f64)> {
     let Some(p) = model.prog.pred_id(pred) else { return Vec::new() };
-    let arity = model.prog.preds[p as usize].arity;
     let mut v: Vec<(Vec<String>, f64)> = model.facts[p as usize]
         .iter()
-        .map(|(t, s)| (t[..arity].iter().map(|x| model.syms.show(*x)).collect(), *s))
+        .map(|(t, s)| (model.fact_args(p, t).iter().map(|x| model.syms.show(*x)).collect(), *s))
         .collect();
     v.sort_by(|a, b| a.0.cmp(&b.0));
     v
