@@ -106,21 +106,26 @@ fn binds(l: &CLit, bound: VarSet) -> VarSet {
     }
 }
 
+/// The lookup shape of a literal for these bound variables (its own for the kinds that look
+/// nothing up).
+fn shape(l: &CLit, bound: VarSet) -> u16 {
+    if !matches!(l.kind, LitKind::Base | LitKind::Rec | LitKind::Neg) {
+        return l.mask;
+    }
+    let mut mask = 0u16;
+    for i in 0..l.arity as usize {
+        match l.args[i] {
+            Arg::Const(_) => mask |= 1 << i,
+            Arg::Var(v) if bound & (1 << v) != 0 => mask |= 1 << i,
+            _ => {}
+        }
+    }
+    mask
+}
+
 /// The literal with its lookup shape for these bound variables.
 fn reshaped(l: &CLit, bound: VarSet) -> CLit {
-    let mut l = *l;
-    if matches!(l.kind, LitKind::Base | LitKind::Rec | LitKind::Neg) {
-        let mut mask = 0u16;
-        for i in 0..l.arity as usize {
-            match l.args[i] {
-                Arg::Const(_) => mask |= 1 << i,
-                Arg::Var(v) if bound & (1 << v) != 0 => mask |= 1 << i,
-                _ => {}
-            }
-        }
-        l.mask = mask;
-    }
-    l
+    CLit { mask: shape(l, bound), ..*l }
 }
 
 /// Whether every variable of `args` is in `bound` (`_` needs nothing).
@@ -135,7 +140,7 @@ fn all_bound(args: &[Arg], bound: VarSet) -> bool {
 /// cross product where the plan had a join) and every literal safe where the plan had it so.
 fn order_from(lits: &[CLit], d: usize) -> Vec<usize> {
     let mut order = vec![d];
-    let mut bound = binds(&reshaped(&lits[d], 0), 0);
+    let mut bound = binds(&lits[d], 0);
     let mut left: Vec<usize> = (0..lits.len()).filter(|&j| j != d).collect();
     while !left.is_empty() {
         let ready = |j: usize| {
@@ -152,14 +157,14 @@ fn order_from(lits: &[CLit], d: usize) -> Vec<usize> {
         };
         let connected = |j: usize| {
             let l = &lits[j];
-            matches!(l.kind, LitKind::Base | LitKind::Rec) && reshaped(l, bound).mask != 0
+            matches!(l.kind, LitKind::Base | LitKind::Rec) && shape(l, bound) != 0
         };
         let at = (0..left.len())
             .find(|&i| ready(left[i]))
             .or_else(|| (0..left.len()).find(|&i| connected(left[i])))
             .unwrap_or(0);
         let j = left.remove(at);
-        bound = binds(&reshaped(&lits[j], bound), bound);
+        bound = binds(&lits[j], bound);
         order.push(j);
     }
     order
@@ -179,10 +184,29 @@ pub(crate) fn run(
     if !rules.iter().any(|r| r.wide) {
         return run_width::<NARROW_ARITY, NARROW_VARS>(model, rules, &seeds, limit);
     }
+    // Bindings as wide as the stratum needs: most wide rules have few variables, and every
+    // step copies its binding.
+    let nvars = rules.iter().map(|r| r.var_names.len()).max().unwrap_or(0);
+    if nvars <= MID_VARS {
+        let wide = run_width::<MAX_ARITY, MID_VARS>(model, rules, &seeds, limit)?;
+        return Ok(narrowed(model, rules, wide));
+    }
     let wide = run_width::<MAX_ARITY, MAX_VARS>(model, rules, &seeds, limit)?;
+    Ok(narrowed(model, rules, wide))
+}
+
+/// Bindings of a stratum's wide rules of at most this many variables run on this width.
+const MID_VARS: usize = 32;
+
+/// Wide bindings as the scoring fold takes them: a wide rule's interned as a row (`env[0]`),
+/// a narrow rule's as its first [`NARROW_VARS`] values.
+fn narrowed<const V: usize>(
+    model: &mut Model<'_>,
+    rules: &[&CRule],
+    wide: Vec<(u32, [Val; V])>,
+) -> Vec<(u32, Env)> {
     let by_id: FxHashMap<u32, &CRule> = rules.iter().map(|r| (r.id, *r)).collect();
-    Ok(wide
-        .into_iter()
+    wide.into_iter()
         .map(|(id, w)| {
             let mut e = super::bind::EMPTY_ENV;
             let r = by_id[&id];
@@ -193,7 +217,7 @@ pub(crate) fn run(
             }
             (id, e)
         })
-        .collect())
+        .collect()
 }
 
 /// [`run`] on tuples of `A` values and bindings of `V` variables.
