@@ -3,7 +3,7 @@
 //!
 //! The pure-math parts build without OpenCV: [`fit`] (robust superellipse fitting), [`edge`] (sub-pixel edges),
 //! [`keyframes`] (zero-phase filtering and zero-velocity detection), [`bridge`] (gaps in the
-//! hand track), [`moments`], [`identity`] (stable `ps` ids) and the [`observation`] JSON. The
+//! hand track), [`moments`], [`identity`] (stable `ps` ids), [`occlusion`] (objects the arm hides) and the [`observation`] JSON. The
 //! pixel work is behind the `vision` feature: [`calibrate`], [`hand`], [`objects`] (with
 //! [`background`] and [`photo`], the table learned from a photo without markers) and
 //! [`observe()`].
@@ -17,6 +17,7 @@ pub mod identity;
 pub mod keyframes;
 pub mod moments;
 pub mod observation;
+pub mod occlusion;
 pub mod partial;
 pub mod plot;
 

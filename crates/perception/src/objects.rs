@@ -81,6 +81,12 @@ pub struct Detected {
     pub visible_fraction: f64,
     /// Area of the segmented region on the table, m².
     pub area: f64,
+    /// Its edge points on the table (metres, table frame; the sub-pixel edge where every
+    /// point maps, else the region's contour), those next to the arm or the border included.
+    pub edge: Vec<[f64; 2]>,
+    /// Per edge point, whether it is the object's own outline (not next to the arm or the
+    /// image border).
+    pub visible: Vec<bool>,
 }
 
 /// What the objects lie on, and so how they are told from it.
@@ -552,6 +558,9 @@ pub fn detect_with_arm(
             _ => fit,
         };
         let colour = mean_colour(frame, &c, w, h)?;
+        let edge = to_table(&moved).unwrap_or_else(|| {
+            px.iter().map(|p| ctx.view.to_table(*p).unwrap_or([f64::NAN; 2])).collect()
+        });
         let s = fit.shape;
         out.push(Detected {
             object: SceneObject {
@@ -564,6 +573,8 @@ pub fn detect_with_arm(
             occluded,
             visible_fraction: nvis as f64 / visible.len() as f64,
             area: mom.area,
+            edge,
+            visible,
         });
     }
     Ok(FrameObjects { objects: out, warnings, arm: arm_grown })

@@ -16,10 +16,11 @@ use super::calibrate::{
 };
 use super::chroma::chroma_response;
 use super::hand::{HandTracker, HandView, SkinThresholds};
-use super::identity::{assign_ids, colour_distance, id_number, position_distance};
+use super::identity::assign_ids;
 use super::keyframes::{self, KeyframeParams};
-use super::objects::{self, Detected, ObjectParams, SceneContext, Surface};
-use super::observation::{HandSample, KeyframeObjects, Observation, Timing};
+use super::objects::{self, ObjectParams, SceneContext, Surface};
+use super::observation::{HandSample, Observation, Timing};
+use super::occlusion::{resolve_identities, Sighting};
 use mimesis_core::scene::{Calibration, Scene, SceneObject, SCHEMA_VERSION};
 
 /// Why perception could not run at all (problems it can work around are warnings instead).
@@ -336,14 +337,24 @@ pub fn observe_with(
     )?;
     ctx.step = step_response_or_ideal(&first, calib, &view, &mut warnings)?;
     ctx.chroma_step = chroma_response(&first, &ctx.step)?;
-    let mut per_kf: Vec<Vec<Detected>> = Vec::new();
+    let mut per_kf: Vec<Vec<Sighting>> = Vec::new();
     let mut arms: Vec<Option<Mat>> = Vec::new();
     for &k in &keyframes {
         match nearest_kept(&kept, k) {
             Some(m) => {
                 let f = objects::detect_with_arm(m, &ctx, &tracker.skin)?;
                 warnings.extend(f.warnings.into_iter().map(|s| format!("key-frame {k}: {s}")));
-                per_kf.push(f.objects);
+                per_kf.push(
+                    f.objects
+                        .into_iter()
+                        .map(|d| Sighting {
+                            object: d.object,
+                            occluded: d.occluded,
+                            edge: d.edge,
+                            visible: d.visible,
+                        })
+                        .collect(),
+                );
                 arms.push(Some(f.arm));
             }
             None => {
@@ -386,162 +397,6 @@ fn nearest_kept(kept: &[Option<Mat>], k: usize) -> Option<&Mat> {
             .and_then(|m| m.as_ref())
             .or_else(|| k.checked_sub(d).and_then(|j| kept[j].as_ref()))
     })
-}
-
-/// Ids across key-frames, with occlusion. The whole objects (outline nowhere against the arm
-/// or the image border) get their ids first ([`assign_ids`]). A partly hidden object is then
-/// the known object whose whole appearance at the nearest key-frame lies within 3 cm (the
-/// visible part's fit is not trusted for shape or pose), taken from there; failing that it
-/// keeps the fit of its visible outline, with a warning. A known object missing at a
-/// key-frame where the arm covers its place is carried over from the nearest key-frame.
-fn resolve_identities(
-    keyframes: &[usize],
-    per_kf: Vec<Vec<Detected>>,
-    covered: &dyn Fn(usize, &SceneObject) -> bool,
-    warnings: &mut Vec<String>,
-) -> Vec<KeyframeObjects> {
-    let nk = per_kf.len();
-    let mut whole: Vec<Vec<SceneObject>> = Vec::with_capacity(nk);
-    let mut partial: Vec<Vec<SceneObject>> = Vec::with_capacity(nk);
-    for dets in per_kf {
-        let (w, p): (Vec<Detected>, Vec<Detected>) = dets.into_iter().partition(|d| !d.occluded);
-        whole.push(w.into_iter().map(|d| d.object).collect());
-        partial.push(p.into_iter().map(|d| d.object).collect());
-    }
-    assign_ids(&mut whole);
-    // The nearest key-frame (other than k) where `id` is seen whole.
-    let nearest_whole =
-        |whole: &[Vec<SceneObject>], id: &str, k: usize| -> Option<(usize, SceneObject)> {
-            (0..nk)
-                .filter(|&j| j != k)
-                .filter_map(|j| whole[j].iter().find(|o| o.id == id).map(|o| (j, o.clone())))
-                .min_by_key(|(j, _)| j.abs_diff(k))
-        };
-    let ids: Vec<String> = {
-        let mut v: Vec<String> = whole.iter().flatten().map(|o| o.id.clone()).collect();
-        v.sort_by_key(|id| id_number(id));
-        v.dedup();
-        v
-    };
-    let mut next_id = ids.iter().map(|id| id_number(id)).max().unwrap_or(0) + 1;
-    let mut out: Vec<Vec<SceneObject>> = whole.clone();
-    for k in 0..nk {
-        let present: Vec<String> = whole[k].iter().map(|o| o.id.clone()).collect();
-        // Partly hidden detections ↔ known objects not seen whole here, closest pairs first.
-        let mut pairs: Vec<(f64, usize, usize, SceneObject)> = Vec::new();
-        for (pi, p) in partial[k].iter().enumerate() {
-            for id in ids.iter().filter(|id| !present.contains(id)) {
-                if let Some((j, o)) = nearest_whole(&whole, id, k) {
-                    let d = position_distance(&o, p);
-                    if d < 0.03 {
-                        pairs.push((d, pi, j, o));
-                    }
-                }
-            }
-        }
-        pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let mut used = vec![false; partial[k].len()];
-        for (_, pi, j, o) in pairs {
-            if used[pi] || out[k].iter().any(|q| q.id == o.id) {
-                continue;
-            }
-            used[pi] = true;
-            warnings.push(format!(
-                "key-frame {}: {} partly hidden, taken from key-frame {} where it is whole",
-                keyframes[k], o.id, keyframes[j]
-            ));
-            out[k].push(o);
-        }
-        // What is left: pieces of objects the arm cuts in two, or objects only ever seen in part.
-        for (pi, p) in partial[k].iter().enumerate() {
-            if used[pi] {
-                continue;
-            }
-            if out[k]
-                .iter()
-                .any(|q| position_distance(q, p) < q.superellipse().bounding_radius() + 0.01)
-            {
-                warnings.push(format!(
-                    "key-frame {}: a fragment at ({:.3}, {:.3}) m of an object the arm cuts, left out",
-                    keyframes[k], p.pose.x, p.pose.y
-                ));
-                continue;
-            }
-            // A piece of a known object that is not here whole (the arm hides the rest, the
-            // piece's fit is off by more than 3 cm): that object, taken whole.
-            let piece_of = ids
-                .iter()
-                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
-                .filter_map(|id| nearest_whole(&whole, id, k))
-                .filter(|(_, w)| {
-                    position_distance(w, p) < w.superellipse().bounding_radius() + 0.01
-                        && colour_distance(w, p) < 1.0
-                        && covered(k, w)
-                })
-                .min_by(|x, y| position_distance(&x.1, p).total_cmp(&position_distance(&y.1, p)));
-            if let Some((j, w)) = piece_of {
-                warnings.push(format!(
-                    "key-frame {}: {} partly hidden, taken from key-frame {} where it is whole",
-                    keyframes[k], w.id, keyframes[j]
-                ));
-                out[k].push(w);
-                continue;
-            }
-            let mut o = p.clone();
-            // Only ever seen in part here: the known object of the same colour that is not
-            // here (the moved one, under the hand) keeps its id; else a fresh one.
-            let same_colour = ids
-                .iter()
-                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
-                .filter_map(|id| {
-                    nearest_whole(&whole, id, k).map(|(_, w)| (colour_distance(&w, p), w))
-                })
-                .filter(|(d, _)| *d < 1.0)
-                .min_by(|a, b| a.0.total_cmp(&b.0));
-            o.id = match same_colour {
-                // Its shape is the whole appearance's (the visible part's fit is not trusted
-                // for it), its pose the visible part's.
-                Some((_, w)) => {
-                    o.shape = w.shape;
-                    w.id
-                }
-                None => {
-                    next_id += 1;
-                    format!("ps{}", next_id - 1)
-                }
-            };
-            warnings.push(format!(
-                "key-frame {}: {} partly hidden and not seen whole elsewhere: fitted on its visible outline",
-                keyframes[k], o.id
-            ));
-            out[k].push(o);
-        }
-        // Known objects wholly hidden by the arm (after the partial views: an object seen in
-        // part here — the moved one, in the hand — is not also carried from its old place).
-        for id in &ids {
-            if out[k].iter().any(|o| &o.id == id) {
-                continue;
-            }
-            let Some((j, o)) = nearest_whole(&whole, id, k) else { continue };
-            // Seen whole at the same place before and after: it did not go anywhere.
-            let before = (0..k).rev().find_map(|i| whole[i].iter().find(|q| &q.id == id));
-            let after = (k + 1..nk).find_map(|i| whole[i].iter().find(|q| &q.id == id));
-            let stayed =
-                matches!((before, after), (Some(b), Some(a)) if position_distance(a, b) < 0.01);
-            if covered(k, &o) || stayed {
-                warnings.push(format!(
-                    "key-frame {}: {} hidden by the arm, taken from key-frame {}",
-                    keyframes[k], id, keyframes[j]
-                ));
-                out[k].push(o);
-            }
-        }
-        out[k].sort_by_key(|o| id_number(&o.id));
-    }
-    out.into_iter()
-        .zip(keyframes)
-        .map(|(objects, &frame)| KeyframeObjects { frame, objects })
-        .collect()
 }
 
 /// The objects of a single image (a scene is an image too): no hand, objects with `ps` ids.

@@ -1,0 +1,566 @@
+//! Objects the teacher's arm hides in part or whole at a key-frame: which known object a
+//! partly seen one is, and where it is (paper §2.2.1: an object keeps its identity while
+//! hidden). Pure Rust, on the table frame (metres, radians).
+//!
+//! A piece is taken as a known object's whole appearance only where it lies within that
+//! appearance's footprint: an object carried in the hand, seen in part a few centimetres from
+//! where it lay, is not also reported whole at its old place. Such a piece is placed by
+//! fitting the known object's shape to its visible outline ([`fit_pose`]), the free fit of a
+//! partial outline being unreliable for its centre.
+
+use mimesis_core::geom::Superellipse;
+use mimesis_core::scene::SceneObject;
+
+use super::identity::{assign_ids, colour_distance, id_number, position_distance};
+use super::observation::KeyframeObjects;
+
+/// An object as one key-frame shows it, for identity and occlusion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sighting {
+    /// The fit to what is visible (id empty until identities are assigned).
+    pub object: SceneObject,
+    /// Whether part of its outline is hidden (by the arm or the image border).
+    pub occluded: bool,
+    /// Its edge points on the table (metres, table frame), the hidden ones included: those
+    /// along the arm bound what of the object is visible.
+    pub edge: Vec<[f64; 2]>,
+    /// Per edge point, whether it is the object's own outline (not next to the arm or the
+    /// border).
+    pub visible: Vec<bool>,
+}
+
+impl Sighting {
+    /// A sighting of an object seen whole: its outline is the fitted one.
+    pub fn whole(object: SceneObject) -> Sighting {
+        let edge = object.superellipse().outline(64);
+        let visible = vec![true; edge.len()];
+        Sighting { object, occluded: false, edge, visible }
+    }
+}
+
+/// How far outside a footprint an edge point of a piece may lie and still be inside it,
+/// metres: the segmentation's pixel (≈ 1 mm at the world's camera) and the fits' error.
+pub const FOOTPRINT_MARGIN: f64 = 0.003;
+/// The share of a piece's edge points that must lie within a footprint for the piece to be
+/// part of that object where it lay.
+pub const FOOTPRINT_SHARE: f64 = 0.8;
+/// The largest RMS distance of the visible outline from the known shape for a pose fit to be
+/// kept, metres.
+pub const POSE_FIT_RMS: f64 = 0.0015;
+
+/// Whether the piece whose edge is `edge` lies within the footprint `s` (grown by
+/// [`FOOTPRINT_MARGIN`]): at least [`FOOTPRINT_SHARE`] of its points.
+pub fn lies_within(edge: &[[f64; 2]], s: &Superellipse) -> bool {
+    if edge.is_empty() {
+        return false;
+    }
+    let inside = edge.iter().filter(|p| s.radial_distance(p[0], p[1]) <= FOOTPRINT_MARGIN).count();
+    inside as f64 >= FOOTPRINT_SHARE * edge.len() as f64
+}
+
+/// The pose of a known shape that fits a visible outline best: Levenberg–Marquardt on the
+/// radial distances of `points` (table frame, metres) over x, y and θ only, from each start's
+/// centre and four turns of its angle by π/4. `None` when fewer than 8 points are given or no
+/// start converges to an RMS below [`POSE_FIT_RMS`].
+pub fn fit_pose(
+    points: &[[f64; 2]],
+    shape: &Superellipse,
+    starts: &[[f64; 3]],
+) -> Option<(Superellipse, f64)> {
+    if points.len() < 8 {
+        return None;
+    }
+    let place = |p: [f64; 3]| Superellipse { x: p[0], y: p[1], theta: p[2], ..*shape };
+    let cost = |p: [f64; 3]| -> f64 {
+        let s = place(p);
+        points.iter().map(|q| s.radial_distance(q[0], q[1]).powi(2)).sum::<f64>()
+    };
+    let mut best: Option<([f64; 3], f64)> = None;
+    for st in starts {
+        for k in 0..4 {
+            let mut p = [st[0], st[1], st[2] + k as f64 * std::f64::consts::FRAC_PI_4];
+            let mut c = cost(p);
+            let mut lambda = 1e-3;
+            for _ in 0..50 {
+                // Gauss–Newton normal equations from central-difference derivatives.
+                let steps = [1e-5, 1e-5, 1e-4];
+                let s0 = place(p);
+                let r0: Vec<f64> = points.iter().map(|q| s0.radial_distance(q[0], q[1])).collect();
+                let mut jac = vec![[0.0; 3]; points.len()];
+                for (d, h) in steps.iter().enumerate() {
+                    let (mut hi, mut lo) = (p, p);
+                    hi[d] += h;
+                    lo[d] -= h;
+                    let (sh, sl) = (place(hi), place(lo));
+                    for (i, q) in points.iter().enumerate() {
+                        jac[i][d] = (sh.radial_distance(q[0], q[1])
+                            - sl.radial_distance(q[0], q[1]))
+                            / (2.0 * h);
+                    }
+                }
+                let mut jtj = nalgebra::Matrix3::<f64>::zeros();
+                let mut jtr = nalgebra::Vector3::<f64>::zeros();
+                for (j, r) in jac.iter().zip(&r0) {
+                    let v = nalgebra::Vector3::new(j[0], j[1], j[2]);
+                    jtj += v * v.transpose();
+                    jtr += v * *r;
+                }
+                let mut improved = false;
+                while lambda < 1e6 {
+                    let mut a = jtj;
+                    for d in 0..3 {
+                        a[(d, d)] *= 1.0 + lambda;
+                        a[(d, d)] += 1e-12;
+                    }
+                    let Some(delta) = a.lu().solve(&(-jtr)) else { break };
+                    let q = [p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]];
+                    let cq = cost(q);
+                    if cq < c {
+                        let small = (c - cq) < 1e-12 * c.max(1e-18);
+                        p = q;
+                        c = cq;
+                        lambda = (lambda / 3.0).max(1e-9);
+                        improved = !small;
+                        break;
+                    }
+                    lambda *= 4.0;
+                }
+                if !improved {
+                    break;
+                }
+            }
+            if best.map_or(true, |b| c < b.1) {
+                best = Some((p, c));
+            }
+        }
+    }
+    let (p, c) = best?;
+    let rms = (c / points.len() as f64).sqrt();
+    (rms <= POSE_FIT_RMS).then(|| (place(p), rms))
+}
+
+/// Ids across key-frames, with occlusion. The whole objects (outline nowhere against the arm
+/// or the image border) get their ids first ([`assign_ids`]). A partly hidden object is then
+/// the known object within whose whole appearance (at the key-frame nearest in time where it
+/// has one) it lies, its centre within 3 cm, taken from there (the visible part's fit is not
+/// trusted for shape or pose); a piece lying outside every such footprint is an object that
+/// moved: the known object of its colour, placed by fitting that object's shape to its
+/// visible outline, or failing that the fit of its visible outline, with a warning. A known
+/// object missing at a key-frame where the arm covers its place is carried over from the
+/// nearest key-frame.
+pub fn resolve_identities(
+    keyframes: &[usize],
+    per_kf: Vec<Vec<Sighting>>,
+    covered: &dyn Fn(usize, &SceneObject) -> bool,
+    warnings: &mut Vec<String>,
+) -> Vec<KeyframeObjects> {
+    let nk = per_kf.len();
+    let mut whole: Vec<Vec<SceneObject>> = Vec::with_capacity(nk);
+    let mut partial: Vec<Vec<Sighting>> = Vec::with_capacity(nk);
+    for dets in per_kf {
+        let (w, p): (Vec<Sighting>, Vec<Sighting>) = dets.into_iter().partition(|d| !d.occluded);
+        whole.push(w.into_iter().map(|d| d.object).collect());
+        partial.push(p);
+    }
+    assign_ids(&mut whole);
+    // The nearest key-frame (other than k) where `id` is seen whole.
+    let nearest_whole =
+        |whole: &[Vec<SceneObject>], id: &str, k: usize| -> Option<(usize, SceneObject)> {
+            (0..nk)
+                .filter(|&j| j != k)
+                .filter_map(|j| whole[j].iter().find(|o| o.id == id).map(|o| (j, o.clone())))
+                .min_by_key(|(j, _)| j.abs_diff(k))
+        };
+    // The nearest key-frame (other than k) where `id` is seen whole with the piece inside it.
+    let whole_around = |whole: &[Vec<SceneObject>],
+                        id: &str,
+                        k: usize,
+                        piece: &Sighting|
+     -> Option<(usize, SceneObject)> {
+        (0..nk)
+            .filter(|&j| j != k)
+            .filter_map(|j| whole[j].iter().find(|o| o.id == id).map(|o| (j, o.clone())))
+            .filter(|(_, o)| lies_within(&piece.edge, &o.superellipse()))
+            .min_by_key(|(j, _)| j.abs_diff(k))
+    };
+    let ids: Vec<String> = {
+        let mut v: Vec<String> = whole.iter().flatten().map(|o| o.id.clone()).collect();
+        v.sort_by_key(|id| id_number(id));
+        v.dedup();
+        v
+    };
+    let mut next_id = ids.iter().map(|id| id_number(id)).max().unwrap_or(0) + 1;
+    let mut out: Vec<Vec<SceneObject>> = whole.clone();
+    for k in 0..nk {
+        let present: Vec<String> = whole[k].iter().map(|o| o.id.clone()).collect();
+        // Partly hidden detections ↔ known objects not seen whole here, closest pairs first.
+        let mut pairs: Vec<(f64, usize, usize, SceneObject)> = Vec::new();
+        for (pi, piece) in partial[k].iter().enumerate() {
+            for id in ids.iter().filter(|id| !present.contains(id)) {
+                if let Some((j, o)) = whole_around(&whole, id, k, piece) {
+                    let d = position_distance(&o, &piece.object);
+                    if d < 0.03 {
+                        pairs.push((d, pi, j, o));
+                    }
+                }
+            }
+        }
+        pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut used = vec![false; partial[k].len()];
+        for (_, pi, j, o) in pairs {
+            if used[pi] || out[k].iter().any(|q| q.id == o.id) {
+                continue;
+            }
+            used[pi] = true;
+            warnings.push(format!(
+                "key-frame {}: {} partly hidden, taken from key-frame {} where it is whole",
+                keyframes[k], o.id, keyframes[j]
+            ));
+            out[k].push(o);
+        }
+        // What is left: pieces of objects the arm cuts in two, or objects only ever seen in part.
+        for (pi, piece) in partial[k].iter().enumerate() {
+            if used[pi] {
+                continue;
+            }
+            let p = &piece.object;
+            // Known objects of its colour lying inside it where they lay: one object held
+            // against another of its colour makes one blob. Those are taken whole; what is
+            // left of the blob is the other object (below).
+            let inside: Vec<(usize, SceneObject)> = ids
+                .iter()
+                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                .filter_map(|id| nearest_whole(&whole, id, k))
+                .filter(|(_, w)| colour_distance(w, p) < 1.0 && encloses(&piece.edge, w))
+                .collect();
+            let holds_more = !inside.is_empty()
+                && !piece.edge.iter().all(|q| {
+                    inside.iter().any(|(_, w)| {
+                        w.superellipse().radial_distance(q[0], q[1]) <= FOOTPRINT_MARGIN
+                    })
+                });
+            for (j, w) in &inside {
+                warnings.push(format!(
+                    "key-frame {}: {} inside a blob it makes with another object, taken from key-frame {} where it is whole",
+                    keyframes[k], w.id, keyframes[*j]
+                ));
+                out[k].push(w.clone());
+            }
+            if !inside.is_empty() && !holds_more {
+                continue;
+            }
+            if !holds_more
+                && out[k]
+                    .iter()
+                    .any(|q| position_distance(q, p) < q.superellipse().bounding_radius() + 0.01)
+            {
+                warnings.push(format!(
+                    "key-frame {}: a fragment at ({:.3}, {:.3}) m of an object the arm cuts, left out",
+                    keyframes[k], p.pose.x, p.pose.y
+                ));
+                continue;
+            }
+            // A piece of a known object that is not here whole (the arm hides the rest, the
+            // piece's fit is off by more than 3 cm), lying where that object lay: that object,
+            // taken whole.
+            let piece_of = ids
+                .iter()
+                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                .filter_map(|id| whole_around(&whole, id, k, piece))
+                .filter(|(_, w)| {
+                    position_distance(w, p) < w.superellipse().bounding_radius() + 0.01
+                        && colour_distance(w, p) < 1.0
+                        && covered(k, w)
+                })
+                .min_by(|x, y| position_distance(&x.1, p).total_cmp(&position_distance(&y.1, p)));
+            if let Some((j, w)) = piece_of {
+                warnings.push(format!(
+                    "key-frame {}: {} partly hidden, taken from key-frame {} where it is whole",
+                    keyframes[k], w.id, keyframes[j]
+                ));
+                out[k].push(w);
+                continue;
+            }
+            let mut o = p.clone();
+            // Only ever seen in part here: the known object of the same colour that is not
+            // here (the moved one, under the hand) keeps its id; else a fresh one.
+            let same_colour = ids
+                .iter()
+                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                .filter_map(|id| {
+                    nearest_whole(&whole, id, k).map(|(_, w)| (colour_distance(&w, p), w))
+                })
+                .filter(|(d, _)| *d < 1.0)
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            o.id = match same_colour {
+                // Its shape is the whole appearance's (the visible part's fit is not trusted
+                // for it), its pose that shape's fit to the visible outline (or, failing
+                // that, the visible part's own fit).
+                Some((_, w)) => {
+                    o.shape = w.shape;
+                    // Where the other objects lay (the one carried may be held over one).
+                    let others: Vec<Superellipse> = ids
+                        .iter()
+                        .filter(|id| **id != w.id)
+                        .filter_map(|id| nearest_whole(&whole, id, k))
+                        .map(|(_, q)| q.superellipse())
+                        .collect();
+                    if let Some(s) = place_known_shape(piece, &w, &others) {
+                        o.pose.x = s.x;
+                        o.pose.y = s.y;
+                        o.pose.theta = s.theta;
+                    }
+                    w.id
+                }
+                None => {
+                    next_id += 1;
+                    format!("ps{}", next_id - 1)
+                }
+            };
+            warnings.push(format!(
+                "key-frame {}: {} partly hidden and not seen whole elsewhere: fitted on its visible outline",
+                keyframes[k], o.id
+            ));
+            out[k].push(o);
+        }
+        // Known objects wholly hidden by the arm (after the partial views: an object seen in
+        // part here — the moved one, in the hand — is not also carried from its old place).
+        for id in &ids {
+            if out[k].iter().any(|o| &o.id == id) {
+                continue;
+            }
+            let Some((j, o)) = nearest_whole(&whole, id, k) else { continue };
+            // Seen whole at the same place before and after: it did not go anywhere.
+            let before = (0..k).rev().find_map(|i| whole[i].iter().find(|q| &q.id == id));
+            let after = (k + 1..nk).find_map(|i| whole[i].iter().find(|q| &q.id == id));
+            let stayed =
+                matches!((before, after), (Some(b), Some(a)) if position_distance(a, b) < 0.01);
+            if covered(k, &o) || stayed {
+                warnings.push(format!(
+                    "key-frame {}: {} hidden by the arm, taken from key-frame {}",
+                    keyframes[k], id, keyframes[j]
+                ));
+                out[k].push(o);
+            }
+        }
+        out[k].sort_by_key(|o| id_number(&o.id));
+    }
+    out.into_iter()
+        .zip(keyframes)
+        .map(|(objects, &frame)| KeyframeObjects { frame, objects })
+        .collect()
+}
+
+/// Whether the region bounded by `edge` (a closed contour, table frame) holds the object
+/// `w`: at least [`FOOTPRINT_SHARE`] of its outline, shrunk by [`FOOTPRINT_MARGIN`], inside.
+fn encloses(edge: &[[f64; 2]], w: &SceneObject) -> bool {
+    if edge.len() < 3 {
+        return false;
+    }
+    let mut s = w.superellipse();
+    s.a -= FOOTPRINT_MARGIN;
+    s.b -= FOOTPRINT_MARGIN;
+    if s.b <= 0.0 {
+        return false;
+    }
+    let outline = s.outline(32);
+    let inside = outline.iter().filter(|q| inside_polygon(edge, **q)).count();
+    inside as f64 >= FOOTPRINT_SHARE * outline.len() as f64
+}
+
+/// Even-odd rule: whether `q` lies inside the closed polygon `poly`.
+fn inside_polygon(poly: &[[f64; 2]], q: [f64; 2]) -> bool {
+    let mut inside = false;
+    let mut j = poly.len() - 1;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[j]);
+        if (a[1] > q[1]) != (b[1] > q[1])
+            && q[0] < (b[0] - a[0]) * (q[1] - a[1]) / (b[1] - a[1]) + a[0]
+        {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside
+}
+
+/// The known object `w`'s shape placed on the visible outline of `piece`, started from the
+/// piece's own fit and from the centre of its edge points. Edge points within the footprint
+/// of one of `others` are left out: an object held over another of its colour makes one blob
+/// with it, and that part of the outline is the other's.
+fn place_known_shape(
+    piece: &Sighting,
+    w: &SceneObject,
+    others: &[Superellipse],
+) -> Option<Superellipse> {
+    let finite = |p: &&[f64; 2]| p[0].is_finite() && p[1].is_finite();
+    let elsewhere =
+        |p: &[f64; 2]| others.iter().any(|o| o.radial_distance(p[0], p[1]) <= FOOTPRINT_MARGIN);
+    let seen: Vec<[f64; 2]> = piece
+        .edge
+        .iter()
+        .zip(&piece.visible)
+        .filter(|(p, v)| **v && finite(p) && !elsewhere(p))
+        .map(|(p, _)| *p)
+        .collect();
+    let all: Vec<&[f64; 2]> = piece.edge.iter().filter(finite).collect();
+    let n = all.len().max(1) as f64;
+    let cx = all.iter().map(|p| p[0]).sum::<f64>() / n;
+    let cy = all.iter().map(|p| p[1]).sum::<f64>() / n;
+    let fit = &piece.object.pose;
+    let starts = [[fit.x, fit.y, fit.theta], [cx, cy, fit.theta]];
+    fit_pose(&seen, &w.superellipse(), &starts).map(|(s, _)| s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mimesis_core::scene::{Hsv, Pose, Shape};
+
+    fn object(x: f64, y: f64, theta: f64) -> SceneObject {
+        SceneObject {
+            id: String::new(),
+            shape: Shape { a: 0.02, b: 0.012, m: 4.0 },
+            pose: Pose { x, y, theta },
+            color: Hsv { h: 10.0, s: 0.8, v: 0.7 },
+        }
+    }
+
+    /// The part of `o`'s outline left of the line x = `cut` (the arm covers the rest): its
+    /// edge points, those along the cut hidden, and a free fit that is off by `off`.
+    fn piece(o: &SceneObject, cut: f64, off: [f64; 2]) -> Sighting {
+        let s = o.superellipse();
+        let mut edge = Vec::new();
+        let mut visible = Vec::new();
+        for p in s.outline(200) {
+            if p[0] < cut {
+                edge.push(p);
+                visible.push(true);
+            }
+        }
+        let (ylo, yhi) =
+            edge.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+        for i in 0..20 {
+            edge.push([cut, ylo + (yhi - ylo) * i as f64 / 19.0]);
+            visible.push(false);
+        }
+        let mut fit = o.clone();
+        fit.pose.x += off[0];
+        fit.pose.y += off[1];
+        fit.shape.a *= 0.5;
+        Sighting { object: fit, occluded: true, edge, visible }
+    }
+
+    #[test]
+    fn a_piece_lies_within_its_own_footprint_only() {
+        let o = object(0.30, 0.20, 0.3);
+        let p = piece(&o, 0.305, [-0.025, 0.0]);
+        assert!(lies_within(&p.edge, &o.superellipse()));
+        let moved = object(0.30, 0.245, 0.3);
+        assert!(!lies_within(&piece(&moved, 0.305, [-0.025, 0.0]).edge, &o.superellipse()));
+    }
+
+    #[test]
+    fn a_known_shape_is_placed_on_a_visible_outline() {
+        let o = object(0.31, 0.17, 0.4);
+        let p = piece(&o, 0.315, [-0.025, 0.0]);
+        let seen: Vec<[f64; 2]> =
+            p.edge.iter().zip(&p.visible).filter(|(_, v)| **v).map(|(q, _)| *q).collect();
+        let (s, rms) = fit_pose(&seen, &o.superellipse(), &[[0.30, 0.165, 0.0]]).unwrap();
+        assert!(rms < 1e-4, "rms {rms}");
+        assert!((s.x - 0.31).hypot(s.y - 0.17) < 5e-4, "placed at ({}, {})", s.x, s.y);
+    }
+
+    /// An object carried in the hand, seen in part 4.5 cm from where it lay at a stop on its
+    /// way, is that object where it is — not the object whole at its old place, although the
+    /// free fit of its visible part falls 1.5 cm from there.
+    #[test]
+    fn a_carried_object_is_not_left_at_its_old_place() {
+        let at_rest = object(0.30, 0.20, 0.3);
+        let placed = object(0.40, 0.10, 0.3);
+        let carried = object(0.30, 0.245, 0.3);
+        let per_kf = vec![
+            vec![Sighting::whole(at_rest.clone())],
+            vec![piece(&carried, 0.305, [0.0, -0.03])],
+            vec![Sighting::whole(placed)],
+        ];
+        // The arm covers the old place too (it reaches over it).
+        let covered = |_: usize, _: &SceneObject| true;
+        let mut warnings = Vec::new();
+        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &mut warnings);
+        let mid = &kfs[1].objects;
+        assert_eq!(mid.len(), 1, "{mid:?} ({warnings:?})");
+        assert_eq!(mid[0].id, kfs[0].objects[0].id);
+        let d = (mid[0].pose.x - carried.pose.x).hypot(mid[0].pose.y - carried.pose.y);
+        assert!(d < 0.002, "placed {d} m from where it is: {:?}", mid[0].pose);
+        assert_eq!(mid[0].shape, at_rest.shape);
+    }
+
+    /// An object held against a still one of its colour makes one blob with it, cut by the
+    /// arm: the still one is taken whole where it lies, the carried one placed on the rest.
+    #[test]
+    fn a_carried_object_held_against_a_still_one_is_told_from_it() {
+        let still = object(0.30, 0.20, 0.0);
+        let carried = object(0.335, 0.207, 0.2);
+        let (ss, cs) = (still.superellipse(), carried.superellipse());
+        let cut = 0.345;
+        let mut pts: Vec<([f64; 2], bool)> = Vec::new();
+        for p in ss.outline(200) {
+            if !cs.contains(p[0], p[1]) {
+                pts.push((p, true));
+            }
+        }
+        for p in cs.outline(200) {
+            if !ss.contains(p[0], p[1]) && p[0] < cut {
+                pts.push((p, true));
+            }
+        }
+        for i in 0..20 {
+            pts.push(([cut, 0.19 + 0.035 * i as f64 / 19.0], false));
+        }
+        let (mx, my) = (0.32, 0.205);
+        pts.sort_by(|a, b| {
+            (a.0[1] - my).atan2(a.0[0] - mx).total_cmp(&(b.0[1] - my).atan2(b.0[0] - mx))
+        });
+        let mut fit = still.clone();
+        fit.pose.x = 0.317;
+        fit.shape.a = 0.035;
+        let blob = Sighting {
+            object: fit,
+            occluded: true,
+            edge: pts.iter().map(|p| p.0).collect(),
+            visible: pts.iter().map(|p| p.1).collect(),
+        };
+        let per_kf = vec![
+            vec![Sighting::whole(still.clone()), Sighting::whole(object(0.40, 0.30, 0.2))],
+            vec![blob],
+            vec![Sighting::whole(still.clone()), Sighting::whole(object(0.45, 0.10, 0.2))],
+        ];
+        let covered = |_: usize, _: &SceneObject| true;
+        let mut warnings = Vec::new();
+        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &mut warnings);
+        let mid = &kfs[1].objects;
+        assert_eq!(mid.len(), 2, "{mid:?} ({warnings:?})");
+        let at =
+            |o: &SceneObject, t: &SceneObject| (o.pose.x - t.pose.x).hypot(o.pose.y - t.pose.y);
+        assert!(mid.iter().any(|o| at(o, &still) < 1e-9), "{mid:?}");
+        assert!(mid.iter().any(|o| at(o, &carried) < 0.002), "{mid:?} ({warnings:?})");
+    }
+
+    /// A piece where the object lay (the hand closing on it) is that object, taken whole.
+    #[test]
+    fn a_grasped_object_is_taken_whole_where_it_lies() {
+        let at_rest = object(0.30, 0.20, 0.3);
+        let placed = object(0.40, 0.10, 0.3);
+        let per_kf = vec![
+            vec![Sighting::whole(at_rest.clone())],
+            vec![piece(&at_rest, 0.305, [-0.025, 0.0])],
+            vec![Sighting::whole(placed)],
+        ];
+        let covered = |_: usize, _: &SceneObject| true;
+        let mut warnings = Vec::new();
+        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &mut warnings);
+        assert_eq!(kfs[1].objects.len(), 1);
+        assert_eq!(kfs[1].objects[0].pose, at_rest.pose);
+    }
+}
