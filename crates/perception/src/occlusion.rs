@@ -249,10 +249,13 @@ pub fn resolve_identities(
             if !inside.is_empty() && !holds_more {
                 continue;
             }
+            // A fragment of an object here has its colour: a piece of another colour beside
+            // it (an object just placed next to it, the hand still on both) is not one.
             if !holds_more
-                && out[k]
-                    .iter()
-                    .any(|q| position_distance(q, p) < q.superellipse().bounding_radius() + 0.01)
+                && out[k].iter().any(|q| {
+                    position_distance(q, p) < q.superellipse().bounding_radius() + 0.01
+                        && colour_distance(q, p) < 1.0
+                })
             {
                 warnings.push(format!(
                     "key-frame {}: a fragment at ({:.3}, {:.3}) m of an object the arm cuts, left out",
