@@ -367,7 +367,10 @@ pub fn observe_with(
     let covered = |k: usize, o: &SceneObject| {
         arms[k].as_ref().is_some_and(|a| objects::covered_by(a, &view, &o.superellipse()))
     };
-    let objects_at_keyframes = resolve_identities(&keyframes, per_kf, &covered, &mut warnings);
+    // The hand's pose at each key-frame (bridged where unseen; none without a hand).
+    let hand_at = |k: usize| hand.get(keyframes[k]).map(|h| [h.x, h.y, h.theta]);
+    let objects_at_keyframes =
+        resolve_identities(&keyframes, per_kf, &covered, &hand_at, &mut warnings);
     let seconds = t0.elapsed().as_secs_f64();
     Ok(Observation {
         version: SCHEMA_VERSION,

@@ -44,6 +44,14 @@ pub const FOOTPRINT_MARGIN: f64 = 0.003;
 /// The share of a piece's edge points that must lie within a footprint for the piece to be
 /// part of that object where it lay.
 pub const FOOTPRINT_SHARE: f64 = 0.8;
+/// How far the fit of a carried object's shape to its visible outline may lie from where the
+/// hand's motion since it took the object puts it before the hand's is taken, metres (the
+/// hand's own error is ≈ 3 mm).
+pub const CARRIED_FIT_OFF: f64 = 0.01;
+/// The share of a carried object's outline below which what is visible of it is too short
+/// to place its shape (a fit to more is kept: the hand's pose is less precise, 4 mm RMS on
+/// hard demos).
+pub const CARRIED_SEEN_SHORT: f64 = 0.2;
 /// The largest RMS distance of the visible outline from the known shape for a pose fit to be
 /// kept, metres.
 pub const POSE_FIT_RMS: f64 = 0.0015;
@@ -145,13 +153,18 @@ pub fn fit_pose(
 /// has one) it lies, its centre within 3 cm, taken from there (the visible part's fit is not
 /// trusted for shape or pose); a piece lying outside every such footprint is an object that
 /// moved: the known object of its colour, placed by fitting that object's shape to its
-/// visible outline, or failing that the fit of its visible outline, with a warning. A known
+/// visible outline — or where the hand's motion puts it (`hand_at(k)`: the hand's x, y, θ at
+/// the k-th key-frame), from the last key-frame where the arm covered it, when the fit strays
+/// from that by more than [`CARRIED_FIT_OFF`] — or failing both the fit of its visible
+/// outline, with a warning. The hand's motion is used only when what is visible is under
+/// [`CARRIED_SEEN_SHORT`] of the outline. A known
 /// object missing at a key-frame where the arm covers its place is carried over from the
 /// nearest key-frame.
 pub fn resolve_identities(
     keyframes: &[usize],
     per_kf: Vec<Vec<Sighting>>,
     covered: &dyn Fn(usize, &SceneObject) -> bool,
+    hand_at: &dyn Fn(usize) -> Option<[f64; 3]>,
     warnings: &mut Vec<String>,
 ) -> Vec<KeyframeObjects> {
     let nk = per_kf.len();
@@ -308,10 +321,39 @@ pub fn resolve_identities(
                         .filter_map(|id| nearest_whole(&whole, id, k))
                         .map(|(_, q)| q.superellipse())
                         .collect();
-                    if let Some(s) = place_known_shape(piece, &w, &others) {
-                        o.pose.x = s.x;
-                        o.pose.y = s.y;
-                        o.pose.theta = s.theta;
+                    // Held in the hand since the last key-frame where the hand was on it
+                    // at rest: it moved as the hand did.
+                    let carried = (0..k).rev().find_map(|j| {
+                        let q = out[j].iter().find(|q| q.id == w.id)?;
+                        if !covered(j, q) {
+                            return None;
+                        }
+                        let (hj, hk) = (hand_at(j)?, hand_at(k)?);
+                        let (sn, cs) = (hk[2] - hj[2]).sin_cos();
+                        let (dx, dy) = (q.pose.x - hj[0], q.pose.y - hj[1]);
+                        Some([
+                            hk[0] + cs * dx - sn * dy,
+                            hk[1] + sn * dx + cs * dy,
+                            q.pose.theta + hk[2] - hj[2],
+                        ])
+                    });
+                    let fitted = place_known_shape(piece, &w, &others, carried);
+                    // A short visible outline fits the shape in many places: there the
+                    // hand's motion decides, where the fit strays from it.
+                    let pose = match (fitted, carried) {
+                        (Some((s, seen)), Some(c))
+                            if seen < CARRIED_SEEN_SHORT
+                                && (s.x - c[0]).hypot(s.y - c[1]) > CARRIED_FIT_OFF =>
+                        {
+                            Some(c)
+                        }
+                        (Some((s, _)), _) => Some([s.x, s.y, s.theta]),
+                        (None, c) => c,
+                    };
+                    if let Some([x, y, theta]) = pose {
+                        o.pose.x = x;
+                        o.pose.y = y;
+                        o.pose.theta = theta;
                     }
                     w.id
                 }
@@ -390,29 +432,48 @@ fn inside_polygon(poly: &[[f64; 2]], q: [f64; 2]) -> bool {
 /// The known object `w`'s shape placed on the visible outline of `piece`, started from the
 /// piece's own fit and from the centre of its edge points. Edge points within the footprint
 /// of one of `others` are left out: an object held over another of its colour makes one blob
-/// with it, and that part of the outline is the other's.
+/// with it, and that part of the outline is the other's. `carried`: one more start (x, y, θ).
+/// With the pose, the share of the shape's perimeter the visible outline spans.
 fn place_known_shape(
     piece: &Sighting,
     w: &SceneObject,
     others: &[Superellipse],
-) -> Option<Superellipse> {
+    carried: Option<[f64; 3]>,
+) -> Option<(Superellipse, f64)> {
     let finite = |p: &&[f64; 2]| p[0].is_finite() && p[1].is_finite();
     let elsewhere =
         |p: &[f64; 2]| others.iter().any(|o| o.radial_distance(p[0], p[1]) <= FOOTPRINT_MARGIN);
-    let seen: Vec<[f64; 2]> = piece
+    let used: Vec<bool> = piece
         .edge
         .iter()
         .zip(&piece.visible)
-        .filter(|(p, v)| **v && finite(p) && !elsewhere(p))
-        .map(|(p, _)| *p)
+        .map(|(p, v)| *v && finite(&p) && !elsewhere(p))
         .collect();
+    let seen: Vec<[f64; 2]> =
+        piece.edge.iter().zip(&used).filter(|(_, u)| **u).map(|(p, _)| *p).collect();
     let all: Vec<&[f64; 2]> = piece.edge.iter().filter(finite).collect();
     let n = all.len().max(1) as f64;
     let cx = all.iter().map(|p| p[0]).sum::<f64>() / n;
     let cy = all.iter().map(|p| p[1]).sum::<f64>() / n;
     let fit = &piece.object.pose;
-    let starts = [[fit.x, fit.y, fit.theta], [cx, cy, fit.theta]];
-    fit_pose(&seen, &w.superellipse(), &starts).map(|(s, _)| s)
+    let mut starts = vec![[fit.x, fit.y, fit.theta], [cx, cy, fit.theta]];
+    starts.extend(carried);
+    // How much of the outline is visible: the length of the runs of the edge points fitted
+    // over the shape's perimeter.
+    let run: f64 = piece
+        .edge
+        .windows(2)
+        .zip(used.windows(2))
+        .filter(|(_, u)| u[0] && u[1])
+        .map(|(p, _)| (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]))
+        .sum();
+    let outline = w.superellipse().outline(256);
+    let perimeter: f64 = outline
+        .iter()
+        .zip(outline.iter().cycle().skip(1))
+        .map(|(a, b)| (b[0] - a[0]).hypot(b[1] - a[1]))
+        .sum();
+    fit_pose(&seen, &w.superellipse(), &starts).map(|(s, _)| (s, run / perimeter.max(1e-9)))
 }
 
 #[cfg(test)]
@@ -490,7 +551,7 @@ mod tests {
         // The arm covers the old place too (it reaches over it).
         let covered = |_: usize, _: &SceneObject| true;
         let mut warnings = Vec::new();
-        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &mut warnings);
+        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &|_| None, &mut warnings);
         let mid = &kfs[1].objects;
         assert_eq!(mid.len(), 1, "{mid:?} ({warnings:?})");
         assert_eq!(mid[0].id, kfs[0].objects[0].id);
@@ -541,13 +602,42 @@ mod tests {
         ];
         let covered = |_: usize, _: &SceneObject| true;
         let mut warnings = Vec::new();
-        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &mut warnings);
+        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &|_| None, &mut warnings);
         let mid = &kfs[1].objects;
         assert_eq!(mid.len(), 2, "{mid:?} ({warnings:?})");
         let at =
             |o: &SceneObject, t: &SceneObject| (o.pose.x - t.pose.x).hypot(o.pose.y - t.pose.y);
         assert!(mid.iter().any(|o| at(o, &still) < 1e-9), "{mid:?}");
         assert!(mid.iter().any(|o| at(o, &carried) < 0.002), "{mid:?} ({warnings:?})");
+    }
+
+    /// A carried object of which only a sliver shows (held under another object) is where
+    /// the hand's motion since it took the object puts it.
+    #[test]
+    fn a_carried_sliver_moves_with_the_hand() {
+        let at_rest = object(0.30, 0.20, 0.3);
+        let carried = object(0.33, 0.245, 0.5);
+        let placed = object(0.40, 0.10, 0.3);
+        let mut sliver = piece(&carried, carried.pose.x - 0.016, [0.0, -0.03]);
+        sliver.object.pose.theta = 1.2;
+        let per_kf = vec![
+            vec![Sighting::whole(at_rest.clone())],
+            vec![sliver],
+            vec![Sighting::whole(placed)],
+        ];
+        let covered = |k: usize, _: &SceneObject| k == 0;
+        // The hand took it 1 cm from its centre, then moved and turned by 0.2 rad.
+        let hand = [[0.31, 0.20, 1.0], [0.0, 0.0, 1.2], [0.41, 0.10, 1.0]];
+        let (sn, cs) = 0.2f64.sin_cos();
+        let (dx, dy) = (at_rest.pose.x - 0.31, at_rest.pose.y - 0.20);
+        let h1 = [carried.pose.x - (cs * dx - sn * dy), carried.pose.y - (sn * dx + cs * dy), 1.2];
+        let hand_at = |k: usize| Some(if k == 1 { h1 } else { hand[k] });
+        let mut warnings = Vec::new();
+        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &hand_at, &mut warnings);
+        let mid = &kfs[1].objects;
+        assert_eq!(mid.len(), 1, "{mid:?} ({warnings:?})");
+        let d = (mid[0].pose.x - carried.pose.x).hypot(mid[0].pose.y - carried.pose.y);
+        assert!(d <= CARRIED_FIT_OFF + 1e-3, "placed {d} m from where it is: {:?}", mid[0].pose);
     }
 
     /// A piece where the object lay (the hand closing on it) is that object, taken whole.
@@ -562,7 +652,7 @@ mod tests {
         ];
         let covered = |_: usize, _: &SceneObject| true;
         let mut warnings = Vec::new();
-        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &mut warnings);
+        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &|_| None, &mut warnings);
         assert_eq!(kfs[1].objects.len(), 1);
         assert_eq!(kfs[1].objects[0].pose, at_rest.pose);
     }
