@@ -330,6 +330,91 @@ pub fn wrap_half_turn(t: f64) -> f64 {
     r
 }
 
+/// The largest RMS distance of the visible outline from the known shape for a pose fit to be
+/// kept, metres.
+pub const POSE_FIT_RMS: f64 = 0.0015;
+
+/// The pose of a known shape that fits a visible outline best: Levenberg–Marquardt on the
+/// radial distances of `points` (table frame, metres) over x, y and θ only, from each start's
+/// centre and four turns of its angle by π/4. `None` when fewer than 8 points are given or no
+/// start converges to an RMS below [`POSE_FIT_RMS`].
+pub fn fit_pose(
+    points: &[[f64; 2]],
+    shape: &Superellipse,
+    starts: &[[f64; 3]],
+) -> Option<(Superellipse, f64)> {
+    if points.len() < 8 {
+        return None;
+    }
+    let place = |p: [f64; 3]| Superellipse { x: p[0], y: p[1], theta: p[2], ..*shape };
+    let cost = |p: [f64; 3]| -> f64 {
+        let s = place(p);
+        points.iter().map(|q| s.radial_distance(q[0], q[1]).powi(2)).sum::<f64>()
+    };
+    let mut best: Option<([f64; 3], f64)> = None;
+    for st in starts {
+        for k in 0..4 {
+            let mut p = [st[0], st[1], st[2] + k as f64 * std::f64::consts::FRAC_PI_4];
+            let mut c = cost(p);
+            let mut lambda = 1e-3;
+            for _ in 0..50 {
+                // Gauss–Newton normal equations from central-difference derivatives.
+                let steps = [1e-5, 1e-5, 1e-4];
+                let s0 = place(p);
+                let r0: Vec<f64> = points.iter().map(|q| s0.radial_distance(q[0], q[1])).collect();
+                let mut jac = vec![[0.0; 3]; points.len()];
+                for (d, h) in steps.iter().enumerate() {
+                    let (mut hi, mut lo) = (p, p);
+                    hi[d] += h;
+                    lo[d] -= h;
+                    let (sh, sl) = (place(hi), place(lo));
+                    for (i, q) in points.iter().enumerate() {
+                        jac[i][d] = (sh.radial_distance(q[0], q[1])
+                            - sl.radial_distance(q[0], q[1]))
+                            / (2.0 * h);
+                    }
+                }
+                let mut jtj = nalgebra::Matrix3::<f64>::zeros();
+                let mut jtr = nalgebra::Vector3::<f64>::zeros();
+                for (j, r) in jac.iter().zip(&r0) {
+                    let v = nalgebra::Vector3::new(j[0], j[1], j[2]);
+                    jtj += v * v.transpose();
+                    jtr += v * *r;
+                }
+                let mut improved = false;
+                while lambda < 1e6 {
+                    let mut a = jtj;
+                    for d in 0..3 {
+                        a[(d, d)] *= 1.0 + lambda;
+                        a[(d, d)] += 1e-12;
+                    }
+                    let Some(delta) = a.lu().solve(&(-jtr)) else { break };
+                    let q = [p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]];
+                    let cq = cost(q);
+                    if cq < c {
+                        let small = (c - cq) < 1e-12 * c.max(1e-18);
+                        p = q;
+                        c = cq;
+                        lambda = (lambda / 3.0).max(1e-9);
+                        improved = !small;
+                        break;
+                    }
+                    lambda *= 4.0;
+                }
+                if !improved {
+                    break;
+                }
+            }
+            if best.map_or(true, |b| c < b.1) {
+                best = Some((p, c));
+            }
+        }
+    }
+    let (p, c) = best?;
+    let rms = (c / points.len() as f64).sqrt();
+    (rms <= POSE_FIT_RMS).then(|| (place(p), rms))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -446,5 +531,15 @@ mod tests {
             Superellipse { a: 2.0, b: 1.0, m: 2.0, x: 0.0, y: 0.0, theta: 0.0 }.outline(20);
         bad[3][1] = f64::NAN;
         assert_eq!(fit_contour(&bad), Err(FitError::NotFinite { index: 3 }));
+    }
+
+    #[test]
+    fn a_known_shape_is_placed_on_a_visible_outline() {
+        let s = Superellipse { a: 0.02, b: 0.012, m: 4.0, x: 0.31, y: 0.17, theta: 0.4 };
+        // The part of its outline left of x = 0.315 (the rest hidden).
+        let seen: Vec<[f64; 2]> = s.outline(200).into_iter().filter(|p| p[0] < 0.315).collect();
+        let (f, rms) = fit_pose(&seen, &s, &[[0.30, 0.165, 0.0]]).unwrap();
+        assert!(rms < 1e-4, "rms {rms}");
+        assert!((f.x - 0.31).hypot(f.y - 0.17) < 5e-4, "placed at ({}, {})", f.x, f.y);
     }
 }

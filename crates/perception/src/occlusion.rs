@@ -5,12 +5,13 @@
 //! A piece is taken as a known object's whole appearance only where it lies within that
 //! appearance's footprint: an object carried in the hand, seen in part a few centimetres from
 //! where it lay, is not also reported whole at its old place. Such a piece is placed by
-//! fitting the known object's shape to its visible outline ([`fit_pose`]), the free fit of a
+//! fitting the known object's shape to its visible outline ([`fit_pose`](super::fit::fit_pose)), the free fit of a
 //! partial outline being unreliable for its centre.
 
 use mimesis_core::geom::Superellipse;
 use mimesis_core::scene::SceneObject;
 
+use super::fit::fit_pose;
 use super::identity::{assign_ids, colour_distance, id_number, position_distance};
 use super::observation::KeyframeObjects;
 
@@ -52,9 +53,6 @@ pub const CARRIED_FIT_OFF: f64 = 0.01;
 /// to place its shape (a fit to more is kept: the hand's pose is less precise, 4 mm RMS on
 /// hard demos).
 pub const CARRIED_SEEN_SHORT: f64 = 0.2;
-/// The largest RMS distance of the visible outline from the known shape for a pose fit to be
-/// kept, metres.
-pub const POSE_FIT_RMS: f64 = 0.0015;
 
 /// Whether the piece whose edge is `edge` lies within the footprint `s` (grown by
 /// [`FOOTPRINT_MARGIN`]): at least [`FOOTPRINT_SHARE`] of its points.
@@ -64,87 +62,6 @@ pub fn lies_within(edge: &[[f64; 2]], s: &Superellipse) -> bool {
     }
     let inside = edge.iter().filter(|p| s.radial_distance(p[0], p[1]) <= FOOTPRINT_MARGIN).count();
     inside as f64 >= FOOTPRINT_SHARE * edge.len() as f64
-}
-
-/// The pose of a known shape that fits a visible outline best: Levenberg–Marquardt on the
-/// radial distances of `points` (table frame, metres) over x, y and θ only, from each start's
-/// centre and four turns of its angle by π/4. `None` when fewer than 8 points are given or no
-/// start converges to an RMS below [`POSE_FIT_RMS`].
-pub fn fit_pose(
-    points: &[[f64; 2]],
-    shape: &Superellipse,
-    starts: &[[f64; 3]],
-) -> Option<(Superellipse, f64)> {
-    if points.len() < 8 {
-        return None;
-    }
-    let place = |p: [f64; 3]| Superellipse { x: p[0], y: p[1], theta: p[2], ..*shape };
-    let cost = |p: [f64; 3]| -> f64 {
-        let s = place(p);
-        points.iter().map(|q| s.radial_distance(q[0], q[1]).powi(2)).sum::<f64>()
-    };
-    let mut best: Option<([f64; 3], f64)> = None;
-    for st in starts {
-        for k in 0..4 {
-            let mut p = [st[0], st[1], st[2] + k as f64 * std::f64::consts::FRAC_PI_4];
-            let mut c = cost(p);
-            let mut lambda = 1e-3;
-            for _ in 0..50 {
-                // Gauss–Newton normal equations from central-difference derivatives.
-                let steps = [1e-5, 1e-5, 1e-4];
-                let s0 = place(p);
-                let r0: Vec<f64> = points.iter().map(|q| s0.radial_distance(q[0], q[1])).collect();
-                let mut jac = vec![[0.0; 3]; points.len()];
-                for (d, h) in steps.iter().enumerate() {
-                    let (mut hi, mut lo) = (p, p);
-                    hi[d] += h;
-                    lo[d] -= h;
-                    let (sh, sl) = (place(hi), place(lo));
-                    for (i, q) in points.iter().enumerate() {
-                        jac[i][d] = (sh.radial_distance(q[0], q[1])
-                            - sl.radial_distance(q[0], q[1]))
-                            / (2.0 * h);
-                    }
-                }
-                let mut jtj = nalgebra::Matrix3::<f64>::zeros();
-                let mut jtr = nalgebra::Vector3::<f64>::zeros();
-                for (j, r) in jac.iter().zip(&r0) {
-                    let v = nalgebra::Vector3::new(j[0], j[1], j[2]);
-                    jtj += v * v.transpose();
-                    jtr += v * *r;
-                }
-                let mut improved = false;
-                while lambda < 1e6 {
-                    let mut a = jtj;
-                    for d in 0..3 {
-                        a[(d, d)] *= 1.0 + lambda;
-                        a[(d, d)] += 1e-12;
-                    }
-                    let Some(delta) = a.lu().solve(&(-jtr)) else { break };
-                    let q = [p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]];
-                    let cq = cost(q);
-                    if cq < c {
-                        let small = (c - cq) < 1e-12 * c.max(1e-18);
-                        p = q;
-                        c = cq;
-                        lambda = (lambda / 3.0).max(1e-9);
-                        improved = !small;
-                        break;
-                    }
-                    lambda *= 4.0;
-                }
-                if !improved {
-                    break;
-                }
-            }
-            if best.map_or(true, |b| c < b.1) {
-                best = Some((p, c));
-            }
-        }
-    }
-    let (p, c) = best?;
-    let rms = (c / points.len() as f64).sqrt();
-    (rms <= POSE_FIT_RMS).then(|| (place(p), rms))
 }
 
 /// Ids across key-frames, with occlusion. The whole objects (outline nowhere against the arm
@@ -522,17 +439,6 @@ mod tests {
         assert!(lies_within(&p.edge, &o.superellipse()));
         let moved = object(0.30, 0.245, 0.3);
         assert!(!lies_within(&piece(&moved, 0.305, [-0.025, 0.0]).edge, &o.superellipse()));
-    }
-
-    #[test]
-    fn a_known_shape_is_placed_on_a_visible_outline() {
-        let o = object(0.31, 0.17, 0.4);
-        let p = piece(&o, 0.315, [-0.025, 0.0]);
-        let seen: Vec<[f64; 2]> =
-            p.edge.iter().zip(&p.visible).filter(|(_, v)| **v).map(|(q, _)| *q).collect();
-        let (s, rms) = fit_pose(&seen, &o.superellipse(), &[[0.30, 0.165, 0.0]]).unwrap();
-        assert!(rms < 1e-4, "rms {rms}");
-        assert!((s.x - 0.31).hypot(s.y - 0.17) < 5e-4, "placed at ({}, {})", s.x, s.y);
     }
 
     /// An object carried in the hand, seen in part 4.5 cm from where it lay at a stop on its
