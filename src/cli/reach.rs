@@ -115,3 +115,20 @@ fn base_position(arm: &ArmModel) -> [f64; 3] {
     let p = arm.kinematics().link_points(&arm.home())[0];
     [p.x, p.y, p.z]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The help text states the grid, heights, yaws and band: they must be the ones used.
+    #[test]
+    fn the_help_states_the_parameters_used() {
+        let p = ReachParams::default();
+        assert_eq!((p.columns, p.rows, p.yaws), (24, 16, 6));
+        assert_eq!(p.heights, [0.0, 0.06, 0.12]);
+        assert_eq!((REACH_X, REACH_Y), ((0.15, 1.05), (0.12, 0.68)));
+        for text in ["24 × 16", "0, 0.06 and 0.12 m", "6 yaws", "x 0.15-1.05 m, y 0.12-0.68 m"] {
+            assert!(REACH_HELP.contains(text), "{text}");
+        }
+    }
+}

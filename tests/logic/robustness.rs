@@ -185,3 +185,16 @@ fn composite_chains_nest_to_the_limit_and_past_it_are_refused_as_too_deep_not_as
     // 13 levels, 8,192 steps: under the cap, loaded.
     assert!(Program::from_sources(&[("t.rules".into(), composite_chain(13, 2))]).is_ok());
 }
+
+/// A task resting on a chain of 20,000 wide derived facts (5 arguments: the engine's wide
+/// path): answering it grounds the binding through the whole chain, iteratively.
+#[test]
+fn a_task_on_a_deep_chain_of_wide_facts_is_grounded() {
+    let mut src = String::from("r(n0, 1, 2, 3, 4).\n");
+    for i in 0..20_000 {
+        writeln!(src, "link(n{i}, n{}).", i + 1).unwrap();
+    }
+    src.push_str("r(B, P, Q, S, T) :- r(A, P, Q, S, T), link(A, B).\n");
+    src.push_str("task t(X) :- object(X), r(n20000, 1, 2, 3, 4) => reach(X).\n");
+    assert_all_objects(&src, "t(X)", "a task on 20,000 wide facts");
+}

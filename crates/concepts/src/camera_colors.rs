@@ -24,7 +24,7 @@ use super::objects::LabelledObject;
 
 /// The colour classes [`camera_seen_achromatic`] samples, each with the range of the light's
 /// level on it against the world's (the shading gain on all channels): a black surface from a
-/// back-lit blade (0.3) to a cap under a desk lamp (1.6); a white one only as bright or
+/// back-lit blade (0.3) to a cap under a bright desk lamp (2.0); a white one only as bright or
 /// brighter than the world shows it (a white in shade is what people call grey on its own,
 /// and the kb has grey), its channels saturating at 1.
 pub const CAMERA_TERMS: [(&str, (f64, f64)); 2] = [("black", (0.3, 2.0)), ("white", (1.0, 1.3))];

@@ -12,7 +12,7 @@ use super::ir::{Arg, CRule, LitKind};
 use super::meta;
 use super::model::{FactOrigin, Model};
 use super::topdown::search;
-use super::value::{Env, Tuple, Val, MAX_ARITY, MAX_VARS};
+use super::value::{Env, Tuple, Val, WideEnv, MAX_ARITY};
 
 /// How many bindings a query asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -177,46 +177,6 @@ impl Model<'_> {
             .product()
     }
 
-    /// [`Model::ground_rule`] of a wide rule's binding. Recursive through wide rules only
-    /// (the narrow ones below go back to the iterative walk).
-    fn ground_wide(
-        &self,
-        r: &CRule,
-        env: &[Val; MAX_VARS],
-        seen: &mut FxHashSet<(u32, Tuple)>,
-        out: &mut Vec<AnchoredFact>,
-    ) {
-        for l in &r.src_lits {
-            if !matches!(l.kind, LitKind::Base | LitKind::Rec) {
-                continue;
-            }
-            let w: [Val; MAX_ARITY] = instantiate(&l.args, env);
-            let Some(t) = self.find_key(l.pred, &w) else { continue };
-            match self.origin.get(&(l.pred, t)) {
-                Some(FactOrigin::Anchored { domain, typicality }) => {
-                    let g = AnchoredFact {
-                        symbol: self.prog.preds[l.pred as usize].name.clone(),
-                        domain: domain.name().to_string(),
-                        object: self.syms.show(t[0]),
-                        typicality: *typicality,
-                    };
-                    if !out.contains(&g) {
-                        out.push(g);
-                    }
-                }
-                Some(FactOrigin::Derived { rule, env }) if seen.insert((l.pred, t)) => {
-                    let r = &self.prog.rules[*rule as usize];
-                    if r.wide {
-                        self.ground_wide(r, &self.wide_env(env), seen, out);
-                    } else {
-                        self.ground_rule(r, env, out);
-                    }
-                }
-                _ => {}
-            }
-        }
-    }
-
     /// The anchored facts a complete binding of `rule` rests on, through the best derivation
     /// of every derived fact it uses, in depth-first source order.
     ///
@@ -224,11 +184,16 @@ impl Model<'_> {
     /// chains (thousands of facts), and the facts they share would otherwise be revisited
     /// once per path.
     pub(crate) fn ground_rule(&self, rule: &CRule, env: &Env, out: &mut Vec<AnchoredFact>) {
+        /// A rule's binding on the walk: narrow, or a wide rule's (its interned row expanded).
+        enum Binding {
+            Narrow(Env),
+            Wide(Box<WideEnv>),
+        }
         let mut seen: FxHashSet<(u32, Tuple)> = FxHashSet::default();
         // (rule, binding, next source literal)
-        let mut stack: Vec<(&CRule, Env, usize)> = vec![(rule, *env, 0)];
+        let mut stack: Vec<(&CRule, Binding, usize)> = vec![(rule, Binding::Narrow(*env), 0)];
         while let Some(top) = stack.last_mut() {
-            let (r, e, i) = (top.0, top.1, top.2);
+            let (r, i) = (top.0, top.2);
             let Some(l) = r.src_lits.get(i) else {
                 stack.pop();
                 continue;
@@ -237,12 +202,18 @@ impl Model<'_> {
             if !matches!(l.kind, LitKind::Base | LitKind::Rec) {
                 continue;
             }
-            let t = if l.is_wide() {
-                let w: [Val; MAX_ARITY] = instantiate(&l.args, &e);
-                self.find_key(l.pred, &w).unwrap_or_default()
-            } else {
-                instantiate(&l.args, &e)
+            // A wide literal's (and every literal of a wide rule's) fact is keyed by its
+            // interned row; a row never interned was never derived: nothing to ground.
+            let key = match &top.1 {
+                Binding::Narrow(e) if !l.is_wide() => Some(instantiate(&l.args, e)),
+                Binding::Narrow(e) => {
+                    self.find_key(l.pred, &instantiate::<MAX_ARITY, _>(&l.args, e))
+                }
+                Binding::Wide(e) => {
+                    self.find_key(l.pred, &instantiate::<MAX_ARITY, _>(&l.args, e.as_ref()))
+                }
             };
+            let Some(t) = key else { continue };
             match self.origin.get(&(l.pred, t)) {
                 Some(FactOrigin::Anchored { domain, typicality }) => {
                     let g = AnchoredFact {
@@ -257,12 +228,12 @@ impl Model<'_> {
                 }
                 Some(FactOrigin::Derived { rule, env }) if seen.insert((l.pred, t)) => {
                     let r = &self.prog.rules[*rule as usize];
-                    if r.wide {
-                        // A wide rule's premises are grounded on their wide binding.
-                        self.ground_wide(r, &self.wide_env(env), &mut seen, out);
+                    let b = if r.wide {
+                        Binding::Wide(Box::new(self.wide_env(env)))
                     } else {
-                        stack.push((r, *env, 0));
-                    }
+                        Binding::Narrow(*env)
+                    };
+                    stack.push((r, b, 0));
                 }
                 _ => {}
             }

@@ -146,7 +146,9 @@ pub struct MountedChain {
     lower: Vec<f64>,
     upper: Vec<f64>,
     vmax: Vec<f64>,
-    home: Vec<f64>,
+    /// Found on first use: up to 117 IK problems, which commands that never start the arm
+    /// (`fk`, `ik`) should not pay for.
+    home: std::sync::OnceLock<Vec<f64>>,
 }
 
 /// Height of the tool centre point over the table at the home configuration, metres.
@@ -181,7 +183,7 @@ impl MountedChain {
             chain.joints.iter().map(f).collect()
         };
         let (lower, upper, vmax) = (per(&|j| j.lower), per(&|j| j.upper), per(&|j| j.max_velocity));
-        let mut arm = MountedChain {
+        Ok(MountedChain {
             names: chain.joint_names(),
             solver: ChainSolver::new(chain),
             mount,
@@ -190,10 +192,8 @@ impl MountedChain {
             lower,
             upper,
             vmax,
-            home: Vec::new(),
-        };
-        arm.home = arm.find_home().unwrap_or_else(|| arm.chain().mid_configuration());
-        Ok(arm)
+            home: std::sync::OnceLock::new(),
+        })
     }
 
     /// The tool pointing down `HOME_HEIGHT` over the table's centre, or, when the arm cannot
@@ -303,7 +303,9 @@ impl ArmKinematics for MountedChain {
         pts
     }
     fn home(&self) -> Vec<f64> {
-        self.home.clone()
+        self.home
+            .get_or_init(|| self.find_home().unwrap_or_else(|| self.chain().mid_configuration()))
+            .clone()
     }
 }
 

@@ -369,6 +369,7 @@ impl UrdfTree {
     /// what is above them.
     fn before_gripper(&self, base: &str, end: &str) -> String {
         let Some(path) = self.path_to(base, end) else { return end.to_string() };
+        let below = self.most_moving_below();
         let mut moving = 0;
         for &k in &path {
             let link = &self.edges[k].parent;
@@ -377,7 +378,7 @@ impl UrdfTree {
                     .edges
                     .iter()
                     .filter(|e| &e.parent == link)
-                    .map(|e| usize::from(e.moving.is_some()) + self.most_moving_below(&e.child))
+                    .map(|e| usize::from(e.moving.is_some()) + below[e.child.as_str()])
                     .filter(|&n| n > 0)
                     .collect();
                 if branches.len() >= 2 && branches.iter().all(|&n| n < moving) {
@@ -389,14 +390,41 @@ impl UrdfTree {
         end.to_string()
     }
 
-    /// The most movable joints on any path down from `link`.
-    fn most_moving_below(&self, link: &str) -> usize {
-        self.edges
+    /// For every link, the most movable joints on any path down from it: one pass from the
+    /// leaves up (the tree is checked acyclic when parsed), so no recursion as deep as the file.
+    fn most_moving_below(&self) -> HashMap<&str, usize> {
+        let mut children: HashMap<&str, Vec<usize>> = HashMap::new();
+        for (k, e) in self.edges.iter().enumerate() {
+            children.entry(e.parent.as_str()).or_default().push(k);
+        }
+        // Every parent before its children: breadth first from the roots.
+        let mut order: Vec<&str> = self
+            .links
             .iter()
-            .filter(|e| e.parent == link)
-            .map(|e| usize::from(e.moving.is_some()) + self.most_moving_below(&e.child))
-            .max()
-            .unwrap_or(0)
+            .map(String::as_str)
+            .filter(|l| !self.parent_of.contains_key(*l))
+            .collect();
+        let mut i = 0;
+        while i < order.len() {
+            for &k in children.get(order[i]).map_or(&[][..], Vec::as_slice) {
+                order.push(self.edges[k].child.as_str());
+            }
+            i += 1;
+        }
+        let mut below: HashMap<&str, usize> = self.links.iter().map(|l| (l.as_str(), 0)).collect();
+        for &link in order.iter().rev() {
+            let most = children.get(link).map_or(0, |ks| {
+                ks.iter()
+                    .map(|&k| {
+                        usize::from(self.edges[k].moving.is_some())
+                            + below[self.edges[k].child.as_str()]
+                    })
+                    .max()
+                    .unwrap_or(0)
+            });
+            below.insert(link, most);
+        }
+        below
     }
 
     /// The joints from `base` down to `link` (base first), if `link` hangs below `base`.
