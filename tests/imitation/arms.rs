@@ -80,12 +80,7 @@ fn the_ur5e_imitates_place_next_to_from_the_library() {
 
 #[test]
 fn an_arm_mounted_out_of_reach_refuses_before_anything_moves() {
-    let kb = kb_with_task(
-        "far_corner",
-        "anchored yellow/1 in color.\nanchored rectangle/1 in shape.\n\
-         task far_corner(Obj) :- yellow(Obj), rectangle(Obj)\n    \
-         => reach(Obj), grasp(Obj), transfer_absolute(Obj, 1.15, 0.75, 0.0).\n",
-    );
+    let kb = far_corner_kb(1.15, 0.75);
     // Upright beside the table's left end: the far corner is 1.2 m away, beyond the UR5e.
     let mount = pose_from_xyz_rpy([-0.2, 0.4, 0.0], [0.0; 3]).unwrap();
     let arm = load_arm(Some("ur5e"), kb.path(), None, None, Some(mount)).unwrap();
@@ -125,14 +120,21 @@ fn the_panda_imitates_with_seven_joints_from_the_library() {
 /// check's reason before anything moves.
 #[test]
 fn the_panda_refuses_a_place_beyond_its_reach_before_anything_moves() {
-    let kb = kb_with_task(
-        "far_corner",
-        "anchored yellow/1 in color.\nanchored rectangle/1 in shape.\n\
-         task far_corner(Obj) :- yellow(Obj), rectangle(Obj)\n    \
-         => reach(Obj), grasp(Obj), transfer_absolute(Obj, 1.12, 0.74, 0.0).\n",
-    );
+    let kb = far_corner_kb(1.12, 0.74);
     let im = arm("panda", kb.path());
     refused_by_reach(&im, "far_corner");
+}
+
+/// A kb whose one task, `far_corner`, places a yellow rectangle at `(x, y)` (table frame, m).
+fn far_corner_kb(x: f64, y: f64) -> tempfile::TempDir {
+    kb_with_task(
+        "far_corner",
+        &format!(
+            "anchored yellow/1 in color.\nanchored rectangle/1 in shape.\n\
+             task far_corner(Obj) :- yellow(Obj), rectangle(Obj)\n    \
+             => reach(Obj), grasp(Obj), transfer_absolute(Obj, {x}, {y}, 0.0).\n"
+        ),
+    )
 }
 
 /// Imitates `name` in a new scene and checks it was refused by the reach check before the

@@ -215,13 +215,22 @@ impl MountedChain {
         });
         let mid = self.chain().mid_configuration();
         points.into_iter().find_map(|(x, y)| {
-            let target =
-                Xform::from_isometry(&self.tip_for(&ToolPose::new(x, y, HOME_HEIGHT, 0.0)));
-            let solutions = self.solver.ik_xform(&target, &mid).ok()?;
-            let mut q = solutions.best_for(self.chain(), &mid)?.q.clone();
+            let pose = ToolPose::new(x, y, HOME_HEIGHT, 0.0);
+            let mut q = self.solve_within_limits(&pose, &mid)?;
+            let target = Xform::from_isometry(&self.tip_for(&pose));
             relax_towards_middle(self.chain(), &target, &mut q, 500, 0.02, &self.solver.options);
             Some(q)
         })
+    }
+
+    /// A configuration within the joint limits that puts the tool at `pose`, by the full
+    /// solver (every closed-form solution, or every seed of the numerical one): the one
+    /// [`ChainSolutions::best_for`](crate::ik::solve::ChainSolutions::best_for) moves to from `seed` (near it, away from the limits).
+    /// `None` when no solution within the limits reaches the pose.
+    pub fn solve_within_limits(&self, pose: &ToolPose, seed: &[f64]) -> Option<Vec<f64>> {
+        let target = Xform::from_isometry(&self.tip_for(pose));
+        let solutions = self.solver.ik_xform(&target, seed).ok()?;
+        Some(solutions.best_for(self.chain(), seed)?.q.clone())
     }
 
     /// The chain.

@@ -125,10 +125,7 @@ pub fn reach_map(
 /// Whether some solution within the joint limits puts the tool at `pose`.
 fn reaches(arm: &ArmModel, pose: &ToolPose, home: &[f64]) -> bool {
     match arm {
-        ArmModel::Chain(c) => c
-            .solver()
-            .ik(&c.tip_for(pose), home)
-            .is_ok_and(|s| s.best_for(c.chain(), home).is_some()),
+        ArmModel::Chain(c) => c.solve_within_limits(pose, home).is_some(),
         ArmModel::Dh(r) => r.ik_tool_nearest(pose, home).is_ok(),
     }
 }

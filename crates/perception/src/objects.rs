@@ -89,6 +89,18 @@ pub struct Detected {
     pub visible: Vec<bool>,
 }
 
+impl From<Detected> for super::occlusion::Sighting {
+    /// What identities need of a detection: the fit, whether it is partly hidden, its edge.
+    fn from(d: Detected) -> Self {
+        super::occlusion::Sighting {
+            object: d.object,
+            occluded: d.occluded,
+            edge: d.edge,
+            visible: d.visible,
+        }
+    }
+}
+
 /// What the objects lie on, and so how they are told from it.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Surface {

@@ -344,17 +344,7 @@ pub fn observe_with(
             Some(m) => {
                 let f = objects::detect_with_arm(m, &ctx, &tracker.skin)?;
                 warnings.extend(f.warnings.into_iter().map(|s| format!("key-frame {k}: {s}")));
-                per_kf.push(
-                    f.objects
-                        .into_iter()
-                        .map(|d| Sighting {
-                            object: d.object,
-                            occluded: d.occluded,
-                            edge: d.edge,
-                            visible: d.visible,
-                        })
-                        .collect(),
-                );
+                per_kf.push(f.objects.into_iter().map(Sighting::from).collect());
                 arms.push(Some(f.arm));
             }
             None => {
