@@ -167,7 +167,7 @@ fn lasa_pen_shapes_of_the_issue_split() {
     assert_eq!(s.tests, 78);
     assert!(s.accuracy() >= s.nn(), "{s:?}");
     assert_eq!(s.rejected, 0, "{s:?}");
-    assert!(s.untrained_rejected() >= 70.0, "{s:?}");
+    assert!(s.untrained_rejected() >= 75.0, "{s:?}");
 }
 
 #[test]
@@ -175,10 +175,10 @@ fn lasa_pen_shapes_over_seven_draws() {
     let s = score("LASA, 7 draws", &lasa_draws(7));
     // The rejections are the first demonstration of some shapes (CShape_1, heee_1, …), far
     // from the person's later ones; 1-NN never rejects. Measured 98.9 % vs 98.7 %, 0.9 %
-    // rejected, 73 % of an untrained shape unknown (at coverage 0.9999: 98.4 %, 1.5 %, 85 %).
+    // rejected, 77.6 % of an untrained shape unknown.
     assert!(s.accuracy() >= s.nn(), "{s:?}");
     assert!(s.rejected() <= 2.0, "{s:?}");
-    assert!(s.untrained_rejected() >= 70.0, "{s:?}");
+    assert!(s.untrained_rejected() >= 74.0, "{s:?}");
 }
 
 /// GunPoint: draw d trains on the d-th five of each gesture in the training split.

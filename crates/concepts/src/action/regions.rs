@@ -14,9 +14,10 @@ use crate::{Concept, ConceptError, ConceptSet, Member};
 /// Fits the regions of `groups` (label, members) in the action domain: with a pooled prior
 /// (`params.pooled_prior > 0`) each covariance is shrunk towards the pooled within-region one,
 /// whose inverse becomes the cells' metric; with `params.calibrate` every radius is the χ
-/// quantile at the coverage scaled by how much the leave-one-out distances exceed the χ
-/// distribution (their median over its median): one scale for the whole space, because a
-/// region of 4 members says little about its own tail.
+/// predictive quantile at the coverage scaled by how much further (or nearer) the
+/// leave-one-out distances fall than that model says (the larger ratio of its median and 90th
+/// percentile): one scale for the whole space, because a region of 4 members says little about
+/// its own tail.
 fn fit_set(
     groups: Vec<(&str, Vec<Member>)>,
     params: &ActionParams,
@@ -62,8 +63,10 @@ fn fit_set(
             let dof_typ = (n_typ as f64 - 2.0) + if prior.is_some() { pooled_dof } else { 0.0 };
             // How much further held-out members fall than the model of the regions says,
             // at the median and in the tail (the first demonstrations of a shape, say, differ
-            // from the later ones): never less than 1.
-            let mut inflation: f64 = 1.0;
+            // from the later ones). Below 1 too: the regularised covariance (shrinkage,
+            // floor, prior) can be wider than the members spread, and the radius then shrinks
+            // to what they show.
+            let mut inflation: f64 = 0.0;
             for q in [0.5, 0.9] {
                 let found = loo[((loo.len() as f64 * q) as usize).min(loo.len() - 1)];
                 let model = predictive_radius(dim, n_typ.saturating_sub(1).max(1), dof_typ, q);
