@@ -7,7 +7,9 @@
 mod predict;
 mod zones;
 
-pub use predict::{goal_holds, in_zone, predict, PlanError, Prediction, Transfer, GOAL_TOLERANCE};
+pub use predict::{
+    goal_holds, in_zone, predict, HandProblem, PlanError, Prediction, Transfer, GOAL_TOLERANCE,
+};
 pub use zones::{
     default_offset, fits_in_zone, zone_spots, NEXT_TO_GAP, PLACEMENT_CLEARANCE, ZONE_GRID,
     ZONE_MARGIN, ZONE_SPOTS_PER_TURN,

@@ -22,14 +22,14 @@ pub enum PlanError {
         object: String,
     },
     /// An action on an object the hand does not hold (or grasping while holding another).
-    #[error("step {step} ({action}): {reason}")]
+    #[error("step {step} ({action}): {problem}")]
     Sequence {
         /// 1-based step.
         step: usize,
         /// The action.
         action: String,
         /// Why.
-        reason: String,
+        problem: HandProblem,
     },
     /// The target leaves the object (partly) off the table.
     #[error("step {step} ({action}): the target ({x:.3}, {y:.3}) puts {object} off the table")]
@@ -100,6 +100,29 @@ pub enum PlanError {
         other: String,
         /// The gap, millimetres (0 when overlapping).
         gap_mm: f64,
+    },
+}
+
+/// Why an action does not follow from what the hand holds (see [`PlanError::Sequence`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HandProblem {
+    /// A reach while the hand holds an object.
+    #[error("the hand must be empty to reach (it holds {held})")]
+    NotEmpty {
+        /// The object held.
+        held: String,
+    },
+    /// A grasp while the hand holds an object.
+    #[error("the hand already holds {held}")]
+    AlreadyHolding {
+        /// The object held.
+        held: String,
+    },
+    /// A transfer or release of an object the hand does not hold.
+    #[error("the hand does not hold {object}")]
+    NotHeld {
+        /// The object acted on.
+        object: String,
     },
 }
 
@@ -241,25 +264,26 @@ pub fn predict(scene: &Scene, plan: &[Action]) -> Result<Prediction, PlanError> 
     let mut scenes = Vec::new();
     for (i, a) in plan.iter().enumerate() {
         let step = i + 1;
-        let seq = |reason: String| PlanError::Sequence { step, action: a.to_string(), reason };
+        let seq =
+            |problem: HandProblem| PlanError::Sequence { step, action: a.to_string(), problem };
         match a {
             Action::Reach(o) => {
                 find(&cur, o, step, a)?;
-                if held.is_some() {
-                    return Err(seq("the hand must be empty to reach".into()));
+                if let Some(h) = &held {
+                    return Err(seq(HandProblem::NotEmpty { held: h.clone() }));
                 }
             }
             Action::Grasp(o) => {
                 find(&cur, o, step, a)?;
                 if let Some(h) = &held {
-                    return Err(seq(format!("the hand already holds {h}")));
+                    return Err(seq(HandProblem::AlreadyHolding { held: h.clone() }));
                 }
                 held = Some(o.clone());
             }
             Action::Release(o) => {
                 find(&cur, o, step, a)?;
                 if held.as_deref() != Some(o) {
-                    return Err(seq(format!("the hand does not hold {o}")));
+                    return Err(seq(HandProblem::NotHeld { object: o.clone() }));
                 }
                 held = None;
             }
@@ -268,7 +292,7 @@ pub fn predict(scene: &Scene, plan: &[Action]) -> Result<Prediction, PlanError> 
             | Action::TransferZone { object, .. } => {
                 let obj = find(&cur, object, step, a)?.clone();
                 if held.as_deref() != Some(object) {
-                    return Err(seq(format!("the hand does not hold {object}")));
+                    return Err(seq(HandProblem::NotHeld { object: object.clone() }));
                 }
                 let to = transfer_target(&cur, &obj, a, step)?;
                 check_placement(&cur, &obj, to, a, step)?;
@@ -431,7 +455,10 @@ mod tests {
         );
         assert!(matches!(predict(&scene(), &off), Err(PlanError::OffTable { step: 3, .. })));
         let seq = vec![Action::Release("o1".into())];
-        assert!(matches!(predict(&scene(), &seq), Err(PlanError::Sequence { step: 1, .. })));
+        assert!(matches!(
+            predict(&scene(), &seq),
+            Err(PlanError::Sequence { step: 1, problem: HandProblem::NotHeld { .. }, .. })
+        ));
         let unknown = vec![Action::Reach("o9".into())];
         assert!(matches!(predict(&scene(), &unknown), Err(PlanError::UnknownObject { .. })));
     }
