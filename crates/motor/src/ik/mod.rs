@@ -53,6 +53,48 @@ pub struct ChainSolution {
 }
 
 /// Why a chain pose has no solution.
+/// Why a closed-form solver finds no configuration for a pose (see
+/// [`ChainIkError::Unreachable`]). Distances in metres, angles in radians.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Unreachable {
+    /// A UR-like arm: the wrist point is nearer to the joint-1 axis than the shoulder offset.
+    #[error("out of reach: the wrist point is {distance:.6} m from the joint-1 axis, nearer than the shoulder offset d4 = {offset:.6} m")]
+    InsideShoulderOffset {
+        /// Distance of the wrist point from the joint-1 axis, m.
+        distance: f64,
+        /// |d4|, m.
+        offset: f64,
+    },
+    /// A UR-like arm: the tool axis cannot be aligned (the last shoulder branch tried).
+    #[error("out of reach: the tool axis cannot be reached for θ1 = {theta1:.4} (cos θ5 = {cos_theta5:.6})")]
+    ToolAxis {
+        /// The shoulder angle tried, rad.
+        theta1: f64,
+        /// The cosine θ5 would need (beyond ±1).
+        cos_theta5: f64,
+    },
+    /// A UR-like arm: the wrist lies outside the annulus the upper arm and forearm span.
+    #[error("out of reach: the wrist is {distance:.6} m from the shoulder, outside the arm's {min:.6}…{max:.6} m")]
+    WristDistance {
+        /// Distance from the shoulder to the wrist, m.
+        distance: f64,
+        /// |a2 − a3|, m.
+        min: f64,
+        /// |a2| + |a3|, m.
+        max: f64,
+    },
+    /// A spherical-wrist arm: the geometric solver's reason.
+    #[error(transparent)]
+    SphericalWrist(IkError),
+    /// Every branch of the closed form gave a configuration, but none reproduces the pose
+    /// within [`CHAIN_TOL`] (the chain departs from the geometry the closed form assumes).
+    #[error("no branch of the closed form reproduces the pose within {tolerance:e}")]
+    NoBranchMatches {
+        /// The tolerance, m and rad.
+        tolerance: f64,
+    },
+}
+
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ChainIkError {
     /// The target is not a rigid transform.
@@ -83,10 +125,10 @@ pub enum ChainIkError {
         reach: f64,
     },
     /// The closed form says the pose cannot be reached (the geometry's own reason).
-    #[error("out of reach: {reason}")]
+    #[error("{reason}")]
     Unreachable {
-        /// Which equation has no solution, in words, with its numbers.
-        reason: String,
+        /// Which equation has no solution, with its numbers.
+        reason: Unreachable,
     },
     /// The numerical solver did not converge from any seed.
     #[error("no solution found from {seeds} seeds: the best came within {position_error:.3e} m and {rotation_error:.3e} rad (probably out of reach or at the joint limits)")]

@@ -20,7 +20,7 @@
 use std::f64::consts::FRAC_PI_2;
 
 use super::numeric::{finish_measured, push_distinct};
-use super::{ChainIkError, ChainSolution, CHAIN_TOL};
+use super::{ChainIkError, ChainSolution, Unreachable, CHAIN_TOL};
 use crate::chain::{Chain, Xform};
 use crate::dh_fit::DhFit;
 
@@ -96,17 +96,14 @@ impl ParallelArm {
         let rho = p5.x.hypot(p5.y);
         if rho < d4.abs() - 1e-12 {
             return Err(ChainIkError::Unreachable {
-                reason: format!(
-                    "the wrist point is {rho:.6} m from the joint-1 axis, nearer than the shoulder offset d4 = {:.6} m",
-                    d4.abs()
-                ),
+                reason: Unreachable::InsideShoulderOffset { distance: rho, offset: d4.abs() },
             });
         }
         let psi = p5.y.atan2(p5.x);
         let acos1 = (d4 / rho.max(1e-300)).clamp(-1.0, 1.0).acos();
         let seed_dh = |i: usize| f.theta(i, seed[i]);
         let mut out = Vec::with_capacity(8);
-        let mut reason = String::new();
+        let mut reason = Unreachable::NoBranchMatches { tolerance: CHAIN_TOL };
         for t1 in [psi + FRAC_PI_2 + acos1, psi + FRAC_PI_2 - acos1] {
             let (s1, c1) = t1.sin_cos();
             // Frame 1 seen from frame 0's side once per shoulder branch.
@@ -114,8 +111,7 @@ impl ParallelArm {
             let a1_t06 = a1.inverse().then(&t06);
             let c5 = (p.x * s1 - p.y * c1 - d4) / d6;
             if c5.abs() > 1.0 + 1e-12 {
-                reason =
-                    format!("the tool axis cannot be reached for θ1 = {t1:.4} (cos θ5 = {c5:.6})");
+                reason = Unreachable::ToolAxis { theta1: t1, cos_theta5: c5 };
                 continue;
             }
             // Sines and cosines come from the quantities the angles are taken of (sin acos c
@@ -142,12 +138,11 @@ impl ParallelArm {
                 let r2 = px * px + py * py;
                 let c3 = (r2 - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
                 if c3.abs() > 1.0 + 1e-12 {
-                    reason = format!(
-                        "the wrist is {:.6} m from the shoulder, outside the arm's {:.6}…{:.6} m",
-                        r2.sqrt(),
-                        (a2.abs() - a3.abs()).abs(),
-                        a2.abs() + a3.abs()
-                    );
+                    reason = Unreachable::WristDistance {
+                        distance: r2.sqrt(),
+                        min: (a2.abs() - a3.abs()).abs(),
+                        max: a2.abs() + a3.abs(),
+                    };
                     continue;
                 }
                 let c3a = c3.clamp(-1.0, 1.0);

@@ -150,7 +150,6 @@ pub fn distance2(a: &Config, b: &Config) -> f64 {
     (0..JOINTS).map(|i| (a[i] - b[i]) * (a[i] - b[i])).sum()
 }
 
-/// Why a pose has no solution.
 /// A margin in metres for a message: to the micrometre, or in exponent form when smaller (a
 /// pose just out of reach read "by 0.000000 m").
 fn short_m(v: f64) -> String {
@@ -161,6 +160,7 @@ fn short_m(v: f64) -> String {
     }
 }
 
+/// Why a pose has no solution.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IkError {
     /// The input is not a rigid transform.

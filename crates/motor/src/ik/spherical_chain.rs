@@ -9,7 +9,7 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 use std::path::Path;
 
 use super::numeric::{finish_measured, push_distinct};
-use super::{ChainIkError, ChainSolution, CHAIN_TOL};
+use super::{ChainIkError, ChainSolution, Unreachable, CHAIN_TOL};
 use crate::chain::{Chain, Xform};
 use crate::dh_fit::DhFit;
 use crate::fk::Frame;
@@ -82,7 +82,7 @@ impl SphericalArm {
         let sols = self
             .robot
             .ik_frame(&frame, &dh_seed)
-            .map_err(|e| ChainIkError::Unreachable { reason: e.to_string() })?;
+            .map_err(|e| ChainIkError::Unreachable { reason: Unreachable::SphericalWrist(e) })?;
         let mut out = Vec::new();
         for s in &sols {
             let th: [f64; 6] = std::array::from_fn(|i| s.q[i] + self.fit.offset[i]);
@@ -94,7 +94,7 @@ impl SphericalArm {
         }
         if out.is_empty() {
             return Err(ChainIkError::Unreachable {
-                reason: "no closed-form solution reproduces the pose within 1e-9".into(),
+                reason: Unreachable::NoBranchMatches { tolerance: CHAIN_TOL },
             });
         }
         Ok(out)
