@@ -2,6 +2,7 @@
 
 mod cli;
 mod composite_props;
+mod conformance;
 mod engine;
 mod examples;
 mod fuzz;

@@ -235,6 +235,28 @@ fn head_atom<'a>() -> impl Parser<'a, &'a str, (Atom, Vec<Literal>), Ex<'a>> + C
         .labelled("an atom")
 }
 
+/// A body literal's atom: its arguments may be expressions (`fib(N - 1, X)`, as Soufflé
+/// allows), each lowered into `Arith` steps that compute or check a fresh variable in its
+/// place (returned beside the atom; every operand must be bound elsewhere, as in a head).
+fn body_atom<'a, E>(e: E) -> impl Parser<'a, &'a str, (Atom, Vec<Literal>), Ex<'a>> + Clone
+where
+    E: Parser<'a, &'a str, PExpr, Ex<'a>> + Clone + 'a,
+{
+    let args = e.separated_by(sym(",")).collect::<Vec<_>>().delimited_by(sym("("), sym(")"));
+    lower()
+        .then(args.or_not())
+        .map_with(|((name, name_span), args), ex| {
+            let mut steps = Vec::new();
+            let args = args
+                .unwrap_or_default()
+                .into_iter()
+                .map(|a| lower_expr(a, None, &mut steps))
+                .collect();
+            (Atom { name, name_span, args, span: range(ex.span()) }, steps)
+        })
+        .labelled("an atom")
+}
+
 fn atom<'a>() -> impl Parser<'a, &'a str, Atom, Ex<'a>> + Clone {
     let args = term().separated_by(sym(",")).collect::<Vec<_>>().delimited_by(sym("("), sym(")"));
     lower()
@@ -268,14 +290,21 @@ where
     ))
     .then_ignore(ws())
     .labelled("a comparison");
-    let neg =
-        keyword("not").ignore_then(atom()).map_with(|a, e| vec![Literal::Neg(a, range(e.span()))]);
+    let neg = keyword("not").ignore_then(body_atom(e.clone())).map_with(|(a, mut steps), e| {
+        steps.push(Literal::Neg(a, range(e.span())));
+        steps
+    });
+    let pos = body_atom(e.clone()).map(|(a, steps)| {
+        let mut out = vec![Literal::Pos(a)];
+        out.extend(steps);
+        out
+    });
     let cmp = e
         .clone()
         .then(op)
         .then(e)
         .map_with(|((l, o), r), e| lower_cmp(l, o, r, trim(range(e.span()))));
-    choice((neg, cmp, atom().map(|a| vec![Literal::Pos(a)]))).labelled("a literal")
+    choice((neg, cmp, pos)).labelled("a literal")
 }
 
 /// Spans are taken after trailing whitespace is eaten; this leaves them as they are (the
