@@ -105,10 +105,23 @@ impl<'p> Model<'p> {
             // So does a stratum with a wide rule (crepe holds narrow bindings only).
             let recursive = !seeds.is_empty()
                 || rules.iter().any(|r| r.wide || r.lits.iter().any(|l| l.kind == LitKind::Rec));
-            let complete = if recursive {
-                seminaive::run(&mut model, &rules, seeds, prog.max_derivations)?
+            // Every derivation scores 1 when no literal reads a fact scoring less (facts
+            // files and built-ins score 1; anchored concepts their typicality) and no fact of
+            // the stratum is known before it: then the best derivation of each fact is its
+            // first, in the order the engines find them (the fold's queue takes the earliest
+            // of equal scores, and a fact's first binding is found before any that uses it).
+            let unit = seeds.is_empty()
+                && rules.iter().all(|r| {
+                    !r.wide
+                        && r.lits
+                            .iter()
+                            .all(|l| l.kind != LitKind::Base || model.unit_score(l.pred))
+                });
+            let found = if recursive {
+                seminaive::run(&mut model, &rules, seeds, prog.max_derivations, unit)?
             } else {
-                meta::run_seeded(&model, &rules, seeds)
+                let complete = meta::run_seeded(&model, &rules, seeds);
+                seminaive::Found { count: complete.len(), bindings: complete, firsts: Vec::new() }
             };
             if let Some(e) = model.take_arith_fault() {
                 return Err(e);
@@ -120,11 +133,15 @@ impl<'p> Model<'p> {
             if mimesis_core::memory::over(prog.max_memory) {
                 return Err(ModelError::Memory { limit: prog.max_memory });
             }
-            derivations += complete.len();
+            derivations += found.count;
             if derivations > prog.max_derivations {
                 return Err(ModelError::Limit { limit: prog.max_derivations });
             }
-            model.absorb(&rules, complete);
+            if found.firsts.is_empty() {
+                model.absorb(&rules, found.bindings, unit);
+            } else {
+                model.absorb_firsts(found.firsts);
+            }
         }
         for t in &prog.tasks {
             model.ensure_indexes(&t.rule);

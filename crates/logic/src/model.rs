@@ -579,8 +579,23 @@ impl<'p> Model<'p> {
     ///
     /// Facts present before the stratum runs (tuples of `.input` relations the stratum also
     /// derives) enter as final with their score and keep their origin.
-    pub(crate) fn absorb(&mut self, rules: &[&CRule], complete: Vec<(u32, Env)>) {
+    ///
+    /// `unit`: every derivation of the stratum scores 1 (no literal on a fact scoring less)
+    /// and no fact of it is known before it runs; then the fold keeps each fact's first
+    /// binding (the highest score, the earliest on ties), which needs no numbering and no
+    /// queue.
+    pub(crate) fn absorb(&mut self, rules: &[&CRule], complete: Vec<(u32, Env)>, unit: bool) {
         let by_id: FxHashMap<u32, &CRule> = rules.iter().map(|r| (r.id, *r)).collect();
+        if unit {
+            for (rule, env) in complete {
+                let r = by_id[&rule];
+                let t: Tuple = instantiate(&r.head, &env);
+                if !self.facts[r.head_pred as usize].contains_key(&t) {
+                    self.add_fact(r.head_pred, t, 1.0, FactOrigin::Derived { rule, env });
+                }
+            }
+            return;
+        }
         // The stratum's facts (the bindings' heads), numbered.
         let mut fact_ix: FxHashMap<(u32, Tuple), u32> = FxHashMap::default();
         let mut fact_key: Vec<(u32, Tuple)> = Vec::new();
@@ -740,6 +755,20 @@ impl<'p> Model<'p> {
         self.absorb_best(&complete, &fact_key, best, nreal);
     }
 
+    /// Whether every fact of `pred` so far has score 1.
+    pub(crate) fn unit_score(&self, pred: u32) -> bool {
+        self.unit_scores[pred as usize]
+    }
+
+    /// Adds a stratum's facts found by [`seminaive`](super) when every derivation scores 1:
+    /// each fact with the first binding that derived it, which is the derivation the scoring
+    /// fold ([`Model::absorb`]) keeps then (`derive.rs` says why).
+    pub(crate) fn absorb_firsts(&mut self, firsts: Vec<(u32, Tuple, u32, Env)>) {
+        for (p, t, rule, env) in firsts {
+            self.add_fact(p, t, 1.0, FactOrigin::Derived { rule, env });
+        }
+    }
+
     /// Adds each fact of `fact_key` with its best binding (`best`: score and index into
     /// `complete`; indexes from `nreal` on are seeds, already facts).
     fn absorb_best(
@@ -803,6 +832,53 @@ impl<'p> Model<'p> {
                 Some(v) => StepIter::JoinWide { lit: l, env: *env, it: v.iter() },
                 None => StepIter::Empty,
             }
+        }
+    }
+
+    /// The candidate facts of a positive literal on a narrow relation looked up by a partial
+    /// key (what [`Model::step`] joins, in the same order), for the semi-naive joins that bind
+    /// in place; `None` for any other literal (it goes through [`Model::step`]).
+    #[inline]
+    pub(crate) fn join_candidates<const V: usize>(
+        &self,
+        l: &CLit,
+        env: &[Val; V],
+    ) -> Option<&[(Tuple, f64)]> {
+        if l.kind != LitKind::Base || l.is_wide() || l.mask == l.full_mask() {
+            return None;
+        }
+        Some(self.index.get(&(l.pred, l.mask, key_of(l, env))).map_or(&[], |v| v.as_slice()))
+    }
+
+    /// Whether `env` passes a literal that binds nothing (a positive narrow literal with every
+    /// argument bound, a narrow negation, a comparison of bound values), as [`Model::step`]
+    /// decides it; `None` for any other literal.
+    #[inline]
+    pub(crate) fn passes<const V: usize>(&self, l: &CLit, env: &[Val; V]) -> Option<bool> {
+        match l.kind {
+            _ if l.is_wide() => None,
+            LitKind::Base if l.mask == l.full_mask() => Some(
+                self.facts[l.pred as usize]
+                    .contains_key(&instantiate::<NARROW_ARITY, V>(&l.args, env)),
+            ),
+            LitKind::Neg => {
+                let any = l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any));
+                let exists = if any {
+                    self.index.contains_key(&(l.pred, l.mask, key_of(l, env)))
+                } else {
+                    self.facts[l.pred as usize]
+                        .contains_key(&instantiate::<NARROW_ARITY, V>(&l.args, env))
+                };
+                Some(!exists)
+            }
+            LitKind::Cmp(op) => {
+                let (a, b) = (arg_val(&l.args[0], env), arg_val(&l.args[1], env));
+                if op == CmpOp::Eq && (a.is_none() || b.is_none()) {
+                    return None; // it binds
+                }
+                Some(!a.is_none() && !b.is_none() && compare(op, a, b))
+            }
+            _ => None,
         }
     }
 

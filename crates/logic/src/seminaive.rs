@@ -22,7 +22,7 @@
 
 use rustc_hash::FxHashMap;
 
-use super::bind::{key_of, unify};
+use super::bind::{key_of, unbind, unify_in_place};
 use super::ir::{Arg, CLit, CRule, LitKind};
 use super::model::{Model, ModelError};
 use super::value::{Env, Tuple, Val, MAX_ARITY, MAX_VARS, NARROW_ARITY, NARROW_VARS};
@@ -32,6 +32,8 @@ type ByKey<const A: usize> = FxHashMap<[Val; A], Vec<([Val; A], u32)>>;
 
 /// One predicate of the stratum: its facts (`A` values wide) with the round each arrived in.
 struct Rel<const A: usize> {
+    /// Its predicate.
+    pred: u32,
     /// Every fact and its round.
     round: FxHashMap<[Val; A], u32>,
     /// Every fact and its round, in arrival order (so in round order).
@@ -40,13 +42,11 @@ struct Rel<const A: usize> {
     idx: FxHashMap<u16, ByKey<A>>,
 }
 
-impl<const A: usize> Default for Rel<A> {
-    fn default() -> Self {
-        Rel { round: FxHashMap::default(), list: Vec::new(), idx: FxHashMap::default() }
-    }
-}
-
 impl<const A: usize> Rel<A> {
+    fn new(pred: u32) -> Self {
+        Rel { pred, round: FxHashMap::default(), list: Vec::new(), idx: FxHashMap::default() }
+    }
+
     fn insert(&mut self, t: [Val; A], round: u32) {
         self.round.insert(t, round);
         self.list.push((t, round));
@@ -71,7 +71,10 @@ impl<const A: usize> Rel<A> {
 /// recursive literal which facts it may use.
 struct Plan<'r> {
     rule: &'r CRule,
-    lits: Vec<(CLit, Use)>,
+    /// The head's relation (its slot among the stratum's).
+    head: usize,
+    /// Each literal, which facts it uses, and for a recursive one its relation's slot.
+    lits: Vec<(CLit, Use, usize)>,
 }
 
 /// Which facts of the stratum a recursive literal joins in a plan.
@@ -175,24 +178,57 @@ fn order_from(lits: &[CLit], d: usize) -> Vec<usize> {
 /// More than `limit` complete bindings is [`ModelError::Limit`]. A stratum with a wide rule
 /// runs on wide tuples and bindings; a wide rule's binding comes back as its interned row
 /// (`env[0]`, [`Model::wide_env`]).
+///
+/// `unit` (a narrow stratum whose every derivation scores 1, `derive.rs`): only each new
+/// fact's first binding is kept ([`Found::firsts`]), the others are counted.
 pub(crate) fn run(
     model: &mut Model<'_>,
     rules: &[&CRule],
     seeds: Vec<(u32, Tuple)>,
     limit: usize,
-) -> Result<Vec<(u32, Env)>, ModelError> {
+    unit: bool,
+) -> Result<Found, ModelError> {
     if !rules.iter().any(|r| r.wide) {
-        return run_width::<NARROW_ARITY, NARROW_VARS>(model, rules, &seeds, limit);
+        let acc = run_width::<NARROW_ARITY, NARROW_VARS>(model, rules, &seeds, limit, unit)?;
+        return Ok(Found { count: acc.count, bindings: acc.out, firsts: acc.firsts });
     }
     // Bindings as wide as the stratum needs: most wide rules have few variables, and every
     // step copies its binding.
     let nvars = rules.iter().map(|r| r.var_names.len()).max().unwrap_or(0);
     if nvars <= MID_VARS {
-        let wide = run_width::<MAX_ARITY, MID_VARS>(model, rules, &seeds, limit)?;
-        return Ok(narrowed(model, rules, wide));
+        let wide = run_width::<MAX_ARITY, MID_VARS>(model, rules, &seeds, limit, false)?;
+        let bindings = narrowed(model, rules, wide.out);
+        return Ok(Found { count: wide.count, bindings, firsts: Vec::new() });
     }
-    let wide = run_width::<MAX_ARITY, MAX_VARS>(model, rules, &seeds, limit)?;
-    Ok(narrowed(model, rules, wide))
+    let wide = run_width::<MAX_ARITY, MAX_VARS>(model, rules, &seeds, limit, false)?;
+    let bindings = narrowed(model, rules, wide.out);
+    Ok(Found { count: wide.count, bindings, firsts: Vec::new() })
+}
+
+/// What a stratum's evaluation found.
+pub(crate) struct Found {
+    /// How many complete bindings (derivations) it found.
+    pub(crate) count: usize,
+    /// Every complete binding `(rule id, env)`, in the order found (empty in `unit` mode).
+    pub(crate) bindings: Vec<(u32, Env)>,
+    /// In `unit` mode: each new fact `(predicate, tuple)` with the first binding that
+    /// derived it `(rule id, env)`.
+    pub(crate) firsts: Vec<(u32, Tuple, u32, Env)>,
+}
+
+/// What the rounds accumulate (`A`-value tuples, `V`-variable bindings).
+struct Acc<const A: usize, const V: usize> {
+    /// Complete bindings found.
+    count: usize,
+    /// Every complete binding, unless `unit`.
+    out: Vec<(u32, [Val; V])>,
+    /// Heads found this round, by their relation's slot (deduplicated when the round ends).
+    new: Vec<(usize, [Val; A])>,
+    /// In `unit` mode, the binding of each of `new` (rule id, env).
+    new_from: Vec<(u32, [Val; V])>,
+    /// In `unit` mode, each new fact with its first binding.
+    firsts: Vec<(u32, [Val; A], u32, [Val; V])>,
+    unit: bool,
 }
 
 /// Bindings of a stratum's wide rules of at most this many variables run on this width.
@@ -226,19 +262,29 @@ fn run_width<const A: usize, const V: usize>(
     rules: &[&CRule],
     seeds: &[(u32, Tuple)],
     limit: usize,
-) -> Result<Vec<(u32, [Val; V])>, ModelError> {
-    let mut rels: FxHashMap<u32, Rel<A>> = FxHashMap::default();
+    unit: bool,
+) -> Result<Acc<A, V>, ModelError> {
+    // The stratum's relations, by slot (looked up by slot per step, not hashed).
+    let mut rels: Vec<Rel<A>> = Vec::new();
+    let mut slot_of: FxHashMap<u32, usize> = FxHashMap::default();
+    let mut slot = |p: u32, rels: &mut Vec<Rel<A>>| {
+        *slot_of.entry(p).or_insert_with(|| {
+            rels.push(Rel::new(p));
+            rels.len() - 1
+        })
+    };
     for r in rules {
-        rels.entry(r.head_pred).or_default();
+        slot(r.head_pred, &mut rels);
         for l in r.lits.iter().filter(|l| l.kind == LitKind::Rec) {
-            rels.entry(l.pred).or_default();
+            slot(l.pred, &mut rels);
         }
     }
     for &(p, t) in seeds {
         let mut w = [Val::NONE; A];
         let args = model.fact_args(p, &t);
         w[..args.len()].copy_from_slice(args);
-        let rel = rels.entry(p).or_default();
+        let at = slot(p, &mut rels);
+        let rel = &mut rels[at];
         if !rel.round.contains_key(&w) {
             rel.insert(w, 0);
         }
@@ -250,8 +296,10 @@ fn run_width<const A: usize, const V: usize>(
     for r in rules {
         let recs: Vec<usize> =
             (0..r.lits.len()).filter(|&i| r.lits[i].kind == LitKind::Rec).collect();
+        let head = slot(r.head_pred, &mut rels);
         if recs.is_empty() {
-            once.push(Plan { rule: r, lits: r.lits.iter().map(|l| (*l, Use::Base)).collect() });
+            let lits = r.lits.iter().map(|l| (*l, Use::Base, 0)).collect();
+            once.push(Plan { rule: r, head, lits });
             continue;
         }
         for &d in &recs {
@@ -266,34 +314,41 @@ fn run_width<const A: usize, const V: usize>(
                     LitKind::Rec => Use::All,
                     _ => Use::Base,
                 };
-                lits.push((l, u));
+                let at = if u == Use::Base { 0 } else { slot(l.pred, &mut rels) };
+                lits.push((l, u, at));
             }
-            per_delta.push(Plan { rule: r, lits });
+            per_delta.push(Plan { rule: r, head, lits });
         }
     }
     for p in once.iter().chain(&per_delta) {
-        for (l, u) in &p.lits {
+        for (l, u, at) in &p.lits {
             if *u == Use::Base {
                 model.ensure_lit_index(l);
-            } else if let Some(rel) = rels.get_mut(&l.pred) {
-                if *u != Use::Delta {
-                    rel.ensure_index(l.mask);
-                }
+            } else if *u != Use::Delta {
+                rels[*at].ensure_index(l.mask);
             }
         }
     }
     let model: &Model<'_> = model;
-    let mut out: Vec<(u32, [Val; V])> = Vec::new();
-    let mut new: Vec<(u32, [Val; A])> = Vec::new();
-    let mut ev = Eval { model, rels: &rels, round: 0, out: &mut out, new: &mut new, limit };
+    let mut acc = Acc {
+        count: 0,
+        out: Vec::new(),
+        new: Vec::new(),
+        new_from: Vec::new(),
+        firsts: Vec::new(),
+        unit,
+    };
+    // One binding, bound and unbound in place as the joins go (`extend`).
+    let mut env = [Val::NONE; V];
+    let mut ev = Eval { model, rels: &rels, round: 0, acc: &mut acc, limit };
     for p in &once {
-        ev.extend(p, 0, [Val::NONE; V]);
+        ev.extend(p, 0, &mut env);
     }
     // Round 0's delta: the seeds.
     let mut delta: FxHashMap<u32, Vec<[Val; A]>> = FxHashMap::default();
-    for (&p, rel) in &rels {
+    for rel in &rels {
         if !rel.list.is_empty() {
-            delta.insert(p, rel.list.iter().map(|&(t, _)| t).collect());
+            delta.insert(rel.pred, rel.list.iter().map(|&(t, _)| t).collect());
         }
     }
     // The plans by their delta predicate: a round runs only those with news (a chain of
@@ -305,7 +360,7 @@ fn run_width<const A: usize, const V: usize>(
     let mut round = 0u32;
     let mut plans: Vec<usize> = Vec::new();
     loop {
-        let mut ev = Eval { model, rels: &rels, round, out: &mut out, new: &mut new, limit };
+        let mut ev = Eval { model, rels: &rels, round, acc: &mut acc, limit };
         // In plan order, so bindings come out in the same order whatever the news.
         plans.clear();
         for p in delta.keys() {
@@ -314,97 +369,123 @@ fn run_width<const A: usize, const V: usize>(
         plans.sort_unstable();
         for &i in &plans {
             let p = &per_delta[i];
-            let (l, _) = &p.lits[0];
+            let (l, _, _) = &p.lits[0];
             let Some(ts) = delta.get(&l.pred) else { continue };
+            let mut set = [0u8; MAX_ARITY];
             for t in ts {
-                if let Some(e) = unify(l, &[Val::NONE; V], t) {
-                    ev.extend(p, 1, e);
+                if let Some(n) = unify_in_place(l, &mut env, t, &mut set) {
+                    ev.extend(p, 1, &mut env);
+                    unbind(&mut env, &set[..n]);
                 }
             }
         }
-        if out.len() > limit {
+        if acc.count > limit {
             return Err(ModelError::Limit { limit });
         }
         round += 1;
         delta.clear();
-        for (p, t) in new.drain(..) {
-            let rel = rels.get_mut(&p).expect("a head of the stratum");
+        for (i, (at, t)) in acc.new.drain(..).enumerate() {
+            let rel = &mut rels[at];
             if !rel.round.contains_key(&t) {
                 rel.insert(t, round);
-                delta.entry(p).or_default().push(t);
+                delta.entry(rel.pred).or_default().push(t);
+                if acc.unit {
+                    let (rule, env) = acc.new_from[i];
+                    acc.firsts.push((rel.pred, t, rule, env));
+                }
             }
         }
+        acc.new_from.clear();
         if delta.is_empty() {
             break;
         }
     }
-    Ok(out)
+    Ok(acc)
 }
 
 /// One round's evaluation: the facts so far, and what it finds.
 struct Eval<'a, 'm, const A: usize, const V: usize> {
     model: &'a Model<'m>,
-    rels: &'a FxHashMap<u32, Rel<A>>,
+    rels: &'a [Rel<A>],
     round: u32,
-    out: &'a mut Vec<(u32, [Val; V])>,
-    /// Heads found this round (deduplicated when the round ends).
-    new: &'a mut Vec<(u32, [Val; A])>,
+    acc: &'a mut Acc<A, V>,
     /// The most complete bindings: past it the evaluation stops (and the caller fails).
     limit: usize,
 }
 
 impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
-    /// Extends `env` by the plan's literals from the `k`-th on.
-    fn extend(&mut self, p: &Plan<'_>, k: usize, env: [Val; V]) {
-        if self.out.len() > self.limit || self.model.out_of_memory() {
+    /// Extends `env` by the plan's literals from the `k`-th on. Joins bind `env` in place and
+    /// unbind what they bound before the next candidate, so `env` is as it was on return
+    /// (a binding is copied only when it is complete, or by the step function's kinds).
+    fn extend(&mut self, p: &Plan<'_>, k: usize, env: &mut [Val; V]) {
+        if self.acc.count > self.limit || self.model.out_of_memory() {
             return;
         }
-        let Some((l, u)) = p.lits.get(k) else {
+        let Some((l, u, at)) = p.lits.get(k) else {
             let r = p.rule;
-            let head: [Val; A] = super::bind::instantiate(&r.head, &env);
-            if !self.rels[&r.head_pred].round.contains_key(&head) {
-                self.new.push((r.head_pred, head));
+            let head: [Val; A] = super::bind::instantiate(&r.head, env);
+            let acc = &mut *self.acc;
+            acc.count += 1;
+            if !self.rels[p.head].round.contains_key(&head) {
+                acc.new.push((p.head, head));
+                if acc.unit {
+                    acc.new_from.push((r.id, *env));
+                }
             }
-            self.out.push((r.id, env));
+            if !acc.unit {
+                acc.out.push((r.id, *env));
+            }
             return;
         };
+        let mut set = [0u8; MAX_ARITY];
         if *u == Use::Base {
-            for (e, _) in self.model.step(l, &env) {
-                self.extend(p, k + 1, e);
+            if let Some(ts) = self.model.join_candidates(l, env) {
+                for (t, _) in ts {
+                    if let Some(n) = unify_in_place(l, env, t, &mut set) {
+                        self.extend(p, k + 1, env);
+                        unbind(env, &set[..n]);
+                    }
+                }
+            } else if let Some(pass) = self.model.passes(l, env) {
+                if pass {
+                    self.extend(p, k + 1, env);
+                }
+            } else {
+                for (mut e, _) in self.model.step(l, env) {
+                    self.extend(p, k + 1, &mut e);
+                }
             }
             return;
         }
-        let rels = self.rels;
-        let rel = &rels[&l.pred];
+        let rel = &self.rels[*at];
         let round = self.round;
         // Every fact in `rel` arrived by this round; `Old` takes the earlier rounds'.
         let fresh = |r: u32| *u != Use::Old || r < round;
         let full = l.full_mask();
         if l.mask == full {
-            let t: [Val; A] = super::bind::instantiate(&l.args, &env);
+            let t: [Val; A] = super::bind::instantiate(&l.args, env);
             if rel.round.get(&t).is_some_and(|&r| fresh(r)) {
                 self.extend(p, k + 1, env);
             }
         } else if l.mask == 0 {
-            let n = rel.list.len();
-            for i in 0..n {
-                let (t, r) = rel.list[i];
+            for &(t, r) in &rel.list {
                 if !fresh(r) {
                     break; // arrival order is round order
                 }
-                if let Some(e) = unify(l, &env, &t) {
-                    self.extend(p, k + 1, e);
+                if let Some(n) = unify_in_place(l, env, &t, &mut set) {
+                    self.extend(p, k + 1, env);
+                    unbind(env, &set[..n]);
                 }
             }
-        } else if let Some(ts) =
-            rel.idx.get(&l.mask).and_then(|ix| ix.get(&key_of::<A, V>(l, &env)))
+        } else if let Some(ts) = rel.idx.get(&l.mask).and_then(|ix| ix.get(&key_of::<A, V>(l, env)))
         {
             for (t, r) in ts {
                 if !fresh(*r) {
                     break;
                 }
-                if let Some(e) = unify(l, &env, t) {
-                    self.extend(p, k + 1, e);
+                if let Some(n) = unify_in_place(l, env, t, &mut set) {
+                    self.extend(p, k + 1, env);
+                    unbind(env, &set[..n]);
                 }
             }
         }
