@@ -837,17 +837,32 @@ impl<'p> Model<'p> {
 
     /// The candidate facts of a positive literal on a narrow relation looked up by a partial
     /// key (what [`Model::step`] joins, in the same order), for the semi-naive joins that bind
-    /// in place; `None` for any other literal (it goes through [`Model::step`]).
+    /// in place. Only for such a literal (`seminaive` decides it once per plan).
     #[inline]
-    pub(crate) fn join_candidates<const V: usize>(
+    pub(crate) fn join_slice<const V: usize>(&self, l: &CLit, env: &[Val; V]) -> &[(Tuple, f64)] {
+        self.index.get(&(l.pred, l.mask, key_of(l, env))).map_or(&[], |v| v.as_slice())
+    }
+
+    /// [`Model::passes`] when `test`, else `None`.
+    #[inline]
+    pub(crate) fn passes_if<const V: usize>(
         &self,
+        test: bool,
         l: &CLit,
         env: &[Val; V],
-    ) -> Option<&[(Tuple, f64)]> {
-        if l.kind != LitKind::Base || l.is_wide() || l.mask == l.full_mask() {
-            return None;
+    ) -> Option<bool> {
+        if test {
+            self.passes(l, env)
+        } else {
+            None
         }
-        Some(self.index.get(&(l.pred, l.mask, key_of(l, env))).map_or(&[], |v| v.as_slice()))
+    }
+
+    /// Whether an evaluation passed the memory bound (the flag [`Model::out_of_memory`]
+    /// sets; the heap is not looked at).
+    #[inline]
+    pub(crate) fn over_memory(&self) -> bool {
+        self.over_memory.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Whether `env` passes a literal that binds nothing (a positive narrow literal with every

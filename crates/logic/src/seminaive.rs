@@ -12,7 +12,8 @@
 //! same indexes, negations, comparisons, arithmetic and dense built-ins as the crepe path),
 //! with lookup shapes recomputed for the literal moved first. Partial bindings are never
 //! stored: only facts, their per-shape indexes, and the complete bindings (which the scoring
-//! fold needs).
+//! fold needs; when every derivation scores 1, only each new fact's first binding, the one the
+//! fold would keep). One binding is bound and unbound in place as the joins go.
 //!
 //! This is also the wide path: a stratum with a wide rule (a relation of more than four
 //! arguments, or more than twelve variables) runs here with tuples of
@@ -73,8 +74,9 @@ struct Plan<'r> {
     rule: &'r CRule,
     /// The head's relation (its slot among the stratum's).
     head: usize,
-    /// Each literal, which facts it uses, and for a recursive one its relation's slot.
-    lits: Vec<(CLit, Use, usize)>,
+    /// Each literal, which facts it uses, for a recursive one its relation's slot, and how
+    /// the others are evaluated.
+    lits: Vec<(CLit, Use, usize, How)>,
 }
 
 /// Which facts of the stratum a recursive literal joins in a plan.
@@ -88,6 +90,27 @@ enum Use {
     All,
     /// The current round's new facts (the delta literal, first in the order).
     Delta,
+}
+
+/// How a literal that is not recursive is evaluated (decided once per plan, not per step).
+#[derive(Clone, Copy, PartialEq)]
+enum How {
+    /// A join on a narrow relation's index, bound in place ([`Model::join_slice`]).
+    Join,
+    /// A test that binds nothing, or a comparison that may bind ([`Model::passes`]).
+    Test,
+    /// Through the step function (arithmetic, aggregates, dense built-ins, wide relations).
+    Step,
+}
+
+/// How literal `l` (not recursive) is evaluated.
+fn how(l: &CLit) -> How {
+    match l.kind {
+        _ if l.is_wide() => How::Step,
+        LitKind::Base if l.mask != l.full_mask() => How::Join,
+        LitKind::Base | LitKind::Neg | LitKind::Cmp(_) => How::Test,
+        _ => How::Step,
+    }
 }
 
 /// A set of variables (up to [`MAX_VARS`]) as bits.
@@ -298,7 +321,7 @@ fn run_width<const A: usize, const V: usize>(
             (0..r.lits.len()).filter(|&i| r.lits[i].kind == LitKind::Rec).collect();
         let head = slot(r.head_pred, &mut rels);
         if recs.is_empty() {
-            let lits = r.lits.iter().map(|l| (*l, Use::Base, 0)).collect();
+            let lits = r.lits.iter().map(|l| (*l, Use::Base, 0, how(l))).collect();
             once.push(Plan { rule: r, head, lits });
             continue;
         }
@@ -315,13 +338,13 @@ fn run_width<const A: usize, const V: usize>(
                     _ => Use::Base,
                 };
                 let at = if u == Use::Base { 0 } else { slot(l.pred, &mut rels) };
-                lits.push((l, u, at));
+                lits.push((l, u, at, how(&l)));
             }
             per_delta.push(Plan { rule: r, head, lits });
         }
     }
     for p in once.iter().chain(&per_delta) {
-        for (l, u, at) in &p.lits {
+        for (l, u, at, _) in &p.lits {
             if *u == Use::Base {
                 model.ensure_lit_index(l);
             } else if *u != Use::Delta {
@@ -369,7 +392,7 @@ fn run_width<const A: usize, const V: usize>(
         plans.sort_unstable();
         for &i in &plans {
             let p = &per_delta[i];
-            let (l, _, _) = &p.lits[0];
+            let (l, _, _, _) = &p.lits[0];
             let Some(ts) = delta.get(&l.pred) else { continue };
             let mut set = [0u8; MAX_ARITY];
             for t in ts {
@@ -418,10 +441,15 @@ impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
     /// unbind what they bound before the next candidate, so `env` is as it was on return
     /// (a binding is copied only when it is complete, or by the step function's kinds).
     fn extend(&mut self, p: &Plan<'_>, k: usize, env: &mut [Val; V]) {
-        if self.acc.count > self.limit || self.model.out_of_memory() {
+        // Only the flag here: the heap is looked at (every 4,096 calls) where a binding is
+        // kept, the one place this evaluation allocates.
+        if self.acc.count > self.limit || self.model.over_memory() {
             return;
         }
-        let Some((l, u, at)) = p.lits.get(k) else {
+        let Some((l, u, at, how)) = p.lits.get(k) else {
+            if self.model.out_of_memory() {
+                return;
+            }
             let r = p.rule;
             let head: [Val; A] = super::bind::instantiate(&r.head, env);
             let acc = &mut *self.acc;
@@ -439,20 +467,21 @@ impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
         };
         let mut set = [0u8; MAX_ARITY];
         if *u == Use::Base {
-            if let Some(ts) = self.model.join_candidates(l, env) {
-                for (t, _) in ts {
-                    if let Some(n) = unify_in_place(l, env, t, &mut set) {
-                        self.extend(p, k + 1, env);
-                        unbind(env, &set[..n]);
+            match (how, self.model.passes_if(*how == How::Test, l, env)) {
+                (How::Join, _) => {
+                    for (t, _) in self.model.join_slice(l, env) {
+                        if let Some(n) = unify_in_place(l, env, t, &mut set) {
+                            self.extend(p, k + 1, env);
+                            unbind(env, &set[..n]);
+                        }
                     }
                 }
-            } else if let Some(pass) = self.model.passes(l, env) {
-                if pass {
-                    self.extend(p, k + 1, env);
-                }
-            } else {
-                for (mut e, _) in self.model.step(l, env) {
-                    self.extend(p, k + 1, &mut e);
+                (How::Test, Some(true)) => self.extend(p, k + 1, env),
+                (How::Test, Some(false)) => {}
+                _ => {
+                    for (mut e, _) in self.model.step(l, env) {
+                        self.extend(p, k + 1, &mut e);
+                    }
                 }
             }
             return;
