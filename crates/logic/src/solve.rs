@@ -126,15 +126,38 @@ impl Model<'_> {
             (Want::Limit(0), _) => return Vec::new(),
             (Want::Limit(k), _) => self.search_best(rule, k, false, &mut best),
         }
-        // Best score first; ties in the order of the values' names (computed once each).
-        let mut out: Vec<(Vec<String>, Env, f64)> = best
+        // Best score first; ties in the order of the values' names: each distinct value's
+        // name is made once and ranked (equal names, equal ranks), so a binding's sort key is
+        // its head values' ranks, compared as the names would be, with no text per binding.
+        let mut names: FxHashMap<Val, u32> = FxHashMap::default();
+        for (e, _) in best.by_head.values() {
+            for &v in &best.head_vars {
+                names.entry(e[v as usize]).or_insert(0);
+            }
+        }
+        let mut shown: Vec<(String, Val)> = names.keys().map(|&v| (self.syms.show(v), v)).collect();
+        shown.sort_unstable();
+        let (mut rank, mut prev) = (0u32, None);
+        for (name, v) in &shown {
+            if prev.is_some_and(|p: &String| p != name) {
+                rank += 1;
+            }
+            names.insert(*v, rank);
+            prev = Some(name);
+        }
+        let mut out: Vec<([u32; MAX_ARITY], Env, f64)> = best
             .by_head
             .into_values()
             .map(|(e, s)| {
-                (best.head_vars.iter().map(|&v| self.syms.show(e[v as usize])).collect(), e, s)
+                let mut key = [0u32; MAX_ARITY];
+                for (k, &v) in key.iter_mut().zip(&best.head_vars) {
+                    *k = names[&e[v as usize]];
+                }
+                (key, e, s)
             })
             .collect();
-        out.sort_by(|a, b| b.2.total_cmp(&a.2).then_with(|| a.0.cmp(&b.0)));
+        let n = best.head_vars.len();
+        out.sort_by(|a, b| b.2.total_cmp(&a.2).then_with(|| a.0[..n].cmp(&b.0[..n])));
         if let Want::Limit(n) = want {
             out.truncate(n);
         }
