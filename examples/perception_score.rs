@@ -1,5 +1,6 @@
 //! Scores `mimesis observe` against world demos: `perception_score DEMO_DIR...` (each with
-//! demo.avi, calibration.json and truth.json). Prints the pooled figures of issue 3.
+//! demo.avi — or a ROS 2 bag, demo.mcap —, calibration.json and truth.json). Prints the
+//! pooled figures of issue 3.
 
 fn main() {
     #[cfg(feature = "vision")]
@@ -8,7 +9,11 @@ fn main() {
         for dir in std::env::args().skip(1) {
             let d = std::path::Path::new(&dir);
             let calib = mimesis::scene::Calibration::load(&d.join("calibration.json")).unwrap();
-            let obs = mimesis::perception::observe(&d.join("demo.avi"), &calib).unwrap();
+            let video = match d.join("demo.avi") {
+                v if v.is_file() => v,
+                _ => d.join("demo.mcap"),
+            };
+            let obs = mimesis::perception::observe(&video, &calib).unwrap();
             let truth: mimesis::world::Truth =
                 serde_json::from_str(&std::fs::read_to_string(d.join("truth.json")).unwrap())
                     .unwrap();

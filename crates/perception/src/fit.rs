@@ -134,6 +134,23 @@ pub fn fit_contour_masked(contour: &[[f64; 2]], visible: Option<&[bool]>) -> Res
     Ok(best.0)
 }
 
+/// Fits a superellipse to points that need not form one ordered contour (the visible
+/// outlines of an object seen in part at several key-frames, pooled), from each of `starts`;
+/// the fit of smallest RMS radial distance. Units as given.
+pub fn fit_points_from(points: &[[f64; 2]], starts: &[Superellipse]) -> Result<Fit, FitError> {
+    if let Some(i) = points.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+        return Err(FitError::NotFinite { index: i });
+    }
+    if points.len() < MIN_POINTS {
+        return Err(FitError::TooFewPoints { found: points.len(), needed: MIN_POINTS });
+    }
+    starts
+        .iter()
+        .map(|s| levenberg_marquardt(points, *s).0)
+        .min_by(|a, b| a.rms.total_cmp(&b.rms))
+        .ok_or(FitError::NoArea { points: points.len() })
+}
+
 /// a/b below which an outline's sides count as equal (for [`SHARP_SQUARE_M`]).
 const SAME_SIDES: f64 = 1.1;
 /// m above which a squarish fit is a sharp-cornered square (the catalogue's squares have m up

@@ -3,7 +3,7 @@
 //!
 //! The pure-math parts build without OpenCV: [`fit`] (robust superellipse fitting), [`edge`] (sub-pixel edges),
 //! [`keyframes`] (zero-phase filtering and zero-velocity detection), [`bridge`] (gaps in the
-//! hand track), [`moments`], [`identity`] (stable `ps` ids), [`occlusion`] (objects the arm hides) and the [`observation`] JSON. The
+//! hand track), [`moments`], [`identity`] (stable `ps` ids), [`occlusion`] (objects the arm hides), [`seen_in_part`] (objects never seen whole) and the [`observation`] JSON. The
 //! pixel work is behind the `vision` feature: [`calibrate`], [`hand`], [`objects`] (with
 //! [`background`] and [`photo`], the table learned from a photo without markers) and
 //! [`observe()`].
@@ -20,6 +20,7 @@ pub mod observation;
 pub mod occlusion;
 pub mod partial;
 pub mod plot;
+pub mod seen_in_part;
 
 #[cfg(feature = "vision")]
 pub mod background;

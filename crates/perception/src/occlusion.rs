@@ -14,6 +14,7 @@ use mimesis_core::scene::SceneObject;
 use super::fit::fit_pose;
 use super::identity::{assign_ids, colour_distance, id_number, position_distance};
 use super::observation::KeyframeObjects;
+use super::seen_in_part::{join_part_views, PartView};
 
 /// An object as one key-frame shows it, for identity and occlusion.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,6 +54,12 @@ pub const CARRIED_FIT_OFF: f64 = 0.01;
 /// to place its shape (a fit to more is kept: the hand's pose is less precise, 4 mm RMS on
 /// hard demos).
 pub const CARRIED_SEEN_SHORT: f64 = 0.2;
+
+/// The colour distance ([`colour_distance`]) within which a piece whose visible outline the
+/// shape of a known object missing here fits is that object (the hand's shadow on a carried
+/// object changes its saturation and value by ≈ 0.1; distinct colours of the catalogue are
+/// farther apart).
+pub const SHADED_COLOUR: f64 = 2.0;
 
 /// Whether the piece whose edge is `edge` lies within the footprint `s` (grown by
 /// [`FOOTPRINT_MARGIN`]): at least [`FOOTPRINT_SHARE`] of its points.
@@ -121,6 +128,8 @@ pub fn resolve_identities(
     };
     let mut next_id = ids.iter().map(|id| id_number(id)).max().unwrap_or(0) + 1;
     let mut out: Vec<Vec<SceneObject>> = whole.clone();
+    // Views of objects seen whole nowhere, joined after the last key-frame.
+    let mut part_views: Vec<PartView> = Vec::new();
     for k in 0..nk {
         let present: Vec<String> = whole[k].iter().map(|o| o.id.clone()).collect();
         // Partly hidden detections ↔ known objects not seen whole here, closest pairs first.
@@ -224,7 +233,28 @@ pub fn resolve_identities(
                     nearest_whole(&whole, id, k).map(|(_, w)| (colour_distance(&w, p), w))
                 })
                 .filter(|(d, _)| *d < 1.0)
-                .min_by(|a, b| a.0.total_cmp(&b.0));
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .or_else(|| {
+                    // Shaded by the hand that holds it, a carried object's colour may stray
+                    // further: a known object missing here, of a colour near the piece's,
+                    // whose shape fits what is visible of the piece, is that object.
+                    ids.iter()
+                        .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                        .filter_map(|id| nearest_whole(&whole, id, k))
+                        .map(|(_, w)| (colour_distance(&w, p), w))
+                        .filter(|(d, _)| *d < SHADED_COLOUR)
+                        .filter(|(_, w)| {
+                            let others: Vec<Superellipse> = ids
+                                .iter()
+                                .filter(|id| **id != w.id)
+                                .filter_map(|id| nearest_whole(&whole, id, k))
+                                .map(|(_, q)| q.superellipse())
+                                .collect();
+                            place_known_shape(piece, w, &others, None)
+                                .is_some_and(|(_, seen)| seen >= CARRIED_SEEN_SHORT)
+                        })
+                        .min_by(|a, b| a.0.total_cmp(&b.0))
+                });
             o.id = match same_colour {
                 // Its shape is the whole appearance's (the visible part's fit is not trusted
                 // for it), its pose that shape's fit to the visible outline (or, failing
@@ -276,7 +306,18 @@ pub fn resolve_identities(
                 }
                 None => {
                     next_id += 1;
-                    format!("ps{}", next_id - 1)
+                    let points = piece
+                        .edge
+                        .iter()
+                        .zip(&piece.visible)
+                        .filter(|(p, v)| **v && p[0].is_finite() && p[1].is_finite())
+                        .map(|(p, _)| *p)
+                        .collect();
+                    let id = format!("ps{}", next_id - 1);
+                    let mut object = o.clone();
+                    object.id = id.clone();
+                    part_views.push(PartView { k, object, points });
+                    id
                 }
             };
             warnings.push(format!(
@@ -307,6 +348,7 @@ pub fn resolve_identities(
         }
         out[k].sort_by_key(|o| id_number(&o.id));
     }
+    join_part_views(&part_views, &mut out, keyframes, warnings);
     out.into_iter()
         .zip(keyframes)
         .map(|(objects, &frame)| KeyframeObjects { frame, objects })
@@ -464,6 +506,29 @@ mod tests {
         let d = (mid[0].pose.x - carried.pose.x).hypot(mid[0].pose.y - carried.pose.y);
         assert!(d < 0.002, "placed {d} m from where it is: {:?}", mid[0].pose);
         assert_eq!(mid[0].shape, at_rest.shape);
+    }
+
+    /// A carried object darkened by the hand's shadow (its colour 1.3 units off) is still
+    /// the object carried where its shape fits what is visible, not a new one — and not also
+    /// left at its old place.
+    #[test]
+    fn a_shaded_carried_object_is_known_by_its_outline() {
+        let at_rest = object(0.30, 0.20, 0.3);
+        let placed = object(0.40, 0.10, 0.3);
+        let carried = object(0.36, 0.245, 0.5);
+        let mut seen = piece(&carried, 0.37, [0.0, -0.03]);
+        seen.object.color.v -= 0.2;
+        assert!(colour_distance(&seen.object, &at_rest) > 1.0);
+        let per_kf =
+            vec![vec![Sighting::whole(at_rest.clone())], vec![seen], vec![Sighting::whole(placed)]];
+        let covered = |_: usize, _: &SceneObject| true;
+        let mut warnings = Vec::new();
+        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &|_| None, &mut warnings);
+        let mid = &kfs[1].objects;
+        assert_eq!(mid.len(), 1, "{mid:?} ({warnings:?})");
+        assert_eq!(mid[0].id, kfs[0].objects[0].id);
+        let d = (mid[0].pose.x - carried.pose.x).hypot(mid[0].pose.y - carried.pose.y);
+        assert!(d < 0.002, "placed {d} m from where it is: {:?}", mid[0].pose);
     }
 
     /// An object held against a still one of its colour makes one blob with it, cut by the
