@@ -12,6 +12,7 @@ pub mod bridge;
 pub mod contour;
 pub mod edge;
 pub mod fit;
+pub mod footprint;
 pub mod hand_model;
 pub mod identity;
 pub mod keyframes;

@@ -12,6 +12,7 @@ use mimesis_core::geom::Superellipse;
 use mimesis_core::scene::SceneObject;
 
 use super::fit::fit_pose;
+pub use super::footprint::{lies_within, FOOTPRINT_MARGIN, FOOTPRINT_SHARE};
 use super::identity::{assign_ids, colour_distance, id_number, position_distance};
 use super::observation::KeyframeObjects;
 use super::seen_in_part::{join_part_views, PartView};
@@ -40,12 +41,6 @@ impl Sighting {
     }
 }
 
-/// How far outside a footprint an edge point of a piece may lie and still be inside it,
-/// metres: the segmentation's pixel (≈ 1 mm at the world's camera) and the fits' error.
-pub const FOOTPRINT_MARGIN: f64 = 0.003;
-/// The share of a piece's edge points that must lie within a footprint for the piece to be
-/// part of that object where it lay.
-pub const FOOTPRINT_SHARE: f64 = 0.8;
 /// How far the fit of a carried object's shape to its visible outline may lie from where the
 /// hand's motion since it took the object puts it before the hand's is taken, metres (the
 /// hand's own error is ≈ 3 mm).
@@ -60,16 +55,6 @@ pub const CARRIED_SEEN_SHORT: f64 = 0.2;
 /// object changes its saturation and value by ≈ 0.1; distinct colours of the catalogue are
 /// farther apart).
 pub const SHADED_COLOUR: f64 = 2.0;
-
-/// Whether the piece whose edge is `edge` lies within the footprint `s` (grown by
-/// [`FOOTPRINT_MARGIN`]): at least [`FOOTPRINT_SHARE`] of its points.
-pub fn lies_within(edge: &[[f64; 2]], s: &Superellipse) -> bool {
-    if edge.is_empty() {
-        return false;
-    }
-    let inside = edge.iter().filter(|p| s.radial_distance(p[0], p[1]) <= FOOTPRINT_MARGIN).count();
-    inside as f64 >= FOOTPRINT_SHARE * edge.len() as f64
-}
 
 /// Ids across key-frames, with occlusion. The whole objects (outline nowhere against the arm
 /// or the image border) get their ids first ([`assign_ids`]). A partly hidden object is then
@@ -316,7 +301,7 @@ pub fn resolve_identities(
                     let id = format!("ps{}", next_id - 1);
                     let mut object = o.clone();
                     object.id = id.clone();
-                    part_views.push(PartView { k, object, points });
+                    part_views.push(PartView { k, object, points, edge: piece.edge.clone() });
                     id
                 }
             };

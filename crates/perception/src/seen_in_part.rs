@@ -5,12 +5,16 @@
 //! The free fit of one partial outline can put the centre centimetres off (a short arc is
 //! explained as well by a larger shape farther away); the parts seen at other key-frames
 //! constrain it. Partial views of one colour whose visible outlines one superellipse fits
-//! together are one object lying still: every view takes that shape and pose and one id.
+//! together are one object lying still: every view takes that shape and pose and one id. A
+//! view whose outline that fit rejects (a shadow or the arm's rim taken for its edge) but
+//! which lies within the object's footprint there is that object too, as a piece of a known
+//! object is (`occlusion`, [`lies_within`]).
 
 use mimesis_core::geom::Superellipse;
 use mimesis_core::scene::{Pose, SceneObject, Shape};
 
 use super::fit::fit_points_from;
+use super::footprint::lies_within;
 use super::identity::{colour_distance, id_number};
 
 /// The largest RMS radial distance, metres, of each view's visible outline from the shape
@@ -32,6 +36,9 @@ pub struct PartView {
     /// Its visible outline points (table frame, metres): those not next to the arm or the
     /// border.
     pub points: Vec<[f64; 2]>,
+    /// All its edge points (table frame, metres), those along the arm or the border
+    /// included: they bound what of the object is visible.
+    pub edge: Vec<[f64; 2]>,
 }
 
 /// Views that are one object, with the shape fitted to all their outlines.
@@ -94,6 +101,24 @@ fn group_views(views: &[PartView]) -> Vec<Group> {
             }),
         }
     }
+    // Views left alone that lie within the footprint of an object several views agree on.
+    let alone: Vec<usize> =
+        groups.iter().filter(|g| g.members.len() == 1).map(|g| g.members[0]).collect();
+    for i in alone {
+        let v = &views[i];
+        let Some(gi) = groups.iter().position(|g| {
+            g.members.len() > 1
+                && g.members.iter().all(|&m| views[m].k != v.k)
+                && colour_distance(&views[g.members[0]].object, &v.object) < 1.0
+                && lies_within(&v.edge, &g.fit)
+        }) else {
+            continue;
+        };
+        groups[gi].members.push(i);
+        if let Some(own) = groups.iter().position(|g| g.members == [i]) {
+            groups.remove(own);
+        }
+    }
     groups
 }
 
@@ -127,7 +152,7 @@ pub fn join_part_views(
         }
         frames.sort_unstable();
         warnings.push(format!(
-            "{id} seen only in part, at key-frames {frames:?}: one shape fitted to all its visible outlines"
+            "{id} seen only in part, at key-frames {frames:?}: one shape fitted to its visible outlines"
         ));
     }
     for objects in out.iter_mut() {
@@ -164,7 +189,8 @@ mod tests {
         fit.pose.x += off[0];
         fit.pose.y += off[1];
         fit.shape.a *= 1.6;
-        PartView { k, object: fit, points }
+        let edge = points.clone();
+        PartView { k, object: fit, points, edge }
     }
 
     /// An object the arm always hides a part of, a different part at each of three
@@ -190,6 +216,32 @@ mod tests {
             assert!((p.shape.b / o.shape.b - 1.0).abs() < 0.02, "{:?}", p.shape);
         }
         assert_eq!(warnings.len(), 1, "{warnings:?}");
+    }
+
+    /// A view whose visible outline lies 2.5 mm inside the object's (a shadow's edge taken for
+    /// its own) fits no joint shape, but lies within the footprint two other views agree on:
+    /// it is that object, where they put it.
+    #[test]
+    fn a_view_within_the_footprint_others_agree_on_is_that_object() {
+        let o = object("", 0.30, 0.20, 40.0);
+        let mut inner = view(2, &o, "ps6", -2.0, [0.03, 0.0]);
+        for p in inner.points.iter_mut().chain(inner.edge.iter_mut()) {
+            let (dx, dy) = (p[0] - o.pose.x, p[1] - o.pose.y);
+            let r = dx.hypot(dy);
+            *p = [o.pose.x + dx * (r - 0.0025) / r, o.pose.y + dy * (r - 0.0025) / r];
+        }
+        let views = vec![
+            view(0, &o, "ps4", 0.0, [0.004, 0.0]),
+            view(1, &o, "ps5", 2.2, [0.01, 0.0]),
+            inner,
+        ];
+        let mut out: Vec<Vec<SceneObject>> = views.iter().map(|v| vec![v.object.clone()]).collect();
+        let mut warnings = Vec::new();
+        join_part_views(&views, &mut out, &[10, 50, 90], &mut warnings);
+        let p = &out[2][0];
+        assert_eq!(p.id, "ps4", "{warnings:?}");
+        let d = (p.pose.x - o.pose.x).hypot(p.pose.y - o.pose.y);
+        assert!(d < 0.0005, "{d} m off ({warnings:?})");
     }
 
     /// Two objects of one colour at two places, each seen in part, and one of another colour
