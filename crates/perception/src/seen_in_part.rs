@@ -13,7 +13,7 @@
 use mimesis_core::geom::Superellipse;
 use mimesis_core::scene::{Pose, SceneObject, Shape};
 
-use super::fit::fit_points_from;
+use super::fit::{fit_points_from, MIN_POINTS};
 use super::footprint::lies_within;
 use super::identity::{colour_distance, id_number};
 
@@ -64,7 +64,9 @@ fn group_views(views: &[PartView]) -> Vec<Group> {
     for i in order {
         let v = &views[i];
         let mut best: Option<(f64, usize, Superellipse)> = None;
-        for (gi, g) in groups.iter().enumerate() {
+        // Too short an outline to weigh in a joint fit (it could join any group).
+        let fits = v.points.len() >= MIN_POINTS;
+        for (gi, g) in groups.iter().enumerate().filter(|_| fits) {
             let first = &views[g.members[0]];
             if g.members.iter().any(|&m| views[m].k == v.k)
                 || colour_distance(&first.object, &v.object) >= 1.0
@@ -242,6 +244,22 @@ mod tests {
         assert_eq!(p.id, "ps4", "{warnings:?}");
         let d = (p.pose.x - o.pose.x).hypot(p.pose.y - o.pose.y);
         assert!(d < 0.0005, "{d} m off ({warnings:?})");
+    }
+
+    /// A view with no visible outline (all of it along the arm) elsewhere joins nothing.
+    #[test]
+    fn a_view_with_nothing_visible_joins_nothing() {
+        let (p, q) = (object("", 0.30, 0.20, 40.0), object("", 0.40, 0.20, 40.0));
+        let mut blind = view(1, &q, "ps5", 0.0, [0.0, 0.0]);
+        blind.edge = std::mem::take(&mut blind.points);
+        let views =
+            vec![view(0, &p, "ps4", 0.0, [0.0, 0.0]), blind, view(2, &p, "ps6", 3.0, [0.0, 0.0])];
+        let mut out: Vec<Vec<SceneObject>> = views.iter().map(|v| vec![v.object.clone()]).collect();
+        let mut warnings = Vec::new();
+        join_part_views(&views, &mut out, &[10, 50, 90], &mut warnings);
+        assert_eq!(out[1][0].id, "ps5", "{warnings:?}");
+        assert!((out[1][0].pose.x - 0.40).abs() < 1e-9);
+        assert_eq!(out[2][0].id, "ps4", "the two views of the other object are one");
     }
 
     /// Two objects of one colour at two places, each seen in part, and one of another colour
