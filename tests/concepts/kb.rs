@@ -120,11 +120,14 @@ fn people_colours_leave_the_world_names_as_they_were() {
     };
     let (with, without) = (right(&kb), right(&world));
     assert!(with >= without && with as f64 >= 0.995 * held.len() as f64, "{with} < {without}");
-    // The same as learning from the world's palette alone, object by object.
-    let same = held.iter().filter(|o| {
-        kb.classify(&o.object).color.label() == world.classify(&o.object).color.label()
+    // Named as by a kb learned from the world's palette alone, object by object, but where
+    // that kb was wrong (the world's colours as a camera shows them widen its regions).
+    let changed = held.iter().filter(|o| {
+        kb.classify(&o.object).color.label() != world.classify(&o.object).color.label()
     });
-    assert_eq!(same.count(), held.len());
+    for o in changed {
+        assert_eq!(kb.classify(&o.object).color.label(), o.color.as_deref().unwrap(), "{o:?}");
+    }
     // Cyan stays unknown; magenta is what people call (hot) pink.
     let cyan = sample_objects(21, 1000, &UNTRAINED_COLORS[..1], &PerceptionNoise::default(), "u");
     assert!(cyan.iter().all(|o| kb.classify(&o.object).color.label() == UNKNOWN));

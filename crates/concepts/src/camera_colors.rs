@@ -1,18 +1,21 @@
-//! Achromatic surfaces as a camera sees them: the examples the default kb widens black and
-//! white with, so that a black cap or a white ball in a photo keeps the name a person gives it.
+//! The world's colours as a camera sees them: the examples the default kb widens the world's
+//! classes with, so that a black cap, a white ball or a bright green sweet in a photo keeps
+//! the name a person gives it.
 //!
-//! The world renders a black object as a dark grey of saturation ≤ 0.15 whatever the light;
-//! a camera measures the surface's reflectance times the light's level and colour, plus
-//! noise. For a dark surface that changes hue and saturation most: saturation is
-//! (max − min)/max of the channels, so a cast of the light or two levels of noise on a pixel of
-//! value 0.05 make it 0.3 or more (the back-lit blades of a photo measure s 0.23–0.33 at
-//! v 0.03–0.06; a black cap under a cyan cast s 0.36 at v 0.28). People still call these
-//! surfaces black, and call white a white surface under a tinted light.
+//! The world renders each class within fixed ranges whatever the light (black a dark grey of
+//! saturation ≤ 0.15, green at v 0.5–0.8); a camera measures the surface's reflectance times
+//! the light's level and colour, plus noise. For a dark surface that changes hue and
+//! saturation most: saturation is (max − min)/max of the channels, so a cast of the light or
+//! two levels of noise on a pixel of value 0.05 make it 0.3 or more (the back-lit blades of a
+//! photo measure s 0.23–0.33 at v 0.03–0.06). People still call these surfaces black, call
+//! white a white surface under a tinted light, and green a green sweet under a lamp brighter
+//! than the world's (v 0.97–0.99, s 0.97–0.98).
 //!
 //! [`CameraLight`] is that model: the surface's sRGB colour times a shading gain, times one
 //! gain per channel (the light's cast), plus noise, quantised to 8 bits and read back as HSV.
-//! Only black and white are sampled so: every chromatic class keeps the world's own
-//! examples (its hue is what names it, and a cast moves it less than the world's noise).
+//! Black is sampled from a back light to a bright lamp; every other class only as bright as
+//! the world shows it or brighter ([`CAMERA_TERMS`]): a colour in shade is what people give
+//! other names (a dark orange is brown, a white in shade grey), and the kb has those names.
 
 use rand::Rng;
 use rand::SeedableRng;
@@ -22,12 +25,22 @@ use mimesis_core::scene::{Hsv, Pose, SceneObject, Shape};
 
 use super::objects::LabelledObject;
 
-/// The colour classes [`camera_seen_achromatic`] samples, each with the range of the light's
-/// level on it against the world's (the shading gain on all channels): a black surface from a
-/// back-lit blade (0.3) to a cap under a bright desk lamp (2.0); a white one only as bright or
-/// brighter than the world shows it (a white in shade is what people call grey on its own,
-/// and the kb has grey), its channels saturating at 1.
-pub const CAMERA_TERMS: [(&str, (f64, f64)); 2] = [("black", (0.3, 2.0)), ("white", (1.0, 1.3))];
+/// The colour classes [`camera_seen`] samples (all of the world's), each with the range of
+/// the light's level on it against the world's (the shading gain on all channels): a black
+/// surface from a back-lit blade (0.3) to a cap under a bright desk lamp (2.0); every other
+/// class only as bright as the world shows it or brighter, up to a lamp 1.3× the world's, its
+/// channels saturating at 1 (a colour in shade is what people call by another name: brown,
+/// grey, and the kb has those).
+pub const CAMERA_TERMS: [(&str, (f64, f64)); 8] = [
+    ("black", (0.3, 2.0)),
+    ("white", (1.0, 1.3)),
+    ("red", (1.0, 1.3)),
+    ("orange", (1.0, 1.3)),
+    ("yellow", (1.0, 1.3)),
+    ("green", (1.0, 1.3)),
+    ("blue", (1.0, 1.3)),
+    ("purple", (1.0, 1.3)),
+];
 
 /// How a camera's light and sensor change a surface's colour (all uniform draws).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,11 +79,11 @@ impl CameraLight {
     }
 }
 
-/// `per_class` objects of each of the world's black and white classes as `light` shows them,
-/// labelled in the colour domain only (their shape is unlabelled, so shape concepts never
-/// see them; it is set to a unit circle only because an object has one). Ids are
-/// `<id_prefix><n>`; the same seed gives the same objects.
-pub fn camera_seen_achromatic(
+/// `per_class` objects of each of the world's colour classes ([`CAMERA_TERMS`]) as `light`
+/// shows them, labelled in the colour domain only (their shape is unlabelled, so shape
+/// concepts never see them; it is set to a unit circle only because an object has one). Ids
+/// are `<id_prefix><n>`; the same seed gives the same objects.
+pub fn camera_seen(
     seed: u64,
     per_class: usize,
     light: &CameraLight,
@@ -112,9 +125,9 @@ mod tests {
     }
 
     #[test]
-    fn dark_surfaces_gain_saturation_bright_ones_little() {
-        let o = camera_seen_achromatic(1, 200, &CameraLight::default(), "c");
-        assert_eq!(o.len(), 400);
+    fn dark_surfaces_gain_saturation_bright_ones_little_and_colours_only_brighten() {
+        let o = camera_seen(1, 200, &CameraLight::default(), "c");
+        assert_eq!(o.len(), 1600);
         assert!(o.iter().all(|x| x.shape.is_none() && x.color.is_some()));
         let of = |t: &'static str| o.iter().filter(move |x| x.color.as_deref() == Some(t));
         let max_s = |t: &'static str| of(t).map(|x| x.object.color.s).fold(0.0, f64::max);
@@ -124,7 +137,13 @@ mod tests {
         // White: the cast's saturation only, never a colour (s ≤ (1.2 − 0.8)/1.2 + 0.08),
         // and never much darker than the world's white (0.9 × 0.8).
         assert!(max_s("white") < 0.42 && min_v("white") > 0.7, "{}", min_v("white"));
-        assert_eq!(o, camera_seen_achromatic(1, 200, &CameraLight::default(), "c"));
+        // A colour under a brighter lamp: green up to a full channel and beyond the world's
+        // saturation (0.9), as a bright green sweet; never darker than the world's green
+        // (v 0.5) but for the cast (× 0.8).
+        let max_v = |t: &'static str| of(t).map(|x| x.object.color.v).fold(0.0, f64::max);
+        assert!(max_v("green") == 1.0 && max_s("green") > 0.92, "{}", max_s("green"));
+        assert!(min_v("green") >= 0.5 * 0.8 - 0.01, "{}", min_v("green"));
+        assert_eq!(o, camera_seen(1, 200, &CameraLight::default(), "c"));
         assert_eq!(o[0].object.id, "c1");
     }
 }

@@ -4,7 +4,7 @@
 //!
 //! Perceptual concepts are learned from objects sampled from the world's classes
 //! (`world::catalog::{COLORS, SHAPES}`) with perception-like noise ([`super::PerceptionNoise`]),
-//! black and white also as a camera shows them under other light ([`super::camera_colors`]:
+//! every class also as a camera shows it under other light ([`super::camera_colors`]:
 //! samples drawn from `1000·seed + 900`), and the colour terms the world lacks (grey, pink,
 //! brown) from the colours people gave those names ([`super::color_names`]);
 //! the action primitives (`move_forward`, `move_back`, `move_left`, `move_right`, the world's
@@ -17,7 +17,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::camera_colors::{camera_seen_achromatic, CameraLight};
+use super::camera_colors::{camera_seen, CameraLight};
 use super::color_names::{people_named_objects, PEOPLE_TERMS};
 use super::synthetic::world_like_reaches;
 use super::{
@@ -42,8 +42,8 @@ pub struct DefaultKbParams {
     /// Whether the basic colour terms the world has no objects of (grey, pink, brown) are
     /// learned from people's colour names ([`super::color_names::PEOPLE_TERMS`]).
     pub people_colors: bool,
-    /// Whether black and white are also learned as a camera shows them under another light's
-    /// level and cast ([`super::camera_colors`]), as many of each as the world's own.
+    /// Whether the world's colours are also learned as a camera shows them under another
+    /// light's level and cast ([`super::camera_colors`]), as many of each as the world's own.
     pub camera_colors: bool,
 }
 
@@ -94,7 +94,7 @@ pub fn build_default_kb(p: &DefaultKbParams, kb: &Path) -> Result<BuildReport, C
     if p.camera_colors {
         let per_class = 40 * p.objects_per_40 / COLORS.len();
         let light = CameraLight::default();
-        objects.extend(camera_seen_achromatic(1000 * p.seed + 900, per_class, &light, "c"));
+        objects.extend(camera_seen(1000 * p.seed + 900, per_class, &light, "c"));
     }
     let mut perceptual = learn_perceptual(&objects)?;
     if p.people_colors {

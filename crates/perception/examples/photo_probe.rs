@@ -64,6 +64,12 @@ fn main() {
         let t1 = std::time::Instant::now();
         let model = mimesis_perception::background::TableModel::fit(&frame, &full).unwrap();
         eprintln!("TableModel::fit: {:.3} s", t1.elapsed().as_secs_f64());
+        // The table comparison alone, the background's hot loop: the mean of 10 runs.
+        let t_unlike = std::time::Instant::now();
+        for _ in 0..10 {
+            std::hint::black_box(model.unlike(&frame, &full).unwrap());
+        }
+        eprintln!("TableModel::unlike: {:.1} ms", 1e2 * t_unlike.elapsed().as_secs_f64());
         let t2 = std::time::Instant::now();
         eprintln!(
             "model: luma σ {:.4} chroma σ {:.4} surface {:.2}",

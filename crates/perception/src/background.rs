@@ -245,6 +245,23 @@ impl ShadeMap {
         Ok(map)
     }
 
+    /// The factor (not its ln) at every pixel of an image `w × h`, row by row: the grid
+    /// resized once, bilinear between cells as [`ShadeMap::at`] is (OpenCV's `resize` maps
+    /// pixel centres and clamps at the border alike), then exponentiated.
+    fn factors(&self, w: usize, h: usize) -> opencv::Result<Vec<f32>> {
+        let mut grid = Mat::new_rows_cols_with_default(
+            self.sh as i32,
+            self.sw as i32,
+            core::CV_32FC1,
+            Scalar::all(0.0),
+        )?;
+        grid.data_typed_mut::<f32>()?.copy_from_slice(&self.grid);
+        let mut full = Mat::default();
+        let size = Size::new(w as i32, h as i32);
+        imgproc::resize(&grid, &mut full, size, 0.0, 0.0, imgproc::INTER_LINEAR)?;
+        Ok(full.data_typed::<f32>()?.iter().map(|g| g.exp()).collect())
+    }
+
     /// The ln factor at pixel (u, v) of an image `w × h`, bilinear between cells.
     fn at(&self, u: f64, v: f64, w: f64, h: f64) -> f64 {
         let gx = ((u + 0.5) * self.sw as f64 / w - 0.5).clamp(0.0, (self.sw - 1) as f64);
@@ -407,6 +424,21 @@ impl TableModel {
         c.map(|x| x * f)
     }
 
+    /// The cubic along row `v` as a cubic in the column's normalised x, per channel: the
+    /// coefficients of 1, x, x², x³ (the terms of [`terms`] grouped by powers of x).
+    fn cubic_row(&self, v: f64) -> [[f64; 4]; 3] {
+        let y = (v + 0.5) / self.h * 2.0 - 1.0;
+        let c = &self.coef;
+        [0, 1, 2].map(|k| {
+            [
+                c[0][k] + y * (c[1][k] + y * (c[2][k] + y * c[3][k])),
+                c[4][k] + y * (c[5][k] + y * c[6][k]),
+                c[7][k] + y * c[8][k],
+                c[9][k],
+            ]
+        })
+    }
+
     /// The pixels unlike the table, and each pixel's contrast with the table. The mask
     /// is 255 where a pixel of `frame` inside `mask` is much darker ([`DARK_RATIO`]), much
     /// brighter (beyond 4 σ of the table's own spread, at least 16 %) or of another
@@ -425,7 +457,11 @@ impl TableModel {
         let (fb, mb) = (frame.data_bytes()?, mask.data_bytes()?);
         let ob = out.data_bytes_mut()?;
         let rb = contrast.data_typed_mut::<f32>()?;
+        // The table's colour as [`TableModel::at`] gives it, without its per-pixel costs: the
+        // light map resized once, the cubic by rows (Horner in x).
+        let shade = self.shade.factors(w, h)?;
         for y in 0..h {
+            let row = self.cubic_row(y as f64);
             for x in 0..w {
                 let i = y * w + x;
                 if mb[i] == 0 {
@@ -433,7 +469,13 @@ impl TableModel {
                 }
                 let p = [fb[3 * i] as f64, fb[3 * i + 1] as f64, fb[3 * i + 2] as f64];
                 let (l, c) = luma_chroma(p);
-                let (lt, ct) = luma_chroma(self.at(x as f64, y as f64).map(|v| v.max(0.0)));
+                let xn = (x as f64 + 0.5) / self.w * 2.0 - 1.0;
+                let f = f64::from(shade[i]);
+                let table = [0, 1, 2].map(|k| {
+                    let a = &row[k];
+                    (f * (a[0] + xn * (a[1] + xn * (a[2] + xn * a[3])))).max(0.0)
+                });
+                let (lt, ct) = luma_chroma(table);
                 let q = l / lt;
                 rb[i] = ((l - lt) / self.luma) as f32;
                 let dc = (c[0] - ct[0]).hypot(c[1] - ct[1]);
@@ -645,6 +687,36 @@ mod tests {
         // The table between the discs, in the dark and in the pool of light.
         for (x, y) in [(49, 46), (193, 156), (237, 178), (214, 134), (2, 2)] {
             assert_eq!(b[(y * w + x) as usize], 0, "table at ({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn the_hot_loop_compares_with_the_table_at_every_pixel() {
+        // `unlike` evaluates the model by rows and a resized light map: the same table as
+        // `at`, to float precision, on coins-like uneven light (which the light map follows).
+        let (w, h) = (203, 151);
+        let img = frame(w, h, |x, y| {
+            let (dx, dy) = ((x - 190) as f64 / 40.0, (y - 140) as f64 / 40.0);
+            let v = (50.0 + 90.0 * (-(dx * dx + dy * dy) / 2.0).exp()) as u8;
+            if (x - 60).pow(2) + (y - 50).pow(2) < 20 * 20 {
+                [220, 220, 225]
+            } else {
+                [v, v.saturating_add(6), v.saturating_add(12)]
+            }
+        });
+        let mask = full(w, h);
+        let m = TableModel::fit(&img, &mask).unwrap();
+        let shade = m.shade.factors(w as usize, h as usize).unwrap();
+        for (x, y) in [(0usize, 0usize), (202, 150), (101, 75), (37, 140), (180, 3)] {
+            let row = m.cubic_row(y as f64);
+            let xn = (x as f64 + 0.5) / m.w * 2.0 - 1.0;
+            let f = f64::from(shade[y * w as usize + x]);
+            let want = m.at(x as f64, y as f64);
+            for k in 0..3 {
+                let a = &row[k];
+                let got = f * (a[0] + xn * (a[1] + xn * (a[2] + xn * a[3])));
+                assert!((got - want[k]).abs() < 1e-3 * want[k].abs().max(1.0), "{got} {want:?}");
+            }
         }
     }
 
