@@ -286,8 +286,19 @@ fn photos_with_no_table_are_refused_with_the_reason_and_the_file() {
     let fruits = photos().join("fruits.jpg");
     let black = write_png(tmp.path(), "black.png", 640, 480, 0.0);
     let dot = write_png(tmp.path(), "dot.png", 1, 1, 128.0);
-    let cases: [(PathBuf, PathBuf, &str); 3] = [
-        (fruits.clone(), photos().join("fruits.calibration.json"), "no table in the image"),
+    // Too little of it one smooth surface: a close-up of fruit.
+    let share = "agrees with a smooth surface";
+    // A smooth surface fits much of it, but blends several (docs/perception.md, "The no-table
+    // decision"): a fruit and the cloth behind it, a building and the sky.
+    let mixed = "changes colour by";
+    let (apple, orange) = (photos().join("apple.jpg"), photos().join("orange.jpg"));
+    let (building, home) = (photos().join("building.jpg"), photos().join("home.jpg"));
+    let cases: [(PathBuf, PathBuf, &str); 7] = [
+        (fruits.clone(), photos().join("fruits.calibration.json"), share),
+        (apple, photo_calibration(tmp.path(), 512, 512), mixed),
+        (orange, photo_calibration(tmp.path(), 512, 512), mixed),
+        (building, photo_calibration(tmp.path(), 868, 600), mixed),
+        (home, photo_calibration(tmp.path(), 512, 384), mixed),
         (black.clone(), photo_calibration(tmp.path(), 640, 480), "the image is black"),
         // The 1×1 image with a calibration for its size: too small, not a size mismatch.
         (dot.clone(), photo_calibration(tmp.path(), 1, 1), "1×1 pixels"),
@@ -299,6 +310,9 @@ fn photos_with_no_table_are_refused_with_the_reason_and_the_file() {
         assert!(out.is_empty(), "{}: nothing on stdout, got {out}", image.display());
         assert!(err.contains(&s(&image)), "the file is named: {err}");
         assert!(err.contains(why), "{}: `{why}` expected in {err}", image.display());
+        if why == share || why == mixed {
+            assert!(err.contains("no table in the image"), "{err}");
+        }
         assert!(!err.contains("panicked"), "{err}");
     }
     // Nothing was written next to the inputs.
@@ -307,5 +321,54 @@ fn photos_with_no_table_are_refused_with_the_reason_and_the_file() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     files.sort();
-    assert_eq!(files, ["black.png", "calibration_1x1.json", "calibration_640x480.json", "dot.png"]);
+    assert_eq!(
+        files,
+        [
+            "black.png",
+            "calibration_1x1.json",
+            "calibration_512x384.json",
+            "calibration_512x512.json",
+            "calibration_640x480.json",
+            "calibration_868x600.json",
+            "dot.png"
+        ]
+    );
+}
+
+/// The no-table decision per image, on the whole image (docs/perception.md, "The no-table
+/// decision"): the table model's colour drift across the surface it explains. The photos of
+/// tables stay well under the limit (measured 0.0005–0.028: the most, a back-lit panel and a
+/// cyan cast from a window), the smooth surfaces that blend several over it (0.053–0.086).
+#[test]
+fn a_table_keeps_its_colour_across_the_image_a_blend_of_surfaces_does_not() {
+    use mimesis::media::{read_image, ImageMode};
+    use mimesis::perception::background::{BackgroundError, NoTable, TableModel, MAX_COLOUR_DRIFT};
+    let drift = |name: &str| {
+        let img = read_image(&photos().join(name), ImageMode::Color).unwrap();
+        let full = Mat::new_rows_cols_with_default(
+            img.rows(),
+            img.cols(),
+            opencv::core::CV_8UC1,
+            Scalar::all(255.0),
+        )
+        .unwrap();
+        match TableModel::fit(&img, &full) {
+            Ok(m) => Ok(m.colour_drift),
+            Err(BackgroundError::NoTable(NoTable::MixedSurface { drift, limit })) => {
+                assert_eq!(limit, MAX_COLOUR_DRIFT);
+                Err(drift)
+            }
+            Err(e) => panic!("{name}: {e}"),
+        }
+    };
+    for name in ["stuff.jpg", "smarties.png", "coins.png", "pca_test1.jpg"] {
+        let d = drift(name).unwrap_or_else(|d| panic!("{name}: refused, drift {d}"));
+        eprintln!("{name}: colour drift {d:.4}");
+        assert!(d <= 0.03, "{name}: {d}");
+    }
+    for name in ["apple.jpg", "orange.jpg", "building.jpg", "home.jpg"] {
+        let d = drift(name).expect_err(name);
+        eprintln!("{name}: colour drift {d:.4}, refused");
+        assert!(d >= 0.05, "{name}: {d}");
+    }
 }

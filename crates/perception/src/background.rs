@@ -17,6 +17,12 @@
 //! dark room). When too little of the image agrees with any smooth surface (a close-up of
 //! fruit), there is no table and perception stops with [`NoTable`].
 //!
+//! **One table.** A table is one material under one light: the light changes its brightness
+//! across the image (shading, vignetting, a lamp's pool), a cast its colour only a little. A
+//! smooth surface whose colour changes more across the part of the image it explains is the
+//! blend of several surfaces — a fruit and the cloth behind it, a façade and the sky — and no
+//! table ([`MAX_COLOUR_DRIFT`], [`NoTable::MixedSurface`]).
+//!
 //! **The light the cubic misses.** A lamp's pool of light bends faster than a cubic across
 //! the image; where the objects are dense the cubic then passes through them. So the table's
 //! brightness about the cubic is mapped too (`ShadeMap`): grown from the pixels of the
@@ -50,6 +56,15 @@ pub const MIN_SURFACE_FRACTION: f64 = 0.3;
 const SURFACE_LUMA: f64 = 0.15;
 /// Tolerance of "on the table surface": chromaticity distance.
 const SURFACE_CHROMA: f64 = 0.03;
+
+/// Most a table's own colour may change across it: the 95th percentile, over the table's
+/// samples, of the distance of the model's chromaticity there from its median. One material
+/// under one light keeps its colour while the light changes its brightness (stuff.jpg's
+/// window-side cyan cast: 0.02; a back-lit panel 0.028); a smooth surface that blends several
+/// (a fruit's red into the cloth behind it, a façade's white into the sky) changes by more
+/// (0.05–0.17). The widest band within which a pixel still has the table's colour in the
+/// surface fit.
+pub const MAX_COLOUR_DRIFT: f64 = 0.04;
 
 /// A pixel darker than this fraction of the table's brightness is an object's (shadows and
 /// vignetting keep 0.5–0.9 of it; black and brown objects 0.1–0.35).
@@ -87,6 +102,18 @@ pub enum NoTable {
         fraction: f64,
         /// Least share accepted ([`MIN_SURFACE_FRACTION`]).
         needed: f64,
+    },
+    /// The smooth surface that fits most of the image changes colour across it more than one
+    /// table does: it is the blend of several surfaces (a close-up of a fruit before a cloth,
+    /// a building before the sky), not a table.
+    #[error(
+        "no table in the image: the smooth surface that fits most of it changes colour by {drift:.3} across it (one table's stays within {limit}), so it blends several surfaces"
+    )]
+    MixedSurface {
+        /// The model's colour drift over the table ([`TableModel::colour_drift`]).
+        drift: f64,
+        /// Most a table's colour may drift ([`MAX_COLOUR_DRIFT`]).
+        limit: f64,
     },
     /// The image is not 8-bit BGR.
     #[error("the image has {channels} channels of type {depth}: 8-bit BGR expected")]
@@ -133,6 +160,10 @@ pub struct TableModel {
     pub explained_fraction: f64,
     /// The table's median brightness (B + G + R, 0–765): the unit of contrast.
     pub luma: f64,
+    /// How much the model's own colour changes across the table: the 95th percentile of the
+    /// distance of its (b, g) chromaticity at the table's samples from their median
+    /// ([`MAX_COLOUR_DRIFT`]).
+    pub colour_drift: f64,
     /// The light the cubic does not follow ([`ShadeMap`]).
     shade: ShadeMap,
 }
@@ -396,7 +427,16 @@ impl TableModel {
             })
             .count() as f64
             / dq.len() as f64;
+        // One table keeps its colour across the image; the light map changes brightness only,
+        // so the cubic's chromaticity at the table's samples is the model's.
+        let colour_drift = colour_drift(&coef, &pos, &dq, &dcs, &cell, &shade);
+        if colour_drift > MAX_COLOUR_DRIFT {
+            return Err(
+                NoTable::MixedSurface { drift: colour_drift, limit: MAX_COLOUR_DRIFT }.into()
+            );
+        }
         Ok(TableModel {
+            colour_drift,
             grown_fraction: shade.grown,
             explained_fraction: explained,
             shade,
@@ -561,6 +601,49 @@ fn refine(
     let on = dq.iter().zip(&dcs).filter(|(q, c)| q.abs() < SURFACE_LUMA && **c < SURFACE_CHROMA);
     let fraction = on.count() as f64 / col.len() as f64;
     Some(SurfaceFit { coef, sq, sc, inlier, fraction, seed })
+}
+
+/// The model's colour drift over the table ([`TableModel::colour_drift`]): over the samples
+/// within [`SURFACE_LUMA`] and [`SURFACE_CHROMA`] of the cubic times the light map (`dq`, `dcs`
+/// their residuals, `cell` their cells), the 95th percentile of the distance of the cubic's
+/// chromaticity from its median. 0 when no sample is on the table.
+fn colour_drift(
+    coef: &[[f64; 3]; TERMS],
+    pos: &[[f64; TERMS]],
+    dq: &[f64],
+    dcs: &[f64],
+    cell: &[usize],
+    shade: &ShadeMap,
+) -> f64 {
+    let chroma: Vec<[f64; 2]> = pos
+        .iter()
+        .zip(dq.iter().zip(dcs))
+        .zip(cell)
+        .filter(|((_, (q, c)), &i)| {
+            (**q - f64::from(shade.grid[i])).abs() < SURFACE_LUMA && **c < SURFACE_CHROMA
+        })
+        .map(|((t, _), _)| {
+            let mut m = [0.0; 3];
+            for (tk, ck) in t.iter().zip(coef) {
+                for k in 0..3 {
+                    m[k] += tk * ck[k];
+                }
+            }
+            luma_chroma(m.map(|v| v.max(0.0))).1
+        })
+        .collect();
+    if chroma.is_empty() {
+        return 0.0;
+    }
+    let median = |k: usize| {
+        let mut v: Vec<f64> = chroma.iter().map(|c| c[k]).collect();
+        let n = v.len() / 2;
+        *v.select_nth_unstable_by(n, f64::total_cmp).1
+    };
+    let (b, g) = (median(0), median(1));
+    let mut d: Vec<f64> = chroma.iter().map(|c| (c[0] - b).hypot(c[1] - g)).collect();
+    let k = (d.len() - 1) * 95 / 100;
+    *d.select_nth_unstable_by(k, f64::total_cmp).1
 }
 
 /// ln(brightness ratio) and chromaticity distance of each sample from the model.

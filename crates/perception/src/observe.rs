@@ -438,9 +438,13 @@ fn check_size(m: &Mat) -> Result<(), PerceptionError> {
     Ok(())
 }
 
+/// How far from where the calibration puts it a marker may be found, pixels: farther, the
+/// camera has moved (a warning) or the dark blob is no marker.
+const MARKER_TOLERANCE_PX: f64 = 4.0;
+
 /// The objects of a BGR image. Which table they lie on is chosen by evidence: where the
-/// calibration's markers are found (at least 4, or clean edges on 2), the simulator's marked
-/// table; otherwise a photo, whose table is learned from the image ([`Surface::Photo`]), with
+/// calibration's markers are found where it puts them (at least 4 within
+/// [`MARKER_TOLERANCE_PX`], or clean edges on 2), the simulator's marked table; otherwise a photo, whose table is learned from the image ([`Surface::Photo`]), with
 /// a warning. A photo with no table in it is a [`PerceptionError::NoTable`].
 pub fn perceive_scene_mat(
     m: &Mat,
@@ -448,8 +452,19 @@ pub fn perceive_scene_mat(
 ) -> Result<(Scene, Vec<String>), PerceptionError> {
     check_size(m)?;
     calib.check().map_err(CalibrateError::Degenerate)?;
-    let (view, w): (TableView, Option<String>) = view_from_frame(m, calib, 4.0)?;
-    let found = find_markers(m, calib, &view)?.found.iter().flatten().count();
+    let (view, w): (TableView, Option<String>) = view_from_frame(m, calib, MARKER_TOLERANCE_PX)?;
+    // A marker is the calibration's where the calibration puts it: a dark blob farther off
+    // is the image's own (a baboon's fur, a building's windows at the guessed points).
+    let markers = find_markers(m, calib, &view)?;
+    let found = calib
+        .table_points
+        .iter()
+        .zip(&markers.found)
+        .filter(|&(t, f)| {
+            f.zip(view.to_image(*t))
+                .is_some_and(|(f, q)| (f[0] - q[0]).hypot(f[1] - q[1]) <= MARKER_TOLERANCE_PX)
+        })
+        .count();
     let step = step_response(m, calib, &view)?;
     let mut warnings: Vec<String> = Vec::new();
     let params = ObjectParams::default();
