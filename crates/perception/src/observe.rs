@@ -444,7 +444,7 @@ const MARKER_TOLERANCE_PX: f64 = 4.0;
 
 /// The objects of a BGR image. Which table they lie on is chosen by evidence: where the
 /// calibration's markers are found where it puts them (at least 4 within
-/// [`MARKER_TOLERANCE_PX`], or clean edges on 2), the simulator's marked table; otherwise a photo, whose table is learned from the image ([`Surface::Photo`]), with
+/// [`MARKER_TOLERANCE_PX`], or 2 with clean edges), the simulator's marked table; otherwise a photo, whose table is learned from the image ([`Surface::Photo`]), with
 /// a warning. A photo with no table in it is a [`PerceptionError::NoTable`].
 pub fn perceive_scene_mat(
     m: &Mat,
@@ -469,7 +469,10 @@ pub fn perceive_scene_mat(
     let mut warnings: Vec<String> = Vec::new();
     let params = ObjectParams::default();
     let size = (m.cols(), m.rows());
-    let mut ctx = if found < 4 && step.is_none() {
+    // Clean edges count as markers' only at markers found where the calibration puts them:
+    // dark things at a guessed calibration's points give edges too (a photo's toys).
+    let marked = found >= 4 || (step.is_some() && found >= 2);
+    let mut ctx = if !marked {
         warnings.push(format!(
             "no calibration markers in the image ({found} of {} found): read as a photo, the table learned from the image; positions rest on the calibration's points alone",
             calib.table_points.len()
