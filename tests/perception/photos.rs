@@ -372,3 +372,41 @@ fn a_table_keeps_its_colour_across_the_image_a_blend_of_surfaces_does_not() {
         assert!(d >= 0.05, "{name}: {d}");
     }
 }
+
+/// Markers count only where the calibration puts them: dark discs of about a marker's size
+/// 24 px off a guessed calibration's points (as a photo's own dark things lie near guessed
+/// points), within the marker search's reach, are the photo's objects, and the image is read
+/// as a photo, its table learned from it.
+#[test]
+fn dark_discs_off_the_calibrations_points_are_objects_not_markers() {
+    use opencv::core::Point;
+    use opencv::imgproc;
+    let tmp = tempfile::tempdir().unwrap();
+    let calib = photo_calibration(tmp.path(), 320, 240);
+    let c = Calibration::load(&calib).unwrap();
+    let mut m =
+        Mat::new_rows_cols_with_default(240, 320, CV_8UC3, Scalar::new(190.0, 200.0, 205.0, 0.0))
+            .unwrap();
+    for p in &c.image_points {
+        // Toward the image's centre, 24 px (a 12 mm marker is 24 px in radius at 0.5 mm/px,
+        // and searched for within 1.7 radii); 16 px in radius, inside the table polygon.
+        let (dx, dy) =
+            (if p[0] < 160.0 { 17.0 } else { -17.0 }, if p[1] < 120.0 { 17.0 } else { -17.0 });
+        let at = Point::new((p[0] + dx).round() as i32, (p[1] + dy).round() as i32);
+        imgproc::circle(&mut m, at, 16, Scalar::all(25.0), imgproc::FILLED, imgproc::LINE_AA, 0)
+            .unwrap();
+    }
+    imgproc::circle(
+        &mut m,
+        Point::new(160, 120),
+        20,
+        Scalar::new(30.0, 30.0, 200.0, 0.0),
+        imgproc::FILLED,
+        imgproc::LINE_AA,
+        0,
+    )
+    .unwrap();
+    let (scene, warnings) = mimesis::perception::perceive_scene_mat(&m, &c).unwrap();
+    assert!(warnings.iter().any(|w| w.contains("no calibration markers")), "{warnings:?}");
+    assert_eq!(scene.objects.len(), 5, "{:#?}", scene.objects);
+}
