@@ -226,13 +226,13 @@ fn coins_twenty_four_on_a_grey_background() {
 }
 
 /// Colours the default kb names as a person does, per photo, as measured on 18 December
-/// 2026 (docs/perception.md): the kb is learned from the simulator's palette, black and white
-/// also as a camera shows them, and grey, pink and brown from people's names of colours on
+/// 2026 (docs/perception.md): the kb is learned from the simulator's palette, also as a
+/// camera shows it (black from a back light to a lamp, every other colour under a brighter
+/// lamp: the bright green sweets), and grey, pink and brown from people's names of colours on
 /// screens, so real photos' colours fall partly outside its regions (stuff: the cap and the
-/// lighter; smarties: bright greens, dark browns, an orange at 12°). A floor, so that a regression
-/// fails.
+/// lighter; smarties: dark browns, an orange at 12°). A floor, so that a regression fails.
 const COLOURS_RIGHT_STUFF: usize = 3;
-const COLOURS_RIGHT_SMARTIES: usize = 8;
+const COLOURS_RIGHT_SMARTIES: usize = 11;
 
 fn mimesis(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_mimesis")).args(args).output().unwrap();
@@ -286,8 +286,19 @@ fn photos_with_no_table_are_refused_with_the_reason_and_the_file() {
     let fruits = photos().join("fruits.jpg");
     let black = write_png(tmp.path(), "black.png", 640, 480, 0.0);
     let dot = write_png(tmp.path(), "dot.png", 1, 1, 128.0);
-    let cases: [(PathBuf, PathBuf, &str); 3] = [
-        (fruits.clone(), photos().join("fruits.calibration.json"), "no table in the image"),
+    // Too little of it one smooth surface: a close-up of fruit.
+    let share = "agrees with a smooth surface";
+    // A smooth surface fits much of it, but blends several (docs/perception.md, "The no-table
+    // decision"): a fruit and the cloth behind it, a building and the sky.
+    let mixed = "changes colour by";
+    let (apple, orange) = (photos().join("apple.jpg"), photos().join("orange.jpg"));
+    let (building, home) = (photos().join("building.jpg"), photos().join("home.jpg"));
+    let cases: [(PathBuf, PathBuf, &str); 7] = [
+        (fruits.clone(), photos().join("fruits.calibration.json"), share),
+        (apple, photo_calibration(tmp.path(), 512, 512), mixed),
+        (orange, photo_calibration(tmp.path(), 512, 512), mixed),
+        (building, photo_calibration(tmp.path(), 868, 600), mixed),
+        (home, photo_calibration(tmp.path(), 512, 384), mixed),
         (black.clone(), photo_calibration(tmp.path(), 640, 480), "the image is black"),
         // The 1×1 image with a calibration for its size: too small, not a size mismatch.
         (dot.clone(), photo_calibration(tmp.path(), 1, 1), "1×1 pixels"),
@@ -299,6 +310,9 @@ fn photos_with_no_table_are_refused_with_the_reason_and_the_file() {
         assert!(out.is_empty(), "{}: nothing on stdout, got {out}", image.display());
         assert!(err.contains(&s(&image)), "the file is named: {err}");
         assert!(err.contains(why), "{}: `{why}` expected in {err}", image.display());
+        if why == share || why == mixed {
+            assert!(err.contains("no table in the image"), "{err}");
+        }
         assert!(!err.contains("panicked"), "{err}");
     }
     // Nothing was written next to the inputs.
@@ -307,5 +321,92 @@ fn photos_with_no_table_are_refused_with_the_reason_and_the_file() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     files.sort();
-    assert_eq!(files, ["black.png", "calibration_1x1.json", "calibration_640x480.json", "dot.png"]);
+    assert_eq!(
+        files,
+        [
+            "black.png",
+            "calibration_1x1.json",
+            "calibration_512x384.json",
+            "calibration_512x512.json",
+            "calibration_640x480.json",
+            "calibration_868x600.json",
+            "dot.png"
+        ]
+    );
+}
+
+/// The no-table decision per image, on the whole image (docs/perception.md, "The no-table
+/// decision"): the table model's colour drift across the surface it explains. The photos of
+/// tables stay well under the limit (measured 0.0005–0.028: the most, a back-lit panel and a
+/// cyan cast from a window), the smooth surfaces that blend several over it (0.053–0.086).
+#[test]
+fn a_table_keeps_its_colour_across_the_image_a_blend_of_surfaces_does_not() {
+    use mimesis::media::{read_image, ImageMode};
+    use mimesis::perception::background::{BackgroundError, NoTable, TableModel, MAX_COLOUR_DRIFT};
+    let drift = |name: &str| {
+        let img = read_image(&photos().join(name), ImageMode::Color).unwrap();
+        let full = Mat::new_rows_cols_with_default(
+            img.rows(),
+            img.cols(),
+            opencv::core::CV_8UC1,
+            Scalar::all(255.0),
+        )
+        .unwrap();
+        match TableModel::fit(&img, &full) {
+            Ok(m) => Ok(m.colour_drift),
+            Err(BackgroundError::NoTable(NoTable::MixedSurface { drift, limit })) => {
+                assert_eq!(limit, MAX_COLOUR_DRIFT);
+                Err(drift)
+            }
+            Err(e) => panic!("{name}: {e}"),
+        }
+    };
+    for name in ["stuff.jpg", "smarties.png", "coins.png", "pca_test1.jpg"] {
+        let d = drift(name).unwrap_or_else(|d| panic!("{name}: refused, drift {d}"));
+        eprintln!("{name}: colour drift {d:.4}");
+        assert!(d <= 0.03, "{name}: {d}");
+    }
+    for name in ["apple.jpg", "orange.jpg", "building.jpg", "home.jpg"] {
+        let d = drift(name).expect_err(name);
+        eprintln!("{name}: colour drift {d:.4}, refused");
+        assert!(d >= 0.05, "{name}: {d}");
+    }
+}
+
+/// Markers count only where the calibration puts them: dark discs of about a marker's size
+/// 24 px off a guessed calibration's points (as a photo's own dark things lie near guessed
+/// points), within the marker search's reach, are the photo's objects, and the image is read
+/// as a photo, its table learned from it.
+#[test]
+fn dark_discs_off_the_calibrations_points_are_objects_not_markers() {
+    use opencv::core::Point;
+    use opencv::imgproc;
+    let tmp = tempfile::tempdir().unwrap();
+    let calib = photo_calibration(tmp.path(), 320, 240);
+    let c = Calibration::load(&calib).unwrap();
+    let mut m =
+        Mat::new_rows_cols_with_default(240, 320, CV_8UC3, Scalar::new(190.0, 200.0, 205.0, 0.0))
+            .unwrap();
+    for p in &c.image_points {
+        // Toward the image's centre, 24 px (a 12 mm marker is 24 px in radius at 0.5 mm/px,
+        // and searched for within 1.7 radii); 16 px in radius, inside the table polygon.
+        let (dx, dy) =
+            (if p[0] < 160.0 { 17.0 } else { -17.0 }, if p[1] < 120.0 { 17.0 } else { -17.0 });
+        let at = Point::new((p[0] + dx).round() as i32, (p[1] + dy).round() as i32);
+        imgproc::circle(&mut m, at, 16, Scalar::all(25.0), imgproc::FILLED, imgproc::LINE_AA, 0)
+            .unwrap();
+    }
+    imgproc::circle(
+        &mut m,
+        Point::new(160, 120),
+        20,
+        Scalar::new(30.0, 30.0, 200.0, 0.0),
+        imgproc::FILLED,
+        imgproc::LINE_AA,
+        0,
+    )
+    .unwrap();
+    let (scene, warnings) = mimesis::perception::perceive_scene_mat(&m, &c).unwrap();
+    assert!(warnings.iter().any(|w| w.contains("no calibration markers")), "{warnings:?}");
+    assert_eq!(scene.objects.len(), 5, "{:#?}", scene.objects);
 }

@@ -17,6 +17,12 @@
 //! dark room). When too little of the image agrees with any smooth surface (a close-up of
 //! fruit), there is no table and perception stops with [`NoTable`].
 //!
+//! **One table.** A table is one material under one light: the light changes its brightness
+//! across the image (shading, vignetting, a lamp's pool), a cast its colour only a little. A
+//! smooth surface whose colour changes more across the part of the image it explains is the
+//! blend of several surfaces — a fruit and the cloth behind it, a façade and the sky — and no
+//! table ([`MAX_COLOUR_DRIFT`], [`NoTable::MixedSurface`]).
+//!
 //! **The light the cubic misses.** A lamp's pool of light bends faster than a cubic across
 //! the image; where the objects are dense the cubic then passes through them. So the table's
 //! brightness about the cubic is mapped too (`ShadeMap`): grown from the pixels of the
@@ -50,6 +56,15 @@ pub const MIN_SURFACE_FRACTION: f64 = 0.3;
 const SURFACE_LUMA: f64 = 0.15;
 /// Tolerance of "on the table surface": chromaticity distance.
 const SURFACE_CHROMA: f64 = 0.03;
+
+/// Most a table's own colour may change across it: the 95th percentile, over the table's
+/// samples, of the distance of the model's chromaticity there from its median. One material
+/// under one light keeps its colour while the light changes its brightness (stuff.jpg's
+/// window-side cyan cast: 0.02; a back-lit panel 0.028); a smooth surface that blends several
+/// (a fruit's red into the cloth behind it, a façade's white into the sky) changes by more
+/// (0.05–0.17). The widest band within which a pixel still has the table's colour in the
+/// surface fit.
+pub const MAX_COLOUR_DRIFT: f64 = 0.04;
 
 /// A pixel darker than this fraction of the table's brightness is an object's (shadows and
 /// vignetting keep 0.5–0.9 of it; black and brown objects 0.1–0.35).
@@ -87,6 +102,18 @@ pub enum NoTable {
         fraction: f64,
         /// Least share accepted ([`MIN_SURFACE_FRACTION`]).
         needed: f64,
+    },
+    /// The smooth surface that fits most of the image changes colour across it more than one
+    /// table does: it is the blend of several surfaces (a close-up of a fruit before a cloth,
+    /// a building before the sky), not a table.
+    #[error(
+        "no table in the image: the smooth surface that fits most of it changes colour by {drift:.3} across it (one table's stays within {limit}), so it blends several surfaces"
+    )]
+    MixedSurface {
+        /// The model's colour drift over the table ([`TableModel::colour_drift`]).
+        drift: f64,
+        /// Most a table's colour may drift ([`MAX_COLOUR_DRIFT`]).
+        limit: f64,
     },
     /// The image is not 8-bit BGR.
     #[error("the image has {channels} channels of type {depth}: 8-bit BGR expected")]
@@ -133,6 +160,10 @@ pub struct TableModel {
     pub explained_fraction: f64,
     /// The table's median brightness (B + G + R, 0–765): the unit of contrast.
     pub luma: f64,
+    /// How much the model's own colour changes across the table: the 95th percentile of the
+    /// distance of its (b, g) chromaticity at the table's samples from their median
+    /// ([`MAX_COLOUR_DRIFT`]).
+    pub colour_drift: f64,
     /// The light the cubic does not follow ([`ShadeMap`]).
     shade: ShadeMap,
 }
@@ -243,6 +274,23 @@ impl ShadeMap {
         }
         map.grown = taken as f64 / dq.len().max(1) as f64;
         Ok(map)
+    }
+
+    /// The factor (not its ln) at every pixel of an image `w × h`, row by row: the grid
+    /// resized once, bilinear between cells as [`ShadeMap::at`] is (OpenCV's `resize` maps
+    /// pixel centres and clamps at the border alike), then exponentiated.
+    fn factors(&self, w: usize, h: usize) -> opencv::Result<Vec<f32>> {
+        let mut grid = Mat::new_rows_cols_with_default(
+            self.sh as i32,
+            self.sw as i32,
+            core::CV_32FC1,
+            Scalar::all(0.0),
+        )?;
+        grid.data_typed_mut::<f32>()?.copy_from_slice(&self.grid);
+        let mut full = Mat::default();
+        let size = Size::new(w as i32, h as i32);
+        imgproc::resize(&grid, &mut full, size, 0.0, 0.0, imgproc::INTER_LINEAR)?;
+        Ok(full.data_typed::<f32>()?.iter().map(|g| g.exp()).collect())
     }
 
     /// The ln factor at pixel (u, v) of an image `w × h`, bilinear between cells.
@@ -379,7 +427,16 @@ impl TableModel {
             })
             .count() as f64
             / dq.len() as f64;
+        // One table keeps its colour across the image; the light map changes brightness only,
+        // so the cubic's chromaticity at the table's samples is the model's.
+        let colour_drift = colour_drift(&coef, &pos, &dq, &dcs, &cell, &shade);
+        if colour_drift > MAX_COLOUR_DRIFT {
+            return Err(
+                NoTable::MixedSurface { drift: colour_drift, limit: MAX_COLOUR_DRIFT }.into()
+            );
+        }
         Ok(TableModel {
+            colour_drift,
             grown_fraction: shade.grown,
             explained_fraction: explained,
             shade,
@@ -407,6 +464,21 @@ impl TableModel {
         c.map(|x| x * f)
     }
 
+    /// The cubic along row `v` as a cubic in the column's normalised x, per channel: the
+    /// coefficients of 1, x, x², x³ (the terms of [`terms`] grouped by powers of x).
+    fn cubic_row(&self, v: f64) -> [[f64; 4]; 3] {
+        let y = (v + 0.5) / self.h * 2.0 - 1.0;
+        let c = &self.coef;
+        [0, 1, 2].map(|k| {
+            [
+                c[0][k] + y * (c[1][k] + y * (c[2][k] + y * c[3][k])),
+                c[4][k] + y * (c[5][k] + y * c[6][k]),
+                c[7][k] + y * c[8][k],
+                c[9][k],
+            ]
+        })
+    }
+
     /// The pixels unlike the table, and each pixel's contrast with the table. The mask
     /// is 255 where a pixel of `frame` inside `mask` is much darker ([`DARK_RATIO`]), much
     /// brighter (beyond 4 σ of the table's own spread, at least 16 %) or of another
@@ -425,7 +497,11 @@ impl TableModel {
         let (fb, mb) = (frame.data_bytes()?, mask.data_bytes()?);
         let ob = out.data_bytes_mut()?;
         let rb = contrast.data_typed_mut::<f32>()?;
+        // The table's colour as [`TableModel::at`] gives it, without its per-pixel costs: the
+        // light map resized once, the cubic by rows (Horner in x).
+        let shade = self.shade.factors(w, h)?;
         for y in 0..h {
+            let row = self.cubic_row(y as f64);
             for x in 0..w {
                 let i = y * w + x;
                 if mb[i] == 0 {
@@ -433,7 +509,13 @@ impl TableModel {
                 }
                 let p = [fb[3 * i] as f64, fb[3 * i + 1] as f64, fb[3 * i + 2] as f64];
                 let (l, c) = luma_chroma(p);
-                let (lt, ct) = luma_chroma(self.at(x as f64, y as f64).map(|v| v.max(0.0)));
+                let xn = (x as f64 + 0.5) / self.w * 2.0 - 1.0;
+                let f = f64::from(shade[i]);
+                let table = [0, 1, 2].map(|k| {
+                    let a = &row[k];
+                    (f * (a[0] + xn * (a[1] + xn * (a[2] + xn * a[3])))).max(0.0)
+                });
+                let (lt, ct) = luma_chroma(table);
                 let q = l / lt;
                 rb[i] = ((l - lt) / self.luma) as f32;
                 let dc = (c[0] - ct[0]).hypot(c[1] - ct[1]);
@@ -519,6 +601,49 @@ fn refine(
     let on = dq.iter().zip(&dcs).filter(|(q, c)| q.abs() < SURFACE_LUMA && **c < SURFACE_CHROMA);
     let fraction = on.count() as f64 / col.len() as f64;
     Some(SurfaceFit { coef, sq, sc, inlier, fraction, seed })
+}
+
+/// The model's colour drift over the table ([`TableModel::colour_drift`]): over the samples
+/// within [`SURFACE_LUMA`] and [`SURFACE_CHROMA`] of the cubic times the light map (`dq`, `dcs`
+/// their residuals, `cell` their cells), the 95th percentile of the distance of the cubic's
+/// chromaticity from its median. 0 when no sample is on the table.
+fn colour_drift(
+    coef: &[[f64; 3]; TERMS],
+    pos: &[[f64; TERMS]],
+    dq: &[f64],
+    dcs: &[f64],
+    cell: &[usize],
+    shade: &ShadeMap,
+) -> f64 {
+    let chroma: Vec<[f64; 2]> = pos
+        .iter()
+        .zip(dq.iter().zip(dcs))
+        .zip(cell)
+        .filter(|((_, (q, c)), &i)| {
+            (**q - f64::from(shade.grid[i])).abs() < SURFACE_LUMA && **c < SURFACE_CHROMA
+        })
+        .map(|((t, _), _)| {
+            let mut m = [0.0; 3];
+            for (tk, ck) in t.iter().zip(coef) {
+                for k in 0..3 {
+                    m[k] += tk * ck[k];
+                }
+            }
+            luma_chroma(m.map(|v| v.max(0.0))).1
+        })
+        .collect();
+    if chroma.is_empty() {
+        return 0.0;
+    }
+    let median = |k: usize| {
+        let mut v: Vec<f64> = chroma.iter().map(|c| c[k]).collect();
+        let n = v.len() / 2;
+        *v.select_nth_unstable_by(n, f64::total_cmp).1
+    };
+    let (b, g) = (median(0), median(1));
+    let mut d: Vec<f64> = chroma.iter().map(|c| (c[0] - b).hypot(c[1] - g)).collect();
+    let k = (d.len() - 1) * 95 / 100;
+    *d.select_nth_unstable_by(k, f64::total_cmp).1
 }
 
 /// ln(brightness ratio) and chromaticity distance of each sample from the model.
@@ -645,6 +770,36 @@ mod tests {
         // The table between the discs, in the dark and in the pool of light.
         for (x, y) in [(49, 46), (193, 156), (237, 178), (214, 134), (2, 2)] {
             assert_eq!(b[(y * w + x) as usize], 0, "table at ({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn the_hot_loop_compares_with_the_table_at_every_pixel() {
+        // `unlike` evaluates the model by rows and a resized light map: the same table as
+        // `at`, to float precision, on coins-like uneven light (which the light map follows).
+        let (w, h) = (203, 151);
+        let img = frame(w, h, |x, y| {
+            let (dx, dy) = ((x - 190) as f64 / 40.0, (y - 140) as f64 / 40.0);
+            let v = (50.0 + 90.0 * (-(dx * dx + dy * dy) / 2.0).exp()) as u8;
+            if (x - 60).pow(2) + (y - 50).pow(2) < 20 * 20 {
+                [220, 220, 225]
+            } else {
+                [v, v.saturating_add(6), v.saturating_add(12)]
+            }
+        });
+        let mask = full(w, h);
+        let m = TableModel::fit(&img, &mask).unwrap();
+        let shade = m.shade.factors(w as usize, h as usize).unwrap();
+        for (x, y) in [(0usize, 0usize), (202, 150), (101, 75), (37, 140), (180, 3)] {
+            let row = m.cubic_row(y as f64);
+            let xn = (x as f64 + 0.5) / m.w * 2.0 - 1.0;
+            let f = f64::from(shade[y * w as usize + x]);
+            let want = m.at(x as f64, y as f64);
+            for k in 0..3 {
+                let a = &row[k];
+                let got = f * (a[0] + xn * (a[1] + xn * (a[2] + xn * a[3])));
+                assert!((got - want[k]).abs() < 1e-3 * want[k].abs().max(1.0), "{got} {want:?}");
+            }
         }
     }
 
