@@ -146,7 +146,7 @@ fn score(name: &str, draws: &[Draw]) -> Score {
 }
 
 /// LASA: 7 demonstrations per shape; draw d trains on demos d … d+3 (mod 7), tests on the
-/// other 3. Draw 0 is the split of the report in issue 13 (demos 1–4 → 5–7).
+/// other 3. Draw 0 is demos 1–4 → 5–7, the split first measured.
 fn lasa_draws(count: usize) -> Vec<Draw> {
     let set = load("lasa/lasa.csv");
     (0..count)
@@ -256,7 +256,7 @@ fn actions_train_and_classify_real_recordings_from_the_command_line() {
         assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
     };
-    // 2-D pen (the issue's split), 1-D hand x(t), 3-D acceleration.
+    // 2-D pen (demos 1-4 → 5-7), 1-D hand x(t), 3-D acceleration.
     let lasa = lasa_draws(1).remove(0);
     let gun = gunpoint_draws(false).remove(0);
     let bm = load("basicmotions/basicmotions.csv");

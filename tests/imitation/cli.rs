@@ -408,7 +408,7 @@ fn learn_reads_a_phone_s_mp4_in_the_demonstration_directory() {
 
 #[test]
 fn a_scene_far_off_the_table_is_bad_input_naming_the_object_and_field() {
-    // Issue 17 P1: an object at x = 1e308 reached the trajectory planner ("capacity
+    // Found in review: an object at x = 1e308 reached the trajectory planner ("capacity
     // overflow", exit 101). The scene reader refuses it (|x|, |y| <= 1000 m).
     let tmp = tempfile::tempdir().unwrap();
     for (i, (x, y, field)) in
@@ -435,7 +435,7 @@ fn a_scene_far_off_the_table_is_bad_input_naming_the_object_and_field() {
 
 #[test]
 fn learn_refuses_a_name_the_rules_already_give_a_meaning_and_writes_nothing() {
-    // Issue 17: `learn --name place_next_to` exited 0, and every command then failed with
+    // Found in review: `learn --name place_next_to` exited 0, and every command then failed with
     // "defined twice". The name is refused before the demonstration is even looked at.
     let tmp = tempfile::tempdir().unwrap();
     let kb = tmp.path().join("kb");

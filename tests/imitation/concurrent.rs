@@ -1,4 +1,4 @@
-//! Issue 17 W3: learners writing the same task at once lose no demonstration.
+//! Found in review: learners writing the same task at once lose no demonstration.
 
 use mimesis::imitation::observe::record_task;
 use mimesis::imitation::{Destination, LearnedRole, LearnedTask, PickPlace};

@@ -212,7 +212,7 @@ fn observation(colors: &[(f64, f64, f64)]) -> String {
 
 #[test]
 fn query_accepts_an_observation_whose_colours_carry_rounding() {
-    // Issue 17 W2: observe wrote v = 1.0000000000000002 (a mean of 255s) and h = 360 (a hue
+    // Found in review: observe wrote v = 1.0000000000000002 (a mean of 255s) and h = 360 (a hue
     // of -1e-17 wrapped), and query refused its own pipeline's output.
     let tmp = tempfile::tempdir().unwrap();
     let rules = tmp.path().join("rules");
@@ -238,7 +238,7 @@ fn query_accepts_an_observation_whose_colours_carry_rounding() {
 
 #[test]
 fn a_reader_closing_early_ends_the_command_quietly() {
-    // Issue 17 P4: `mimesis query … --json | head -1` panicked, "failed printing to stdout:
+    // Found in review: `mimesis query … --json | head -1` panicked, "failed printing to stdout:
     // Broken pipe", exit 101. The read end is closed before the command writes.
     use std::os::unix::process::ExitStatusExt;
     use std::process::Stdio;

@@ -1,4 +1,4 @@
-//! Issue 17: programs at the edge of what the engine is built for — deep derivations, long
+//! Programs at the edge of what the engine is built for — deep derivations, long
 //! chains, huge bodies — answered right (or refused with a clear error), never silently wrong.
 
 use std::fmt::Write as _;

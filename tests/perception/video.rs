@@ -187,7 +187,7 @@ fn bad_videos_and_calibrations_are_clear_errors() {
 
 #[test]
 fn a_truncated_video_and_an_image_renamed_avi_are_refused_as_such() {
-    // Issue 17: observe read the first 40 frames of a cut file without a warning, and a PNG
+    // Found in review: observe read the first 40 frames of a cut file without a warning, and a PNG
     // renamed .avi as a one-frame video; learn then failed with "cannot" (exit 1).
     let dir = tempfile::tempdir().unwrap();
     let whole = dir.path().join("whole.avi");

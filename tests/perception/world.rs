@@ -2,7 +2,7 @@
 //! 1–5), scored against truth.json — which perception never reads (it reads demo.avi and
 //! calibration.json only). Lossless demos are held to them at 95 %; demos as a camera writes
 //! them (H.264 at CRF 23, MJPG at quality 90: chroma at half resolution, quantised) to the
-//! same targets at 90 % (p90), as issue 13 asks.
+//! same targets at 90 % (p90).
 //!
 //! CI-sized tests run 4 demos (seeds 201–204) per codec. Generating 20 demos (seeds
 //! 101–120) takes minutes, so those tests are `#[ignore]`d:
