@@ -468,6 +468,23 @@ mod tests {
         assert!(!lies_within(&piece(&moved, 0.305, [-0.025, 0.0]).edge, &o.superellipse()));
     }
 
+    /// Resolves three key-frames (at rest, carried, placed) with the arm over everything, and
+    /// checks the middle one holds one object, the one at rest, placed where it is carried.
+    fn carried_is_the_object_at_rest(
+        per_kf: Vec<Vec<Sighting>>,
+        carried: &SceneObject,
+    ) -> SceneObject {
+        let covered = |_: usize, _: &SceneObject| true;
+        let mut warnings = Vec::new();
+        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &|_| None, &mut warnings);
+        let mid = &kfs[1].objects;
+        assert_eq!(mid.len(), 1, "{mid:?} ({warnings:?})");
+        assert_eq!(mid[0].id, kfs[0].objects[0].id);
+        let d = (mid[0].pose.x - carried.pose.x).hypot(mid[0].pose.y - carried.pose.y);
+        assert!(d < 0.002, "placed {d} m from where it is: {:?}", mid[0].pose);
+        mid[0].clone()
+    }
+
     /// An object carried in the hand, seen in part 4.5 cm from where it lay at a stop on its
     /// way, is that object where it is — not the object whole at its old place, although the
     /// free fit of its visible part falls 1.5 cm from there.
@@ -482,15 +499,8 @@ mod tests {
             vec![Sighting::whole(placed)],
         ];
         // The arm covers the old place too (it reaches over it).
-        let covered = |_: usize, _: &SceneObject| true;
-        let mut warnings = Vec::new();
-        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &|_| None, &mut warnings);
-        let mid = &kfs[1].objects;
-        assert_eq!(mid.len(), 1, "{mid:?} ({warnings:?})");
-        assert_eq!(mid[0].id, kfs[0].objects[0].id);
-        let d = (mid[0].pose.x - carried.pose.x).hypot(mid[0].pose.y - carried.pose.y);
-        assert!(d < 0.002, "placed {d} m from where it is: {:?}", mid[0].pose);
-        assert_eq!(mid[0].shape, at_rest.shape);
+        let mid = carried_is_the_object_at_rest(per_kf, &carried);
+        assert_eq!(mid.shape, at_rest.shape);
     }
 
     /// A carried object darkened by the hand's shadow (its colour 1.3 units off) is still
@@ -506,14 +516,7 @@ mod tests {
         assert!(colour_distance(&seen.object, &at_rest) > 1.0);
         let per_kf =
             vec![vec![Sighting::whole(at_rest.clone())], vec![seen], vec![Sighting::whole(placed)]];
-        let covered = |_: usize, _: &SceneObject| true;
-        let mut warnings = Vec::new();
-        let kfs = resolve_identities(&[0, 50, 100], per_kf, &covered, &|_| None, &mut warnings);
-        let mid = &kfs[1].objects;
-        assert_eq!(mid.len(), 1, "{mid:?} ({warnings:?})");
-        assert_eq!(mid[0].id, kfs[0].objects[0].id);
-        let d = (mid[0].pose.x - carried.pose.x).hypot(mid[0].pose.y - carried.pose.y);
-        assert!(d < 0.002, "placed {d} m from where it is: {:?}", mid[0].pose);
+        carried_is_the_object_at_rest(per_kf, &carried);
     }
 
     /// An object held against a still one of its colour makes one blob with it, cut by the
