@@ -289,6 +289,8 @@ pub fn run_program(a: RunArgs) -> CliResult {
     let facts_dir = if facts_dir.as_os_str().is_empty() { PathBuf::from(".") } else { facts_dir };
     load_facts(&mut prog, &facts_dir)?;
     a.bounds.apply(&mut prog);
+    // `run` writes relations only: no proof will read the derivations.
+    prog.set_keep_derivations(false);
     let outputs = prog.output_relations();
     let model = Model::build(&prog, &Situation::default(), &NoConcepts)
         .map_err(|e| model_error(&a.program.display().to_string(), e))?;

@@ -144,3 +144,27 @@ fn build_for_derives_only_what_the_task_needs() {
     assert!(!facts_of(&m, "graspable").is_empty());
     assert!(m.query("place_next_to(A, B)", Want::All).unwrap().can_do);
 }
+
+#[test]
+fn a_model_without_kept_derivations_gives_the_same_facts_and_elided_proofs() {
+    let src = "edge(a, b). edge(b, c). edge(c, d).\n\
+               path(X, Y) :- edge(X, Y).\n\
+               path(X, Z) :- path(X, Y), edge(Y, Z).\n";
+    let keep = prog(src);
+    let mut lean = prog(src);
+    lean.set_keep_derivations(false);
+    let c = concepts();
+    let a = Model::build(&keep, &Situation::default(), &c).unwrap();
+    let b = Model::build(&lean, &Situation::default(), &c).unwrap();
+    let path = keep.pred_id("path").unwrap();
+    assert_eq!(a.relation_tsv(path), b.relation_tsv(path));
+    assert_eq!(a.relation_tsv(path).lines().count(), 6);
+    let args = ["a".to_string(), "d".to_string()];
+    assert_eq!(a.proof("path", &args).unwrap().how, "derived");
+    assert_eq!(b.proof("path", &args).unwrap().how, "elided");
+    // A fact written in the rules is a rule without a body: elided too.
+    let e = ["a".to_string(), "b".to_string()];
+    assert_eq!(a.proof("edge", &e).unwrap().how, "derived");
+    assert_eq!(b.proof("edge", &e).unwrap().how, "elided");
+    assert!(b.proof("path", &["d".to_string(), "a".to_string()]).is_none());
+}

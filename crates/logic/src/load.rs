@@ -146,6 +146,7 @@ impl Program {
             aggs: ld.aggs,
             max_derivations: super::program::DEFAULT_MAX_DERIVATIONS,
             max_memory: mimesis_core::memory::DEFAULT_MAX_MEMORY,
+            keep_derivations: true,
         }
         .with_trigger_dependencies())
     }

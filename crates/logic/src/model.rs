@@ -350,7 +350,12 @@ impl<'p> Model<'p> {
         }
         self.facts[pred as usize].insert(t, score);
         self.unit_scores[pred as usize] &= score == 1.0;
-        if !matches!(origin, FactOrigin::Builtin) {
+        let keep = match origin {
+            FactOrigin::Builtin => false,
+            FactOrigin::Derived { .. } => self.prog.keep_derivations,
+            FactOrigin::Anchored { .. } => true,
+        };
+        if keep {
             self.origin.insert((pred, t), origin);
         }
     }

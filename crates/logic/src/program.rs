@@ -66,6 +66,8 @@ pub struct Program {
     /// The most heap, in bytes, the process may hold while a model of the program is built
     /// or asked.
     pub(crate) max_memory: usize,
+    /// Whether a model keeps each derived fact's best derivation ([`Program::set_keep_derivations`]).
+    pub(crate) keep_derivations: bool,
 }
 
 /// The default of [`Program::set_max_derivations`]: about 600 MB of derived facts, their
@@ -119,6 +121,15 @@ impl Program {
     /// The bound of [`Program::set_max_memory`], in bytes.
     pub fn max_memory(&self) -> usize {
         self.max_memory
+    }
+
+    /// Whether a model of the program keeps, for each derived fact, its best derivation (the
+    /// rule and the binding), which proofs (`explain`) and a task's grounding read. Default
+    /// true. A caller that only reads relations (`mimesis run`) may turn it off: a model then
+    /// holds less (about 150 bytes a derived fact), and a proof shows each derived fact as
+    /// `elided`. The facts, their scores and every answer are the same either way.
+    pub fn set_keep_derivations(&mut self, keep: bool) {
+        self.keep_derivations = keep;
     }
 
     /// The task of this name.

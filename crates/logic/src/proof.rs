@@ -155,6 +155,8 @@ impl Model<'_> {
             }
             Some(FactOrigin::Builtin) | None => {
                 let how = match self.prog.preds[p as usize].kind {
+                    // Without kept derivations an input tuple and a derived fact look alike.
+                    super::ir::PredKind::Derived if !self.prog.keep_derivations => "elided",
                     super::ir::PredKind::Derived => "input",
                     _ => "built-in",
                 };
