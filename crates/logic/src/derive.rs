@@ -121,7 +121,11 @@ impl<'p> Model<'p> {
                 seminaive::run(&mut model, &rules, seeds, prog.max_derivations, unit)?
             } else {
                 let complete = meta::run_seeded(&model, &rules, seeds);
-                seminaive::Found { count: complete.len(), bindings: complete, firsts: Vec::new() }
+                seminaive::Found {
+                    count: complete.len(),
+                    bindings: complete,
+                    ..seminaive::Found::default()
+                }
             };
             if let Some(e) = model.take_arith_fault() {
                 return Err(e);
@@ -140,7 +144,7 @@ impl<'p> Model<'p> {
             if found.firsts.is_empty() {
                 model.absorb(&rules, found.bindings, unit);
             } else {
-                model.absorb_firsts(found.firsts);
+                model.absorb_firsts(found.firsts, found.first_envs);
             }
         }
         for t in &prog.tasks {

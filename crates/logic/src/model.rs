@@ -768,8 +768,10 @@ impl<'p> Model<'p> {
     /// Adds a stratum's facts found by [`seminaive`](super) when every derivation scores 1:
     /// each fact with the first binding that derived it, which is the derivation the scoring
     /// fold ([`Model::absorb`]) keeps then (`derive.rs` says why).
-    pub(crate) fn absorb_firsts(&mut self, firsts: Vec<(u32, Tuple, u32, Env)>) {
-        for (p, t, rule, env) in firsts {
+    pub(crate) fn absorb_firsts(&mut self, firsts: Vec<(u32, Tuple, u32)>, envs: Vec<Env>) {
+        // Without kept derivations there are no bindings, and `add_fact` keeps no origin.
+        for (i, (p, t, rule)) in firsts.into_iter().enumerate() {
+            let env = envs.get(i).copied().unwrap_or([Val::NONE; super::value::NARROW_VARS]);
             self.add_fact(p, t, 1.0, FactOrigin::Derived { rule, env });
         }
     }

@@ -213,7 +213,12 @@ pub(crate) fn run(
 ) -> Result<Found, ModelError> {
     if !rules.iter().any(|r| r.wide) {
         let acc = run_width::<NARROW_ARITY, NARROW_VARS>(model, rules, &seeds, limit, unit)?;
-        return Ok(Found { count: acc.count, bindings: acc.out, firsts: acc.firsts });
+        return Ok(Found {
+            count: acc.count,
+            bindings: acc.out,
+            firsts: acc.firsts,
+            first_envs: acc.first_envs,
+        });
     }
     // Bindings as wide as the stratum needs: most wide rules have few variables, and every
     // step copies its binding.
@@ -221,22 +226,26 @@ pub(crate) fn run(
     if nvars <= MID_VARS {
         let wide = run_width::<MAX_ARITY, MID_VARS>(model, rules, &seeds, limit, false)?;
         let bindings = narrowed(model, rules, wide.out);
-        return Ok(Found { count: wide.count, bindings, firsts: Vec::new() });
+        return Ok(Found { count: wide.count, bindings, ..Found::default() });
     }
     let wide = run_width::<MAX_ARITY, MAX_VARS>(model, rules, &seeds, limit, false)?;
     let bindings = narrowed(model, rules, wide.out);
-    Ok(Found { count: wide.count, bindings, firsts: Vec::new() })
+    Ok(Found { count: wide.count, bindings, ..Found::default() })
 }
 
 /// What a stratum's evaluation found.
+#[derive(Default)]
 pub(crate) struct Found {
     /// How many complete bindings (derivations) it found.
     pub(crate) count: usize,
     /// Every complete binding `(rule id, env)`, in the order found (empty in `unit` mode).
     pub(crate) bindings: Vec<(u32, Env)>,
-    /// In `unit` mode: each new fact `(predicate, tuple)` with the first binding that
-    /// derived it `(rule id, env)`.
-    pub(crate) firsts: Vec<(u32, Tuple, u32, Env)>,
+    /// In `unit` mode: each new fact `(predicate, tuple)` with the rule of the first
+    /// binding that derived it.
+    pub(crate) firsts: Vec<(u32, Tuple, u32)>,
+    /// The bindings of `firsts`, one each, when the program keeps derivations
+    /// ([`crate::program::Program::set_keep_derivations`]); else empty.
+    pub(crate) first_envs: Vec<Env>,
 }
 
 /// What the rounds accumulate (`A`-value tuples, `V`-variable bindings).
@@ -249,8 +258,10 @@ struct Acc<const A: usize, const V: usize> {
     new: Vec<(usize, [Val; A])>,
     /// In `unit` mode, the binding of each of `new` (rule id, env).
     new_from: Vec<(u32, [Val; V])>,
-    /// In `unit` mode, each new fact with its first binding.
-    firsts: Vec<(u32, [Val; A], u32, [Val; V])>,
+    /// In `unit` mode, each new fact with the rule of its first binding.
+    firsts: Vec<(u32, [Val; A], u32)>,
+    /// Their bindings, when derivations are kept.
+    first_envs: Vec<[Val; V]>,
     unit: bool,
 }
 
@@ -353,12 +364,14 @@ fn run_width<const A: usize, const V: usize>(
         }
     }
     let model: &Model<'_> = model;
+    let keep = model.prog.keep_derivations;
     let mut acc = Acc {
         count: 0,
         out: Vec::new(),
         new: Vec::new(),
         new_from: Vec::new(),
         firsts: Vec::new(),
+        first_envs: Vec::new(),
         unit,
     };
     // One binding, bound and unbound in place as the joins go (`extend`).
@@ -414,7 +427,10 @@ fn run_width<const A: usize, const V: usize>(
                 delta.entry(rel.pred).or_default().push(t);
                 if acc.unit {
                     let (rule, env) = acc.new_from[i];
-                    acc.firsts.push((rel.pred, t, rule, env));
+                    acc.firsts.push((rel.pred, t, rule));
+                    if keep {
+                        acc.first_envs.push(env);
+                    }
                 }
             }
         }
