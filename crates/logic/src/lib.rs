@@ -42,17 +42,20 @@
 //! 0. `value`, `ast`, `diag`, `builtin`, `situation`, `answer` — values, syntax trees,
 //!    diagnostics, built-ins, the input (scene, concepts) and the output (answers) as data;
 //! 1. `ir` (the compiled program's types), `parse`, `near`, `knowledge`, `regions`;
-//! 2. `bind` (unification), `plan` (strata, join order, safety), `program` (its lookups);
+//! 2. `bind` (unification), `plan` (strata, join order, safety), `program` (its lookups),
+//!    `ground` (where the anchored facts' points come from);
 //! 3. `compile_agg` (aggregates' group keys, the safety of a conjunction's tests), `model` (a
 //!    scene's facts, indexes, the step function), `reference` (the naive evaluator), `facts`
 //!    (the `.input` relations' files);
 //! 4. `compile` (loader state, one rule compiled), `meta` (the crepe meta-interpreter),
-//!    `topdown` (search);
+//!    `seminaive` (recursive strata, semi-naive), `topdown` (search);
 //! 5. `declare` (predicates), `expand` (composites, task calls, plans), `aggregate` (an
 //!    aggregate evaluated on a model);
 //! 6. `compile_trigger`, `derive` (a model built stratum by stratum), `solve`, `explain`;
-//! 7. `load` (files, directories, the whole load), `query`, `relation` (any relation asked),
-//!    `triggers`.
+//! 7. `load` (files, directories, the whole load), `query`, `triggers`;
+//! 8. `relation` (any relation asked);
+//! 9. `proof` (a fact's derivation tree);
+//! 10. `ask` (a query, a relation or a proof, asked as the CLI asks).
 
 mod aggregate;
 pub mod answer;
