@@ -209,6 +209,15 @@ pub fn resolve_identities(
                 continue;
             }
             let mut o = p.clone();
+            // Where the other known objects lay, all but `id` (the carried one may be held
+            // over one of them).
+            let others_than = |id: &str| -> Vec<Superellipse> {
+                ids.iter()
+                    .filter(|o| o.as_str() != id)
+                    .filter_map(|o| nearest_whole(&whole, o, k))
+                    .map(|(_, q)| q.superellipse())
+                    .collect()
+            };
             // Only ever seen in part here: the known object of the same colour that is not
             // here (the moved one, under the hand) keeps its id; else a fresh one.
             let same_colour = ids
@@ -229,13 +238,7 @@ pub fn resolve_identities(
                         .map(|(_, w)| (colour_distance(&w, p), w))
                         .filter(|(d, _)| *d < SHADED_COLOUR)
                         .filter(|(_, w)| {
-                            let others: Vec<Superellipse> = ids
-                                .iter()
-                                .filter(|id| **id != w.id)
-                                .filter_map(|id| nearest_whole(&whole, id, k))
-                                .map(|(_, q)| q.superellipse())
-                                .collect();
-                            place_known_shape(piece, w, &others, None)
+                            place_known_shape(piece, w, &others_than(&w.id), None)
                                 .is_some_and(|(_, seen)| seen >= CARRIED_SEEN_SHORT)
                         })
                         .min_by(|a, b| a.0.total_cmp(&b.0))
@@ -246,13 +249,7 @@ pub fn resolve_identities(
                 // that, the visible part's own fit).
                 Some((_, w)) => {
                     o.shape = w.shape;
-                    // Where the other objects lay (the one carried may be held over one).
-                    let others: Vec<Superellipse> = ids
-                        .iter()
-                        .filter(|id| **id != w.id)
-                        .filter_map(|id| nearest_whole(&whole, id, k))
-                        .map(|(_, q)| q.superellipse())
-                        .collect();
+                    let others = others_than(&w.id);
                     // Held in the hand since the last key-frame where the hand was on it
                     // at rest: it moved as the hand did.
                     let carried = (0..k).rev().find_map(|j| {
