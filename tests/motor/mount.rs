@@ -114,7 +114,10 @@ fn bad_mount_files_name_the_file() {
     assert!(MountFile::parse(&good, p).is_ok());
     for (text, needle) in [
         (good.replace("\"version\": 1", "\"version\": 2"), "version"),
-        (good.replace("\"closing_speed\": 0.10", "\"closing_speed\": -1"), "gripper"),
+        (
+            good.replace("\"closing_speed\": 0.10", "\"closing_speed\": -1"),
+            "gripper.closing_speed = -1",
+        ),
         (good.replace("\"tool\"", "\"tol\""), "tol"),
         ("{".to_string(), "x.mount.json:1"),
     ] {

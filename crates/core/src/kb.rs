@@ -8,6 +8,8 @@ use serde::{de::DeserializeOwned, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::json::JsonError;
+
 /// The schema version every JSON document of mimesis carries (`"version": 1`): files of a
 /// newer version are refused, never misread.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -121,11 +123,9 @@ pub fn save_json<T: Serialize>(path: &Path, value: &T) -> Result<(), KbError> {
 pub fn load_json<T: DeserializeOwned>(path: &Path) -> Result<T, KbError> {
     let text = std::fs::read_to_string(path)
         .map_err(|source| KbError::Io { path: path.to_path_buf(), source })?;
-    let corrupt = |e: serde_json::Error| KbError::Corrupt {
-        path: path.to_path_buf(),
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
+    let corrupt = |e: serde_json::Error| {
+        let JsonError { path, line, column, message } = JsonError::new(path, &e);
+        KbError::Corrupt { path, line, column, message }
     };
     let raw: serde_json::Value = serde_json::from_str(&text).map_err(corrupt)?;
     let version = raw.get("version").and_then(|v| v.as_u64()).unwrap_or(1);

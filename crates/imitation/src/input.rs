@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use mimesis_core::json::JsonError;
 use mimesis_core::scene::{Scene, SceneError};
 use mimesis_logic::situation::{MotionPoint, Situation};
 use mimesis_perception::Observation;
@@ -15,17 +16,8 @@ pub enum InputError {
     #[error(transparent)]
     Scene(#[from] SceneError),
     /// An observation JSON that is wrong.
-    #[error("{path}:{line}:{column}: not an observation: {message}")]
-    Observation {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What the parser said.
-        message: String,
-    },
+    #[error("not an observation: {0}")]
+    Observation(JsonError),
     /// An observation with no key-frame objects.
     #[error("{0}: the observation has no objects at any key-frame")]
     EmptyObservation(PathBuf),
@@ -106,12 +98,8 @@ pub fn situation_from_json(text: &str, path: &Path) -> Result<Situation, InputEr
         let scene = Scene::from_json_str(text, path)?;
         return Ok(Situation { scene, motions: Vec::new() });
     }
-    let obs: Observation = serde_json::from_str(text).map_err(|e| InputError::Observation {
-        path: path.to_path_buf(),
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
-    })?;
+    let obs: Observation =
+        mimesis_core::json::from_str(text, path).map_err(InputError::Observation)?;
     let last = obs
         .objects_at_keyframes
         .iter()

@@ -11,6 +11,7 @@ use super::arm_model::{ArmModel, MountError, MountedChain};
 use super::robot::{GripperSpec, Origin};
 use super::robots::{find_robot, FindRobotError, RobotSource};
 use super::urdf::UrdfError;
+use mimesis_core::json::JsonError;
 
 /// The built-in mount files: robot name and text (the same bytes as `kb/robots/`).
 pub const BUILTIN_MOUNTS: [(&str, &str); 2] = [
@@ -45,17 +46,28 @@ pub enum LoadArmError {
     /// The URDF has no such chain.
     #[error(transparent)]
     Urdf(#[from] UrdfError),
-    /// The mount file is unusable.
-    #[error("{path}:{line}:{column}: {message}", path = .path.display())]
-    MountParse {
+    /// The mount file could not be read.
+    #[error("cannot read {}: {reason}", path.display())]
+    MountRead {
         /// The mount file.
         path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What is wrong.
-        message: String,
+        /// What the system said.
+        reason: String,
+    },
+    /// The mount file is not a mount document.
+    #[error(transparent)]
+    MountJson(JsonError),
+    /// A field of the mount file holds a value that cannot place an arm.
+    #[error("{}: {field} = {value}: {reason}", path.display())]
+    MountInvalid {
+        /// The mount file.
+        path: PathBuf,
+        /// The field, e.g. `base.xyz[2]` or `gripper.max_opening`.
+        field: String,
+        /// Its value as written.
+        value: String,
+        /// Why it is refused.
+        reason: String,
     },
     /// A URDF arm without a mount file and without `--mount`.
     #[error("robot '{robot}' has no placement at the table: write {} (docs/formats.md) or give --mount X Y Z ROLL PITCH YAW", expected.display())]
@@ -78,29 +90,36 @@ pub enum LoadArmError {
 impl MountFile {
     /// Parses a mount document; `path` names the source in errors.
     pub fn parse(text: &str, path: &Path) -> Result<MountFile, LoadArmError> {
-        let err = |line, column, message| LoadArmError::MountParse {
+        let invalid = |field: String, value: String, reason: &str| LoadArmError::MountInvalid {
             path: path.to_path_buf(),
-            line,
-            column,
-            message,
+            field,
+            value,
+            reason: reason.to_string(),
         };
         let m: MountFile =
-            serde_json::from_str(text).map_err(|e| err(e.line(), e.column(), e.to_string()))?;
+            mimesis_core::json::from_str(text, path).map_err(LoadArmError::MountJson)?;
         if m.version != 1 {
-            return Err(err(
-                0,
-                0,
-                format!("version = {}: this program reads version 1", m.version),
-            ));
+            let v = m.version.to_string();
+            return Err(invalid("version".into(), v, "this program reads version 1"));
         }
-        let nums = m.base.xyz.iter().chain(&m.base.rpy).chain(&m.tool.xyz).chain(&m.tool.rpy);
-        if let Some(v) = nums.clone().find(|v| !v.is_finite()) {
-            return Err(err(0, 0, format!("base/tool: {v} is not a finite number")));
+        let vectors = [
+            ("base.xyz", &m.base.xyz),
+            ("base.rpy", &m.base.rpy),
+            ("tool.xyz", &m.tool.xyz),
+            ("tool.rpy", &m.tool.rpy),
+        ];
+        for (name, v) in vectors {
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                let field = format!("{name}[{i}]");
+                return Err(invalid(field, v[i].to_string(), "not a finite number"));
+            }
         }
         let g = &m.gripper;
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        if !positive(g.max_opening) || !positive(g.closing_speed) {
-            return Err(err(0, 0, "gripper: max_opening and closing_speed must be > 0".into()));
+        for (name, v) in [("max_opening", g.max_opening), ("closing_speed", g.closing_speed)] {
+            if !(v.is_finite() && v > 0.0) {
+                let field = format!("gripper.{name}");
+                return Err(invalid(field, v.to_string(), "must be a number above 0"));
+            }
         }
         Ok(m)
     }
@@ -135,13 +154,9 @@ pub fn load_arm(
                 kb.join("robots").join(format!("{name}.mount.json"))
             };
             let file = if mount_path.is_file() {
-                let text =
-                    std::fs::read_to_string(&mount_path).map_err(|e| LoadArmError::MountParse {
-                        path: mount_path.clone(),
-                        line: 0,
-                        column: 0,
-                        message: e.to_string(),
-                    })?;
+                let text = std::fs::read_to_string(&mount_path).map_err(|e| {
+                    LoadArmError::MountRead { path: mount_path.clone(), reason: e.to_string() }
+                })?;
                 Some(MountFile::parse(&text, &mount_path)?)
             } else if let Some((n, text)) = BUILTIN_MOUNTS.iter().find(|(n, _)| *n == name) {
                 Some(MountFile::parse(text, Path::new(&format!("<built-in {n}.mount.json>")))?)

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
 
+use mimesis_core::json::JsonError;
 use mimesis_core::kb::KbError;
 use mimesis_core::scene::SCHEMA_VERSION;
 
@@ -112,17 +113,8 @@ pub enum RobotError {
     #[error(transparent)]
     Kb(#[from] KbError),
     /// The text is not a robot document.
-    #[error("{path}:{line}:{column}: {message}")]
-    Parse {
-        /// The file (or `<input>`).
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What serde said.
-        message: String,
-    },
+    #[error(transparent)]
+    Parse(#[from] JsonError),
     /// A field holds a value this module cannot use.
     #[error("{path}: {field} = {value}: {reason}")]
     Invalid {
@@ -198,12 +190,7 @@ impl Robot {
 
     /// Parses and validates a robot document; `path` only names the source in errors.
     pub fn from_json_str(text: &str, path: &Path) -> Result<Robot, RobotError> {
-        let model: RobotModel = serde_json::from_str(text).map_err(|e| RobotError::Parse {
-            path: path.to_path_buf(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
+        let model: RobotModel = mimesis_core::json::from_str(text, path)?;
         if model.version != SCHEMA_VERSION {
             return Err(RobotError::Invalid {
                 path: path.to_path_buf(),
@@ -451,6 +438,6 @@ mod tests {
         let e = Robot::new(m, Path::new("r.json")).unwrap_err().to_string();
         assert!(e.contains("joints[4].max_velocity"), "{e}");
         let e = Robot::from_json_str("{\"name\": 3}", Path::new("x.json")).unwrap_err();
-        assert!(matches!(e, RobotError::Parse { line: 1, .. }), "{e}");
+        assert!(matches!(e, RobotError::Parse(JsonError { line: 1, .. })), "{e}");
     }
 }

@@ -14,6 +14,7 @@
 use std::sync::OnceLock;
 
 use super::moments::PolygonMoments;
+use mimesis_core::geom::point_segment_distance;
 
 /// The hand's proportions at scale 1, metres, in the hand frame (origin at the palm centre,
 /// u along palm → fingers, v to the thumb's side).
@@ -68,11 +69,11 @@ impl HandModel {
         for &(fv, l, w, spread) in &self.fingers {
             let a = [base_u, fv];
             let b = [base_u + l * spread.cos(), fv + l * spread.sin()];
-            if seg_dist([u, v], a, b) <= w {
+            if point_segment_distance([u, v], a, b) <= w {
                 return true;
             }
         }
-        seg_dist([u, v], self.thumb.0, self.thumb.1) <= self.thumb.2
+        point_segment_distance([u, v], self.thumb.0, self.thumb.1) <= self.thumb.2
     }
 
     /// The model's blob moments, measured once by rasterising it on a 0.25 mm grid.
@@ -121,17 +122,6 @@ impl HandModel {
             box_offset: [bu / bs, bv / bs],
         }
     }
-}
-
-fn seg_dist(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 == 0.0 {
-        0.0
-    } else {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
 
 /// The model's blob at scale 1, as the pose estimate needs it.

@@ -23,3 +23,22 @@ pub fn angle_diff_mod(a: f64, b: f64, period: f64) -> f64 {
     let d = (a - b).rem_euclid(period);
     d.min(period - d)
 }
+
+/// Distance from the point `p` to the segment `a`–`b` (any plane frame, in its units); the
+/// distance to `a` when the segment has no length.
+///
+/// ```
+/// use mimesis_core::geom::point_segment_distance;
+/// assert_eq!(point_segment_distance([1.0, 2.0], [0.0, 0.0], [3.0, 0.0]), 2.0);
+/// assert_eq!(point_segment_distance([5.0, 4.0], [0.0, 0.0], [2.0, 0.0]), 5.0);
+/// ```
+pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 == 0.0 {
+        0.0
+    } else {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    };
+    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+}

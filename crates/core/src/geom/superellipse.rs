@@ -160,28 +160,17 @@ impl Superellipse {
         for i in 0..pa.len() {
             let (p0, p1) = (pa[i], pa[(i + 1) % pa.len()]);
             for q in &pb {
-                best = best.min(point_segment(*q, p0, p1));
+                best = best.min(super::point_segment_distance(*q, p0, p1));
             }
         }
         for i in 0..pb.len() {
             let (q0, q1) = (pb[i], pb[(i + 1) % pb.len()]);
             for p in &pa {
-                best = best.min(point_segment(*p, q0, q1));
+                best = best.min(super::point_segment_distance(*p, q0, q1));
             }
         }
         best
     }
-}
-
-fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 == 0.0 {
-        0.0
-    } else {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 use super::{default_version, Zone, MAX_EXTENT, MAX_IMAGE_COORD, MIN_TABLE_SPREAD, SCHEMA_VERSION};
+use crate::json::JsonError;
 
 /// Calibration correspondences between image pixels and table points (docs/formats.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -38,17 +39,8 @@ pub enum CalibrationError {
         source: std::io::Error,
     },
     /// Not a calibration document.
-    #[error("{path}:{line}:{column}: {message}")]
-    Parse {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What serde said.
-        message: String,
-    },
+    #[error(transparent)]
+    Parse(#[from] JsonError),
     /// Unsupported version.
     #[error("{path}: unsupported version {found} (this program reads version {SCHEMA_VERSION})")]
     Version {
@@ -73,12 +65,7 @@ impl Calibration {
     pub fn load(path: &Path) -> Result<Calibration, CalibrationError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| CalibrationError::Io { path: path.to_path_buf(), source })?;
-        let c: Calibration = serde_json::from_str(&text).map_err(|e| CalibrationError::Parse {
-            path: path.to_path_buf(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
+        let c: Calibration = crate::json::from_str(&text, path)?;
         if c.version != SCHEMA_VERSION {
             return Err(CalibrationError::Version { path: path.to_path_buf(), found: c.version });
         }

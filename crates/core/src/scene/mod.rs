@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 use crate::geom::Superellipse;
+use crate::json::JsonError;
 
 pub use crate::kb::SCHEMA_VERSION;
 
@@ -225,17 +226,8 @@ pub enum SceneError {
         source: std::io::Error,
     },
     /// The text is not a scene document.
-    #[error("{path}:{line}:{column}: {message}")]
-    Parse {
-        /// The file (or `<input>`).
-        path: PathBuf,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What serde said.
-        message: String,
-    },
+    #[error(transparent)]
+    Parse(#[from] JsonError),
     /// The document's version is not one this program reads.
     #[error("{path}: unsupported version {found} (this program reads version {SCHEMA_VERSION})")]
     Version {
@@ -271,12 +263,7 @@ pub enum Strictness {
 impl Scene {
     /// Parses a scene from JSON text; `path` only names the source in errors.
     pub fn from_json_str(text: &str, path: &Path) -> Result<Scene, SceneError> {
-        let scene: Scene = serde_json::from_str(text).map_err(|e| SceneError::Parse {
-            path: path.to_path_buf(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
+        let scene: Scene = crate::json::from_str(text, path)?;
         if scene.version != SCHEMA_VERSION {
             return Err(SceneError::Version { path: path.to_path_buf(), found: scene.version });
         }
