@@ -95,11 +95,11 @@ fn newer_or_corrupt_files_are_errors_and_left_untouched() {
     assert!(e.to_string().contains("dimensions"), "{e}");
 }
 
-/// The default kb learns grey, pink and brown from people's colour names, and black and
-/// white also as a camera shows them under other light, and the world's objects keep the
-/// names they had: on objects sampled from the world's classes (seeds no build uses) it
+/// The default kb learns grey, pink and brown from people's colour names, every world
+/// colour also as a camera shows it under other light (red and orange in shade as brown),
+/// and the world's objects keep the names they had: on objects sampled from the world's classes (seeds no build uses) it
 /// names as many right as a kb learned from the world alone, and colours a person names
-/// grey, pink or brown get those names, a black under a cast black.
+/// grey, pink or brown get those names, a black under a cast black, a red in shade brown.
 #[test]
 fn people_colours_leave_the_world_names_as_they_were() {
     use mimesis::catalog::{COLORS, UNTRAINED_COLORS};
@@ -155,4 +155,12 @@ fn people_colours_leave_the_world_names_as_they_were() {
     assert_eq!(named(0.0, 0.0, 1.0), "white");
     assert_ne!(named(0.0, 0.9, 0.35), "black");
     assert_ne!(named(230.0, 0.9, 0.35), "black");
+    // A red or an orange in shade is brown, as the survey's dark browns are (`deep brown`
+    // #410200), also when the light's cast turns it towards crimson (a chocolate sweet at
+    // h 343–345°); the world's own red and orange keep their names.
+    assert_eq!(named(1.85, 1.0, 0.255), "brown");
+    assert_eq!(named(344.0, 0.6, 0.25), "brown");
+    assert_eq!(named(0.0, 0.9, 0.35), "brown");
+    assert_eq!(named(0.0, 0.85, 0.7), "red");
+    assert_eq!(named(27.0, 0.9, 0.85), "orange");
 }

@@ -16,6 +16,15 @@
 //! Black is sampled from a back light to a bright lamp; every other class only as bright as
 //! the world shows it or brighter ([`CAMERA_TERMS`]): a colour in shade is what people give
 //! other names (a dark orange is brown, a white in shade grey), and the kb has those names.
+//!
+//! **Colours in shade that people name otherwise** ([`SHADE_TERMS`]): a red or an orange
+//! surface in shade is brown to people — the survey's dark browns are those hues darker
+//! (`deep brown` h 2°, v 0.25; `very dark brown` h 4°, v 0.11; `chocolate brown` h 23°,
+//! v 0.25; `dark brown` h 31°, v 0.20), while its screen colours say nothing of the light's
+//! cast on them. [`camera_shaded`] samples the world's red and orange under a light 0.2–0.5
+//! of the world's, through the same camera, as examples of brown: a chocolate sweet whose
+//! light's cast moves it to h 343–345° (s 0.52–0.65, v 0.21–0.28) is then brown, not
+//! unknown or black.
 
 use rand::Rng;
 use rand::SeedableRng;
@@ -41,6 +50,12 @@ pub const CAMERA_TERMS: [(&str, (f64, f64)); 8] = [
     ("blue", (1.0, 1.3)),
     ("purple", (1.0, 1.3)),
 ];
+
+/// Colour terms people give the world's classes in shade: the term, the world's classes it is
+/// learned from, and the range of the light's level on them against the world's (see the
+/// module doc). The upper bound keeps the world's own range (v ≥ 0.7 for red) clear of it.
+pub const SHADE_TERMS: [(&str, &[&str], (f64, f64)); 1] =
+    [("brown", &["red", "orange"], (0.2, 0.5))];
 
 /// How a camera's light and sensor change a surface's colour (all uniform draws).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,6 +127,38 @@ pub fn camera_seen(
     out
 }
 
+/// `per_class` objects of each world class that [`SHADE_TERMS`] names otherwise in shade, as
+/// `light` shows them under that shade, labelled with the shade's term in the colour domain
+/// only (as [`camera_seen`]'s). Ids are `<id_prefix><n>`; the same seed gives the same
+/// objects.
+pub fn camera_shaded(
+    seed: u64,
+    per_class: usize,
+    light: &CameraLight,
+    id_prefix: &str,
+) -> Vec<LabelledObject> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::new();
+    for (term, classes, shading) in SHADE_TERMS {
+        for class in classes.iter().filter_map(|t| COLORS.iter().find(|c| c.name == *t)) {
+            for _ in 0..per_class {
+                let color = light.measure(class.sample(&mut rng), shading, &mut rng);
+                out.push(LabelledObject {
+                    object: SceneObject {
+                        id: format!("{id_prefix}{}", out.len() + 1),
+                        shape: Shape { a: 1.0, b: 1.0, m: 2.0 },
+                        pose: Pose { x: 0.0, y: 0.0, theta: 0.0 },
+                        color,
+                    },
+                    color: Some(term.to_string()),
+                    shape: None,
+                });
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -145,5 +192,21 @@ mod tests {
         assert!(min_v("green") >= 0.5 * 0.8 - 0.01, "{}", min_v("green"));
         assert_eq!(o, camera_seen(1, 200, &CameraLight::default(), "c"));
         assert_eq!(o[0].object.id, "c1");
+    }
+
+    #[test]
+    fn reds_and_oranges_in_shade_are_dark_warm_browns() {
+        let o = camera_shaded(2, 100, &CameraLight::default(), "d");
+        assert_eq!(o.len(), 200);
+        assert!(o.iter().all(|x| x.color.as_deref() == Some("brown") && x.shape.is_none()));
+        // As dark as the survey's dark browns (v 0.11–0.43), never as bright as the world's
+        // red (v ≥ 0.7) or orange (0.85): 0.5 × 1.0 × the cast's 1.2 at most.
+        let v: Vec<f64> = o.iter().map(|x| x.object.color.v).collect();
+        assert!(v.iter().all(|v| (0.1..=0.61).contains(v)), "{v:?}");
+        // Warm hues: the cast moves them up to ≈ 20° off the world's red (352–6°) and orange (22–32°).
+        let warm = |h: f64| !(60.0..=330.0).contains(&h);
+        assert!(o.iter().all(|x| warm(x.object.color.h)), "hues");
+        assert_eq!(o[0].object.id, "d1");
+        assert_eq!(o, camera_shaded(2, 100, &CameraLight::default(), "d"));
     }
 }
