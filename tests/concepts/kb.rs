@@ -99,7 +99,8 @@ fn newer_or_corrupt_files_are_errors_and_left_untouched() {
 /// colour also as a camera shows it under other light (red and orange in shade as brown),
 /// and the world's objects keep the names they had: on objects sampled from the world's classes (seeds no build uses) it
 /// names as many right as a kb learned from the world alone, and colours a person names
-/// grey, pink or brown get those names, a black under a cast black, a red in shade brown.
+/// grey, pink or brown get those names, a black under a cast or mirroring a window black, a
+/// red in shade brown.
 #[test]
 fn people_colours_leave_the_world_names_as_they_were() {
     use mimesis::catalog::{COLORS, UNTRAINED_COLORS};
@@ -150,6 +151,15 @@ fn people_colours_leave_the_world_names_as_they_were() {
     assert_eq!(named(175.0, 0.23, 0.3), "black");
     assert_eq!(named(0.0, 0.0, 0.12), "black");
     assert_eq!(named(0.0, 0.0, 0.0), "black");
+    // A glossy black cap mirroring a window (its nearest survey colour `charcoal grey`), and
+    // the survey's `almost black` (#070d0d); its dark colours of other terms are no black
+    // (`navy` #01153e, `dark green` #033500, `dark teal` #014d4e, `dark purple` #35063e).
+    assert_eq!(named(186.0, 0.37, 0.28), "black");
+    assert_eq!(named(180.0, 0.462, 0.051), "black");
+    for (h, s, v) in [(220.3, 0.984, 0.243), (116.6, 1.0, 0.208), (180.8, 0.987, 0.306)] {
+        assert_ne!(named(h, s, v), "black", "{h} {s} {v}");
+    }
+    assert_ne!(named(290.4, 0.903, 0.243), "black");
     // A white ball under a tint, and over-exposed; a dark red and a navy are no black.
     assert_eq!(named(124.0, 0.1, 0.95), "white");
     assert_eq!(named(0.0, 0.0, 1.0), "white");

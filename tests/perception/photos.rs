@@ -228,11 +228,12 @@ fn coins_twenty_four_on_a_grey_background() {
 /// Colours the default kb names as a person does, per photo, as measured on 18 December
 /// 2026 (docs/perception.md): the kb is learned from the simulator's palette, also as a
 /// camera shows it (black from a back light to a lamp, every other colour under a brighter
-/// lamp: the bright green sweets; red and orange in shade as brown: the chocolate sweets),
-/// and grey, pink and brown from people's names of colours on screens, so real photos'
-/// colours fall partly outside its regions (stuff: the cap and the lighter; smarties: an
-/// orange at 12°). A floor, so that a regression fails.
-const COLOURS_RIGHT_STUFF: usize = 3;
+/// lamp: the bright green sweets; red and orange in shade as brown: the chocolate sweets;
+/// a glossy black mirroring its surroundings: the cap), and grey, pink and brown from
+/// people's names of colours on screens, so real photos' colours fall partly outside its
+/// regions (stuff: the lighter; smarties: an orange at 12°). A floor, so that a regression
+/// fails.
+const COLOURS_RIGHT_STUFF: usize = 4;
 const COLOURS_RIGHT_SMARTIES: usize = 13;
 
 fn mimesis(args: &[&str]) -> (i32, String, String) {

@@ -25,6 +25,14 @@
 //! of the world's, through the same camera, as examples of brown: a chocolate sweet whose
 //! light's cast moves it to h 343–345° (s 0.52–0.65, v 0.21–0.28) is then brown, not
 //! unknown or black.
+//!
+//! **A glossy black mirrors its surroundings** ([`camera_glossy`]): a lacquered cap or a
+//! painted pencil reflects a few per cent of what is around it (a dielectric's Fresnel
+//! reflectance is ≈ 4 % head-on, more at a slant), and that light has the colour of a window
+//! or a wall, not of the black. It adds a dim colour of any hue to a black's dark grey, which
+//! HSV's saturation (a ratio) makes large: a black cap mirroring a window measures h 186°,
+//! s 0.37 at v 0.28 — in CIELAB the survey colour nearest it is `charcoal grey`, then
+//! `charcoal` and `dark grey`, which people (and the kb) call black.
 
 use rand::Rng;
 use rand::SeedableRng;
@@ -50,6 +58,10 @@ pub const CAMERA_TERMS: [(&str, (f64, f64)); 8] = [
     ("blue", (1.0, 1.3)),
     ("purple", (1.0, 1.3)),
 ];
+
+/// The most a glossy black surface mirrors of what is around it, as a share of full scale per
+/// channel (see [`camera_glossy`]).
+pub const GLOSS_REFLECTION: f64 = 0.08;
 
 /// Colour terms people give the world's classes in shade: the term, the world's classes it is
 /// learned from, and the range of the light's level on them against the world's (see the
@@ -159,6 +171,42 @@ pub fn camera_shaded(
     out
 }
 
+/// `count` objects of the world's black as `light` shows them (its shading range in
+/// [`CAMERA_TERMS`]) with a reflection added: a colour of uniform hue and saturation at full
+/// value, times a level drawn from `0..=GLOSS_REFLECTION` ([`GLOSS_REFLECTION`]), on every
+/// channel before quantising to 8 bits; labelled black in the colour domain only. Ids are
+/// `<id_prefix><n>`; the same seed gives the same objects.
+pub fn camera_glossy(
+    seed: u64,
+    count: usize,
+    light: &CameraLight,
+    id_prefix: &str,
+) -> Vec<LabelledObject> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let Some(black) = COLORS.iter().find(|c| c.name == "black") else { return Vec::new() };
+    let shading = CAMERA_TERMS.iter().find(|(t, _)| *t == "black").map_or((1.0, 1.0), |t| t.1);
+    (0..count)
+        .map(|i| {
+            let base = light.measure(black.sample(&mut rng), shading, &mut rng).to_rgb();
+            let around =
+                Hsv { h: rng.gen_range(0.0..360.0), s: rng.gen_range(0.0..=1.0), v: 1.0 }.to_rgb();
+            let level = rng.gen_range(0.0..=GLOSS_REFLECTION);
+            let rgb = [0, 1, 2]
+                .map(|c| (255.0 * (base[c] + level * around[c])).round().clamp(0.0, 255.0) / 255.0);
+            LabelledObject {
+                object: SceneObject {
+                    id: format!("{id_prefix}{}", i + 1),
+                    shape: Shape { a: 1.0, b: 1.0, m: 2.0 },
+                    pose: Pose { x: 0.0, y: 0.0, theta: 0.0 },
+                    color: Hsv::from_rgb(rgb),
+                },
+                color: Some("black".to_string()),
+                shape: None,
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -192,6 +240,28 @@ mod tests {
         assert!(min_v("green") >= 0.5 * 0.8 - 0.01, "{}", min_v("green"));
         assert_eq!(o, camera_seen(1, 200, &CameraLight::default(), "c"));
         assert_eq!(o[0].object.id, "c1");
+    }
+
+    #[test]
+    fn a_glossy_black_stays_dark_and_dim_whatever_it_mirrors() {
+        let o = camera_glossy(3, 400, &CameraLight::default(), "g");
+        assert_eq!(o.len(), 400);
+        assert!(o.iter().all(|x| x.color.as_deref() == Some("black") && x.shape.is_none()));
+        // Chroma (max − min of the channels) at most the reflection's and the cast's; value at
+        // most the brightest black (0.18 × 2.0 × 1.2) plus the reflection.
+        let chroma = |x: &LabelledObject| x.object.color.s * x.object.color.v;
+        assert!(o.iter().all(|x| chroma(x) <= GLOSS_REFLECTION + 0.18 + 0.02));
+        assert!(o.iter().all(|x| x.object.color.v <= 0.18 * 2.0 * 1.2 + GLOSS_REFLECTION + 0.01));
+        // Some take a colour HSV calls strong (the cap's s 0.37: 31 of 400), of every hue.
+        let strong = o.iter().filter(|x| x.object.color.s > 0.37).count();
+        assert!(strong >= 20, "{strong}");
+        let hues: std::collections::BTreeSet<u32> = o
+            .iter()
+            .filter(|x| x.object.color.s > 0.3)
+            .map(|x| (x.object.color.h / 60.0) as u32)
+            .collect();
+        assert_eq!(hues.len(), 6, "{hues:?}");
+        assert_eq!(o, camera_glossy(3, 400, &CameraLight::default(), "g"));
     }
 
     #[test]

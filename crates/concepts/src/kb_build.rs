@@ -6,7 +6,8 @@
 //! (`world::catalog::{COLORS, SHAPES}`) with perception-like noise ([`super::PerceptionNoise`]),
 //! every class also as a camera shows it under other light ([`super::camera_colors`]:
 //! samples drawn from `1000·seed + 900`; red and orange in shade, which people call brown,
-//! from `1000·seed + 901`), and the colour terms the world lacks (grey, pink,
+//! from `1000·seed + 901`; a glossy black mirroring its surroundings from `1000·seed + 902`),
+//! and the colour terms the world lacks (grey, pink,
 //! brown) from the colours people gave those names ([`super::color_names`]);
 //! the action primitives (`move_forward`, `move_back`, `move_left`, `move_right`, the world's
 //! labels) from synthetic minimum-jerk reaches of 20 teachers
@@ -18,7 +19,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::camera_colors::{camera_seen, camera_shaded, CameraLight};
+use super::camera_colors::{camera_glossy, camera_seen, camera_shaded, CameraLight};
 use super::color_names::{people_named_objects, PEOPLE_TERMS};
 use super::synthetic::world_like_reaches;
 use super::{
@@ -98,6 +99,9 @@ pub fn build_default_kb(p: &DefaultKbParams, kb: &Path) -> Result<BuildReport, C
         objects.extend(camera_seen(1000 * p.seed + 900, per_class, &light, "c"));
         // The world's red and orange in shade, which people call brown.
         objects.extend(camera_shaded(1000 * p.seed + 901, per_class, &light, "d"));
+        // A glossy black mirroring what is around it: twice as many, as a reflection varies
+        // in hue, saturation and level (with 50, one of five seeds left a black cap out).
+        objects.extend(camera_glossy(1000 * p.seed + 902, 2 * per_class, &light, "g"));
     }
     let mut perceptual = learn_perceptual(&objects)?;
     if p.people_colors {
