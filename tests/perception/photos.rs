@@ -211,6 +211,19 @@ fn pca_test1_six_blades_on_a_back_lit_panel_held_out() {
     assert_eq!(s.colours_right, 6, "{:#?}", s.failures);
 }
 
+/// Held out (tests/data/photos/SOURCES.md): twenty-four brass coins on a white ground, most
+/// touching others; marked before perception ran on it, scored once after the design was
+/// fixed (docs/perception.md). It fails the targets, and this holds the figures it gave: the
+/// coins cover more of the image than the ground does, so the table model (the widest
+/// smooth surface) is fitted on them and the white gaps between them are what it finds (13
+/// phantoms, no coin). A change that finds the coins must change these figures.
+#[test]
+fn water_coins_twenty_four_touching_on_white_held_out() {
+    let s = score("water_coins");
+    assert!(s.held_out);
+    assert_eq!((s.marked, s.found, s.phantoms), (24, 0, 13), "{:#?}", s.failures);
+}
+
 /// Once held out; refused as having no table until the table model was started from several
 /// colours (the coins were the most common one), a change made on this photo, so it is a
 /// tuning photo now (tests/data/photos/SOURCES.md). Its background is lit unevenly, more in
