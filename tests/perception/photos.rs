@@ -1,5 +1,5 @@
-//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md; one of
-//! them held out of the tuning: pca_test1): every
+//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md; three
+//! of them held out of the tuning: pca_test1, water_coins, singlemarkersoriginal): every
 //! hand-marked object found, none invented, each centre within max(10 px, 5 % of the object's
 //! size) of its mark, each colour named by the default kb's concepts as marked. And photos
 //! perception must refuse, through the CLI: no table in it, a black frame, a 1×1 image —
@@ -222,6 +222,21 @@ fn water_coins_twenty_four_touching_on_white_held_out() {
     let s = score("water_coins");
     assert!(s.held_out);
     assert_eq!((s.marked, s.found, s.phantoms), (24, 0, 13), "{:#?}", s.failures);
+}
+
+/// Held out (tests/data/photos/SOURCES.md): a grey table seen at a slant with a white sheet
+/// (six printed markers on it), a cardboard box cut by the top border, a heart-shaped stone
+/// and a keyring figure; marked before perception ran on it, scored once after the design
+/// was fixed (docs/perception.md). It fails the targets, and this holds the figures it gave:
+/// the sheet and the grey table share one chromaticity and the light map follows the step
+/// between them, so the table model takes both for one table; what it finds are the sheet's
+/// six printed markers and a strip at the table's far edge (7 phantoms), and no marked
+/// object. A change that finds them must change these figures.
+#[test]
+fn singlemarkersoriginal_four_things_on_a_grey_table_held_out() {
+    let s = score("singlemarkersoriginal");
+    assert!(s.held_out);
+    assert_eq!((s.marked, s.found, s.phantoms), (4, 0, 7), "{:#?}", s.failures);
 }
 
 /// Once held out; refused as having no table until the table model was started from several
