@@ -1,5 +1,5 @@
-//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md; one of
-//! them held out of the tuning: pca_test1): every
+//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md; three
+//! of them held out of the tuning: pca_test1, water_coins, singlemarkersoriginal): every
 //! hand-marked object found, none invented, each centre within max(10 px, 5 % of the object's
 //! size) of its mark, each colour named by the default kb's concepts as marked. And photos
 //! perception must refuse, through the CLI: no table in it, a black frame, a 1×1 image —
@@ -211,6 +211,34 @@ fn pca_test1_six_blades_on_a_back_lit_panel_held_out() {
     assert_eq!(s.colours_right, 6, "{:#?}", s.failures);
 }
 
+/// Held out (tests/data/photos/SOURCES.md): twenty-four brass coins on a white ground, most
+/// touching others; marked before perception ran on it, scored once after the design was
+/// fixed (docs/perception.md). It fails the targets, and this holds the figures it gave: the
+/// coins cover more of the image than the ground does, so the table model (the widest
+/// smooth surface) is fitted on them and the white gaps between them are what it finds (13
+/// phantoms, no coin). A change that finds the coins must change these figures.
+#[test]
+fn water_coins_twenty_four_touching_on_white_held_out() {
+    let s = score("water_coins");
+    assert!(s.held_out);
+    assert_eq!((s.marked, s.found, s.phantoms), (24, 0, 13), "{:#?}", s.failures);
+}
+
+/// Held out (tests/data/photos/SOURCES.md): a grey table seen at a slant with a white sheet
+/// (six printed markers on it), a cardboard box cut by the top border, a heart-shaped stone
+/// and a keyring figure; marked before perception ran on it, scored once after the design
+/// was fixed (docs/perception.md). It fails the targets, and this holds the figures it gave:
+/// the sheet and the grey table share one chromaticity and the light map follows the step
+/// between them, so the table model takes both for one table; what it finds are the sheet's
+/// six printed markers and a strip at the table's far edge (7 phantoms), and no marked
+/// object. A change that finds them must change these figures.
+#[test]
+fn singlemarkersoriginal_four_things_on_a_grey_table_held_out() {
+    let s = score("singlemarkersoriginal");
+    assert!(s.held_out);
+    assert_eq!((s.marked, s.found, s.phantoms), (4, 0, 7), "{:#?}", s.failures);
+}
+
 /// Once held out; refused as having no table until the table model was started from several
 /// colours (the coins were the most common one), a change made on this photo, so it is a
 /// tuning photo now (tests/data/photos/SOURCES.md). Its background is lit unevenly, more in
@@ -228,11 +256,13 @@ fn coins_twenty_four_on_a_grey_background() {
 /// Colours the default kb names as a person does, per photo, as measured on 18 December
 /// 2026 (docs/perception.md): the kb is learned from the simulator's palette, also as a
 /// camera shows it (black from a back light to a lamp, every other colour under a brighter
-/// lamp: the bright green sweets), and grey, pink and brown from people's names of colours on
-/// screens, so real photos' colours fall partly outside its regions (stuff: the cap and the
-/// lighter; smarties: dark browns, an orange at 12°). A floor, so that a regression fails.
-const COLOURS_RIGHT_STUFF: usize = 3;
-const COLOURS_RIGHT_SMARTIES: usize = 11;
+/// lamp: the bright green sweets; red and orange in shade as brown: the chocolate sweets;
+/// a glossy black mirroring its surroundings: the cap), and grey, pink and brown from
+/// people's names of colours on screens, so real photos' colours fall partly outside its
+/// regions (stuff: the lighter; smarties: an orange at 12°). A floor, so that a regression
+/// fails.
+const COLOURS_RIGHT_STUFF: usize = 4;
+const COLOURS_RIGHT_SMARTIES: usize = 13;
 
 fn mimesis(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_mimesis")).args(args).output().unwrap();
