@@ -31,10 +31,10 @@ fn a_raw_bag_observes_exactly_as_the_lossless_video() {
 }
 
 #[test]
-fn four_held_out_jpeg_bag_demos_meet_the_camera_targets_but_the_short_side() {
-    // Per-frame JPEG through OpenCV (libjpeg, quality 90, 4:2:0) measures the short half-axis b
-    // within 3 % in 84 % of cases, against 97 % for the MJPG video of the same demos
-    // (docs/formats.md); every other target of camera video holds.
+fn four_held_out_jpeg_bag_demos_meet_the_camera_targets() {
+    // Per-frame JPEG through OpenCV (libjpeg, quality 90, 4:2:0), its chroma interpolated by
+    // libjpeg's decoder: objects are read with the chroma samples repeated, as FFmpeg decodes
+    // MJPG video (docs/perception.md); before, the short half-axis b was within 3 % in 84 %.
     let s = score_seeds(201..=204, false, Rec::Bag(BagImages::Jpeg));
     assert!(s.hand_rmse() <= 0.003, "hand RMSE {:.2} mm", s.hand_rmse() * 1e3);
     assert!(s.theta_rmse() <= 3f64.to_radians(), "θ RMSE {:.2}°", s.theta_rmse().to_degrees());
@@ -42,13 +42,13 @@ fn four_held_out_jpeg_bag_demos_meet_the_camera_targets_but_the_short_side() {
     assert!(s.found() >= 0.98 && s.phantoms == 0, "objects found {:.3}", s.found());
     for (what, bad, n) in [
         ("a", s.a_bad, s.obj_found),
+        ("b", s.b_bad, s.obj_found),
         ("m", s.m_bad, s.m_n),
         ("centre", s.centre_bad, s.obj_found),
         ("θ", s.theta_bad, s.theta_n),
     ] {
         assert!(within(bad, n) >= CAMERA, "{what} outside target: {bad}/{n}");
     }
-    assert!(within(s.b_bad, s.obj_found) >= 0.8, "b beyond 3 %: {}/{}", s.b_bad, s.obj_found);
 }
 
 #[test]

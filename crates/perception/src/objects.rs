@@ -125,6 +125,11 @@ pub struct SceneContext {
     /// How it spreads the chroma part of edges when its chroma is stored at a lower
     /// resolution ([`super::chroma::chroma_response`]); `None`: as `step`.
     pub chroma_step: Option<StepResponse>,
+    /// Whether this camera's frames come with their half-resolution chroma interpolated
+    /// (libjpeg's decoding, [`super::chroma::chroma_interpolated`]): objects are then read
+    /// from the frame with the chroma samples repeated ([`super::chroma::repeat_chroma`]), as
+    /// the chroma edge model was measured.
+    pub repeat_chroma: bool,
     /// What the objects lie on ([`Surface::Marked`] until set).
     pub surface: Surface,
 }
@@ -192,6 +197,7 @@ impl SceneContext {
             params,
             step: StepResponse::ideal(),
             chroma_step: None,
+            repeat_chroma: false,
             surface: Surface::Marked,
         })
     }
@@ -391,6 +397,15 @@ pub fn detect_with_arm(
     ctx: &SceneContext,
     skin: &SkinThresholds,
 ) -> opencv::Result<FrameObjects> {
+    // Objects are read from a frame whose chroma is repeated, as the chroma edge model was
+    // measured (the hand is tracked on the frame as decoded).
+    let repeated;
+    let frame = if ctx.repeat_chroma {
+        repeated = super::chroma::repeat_chroma(frame)?;
+        &repeated
+    } else {
+        frame
+    };
     let mut warnings = Vec::new();
     let (w, h) = (frame.cols(), frame.rows());
     let photo = matches!(ctx.surface, Surface::Photo(_));

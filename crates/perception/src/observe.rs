@@ -14,7 +14,7 @@ use super::bridge::bridge;
 use super::calibrate::{
     find_markers, step_response, step_response_or_ideal, view_from_frame, CalibrateError, TableView,
 };
-use super::chroma::chroma_response;
+use super::chroma::{chroma_interpolated, chroma_response};
 use super::hand::{HandTracker, HandView, SkinThresholds};
 use super::identity::assign_ids;
 use super::keyframes::{self, KeyframeParams};
@@ -337,6 +337,7 @@ pub fn observe_with(
     )?;
     ctx.step = step_response_or_ideal(&first, calib, &view, &mut warnings)?;
     ctx.chroma_step = chroma_response(&first, &ctx.step)?;
+    ctx.repeat_chroma = chroma_interpolated(&first)?;
     let mut per_kf: Vec<Vec<Sighting>> = Vec::new();
     let mut arms: Vec<Option<Mat>> = Vec::new();
     for &k in &keyframes {
