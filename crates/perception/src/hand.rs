@@ -99,6 +99,53 @@ pub fn sleeve_mask(hsv: &impl core::ToInputArray, mask: &mut Mat) -> opencv::Res
     core::in_range(hsv, &Scalar::new(h0, s0, v0, 0.0), &Scalar::new(h1, s1, v1, 0.0), mask)
 }
 
+/// Below this mean value (OpenCV's 0–255) a blob of sleeve colour without skin is no sleeve.
+/// On 19 tuning demos in H.264, MJPG and JPEG bags and 8 hard ones, sleeve blobs measured
+/// 70–87 (a piece in a hard demo's shade 48–49), the blobs tinted into the sleeve's box on
+/// black and dark grey objects' faces 30–36 (docs/perception.md).
+pub const SLEEVE_MIN_MEAN_V: f64 = 42.0;
+
+/// The blobs of the arm mask `arm` (8-bit, 255 = skin or sleeve) that can be the teacher's
+/// arm: those that hold skin (`skin`, 255 = skin) or are as bright as a sleeve on average
+/// (`value`: the frame's HSV value channel). A lossy codec (H.264, or JPEG's blocks with the
+/// chroma samples repeated) tints blocks of a black or dark grey object's face into the
+/// sleeve's colour box, whose value reaches down to 0.1 for a sleeve in shade; as arm they hid
+/// part of that object's outline at every key-frame (docs/perception.md).
+pub fn arm_blobs(arm: &Mat, skin: &Mat, value: &Mat) -> opencv::Result<Mat> {
+    let mut labels = Mat::default();
+    let mut stats = Mat::default();
+    let mut centroids = Mat::default();
+    let n =
+        imgproc::connected_components_with_stats_def(arm, &mut labels, &mut stats, &mut centroids)?;
+    if n <= 1 {
+        return Ok(arm.clone());
+    }
+    let n = n as usize;
+    let (mut has_skin, mut v_sum, mut count) = (vec![false; n], vec![0.0f64; n], vec![0usize; n]);
+    let lab: &[i32] = labels.data_typed()?;
+    let (sk, val) = (skin.data_bytes()?, value.data_bytes()?);
+    for ((l, s), v) in lab.iter().zip(sk).zip(val) {
+        let l = *l as usize;
+        has_skin[l] |= *s != 0;
+        v_sum[l] += *v as f64;
+        count[l] += 1;
+    }
+    let keep: Vec<bool> = (0..n)
+        .map(|l| l > 0 && (has_skin[l] || v_sum[l] >= SLEEVE_MIN_MEAN_V * count[l] as f64))
+        .collect();
+    if keep.iter().skip(1).all(|k| *k) {
+        return Ok(arm.clone());
+    }
+    let mut out = Mat::zeros(arm.rows(), arm.cols(), core::CV_8U)?.to_mat()?;
+    let o = out.data_bytes_mut()?;
+    for (px, l) in o.iter_mut().zip(lab) {
+        if keep[*l as usize] {
+            *px = 255;
+        }
+    }
+    Ok(out)
+}
+
 /// The hand as seen in one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HandView {
@@ -395,4 +442,40 @@ fn weighted_moments(pts: &[[f64; 3]], keep: impl Fn(&[f64; 3]) -> bool) -> Optio
         mu11: sxy / s - cx * cy,
         mu02: syy / s - cy * cy,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use opencv::core::CV_8U;
+
+    fn rect(m: &mut Mat, x: i32, y: i32, w: i32, h: i32, v: f64) {
+        let mut roi = Mat::roi_mut(m, Rect::new(x, y, w, h)).unwrap();
+        roi.set_to_def(&Scalar::all(v)).unwrap();
+    }
+
+    #[test]
+    fn a_dark_blob_of_sleeve_colour_without_skin_is_no_arm() {
+        let zeros = || Mat::zeros(60, 80, CV_8U).unwrap().to_mat().unwrap();
+        let (mut arm, mut skin, mut value) = (zeros(), zeros(), zeros());
+        // A sleeve (value 75), a dark object's tinted face (32), and a dark blob holding skin.
+        rect(&mut arm, 0, 0, 30, 20, 255.0);
+        rect(&mut value, 0, 0, 30, 20, 75.0);
+        rect(&mut arm, 40, 30, 8, 8, 255.0);
+        rect(&mut value, 40, 30, 8, 8, 32.0);
+        rect(&mut arm, 60, 40, 10, 10, 255.0);
+        rect(&mut value, 60, 40, 10, 10, 30.0);
+        rect(&mut skin, 62, 42, 3, 3, 255.0);
+        let kept = arm_blobs(&arm, &skin, &value).unwrap();
+        let at = |x: i32, y: i32| *kept.at_2d::<u8>(y, x).unwrap();
+        assert_eq!(at(10, 10), 255, "the sleeve stays");
+        assert_eq!(at(44, 34), 0, "the dark face goes");
+        assert_eq!(at(65, 45), 255, "a blob with skin stays");
+        // Nothing to drop: the mask itself.
+        let (mut only, mut v) = (zeros(), zeros());
+        rect(&mut only, 0, 0, 30, 20, 255.0);
+        rect(&mut v, 0, 0, 30, 20, 75.0);
+        let same = arm_blobs(&only, &zeros(), &v).unwrap();
+        assert_eq!(same.data_bytes().unwrap(), only.data_bytes().unwrap());
+    }
 }

@@ -35,7 +35,7 @@ use super::edge::{
     EdgeSignal, StepResponse,
 };
 use super::fit::{fit_contour_masked, Fit, FitError};
-use super::hand::{sleeve_mask, SkinThresholds};
+use super::hand::{arm_blobs, sleeve_mask, SkinThresholds};
 use super::split::{split_at_necks, split_by_colour};
 use mimesis_core::scene::{Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
 
@@ -349,6 +349,9 @@ fn marked_masks(frame: &Mat, ctx: &SceneContext, skin: &SkinThresholds) -> openc
     let mut arm_open = Mat::default();
     let k3 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(5, 5))?;
     imgproc::morphology_ex_def(&arm, &mut arm_open, imgproc::MORPH_OPEN, &k3)?;
+    let mut value = Mat::default();
+    core::extract_channel(&hsv, &mut value, 2)?;
+    let arm_open = arm_blobs(&arm_open, &skin_m, &value)?;
     let mut arm_grown = Mat::default();
     let k7 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(7, 7))?;
     imgproc::dilate_def(&arm_open, &mut arm_grown, &k7)?;
