@@ -1,4 +1,5 @@
-//! Perception benchmarks (divan): hand tracking per 640×480 frame, one superellipse fit, and a
+//! Perception benchmarks (divan): hand tracking per 640×480 frame, re-sampling a frame's
+//! interpolated chroma, one superellipse fit, and a
 //! whole synthetic demo observed end to end (decode included). Set `MIMESIS_BENCH_DEMO` to a
 //! `mimesis world demo` directory to also observe that demo.
 
@@ -61,6 +62,15 @@ mod vision {
             i += 1;
             v
         });
+    }
+
+    /// Putting a 640×480 frame's chroma back as repeated samples, done once per key-frame
+    /// of a video whose chroma is interpolated (JPEG frames in a bag); the cost does not depend
+    /// on the content.
+    #[divan::bench(sample_count = 30)]
+    fn repeat_chroma_per_key_frame(b: divan::Bencher) {
+        let f = frame(0.5, true);
+        b.bench_local(|| mimesis::perception::chroma::repeat_chroma(&f).unwrap());
     }
 
     #[divan::bench(sample_count = 50)]

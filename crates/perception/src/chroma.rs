@@ -152,24 +152,8 @@ pub fn repeat_chroma(frame: &Mat) -> opencv::Result<Mat> {
             }
         }
         // The samples, axis by axis: s_i = (m_i − (s_{i−1} + s_{i+1}) / 8) / (3/4).
-        let solve = |m: &[f32], n: usize, stride: usize, lines: usize, step: usize| -> Vec<f32> {
-            let mut s = m.to_vec();
-            for _ in 0..UNFILTER_ITERATIONS {
-                let prev = s.clone();
-                for l in 0..lines {
-                    for i in 0..n {
-                        let at = |k: usize| prev[l * step + k * stride];
-                        let lo = at(i.saturating_sub(1));
-                        let hi = at((i + 1).min(n - 1));
-                        s[l * step + i * stride] =
-                            (m[l * step + i * stride] - (lo + hi) / 8.0) / 0.75;
-                    }
-                }
-            }
-            s
-        };
-        let sx = solve(&m, bw, 1, bh, bw);
-        let s = solve(&sx, bh, bw, bw, 1);
+        let sx = unfilter(&m, bw, bh, true);
+        let s = unfilter(&sx, bw, bh, false);
         for y in 0..2 * bh {
             for x in 0..2 * bw {
                 dst[3 * (y * w + x) + c] = s[(y / 2) * bw + x / 2].round().clamp(0.0, 255.0) as u8;
@@ -179,6 +163,29 @@ pub fn repeat_chroma(frame: &Mat) -> opencv::Result<Mat> {
     let mut bgr = Mat::default();
     imgproc::cvt_color_def(&out, &mut bgr, imgproc::COLOR_YCrCb2BGR)?;
     Ok(bgr)
+}
+
+/// Solves `m = K s` for `s` along rows (`along_x`) or columns of a `bw` × `bh` grid, K the
+/// [1/8, 3/4, 1/8] filter with the edges repeated, by Jacobi iterations
+/// (s_i = (m_i − (s_{i−1} + s_{i+1}) / 8) / (3/4)). Memory is walked row by row either way.
+fn unfilter(m: &[f32], bw: usize, bh: usize, along_x: bool) -> Vec<f32> {
+    let mut s = m.to_vec();
+    let mut prev = m.to_vec();
+    for _ in 0..UNFILTER_ITERATIONS {
+        std::mem::swap(&mut s, &mut prev);
+        for y in 0..bh {
+            let (up, down) = (y.saturating_sub(1), (y + 1).min(bh - 1));
+            for x in 0..bw {
+                let (lo, hi) = if along_x {
+                    (prev[y * bw + x.saturating_sub(1)], prev[y * bw + (x + 1).min(bw - 1)])
+                } else {
+                    (prev[up * bw + x], prev[down * bw + x])
+                };
+                s[y * bw + x] = (m[y * bw + x] - (lo + hi) * 0.125) * (4.0 / 3.0);
+            }
+        }
+    }
+    s
 }
 
 #[cfg(test)]
