@@ -35,7 +35,7 @@ use super::edge::{
     EdgeSignal, StepResponse,
 };
 use super::fit::{fit_contour_masked, Fit, FitError};
-use super::hand::{sleeve_mask, SkinThresholds};
+use super::hand::{arm_blobs, sleeve_mask, SkinThresholds};
 use super::split::{split_at_necks, split_by_colour};
 use mimesis_core::scene::{Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
 
@@ -125,6 +125,11 @@ pub struct SceneContext {
     /// How it spreads the chroma part of edges when its chroma is stored at a lower
     /// resolution ([`super::chroma::chroma_response`]); `None`: as `step`.
     pub chroma_step: Option<StepResponse>,
+    /// Whether this camera's frames come with their half-resolution chroma interpolated
+    /// (libjpeg's decoding, [`super::chroma::chroma_interpolated`]): objects are then read
+    /// from the frame with the chroma samples repeated ([`super::chroma::repeat_chroma`]), as
+    /// the chroma edge model was measured.
+    pub repeat_chroma: bool,
     /// What the objects lie on ([`Surface::Marked`] until set).
     pub surface: Surface,
 }
@@ -192,6 +197,7 @@ impl SceneContext {
             params,
             step: StepResponse::ideal(),
             chroma_step: None,
+            repeat_chroma: false,
             surface: Surface::Marked,
         })
     }
@@ -343,6 +349,9 @@ fn marked_masks(frame: &Mat, ctx: &SceneContext, skin: &SkinThresholds) -> openc
     let mut arm_open = Mat::default();
     let k3 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(5, 5))?;
     imgproc::morphology_ex_def(&arm, &mut arm_open, imgproc::MORPH_OPEN, &k3)?;
+    let mut value = Mat::default();
+    core::extract_channel(&hsv, &mut value, 2)?;
+    let arm_open = arm_blobs(&arm_open, &skin_m, &value)?;
     let mut arm_grown = Mat::default();
     let k7 = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(7, 7))?;
     imgproc::dilate_def(&arm_open, &mut arm_grown, &k7)?;
@@ -391,6 +400,15 @@ pub fn detect_with_arm(
     ctx: &SceneContext,
     skin: &SkinThresholds,
 ) -> opencv::Result<FrameObjects> {
+    // Objects are read from a frame whose chroma is repeated, as the chroma edge model was
+    // measured (the hand is tracked on the frame as decoded).
+    let repeated;
+    let frame = if ctx.repeat_chroma {
+        repeated = super::chroma::repeat_chroma(frame)?;
+        &repeated
+    } else {
+        frame
+    };
     let mut warnings = Vec::new();
     let (w, h) = (frame.cols(), frame.rows());
     let photo = matches!(ctx.surface, Surface::Photo(_));
