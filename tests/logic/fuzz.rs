@@ -41,6 +41,14 @@ fn check(text: &str) -> Result<(), TestCaseError> {
                     prop_assert!(e.to_string().contains("fuzz.rules:"));
                     return Ok(());
                 }
+                // A mutation may make a recursion endless (`step(M) :- step(N), M = N + 1.`
+                // once its bound is cut away): the evaluation's bound stops it, as it should.
+                Err(
+                    mimesis::logic::ModelError::Limit { .. }
+                    | mimesis::logic::ModelError::Memory { .. },
+                ) => {
+                    return Ok(());
+                }
                 Err(e) => panic!("{e}"),
             };
             for t in prog.tasks().to_vec() {

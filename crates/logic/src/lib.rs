@@ -41,7 +41,8 @@
 //!
 //! 0. `value`, `ast`, `diag`, `builtin`, `situation`, `answer` — values, syntax trees,
 //!    diagnostics, built-ins, the input (scene, concepts) and the output (answers) as data;
-//! 1. `ir` (the compiled program's types), `parse`, `near`, `knowledge`, `regions`;
+//! 1. `ir` (the compiled program's types), `parse`, `near`, `knowledge`, `regions`, `rounds`
+//!    (a recursive stratum's facts and their rounds);
 //! 2. `bind` (unification), `plan` (strata, join order, safety), `program` (its lookups),
 //!    `ground` (where the anchored facts' points come from);
 //! 3. `compile_agg` (aggregates' group keys, the safety of a conjunction's tests), `model` (a
@@ -87,6 +88,7 @@ pub mod query;
 pub mod reference;
 pub mod regions;
 pub mod relation;
+mod rounds;
 mod seminaive;
 pub mod situation;
 mod solve;

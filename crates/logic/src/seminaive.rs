@@ -26,6 +26,7 @@ use rustc_hash::FxHashMap;
 use super::bind::{key_of, unbind, unify_in_place};
 use super::ir::{Arg, CLit, CRule, LitKind};
 use super::model::{Model, ModelError};
+use super::rounds::Rounds;
 use super::value::{Env, Tuple, Val, MAX_ARITY, MAX_VARS, NARROW_ARITY, NARROW_VARS};
 
 /// Per key, the facts (`A` values wide) of that key and their rounds, in arrival order.
@@ -36,7 +37,7 @@ struct Rel<const A: usize> {
     /// Its predicate.
     pred: u32,
     /// Every fact and its round.
-    round: FxHashMap<[Val; A], u32>,
+    round: Rounds<A>,
     /// Every fact and its round, in arrival order (so in round order).
     list: Vec<([Val; A], u32)>,
     /// Per lookup shape (mask): key → facts and their rounds, in arrival order.
@@ -45,11 +46,11 @@ struct Rel<const A: usize> {
 
 impl<const A: usize> Rel<A> {
     fn new(pred: u32) -> Self {
-        Rel { pred, round: FxHashMap::default(), list: Vec::new(), idx: FxHashMap::default() }
+        Rel { pred, round: Rounds::default(), list: Vec::new(), idx: FxHashMap::default() }
     }
 
     fn insert(&mut self, t: [Val; A], round: u32) {
-        self.round.insert(t, round);
+        self.round.insert(&t, round);
         self.list.push((t, round));
         for (&m, ix) in self.idx.iter_mut() {
             ix.entry(super::bind::project(&t, m)).or_default().push((t, round));
@@ -256,13 +257,48 @@ struct Acc<const A: usize, const V: usize> {
     out: Vec<(u32, [Val; V])>,
     /// Heads found this round, by their relation's slot (deduplicated when the round ends).
     new: Vec<(usize, [Val; A])>,
-    /// In `unit` mode, the binding of each of `new` (rule id, env).
-    new_from: Vec<(u32, [Val; V])>,
+    /// In `unit` mode, the rule of each of `new`.
+    new_rule: Vec<u32>,
+    /// In `unit` mode when derivations are kept, the binding of each of `new`.
+    new_env: Vec<[Val; V]>,
+    /// Heads found and not yet looked up among the known facts (their relation's slot, the
+    /// head, the rule), at most [`BATCH`]: each one's slot in the table is fetched from
+    /// memory when found and looked at only when the batch is full ([`Acc::flush`]), so the
+    /// lookups' cache misses overlap instead of coming one after the other.
+    pending: Vec<(usize, [Val; A], u32)>,
+    /// Their bindings, when `unit` and derivations are kept.
+    pending_env: Vec<[Val; V]>,
+    /// Whether derivations are kept ([`crate::program::Program::set_keep_derivations`]).
+    keep: bool,
     /// In `unit` mode, each new fact with the rule of its first binding.
     firsts: Vec<(u32, [Val; A], u32)>,
     /// Their bindings, when derivations are kept.
     first_envs: Vec<[Val; V]>,
     unit: bool,
+}
+
+/// How many heads are looked up together ([`Acc::pending`]).
+const BATCH: usize = 16;
+
+impl<const A: usize, const V: usize> Acc<A, V> {
+    /// Looks the pending heads up among the known facts, in the order found: the new ones go
+    /// to `new` (with their rule, and their binding when kept). Known facts do not change
+    /// within a round, so a head looked up late gets the answer it would have got at once.
+    fn flush(&mut self, rels: &[Rel<A>]) {
+        for (i, &(at, head, rule)) in self.pending.iter().enumerate() {
+            if !rels[at].round.contains(&head) {
+                self.new.push((at, head));
+                if self.unit {
+                    self.new_rule.push(rule);
+                    if self.keep {
+                        self.new_env.push(self.pending_env[i]);
+                    }
+                }
+            }
+        }
+        self.pending.clear();
+        self.pending_env.clear();
+    }
 }
 
 /// Bindings of a stratum's wide rules of at most this many variables run on this width.
@@ -319,7 +355,7 @@ fn run_width<const A: usize, const V: usize>(
         w[..args.len()].copy_from_slice(args);
         let at = slot(p, &mut rels);
         let rel = &mut rels[at];
-        if !rel.round.contains_key(&w) {
+        if !rel.round.contains(&w) {
             rel.insert(w, 0);
         }
     }
@@ -369,7 +405,11 @@ fn run_width<const A: usize, const V: usize>(
         count: 0,
         out: Vec::new(),
         new: Vec::new(),
-        new_from: Vec::new(),
+        new_rule: Vec::new(),
+        new_env: Vec::new(),
+        pending: Vec::with_capacity(BATCH),
+        pending_env: Vec::new(),
+        keep,
         firsts: Vec::new(),
         first_envs: Vec::new(),
         unit,
@@ -420,21 +460,22 @@ fn run_width<const A: usize, const V: usize>(
         }
         round += 1;
         delta.clear();
+        acc.flush(&rels);
         for (i, (at, t)) in acc.new.drain(..).enumerate() {
             let rel = &mut rels[at];
-            if !rel.round.contains_key(&t) {
+            if !rel.round.contains(&t) {
                 rel.insert(t, round);
                 delta.entry(rel.pred).or_default().push(t);
                 if acc.unit {
-                    let (rule, env) = acc.new_from[i];
-                    acc.firsts.push((rel.pred, t, rule));
+                    acc.firsts.push((rel.pred, t, acc.new_rule[i]));
                     if keep {
-                        acc.first_envs.push(env);
+                        acc.first_envs.push(acc.new_env[i]);
                     }
                 }
             }
         }
-        acc.new_from.clear();
+        acc.new_rule.clear();
+        acc.new_env.clear();
         if delta.is_empty() {
             break;
         }
@@ -470,11 +511,13 @@ impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
             let head: [Val; A] = super::bind::instantiate(&r.head, env);
             let acc = &mut *self.acc;
             acc.count += 1;
-            if !self.rels[p.head].round.contains_key(&head) {
-                acc.new.push((p.head, head));
-                if acc.unit {
-                    acc.new_from.push((r.id, *env));
-                }
+            self.rels[p.head].round.prefetch(&head);
+            acc.pending.push((p.head, head, r.id));
+            if acc.unit && acc.keep {
+                acc.pending_env.push(*env);
+            }
+            if acc.pending.len() == BATCH {
+                acc.flush(self.rels);
             }
             if !acc.unit {
                 acc.out.push((r.id, *env));
@@ -509,7 +552,7 @@ impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
         let full = l.full_mask();
         if l.mask == full {
             let t: [Val; A] = super::bind::instantiate(&l.args, env);
-            if rel.round.get(&t).is_some_and(|&r| fresh(r)) {
+            if rel.round.get(&t).is_some_and(fresh) {
                 self.extend(p, k + 1, env);
             }
         } else if l.mask == 0 {

@@ -96,6 +96,16 @@ impl Val {
         Val::from_micro(m as i128).unwrap_or(Val::NONE)
     }
 
+    /// This value in 32 bits (its tag, then its payload), when the payload is below 2^30 − 1
+    /// (symbols, rows and integers in that range, numbers of micro-units too); one word per
+    /// value, so distinct values pack distinctly. `NONE` packs as 0; no value packs as
+    /// `u32::MAX`.
+    #[inline]
+    pub(crate) fn packed32(self) -> Option<u32> {
+        let payload = self.0 & PAYLOAD;
+        (payload < (1 << 30) - 1).then_some(((self.0 >> TAG_SHIFT) as u32) << 30 | payload as u32)
+    }
+
     /// Whether this is `NONE`.
     pub fn is_none(self) -> bool {
         self.0 == 0
