@@ -268,7 +268,36 @@ pub struct RunArgs {
     #[arg(long, short = 'D', value_name = "DIR", default_value = ".")]
     output: PathBuf,
     #[command(flatten)]
-    bounds: EvalBounds,
+    bounds: BatchBounds,
+}
+
+/// The bounds of a batch evaluation (`mimesis run`): a Datalog program over files is meant to
+/// use the machine, so by default only the memory bounds it, at half the machine's memory.
+#[derive(Debug, clap::Args)]
+pub struct BatchBounds {
+    /// The most derivations (complete bindings of a rule's body) the rules may find: more is
+    /// bad input, the evaluation stops there. Default: no bound (the memory bound stops an
+    /// endless recursion).
+    #[arg(long, value_name = "N")]
+    max_derivations: Option<usize>,
+    /// The most heap, in MiB, the command may hold while the rules are evaluated: more is bad
+    /// input, the evaluation stops there. Default: half the machine's memory (MemTotal of
+    /// /proc/meminfo; 4096 MiB where it cannot be read).
+    #[arg(long, value_name = "MIB")]
+    max_memory: Option<usize>,
+}
+
+impl BatchBounds {
+    /// Sets both bounds on the program.
+    pub fn apply(&self, prog: &mut Program) {
+        prog.set_batch_bounds();
+        if let Some(n) = self.max_derivations {
+            prog.set_max_derivations(n);
+        }
+        if let Some(m) = self.max_memory {
+            prog.set_max_memory(m.saturating_mul(1 << 20));
+        }
+    }
 }
 
 /// Runs `mimesis run`: evaluates the program (no scene) and writes its `.output` relations.

@@ -540,6 +540,46 @@ fn a_closure_over_100k_facts_finishes_or_stops_at_the_derivation_bound() {
 }
 
 #[test]
+fn run_needs_no_flags_past_the_tight_bounds_which_query_keeps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let nums = |n: usize| (0..n).map(|i| format!("{i}\n")).collect::<String>();
+    std::fs::write(d.join("a.facts"), nums(1500)).unwrap();
+    std::fs::write(d.join("b.facts"), nums(1500)).unwrap();
+    // 2,251,500 derivations (past the tight default of 2,000,000) for 1,500 facts: each `q`
+    // fact derived again with every `b`.
+    std::fs::write(
+        d.join("q.rules"),
+        ".decl a(x: number)\n.decl b(x: number)\n.input a, b\n.output q\n\
+         q(X) :- a(X).\nq(X) :- q(X), b(Y).\n",
+    )
+    .unwrap();
+    let s = |p: &Path| p.display().to_string();
+    let out = d.join("out");
+    let (code, _, err) =
+        mimesis(&["run", &s(&d.join("q.rules")), "--facts", &s(d), "--output", &s(&out)]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(out.join("q.facts")).unwrap().lines().count(), 1500);
+    // An explicit bound still holds in `run`.
+    let (code, _, err) = mimesis(&[
+        "run",
+        &s(&d.join("q.rules")),
+        "--facts",
+        &s(d),
+        "--output",
+        &s(&out),
+        "--max-derivations",
+        "100000",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("more than 100000") && err.contains("--max-derivations"), "{err}");
+    // Asking the relation keeps the tight default: the same evaluation is refused there.
+    let (code, _, err) = mimesis(&["query", "--rules", &s(d), "--facts", &s(d), "q(X)"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("more than 2000000") && err.contains("--max-derivations"), "{err}");
+}
+
+#[test]
 fn a_task_whose_witnesses_pass_the_derivation_bound_is_refused_not_enumerated() {
     let tmp = tempfile::tempdir().unwrap();
     let (_, kb, scene) = setup(tmp.path());

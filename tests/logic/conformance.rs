@@ -26,6 +26,8 @@ fn run(dir: &Path) -> Outcome {
         Ok(p) => p,
         Err(d) => return Outcome::Refused(d.to_string()),
     };
+    // Batch programs, bounded as `mimesis run` bounds them.
+    prog.set_batch_bounds();
     if dir.join("facts").is_dir() {
         if let Err(e) = prog.load_facts(&dir.join("facts")) {
             return Outcome::Refused(e.to_string());

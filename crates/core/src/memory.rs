@@ -85,3 +85,43 @@ pub fn over(limit: usize) -> bool {
 /// the growth of its tables: about 3× on a cross product, docs/internals.md); from this bound
 /// a command stays below 2 GB.
 pub const DEFAULT_MAX_MEMORY: usize = 384 << 20;
+
+/// The bound on the heap of a batch evaluation (`mimesis run`), in bytes, when none is
+/// given: half the machine's memory ([`physical_memory`]), or
+/// [`BATCH_MAX_MEMORY_FALLBACK`] where that cannot be read. Half, because an evaluation can
+/// overshoot its bound by one table's growth (a doubling) before the bound is seen.
+pub fn batch_max_memory() -> usize {
+    physical_memory().map_or(BATCH_MAX_MEMORY_FALLBACK, |b| b / 2)
+}
+
+/// [`batch_max_memory`] where the machine's memory cannot be read: 4 GiB.
+pub const BATCH_MAX_MEMORY_FALLBACK: usize = 4 << 30;
+
+/// The machine's memory in bytes (`MemTotal` of `/proc/meminfo`), if it can be read (Linux).
+pub fn physical_memory() -> Option<usize> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    parse_mem_total(&text)
+}
+
+/// `MemTotal` of a `/proc/meminfo` text, in bytes (the file gives kB).
+fn parse_mem_total(text: &str) -> Option<usize> {
+    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kb: usize = line["MemTotal:".len()..].trim().strip_suffix("kB")?.trim().parse().ok()?;
+    kb.checked_mul(1024)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mem_total_is_read_in_bytes_and_nonsense_is_none() {
+        let text = "MemTotal:       24684160 kB\nMemFree:         7362644 kB\n";
+        assert_eq!(parse_mem_total(text), Some(24_684_160 * 1024));
+        assert_eq!(parse_mem_total("MemFree: 1 kB\n"), None);
+        assert_eq!(parse_mem_total("MemTotal: lots kB\n"), None);
+        assert_eq!(parse_mem_total("MemTotal: 12\n"), None);
+        // Half the machine's memory, or the fallback: either way well past the tight bound.
+        assert!(batch_max_memory() > DEFAULT_MAX_MEMORY);
+    }
+}

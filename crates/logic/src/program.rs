@@ -118,6 +118,15 @@ impl Program {
         self.max_memory = bytes;
     }
 
+    /// The bounds of a batch evaluation (a Datalog program over files, `mimesis run`): no
+    /// bound on derivations, the heap bounded at half the machine's memory
+    /// ([`mimesis_core::memory::batch_max_memory`]). The defaults stay tight for scenes,
+    /// queries and proofs, where a runaway rule should stop in a second.
+    pub fn set_batch_bounds(&mut self) {
+        self.max_derivations = usize::MAX;
+        self.max_memory = mimesis_core::memory::batch_max_memory();
+    }
+
     /// The bound of [`Program::set_max_memory`], in bytes.
     pub fn max_memory(&self) -> usize {
         self.max_memory
