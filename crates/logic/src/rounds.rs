@@ -25,8 +25,9 @@ pub(crate) struct Rounds<const A: usize> {
     full: FxHashMap<[Val; A], u32>,
 }
 
-/// A tuple's key in one of the maps.
-enum Key {
+/// A tuple's key in one of the maps ([`key`]).
+#[derive(Clone, Copy)]
+pub(crate) enum Key {
     Two(u64),
     Four(u128),
     Full,
@@ -34,7 +35,7 @@ enum Key {
 
 /// The key of tuple `t`: its values packed in 32-bit words where each fits.
 #[inline]
-fn key<const A: usize>(t: &[Val; A]) -> Key {
+pub(crate) fn key<const A: usize>(t: &[Val; A]) -> Key {
     if A > 4 {
         return Key::Full;
     }
@@ -176,18 +177,25 @@ impl<const A: usize> Rounds<A> {
     /// The round fact `t` arrived in, if it is known.
     #[inline]
     pub(crate) fn get(&self, t: &[Val; A]) -> Option<u32> {
-        match key(t) {
+        self.get_key(key(t), t)
+    }
+
+    /// [`Rounds::get`] of tuple `t` whose [`key`] is `k` (computed once by a caller that
+    /// looks it up twice).
+    #[inline]
+    pub(crate) fn get_key(&self, k: Key, t: &[Val; A]) -> Option<u32> {
+        match k {
             Key::Two(k) => self.two.get(k),
             Key::Four(k) => self.four.get(k),
             Key::Full => self.full.get(t).copied(),
         }
     }
 
-    /// Asks the processor to fetch the table slot where fact `t` would be, so that a lookup
-    /// of `t` soon after finds it in the cache.
+    /// Asks the processor to fetch the table slot where the fact of key `k` would be, so that
+    /// a lookup of it soon after finds it in the cache.
     #[inline]
-    pub(crate) fn prefetch(&self, t: &[Val; A]) {
-        match key(t) {
+    pub(crate) fn prefetch(&self, k: Key) {
+        match k {
             Key::Two(k) => self.two.prefetch(k),
             Key::Four(k) => self.four.prefetch(k),
             Key::Full => {}

@@ -26,7 +26,7 @@ use rustc_hash::FxHashMap;
 use super::bind::{key_of, unbind, unify_in_place};
 use super::ir::{Arg, CLit, CRule, LitKind};
 use super::model::{Model, ModelError};
-use super::rounds::Rounds;
+use super::rounds::{Key, Rounds};
 use super::value::{Env, Tuple, Val, MAX_ARITY, MAX_VARS, NARROW_ARITY, NARROW_VARS};
 
 /// Per key, the facts (`A` values wide) of that key and their rounds, in arrival order.
@@ -265,7 +265,7 @@ struct Acc<const A: usize, const V: usize> {
     /// head, the rule), at most [`BATCH`]: each one's slot in the table is fetched from
     /// memory when found and looked at only when the batch is full ([`Acc::flush`]), so the
     /// lookups' cache misses overlap instead of coming one after the other.
-    pending: Vec<(usize, [Val; A], u32)>,
+    pending: Vec<(usize, [Val; A], u32, Key)>,
     /// Their bindings, when `unit` and derivations are kept.
     pending_env: Vec<[Val; V]>,
     /// Whether derivations are kept ([`crate::program::Program::set_keep_derivations`]).
@@ -285,8 +285,8 @@ impl<const A: usize, const V: usize> Acc<A, V> {
     /// to `new` (with their rule, and their binding when kept). Known facts do not change
     /// within a round, so a head looked up late gets the answer it would have got at once.
     fn flush(&mut self, rels: &[Rel<A>]) {
-        for (i, &(at, head, rule)) in self.pending.iter().enumerate() {
-            if !rels[at].round.contains(&head) {
+        for (i, &(at, head, rule, k)) in self.pending.iter().enumerate() {
+            if rels[at].round.get_key(k, &head).is_none() {
                 self.new.push((at, head));
                 if self.unit {
                     self.new_rule.push(rule);
@@ -511,8 +511,9 @@ impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
             let head: [Val; A] = super::bind::instantiate(&r.head, env);
             let acc = &mut *self.acc;
             acc.count += 1;
-            self.rels[p.head].round.prefetch(&head);
-            acc.pending.push((p.head, head, r.id));
+            let k = super::rounds::key(&head);
+            self.rels[p.head].round.prefetch(k);
+            acc.pending.push((p.head, head, r.id, k));
             if acc.unit && acc.keep {
                 acc.pending_env.push(*env);
             }
