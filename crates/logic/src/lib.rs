@@ -46,7 +46,8 @@
 //! 2. `bind` (unification), `plan` (strata, join order, safety), `program` (its lookups),
 //!    `ground` (where the anchored facts' points come from);
 //! 3. `compile_agg` (aggregates' group keys, the safety of a conjunction's tests), `model` (a
-//!    scene's facts, indexes, the step function), `reference` (the naive evaluator), `facts`
+//!    scene's facts: `model::scene`; indexes; the scoring fold: `model::fold`; the step
+//!    function: `model::step`), `reference` (the naive evaluator), `facts`
 //!    (the `.input` relations' files);
 //! 4. `compile` (loader state, one rule compiled), `meta` (the crepe meta-interpreter),
 //!    `seminaive` (recursive strata, semi-naive), `topdown` (search);
