@@ -75,7 +75,8 @@ fn main() {
             "model: luma σ {:.4} chroma σ {:.4} surface {:.2}",
             model.luma_sigma, model.chroma_sigma, model.surface_fraction
         );
-        let (m, _) = mimesis_perception::photo::objects_mask(&frame, &full, &model, 80.0).unwrap();
+        let m =
+            mimesis_perception::photo::objects_mask(&frame, &full, &model, 80.0).unwrap().objects;
         eprintln!("objects_mask: {:.3} s", t2.elapsed().as_secs_f64());
         mimesis_media::write_image(std::path::Path::new(out), &m).unwrap();
     }

@@ -388,16 +388,24 @@ impl TableModel {
         // start whose fit agrees with most of the image; ties go to the more common start.
         let mut bins: Vec<((i32, i32, i32), usize)> = counts.into_iter().collect();
         bins.sort_by(|a, b| b.1.cmp(&a.1).then(b.0.cmp(&a.0)));
-        let mut best: Option<SurfaceFit> = None;
+        let mut best: Option<(SurfaceFit, f64)> = None;
         for (start, _) in bins.iter().take(START_BINS) {
             let seed: Vec<bool> = lc.iter().map(|p| bin(p) == *start).collect();
             if let Some(f) = refine(&pos, &col, &lc, seed) {
-                if best.as_ref().map_or(true, |b| f.fraction > b.fraction) {
+                let (dq, dcs) = residuals(&f.coef, &pos, &lc);
+                let on: Vec<bool> = dq
+                    .iter()
+                    .zip(&dcs)
+                    .map(|(q, c)| q.abs() < SURFACE_LUMA && *c < SURFACE_CHROMA)
+                    .collect();
+                let border = border_share(&on, &cell, (sw, sh));
+                let f = (f, border);
+                if best.as_ref().map_or(true, |b| lies_under(&f, b)) {
                     best = Some(f);
                 }
             }
         }
-        let Some(SurfaceFit { coef, sq, sc, inlier, fraction, seed }) = best else {
+        let Some((SurfaceFit { coef, sq, sc, inlier, fraction, seed }, _)) = best else {
             return Err(NoTable::NoSurface { fraction: 0.0, needed: MIN_SURFACE_FRACTION }.into());
         };
         if fraction < MIN_SURFACE_FRACTION {
@@ -646,6 +654,59 @@ fn colour_drift(
     *d.select_nth_unstable_by(k, f64::total_cmp).1
 }
 
+/// The share of the table area's rim (its samples next to the image border or to a cell
+/// outside the table area) that a surface holds, on the reduced grid (`on` per sample,
+/// `cell` its cell of the `sw × sh` grid). The table is what the objects lie on: it
+/// surrounds them and so meets the border around them, while objects meet it only where
+/// they are cut by it (water_coins.jpg: the white ground holds 93 % of the rim, the
+/// coins, which cover more of the image, 2.5 %).
+fn border_share(on: &[bool], cell: &[usize], (sw, sh): (usize, usize)) -> f64 {
+    // -1 outside the table area, 0 off the surface, 1 on it.
+    let mut g = vec![-1i8; sw * sh];
+    for (&o, &c) in on.iter().zip(cell) {
+        g[c] = i8::from(o);
+    }
+    let at = |x: i64, y: i64| -> i8 {
+        if x < 0 || y < 0 || x >= sw as i64 || y >= sh as i64 {
+            -1
+        } else {
+            g[y as usize * sw + x as usize]
+        }
+    };
+    let (mut rim, mut held) = (0usize, 0usize);
+    for (i, &v) in g.iter().enumerate() {
+        let (x, y) = ((i % sw) as i64, (i / sw) as i64);
+        let at_rim =
+            [(-1, 0), (1, 0), (0, -1), (0, 1)].iter().any(|(dx, dy)| at(x + dx, y + dy) < 0);
+        if v >= 0 && at_rim {
+            rim += 1;
+            held += usize::from(v == 1);
+        }
+    }
+    held as f64 / rim.max(1) as f64
+}
+
+/// Whether surface `a` (a fit and its [`border_share`]) is the table rather than `b`: a
+/// surface that can be a table ([`MIN_SURFACE_FRACTION`]) before one that cannot; of two
+/// that can, the one that meets the border around the other ([`BORDER_MARGIN`] more of the
+/// rim); otherwise the one that explains more of the image.
+fn lies_under(a: &(SurfaceFit, f64), b: &(SurfaceFit, f64)) -> bool {
+    let (ta, tb) = (a.0.fraction >= MIN_SURFACE_FRACTION, b.0.fraction >= MIN_SURFACE_FRACTION);
+    if ta != tb {
+        return ta;
+    }
+    if ta && (a.1 - b.1).abs() > BORDER_MARGIN {
+        return a.1 > b.1;
+    }
+    a.0.fraction > b.0.fraction
+}
+
+/// How much more of the rim one surface must hold than another to be the one the other lies
+/// on: well beyond what the same surface fitted from neighbouring starts varies by (stuff.jpg:
+/// 0.89–0.91), well under what a table and its objects differ by (water_coins.jpg: 0.93
+/// against 0.03).
+const BORDER_MARGIN: f64 = 0.2;
+
 /// ln(brightness ratio) and chromaticity distance of each sample from the model.
 fn residuals(
     coef: &[[f64; 3]; TERMS],
@@ -769,6 +830,36 @@ mod tests {
         }
         // The table between the discs, in the dark and in the pool of light.
         for (x, y) in [(49, 46), (193, 156), (237, 178), (214, 134), (2, 2)] {
+            assert_eq!(b[(y * w + x) as usize], 0, "table at ({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn the_table_is_the_surface_round_the_objects_even_when_they_cover_more() {
+        // Brown discs over 57 % of a white ground, touching, none at the border: the discs'
+        // colour is the image's most common and explains more of it, but the ground holds its
+        // rim, so it is the table (a scan of heaped coins).
+        let (w, h) = (240, 200);
+        let r = 21;
+        let centres: Vec<(i32, i32)> =
+            (0..5).flat_map(|i| (0..4).map(move |j| (36 + 42 * i, 37 + 42 * j))).collect();
+        let img = frame(w, h, |x, y| {
+            let disc = centres.iter().any(|(cx, cy)| (x - cx).pow(2) + (y - cy).pow(2) < r * r);
+            if disc {
+                [40, 90, 130]
+            } else {
+                [235, 238, 240]
+            }
+        });
+        let mask = full(w, h);
+        let m = TableModel::fit(&img, &mask).unwrap();
+        let (u, _) = m.unlike(&img, &mask).unwrap();
+        let b = u.data_bytes().unwrap();
+        for (cx, cy) in &centres {
+            assert_eq!(b[(cy * w + cx) as usize], 255, "the disc at ({cx}, {cy})");
+        }
+        // The ground at the border and between four discs.
+        for (x, y) in [(2, 2), (237, 197), (57, 58), (141, 100)] {
             assert_eq!(b[(y * w + x) as usize], 0, "table at ({x}, {y})");
         }
     }

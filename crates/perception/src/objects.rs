@@ -279,6 +279,9 @@ struct Masks {
     objects: Mat,
     /// The pixels to tell touching objects' colours by (photos; the objects' otherwise).
     colour_sample: Option<Mat>,
+    /// The objects' bodies, where touching ones are split at their necks (photos; the
+    /// objects' otherwise).
+    bodies: Option<Mat>,
 }
 
 /// The masks of the marked table: unlike its percentiles, the arm from the skin and sleeve
@@ -355,13 +358,19 @@ fn marked_masks(frame: &Mat, ctx: &SceneContext, skin: &SkinThresholds) -> openc
     let mut clean = Mat::default();
     let k3b = imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, core::Size::new(3, 3))?;
     imgproc::morphology_ex_def(&obj2, &mut clean, imgproc::MORPH_OPEN, &k3b)?;
-    Ok(Masks { candidates: cand2, arm: arm_grown, objects: clean, colour_sample: None })
+    Ok(Masks {
+        candidates: cand2,
+        arm: arm_grown,
+        objects: clean,
+        colour_sample: None,
+        bodies: None,
+    })
 }
 
 /// The masks of a photo: the objects' ([`super::photo::objects_mask`]) are the candidates,
 /// and there is no arm.
 fn photo_masks(frame: &Mat, ctx: &SceneContext, model: &TableModel) -> opencv::Result<Masks> {
-    let (objects, sure) =
+    let super::photo::PhotoMasks { objects, sure, bodies } =
         super::photo::objects_mask(frame, &ctx.table_mask, model, ctx.params.min_area_px)?;
     let arm = Mat::new_rows_cols_with_default(
         frame.rows(),
@@ -369,7 +378,13 @@ fn photo_masks(frame: &Mat, ctx: &SceneContext, model: &TableModel) -> opencv::R
         core::CV_8UC1,
         Scalar::all(0.0),
     )?;
-    Ok(Masks { candidates: objects.clone(), arm, objects, colour_sample: Some(sure) })
+    Ok(Masks {
+        candidates: objects.clone(),
+        arm,
+        objects,
+        colour_sample: Some(sure),
+        bodies: Some(bodies),
+    })
 }
 
 /// An object's edge located on one [`EdgeSignal`].
@@ -394,7 +409,7 @@ pub fn detect_with_arm(
     let mut warnings = Vec::new();
     let (w, h) = (frame.cols(), frame.rows());
     let photo = matches!(ctx.surface, Surface::Photo(_));
-    let Masks { candidates: cand2, arm: arm_grown, objects: clean, colour_sample } =
+    let Masks { candidates: cand2, arm: arm_grown, objects: clean, colour_sample, bodies } =
         match &ctx.surface {
             Surface::Marked => marked_masks(frame, ctx, skin)?,
             Surface::Photo(model) => photo_masks(frame, ctx, model)?,
@@ -421,7 +436,8 @@ pub fn detect_with_arm(
         if photo {
             // At the necks first, then each part by colour (a red and a brown sweet pressed
             // together meet along a wide contact).
-            let pieces = split_at_necks(&clean, &c)?.unwrap_or_else(|| vec![c]);
+            let pieces =
+                split_at_necks(bodies.as_ref().unwrap_or(&clean), &c)?.unwrap_or_else(|| vec![c]);
             for p in pieces {
                 match split_by_colour(frame, &clean, &p, photo, colour_sample.as_ref())? {
                     Some(split) => parts.extend(split),

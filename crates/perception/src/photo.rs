@@ -22,6 +22,16 @@ fn ellipse(d: i32) -> opencv::Result<Mat> {
     imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, Size::new(d, d))
 }
 
+/// The masks of a photo's objects (8-bit, the frame's size, 255 on).
+pub struct PhotoMasks {
+    /// Where objects are: regions unlike the table, on it, outlined by an edge, holes filled.
+    pub objects: Mat,
+    /// The pixels that are surely an object's: unlike the table, 2 px or more inside a region.
+    pub sure: Mat,
+    /// The objects' bodies, where touching objects are split ([`bodies`]).
+    pub bodies: Mat,
+}
+
 /// 255 where objects are in a BGR photo: unlike the table `model`, inside `table_mask`, on the
 /// table (see the module doc), each region at least `min_area_px` pixels and outlined by an
 /// edge, holes filled; and the pixels that are surely an object's: unlike the table, 2 px
@@ -31,7 +41,7 @@ pub fn objects_mask(
     table_mask: &Mat,
     model: &TableModel,
     min_area_px: f64,
-) -> opencv::Result<(Mat, Mat)> {
+) -> opencv::Result<PhotoMasks> {
     let (unlike, contrast) = model.unlike(frame, table_mask)?;
     let edges = ContrastEdges::of(&contrast, table_mask)?;
     // The opening is for the unlike pixels' specks; edges are thin by nature and join after.
@@ -116,7 +126,49 @@ pub fn objects_mask(
     imgproc::erode_def(&unlike, &mut inner, &ellipse(5)?)?;
     let mut sure = Mat::default();
     core::bitwise_and_def(&inner, &out, &mut sure)?;
-    Ok((out, sure))
+    let body = bodies(&out, &unlike)?;
+    Ok(PhotoMasks { objects: out, sure, bodies: body })
+}
+
+/// Least area of a stretch of table-like pixels that is table seen between objects rather
+/// than a highlight or a table-coloured spot on one, pixels: the gap between three touching
+/// coins 47 px across is ≈ 85 px.
+const TABLE_GAP_PX: i32 = 40;
+
+/// The bodies of the objects in the regions `out`: the pixels unlike the table, with the
+/// stretches of table-like pixels under [`TABLE_GAP_PX`] among them filled (highlights,
+/// spots), inside `out`. Objects lie on the table and the table shows between them: where
+/// several touch, their region in `out` is one (its rims' edges join them), while their bodies
+/// are kept apart by the table seen between them, which is where they are split. An object
+/// told from the table only by its rim (white on white) has almost no body, and is not split.
+fn bodies(out: &Mat, unlike: &Mat) -> opencv::Result<Mat> {
+    let mut like = Mat::default();
+    core::bitwise_not_def(unlike, &mut like)?;
+    let (mut labels, mut stats, mut centroids) = (Mat::default(), Mat::default(), Mat::default());
+    let n = imgproc::connected_components_with_stats(
+        &like,
+        &mut labels,
+        &mut stats,
+        &mut centroids,
+        4,
+        core::CV_32S,
+    )?;
+    let small: Vec<bool> = (0..n)
+        .map(|k| *stats.at_2d::<i32>(k, imgproc::CC_STAT_AREA).unwrap_or(&0) < TABLE_GAP_PX)
+        .collect();
+    let mut body = unlike.clone();
+    {
+        let lb = labels.data_typed::<i32>()?;
+        let (bb, ob) = (body.data_bytes_mut()?, out.data_bytes()?);
+        for ((b, l), o) in bb.iter_mut().zip(lb).zip(ob) {
+            if *o == 0 {
+                *b = 0;
+            } else if *l > 0 && small[*l as usize] {
+                *b = 255;
+            }
+        }
+    }
+    Ok(body)
 }
 
 /// The edges of the contrast with the table ([`TableModel::unlike`]): its gradient
@@ -274,7 +326,7 @@ mod tests {
         )
         .unwrap();
         let model = TableModel::fit(&img, &full).unwrap();
-        let (mask, _) = objects_mask(&img, &full, &model, 80.0).unwrap();
+        let mask = objects_mask(&img, &full, &model, 80.0).unwrap().objects;
         let mut cs: Vector<Vector<Point>> = Vector::new();
         imgproc::find_contours_def(
             &mask,

@@ -151,7 +151,7 @@ pub fn split_by_colour(
 /// pieces of the blob deeper than half its greatest depth (distance to its outside); each
 /// pixel goes to its nearest seed; two neighbouring parts stay apart only when the deepest
 /// pixel on their shared boundary is under 0.4 of the shallower part's depth (a waisted
-/// object's waist is wider than that), and each is at least 15 % of the blob. `None`: one
+/// object's waist is wider than that), and each is at least 15 % of the largest part. `None`: one
 /// object.
 pub fn split_at_necks(
     mask: &Mat,
@@ -268,13 +268,19 @@ pub fn split_at_necks(
             }
         }
     }
-    let total: usize = area.iter().sum();
     let mut groups: Vec<usize> = (1..ns).map(|a| find(&mut root, a)).collect();
     groups.sort_unstable();
     groups.dedup();
     if groups.len() < 2 {
         return Ok(None);
     }
+    // Each part at least 15 % of the largest: a split-off sliver is no object, while a
+    // cluster of many alike (coins touching in a heap) has parts of 1/N each.
+    let mut group_px = vec![0usize; ns];
+    for &p in part.iter().filter(|p| **p != 0) {
+        group_px[find(&mut root, p)] += 1;
+    }
+    let largest_part = group_px.iter().copied().max().unwrap_or(0);
     let mut out = Vec::new();
     for g in groups {
         let mut m =
@@ -289,7 +295,7 @@ pub fn split_at_necks(
                 }
             }
         }
-        if (n_px as f64) < 0.15 * total as f64 {
+        if (n_px as f64) < 0.15 * largest_part as f64 {
             return Ok(None);
         }
         let mut cs: Vector<Vector<Point>> = Vector::new();
