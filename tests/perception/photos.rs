@@ -231,21 +231,26 @@ fn water_coins_twenty_four_touching_on_white() {
     assert_eq!(s.colours_wrong, 0, "{:#?}", s.failures);
 }
 
-/// Held out until it failed, a tuning photo since (tests/data/photos/SOURCES.md): a grey table seen at a slant with a white sheet
-/// (six printed markers on it), a cardboard box cut by the top border, a heart-shaped stone
-/// and a keyring figure; marked before perception ran on it, scored once after the design
-/// was fixed (docs/perception.md). It fails the targets, and this holds the figures it gave:
-/// the sheet and the grey table share one chromaticity and the light map follows the step
-/// between them, so the table model takes both for one table; what it finds are the sheet's
-/// six printed markers and a strip at the table's far edge (7 phantoms), and no marked
-/// object. Choosing the table as the surface that holds the image's rim leaves it so: all
-/// six starts fit the same blend of sheet and table (docs/perception.md). A change that finds
-/// them must change these figures.
+/// Held out until it failed, a tuning photo since (tests/data/photos/SOURCES.md): a grey table
+/// seen at a slant with a white sheet (six printed markers on it), a cardboard box cut by the
+/// top border, a heart-shaped stone and a keyring figure. Held out it gave 0 of 4 and 7
+/// phantoms: the sheet and the table were fitted as one surface, and the sheet's markers were
+/// the objects. The surface fitted with narrow bands keeps the two apart, the blend is no
+/// surface, and the table holds the rim while the sheet holds none of it
+/// (docs/perception.md): the sheet is found, whole (its markers inside it), 19.8 px off its
+/// mark (tolerance 31.5). It still fails the targets, and this holds what it gives: the
+/// stone and the figure touch the sheet's region and are taken into it (so the sheet's
+/// colour, a mean over the three, is named grey), the box cut by the top border is found as
+/// a sliver off its mark, and a strip at the table's far left edge is a phantom. A change
+/// that finds more must change these figures.
 #[test]
 fn singlemarkersoriginal_four_things_on_a_grey_table() {
     let s = score("singlemarkersoriginal");
     assert!(!s.held_out);
-    assert_eq!((s.marked, s.found, s.phantoms), (4, 0, 7), "{:#?}", s.failures);
+    assert_eq!(s.marked, 4);
+    assert!(s.found >= 1, "{:#?}", s.failures);
+    assert!(s.phantoms <= 2, "{:#?}", s.failures);
+    assert!(s.worst_centre_px <= 25.0, "{}", s.worst_centre_px);
 }
 
 /// Once held out; refused as having no table until the table model was started from several

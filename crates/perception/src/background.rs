@@ -17,6 +17,13 @@
 //! dark room). When too little of the image agrees with any smooth surface (a close-up of
 //! fruit), there is no table and perception stops with [`NoTable`].
 //!
+//! **The surface the others lie on.** The widest smooth surface need not be the table: heaped
+//! coins cover more of a scan than the ground does, and a white sheet more of a photo than
+//! the grey table it lies on. Each start is fitted with wide and with narrow first bands; a
+//! fit that two disjoint others share between them is their blend (`two_surfaces`), and of
+//! the rest the table is the one that surrounds the others, so meets the image's border
+//! around them (`border_share`, `lies_under`).
+//!
 //! **One table.** A table is one material under one light: the light changes its brightness
 //! across the image (shading, vignetting, a lamp's pool), a cast its colour only a little. A
 //! smooth surface whose colour changes more across the part of the image it explains is the
@@ -384,14 +391,17 @@ impl TableModel {
         }
         // Several starts, the most common colours first: under uneven light a dark table's
         // colour spreads over more bins than the objects' (coins brighter than their
-        // background), so the single most common bin can be an object's. The surface is the
-        // start whose fit agrees with most of the image; ties go to the more common start.
+        // background), so the single most common bin can be an object's. Each start is
+        // fitted twice, with wide and with narrow first bands. A fit that is two others'
+        // blend is no surface; of the rest the table is the one the others lie on
+        // ([`lies_under`]); ties go to the more common start.
         let mut bins: Vec<((i32, i32, i32), usize)> = counts.into_iter().collect();
         bins.sort_by(|a, b| b.1.cmp(&a.1).then(b.0.cmp(&a.0)));
-        let mut best: Option<(SurfaceFit, f64)> = None;
-        for (start, _) in bins.iter().take(START_BINS) {
+        let mut fits: Vec<(SurfaceFit, f64, Vec<bool>)> = Vec::new();
+        let starts = bins.iter().take(START_BINS).flat_map(|b| [(b, false), (b, true)]);
+        for ((start, _), narrow) in starts {
             let seed: Vec<bool> = lc.iter().map(|p| bin(p) == *start).collect();
-            if let Some(f) = refine(&pos, &col, &lc, seed) {
+            if let Some(f) = refine(&pos, &col, &lc, seed, narrow) {
                 let (dq, dcs) = residuals(&f.coef, &pos, &lc);
                 let on: Vec<bool> = dq
                     .iter()
@@ -399,10 +409,15 @@ impl TableModel {
                     .map(|(q, c)| q.abs() < SURFACE_LUMA && *c < SURFACE_CHROMA)
                     .collect();
                 let border = border_share(&on, &cell, (sw, sh));
-                let f = (f, border);
-                if best.as_ref().map_or(true, |b| lies_under(&f, b)) {
-                    best = Some(f);
-                }
+                fits.push((f, border, on));
+            }
+        }
+        let one: Vec<bool> = (0..fits.len()).map(|i| !two_surfaces(&fits, i)).collect();
+        let mut best: Option<(SurfaceFit, f64)> = None;
+        for ((f, border, _), keep) in fits.into_iter().zip(one) {
+            let f = (f, border);
+            if keep && best.as_ref().map_or(true, |b| lies_under(&f, b)) {
+                best = Some(f);
             }
         }
         let Some((SurfaceFit { coef, sq, sc, inlier, fraction, seed }, _)) = best else {
@@ -556,13 +571,15 @@ struct SurfaceFit {
 }
 
 /// The cubic fitted robustly from the samples `inlier` marks (the start): 8 refits on the
-/// samples that agree with the last fit, within wide bands first, then bands set by the
-/// surface's own spread. `None` when too few samples determine it.
+/// samples that agree with the last fit, within wide bands first (`narrow`: the narrowest
+/// bands the surface's own spread may set, so that it does not bend into an alike surface
+/// next to it), then bands set by the surface's own spread. `None` when too few samples determine it.
 fn refine(
     pos: &[[f64; TERMS]],
     col: &[[f64; 3]],
     lc: &[(f64, [f64; 2])],
     seed: Vec<bool>,
+    narrow: bool,
 ) -> Option<SurfaceFit> {
     let mut inlier = seed.clone();
     let mut coef = [[0.0; 3]; TERMS];
@@ -578,8 +595,10 @@ fn refine(
     for it in 0..8 {
         // Wide bands first, then bands set by the table's own spread (bounded, so a
         // textured image cannot widen them into accepting everything).
-        let (bq, bc) = if it < 3 {
+        let (bq, bc) = if it < 3 && !narrow {
             (0.25, 0.04)
+        } else if it < 3 {
+            (0.08, 0.012)
         } else {
             ((4.0 * sq).clamp(0.08, 0.25), (4.0 * sc).clamp(0.012, 0.04))
         };
@@ -700,6 +719,44 @@ fn lies_under(a: &(SurfaceFit, f64), b: &(SurfaceFit, f64)) -> bool {
     }
     a.0.fraction > b.0.fraction
 }
+
+/// Whether fit `i` of `fits` (each with its samples on it) is two surfaces, one beside or on
+/// the other: two other fits, disjoint (sharing under [`DISJOINT`] of the smaller's samples),
+/// each hold at least [`PART_OF`] of its samples, together all but [`PART_OF`] of them. A
+/// cubic with wide bands bends from one surface to the next when they are alike (a white
+/// sheet on a pale grey table, seen at a slant, the far table as bright as the near sheet);
+/// fits with narrow bands keep them apart, and the one below is then chosen by its rim.
+fn two_surfaces(fits: &[(SurfaceFit, f64, Vec<bool>)], i: usize) -> bool {
+    let count = |a: &[bool], b: &[bool]| a.iter().zip(b).filter(|(x, y)| **x && **y).count();
+    let on = |a: &[bool]| a.iter().filter(|x| **x).count();
+    let a = &fits[i].2;
+    let na = on(a);
+    if na == 0 {
+        return false;
+    }
+    let share = |n: usize| n as f64 / na as f64;
+    let others: Vec<&Vec<bool>> =
+        fits.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, f)| &f.2).collect();
+    for (j, b) in others.iter().enumerate() {
+        for c in &others[j + 1..] {
+            if (count(b, c) as f64) >= DISJOINT * on(b).min(on(c)).max(1) as f64 {
+                continue;
+            }
+            let (ab, ac) = (count(a, b), count(a, c));
+            if share(ab) >= PART_OF && share(ac) >= PART_OF && share(ab + ac) >= 1.0 - PART_OF {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Most of the smaller surface's samples two fits may share and still be two surfaces.
+const DISJOINT: f64 = 0.1;
+
+/// Least share of a fit's samples each of two surfaces must hold for the fit to be their
+/// blend, and most the two may leave of it.
+const PART_OF: f64 = 0.2;
 
 /// How much more of the rim one surface must hold than another to be the one the other lies
 /// on: well beyond what the same surface fitted from neighbouring starts varies by (stuff.jpg:

@@ -28,7 +28,7 @@ pub struct PhotoMasks {
     pub objects: Mat,
     /// The pixels that are surely an object's: unlike the table, 2 px or more inside a region.
     pub sure: Mat,
-    /// The objects' bodies, where touching objects are split ([`bodies`]).
+    /// The objects' bodies, where touching objects are split (see `bodies`).
     pub bodies: Mat,
 }
 
