@@ -125,16 +125,7 @@ pub fn camera_seen(
     for i in 0..per_class * classes.len() {
         let (class, shading) = classes[i % classes.len()];
         let color = light.measure(class.sample(&mut rng), shading, &mut rng);
-        out.push(LabelledObject {
-            object: SceneObject {
-                id: format!("{id_prefix}{}", i + 1),
-                shape: Shape { a: 1.0, b: 1.0, m: 2.0 },
-                pose: Pose { x: 0.0, y: 0.0, theta: 0.0 },
-                color,
-            },
-            color: Some(class.name.to_string()),
-            shape: None,
-        });
+        out.push(colour_example(format!("{id_prefix}{}", i + 1), color, class.name));
     }
     out
 }
@@ -155,16 +146,7 @@ pub fn camera_shaded(
         for class in classes.iter().filter_map(|t| COLORS.iter().find(|c| c.name == *t)) {
             for _ in 0..per_class {
                 let color = light.measure(class.sample(&mut rng), shading, &mut rng);
-                out.push(LabelledObject {
-                    object: SceneObject {
-                        id: format!("{id_prefix}{}", out.len() + 1),
-                        shape: Shape { a: 1.0, b: 1.0, m: 2.0 },
-                        pose: Pose { x: 0.0, y: 0.0, theta: 0.0 },
-                        color,
-                    },
-                    color: Some(term.to_string()),
-                    shape: None,
-                });
+                out.push(colour_example(format!("{id_prefix}{}", out.len() + 1), color, term));
             }
         }
     }
@@ -193,18 +175,24 @@ pub fn camera_glossy(
             let level = rng.gen_range(0.0..=GLOSS_REFLECTION);
             let rgb = [0, 1, 2]
                 .map(|c| (255.0 * (base[c] + level * around[c])).round().clamp(0.0, 255.0) / 255.0);
-            LabelledObject {
-                object: SceneObject {
-                    id: format!("{id_prefix}{}", i + 1),
-                    shape: Shape { a: 1.0, b: 1.0, m: 2.0 },
-                    pose: Pose { x: 0.0, y: 0.0, theta: 0.0 },
-                    color: Hsv::from_rgb(rgb),
-                },
-                color: Some("black".to_string()),
-                shape: None,
-            }
+            colour_example(format!("{id_prefix}{}", i + 1), Hsv::from_rgb(rgb), "black")
         })
         .collect()
+}
+
+/// An example of the colour term `term` in the colour domain only: its shape is unlabelled,
+/// so shape concepts never see it (a unit circle only because an object has a shape).
+fn colour_example(id: String, color: Hsv, term: &str) -> LabelledObject {
+    LabelledObject {
+        object: SceneObject {
+            id,
+            shape: Shape { a: 1.0, b: 1.0, m: 2.0 },
+            pose: Pose { x: 0.0, y: 0.0, theta: 0.0 },
+            color,
+        },
+        color: Some(term.to_string()),
+        shape: None,
+    }
 }
 
 #[cfg(test)]
