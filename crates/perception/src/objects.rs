@@ -159,6 +159,16 @@ impl SceneContext {
 }
 
 impl SceneContext {
+    /// Reads how this camera stores chroma from one of its frames, after [`Self::step`] is
+    /// set: the chroma part of edges' step response ([`super::chroma::chroma_response`]) and
+    /// whether its half-resolution chroma comes interpolated
+    /// ([`super::chroma::chroma_interpolated`]).
+    pub fn read_chroma(&mut self, frame: &Mat) -> opencv::Result<()> {
+        self.chroma_step = super::chroma::chroma_response(frame, &self.step)?;
+        self.repeat_chroma = super::chroma::chroma_interpolated(frame)?;
+        Ok(())
+    }
+
     /// The context for a camera `view`, image `size` (w, h), with the calibration markers'
     /// table positions.
     pub fn new(

@@ -14,7 +14,6 @@ use super::bridge::bridge;
 use super::calibrate::{
     find_markers, step_response, step_response_or_ideal, view_from_frame, CalibrateError, TableView,
 };
-use super::chroma::{chroma_interpolated, chroma_response};
 use super::hand::{HandTracker, HandView, SkinThresholds};
 use super::identity::assign_ids;
 use super::keyframes::{self, KeyframeParams};
@@ -336,8 +335,7 @@ pub fn observe_with(
         opts.objects,
     )?;
     ctx.step = step_response_or_ideal(&first, calib, &view, &mut warnings)?;
-    ctx.chroma_step = chroma_response(&first, &ctx.step)?;
-    ctx.repeat_chroma = chroma_interpolated(&first)?;
+    ctx.read_chroma(&first)?;
     let mut per_kf: Vec<Vec<Sighting>> = Vec::new();
     let mut arms: Vec<Option<Mat>> = Vec::new();
     for &k in &keyframes {
@@ -495,7 +493,7 @@ pub fn perceive_scene_mat(
         };
         ctx
     };
-    ctx.chroma_step = chroma_response(m, &ctx.step)?;
+    ctx.read_chroma(m)?;
     let (dets, w) = objects::detect(m, &ctx, &SkinThresholds::default())?;
     warnings.extend(w);
     let mut objs = vec![dets.into_iter().map(|d| d.object).collect::<Vec<_>>()];

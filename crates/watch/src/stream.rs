@@ -14,7 +14,6 @@ use super::track::{SceneTracker, SnapshotObjects};
 use super::{OnSettled, Reaction, Snapshot, WatchError, WatchOptions};
 use mimesis_core::scene::{Calibration, Scene, SceneObject, SCHEMA_VERSION};
 use mimesis_perception::calibrate::{step_response_or_ideal, view_from_frame, CalibrateError};
-use mimesis_perception::chroma::{chroma_interpolated, chroma_response};
 use mimesis_perception::hand::HandTracker;
 use mimesis_perception::objects::{self, SceneContext};
 
@@ -59,8 +58,7 @@ impl Watcher {
             opts.objects,
         )?;
         ctx.step = step_response_or_ideal(first, calib, &view, &mut setup_warnings)?;
-        ctx.chroma_step = chroma_response(first, &ctx.step)?;
-        ctx.repeat_chroma = chroma_interpolated(first)?;
+        ctx.read_chroma(first)?;
         Ok(Watcher {
             calib: calib.clone(),
             fps,
