@@ -94,6 +94,9 @@ impl RobotArgs {
                 let chain = tree
                     .chain(self.base.as_deref(), self.tip.as_deref())
                     .map_err(CliError::bad_input)?;
+                for w in tree.warnings(&chain) {
+                    eprintln!("warning: {w}");
+                }
                 Ok(Kinematics::Chain(Box::new(ChainSolver::new(chain))))
             }
         }

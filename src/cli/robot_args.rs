@@ -51,7 +51,12 @@ impl RobotArgs {
                 Some(pose)
             }
         };
-        load_arm(self.robot.as_deref(), kb, self.base.as_deref(), self.tip.as_deref(), mount)
-            .map_err(CliError::bad_input)
+        let arm =
+            load_arm(self.robot.as_deref(), kb, self.base.as_deref(), self.tip.as_deref(), mount)
+                .map_err(CliError::bad_input)?;
+        for w in arm.warnings() {
+            eprintln!("warning: {w}");
+        }
+        Ok(arm)
     }
 }

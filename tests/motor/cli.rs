@@ -156,7 +156,11 @@ fn urdf_bad_input_exits_2_naming_file_and_element() {
             text.replace("type=\"revolute\"", "type=\"helical\""),
             "\"helical\" is not supported",
         ),
-        ("axis.urdf", text.replacen("<axis xyz=\"0 0 1\"/>", "", 1), "needs an <axis"),
+        (
+            "axis.urdf",
+            text.replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>", 1),
+            "no direction",
+        ),
         ("nan.urdf", text.replace("-0.425 0 0", "-0.425 NaN 0"), "elbow_joint"),
     ];
     for (name, body, expect) in bad {
@@ -167,6 +171,23 @@ fn urdf_bad_input_exits_2_naming_file_and_element() {
         assert_eq!(code, 2, "{name}: {err}");
         assert!(err.contains(name) && err.contains(expect), "{name}: {err}");
     }
+    // A moving joint without <axis> turns about the specification's default x, and is said.
+    let q = ["0.3", "-1.2", "0.9", "0.4", "1.1", "-0.5"];
+    let fk = |name: &str, body: String| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, body).unwrap();
+        let mut args = vec!["fk", "--robot", p.to_str().unwrap()];
+        args.extend(q);
+        let (code, out, err) = mimesis(&args);
+        assert_eq!(code, 0, "{name}: {err}");
+        (out, err)
+    };
+    let (defaulted, warned) = fk("no_axis.urdf", text.replacen("<axis xyz=\"0 0 1\"/>", "", 1));
+    let (explicit, quiet) =
+        fk("x_axis.urdf", text.replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"1 0 0\"/>", 1));
+    assert_eq!(defaulted, explicit);
+    assert!(warned.contains("no_axis.urdf:") && warned.contains("has no <axis>"), "{warned}");
+    assert!(!quiet.contains("warning"), "{quiet}");
     let (code, _, err) = mimesis(&["fk", "--robot", "panda", "0", "0", "0"]);
     assert_eq!(code, 2);
     assert!(err.contains("3 values given; the arm has 7 joints"), "{err}");

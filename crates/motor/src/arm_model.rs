@@ -11,6 +11,7 @@ use super::ik::solve::ChainSolver;
 use super::ik::{Branch, ChainIkError, IkError};
 use super::robot::{Config, GripperSpec, Robot, JOINTS};
 use super::table::ToolPose;
+use super::urdf::UrdfWarning;
 
 /// Why a tool pose has no solution on an arm (the IK's own reason).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -149,6 +150,8 @@ pub struct MountedChain {
     /// Found on first use: up to 117 IK problems, which commands that never start the arm
     /// (`fk`, `ik`) should not pay for.
     home: std::sync::OnceLock<Vec<f64>>,
+    /// What the URDF file left to the specification's defaults among the chain's joints.
+    warnings: Vec<UrdfWarning>,
 }
 
 /// Height of the tool centre point over the table at the home configuration, metres.
@@ -193,7 +196,19 @@ impl MountedChain {
             upper,
             vmax,
             home: std::sync::OnceLock::new(),
+            warnings: Vec::new(),
         })
+    }
+
+    /// The same arm, keeping what its URDF file left to defaults (see [`UrdfTree::warnings`](crate::UrdfTree::warnings)).
+    pub fn with_warnings(mut self, warnings: Vec<UrdfWarning>) -> MountedChain {
+        self.warnings = warnings;
+        self
+    }
+
+    /// What the URDF file left to the specification's defaults among the chain's joints.
+    pub fn warnings(&self) -> &[UrdfWarning] {
+        &self.warnings
     }
 
     /// The tool pointing down `HOME_HEIGHT` over the table's centre, or, when the arm cannot
@@ -333,6 +348,14 @@ impl ArmModel {
         match self {
             ArmModel::Dh(r) => r.as_ref(),
             ArmModel::Chain(c) => c.as_ref(),
+        }
+    }
+    /// What the arm's URDF file left to the specification's defaults, for the user to check
+    /// (none for a DH robot).
+    pub fn warnings(&self) -> &[UrdfWarning] {
+        match self {
+            ArmModel::Dh(_) => &[],
+            ArmModel::Chain(c) => c.warnings(),
         }
     }
     /// The robot's name (the DH file's `name`, the URDF's robot name).

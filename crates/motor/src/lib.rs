@@ -64,4 +64,4 @@ pub use trajectory::{
     plan_trajectory, GripperEvent, JointTrajectory, RosDuration, SamplingParams, TrajectoryError,
     TrajectoryPoint,
 };
-pub use urdf::{load_chain, UrdfError, UrdfTree};
+pub use urdf::{load_chain, UrdfError, UrdfTree, UrdfWarning};

@@ -38,7 +38,7 @@ pub struct MountFile {
 }
 
 /// Why an arm for imitation could not be loaded.
-#[derive(Debug, Clone, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum LoadArmError {
     /// The robot could not be found or read.
     #[error(transparent)]
@@ -129,6 +129,8 @@ impl MountFile {
 /// puma560.json`, or the built-in one), `--base`/`--tip` links and `--mount` (the base link's
 /// pose in the table frame, overriding the mount file's). A URDF arm `DIR/NAME.urdf` is placed
 /// by `DIR/NAME.mount.json` (built-in arms by their built-in mount) unless `mount` is given.
+/// What a URDF arm's file left to the specification's defaults is kept for the caller to tell
+/// the user ([`ArmModel::warnings`]).
 pub fn load_arm(
     robot: Option<&str>,
     kb: &Path,
@@ -146,6 +148,7 @@ pub fn load_arm(
         }
         RobotSource::Urdf(tree) => {
             let chain = tree.chain(base, tip)?;
+            let warnings = tree.warnings(&chain);
             let name = arg.unwrap_or_default();
             let as_path = Path::new(name);
             let mount_path = if as_path.is_file() {
@@ -175,7 +178,8 @@ pub fn load_arm(
                     })
                 }
             };
-            Ok(ArmModel::Chain(Box::new(MountedChain::new(chain, base_pose, tool, gripper)?)))
+            let arm = MountedChain::new(chain, base_pose, tool, gripper)?.with_warnings(warnings);
+            Ok(ArmModel::Chain(Box::new(arm)))
         }
     }
 }

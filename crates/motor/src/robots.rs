@@ -24,7 +24,7 @@ pub enum RobotSource {
 }
 
 /// Why a robot could not be found or read.
-#[derive(Debug, Clone, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum FindRobotError {
     /// Neither a file nor a known name.
     #[error("no robot '{name}': not a file, not in {dir}, and not built in; known names: {known}", dir = .dir.display(), known = .known.join(", "))]
@@ -37,17 +37,11 @@ pub enum FindRobotError {
         known: Vec<String>,
     },
     /// The DH file is unusable.
-    #[error("{0}")]
-    Dh(String),
+    #[error(transparent)]
+    Dh(#[from] RobotError),
     /// The URDF file is unusable.
     #[error(transparent)]
     Urdf(#[from] UrdfError),
-}
-
-impl From<RobotError> for FindRobotError {
-    fn from(e: RobotError) -> Self {
-        FindRobotError::Dh(e.to_string())
-    }
 }
 
 fn load_path(path: &Path) -> Result<RobotSource, FindRobotError> {

@@ -33,7 +33,7 @@ pub enum UrdfError {
         /// The type as written.
         kind: String,
     },
-    /// A moving joint without `<axis>`, or with a zero axis.
+    /// A moving joint whose `<axis>` has no direction.
     #[error("{path}:{line}: joint '{joint}': {problem}")]
     Axis {
         /// The file.
@@ -127,5 +127,24 @@ pub enum UrdfError {
         base: String,
         /// The tip.
         tip: String,
+    },
+}
+
+/// What a URDF file leaves to the specification's defaults and is worth telling its author:
+/// the file is read, but the arm may not be the one meant.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UrdfWarning {
+    /// A moving joint without `<axis>`: the specification's default axis, x = (1, 0, 0) in
+    /// the joint's frame, is used. Often right, but also what a forgotten axis looks like.
+    #[error("{path}:{line}: {kind} joint '{joint}' has no <axis>: the URDF default x axis (1 0 0) is used")]
+    DefaultAxis {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the `<joint>` element.
+        line: usize,
+        /// The joint.
+        joint: String,
+        /// The joint's type as written (`revolute`, `continuous`, `prismatic`).
+        kind: String,
     },
 }

@@ -10,9 +10,9 @@
 //! or more branches with movable joints start, each shorter than the arm above it: a Panda's
 //! `panda_hand`, not one finger).
 //!
-//! The URDF specification lets `<axis>` default to (1, 0, 0); a moving joint without one is
-//! refused here, because a forgotten axis is a common mistake and a silent x axis makes the
-//! arm wrong everywhere.
+//! A moving joint without `<axis>` takes the specification's default, (1, 0, 0), as ROS's
+//! parser does; because a forgotten axis looks the same and makes the arm wrong everywhere,
+//! [`UrdfTree::warnings`] names each such joint of the chosen chain, and the CLI prints it.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -24,7 +24,7 @@ use crate::chain::{Chain, ChainJoint, JointKind, Xform};
 mod error;
 mod scan;
 
-pub use error::UrdfError;
+pub use error::{UrdfError, UrdfWarning};
 use scan::scan_joints;
 
 fn finite3(v: &[f64; 3]) -> bool {
@@ -43,6 +43,8 @@ struct Edge {
     child: String,
     origin: Xform,
     moving: Option<(JointKind, Vector3<f64>, f64, f64, f64)>,
+    /// Said of this joint when it is in a chain (a defaulted axis).
+    warning: Option<UrdfWarning>,
 }
 
 /// The parsed tree of a URDF file: links and joints, validated, before a chain is chosen.
@@ -57,6 +59,17 @@ pub struct UrdfTree {
 }
 
 impl UrdfTree {
+    /// What the file leaves to the specification's defaults among `chain`'s joints (a chain
+    /// of this tree, from [`UrdfTree::chain`]), in chain order; joints outside it are not said.
+    pub fn warnings(&self, chain: &Chain) -> Vec<UrdfWarning> {
+        chain
+            .joints
+            .iter()
+            .filter_map(|cj| self.edges.iter().find(|e| e.name == cj.name))
+            .filter_map(|e| e.warning.clone())
+            .collect()
+    }
+
     /// Reads and validates a URDF file.
     pub fn load(path: &Path) -> Result<UrdfTree, UrdfError> {
         let text = std::fs::read_to_string(path)
@@ -75,14 +88,6 @@ impl UrdfTree {
                     line: s.line,
                     joint: name.clone(),
                     kind: s.kind.clone(),
-                });
-            }
-            if s.kind != "fixed" && !s.has_axis {
-                return Err(UrdfError::Axis {
-                    path: p(),
-                    line: s.line,
-                    joint: name.clone(),
-                    problem: format!("a {} joint needs an <axis xyz=\"…\"/>", s.kind),
                 });
             }
         }
@@ -175,12 +180,21 @@ impl UrdfTree {
                     Some((kind, v.normalize(), lower, upper, l.velocity))
                 }
             };
+            let warning = seen.get(&j.name).filter(|s| moving.is_some() && !s.has_axis).map(|s| {
+                UrdfWarning::DefaultAxis {
+                    path: p(),
+                    line: s.line,
+                    joint: j.name.clone(),
+                    kind: s.kind.clone(),
+                }
+            });
             edges.push(Edge {
                 name: j.name.clone(),
                 parent: j.parent.link.clone(),
                 child: j.child.link.clone(),
                 origin,
                 moving,
+                warning,
             });
         }
         let mut parent_of: HashMap<String, usize> = HashMap::new();
@@ -451,13 +465,31 @@ mod tests {
     }
 
     #[test]
+    fn a_joint_without_axis_turns_about_x_and_is_said() {
+        let text = TWO.replace("<axis xyz=\"0 0 1\"/>", "");
+        let tree = UrdfTree::parse(&text, Path::new("t.urdf")).unwrap();
+        let c = tree.chain(None, None).unwrap();
+        assert_eq!(c.joints[0].axis, Vector3::x());
+        let w = tree.warnings(&c);
+        assert!(
+            matches!(&w[..], [UrdfWarning::DefaultAxis { line: 3, joint, .. }] if joint == "j1"),
+            "{w:?}"
+        );
+        assert!(w[0].to_string().starts_with("t.urdf:3: revolute joint 'j1' has no <axis>"));
+        // A joint outside the chosen chain is not the arm's concern.
+        let c1 = tree.chain(None, Some("l1")).unwrap();
+        assert_eq!(tree.warnings(&c1).len(), 1);
+        let c2 = tree.chain(Some("l1"), None).unwrap();
+        assert!(tree.warnings(&c2).is_empty());
+        assert!(UrdfTree::parse(TWO, Path::new("t.urdf")).unwrap().warnings(&c).is_empty());
+    }
+
+    #[test]
     fn bad_files_name_the_element() {
         let e = parse(&TWO.replace("type=\"prismatic\"", "type=\"planar\"")).unwrap_err();
         assert!(matches!(e, UrdfError::JointType { line: 5, .. }), "{e}");
         let e = parse(&TWO.replace("type=\"prismatic\"", "type=\"wobbly\"")).unwrap_err();
         assert!(e.to_string().contains("wobbly"), "{e}");
-        let e = parse(&TWO.replace("<axis xyz=\"0 0 1\"/>", "")).unwrap_err();
-        assert!(matches!(e, UrdfError::Axis { ref joint, line: 3, .. } if joint == "j1"), "{e}");
         let e = parse(&TWO.replace("0 0 2", "0 0 0")).unwrap_err();
         assert!(e.to_string().contains("no direction"), "{e}");
         let e = parse(&TWO.replace("0 0 0.5", "0 NaN 0.5")).unwrap_err();
