@@ -38,7 +38,7 @@ pub struct ImitateArgs {
     /// Calibration JSON of the camera that took the scene image (perceives the image).
     #[arg(long)]
     calib: Option<PathBuf>,
-    /// Directory of rule files: every *.rules there is loaded (plus KB/tasks/*.rules).
+    /// Directory of rule files: every *.rules (and *.dl, Soufflé's syntax) there is loaded (plus KB/tasks/*.rules).
     #[arg(long, default_value = "rules")]
     rules: PathBuf,
     /// Knowledge base: concepts, Action Space (actions.json), learned tasks, robots.

@@ -15,7 +15,7 @@ use crate::logic::AskError;
 /// What `query` and `explain` read: the rules, the kb, the facts and the scene.
 #[derive(Debug, clap::Args)]
 pub struct AskInput {
-    /// Directory of rule files: every *.rules there is loaded (plus KB/tasks/*.rules).
+    /// Directory of rule files: every *.rules (and *.dl, Soufflé's syntax) there is loaded (plus KB/tasks/*.rules).
     #[arg(long, default_value = "rules")]
     rules: PathBuf,
     /// Knowledge-base directory: learned tasks (tasks/*.rules) and the concepts anchored
@@ -257,7 +257,9 @@ fn run_relation(
 /// Arguments of `mimesis run`.
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
-    /// The program: a rule file (or a directory of them) with `.decl`, `.input` and `.output`.
+    /// The program: a rule file (or a directory of them) with `.decl`, `.input` and `.output`;
+    /// a `*.dl` file is read in Soufflé's syntax (lower-case variables, quoted symbols), and
+    /// each `.printsize` relation's size is printed as NAME<TAB>N.
     program: PathBuf,
     /// Directory of the `.input` relations' facts files (NAME.facts, tab-separated, or
     /// NAME.csv with a header); default: the program's directory.
@@ -321,6 +323,7 @@ pub fn run_program(a: RunArgs) -> CliResult {
     // `run` writes relations only: no proof will read the derivations.
     prog.set_keep_derivations(false);
     let outputs = prog.output_relations();
+    let sized = prog.printsize_relations();
     let model = Model::build(&prog, &Situation::default(), &NoConcepts)
         .map_err(|e| model_error(&a.program.display().to_string(), e))?;
     std::fs::create_dir_all(&a.output)
@@ -337,6 +340,10 @@ pub fn run_program(a: RunArgs) -> CliResult {
             if text.lines().count() == 1 { "" } else { "s" },
             path.display()
         );
+    }
+    // Soufflé's `.printsize` output: the relation's name and size, tab-separated.
+    for p in sized {
+        println!("{}\t{}", prog.pred(p).map_or("?", |p| p.name()), model.relation_len(p));
     }
     Ok(0)
 }
@@ -409,7 +416,7 @@ pub fn human_explanation(e: &crate::logic::Explanation) -> String {
 /// Arguments of `mimesis triggers`.
 #[derive(Debug, clap::Args)]
 pub struct TriggersArgs {
-    /// Directory of rule files: every *.rules there is loaded (plus KB/tasks/*.rules); the
+    /// Directory of rule files: every *.rules (and *.dl, Soufflé's syntax) there is loaded (plus KB/tasks/*.rules); the
     /// triggers are its `when … => task(…).` items.
     #[arg(long, default_value = "rules")]
     rules: PathBuf,

@@ -18,7 +18,7 @@ pub struct ServeArgs {
     /// Knowledge-base directory: concepts, Action Space, learned tasks (KB/tasks).
     #[arg(long, default_value = "kb")]
     kb: PathBuf,
-    /// Directory of rule files (every *.rules there, plus KB/tasks/*.rules).
+    /// Directory of rule files (every *.rules and *.dl there, plus KB/tasks/*.rules).
     #[arg(long, default_value = "rules")]
     rules: PathBuf,
     /// The port to listen on (0: any free port, printed).

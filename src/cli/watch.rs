@@ -36,7 +36,7 @@ pub struct WatchArgs {
     /// The camera's calibration JSON (its zones are the scenes' zones).
     #[arg(long)]
     calib: PathBuf,
-    /// Directory of rule files: every *.rules there is loaded (plus KB/tasks/*.rules); the
+    /// Directory of rule files: every *.rules (and *.dl, Soufflé's syntax) there is loaded (plus KB/tasks/*.rules); the
     /// `when BODY => TASK(ARGS).` rules are the triggers.
     #[arg(long, default_value = "rules")]
     rules: PathBuf,

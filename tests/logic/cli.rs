@@ -300,6 +300,45 @@ const DATALOG: &str = "
 path(X, Y) :- edge(X, Y).
 ";
 
+/// The transitive closure as Soufflé's users write it.
+const SOUFFLE: &str = "// lower-case variables, quoted symbols, a named type, `.printsize`
+.type Node <: symbol
+.decl edge(x: Node, y: Node)
+.decl path(x: Node, y: Node)
+.decl Far(x: Node)
+.input edge
+.output path
+.printsize path, Far
+path(x, y) :- edge(x, y).
+path(x, z) :- path(x, y), edge(y, z).
+Far(y) :- path(\"a\", y), !edge(\"a\", y), y != \"a\".
+";
+
+#[test]
+fn a_souffle_program_runs_as_souffle_reads_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("tc.dl"), SOUFFLE).unwrap();
+    std::fs::write(d.join("edge.facts"), "a\tb\nb\tc\nc\td\n").unwrap();
+    let (p, out) = (d.join("tc.dl").display().to_string(), d.join("out").display().to_string());
+    let (code, stdout, err) = mimesis(&["run", &p, "--output", &out]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(stdout, "path\t6\nFar\t2\n");
+    let got = std::fs::read_to_string(d.join("out/path.facts")).unwrap();
+    assert_eq!(got, "a\tb\na\tc\na\td\nb\tc\nb\td\nc\td\n");
+    // A rules directory takes `*.dl` files too; the query is in mimesis's syntax.
+    let rules = d.display().to_string();
+    let (code, json, err) = mimesis(&["query", "--rules", &rules, "Far(X)", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["bindings"].as_array().map(Vec::len), Some(2), "{json}");
+    // The same text as a `.rules` file is in mimesis's syntax, where `Far` cannot be a name.
+    std::fs::rename(d.join("tc.dl"), d.join("tc.rules")).unwrap();
+    let (code, _, err) =
+        mimesis(&["run", &d.join("tc.rules").display().to_string(), "--output", &out]);
+    assert_eq!(code, 2, "{err}");
+}
+
 #[test]
 fn run_writes_the_output_relations_and_query_asks_any_relation() {
     let dir = tempfile::tempdir().unwrap();

@@ -1,8 +1,8 @@
-//! Example programs with expected output (egglog style): every `tests/logic/NAME.rules` is
-//! run and its output compared with `tests/logic/NAME.expected`. `BLESS=1` rewrites the
-//! expected files (review the diff!).
+//! Example programs with expected output (egglog style): every `tests/logic/NAME.rules` (and
+//! `NAME.dl`, in Soufflé's syntax) is run and its output compared with
+//! `tests/logic/NAME.expected`. `BLESS=1` rewrites the expected files (review the diff!).
 //!
-//! Directives in `%!` comments:
+//! Directives in `%!` comments (`//!` in a `.dl` file):
 //! - `%! library` — also load `rules/library.rules` and `rules/paper.rules`;
 //! - `%! scene: FILE` — the scene (default `table.scene.json`);
 //! - `%! show: p, q` — print every fact of these predicates;
@@ -36,9 +36,13 @@ fn concepts() -> EllipsoidConcepts {
         .with("action", "move_left", &[-0.2, 0.0], &[0.15, 0.1])
 }
 
+/// The directive lines' texts, after their `%!` or `//!`.
+fn directive_lines(text: &str) -> impl Iterator<Item = &str> {
+    text.lines().filter_map(|l| l.trim().strip_prefix("%!").or(l.trim().strip_prefix("//!")))
+}
+
 fn directives(text: &str, key: &str) -> Vec<String> {
-    text.lines()
-        .filter_map(|l| l.trim().strip_prefix("%!"))
+    directive_lines(text)
         .filter_map(|l| l.trim().strip_prefix(key))
         .map(|l| l.trim_start_matches(':').trim().to_string())
         .collect()
@@ -137,7 +141,7 @@ fn run_case(path: &Path) -> String {
         }
     }
     let mut queries: Vec<(Want, String)> = Vec::new();
-    for l in text.lines().filter_map(|l| l.trim().strip_prefix("%!")).map(str::trim) {
+    for l in directive_lines(&text).map(str::trim) {
         if let Some(q) = l.strip_prefix("query:") {
             queries.push((Want::All, q.trim().into()));
         } else if let Some(q) = l.strip_prefix("exists:") {
@@ -205,7 +209,7 @@ fn example_programs_give_expected_output() {
     let mut cases: Vec<PathBuf> = std::fs::read_dir("tests/logic")
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "rules"))
+        .filter(|p| p.extension().is_some_and(|x| x == "rules" || x == "dl"))
         .collect();
     cases.sort();
     assert!(cases.len() >= 10, "expected the example programs in tests/logic/");

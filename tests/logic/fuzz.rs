@@ -1,5 +1,6 @@
-//! Random and mutated rule files never make the loader (or a query, or trigger evaluation, on
-//! what loads) panic, and every diagnostic renders with a location inside its file.
+//! Random and mutated rule files, in both dialects (`*.rules`, Soufflé's `*.dl`), never make
+//! the loader (or a query, or trigger evaluation, on what loads) panic, and every diagnostic
+//! renders with a location inside its file.
 
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
@@ -9,23 +10,34 @@ use mimesis::logic::situation::Situation;
 use mimesis::scene::Scene;
 use proptest::prelude::*;
 
-fn seeds() -> Vec<String> {
-    let mut v: Vec<String> =
+/// The seed files: the file name a mutant is loaded as (its dialect) and the text.
+fn seeds() -> Vec<(&'static str, String)> {
+    let mut v: Vec<(&str, String)> =
         ["rules/library.rules", "rules/paper.rules", "benches/logic/bench.rules"]
             .iter()
-            .map(|p| std::fs::read_to_string(p).unwrap())
+            .map(|p| ("fuzz.rules", std::fs::read_to_string(p).unwrap()))
             .collect();
-    for e in std::fs::read_dir("tests/logic").unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "rules") {
-            v.push(std::fs::read_to_string(p).unwrap());
-        }
+    let mut paths: Vec<_> =
+        std::fs::read_dir("tests/logic").unwrap().map(|e| e.unwrap().path()).collect();
+    paths.sort();
+    for p in paths {
+        let name = match p.extension().and_then(|x| x.to_str()) {
+            Some("rules") => "fuzz.rules",
+            Some("dl") => "fuzz.dl",
+            _ => continue,
+        };
+        v.push((name, std::fs::read_to_string(p).unwrap()));
     }
     v
 }
 
 fn check(text: &str) -> Result<(), TestCaseError> {
-    match Program::from_sources(&[("fuzz.rules".into(), text.to_string())]) {
+    check_as("fuzz.rules", text)
+}
+
+/// Loads `text` as the file `name` (whose extension picks the dialect) and uses what loads.
+fn check_as(name: &str, text: &str) -> Result<(), TestCaseError> {
+    match Program::from_sources(&[(name.into(), text.to_string())]) {
         Ok(prog) => {
             let scene = Scene::load(std::path::Path::new("tests/logic/table.scene.json")).unwrap();
             let c = EllipsoidConcepts::default().with(
@@ -38,7 +50,8 @@ fn check(text: &str) -> Result<(), TestCaseError> {
                 Ok(m) => m,
                 // A mutation may divide by zero or overflow: an error, as it should be.
                 Err(e @ mimesis::logic::ModelError::Arithmetic { .. }) => {
-                    prop_assert!(e.to_string().contains("fuzz.rules:"));
+                    let place = format!("{name}:");
+                    prop_assert!(e.to_string().contains(&place));
                     return Ok(());
                 }
                 // A mutation may make a recursion endless (`step(M) :- step(N), M = N + 1.`
@@ -78,7 +91,8 @@ fn check(text: &str) -> Result<(), TestCaseError> {
                     "span {:?} past the end",
                     item.span
                 );
-                prop_assert!(text_out.contains("fuzz.rules:"));
+                let place = format!("{name}:");
+                prop_assert!(text_out.contains(&place));
             }
         }
     }
@@ -177,14 +191,20 @@ proptest! {
     }
 
     #[test]
+    fn random_souffle_text_never_panics(text in "[a-zA-Z0-9_(),.:=!<>%|\" \n/-]{0,200}") {
+        check_as("fuzz.dl", &text)?;
+    }
+
+    #[test]
     fn arbitrary_unicode_never_panics(text in any::<String>()) {
         check(&text)?;
+        check_as("fuzz.dl", &text)?;
     }
 
     #[test]
     fn mutated_rule_files_never_panic(which in any::<prop::sample::Index>(), edits in prop::collection::vec(edit(), 1..6)) {
         let seeds = seeds();
-        let base = seeds[which.index(seeds.len())].clone();
-        check(&apply(base, &edits))?;
+        let (name, base) = seeds[which.index(seeds.len())].clone();
+        check_as(name, &apply(base, &edits))?;
     }
 }

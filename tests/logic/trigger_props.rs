@@ -269,7 +269,7 @@ proptest! {
         let args: Vec<String> = (0..n).map(|_| pick(&mut rng, &["X", "Y", "o1", "0.5", "'a b'"]).to_string()).collect();
         let call = if args.is_empty() { "go".to_string() } else { format!("go({})", args.join(", ")) };
         let text = format!("when{ws}{}{ws}=>{ws}{call}{ws}.{ws}% done.\n", body.join(&format!(",{ws}")));
-        let (items, diags) = parse_file(&text, 0);
+        let (items, diags) = parse_file(&text, 0, mimesis::logic::ast::Dialect::Mimesis);
         prop_assert!(diags.is_empty(), "{:?}\n{}", diags, text);
         prop_assert_eq!(items.len(), 1);
         match &items[0] {

@@ -72,7 +72,8 @@ fn var(t: &Term) -> Option<&str> {
 /// Reads back a task written by [`LearnedTask::to_dsl`] (or edited by hand in the same form):
 /// its roles with their anchored unary concepts, and its pick-and-place steps.
 pub fn parse_learned(name: &str, text: &str) -> Result<LearnedTask, WidenError> {
-    let (items, diags) = mimesis_logic::parse::parse_file(text, 0);
+    let (items, diags) =
+        mimesis_logic::parse::parse_file(text, 0, mimesis_logic::ast::Dialect::Mimesis);
     if !diags.is_empty() {
         return Err(WidenError::NotLearned(format!(
             "the rule text of {name} does not parse ({} problem(s))",

@@ -210,13 +210,39 @@ impl ColType {
     }
 }
 
-/// Which I/O directive: `.input` or `.output`.
+/// The surface syntax a rule file is written in. The two differ only in their tokens; the
+/// language and its meaning are the same.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Dialect {
+    /// mimesis's own (`*.rules`): variables start upper-case or with `_`, lower-case names
+    /// are symbols, `%` starts a comment, the remainder is `mod`.
+    #[default]
+    Mimesis,
+    /// Soufflé's (`*.dl`): every identifier in an argument is a variable, symbols are
+    /// quoted, names may start upper-case, `%` is the remainder.
+    Souffle,
+}
+
+impl Dialect {
+    /// The dialect of a rule file, by its name: `*.dl` is Soufflé's, anything else mimesis's.
+    pub fn of_file(name: &str) -> Dialect {
+        if std::path::Path::new(name).extension().is_some_and(|e| e.eq_ignore_ascii_case("dl")) {
+            Dialect::Souffle
+        } else {
+            Dialect::Mimesis
+        }
+    }
+}
+
+/// Which I/O directive: `.input`, `.output` or `.printsize`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum IoDir {
     /// `.input rel`: the relation's tuples are read from a facts file.
     Input,
     /// `.output rel`: the relation's tuples are written by `mimesis run`.
     Output,
+    /// `.printsize rel`: `mimesis run` prints the relation's number of tuples.
+    PrintSize,
 }
 
 /// One top-level item of a rule file.
@@ -231,12 +257,26 @@ pub enum Item {
         name_span: Span,
         /// Each column's name (when given) and type.
         cols: Vec<(Option<String>, ColType)>,
-        /// Column types that are not types of the language, with their spans (refused).
-        bad_types: Vec<(String, Span)>,
+        /// Columns whose type is not a primitive (`symbol`, `number`, `unsigned`, `float`):
+        /// the column's index, the type's name and span, resolved against the `.type`
+        /// declarations by the loader (refused when unknown).
+        named_types: Vec<(usize, String, Span)>,
         /// The whole declaration.
         span: Span,
     },
-    /// `.input a, b` or `.output a, b`.
+    /// `.type Name <: Parent` or `.type Name = A | B`: a name for a primitive type (what
+    /// its parents resolve to, which must agree).
+    Type {
+        /// The type's name.
+        name: String,
+        /// The name's span.
+        name_span: Span,
+        /// The parent types (one for a subtype or an equivalence), with their spans.
+        parents: Vec<(String, Span)>,
+        /// The whole declaration.
+        span: Span,
+    },
+    /// `.input a, b`, `.output a, b` or `.printsize a, b`.
     Io {
         /// Input or output.
         dir: IoDir,
@@ -305,6 +345,7 @@ impl Item {
             Item::Anchored { span, .. }
             | Item::Decl { span, .. }
             | Item::Io { span, .. }
+            | Item::Type { span, .. }
             | Item::Rule { span, .. }
             | Item::Task { span, .. }
             | Item::Trigger { span, .. }

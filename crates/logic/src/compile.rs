@@ -70,6 +70,7 @@ impl Loader {
             cols: None,
             input: None,
             output: false,
+            printsize: false,
         });
         self.pred_ids.insert(name.to_string(), id);
         id

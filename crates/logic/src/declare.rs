@@ -3,7 +3,9 @@
 //! heads of rules and facts, with their arity; the `.decl` relations with their column types;
 //! the relations `.input` and `.output` name.
 
-use super::ast::{IoDir, Item};
+use std::collections::HashMap;
+
+use super::ast::{ColType, IoDir, Item, Span};
 use super::compile::Loader;
 use super::diag::{did_you_mean, DiagKind};
 use super::ir::{AnchorDomain, PredKind};
@@ -145,16 +147,141 @@ pub(crate) fn declare_heads(ld: &mut Loader, items: &[(usize, Item)]) {
     }
 }
 
-/// Declares the relations of `.decl` directives, with their arity and column types (a
-/// second declaration, or one of a built-in or anchored name, is reported).
-pub(crate) fn declare_decls(ld: &mut Loader, items: &[(usize, Item)]) {
+/// The primitive a type name stands for, when it is one.
+fn primitive(name: &str) -> Option<ColType> {
+    match name {
+        "symbol" => Some(ColType::Symbol),
+        "number" | "unsigned" | "float" => Some(ColType::Number),
+        _ => None,
+    }
+}
+
+/// A `.type` declaration as written: its file, its name's span and its parents.
+#[derive(Clone, Copy)]
+struct TypeDecl<'a> {
+    file: usize,
+    span: &'a Span,
+    parents: &'a [(String, Span)],
+}
+
+/// Resolves the `.type` declarations to the primitive each stands for (`symbol` or
+/// `number`), reporting a type declared twice, an unknown or circular parent, and a union
+/// whose members are of both primitives.
+pub(crate) fn declare_types(ld: &mut Loader, items: &[(usize, Item)]) -> HashMap<String, ColType> {
+    let mut decls: HashMap<&str, TypeDecl> = HashMap::new();
     for (file, it) in items {
-        let Item::Decl { name, name_span, cols, bad_types, span } = it else { continue };
+        let Item::Type { name, name_span, parents, .. } = it else { continue };
+        if primitive(name).is_some() {
+            let msg = format!("`{name}` is a primitive type and cannot be declared");
+            ld.err(DiagKind::Duplicate, *file, name_span.clone(), msg, "primitive", None);
+        } else if let Some(first) = decls.get(name.as_str()) {
+            let hint = Some(format!("first declared at {}", ld.line_of(first.file, first.span)));
+            let msg = format!("type `{name}` is declared twice");
+            ld.err(DiagKind::Duplicate, *file, name_span.clone(), msg, "second declaration", hint);
+        } else {
+            decls.insert(name, TypeDecl { file: *file, span: name_span, parents });
+        }
+    }
+    // Each name once, depth first; `None` in `done` marks a type already refused.
+    fn resolve<'a>(
+        ld: &mut Loader,
+        decls: &HashMap<&'a str, TypeDecl<'a>>,
+        name: &'a str,
+        visiting: &mut Vec<&'a str>,
+        done: &mut HashMap<&'a str, Option<ColType>>,
+    ) -> Option<ColType> {
+        if let Some(t) = done.get(name) {
+            return *t;
+        }
+        let TypeDecl { file, span, parents } = *decls.get(name)?;
+        if visiting.contains(&name) {
+            let msg = format!("type `{name}` is defined in terms of itself");
+            let cycle = visiting.join(" → ");
+            ld.err(
+                DiagKind::Syntax,
+                file,
+                span.clone(),
+                msg,
+                "circular",
+                Some(format!("through {cycle} → {name}")),
+            );
+            done.insert(name, None);
+            return None;
+        }
+        visiting.push(name);
+        let mut found: Vec<(ColType, &str)> = Vec::new();
+        for (p, pspan) in parents {
+            let t = match primitive(p) {
+                Some(t) => Some(t),
+                None if decls.contains_key(p.as_str()) => resolve(ld, decls, p, visiting, done),
+                None => {
+                    let known = decls.keys().copied().chain(["symbol", "number"]);
+                    let hint = did_you_mean(p, known).map(|d| format!("did you mean `{d}`?"));
+                    let msg = format!("unknown type `{p}`");
+                    ld.err(DiagKind::Syntax, file, pspan.clone(), msg, "not a type", hint);
+                    None
+                }
+            };
+            if let Some(t) = t {
+                found.push((t, p));
+            }
+        }
+        visiting.pop();
+        let t = match found.split_first() {
+            Some(((t, _), rest)) if rest.iter().all(|(u, _)| u == t) => {
+                (found.len() == parents.len()).then_some(*t)
+            }
+            Some(((t, a), rest)) => {
+                let (u, b) = rest.iter().find(|(u, _)| u != t).copied().unwrap_or((*t, a));
+                let msg = format!(
+                    "type `{name}` joins `{a}` ({}) and `{b}` ({}): a type is symbols or numbers",
+                    t.name(),
+                    u.name()
+                );
+                ld.err(DiagKind::Syntax, file, span.clone(), msg, "mixed union", None);
+                None
+            }
+            None => None,
+        };
+        done.insert(name, t);
+        t
+    }
+    let mut done = HashMap::new();
+    let mut names: Vec<&str> = decls.keys().copied().collect();
+    names.sort_unstable();
+    for name in names {
+        resolve(ld, &decls, name, &mut Vec::new(), &mut done);
+    }
+    done.into_iter().filter_map(|(n, t)| Some((n.to_string(), t?))).collect()
+}
+
+/// Declares the relations of `.decl` directives, with their arity and column types (a
+/// second declaration, or one of a built-in or anchored name, is reported); a column's named
+/// type is one of `types` ([`declare_types`]).
+pub(crate) fn declare_decls(
+    ld: &mut Loader,
+    items: &[(usize, Item)],
+    types: &HashMap<String, ColType>,
+) {
+    for (file, it) in items {
+        let Item::Decl { name, name_span, cols, named_types, span } = it else { continue };
         let arity = cols.len();
-        for (t, tspan) in bad_types {
-            let hint = did_you_mean(t, ["symbol", "number"])
-                .map(|d| format!("did you mean `{d}`?"))
-                .or(Some("the column types are `symbol` and `number`".into()));
+        let mut col_types: Vec<ColType> = cols.iter().map(|c| c.1).collect();
+        for (i, t, tspan) in named_types {
+            if let Some(ty) = types.get(t) {
+                col_types[*i] = *ty;
+                continue;
+            }
+            let declared =
+                items.iter().any(|(_, it)| matches!(it, Item::Type { name, .. } if name == t));
+            if declared {
+                continue; // refused where it is declared
+            }
+            let known = types.keys().map(String::as_str).chain(["symbol", "number"]);
+            let hint = did_you_mean(t, known).map(|d| format!("did you mean `{d}`?")).or(Some(
+                "the column types are `symbol`, `number` and the `.type` declarations' names"
+                    .into(),
+            ));
             let msg = format!("unknown column type `{t}`");
             ld.err(DiagKind::Syntax, *file, tspan.clone(), msg, "not a type", hint);
         }
@@ -185,7 +312,7 @@ pub(crate) fn declare_decls(ld: &mut Loader, items: &[(usize, Item)]) {
             ld.err(DiagKind::Caps, *file, span.clone(), msg, "too many arguments", hint);
         }
         let id = ld.add_pred(name, arity, PredKind::Derived, Some((*file, span.clone())));
-        ld.preds[id as usize].cols = Some(cols.iter().map(|c| c.1).collect());
+        ld.preds[id as usize].cols = Some(col_types);
     }
 }
 
@@ -214,7 +341,11 @@ pub(crate) fn declare_io(ld: &mut Loader, items: &[(usize, Item)]) {
                 let msg = format!(
                     "`{name}` is a {} predicate; only relations of the program can be {}",
                     if matches!(p.kind, PredKind::Builtin(_)) { "built-in" } else { "anchored" },
-                    if *dir == IoDir::Input { "read from a facts file" } else { "written out" }
+                    match dir {
+                        IoDir::Input => "read from a facts file",
+                        IoDir::Output => "written out",
+                        IoDir::PrintSize => "counted",
+                    }
                 );
                 ld.err(DiagKind::Duplicate, *file, nspan.clone(), msg, "not a relation", None);
                 continue;
@@ -226,6 +357,7 @@ pub(crate) fn declare_io(ld: &mut Loader, items: &[(usize, Item)]) {
                     }
                 }
                 IoDir::Output => p.output = true,
+                IoDir::PrintSize => p.printsize = true,
             }
         }
     }

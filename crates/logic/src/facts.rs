@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use super::ast::ColType;
-use super::ir::PredKind;
+use super::ir::{Pred, PredKind};
 use super::program::Program;
 use super::value::{parse_number, Val, MAX_ARITY, NARROW_ARITY};
 
@@ -187,10 +187,19 @@ impl Program {
 
     /// The `.output` relations' ids, in declaration order.
     pub fn output_relations(&self) -> Vec<u32> {
+        self.relations_where(|p| p.output)
+    }
+
+    /// The `.printsize` relations' ids, in declaration order.
+    pub fn printsize_relations(&self) -> Vec<u32> {
+        self.relations_where(|p| p.printsize)
+    }
+
+    fn relations_where(&self, marked: impl Fn(&Pred) -> bool) -> Vec<u32> {
         (0..self.preds.len() as u32)
             .filter(|&i| {
                 let p = &self.preds[i as usize];
-                p.output && p.kind == PredKind::Derived
+                marked(p) && p.kind == PredKind::Derived
             })
             .collect()
     }

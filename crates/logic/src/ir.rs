@@ -70,6 +70,8 @@ pub struct Pred {
     pub(crate) input: Option<(usize, Span)>,
     /// Whether an `.output` directive names it (`mimesis run` writes it).
     pub(crate) output: bool,
+    /// Whether a `.printsize` directive names it (`mimesis run` prints its size).
+    pub(crate) printsize: bool,
 }
 
 impl Pred {

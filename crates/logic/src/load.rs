@@ -8,11 +8,11 @@ use std::sync::Arc;
 
 use rustc_hash::FxHashSet;
 
-use super::ast::{Atom, Item, Literal, Span};
+use super::ast::{Atom, Dialect, Item, Literal, Span};
 use super::builtin::BUILTINS;
 use super::compile::{compile_rule, HeadRole, Loader};
 use super::compile_trigger::{self, TriggerItem};
-use super::declare::{declare_anchored, declare_decls, declare_heads, declare_io};
+use super::declare::{declare_anchored, declare_decls, declare_heads, declare_io, declare_types};
 use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
 use super::expand::{compile_plan, declare_composites, declare_tasks, Expander};
 use super::ir::{CRule, PredKind, Task, Trigger};
@@ -36,7 +36,8 @@ pub enum LoadError {
     Rules(Diagnostics),
 }
 
-/// Every `*.rules` file directly in `dir`, sorted by name; a missing directory gives none.
+/// Every rule file directly in `dir` (`*.rules`, and `*.dl` in Soufflé's syntax), sorted by
+/// name; a missing directory gives none.
 pub fn rule_files(dir: &Path) -> Result<Vec<PathBuf>, LoadError> {
     if !dir.exists() {
         return Ok(Vec::new());
@@ -47,7 +48,7 @@ pub fn rule_files(dir: &Path) -> Result<Vec<PathBuf>, LoadError> {
     for e in rd {
         let e = e.map_err(|source| LoadError::Io { path: dir.to_path_buf(), source })?;
         let p = e.path();
-        if p.extension().is_some_and(|x| x == "rules") && p.is_file() {
+        if p.extension().is_some_and(|x| x == "rules" || x == "dl") && p.is_file() {
             out.push(p);
         }
     }
@@ -89,8 +90,8 @@ impl Program {
             .collect();
         let mut ld = Loader::new(sources.clone());
         let mut items: Vec<(usize, Item)> = Vec::new();
-        for (i, (_, text)) in files.iter().enumerate() {
-            let (its, ds) = parse_file(text, i);
+        for (i, (name, text)) in files.iter().enumerate() {
+            let (its, ds) = parse_file(text, i, Dialect::of_file(name));
             ld.diags.extend(ds);
             items.extend(its.into_iter().map(|it| (i, it)));
         }
@@ -101,7 +102,8 @@ impl Program {
             ld.add_pred(name, arity, PredKind::Builtin(b), None);
         }
         let anchored = declare_anchored(&mut ld, &items);
-        declare_decls(&mut ld, &items);
+        let types = declare_types(&mut ld, &items);
+        declare_decls(&mut ld, &items, &types);
         declare_heads(&mut ld, &items);
         declare_io(&mut ld, &items);
         let composites = declare_composites(&mut ld, &items);
@@ -192,7 +194,7 @@ fn out_of_range(ld: &mut Loader, file: usize, it: &Item) {
             of_atom(head, &mut terms);
             steps.iter().for_each(|a| of_atom(a, &mut terms));
         }
-        Item::Anchored { .. } | Item::Decl { .. } | Item::Io { .. } => {}
+        Item::Anchored { .. } | Item::Decl { .. } | Item::Io { .. } | Item::Type { .. } => {}
     }
     for t in terms {
         if let super::ast::Term::Num(x, span) = t {
@@ -253,7 +255,11 @@ fn compile_items(ld: &mut Loader, items: &[(usize, Item)], ex: &Expander<'_>) ->
                     out.triggers.push(t);
                 }
             }
-            Item::Anchored { .. } | Item::Action { .. } | Item::Decl { .. } | Item::Io { .. } => {}
+            Item::Anchored { .. }
+            | Item::Action { .. }
+            | Item::Decl { .. }
+            | Item::Io { .. }
+            | Item::Type { .. } => {}
         }
     }
     out

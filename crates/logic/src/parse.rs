@@ -3,7 +3,9 @@
 
 use chumsky::prelude::*;
 
-use super::ast::{AggFunc, ArithOp, Atom, CmpOp, ColType, IoDir, Item, Literal, Span, Term};
+use super::ast::{
+    AggFunc, ArithOp, Atom, CmpOp, ColType, Dialect, IoDir, Item, Literal, Span, Term,
+};
 use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
 
 type Ex<'a> = extra::Err<Rich<'a, char>>;
@@ -12,9 +14,13 @@ fn range(s: SimpleSpan) -> Span {
     s.into_range()
 }
 
-/// Whitespace and comments: `%` and `//` to the end of the line, `/* … */` (as Soufflé).
-fn ws<'a>() -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
-    let comment = just('%').then(any().and_is(just('\n').not()).repeated()).ignored();
+/// Whitespace and comments: `//` to the end of the line and `/* … */` (as Soufflé), and in
+/// mimesis's own syntax `%` to the end of the line (Prolog's; Soufflé's `%` is the remainder).
+fn ws<'a>(d: Dialect) -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
+    let comment = just('%')
+        .filter(move |_| d == Dialect::Mimesis)
+        .then(any().and_is(just('\n').not()).repeated())
+        .ignored();
     let line = just("//").then(any().and_is(just('\n').not()).repeated()).ignored();
     let block =
         just("/*").then(any().and_is(just("*/").not()).repeated()).then(just("*/")).ignored();
@@ -22,8 +28,8 @@ fn ws<'a>() -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
     choice((space, comment, line, block)).repeated().ignored()
 }
 
-fn sym<'a>(s: &'static str) -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
-    just(s).ignored().then_ignore(ws())
+fn sym<'a>(d: Dialect, s: &'static str) -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
+    just(s).ignored().then_ignore(ws(d))
 }
 
 fn ident_char<'a>() -> impl Parser<'a, &'a str, char, Ex<'a>> + Clone {
@@ -34,22 +40,25 @@ fn ident_tail<'a>() -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
     ident_char().repeated()
 }
 
-/// A lower-case identifier (predicate, action, symbol constant), with its span.
-fn lower<'a>() -> impl Parser<'a, &'a str, (String, Span), Ex<'a>> + Clone {
+/// A name (predicate, action, relation, domain), with its span: lower-case first in mimesis's
+/// syntax (upper-case starts a variable), any letter first in Soufflé's.
+fn lower<'a>(d: Dialect) -> impl Parser<'a, &'a str, (String, Span), Ex<'a>> + Clone {
     any()
-        .filter(|c: &char| c.is_ascii_lowercase())
+        .filter(move |c: &char| {
+            c.is_ascii_lowercase() || (d == Dialect::Souffle && c.is_ascii_alphabetic())
+        })
         .then(ident_tail())
         .to_slice()
         .map_with(|s: &str, e| (s.to_string(), range(e.span())))
-        .then_ignore(ws())
+        .then_ignore(ws(d))
         .labelled("a name")
 }
 
-fn keyword<'a>(k: &'static str) -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
-    just(k).then(ident_char().not().rewind()).ignored().then_ignore(ws()).labelled(k)
+fn keyword<'a>(d: Dialect, k: &'static str) -> impl Parser<'a, &'a str, (), Ex<'a>> + Clone {
+    just(k).then(ident_char().not().rewind()).ignored().then_ignore(ws(d)).labelled(k)
 }
 
-fn term<'a>() -> impl Parser<'a, &'a str, Term, Ex<'a>> + Clone {
+fn term<'a>(d: Dialect) -> impl Parser<'a, &'a str, Term, Ex<'a>> + Clone {
     let digits = any().filter(|c: &char| c.is_ascii_digit()).repeated().at_least(1);
     let number = just('-')
         .or_not()
@@ -75,8 +84,11 @@ fn term<'a>() -> impl Parser<'a, &'a str, Term, Ex<'a>> + Clone {
             Term::Num(x, range(e.span()))
         })
         .labelled("a number");
+    // Soufflé's variables are any identifiers (its symbols are always quoted).
     let var = any()
-        .filter(|c: &char| c.is_ascii_uppercase())
+        .filter(move |c: &char| {
+            c.is_ascii_uppercase() || (d == Dialect::Souffle && c.is_ascii_lowercase())
+        })
         .then(ident_tail())
         .to_slice()
         .or(just('_').then(ident_char().repeated().at_least(1)).to_slice())
@@ -90,11 +102,11 @@ fn term<'a>() -> impl Parser<'a, &'a str, Term, Ex<'a>> + Clone {
         .map_with(|s: &str, e| Term::Sym(s.to_string(), range(e.span())))
         .labelled("a quoted symbol");
     let symbol = any()
-        .filter(|c: &char| c.is_ascii_lowercase())
+        .filter(move |c: &char| d == Dialect::Mimesis && c.is_ascii_lowercase())
         .then(ident_tail())
         .to_slice()
         .map_with(|s: &str, e| Term::Sym(s.to_string(), range(e.span())));
-    choice((number, var, wild, quoted, symbol)).then_ignore(ws()).labelled("a term")
+    choice((number, var, wild, quoted, symbol)).then_ignore(ws(d)).labelled("a term")
 }
 
 /// An arithmetic expression as parsed, before it is lowered into [`Literal::Arith`] steps.
@@ -108,14 +120,16 @@ enum PExpr {
     Agg(AggFunc, Option<Box<PExpr>>, Vec<Literal>, Span),
 }
 
-/// `+ -` below `* / mod`, left-associative; unary minus and parentheses. `%` stays the
-/// comment character (Prolog's), so the remainder is written `mod`.
-fn expr<'a>() -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone {
+/// `+ -` below `* / mod`, left-associative; unary minus and parentheses. In mimesis's syntax
+/// `%` stays the comment character (Prolog's), so the remainder is written `mod`; Soufflé's
+/// syntax writes it `%`.
+fn expr<'a>(d: Dialect) -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone {
     recursive(|e| {
-        let primary =
-            aggregate(e.clone()).or(term().map(PExpr::T)).or(e.delimited_by(sym("("), sym(")")));
+        let primary = aggregate(d, e.clone())
+            .or(term(d).map(PExpr::T))
+            .or(e.delimited_by(sym(d, "("), sym(d, ")")));
         let unary = recursive(|u| {
-            primary.or(just('-').then_ignore(ws()).ignore_then(u).map_with(|x, ex| {
+            primary.or(just('-').then_ignore(ws(d)).ignore_then(u).map_with(|x, ex| {
                 let sp = range(ex.span());
                 let zero = PExpr::T(Term::Num(0.0, sp.start..sp.start));
                 PExpr::Bin(ArithOp::Sub, Box::new(zero), Box::new(x), sp)
@@ -124,14 +138,15 @@ fn expr<'a>() -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone {
         let mul_op = choice((
             just('*').to(ArithOp::Mul),
             just('/').to(ArithOp::Div),
-            keyword("mod").to(ArithOp::Rem),
+            keyword(d, "mod").filter(move |_| d == Dialect::Mimesis).to(ArithOp::Rem),
+            just('%').filter(move |_| d == Dialect::Souffle).to(ArithOp::Rem),
         ))
-        .then_ignore(ws());
+        .then_ignore(ws(d));
         let product = unary.clone().foldl_with(mul_op.then(unary).repeated(), |a, (op, b), e| {
             PExpr::Bin(op, Box::new(a), Box::new(b), range(e.span()))
         });
         let add_op =
-            choice((just('+').to(ArithOp::Add), just('-').to(ArithOp::Sub))).then_ignore(ws());
+            choice((just('+').to(ArithOp::Add), just('-').to(ArithOp::Sub))).then_ignore(ws(d));
         product.clone().foldl_with(add_op.then(product).repeated(), |a, (op, b), e| {
             PExpr::Bin(op, Box::new(a), Box::new(b), range(e.span()))
         })
@@ -142,26 +157,26 @@ fn expr<'a>() -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone {
 /// An aggregate as Soufflé writes it: `count : { body }`, `sum T : { body }`, `min T : …`,
 /// `max T : …`, the body a conjunction in braces or a single atom. Tried before a term, so
 /// `count`, `sum`, `min` and `max` stay usable as symbols where no `:` follows.
-fn aggregate<'a, E>(e: E) -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone
+fn aggregate<'a, E>(d: Dialect, e: E) -> impl Parser<'a, &'a str, PExpr, Ex<'a>> + Clone
 where
     E: Parser<'a, &'a str, PExpr, Ex<'a>> + Clone + 'a,
 {
     // `:` but not the `:-` of a rule (`p(count) :- …`).
-    let colon = just(':').and_is(just(":-").not()).then_ignore(ws());
-    let braced = literal_on(e.clone())
-        .separated_by(sym(","))
+    let colon = just(':').and_is(just(":-").not()).then_ignore(ws(d));
+    let braced = literal_on(d, e.clone())
+        .separated_by(sym(d, ","))
         .at_least(1)
         .collect::<Vec<Vec<Literal>>>()
         .map(|v| v.into_iter().flatten().collect::<Vec<_>>())
-        .delimited_by(sym("{"), sym("}"));
-    let body = braced.or(atom().map(|a| vec![Literal::Pos(a)]));
+        .delimited_by(sym(d, "{"), sym(d, "}"));
+    let body = braced.or(atom(d).map(|a| vec![Literal::Pos(a)]));
     let func = choice((
-        keyword("sum").to(AggFunc::Sum),
-        keyword("min").to(AggFunc::Min),
-        keyword("max").to(AggFunc::Max),
+        keyword(d, "sum").to(AggFunc::Sum),
+        keyword(d, "min").to(AggFunc::Min),
+        keyword(d, "max").to(AggFunc::Max),
     ));
     let head =
-        keyword("count").to((AggFunc::Count, None)).or(func.then(e.map(|t| Some(Box::new(t)))));
+        keyword(d, "count").to((AggFunc::Count, None)).or(func.then(e.map(|t| Some(Box::new(t)))));
     head.then_ignore(colon)
         .then(body)
         .map_with(|((f, target), body), ex| PExpr::Agg(f, target, body, range(ex.span())))
@@ -219,9 +234,12 @@ fn lower_cmp(l: PExpr, op: CmpOp, r: PExpr, span: Span) -> Vec<Literal> {
 
 /// A rule's head: an atom whose arguments may be expressions (`area(X, A * B)`), with the
 /// `Arith` steps computing them (appended to the body).
-fn head_atom<'a>() -> impl Parser<'a, &'a str, (Atom, Vec<Literal>), Ex<'a>> + Clone {
-    let args = expr().separated_by(sym(",")).collect::<Vec<_>>().delimited_by(sym("("), sym(")"));
-    lower()
+fn head_atom<'a>(d: Dialect) -> impl Parser<'a, &'a str, (Atom, Vec<Literal>), Ex<'a>> + Clone {
+    let args = expr(d)
+        .separated_by(sym(d, ","))
+        .collect::<Vec<_>>()
+        .delimited_by(sym(d, "("), sym(d, ")"));
+    lower(d)
         .then(args.or_not())
         .map_with(|((name, name_span), args), e| {
             let mut extra = Vec::new();
@@ -238,12 +256,16 @@ fn head_atom<'a>() -> impl Parser<'a, &'a str, (Atom, Vec<Literal>), Ex<'a>> + C
 /// A body literal's atom: its arguments may be expressions (`fib(N - 1, X)`, as Soufflé
 /// allows), each lowered into `Arith` steps that compute or check a fresh variable in its
 /// place (returned beside the atom; every operand must be bound elsewhere, as in a head).
-fn body_atom<'a, E>(e: E) -> impl Parser<'a, &'a str, (Atom, Vec<Literal>), Ex<'a>> + Clone
+fn body_atom<'a, E>(
+    d: Dialect,
+    e: E,
+) -> impl Parser<'a, &'a str, (Atom, Vec<Literal>), Ex<'a>> + Clone
 where
     E: Parser<'a, &'a str, PExpr, Ex<'a>> + Clone + 'a,
 {
-    let args = e.separated_by(sym(",")).collect::<Vec<_>>().delimited_by(sym("("), sym(")"));
-    lower()
+    let args =
+        e.separated_by(sym(d, ",")).collect::<Vec<_>>().delimited_by(sym(d, "("), sym(d, ")"));
+    lower(d)
         .then(args.or_not())
         .map_with(|((name, name_span), args), ex| {
             let mut steps = Vec::new();
@@ -257,9 +279,12 @@ where
         .labelled("an atom")
 }
 
-fn atom<'a>() -> impl Parser<'a, &'a str, Atom, Ex<'a>> + Clone {
-    let args = term().separated_by(sym(",")).collect::<Vec<_>>().delimited_by(sym("("), sym(")"));
-    lower()
+fn atom<'a>(d: Dialect) -> impl Parser<'a, &'a str, Atom, Ex<'a>> + Clone {
+    let args = term(d)
+        .separated_by(sym(d, ","))
+        .collect::<Vec<_>>()
+        .delimited_by(sym(d, "("), sym(d, ")"));
+    lower(d)
         .then(args.or_not())
         .map_with(|((name, name_span), args), e| Atom {
             name,
@@ -271,12 +296,12 @@ fn atom<'a>() -> impl Parser<'a, &'a str, Atom, Ex<'a>> + Clone {
 }
 
 /// One literal as written; a comparison of expressions gives its `Arith` steps too.
-fn literal<'a>() -> impl Parser<'a, &'a str, Vec<Literal>, Ex<'a>> + Clone {
-    literal_on(expr())
+fn literal<'a>(d: Dialect) -> impl Parser<'a, &'a str, Vec<Literal>, Ex<'a>> + Clone {
+    literal_on(d, expr(d))
 }
 
 /// [`literal`] over a given expression parser (an aggregate's body is parsed inside one).
-fn literal_on<'a, E>(e: E) -> impl Parser<'a, &'a str, Vec<Literal>, Ex<'a>> + Clone
+fn literal_on<'a, E>(d: Dialect, e: E) -> impl Parser<'a, &'a str, Vec<Literal>, Ex<'a>> + Clone
 where
     E: Parser<'a, &'a str, PExpr, Ex<'a>> + Clone + 'a,
 {
@@ -288,13 +313,17 @@ where
         just('<').to(CmpOp::Lt),
         just('>').to(CmpOp::Gt),
     ))
-    .then_ignore(ws())
+    .then_ignore(ws(d))
     .labelled("a comparison");
-    let neg = keyword("not").ignore_then(body_atom(e.clone())).map_with(|(a, mut steps), e| {
-        steps.push(Literal::Neg(a, range(e.span())));
-        steps
-    });
-    let pos = body_atom(e.clone()).map(|(a, steps)| {
+    // `!` as Soufflé writes it, not the `!=` of a comparison.
+    let bang = just('!').and_is(just("!=").not()).ignored().then_ignore(ws(d));
+    let neg = keyword(d, "not").or(bang).ignore_then(body_atom(d, e.clone())).map_with(
+        |(a, mut steps), e| {
+            steps.push(Literal::Neg(a, range(e.span())));
+            steps
+        },
+    );
+    let pos = body_atom(d, e.clone()).map(|(a, steps)| {
         let mut out = vec![Literal::Pos(a)];
         out.extend(steps);
         out
@@ -313,15 +342,15 @@ fn trim(s: Span) -> Span {
     s
 }
 
-fn item<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
-    let body = literal()
-        .separated_by(sym(","))
+fn item<'a>(d: Dialect) -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
+    let body = literal(d)
+        .separated_by(sym(d, ","))
         .at_least(1)
         .collect::<Vec<Vec<Literal>>>()
         .map(|v| v.into_iter().flatten().collect::<Vec<_>>());
-    let steps = atom().separated_by(sym(",")).at_least(1).collect::<Vec<_>>();
-    let pred_ref = lower()
-        .then_ignore(sym("/"))
+    let steps = atom(d).separated_by(sym(d, ",")).at_least(1).collect::<Vec<_>>();
+    let pred_ref = lower(d)
+        .then_ignore(sym(d, "/"))
         .then(
             any()
                 .filter(|c: &char| c.is_ascii_digit())
@@ -331,33 +360,33 @@ fn item<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
                 .try_map(|s: &str, span| {
                     s.parse::<usize>().map_err(|_| Rich::custom(span, "arity out of range"))
                 })
-                .then_ignore(ws()),
+                .then_ignore(ws(d)),
         )
         .map_with(|((name, _), arity), e| (name, arity, range(e.span())));
-    let anchored = keyword("anchored")
-        .ignore_then(pred_ref.separated_by(sym(",")).at_least(1).collect::<Vec<_>>())
-        .then_ignore(keyword("in"))
-        .then(lower())
-        .then_ignore(sym("."))
+    let anchored = keyword(d, "anchored")
+        .ignore_then(pred_ref.separated_by(sym(d, ",")).at_least(1).collect::<Vec<_>>())
+        .then_ignore(keyword(d, "in"))
+        .then(lower(d))
+        .then_ignore(sym(d, "."))
         .map_with(|(preds, (domain, domain_span)), e| Item::Anchored {
             preds,
             domain,
             domain_span,
             span: range(e.span()),
         });
-    let task = keyword("task")
-        .ignore_then(atom())
-        .then_ignore(sym(":-"))
+    let task = keyword(d, "task")
+        .ignore_then(atom(d))
+        .then_ignore(sym(d, ":-"))
         .then(body.clone())
-        .then_ignore(sym("=>"))
+        .then_ignore(sym(d, "=>"))
         .then(steps.clone())
-        .then_ignore(sym("."))
+        .then_ignore(sym(d, "."))
         .map_with(|((head, body), plan), e| Item::Task { head, body, plan, span: range(e.span()) });
-    let trigger = keyword("when")
+    let trigger = keyword(d, "when")
         .ignore_then(body.clone())
-        .then_ignore(sym("=>"))
-        .then(atom())
-        .then(sym(",").ignore_then(atom()).repeated().collect::<Vec<_>>())
+        .then_ignore(sym(d, "=>"))
+        .then(atom(d))
+        .then(sym(d, ",").ignore_then(atom(d)).repeated().collect::<Vec<_>>())
         // The span ends at the dot (the trigger's text is shown with each firing); the
         // whitespace and comments after it are eaten by `program`.
         .then_ignore(just('.'))
@@ -367,26 +396,27 @@ fn item<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
             more,
             span: range(e.span()),
         });
-    let action = keyword("action")
-        .ignore_then(atom())
-        .then_ignore(sym("=>"))
+    let action = keyword(d, "action")
+        .ignore_then(atom(d))
+        .then_ignore(sym(d, "=>"))
         .then(steps)
-        .then_ignore(sym("."))
+        .then_ignore(sym(d, "."))
         .map_with(|(head, steps), e| Item::Action { head, steps, span: range(e.span()) });
-    let rule = head_atom()
-        .then(sym(":-").ignore_then(body).or_not())
-        .then_ignore(sym("."))
+    let rule = head_atom(d)
+        .then(sym(d, ":-").ignore_then(body).or_not())
+        .then_ignore(sym(d, "."))
         .map_with(|((head, extra), body), e| {
             let mut body = body.unwrap_or_default();
             body.extend(extra);
             Item::Rule { head, body, span: range(e.span()) }
         });
-    choice((directive(), anchored, task, trigger, action, rule))
+    choice((directive(d), anchored, task, trigger, action, rule))
 }
 
-/// A Soufflé directive: `.decl name(col: type, …)`, `.decl name/N`, `.input a, b`,
-/// `.output a, b`. Soufflé writes them without a final dot; one is allowed.
-fn directive<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
+/// A Soufflé directive: `.decl name(col: type, …)`, `.decl name/N`, `.type T <: symbol`,
+/// `.type T = A | B`, `.input a, b`, `.output a, b`, `.printsize a`. Soufflé writes them
+/// without a final dot; one is allowed.
+fn directive<'a>(d: Dialect) -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
     let int = any()
         .filter(|c: &char| c.is_ascii_digit())
         .repeated()
@@ -395,9 +425,18 @@ fn directive<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
         .try_map(|s: &str, span| {
             s.parse::<usize>().map_err(|_| Rich::custom(span, "arity out of range"))
         })
-        .then_ignore(ws());
-    // An unknown type is reported by the loader (a parse error would lose the next item).
-    let ty = lower().map(|(t, span)| match t.as_str() {
+        .then_ignore(ws(d));
+    // A type's name: any identifier (Soufflé's are often capitalised).
+    let type_name = any()
+        .filter(|c: &char| c.is_ascii_alphabetic())
+        .then(ident_tail())
+        .to_slice()
+        .map_with(|s: &str, e| (s.to_string(), range(e.span())))
+        .then_ignore(ws(d))
+        .labelled("a type");
+    // A type other than the primitives is resolved by the loader against the `.type`
+    // declarations (a parse error would lose the next item).
+    let ty = type_name.clone().map(|(t, span)| match t.as_str() {
         "symbol" => (ColType::Symbol, None),
         "number" | "unsigned" | "float" => (ColType::Number, None),
         _ => (ColType::Any, Some((t, span))),
@@ -407,55 +446,76 @@ fn directive<'a>() -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
         .then(ident_tail())
         .to_slice()
         .map(|s: &str| s.to_string())
-        .then_ignore(ws())
-        .then_ignore(sym(":"))
+        .then_ignore(ws(d))
+        .then_ignore(sym(d, ":"))
         .then(ty)
-        .map(|(n, (t, bad))| ((Some(n), t), bad));
-    let typed = col.separated_by(sym(",")).collect::<Vec<_>>().delimited_by(sym("("), sym(")"));
-    let slash = sym("/").ignore_then(int).map(|n| vec![((None, ColType::Any), None); n]);
+        .map(|(n, (t, named))| ((Some(n), t), named));
+    let typed =
+        col.separated_by(sym(d, ",")).collect::<Vec<_>>().delimited_by(sym(d, "("), sym(d, ")"));
+    let slash = sym(d, "/").ignore_then(int).map(|n| vec![((None, ColType::Any), None); n]);
     // An optional final dot: one not followed by a letter (which would start a directive).
     let end = just('.')
         .then(any().filter(|c: &char| c.is_ascii_alphabetic()).not().rewind())
         .or_not()
         .ignored();
     let decl = just('.')
-        .ignore_then(keyword("decl"))
-        .ignore_then(lower())
+        .ignore_then(keyword(d, "decl"))
+        .ignore_then(lower(d))
         .then(typed.or(slash))
         .then_ignore(end)
         .map_with(|((name, name_span), cols), e| {
-            let (cols, bad): (Vec<_>, Vec<_>) = cols.into_iter().unzip();
-            Item::Decl {
-                name,
-                name_span,
-                cols,
-                bad_types: bad.into_iter().flatten().collect(),
-                span: range(e.span()),
-            }
+            let (cols, named): (Vec<_>, Vec<_>) = cols.into_iter().unzip();
+            let named_types = named
+                .into_iter()
+                .enumerate()
+                .filter_map(|(i, n)| n.map(|(t, span)| (i, t, span)))
+                .collect();
+            Item::Decl { name, name_span, cols, named_types, span: range(e.span()) }
         });
-    let dir = choice((keyword("input").to(IoDir::Input), keyword("output").to(IoDir::Output)));
+    // `.type Name <: Parent` (a subtype), `.type Name = A | B` (a union; one member: an
+    // equivalence), as Soufflé declares them.
+    let parents = sym(d, "<:").ignore_then(type_name.clone().map(|t| vec![t])).or(sym(d, "=")
+        .ignore_then(type_name.clone().separated_by(sym(d, "|")).at_least(1).collect::<Vec<_>>()));
+    let type_decl = just('.')
+        .ignore_then(keyword(d, "type"))
+        .ignore_then(type_name)
+        .then(parents)
+        .then_ignore(end)
+        .map_with(|((name, name_span), parents), e| Item::Type {
+            name,
+            name_span,
+            parents,
+            span: range(e.span()),
+        });
+    let dir = choice((
+        keyword(d, "input").to(IoDir::Input),
+        keyword(d, "output").to(IoDir::Output),
+        keyword(d, "printsize").to(IoDir::PrintSize),
+    ));
     let io = just('.')
         .ignore_then(dir)
-        .then(lower().separated_by(sym(",")).at_least(1).collect::<Vec<_>>())
+        .then(lower(d).separated_by(sym(d, ",")).at_least(1).collect::<Vec<_>>())
         .then_ignore(end)
         .map_with(|(dir, names), e| Item::Io { dir, names, span: range(e.span()) });
-    choice((decl, io)).then_ignore(ws())
+    choice((decl, type_decl, io)).then_ignore(ws(d))
 }
 
-fn program<'a>() -> impl Parser<'a, &'a str, Vec<Item>, Ex<'a>> {
-    let recovering = item()
+fn program<'a>(d: Dialect) -> impl Parser<'a, &'a str, Vec<Item>, Ex<'a>> {
+    let recovering = item(d)
         .map(Some)
         .recover_with(skip_until(any().ignored(), just('.').ignored(), || None))
-        .then_ignore(ws());
-    ws().ignore_then(recovering.repeated().collect::<Vec<_>>())
+        .then_ignore(ws(d));
+    ws(d)
+        .ignore_then(recovering.repeated().collect::<Vec<_>>())
         .then_ignore(end())
         .map(|v| v.into_iter().flatten().collect())
 }
 
-/// Parses one rule file. `file` is the index the diagnostics carry. Never panics: any text
-/// gives items, diagnostics, or both.
-pub fn parse_file(text: &str, file: usize) -> (Vec<Item>, Vec<Diagnostic>) {
-    let (items, errs) = program().parse(text).into_output_errors();
+/// Parses one rule file written in dialect `d` ([`Dialect::of_file`] tells it by the file's
+/// name). `file` is the index the diagnostics carry. Never panics: any text gives items,
+/// diagnostics, or both.
+pub fn parse_file(text: &str, file: usize, d: Dialect) -> (Vec<Item>, Vec<Diagnostic>) {
+    let (items, errs) = program(d).parse(text).into_output_errors();
     let diags = errs
         .into_iter()
         .map(|e| {
@@ -508,9 +568,24 @@ pub fn parse_file(text: &str, file: usize) -> (Vec<Item>, Vec<Diagnostic>) {
 }
 
 /// Parses a query such as `place_next_to(A, B)` or `place_next_to(o3, B)`: one atom, no
-/// final dot needed. Errors are diagnostics against the query text (shown as `<query>`).
+/// final dot needed, in mimesis's syntax whatever the rules' dialect. Errors are diagnostics
+/// against the query text (shown as `<query>`).
 pub fn parse_query(text: &str) -> Result<Atom, Diagnostics> {
-    let p = ws().ignore_then(atom()).then_ignore(sym(".").or_not()).then_ignore(end());
+    let d = Dialect::Mimesis;
+    // The relation's name may start upper-case, as a Soufflé program's may: followed by `(`,
+    // it cannot be a variable.
+    let args = term(d)
+        .separated_by(sym(d, ","))
+        .collect::<Vec<_>>()
+        .delimited_by(sym(d, "("), sym(d, ")"));
+    let atom =
+        lower(Dialect::Souffle).then(args.or_not()).map_with(|((name, name_span), args), e| Atom {
+            name,
+            name_span,
+            args: args.unwrap_or_default(),
+            span: range(e.span()),
+        });
+    let p = ws(d).ignore_then(atom).then_ignore(sym(d, ".").or_not()).then_ignore(end());
     let (a, errs) = p.parse(text).into_output_errors();
     if let Some(Term::Num(_, span)) =
         a.as_ref().and_then(|a| a.args.iter().find(|t| matches!(t, Term::Num(x, _) if x.is_nan())))
@@ -567,7 +642,7 @@ mod tests {
             => reach(Obj), grasp(Obj), transfer_relative(Obj, Ref).\n\
             action place(O, R) => reach(O), grasp(O), transfer_relative(O, R, 0.05, -0.01, 0).\n\
             fact(o1, 3.5).\n";
-        let (items, diags) = parse_file(src, 0);
+        let (items, diags) = parse_file(src, 0, Dialect::Mimesis);
         assert!(diags.is_empty(), "{diags:?}");
         assert_eq!(items.len(), 8);
         match &items[4] {
@@ -586,7 +661,7 @@ mod tests {
             s(X, S) :- r(X), S = sum W * 2 : r(X, W).\n\
             h(X, max D : { d(X, Y, D) }) :- r(X).\n\
             c(count, min) :- p(sum), max(count).\n";
-        let (items, diags) = parse_file(src, 0);
+        let (items, diags) = parse_file(src, 0, Dialect::Mimesis);
         assert!(diags.is_empty(), "{diags:?}");
         match &items[0] {
             Item::Rule { body, .. } => match &body[0] {
@@ -616,18 +691,18 @@ mod tests {
     #[test]
     fn reports_a_missing_dot_and_recovers() {
         let src = "p(X) :- q(X)\nq(a).\nr(X) :- p(X).\n";
-        let (items, diags) = parse_file(src, 0);
+        let (items, diags) = parse_file(src, 0, Dialect::Mimesis);
         assert!(!diags.is_empty());
         assert!(!items.is_empty());
     }
 
     #[test]
     fn a_syntax_error_names_what_it_found_and_expects_as_the_rules_write_it() {
-        let (_, diags) = parse_file("action a(X) = reach(X).\n", 0);
+        let (_, diags) = parse_file("action a(X) = reach(X).\n", 0, Dialect::Mimesis);
         let d = &diags[0];
         assert_eq!(d.message, "syntax error: unexpected space");
         assert_eq!(d.hint.as_deref(), Some("expected `>`"));
-        let (_, diags) = parse_file("task t(X) :- object(X) => reach(X)\n", 0);
+        let (_, diags) = parse_file("task t(X) :- object(X) => reach(X)\n", 0, Dialect::Mimesis);
         let hint = diags[0].hint.clone().unwrap_or_default();
         assert!(hint.contains("`.`") && !hint.contains("any") && !hint.contains('%'), "{hint}");
     }

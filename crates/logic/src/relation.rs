@@ -143,6 +143,11 @@ impl Program {
 }
 
 impl Model<'_> {
+    /// The number of tuples of materialised relation `pred` (0 for an unknown id).
+    pub fn relation_len(&self, pred: u32) -> usize {
+        self.facts.get(pred as usize).map_or(0, |f| f.len())
+    }
+
     /// Every tuple of materialised relation `pred` as facts-file text: one line per tuple,
     /// fields tab-separated, lines sorted (numbers by value before symbols by name).
     pub fn relation_tsv(&self, pred: u32) -> String {
