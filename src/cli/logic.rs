@@ -330,14 +330,19 @@ pub fn run_program(a: RunArgs) -> CliResult {
         .map_err(|e| CliError::bad_input(format!("cannot create {}: {e}", a.output.display())))?;
     for p in outputs {
         let name = prog.pred(p).map_or("?", |p| p.name()).to_string();
-        let text = model.relation_tsv(p);
-        let path = a.output.join(format!("{name}.facts"));
+        let (file, sep, header) = prog.output_file(p);
+        let text = model.relation_text(p, sep);
+        let path = a.output.join(file);
+        let count = text.lines().count();
+        let text = match header {
+            Some(h) => format!("{h}\n{text}"),
+            None => text,
+        };
         crate::kb::write_atomic(&path, text.as_bytes())
             .map_err(|e| CliError::bad_input(format!("cannot write {}: {e}", path.display())))?;
         eprintln!(
-            "{name}: {} tuple{} -> {}",
-            text.lines().count(),
-            if text.lines().count() == 1 { "" } else { "s" },
+            "{name}: {count} tuple{} -> {}",
+            if count == 1 { "" } else { "s" },
             path.display()
         );
     }

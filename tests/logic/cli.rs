@@ -332,6 +332,40 @@ fn a_souffle_program_runs_as_souffle_reads_it() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(v["bindings"].as_array().map(Vec::len), Some(2), "{json}");
+    // Soufflé's I/O parameters: a CSV file with a header in, a semicolon-separated file out.
+    std::fs::write(d.join("edges.csv"), "from,to\na,b\nb,c\n").unwrap();
+    let io = SOUFFLE
+        .replace(
+            ".input edge",
+            ".input edge(IO=file, filename=\"edges.csv\", delimiter=\",\", headers=true)",
+        )
+        .replace(
+            ".output path",
+            ".output path(filename=\"closure.txt\", delimiter=\";\", headers=true)",
+        );
+    std::fs::write(d.join("io.dl"), &io).unwrap();
+    let p2 = d.join("io.dl").display().to_string();
+    let (code, stdout, err) = mimesis(&["run", &p2, "--output", &out]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(stdout, "path\t3\nFar\t1\n");
+    let got = std::fs::read_to_string(d.join("out/closure.txt")).unwrap();
+    assert_eq!(got, "x;y\na;b\na;c\nb;c\n");
+    for (param, says) in [
+        ("IO=stdout", "`IO=stdout` is not supported"),
+        ("delimiter=\";;\"", "delimiter `;;` is not one character"),
+        ("compress=true", "I/O parameter `compress=true` is not supported"),
+        ("filename=\"nowhere.csv\"", "`.input edge`: no file"),
+    ] {
+        std::fs::write(
+            d.join("io.dl"),
+            SOUFFLE.replace(".input edge", &format!(".input edge({param})")),
+        )
+        .unwrap();
+        let (code, _, err) = mimesis(&["run", &p2, "--output", &out]);
+        assert_eq!(code, 2, "{param}: {err}");
+        assert!(err.contains(says) && err.contains("io.dl:"), "{param}: {err}");
+    }
+    std::fs::remove_file(d.join("io.dl")).unwrap();
     // The same text as a `.rules` file is in mimesis's syntax, where `Far` cannot be a name.
     std::fs::rename(d.join("tc.dl"), d.join("tc.rules")).unwrap();
     let (code, _, err) =

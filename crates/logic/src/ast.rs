@@ -245,6 +245,18 @@ pub enum IoDir {
     PrintSize,
 }
 
+/// One I/O parameter of a `.input`/`.output` relation as written: `key=value` (a quoted
+/// value without its quotes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IoParam {
+    /// The key, e.g. `filename`.
+    pub key: String,
+    /// The value, e.g. `edge.csv`.
+    pub value: String,
+    /// The whole `key=value`.
+    pub span: Span,
+}
+
 /// One top-level item of a rule file.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Item {
@@ -276,12 +288,13 @@ pub enum Item {
         /// The whole declaration.
         span: Span,
     },
-    /// `.input a, b`, `.output a, b` or `.printsize a, b`.
+    /// `.input a, b`, `.output a, b` or `.printsize a, b`; a relation may carry Soufflé's
+    /// I/O parameters, `.input edge(IO=file, filename="e.csv", delimiter=",")`.
     Io {
         /// Input or output.
         dir: IoDir,
-        /// The relations named, with their spans.
-        names: Vec<(String, Span)>,
+        /// The relations named, with their spans and parameters.
+        names: Vec<(String, Span, Vec<IoParam>)>,
         /// The whole directive.
         span: Span,
     },

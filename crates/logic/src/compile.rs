@@ -7,7 +7,7 @@ use rustc_hash::FxHashMap;
 use super::ast::{Atom, Literal, Span, Term};
 use super::compile_agg::{assign_keys, check_aggregates, check_tests};
 use super::diag::{did_you_mean, DiagKind, Diagnostic, SourceFile};
-use super::ir::{Aggregate, Arg, CLit, CRule, LitKind, Pred, PredKind};
+use super::ir::{Aggregate, Arg, CLit, CRule, FileIo, LitKind, Pred, PredKind};
 use super::plan::bound_vars;
 use super::value::{Symbols, Val, MAX_ARITY, MAX_BODY, MAX_VARS, NARROW_ARITY, NARROW_VARS};
 
@@ -71,6 +71,8 @@ impl Loader {
             input: None,
             output: false,
             printsize: false,
+            input_file: FileIo::default(),
+            output_file: FileIo::default(),
         });
         self.pred_ids.insert(name.to_string(), id);
         id

@@ -5,10 +5,10 @@
 
 use std::collections::HashMap;
 
-use super::ast::{ColType, IoDir, Item, Span};
+use super::ast::{ColType, IoDir, IoParam, Item, Span};
 use super::compile::Loader;
 use super::diag::{did_you_mean, DiagKind};
-use super::ir::{AnchorDomain, PredKind};
+use super::ir::{AnchorDomain, FileIo, PredKind};
 use super::value::MAX_ARITY;
 
 /// Declares the anchored predicates; returns their ids in declaration order.
@@ -316,12 +316,54 @@ pub(crate) fn declare_decls(
     }
 }
 
+/// The file parameters of one relation of an I/O directive (Soufflé's `IO=file`, `filename`,
+/// `delimiter`, `headers`); any other parameter or value is reported at its place.
+fn file_io(ld: &mut Loader, file: usize, dir: IoDir, params: &[IoParam]) -> FileIo {
+    let mut io = FileIo::default();
+    for IoParam { key, value, span } in params {
+        let bad = |ld: &mut Loader, msg: String, hint: &str| {
+            ld.err(DiagKind::Syntax, file, span.clone(), msg, "not supported", Some(hint.into()));
+        };
+        match (dir, key.as_str()) {
+            (IoDir::PrintSize, _) => {
+                bad(ld, "`.printsize` takes no parameters".into(), "write `.printsize rel`")
+            }
+            (_, "IO") if value == "file" => {}
+            (_, "IO") => bad(
+                ld,
+                format!("`IO={value}` is not supported"),
+                "relations are read from and written to files: `IO=file`",
+            ),
+            (_, "filename") if !value.is_empty() => io.filename = Some(value.clone()),
+            (_, "delimiter") => {
+                let d = if value == "\\t" { "\t" } else { value.as_str() };
+                let mut chars = d.chars();
+                match (chars.next(), chars.next()) {
+                    (Some(c), None) if c != '\n' && c != '\r' => io.delimiter = Some(c),
+                    _ => bad(
+                        ld,
+                        format!("delimiter `{value}` is not one character"),
+                        "a delimiter is one character, e.g. `delimiter=\",\"` or `\"\\t\"`",
+                    ),
+                }
+            }
+            (_, "headers") if value == "true" || value == "false" => io.headers = value == "true",
+            _ => bad(
+                ld,
+                format!("I/O parameter `{key}={value}` is not supported"),
+                "the parameters are `IO=file`, `filename=\"…\"`, `delimiter=\"…\"` and `headers=true|false`",
+            ),
+        }
+    }
+    io
+}
+
 /// Marks the relations of `.input` and `.output` directives (run after every relation is
 /// declared): each must be a relation of the program, not a built-in or anchored one.
 pub(crate) fn declare_io(ld: &mut Loader, items: &[(usize, Item)]) {
     for (file, it) in items {
         let Item::Io { dir, names, span } = it else { continue };
-        for (name, nspan) in names {
+        for (name, nspan, params) in names {
             let Some(id) = ld.pred_ids.get(name).copied() else {
                 let known: Vec<String> = ld
                     .preds
@@ -350,13 +392,19 @@ pub(crate) fn declare_io(ld: &mut Loader, items: &[(usize, Item)]) {
                 ld.err(DiagKind::Duplicate, *file, nspan.clone(), msg, "not a relation", None);
                 continue;
             }
+            let io = file_io(ld, *file, *dir, params);
+            let p = &mut ld.preds[id as usize];
             match dir {
                 IoDir::Input => {
                     if p.input.is_none() {
                         p.input = Some((*file, span.clone()));
+                        p.input_file = io;
                     }
                 }
-                IoDir::Output => p.output = true,
+                IoDir::Output => {
+                    p.output = true;
+                    p.output_file = io;
+                }
                 IoDir::PrintSize => p.printsize = true,
             }
         }

@@ -23,6 +23,16 @@ pub enum FactsError {
         /// The facts directory searched.
         dir: PathBuf,
     },
+    /// An `.input` relation's `filename` is not in the facts directory.
+    #[error("{location}: `.input {relation}`: no file {}", path.display())]
+    MissingFile {
+        /// The relation.
+        relation: String,
+        /// `file:line:col` of the `.input` directive.
+        location: String,
+        /// The file looked for.
+        path: PathBuf,
+    },
     /// A file could not be read.
     #[error("cannot read {}: {source}", path.display())]
     Io {
@@ -82,16 +92,29 @@ impl Program {
             let p = &self.preds[id];
             let Some((file, span)) = p.input.clone() else { continue };
             let name = p.name.clone();
+            let io = p.input_file.clone();
+            let location = || {
+                let src = &self.sources[file];
+                let (l, c) = src.line_col(span.start);
+                format!("{}:{l}:{c}", src.name)
+            };
             let tsv = dir.join(format!("{name}.facts"));
             let csv = dir.join(format!("{name}.csv"));
-            let (path, sep, header) = if tsv.is_file() {
+            let (path, sep, header) = if io.is_set() {
+                // Soufflé's parameters: its defaults (`NAME.facts`, a tab, no header) for the
+                // ones not given.
+                let path = dir.join(io.filename.as_deref().unwrap_or(&format!("{name}.facts")));
+                if !path.is_file() {
+                    let location = location();
+                    return Err(FactsError::MissingFile { relation: name, location, path });
+                }
+                (path, io.delimiter.unwrap_or('\t'), io.headers)
+            } else if tsv.is_file() {
                 (tsv, '\t', false)
             } else if csv.is_file() {
                 (csv, ',', true)
             } else {
-                let src = &self.sources[file];
-                let (l, c) = src.line_col(span.start);
-                let location = format!("{}:{l}:{c}", src.name);
+                let location = location();
                 return Err(FactsError::Missing { relation: name, location, dir: dir.into() });
             };
             let text = std::fs::read_to_string(&path)
@@ -169,6 +192,18 @@ impl Program {
             out.push((id, t));
         }
         Ok(())
+    }
+
+    /// Where and how `.output` relation `id` is written: its file name (relative to the
+    /// output directory), field separator and whether a header line of column names leads.
+    pub fn output_file(&self, id: u32) -> (String, char, Option<String>) {
+        let p = &self.preds[id as usize];
+        let io = &p.output_file;
+        let sep = io.delimiter.unwrap_or('\t');
+        let header = io.headers.then(|| {
+            (0..p.arity).map(|c| self.column_name(id, c)).collect::<Vec<_>>().join(&sep.to_string())
+        });
+        (io.filename.clone().unwrap_or_else(|| format!("{}.facts", p.name)), sep, header)
     }
 
     /// The declared name of column `c` of relation `id` (`x1`, `x2`, … when not named).

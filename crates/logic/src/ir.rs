@@ -72,6 +72,29 @@ pub struct Pred {
     pub(crate) output: bool,
     /// Whether a `.printsize` directive names it (`mimesis run` prints its size).
     pub(crate) printsize: bool,
+    /// The `.input` directive's file parameters.
+    pub(crate) input_file: FileIo,
+    /// The `.output` directive's file parameters.
+    pub(crate) output_file: FileIo,
+}
+
+/// Where and how a relation's facts file is read or written, from Soufflé's I/O parameters
+/// (`filename`, `delimiter`, `headers`); all unset: `NAME.facts`, tab-separated, no header.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct FileIo {
+    /// The file, relative to the facts (or output) directory.
+    pub filename: Option<String>,
+    /// The field separator (default a tab).
+    pub delimiter: Option<char>,
+    /// Whether the file's first line names the columns (skipped when read, written out).
+    pub headers: bool,
+}
+
+impl FileIo {
+    /// Whether any parameter was given.
+    pub fn is_set(&self) -> bool {
+        *self != FileIo::default()
+    }
 }
 
 impl Pred {

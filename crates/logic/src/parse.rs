@@ -4,7 +4,7 @@
 use chumsky::prelude::*;
 
 use super::ast::{
-    AggFunc, ArithOp, Atom, CmpOp, ColType, Dialect, IoDir, Item, Literal, Span, Term,
+    AggFunc, ArithOp, Atom, CmpOp, ColType, Dialect, IoDir, IoParam, Item, Literal, Span, Term,
 };
 use super::diag::{DiagKind, Diagnostic, Diagnostics, SourceFile};
 
@@ -492,9 +492,36 @@ fn directive<'a>(d: Dialect) -> impl Parser<'a, &'a str, Item, Ex<'a>> + Clone {
         keyword(d, "output").to(IoDir::Output),
         keyword(d, "printsize").to(IoDir::PrintSize),
     ));
+    // Soufflé's I/O parameters: `key=value`, the value quoted or a bare word or number.
+    let value = just('"')
+        .ignore_then(none_of("\"\n").repeated().to_slice())
+        .then_ignore(just('"'))
+        .or(any()
+            .filter(|c: &char| c.is_ascii_alphanumeric() || *c == '_')
+            .repeated()
+            .at_least(1)
+            .to_slice())
+        .map(|s: &str| s.to_string());
+    let param = any()
+        .filter(|c: &char| c.is_ascii_alphabetic())
+        .then(ident_tail())
+        .to_slice()
+        .map(|s: &str| s.to_string())
+        .then_ignore(ws(d))
+        .then_ignore(sym(d, "="))
+        .then(value)
+        .map_with(|(key, value), e| IoParam { key, value, span: range(e.span()) })
+        .then_ignore(ws(d));
+    let params = param
+        .separated_by(sym(d, ","))
+        .collect::<Vec<_>>()
+        .delimited_by(sym(d, "("), sym(d, ")"))
+        .or_not()
+        .map(Option::unwrap_or_default);
+    let target = lower(d).then(params).map(|((name, span), params)| (name, span, params));
     let io = just('.')
         .ignore_then(dir)
-        .then(lower(d).separated_by(sym(d, ",")).at_least(1).collect::<Vec<_>>())
+        .then(target.separated_by(sym(d, ",")).at_least(1).collect::<Vec<_>>())
         .then_ignore(end)
         .map_with(|(dir, names), e| Item::Io { dir, names, span: range(e.span()) });
     choice((decl, type_decl, io)).then_ignore(ws(d))

@@ -151,6 +151,11 @@ impl Model<'_> {
     /// Every tuple of materialised relation `pred` as facts-file text: one line per tuple,
     /// fields tab-separated, lines sorted (numbers by value before symbols by name).
     pub fn relation_tsv(&self, pred: u32) -> String {
+        self.relation_text(pred, '\t')
+    }
+
+    /// [`Model::relation_tsv`] with another field separator.
+    pub fn relation_text(&self, pred: u32, sep: char) -> String {
         let Some(facts) = self.facts.get(pred as usize) else { return String::new() };
         let arity = self.prog.preds[pred as usize].arity;
         let mut rows: Vec<Vec<Value>> = facts
@@ -164,7 +169,7 @@ impl Model<'_> {
         let mut out = String::new();
         for r in rows {
             let fields: Vec<String> = r.iter().map(|v| v.to_string()).collect();
-            out.push_str(&fields.join("\t"));
+            out.push_str(&fields.join(&sep.to_string()));
             out.push('\n');
         }
         out
