@@ -62,6 +62,11 @@ struct ActionsTrainArgs {
     /// ones). Default: the Action Space's, 0.999999.
     #[arg(long)]
     coverage: Option<f64>,
+    /// Add each motion's roughness (the log of how far it lies off the basis) to its
+    /// coordinates: tells apart motions whose mean paths agree but whose departures from
+    /// them differ (a stand and a walk recorded by an accelerometer).
+    #[arg(long)]
+    roughness: bool,
     /// SOM grid as WxH (`0x0`: no SOM).
     #[arg(long, default_value = "8x6")]
     som: String,
@@ -204,6 +209,7 @@ fn actions_train(a: ActionsTrainArgs) -> CliResult {
         max_regions_per_label: a.max_regions.max(1),
         som: parse_som(&a.som)?,
         seed: a.seed,
+        roughness: a.roughness,
         ..ActionParams::default()
     };
     let set = read_trajectory_csv(&a.csv).map_err(cli_err)?;

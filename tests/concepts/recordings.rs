@@ -89,18 +89,27 @@ fn d2(a: &[f64], b: &[f64]) -> f64 {
 /// Trains with the default parameters (no SOM: it plays no part in classification); with a
 /// label held out of a two-label set too few motions are left for k = 6, so k shrinks.
 fn train(set: &MotionSet) -> ActionSpace {
-    let params = ActionParams { som: None, ..ActionParams::default() };
+    train_with(set, &ActionParams::default())
+}
+
+fn train_with(set: &MotionSet, params: &ActionParams) -> ActionSpace {
+    let params = ActionParams { som: None, ..*params };
     let k = params.k.min(set.motions.len() - 1);
     ActionSpace::train(set, &ActionParams { k, ..params }).unwrap()
 }
 
 fn score(name: &str, draws: &[Draw]) -> Score {
+    score_with(name, draws, &ActionParams::default())
+}
+
+fn score_with(name: &str, draws: &[Draw], params: &ActionParams) -> Score {
+    let train = |set: &MotionSet| train_with(set, params);
     let mut s = Score::default();
     for d in draws {
         let space = train(&d.train);
         // 1-NN and nearest centroid in the same trained PCA space.
         let pts: Vec<(Vec<f64>, &str)> =
-            d.train.motions.iter().map(|m| (space.encode(m), m.label.as_str())).collect();
+            d.train.motions.iter().map(|m| (space.coefficients(m), m.label.as_str())).collect();
         let mut sums: BTreeMap<&str, (Vec<f64>, f64)> = BTreeMap::new();
         for (p, l) in &pts {
             let e = sums.entry(l).or_insert((vec![0.0; p.len()], 0.0));
@@ -114,7 +123,7 @@ fn score(name: &str, draws: &[Draw]) -> Score {
             s.tests += 1;
             s.correct += (j.label() == m.label) as usize;
             s.rejected += (j.label() == UNKNOWN) as usize;
-            let c = space.encode(m);
+            let c = space.coefficients(m);
             let nn = pts.iter().min_by(|a, b| d2(&a.0, &c).total_cmp(&d2(&b.0, &c))).unwrap();
             s.one_nn += (nn.1 == m.label) as usize;
             let nc = centroids.iter().min_by(|a, b| d2(&a.1, &c).total_cmp(&d2(&b.1, &c))).unwrap();
@@ -247,6 +256,49 @@ fn basic_motions_3d_held_out() {
 }
 
 #[test]
+fn roughness_tells_activities_apart_that_the_coefficients_confuse() {
+    // BasicMotions' training split only (5 of 10 recordings of each activity trained, the
+    // other 5 validated; the test split stays held out): standing and walking have nearly
+    // the same mean path, but a walk departs from the basis several times more than a stand.
+    let set = load("basicmotions/basicmotions.csv");
+    let draws: Vec<Draw> = [0, 1]
+        .into_iter()
+        .map(|d| {
+            let r = ranked(&set, is_train);
+            Draw {
+                train: of(&set, r.iter().filter(|(_, i)| i / 5 == d).map(|(m, _)| *m)),
+                test: of(&set, r.iter().filter(|(_, i)| i / 5 != d).map(|(m, _)| *m)),
+            }
+        })
+        .collect();
+    let rough = ActionParams { roughness: true, ..ActionParams::default() };
+    let plain = score("BasicMotions, training split", &draws);
+    let s = score_with("BasicMotions, training split, with roughness", &draws, &rough);
+    // Measured 70.0 % against 60.0 % without and 37.5 % for 1-NN, none rejected.
+    assert!(s.accuracy() > plain.accuracy() && s.accuracy() >= s.nn(), "{s:?} {plain:?}");
+    assert!(s.rejected() <= 2.0, "{s:?}");
+    // The point has one more coordinate; regions keep their prototype and generate.
+    let space = train_with(&draws[0].train, &rough);
+    assert_eq!(space.encode(&draws[0].test.motions[0]).len(), space.k() + 1);
+    assert_eq!(space.concepts.domain.dimensions.last().unwrap().name, "roughness");
+    for c in &space.concepts.concepts {
+        let j = space.concepts.classify(&c.prototype).unwrap();
+        assert_eq!(j.label(), c.name);
+    }
+    let g = space.generate("walking", [0.0; 3], [0.1, -0.2, 0.3]).unwrap();
+    assert!(g.typicality > 0.0 && g.coefficients.len() == space.k());
+    let last = g.path[g.path.len() - 1];
+    assert!((last[0] - 0.1).abs() < 1e-9 && (last[2] - 0.3).abs() < 1e-9);
+    // Saved and loaded, it classifies alike.
+    let dir = tempfile::tempdir().unwrap();
+    space.save(dir.path()).unwrap();
+    let back = ActionSpace::load(dir.path()).unwrap();
+    for m in &draws[0].test.motions {
+        assert_eq!(back.classify(m).label(), space.classify(m).label(), "{}", m.demo);
+    }
+}
+
+#[test]
 fn actions_train_and_classify_real_recordings_from_the_command_line() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path();
@@ -301,6 +353,20 @@ fn actions_train_and_classify_real_recordings_from_the_command_line() {
         println!("{name} via the CLI: accuracy {}, {unknown} unknown", c["accuracy"]);
         assert!(unknown * 50 <= preds.len(), "{name}: {unknown} of {} unknown", preds.len());
     }
+    // With --roughness the primitives have one more coordinate.
+    run(&[
+        "actions",
+        "train",
+        "--motions",
+        "basicmotions-train.csv",
+        "--kb",
+        "kb-rough",
+        "--roughness",
+        "--json",
+    ]);
+    let rough = ActionSpace::load(&p.join("kb-rough")).unwrap();
+    assert!(rough.params.roughness);
+    assert_eq!(rough.concepts.domain.len(), rough.k() + 1);
     // A tighter coverage shrinks the regions; an impossible one is bad input.
     let tight = run(&[
         "actions",

@@ -1,8 +1,11 @@
 //! Evaluates the Action Space on the real recordings of `tests/data/motions/` against 1-NN and
 //! nearest centroid in the same PCA space, over several draws of the training demonstrations:
-//! `cargo run --release -p mimesis-concepts --example recordings` (tuning sets), with
-//! `HELDOUT=1` also the held-out ones. Parameters can be overridden from the environment
-//! (`PARAM=time|arc`, `REST`, `PRIOR`, `RF`, `COV`, `FLOOR`, `SHRINK`, `K`, `CAL`, `MAXR`).
+//! `cargo run --release -p mimesis-concepts --example recordings` (tuning sets: LASA,
+//! GunPoint's, Wiimote's and BasicMotions' training splits), with `HELDOUT=1` also the
+//! held-out ones (their test splits). Parameters can be overridden from the environment
+//! (`PARAM=time|arc`, `REST`, `PRIOR`, `RF`, `COV`, `FLOOR`, `SHRINK`, `K`, `CAL`, `MAXR`,
+//! `ROUGH=1`); `DIAG=1` also prints where new recordings fall against the regions of a space
+//! trained with and without their label (`PERLABEL=1`: per label held out).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -72,7 +75,7 @@ fn train_k(set: &MotionSet, params: &ActionParams) -> Option<ActionSpace> {
 fn evaluate(d: &Draw, params: &ActionParams, t: &mut Tally) {
     let space = ActionSpace::train(&d.train, params).unwrap();
     let pts: Vec<(Vec<f64>, &str)> =
-        d.train.motions.iter().map(|m| (space.encode(m), m.label.as_str())).collect();
+        d.train.motions.iter().map(|m| (space.coefficients(m), m.label.as_str())).collect();
     let mut sums: BTreeMap<&str, (Vec<f64>, usize)> = BTreeMap::new();
     for (p, l) in &pts {
         let e = sums.entry(l).or_insert((vec![0.0; p.len()], 0));
@@ -91,7 +94,7 @@ fn evaluate(d: &Draw, params: &ActionParams, t: &mut Tally) {
         if std::env::var("VERBOSE").is_ok() && j.label() != m.label {
             println!("  {} {} → {} (typicality {:.3})", m.demo, m.label, j.label(), j.typicality);
         }
-        let c = space.encode(m);
+        let c = space.coefficients(m);
         let best = pts.iter().min_by(|a, b| d2(&a.0, &c).total_cmp(&d2(&b.0, &c))).unwrap();
         nn += (best.1 == m.label) as usize;
         let bc = centroids.iter().min_by(|a, b| d2(&a.1, &c).total_cmp(&d2(&b.1, &c))).unwrap();
@@ -118,7 +121,105 @@ fn evaluate(d: &Draw, params: &ActionParams, t: &mut Tally) {
     }
 }
 
+fn quantiles(v: &mut [f64]) -> String {
+    if v.is_empty() {
+        return "-".into();
+    }
+    v.sort_by(f64::total_cmp);
+    let q = |p: f64| v[((v.len() as f64 * p) as usize).min(v.len() - 1)];
+    format!("p10 {:.2} p50 {:.2} p90 {:.2} max {:.2}", q(0.1), q(0.5), q(0.9), v[v.len() - 1])
+}
+
+/// Where recordings fall relative to the regions of a space trained without their label
+/// (untrained) and with it (trained, new recordings): Mahalanobis distance to the region of
+/// their cell over its radius, and residual off the basis over the residual limit.
+fn diagnose(name: &str, draws: &[Draw], params: &ActionParams) {
+    let (mut tr_d, mut tr_r, mut un_d, mut un_r) = (vec![], vec![], vec![], vec![]);
+    let (mut tr_l, mut un_l) = (vec![], vec![]);
+    for d in draws {
+        let labels: std::collections::BTreeSet<&str> =
+            d.train.motions.iter().map(|m| m.label.as_str()).collect();
+        for l in labels {
+            let train = MotionSet {
+                channels: d.train.channels,
+                motions: d.train.motions.iter().filter(|m| m.label != l).cloned().collect(),
+            };
+            let Some(sp) = train_k(&train, params) else { continue };
+            // Each label's RMS residual over its training motions (in sample).
+            let mut own: BTreeMap<&str, (f64, usize)> = BTreeMap::new();
+            for m in &train.motions {
+                let x = sp.features(m);
+                let r = sp.residual(&x, &sp.project(&x));
+                let e = own.entry(m.label.as_str()).or_default();
+                e.0 += r * r;
+                e.1 += 1;
+            }
+            let at = |m: &Motion| {
+                let x = sp.features(m);
+                let c0 = sp.project(&x);
+                let res = sp.residual(&x, &c0);
+                let c = sp.point(c0, res);
+                let i = sp.concepts.cell(&c).or(sp.concepts.nearest(&c).map(|(i, _)| i)).unwrap();
+                let r = &sp.concepts.concepts[i];
+                let (s2, n) = own[r.name.as_str()];
+                (
+                    r.mahalanobis(&c) / r.radius,
+                    res / sp.residual_limit,
+                    res / (s2 / n as f64).sqrt(),
+                )
+            };
+            if std::env::var("PERLABEL").is_ok() {
+                let mut u: Vec<f64> =
+                    d.test.motions.iter().filter(|m| m.label == l).map(|m| at(m).0).collect();
+                let mut t: Vec<f64> =
+                    d.test.motions.iter().filter(|m| m.label != l).map(|m| at(m).0).collect();
+                let protos: Vec<String> = sp
+                    .concepts
+                    .concepts
+                    .iter()
+                    .map(|c| format!("{} {:.2}", c.name, c.prototype.last().unwrap()))
+                    .collect();
+                let mut ru: Vec<f64> = d
+                    .test
+                    .motions
+                    .iter()
+                    .filter(|m| m.label == l)
+                    .map(|m| *sp.encode(m).last().unwrap())
+                    .collect();
+                println!("  held out {l}: untrained d/r {}  trained d/r {}\n    radius {:.2} protos {:?} untrained rough {}", quantiles(&mut u), quantiles(&mut t), sp.concepts.concepts[0].radius, protos, quantiles(&mut ru));
+            }
+            for m in &d.test.motions {
+                let (a, b, e) = at(m);
+                if m.label == l {
+                    un_d.push(a);
+                    un_r.push(b);
+                    un_l.push(e);
+                } else {
+                    tr_d.push(a);
+                    tr_r.push(b);
+                    tr_l.push(e);
+                }
+            }
+        }
+    }
+    println!(
+        "{name}: trained   d/r {}\n    res/lim {}\n    res/own {}",
+        quantiles(&mut tr_d),
+        quantiles(&mut tr_r),
+        quantiles(&mut tr_l)
+    );
+    println!(
+        "{name}: untrained d/r {}\n    res/lim {}\n    res/own {}",
+        quantiles(&mut un_d),
+        quantiles(&mut un_r),
+        quantiles(&mut un_l)
+    );
+}
+
 fn report(name: &str, draws: &[Draw], params: &ActionParams) {
+    if std::env::var("DIAG").is_ok() {
+        diagnose(name, draws, params);
+    }
     let mut t = Tally::default();
     for d in draws {
         evaluate(d, params, &mut t);
@@ -206,6 +307,9 @@ fn main() {
     if let Some(v) = env("CAL") {
         params.calibrate = v > 0.0;
     }
+    if let Some(v) = env("ROUGH") {
+        params.roughness = v > 0.0;
+    }
     if let Some(v) = env("MAXR") {
         params.max_regions_per_label = v as usize;
     }
@@ -225,16 +329,31 @@ fn main() {
     }
     report("lasa", &lasa_draws, &params);
     report("gunpoint-val", &gun_draws(true), &params);
+    // Wiimote and BasicMotions, within their training splits (the test splits stay held out):
+    // Wiimote trains on 3 of the 5 recordings of each gesture and validates on the other 2
+    // (two draws: the first 3, the last 3); BasicMotions on 5 of 10, validated on the other 5.
+    let wii = load("wiimote/pickup_z.csv");
+    let within = |s: &MotionSet, is_train: &dyn Fn(usize) -> bool| Draw {
+        train: of(
+            s,
+            ranked(s, &train).iter().filter(|(_, i)| is_train(*i)).map(|(m, _)| *m).collect(),
+        ),
+        test: of(
+            s,
+            ranked(s, &train).iter().filter(|(_, i)| !is_train(*i)).map(|(m, _)| *m).collect(),
+        ),
+    };
+    report("wiimote-val", &[within(&wii, &|i| i < 3), within(&wii, &|i| i >= 2)], &params);
+    let bm = load("basicmotions/basicmotions.csv");
+    report("bm-val", &[within(&bm, &|i| i < 5), within(&bm, &|i| i >= 5)], &params);
     if std::env::var("HELDOUT").is_ok() {
         report("gunpoint", &gun_draws(false), &params);
-        let wii = load("wiimote/pickup_z.csv");
         let split =
             |s: &MotionSet, a: &dyn Fn(&Motion) -> bool, b: &dyn Fn(&Motion) -> bool| Draw {
                 train: of(s, s.motions.iter().filter(|m| a(m)).collect()),
                 test: of(s, s.motions.iter().filter(|m| b(m)).collect()),
             };
         report("wiimote", &[split(&wii, &train, &test), split(&wii, &test, &train)], &params);
-        let bm = load("basicmotions/basicmotions.csv");
         let bm_draws: Vec<Draw> = (0..2)
             .map(|d| {
                 let r = ranked(&bm, &train);

@@ -106,7 +106,7 @@ impl ActionSpace {
         }
         let mut best: Option<(f64, usize, DVector<f64>)> = None;
         for &(ri, region) in &regions {
-            let p = DVector::from_column_slice(&region.prototype);
+            let p = DVector::from_column_slice(&region.prototype[..k]);
             let sigma = DMatrix::from_fn(k, k, |i, j| region.covariance[i][j]);
             let m = &a * &sigma * a.transpose();
             let rhs = &b - &a * &p;
@@ -136,10 +136,14 @@ impl ActionSpace {
         let coefficients: Vec<f64> = c.iter().copied().collect();
         let rel = self.decode(&coefficients);
         let path = (0..n).map(|j| std::array::from_fn(|ch| start[ch] + rel[ch][j])).collect();
+        // A decoded path lies in the basis; its roughness is taken as the prototype's (the
+        // primitive's typical departure from the basis, which generation does not draw).
+        let proto = &self.concepts.concepts[region].prototype;
+        let point: Vec<f64> = coefficients.iter().chain(&proto[k..]).copied().collect();
         Ok(Generated {
             primitive: primitive.to_string(),
             region,
-            typicality: self.concepts.concepts[region].typicality(&coefficients),
+            typicality: self.concepts.concepts[region].typicality(&point),
             coefficients,
             path,
         })

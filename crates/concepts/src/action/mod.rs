@@ -69,6 +69,12 @@ pub struct ActionParams {
     /// it: false, χ² radius and training residuals).
     #[serde(default)]
     pub calibrate: bool,
+    /// Add the motion's **roughness** to its coordinates: the natural log of its RMS residual
+    /// off the basis (scaled units per feature), the part of the motion the k components do
+    /// not express, as one more quality dimension after `c1 … ck` (see
+    /// [`ActionSpace::point`]); false in files without it.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub roughness: bool,
 }
 
 impl Default for ActionParams {
@@ -87,8 +93,13 @@ impl Default for ActionParams {
             rest: 0.02,
             pooled_prior: 8.0,
             calibrate: true,
+            roughness: false,
         }
     }
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl ActionParams {
@@ -116,7 +127,8 @@ pub struct ActionSpace {
     pub components: Vec<Vec<f64>>,
     /// Fraction of the total variance of the training motions carried by each component.
     pub explained_variance: Vec<f64>,
-    /// The action primitives: regions in the `action` domain (`c1` … `ck`).
+    /// The action primitives: regions in the `action` domain (`c1` … `ck`, and `roughness`
+    /// when [`ActionParams::roughness`]).
     pub concepts: ConceptSet,
     /// Rejection off the subspace: a motion whose RMS reconstruction residual (scaled units
     /// per feature) exceeds this is unknown whatever its coefficients — the basis cannot
@@ -206,9 +218,26 @@ impl ActionSpace {
         (s / x.len().max(1) as f64).sqrt()
     }
 
-    /// The Action Space point of a motion (paper eq. 6).
-    pub fn encode(&self, m: &Motion) -> Vec<f64> {
+    /// The PCA coefficients of a motion (paper eq. 6).
+    pub fn coefficients(&self, m: &Motion) -> Vec<f64> {
         self.project(&self.features(m))
+    }
+
+    /// The Action Space point of a motion: its coefficients (paper eq. 6) and, when the space
+    /// has it ([`ActionParams::roughness`]), its roughness.
+    pub fn encode(&self, m: &Motion) -> Vec<f64> {
+        let x = self.features(m);
+        let c = self.project(&x);
+        let r = self.residual(&x, &c);
+        self.point(c, r)
+    }
+
+    /// The point of coefficients `c` whose residual off the basis is `residual`.
+    pub fn point(&self, mut c: Vec<f64>, residual: f64) -> Vec<f64> {
+        if self.params.roughness {
+            c.push(roughness(residual));
+        }
+        c
     }
 
     /// Classifies a motion: the primitive whose region holds its point, or unknown (also when
@@ -216,8 +245,10 @@ impl ActionSpace {
     pub fn classify(&self, m: &Motion) -> Judgement {
         let x = self.features(m);
         let c = self.project(&x);
-        let mut j = self.concepts.classify(&c).expect("points have k coordinates");
-        if self.residual(&x, &c) > self.residual_limit {
+        let r = self.residual(&x, &c);
+        let mut j =
+            self.concepts.classify(&self.point(c, r)).expect("points have the domain's size");
+        if r > self.residual_limit {
             j.concept = None;
         }
         j
@@ -246,7 +277,7 @@ impl ActionSpace {
             && s.mean.len() == f
             && !s.components.is_empty()
             && s.components.iter().all(|c| c.len() == f)
-            && s.concepts.domain.len() == s.components.len()
+            && s.concepts.domain.len() == s.components.len() + s.params.roughness as usize
             && s.scales.iter().all(|v| *v > 0.0)
             && s.residual_limit > 0.0;
         if !ok {
@@ -264,11 +295,22 @@ impl ActionSpace {
 }
 
 /// The `action` domain of k coefficients `c1` … `ck` (equal weights; similarity sensitivity 1
-/// per unit of scaled coefficient).
-pub fn action_domain(k: usize) -> Domain {
-    let names: Vec<String> = (1..=k).map(|i| format!("c{i}")).collect();
+/// per unit of scaled coefficient), and `roughness` after them when asked
+/// ([`ActionParams::roughness`]).
+pub fn action_domain(k: usize, with_roughness: bool) -> Domain {
+    let mut names: Vec<String> = (1..=k).map(|i| format!("c{i}")).collect();
+    if with_roughness {
+        names.push("roughness".into());
+    }
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     Domain::new(ACTION, &refs, 1.0)
+}
+
+/// Roughness of a motion whose RMS residual off the basis is `residual` (scaled units per
+/// feature): `ln residual`, a residual below 1e-9 counted as 1e-9. A log, because residuals
+/// spread multiplicatively: a run's is many times a walk's, a walk's many times a stand's.
+pub fn roughness(residual: f64) -> f64 {
+    residual.max(1e-9).ln()
 }
 
 pub(super) fn stack(

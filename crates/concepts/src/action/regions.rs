@@ -22,8 +22,8 @@ fn fit_set(
     groups: Vec<(&str, Vec<Member>)>,
     params: &ActionParams,
 ) -> Result<ConceptSet, ConceptError> {
-    let dim = params.k;
-    let mut set = ConceptSet::new(action_domain(dim), params.region);
+    let dim = params.k + params.roughness as usize;
+    let mut set = ConceptSet::new(action_domain(params.k, params.roughness), params.region);
     let prior = if params.pooled_prior > 0.0 {
         let pts: Vec<Vec<&[f64]>> =
             groups.iter().map(|(_, g)| g.iter().map(|m| m.point.as_slice()).collect()).collect();
@@ -94,12 +94,12 @@ fn split_label(
     if kl == 1 {
         return Ok(vec![members.to_vec()]);
     }
-    let domain = action_domain(params.k);
+    let domain = action_domain(params.k, params.roughness);
     let sw: Vec<f64> = domain.dimensions.iter().map(|d| d.weight.sqrt()).collect();
     let scaled: Vec<Vec<f64>> =
         members.iter().map(|m| m.point.iter().zip(&sw).map(|(x, w)| x * w).collect()).collect();
     let refs: Vec<&[f64]> = scaled.iter().map(|p| p.as_slice()).collect();
-    let (_, assign) = kmeans(&refs, params.k, kl, params.seed)?;
+    let (_, assign) = kmeans(&refs, domain.len(), kl, params.seed)?;
     let mut groups = vec![Vec::new(); kl];
     for (m, g) in members.iter().zip(assign) {
         groups[g].push(m.clone());

@@ -126,7 +126,7 @@ impl ActionSpace {
             mean,
             components,
             explained_variance,
-            concepts: ConceptSet::new(action_domain(params.k), params.region),
+            concepts: ConceptSet::new(action_domain(params.k, params.roughness), params.region),
             residual_limit: f64::INFINITY,
             som: None,
             params: *params,
@@ -142,18 +142,20 @@ impl ActionSpace {
                 .map(|i| space.residual(x.row(i).as_slice().expect("standard layout"), &coeffs[i]))
                 .collect()
         };
-        residuals.sort_by(f64::total_cmp);
-        let q99 = residuals[((n as f64 * 0.99).ceil() as usize).min(n) - 1];
-        space.residual_limit = params.residual_factor * q99.max(1e-9);
         let mut by_label: BTreeMap<&str, Vec<Member>> = BTreeMap::new();
-        for (m, c) in set.motions.iter().zip(&coeffs) {
+        for ((m, c), r) in set.motions.iter().zip(&coeffs).zip(&residuals) {
             if !m.label.is_empty() {
+                // A member's roughness is that of a motion the basis was not fitted to, as a
+                // new motion's is.
                 by_label
                     .entry(m.label.as_str())
                     .or_default()
-                    .push(Member { id: m.demo.clone(), point: c.clone() });
+                    .push(Member { id: m.demo.clone(), point: space.point(c.clone(), *r) });
             }
         }
+        residuals.sort_by(f64::total_cmp);
+        let q99 = residuals[((n as f64 * 0.99).ceil() as usize).min(n) - 1];
+        space.residual_limit = params.residual_factor * q99.max(1e-9);
         if by_label.is_empty() {
             return Err(ConceptError::TooFewExamples {
                 what: "action primitives (labelled motions)".into(),
