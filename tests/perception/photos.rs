@@ -1,5 +1,5 @@
-//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md; one
-//! held out of the tuning: pca_test1): every
+//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md; held
+//! out of the tuning: pca_test1, realsense, diamondmarkers, gboriginal): every
 //! hand-marked object found, none invented, each centre within max(10 px, 5 % of the object's
 //! size) of its mark, each colour named by the default kb's concepts as marked. And photos
 //! perception must refuse, through the CLI: no table in it, a black frame, a 1×1 image —
@@ -265,6 +265,46 @@ fn coins_twenty_four_on_a_grey_background() {
     assert!(s.missing_concepts.is_empty(), "{:?}", s.missing_concepts);
     // Every coin grey (greyscale: s = 0, v 0.4–0.8).
     assert_eq!((s.colours_right, s.colours_wrong), (24, 0), "{:#?}", s.failures);
+}
+
+/// Held out (tests/data/photos/SOURCES.md): four cameras on a white table, their soft
+/// shadows and cables, a logo printed on the surface. Scored once, marked before (18 December
+/// 2026): none of the four found, 7 phantoms (docs/perception.md). The figures are held
+/// exactly, so a change that moves them says so here.
+#[test]
+fn realsense_four_cameras_on_a_white_table_held_out() {
+    let s = score("realsense");
+    assert!(s.held_out);
+    assert_eq!(s.marked, 4);
+    assert_eq!((s.found, s.phantoms), (0, 7), "{:#?}", s.failures);
+}
+
+/// Held out: three white sheets with printed markers on a wooden desk, three things cut by
+/// the top right border.
+#[test]
+fn diamondmarkers_three_sheets_on_a_wooden_desk_held_out() {
+    let s = score("diamondmarkers");
+    assert!(s.held_out);
+    assert_eq!(s.marked, 6);
+    // Scored once: the three sheets found (within 3.9 px), named grey (v 0.60–0.64, s 0.08);
+    // the three cut things found as one phantom.
+    assert!(s.found >= 3, "{:#?}", s.failures);
+    assert!(s.phantoms <= 1, "{:#?}", s.failures);
+    assert!(s.worst_centre_px <= 5.0, "{}", s.worst_centre_px);
+}
+
+/// Held out: a sheet with a grid of printed markers on a wooden desk, cut by two borders, a
+/// lamp's black base cut by the top border, a wall and a floor beside the desk.
+#[test]
+fn gboriginal_a_sheet_and_a_lamp_on_a_wooden_desk_held_out() {
+    let s = score("gboriginal");
+    assert!(s.held_out);
+    assert_eq!(s.marked, 2);
+    // Scored once: the sheet found, 28.2 px off its mark (tolerance 28.75: its visible part's
+    // middle is uncertain), named grey; the lamp's base found 25.6 px off (tolerance 10.5),
+    // so a phantom.
+    assert!(s.found >= 1, "{:#?}", s.failures);
+    assert!(s.phantoms <= 1, "{:#?}", s.failures);
 }
 
 /// Colours the default kb names as a person does, per photo, as measured on 18 December
