@@ -237,20 +237,26 @@ fn water_coins_twenty_four_touching_on_white() {
 /// phantoms: the sheet and the table were fitted as one surface, and the sheet's markers were
 /// the objects. The surface fitted with narrow bands keeps the two apart, the blend is no
 /// surface, and the table holds the rim while the sheet holds none of it
-/// (docs/perception.md): the sheet is found, whole (its markers inside it), 19.8 px off its
-/// mark (tolerance 31.5). It still fails the targets, and this holds what it gives: the
-/// stone and the figure touch the sheet's region and are taken into it (so the sheet's
-/// colour, a mean over the three, is named grey), the box cut by the top border is found as
-/// a sliver off its mark, and a strip at the table's far left edge is a phantom. A change
-/// that finds more must change these figures.
+/// (docs/perception.md): the sheet is found, whole (its markers inside it). The stone and the
+/// figure touch the sheet's region; of its two colours, the dark pieces that reach the table
+/// round it are split off as objects lying on or against the sheet, the markers it encloses
+/// stay its prints (`split::split_off_at_rim`): the sheet 1.4 px off its mark (19.8 px
+/// before, with the stone and the figure in it) and named white, the figure found as its
+/// dark red body (2.9 px off, named black), the stone split off but 10.4 px off its mark
+/// (tolerance 10: a superellipse on a heart), so counted as a phantom. It still fails the
+/// targets, and this holds what it gives: the box cut by the top border is like the table
+/// (the cubic bends into its brown at the top) and found only as a sliver of its print, and
+/// a strip at the table's far left edge is a phantom. A change that finds more must change
+/// these figures.
 #[test]
 fn singlemarkersoriginal_four_things_on_a_grey_table() {
     let s = score("singlemarkersoriginal");
     assert!(!s.held_out);
     assert_eq!(s.marked, 4);
-    assert!(s.found >= 1, "{:#?}", s.failures);
-    assert!(s.phantoms <= 2, "{:#?}", s.failures);
-    assert!(s.worst_centre_px <= 25.0, "{}", s.worst_centre_px);
+    assert!(s.found >= 2, "{:#?}", s.failures);
+    assert!(s.phantoms <= 3, "{:#?}", s.failures);
+    assert!(s.worst_centre_px <= 5.0, "{}", s.worst_centre_px);
+    assert!(s.colours_right >= 1, "{:#?}", s.failures);
 }
 
 /// Once held out; refused as having no table until the table model was started from several

@@ -36,7 +36,7 @@ use super::edge::{
 };
 use super::fit::{fit_contour_masked, Fit, FitError};
 use super::hand::{arm_blobs, sleeve_mask, SkinThresholds};
-use super::split::{split_at_necks, split_by_colour};
+use super::split::{split_at_necks, split_by_colour, split_off_at_rim};
 use mimesis_core::scene::{Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
 
 pub use super::colour::bgr_to_hsv;
@@ -466,10 +466,16 @@ pub fn detect_with_arm(
             // together meet along a wide contact).
             let pieces =
                 split_at_necks(bodies.as_ref().unwrap_or(&clean), &c)?.unwrap_or_else(|| vec![c]);
+            // Then what lies on or against a larger object of another colour, then by colour.
             for p in pieces {
-                match split_by_colour(frame, &clean, &p, photo, colour_sample.as_ref())? {
-                    Some(split) => parts.extend(split),
-                    None => parts.push(p),
+                let sample = colour_sample.as_ref();
+                let min_area = ctx.params.min_area_px;
+                let rest = split_off_at_rim(frame, &clean, &p, sample, min_area)?;
+                for q in rest.unwrap_or_else(|| vec![p]) {
+                    match split_by_colour(frame, &clean, &q, photo, sample)? {
+                        Some(split) => parts.extend(split),
+                        None => parts.push(q),
+                    }
                 }
             }
             continue;
