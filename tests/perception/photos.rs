@@ -275,14 +275,17 @@ fn coins_twenty_four_on_a_grey_background() {
 
 /// Held out (tests/data/photos/SOURCES.md): four cameras on a white table, their soft
 /// shadows and cables, a logo printed on the surface. Scored once, marked before (18 December
-/// 2026): none of the four found, 7 phantoms (docs/perception.md). The figures are held
-/// exactly, so a change that moves them says so here.
+/// 2026): none of the four found, 7 phantoms (the two cameras on the left one region, the two
+/// on the right another). Scored again after objects lying on a larger one were split off it
+/// (a change designed on singlemarkersoriginal): 12 phantoms, the right region's aluminium
+/// housing split off its black face in five pieces (docs/perception.md). The figures are
+/// held exactly, so a change that moves them says so here.
 #[test]
 fn realsense_four_cameras_on_a_white_table_held_out() {
     let s = score("realsense");
     assert!(s.held_out);
     assert_eq!(s.marked, 4);
-    assert_eq!((s.found, s.phantoms), (0, 7), "{:#?}", s.failures);
+    assert_eq!((s.found, s.phantoms), (0, 12), "{:#?}", s.failures);
 }
 
 /// Held out: three white sheets with printed markers on a wooden desk, three things cut by
