@@ -1,5 +1,5 @@
-//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md; one
-//! held out of the tuning: pca_test1): every
+//! Scene perception on real photos (`tests/data/photos/`, origins in its SOURCES.md; held
+//! out of the tuning: pca_test1, realsense, diamondmarkers, gboriginal): every
 //! hand-marked object found, none invented, each centre within max(10 px, 5 % of the object's
 //! size) of its mark, each colour named by the default kb's concepts as marked. And photos
 //! perception must refuse, through the CLI: no table in it, a black frame, a 1×1 image —
@@ -237,20 +237,26 @@ fn water_coins_twenty_four_touching_on_white() {
 /// phantoms: the sheet and the table were fitted as one surface, and the sheet's markers were
 /// the objects. The surface fitted with narrow bands keeps the two apart, the blend is no
 /// surface, and the table holds the rim while the sheet holds none of it
-/// (docs/perception.md): the sheet is found, whole (its markers inside it), 19.8 px off its
-/// mark (tolerance 31.5). It still fails the targets, and this holds what it gives: the
-/// stone and the figure touch the sheet's region and are taken into it (so the sheet's
-/// colour, a mean over the three, is named grey), the box cut by the top border is found as
-/// a sliver off its mark, and a strip at the table's far left edge is a phantom. A change
-/// that finds more must change these figures.
+/// (docs/perception.md): the sheet is found, whole (its markers inside it). The stone and the
+/// figure touch the sheet's region; of its two colours, the dark pieces that reach the table
+/// round it are split off as objects lying on or against the sheet, the markers it encloses
+/// stay its prints (`split::split_off_at_rim`): the sheet 1.4 px off its mark (19.8 px
+/// before, with the stone and the figure in it) and named white, the figure found as its
+/// dark red body (2.9 px off, named black), the stone split off but 10.4 px off its mark
+/// (tolerance 10: a superellipse on a heart), so counted as a phantom. It still fails the
+/// targets, and this holds what it gives: the box cut by the top border is like the table
+/// (the cubic bends into its brown at the top) and found only as a sliver of its print, and
+/// a strip at the table's far left edge is a phantom. A change that finds more must change
+/// these figures.
 #[test]
 fn singlemarkersoriginal_four_things_on_a_grey_table() {
     let s = score("singlemarkersoriginal");
     assert!(!s.held_out);
     assert_eq!(s.marked, 4);
-    assert!(s.found >= 1, "{:#?}", s.failures);
-    assert!(s.phantoms <= 2, "{:#?}", s.failures);
-    assert!(s.worst_centre_px <= 25.0, "{}", s.worst_centre_px);
+    assert!(s.found >= 2, "{:#?}", s.failures);
+    assert!(s.phantoms <= 3, "{:#?}", s.failures);
+    assert!(s.worst_centre_px <= 5.0, "{}", s.worst_centre_px);
+    assert!(s.colours_right >= 1, "{:#?}", s.failures);
 }
 
 /// Once held out; refused as having no table until the table model was started from several
@@ -265,6 +271,49 @@ fn coins_twenty_four_on_a_grey_background() {
     assert!(s.missing_concepts.is_empty(), "{:?}", s.missing_concepts);
     // Every coin grey (greyscale: s = 0, v 0.4–0.8).
     assert_eq!((s.colours_right, s.colours_wrong), (24, 0), "{:#?}", s.failures);
+}
+
+/// Held out (tests/data/photos/SOURCES.md): four cameras on a white table, their soft
+/// shadows and cables, a logo printed on the surface. Scored once, marked before (18 December
+/// 2026): none of the four found, 7 phantoms (the two cameras on the left one region, the two
+/// on the right another). Scored again after objects lying on a larger one were split off it
+/// (a change designed on singlemarkersoriginal): 12 phantoms, the right region's aluminium
+/// housing split off its black face in five pieces (docs/perception.md). The figures are
+/// held exactly, so a change that moves them says so here.
+#[test]
+fn realsense_four_cameras_on_a_white_table_held_out() {
+    let s = score("realsense");
+    assert!(s.held_out);
+    assert_eq!(s.marked, 4);
+    assert_eq!((s.found, s.phantoms), (0, 12), "{:#?}", s.failures);
+}
+
+/// Held out: three white sheets with printed markers on a wooden desk, three things cut by
+/// the top right border.
+#[test]
+fn diamondmarkers_three_sheets_on_a_wooden_desk_held_out() {
+    let s = score("diamondmarkers");
+    assert!(s.held_out);
+    assert_eq!(s.marked, 6);
+    // Scored once: the three sheets found (within 3.9 px), named grey (v 0.60–0.64, s 0.08);
+    // the three cut things found as one phantom.
+    assert!(s.found >= 3, "{:#?}", s.failures);
+    assert!(s.phantoms <= 1, "{:#?}", s.failures);
+    assert!(s.worst_centre_px <= 5.0, "{}", s.worst_centre_px);
+}
+
+/// Held out: a sheet with a grid of printed markers on a wooden desk, cut by two borders, a
+/// lamp's black base cut by the top border, a wall and a floor beside the desk.
+#[test]
+fn gboriginal_a_sheet_and_a_lamp_on_a_wooden_desk_held_out() {
+    let s = score("gboriginal");
+    assert!(s.held_out);
+    assert_eq!(s.marked, 2);
+    // Scored once: the sheet found, 28.2 px off its mark (tolerance 28.75: its visible part's
+    // middle is uncertain), named grey; the lamp's base found 25.6 px off (tolerance 10.5),
+    // so a phantom.
+    assert!(s.found >= 1, "{:#?}", s.failures);
+    assert!(s.phantoms <= 1, "{:#?}", s.failures);
 }
 
 /// Colours the default kb names as a person does, per photo, as measured on 18 December
