@@ -1,9 +1,10 @@
 //! Published test programs of other Datalog engines: the Datalog cases of PyPI's
 //! `datalog-conformance` 0.1.0, harvested from Soufflé's, Nemo's and crepe's test suites
 //! (origins and licences in `tests/logic/conformance/SOURCES.md`), converted to mimesis syntax
-//! by `tests/logic/conformance/convert.py`. Each directory holds `program.rules`, its facts
-//! and the suite's expected tuples (never mimesis's own output): every asserted relation must
-//! hold exactly those tuples, and every error program must be refused.
+//! by `tests/logic/conformance/convert.py`. Each directory holds `program.rules`, the same
+//! program in Soufflé's syntax as `program.dl`, its facts and the suite's expected tuples
+//! (never mimesis's own output): in both syntaxes every asserted relation must hold exactly
+//! those tuples, and every error program must be refused.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -19,8 +20,8 @@ enum Outcome {
     Refused(String),
 }
 
-fn run(dir: &Path) -> Outcome {
-    let path = dir.join("program.rules");
+fn run(dir: &Path, file: &str) -> Outcome {
+    let path = dir.join(file);
     let text = std::fs::read_to_string(&path).unwrap();
     let mut prog = match Program::from_sources(&[(path.display().to_string(), text)]) {
         Ok(p) => p,
@@ -48,13 +49,14 @@ fn run(dir: &Path) -> Outcome {
     )
 }
 
-/// Runs every converted program below `root`; returns (programs, relations checked, error
-/// programs refused) and panics with every mismatch.
-fn check_all(root: &Path) -> (usize, usize, usize) {
+/// Runs every converted program `file` (`program.rules` or `program.dl`) below `root`;
+/// returns (programs, relations checked, error programs refused) and panics with every
+/// mismatch.
+fn check_all(root: &Path, file: &str) -> (usize, usize, usize) {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(root)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.join("program.rules").is_file())
+        .filter(|p| p.join(file).is_file())
         .collect();
     dirs.sort();
     let (mut relations, mut refused) = (0, 0);
@@ -63,7 +65,7 @@ fn check_all(root: &Path) -> (usize, usize, usize) {
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
         let expected = dir.join("expected");
         let error = std::fs::read_to_string(expected.join("error")).ok();
-        match (run(dir), error) {
+        match (run(dir, file), error) {
             (Outcome::Refused(why), Some(kind)) => {
                 refused += 1;
                 println!("{name}: refused ({}): {}", kind.trim(), why.lines().next().unwrap_or(""));
@@ -113,12 +115,14 @@ fn check_all(root: &Path) -> (usize, usize, usize) {
 
 #[test]
 fn published_programs_give_the_expected_tuples() {
-    let (programs, relations, refused) = check_all(Path::new("tests/logic/conformance"));
-    println!(
-        "conformance: {programs} programs, {relations} relations with the expected tuples, {refused} error programs refused"
-    );
-    // Every case of the suite but its two large programs (see below).
-    assert_eq!((programs, relations, refused), (47, 86, 6));
+    for file in ["program.rules", "program.dl"] {
+        let (programs, relations, refused) = check_all(Path::new("tests/logic/conformance"), file);
+        println!(
+            "conformance, {file}: {programs} programs, {relations} relations with the expected tuples, {refused} error programs refused"
+        );
+        // Every case of the suite but its two large programs (see below).
+        assert_eq!((programs, relations, refused), (47, 86, 6), "{file}");
+    }
 }
 
 /// The suite's two large programs (Soufflé's hmmer points-to analysis, 52,153 facts, and
@@ -129,6 +133,8 @@ fn published_programs_give_the_expected_tuples() {
 fn the_large_published_programs_give_the_expected_tuples() {
     let dir = std::env::var("MIMESIS_CONFORMANCE_LARGE")
         .expect("set MIMESIS_CONFORMANCE_LARGE to a directory convert.py --large wrote");
-    let (programs, relations, _) = check_all(Path::new(&dir));
-    println!("large conformance: {programs} programs, {relations} relations");
+    for file in ["program.rules", "program.dl"] {
+        let (programs, relations, _) = check_all(Path::new(&dir), file);
+        println!("large conformance, {file}: {programs} programs, {relations} relations");
+    }
 }

@@ -8,13 +8,15 @@ expected tuples.
         tests/logic/conformance [--large]
 
 One directory per YAML source: `program.rules` (the rules in mimesis syntax, with `.decl`,
-`.input` and `.output`), `facts/NAME.facts` (tab-separated), and either `expected/NAME.facts`
+`.input` and `.output`), `program.dl` (the same program in Soufflé's syntax, which mimesis
+reads from `*.dl` files: the suite's variables as written, `!` for negation, `//` comments),
+`facts/NAME.facts` (tab-separated), and either `expected/NAME.facts`
 (the suite's tuples for each relation its cases assert) or `expected/error` (the error kind
 the suite expects). The expected tuples are the suite's, never mimesis's output. Cases of more
 than 20,000 facts are written only with `--large` (they are not committed; see the ignored
 test in conformance.rs). Defeasible cases are not Datalog and are skipped.
 
-The syntax differs in three ways, translated token by token: variables are lower- or
+For `program.rules` the syntax differs in three ways, translated token by token: variables are lower- or
 upper-case identifiers in the suite and upper-case in mimesis (`pn` becomes `Pn`); predicates
 may start upper-case in the suite and must start lower-case here (`AintersectionB` becomes
 `aintersectionB`); a body literal may be parenthesised in the suite (`(n <= 25)`).
@@ -118,7 +120,7 @@ def negation_locals(out, helper_names):
     return toks, helpers
 
 
-def convert_rule(rule, preds, helper_names, nemo):
+def convert_rule(rule, preds, helper_names, nemo, souffle=False):
     toks = tokens(rule)
     if toks and toks[-1] == ("op", "."):
         toks = toks[:-1]
@@ -153,13 +155,13 @@ def convert_rule(rule, preds, helper_names, nemo):
             out.append("not")
             continue
         if kind == "op" and v == "!" and nxt != "=":
-            out.append("not")
+            out.append("!" if souffle else "not")
             continue
         if kind == "id" and nxt == "(":
             out.append(preds[v])
             continue
         if kind == "id":
-            if v == "_" or v.startswith("_"):
+            if v == "_" or v.startswith("_") or souffle:
                 out.append(v)
             elif v[0].isupper():
                 out.append(v)
@@ -177,6 +179,8 @@ def convert_rule(rule, preds, helper_names, nemo):
             text += f" {t} "
         elif t == "not":
             text += "not "
+        elif t == "!":
+            text += "!"
         else:
             text += t
     text = re.sub(r"\s+", " ", text).strip() + "."
@@ -258,16 +262,19 @@ def write_case(out_dir, source, program, expects, error, large):
             arity = max((len(r) for r in expects[n]), default=0)
             lines.append(f".decl {preds[n]}/{arity}")
         lines.append(f".output {preds[n]}")
-    helper_names = []
-    for r in rules:
-        lines += convert_rule(r, preds, helper_names, source.startswith("nemo_"))
-    if helper_names:
-        lines.insert(
-            1,
-            "% Nemo's negation-local variables as Soufflé writes them: `_`, or the helpers "
-            + ", ".join(helper_names),
-        )
-    (d / "program.rules").write_text("\n".join(lines) + "\n")
+    for souffle, file, comment in [(False, "program.rules", "%"), (True, "program.dl", "//")]:
+        helper_names = []
+        body = []
+        for r in rules:
+            body += convert_rule(r, preds, helper_names, source.startswith("nemo_"), souffle)
+        head = [comment + l[1:] if l.startswith("%") else l for l in lines]
+        if helper_names:
+            head.insert(
+                1,
+                f"{comment} Nemo's negation-local variables as Soufflé writes them: `_`, or the helpers "
+                + ", ".join(helper_names),
+            )
+        (d / file).write_text("\n".join(head + body) + "\n")
     if error:
         (d / "expected" / "error").write_text(error + "\n")
     for n, rows in expects.items():
