@@ -2,7 +2,7 @@
 //! [`Concepts`]. An anchored predicate holds of an object when the object's point lies in the
 //! concept's convex region; its typicality is kept for ranking and explanations.
 
-use super::situation::{Concepts, MotionPoint};
+use super::situation::{Anchoring, Concepts, MotionPoint};
 use mimesis_concepts::{Knowledge, Motion, ACTION};
 use mimesis_core::scene::SceneObject;
 
@@ -31,6 +31,14 @@ impl Concepts for Knowledge {
 
     fn graded(&self, domain: &str, name: &str, obj: &SceneObject) -> Option<f64> {
         self.object_membership(domain, name, obj).ok().map(|m| m.typicality)
+    }
+
+    fn anchoring(&self, domain: &str, name: &str, obj: &SceneObject) -> Anchoring {
+        match self.object_membership(domain, name, obj) {
+            Ok(m) if m.member => Anchoring::Member(m.typicality),
+            Ok(m) => Anchoring::Outside(Some(m.typicality)),
+            Err(_) => Anchoring::Outside(None),
+        }
     }
 
     fn motion_membership(&self, name: &str, motion: &MotionPoint) -> Option<f64> {

@@ -110,6 +110,6 @@ pub use proof::{Explained, Proof};
 pub use query::QueryError;
 pub use regions::EllipsoidConcepts;
 pub use relation::{RelationAnswer, Value};
-pub use situation::{Concepts, MotionPoint, NoConcepts, Situation};
+pub use situation::{Anchoring, Concepts, MotionPoint, NoConcepts, Situation};
 pub use solve::{TaskEngine, Want};
 pub use triggers::{Firing, TriggerMonitor, TriggerWarning};

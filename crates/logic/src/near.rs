@@ -33,15 +33,9 @@ impl ObjGeom {
 /// threshold, where `Superellipse::gap` decides.
 pub fn near_pairs(objs: &[ObjGeom]) -> Vec<(usize, usize)> {
     let rmax: Vec<f64> = objs.iter().map(|o| o.se.bounding_radius()).collect();
-    let polys: Vec<Vec<[f64; 2]>> = objs.iter().map(|o| o.se.outline(64)).collect();
-    let rmin: Vec<f64> = objs
-        .iter()
-        .zip(&polys)
-        .map(|(o, p)| {
-            p.iter().map(|q| (q[0] - o.se.x).hypot(q[1] - o.se.y)).fold(f64::INFINITY, f64::min)
-                * 0.99
-        })
-        .collect();
+    let rmin: Vec<f64> = objs.iter().map(|o| inner_radius(&o.se)).collect();
+    // Each outline polygon made when a pair first needs it: most objects have none.
+    let mut polys: Vec<Option<Vec<[f64; 2]>>> = vec![None; objs.len()];
     let cell = 2.0 * rmax.iter().copied().fold(0.0, f64::max) + NEAR_GAP + 1e-9;
     let mut grid: FxHashMap<(i64, i64), Vec<usize>> = FxHashMap::default();
     let key = |o: &ObjGeom| ((o.se.x / cell).floor() as i64, (o.se.y / cell).floor() as i64);
@@ -63,7 +57,13 @@ pub fn near_pairs(objs: &[ObjGeom]) -> Vec<(usize, usize)> {
                         continue;
                     }
                     let near = d - rmin[i] - rmin[j] < NEAR_GAP || {
-                        let g = poly_gap(&polys[i], &polys[j], &o.se, &objs[j].se);
+                        for k in [i, j] {
+                            if polys[k].is_none() {
+                                polys[k] = Some(objs[k].se.outline(64));
+                            }
+                        }
+                        let (pi, pj) = (polys[i].as_deref(), polys[j].as_deref());
+                        let g = poly_gap(pi.unwrap_or(&[]), pj.unwrap_or(&[]), &o.se, &objs[j].se);
                         if (g - NEAR_GAP).abs() > 0.0005 {
                             g < NEAR_GAP
                         } else {
@@ -80,11 +80,29 @@ pub fn near_pairs(objs: &[ObjGeom]) -> Vec<(usize, usize)> {
     out
 }
 
+/// A radius the outline never comes closer to the centre than: the smaller semi-axis for an
+/// exponent of 2 or more (the outline holds the ellipse of its axes), else that times
+/// 2^(1/2 − 1/m) (at most 2^(1 − m/2) is |cos φ|^m + |sin φ|^m, at 45°).
+fn inner_radius(se: &Superellipse) -> f64 {
+    let r = se.a.min(se.b);
+    if se.m >= 2.0 {
+        r
+    } else {
+        r * 2f64.powf(0.5 - 1.0 / se.m)
+    }
+}
+
 /// Gap between two outlines: the closest pair of edges of the 64-point polygons, refined at
 /// the resolution of a 256-point outline around them (what `Superellipse::gap` computes,
 /// without its all-pairs cost); 0 if a vertex of one lies inside the other.
 fn poly_gap(pa: &[[f64; 2]], pb: &[[f64; 2]], a: &Superellipse, b: &Superellipse) -> f64 {
-    if pa.iter().any(|p| b.contains(p[0], p[1])) || pb.iter().any(|p| a.contains(p[0], p[1])) {
+    // A vertex outside the circle about the other's rectangle (which holds the outline at any
+    // exponent) is outside the other: only the others are tested exactly.
+    let inside = |p: &[f64; 2], se: &Superellipse| {
+        (p[0] - se.x).powi(2) + (p[1] - se.y).powi(2) <= (se.a * se.a + se.b * se.b) * 1.000001
+            && se.contains(p[0], p[1])
+    };
+    if pa.iter().any(|p| inside(p, b)) || pb.iter().any(|p| inside(p, a)) {
         return 0.0;
     }
     let (ia, ib) = closest_vertices(pa, pb);
@@ -136,4 +154,62 @@ fn closest_vertices(pa: &[[f64; 2]], pb: &[[f64; 2]]) -> (usize, usize) {
         }
     }
     (best.1, best.2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Objects of every exponent (concave to boxy) and size, packed so that many pairs lie
+    /// near the threshold; a fixed linear congruential sequence, so the test is the same on
+    /// every run.
+    fn scene(n: usize, seed: u64) -> Vec<ObjGeom> {
+        let mut x = seed;
+        let mut next = move || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|i| {
+                let a = 0.01 + 0.04 * next();
+                let se = Superellipse {
+                    a,
+                    b: a * (0.3 + 0.7 * next()),
+                    m: [0.6, 1.0, 1.5, 2.0, 4.0, 10.0][(next() * 6.0) as usize % 6],
+                    x: next() * 0.6,
+                    y: next() * 0.6,
+                    theta: next() * 6.0 - 3.0,
+                };
+                ObjGeom::new(Val::sym(i as u32), se)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_inner_radius_is_never_passed_by_the_outline() {
+        for o in scene(300, 3) {
+            let r = inner_radius(&o.se);
+            for p in o.se.outline(720) {
+                assert!((p[0] - o.se.x).hypot(p[1] - o.se.y) >= r * (1.0 - 1e-12), "{:?}", o.se);
+            }
+        }
+    }
+
+    #[test]
+    fn near_pairs_are_the_pairs_whose_gap_is_under_the_threshold() {
+        for seed in [1, 2] {
+            let objs = scene(80, seed);
+            let found: std::collections::BTreeSet<(usize, usize)> =
+                near_pairs(&objs).into_iter().collect();
+            for i in 0..objs.len() {
+                for j in i + 1..objs.len() {
+                    let g = objs[i].se.gap(&objs[j].se);
+                    if (g - NEAR_GAP).abs() < 1e-6 {
+                        continue; // within the exact gap's own precision of the threshold
+                    }
+                    assert_eq!(found.contains(&(i, j)), g < NEAR_GAP, "{i} {j}: gap {g}");
+                }
+            }
+        }
+    }
 }

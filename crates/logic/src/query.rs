@@ -252,15 +252,18 @@ impl Model<'_> {
             .plan
             .iter()
             .map(|s| {
-                let args: Vec<String> = s
-                    .args
-                    .iter()
-                    .map(|a| match a {
-                        PlanArg::Var(v) => self.syms.show(env[*v as usize]),
-                        PlanArg::Const(x) => self.syms.show(*x),
-                    })
-                    .collect();
-                format!("{}({})", s.action, args.join(", "))
+                // One string per step, written in place.
+                let mut text = String::with_capacity(s.action.len() + 8 * s.args.len() + 2);
+                text.push_str(s.action);
+                text.push('(');
+                for (k, a) in s.args.iter().enumerate() {
+                    if k > 0 {
+                        text.push_str(", ");
+                    }
+                    self.syms.write_val(&mut text, plan_val(a, env));
+                }
+                text.push(')');
+                text
             })
             .collect();
         let steps = task

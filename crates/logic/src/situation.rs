@@ -36,6 +36,16 @@ pub trait Concepts {
     fn graded(&self, _domain: &str, _name: &str, _obj: &SceneObject) -> Option<f64> {
         None
     }
+    /// Anchoring's question about one object, asked once: its typicality when its point lies
+    /// in the concept's region, else its graded typicality ([`Concepts::graded`]) if known.
+    /// The default asks [`Concepts::membership`] and then [`Concepts::graded`]; a knowledge
+    /// that computes both from one point overrides it to compute the point once.
+    fn anchoring(&self, domain: &str, name: &str, obj: &SceneObject) -> Anchoring {
+        match self.membership(domain, name, obj) {
+            Some(t) => Anchoring::Member(t),
+            None => Anchoring::Outside(self.graded(domain, name, obj)),
+        }
+    }
     /// For grounding inspection: a description of the concept (prototype, region, the points
     /// that formed it) as JSON, if the knowledge base keeps one.
     fn describe(&self, _domain: &str, _name: &str) -> Option<serde_json::Value> {
@@ -45,6 +55,15 @@ pub trait Concepts {
     fn names(&self, _domain: &str) -> Vec<String> {
         Vec::new()
     }
+}
+
+/// Where an object's point lies with respect to a concept's region ([`Concepts::anchoring`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Anchoring {
+    /// Inside the region, with this typicality in (0, 1].
+    Member(f64),
+    /// Outside it, with its graded typicality if the knowledge gives one.
+    Outside(Option<f64>),
 }
 
 /// No concepts at all: every anchored predicate is reported missing. The CLI's source until a

@@ -145,23 +145,24 @@ impl Model<'_> {
             names.insert(*v, rank);
             prev = Some(name);
         }
-        let mut out: Vec<([u32; MAX_ARITY], Env, f64)> = best
-            .by_head
-            .into_values()
-            .map(|(e, s)| {
-                let mut key = [0u32; MAX_ARITY];
-                for (k, &v) in key.iter_mut().zip(&best.head_vars) {
-                    *k = names[&e[v as usize]];
-                }
-                (key, e, s)
-            })
-            .collect();
+        // Sorted as (score, index) pairs, each binding's ranks in one flat vector: the
+        // bindings themselves are moved once, not at every step of the sort.
         let n = best.head_vars.len();
-        out.sort_by(|a, b| b.2.total_cmp(&a.2).then_with(|| a.0[..n].cmp(&b.0[..n])));
-        if let Want::Limit(n) = want {
-            out.truncate(n);
+        let found: Vec<(Env, f64)> = best.by_head.into_values().collect();
+        let mut ranks: Vec<u32> = Vec::with_capacity(found.len() * n);
+        for (e, _) in &found {
+            ranks.extend(best.head_vars.iter().map(|&v| names[&e[v as usize]]));
         }
-        out.into_iter().map(|(_, e, s)| (e, s)).collect()
+        let mut order: Vec<(f64, u32)> =
+            found.iter().enumerate().map(|(i, (_, s))| (*s, i as u32)).collect();
+        let key = |i: u32| &ranks[i as usize * n..(i as usize + 1) * n];
+        // Distinct bindings have distinct heads, so two compare equal only when two values
+        // share a name; their order was the map's before too.
+        order.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then_with(|| key(a.1).cmp(key(b.1))));
+        if let Want::Limit(k) = want {
+            order.truncate(k);
+        }
+        order.into_iter().map(|(_, i)| found[i as usize]).collect()
     }
 
     /// The `k` best bindings by branch and bound (the first one found if `first`).

@@ -263,17 +263,29 @@ pub fn arith(op: super::ast::ArithOp, a: Val, b: Val) -> Result<Option<Val>, Ari
 /// Formats a number given in micro-units with as few decimals as it needs (`0.05`, `3`,
 /// `-1.5`).
 pub fn format_fixed(micro: i128) -> String {
-    let neg = micro < 0;
-    let a = micro.unsigned_abs();
-    let (int, frac) = (a / 1_000_000, a % 1_000_000);
-    let mut s = if neg { String::from("-") } else { String::new() };
-    s.push_str(&int.to_string());
-    if frac != 0 {
-        let f = format!("{frac:06}");
-        s.push('.');
-        s.push_str(f.trim_end_matches('0'));
-    }
+    let mut s = String::new();
+    write_fixed(&mut s, micro);
     s
+}
+
+/// Appends [`format_fixed`]'s text of `micro` to `out`.
+pub fn write_fixed(out: &mut String, micro: i128) {
+    use std::fmt::Write;
+    let a = micro.unsigned_abs();
+    let (int, mut frac) = (a / 1_000_000, a % 1_000_000);
+    if micro < 0 {
+        out.push('-');
+    }
+    let _ = write!(out, "{int}");
+    if frac != 0 {
+        // The fraction's six digits without their trailing zeros.
+        let mut width = 6;
+        while frac % 10 == 0 {
+            frac /= 10;
+            width -= 1;
+        }
+        let _ = write!(out, ".{frac:0width$}");
+    }
 }
 
 /// Symbol interner: names ↔ ids.
@@ -317,6 +329,80 @@ impl Symbols {
     }
 }
 
+impl Symbols {
+    /// How many symbols are interned.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Whether none is.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+}
+
+/// A model's symbols: the program's, borrowed, and the ones its scene adds (object, zone and
+/// motion ids), numbered after them — so building a model copies no name of the program.
+#[derive(Debug, Clone)]
+pub struct SceneSymbols<'p> {
+    base: &'p Symbols,
+    own: Symbols,
+}
+
+impl<'p> SceneSymbols<'p> {
+    /// The program's symbols, with room for `extra` more.
+    pub fn new(base: &'p Symbols, extra: usize) -> SceneSymbols<'p> {
+        let own = Symbols {
+            names: Vec::with_capacity(extra),
+            ids: FxHashMap::with_capacity_and_hasher(extra, Default::default()),
+        };
+        SceneSymbols { base, own }
+    }
+
+    /// The id of `name`, interning it if new.
+    pub fn intern(&mut self, name: &str) -> u32 {
+        match self.base.get(name) {
+            Some(id) => id,
+            None => self.base.len() as u32 + self.own.intern(name),
+        }
+    }
+
+    /// The id of `name`, if interned.
+    pub fn get(&self, name: &str) -> Option<u32> {
+        self.base.get(name).or_else(|| Some(self.base.len() as u32 + self.own.get(name)?))
+    }
+
+    /// The name of symbol `id`.
+    pub fn name(&self, id: u32) -> &str {
+        match id.checked_sub(self.base.len() as u32) {
+            Some(k) => self.own.name(k),
+            None => self.base.name(id),
+        }
+    }
+
+    /// Appends [`SceneSymbols::show`]'s text of `v` to `out`.
+    pub fn write_val(&self, out: &mut String, v: Val) {
+        if let Some(id) = v.as_sym() {
+            out.push_str(self.name(id));
+        } else if let Some(m) = v.as_micro() {
+            write_fixed(out, m);
+        } else {
+            out.push('_');
+        }
+    }
+
+    /// The value as text: a symbol's name, a number's shortest decimal form, `_` for none.
+    pub fn show(&self, v: Val) -> String {
+        if let Some(id) = v.as_sym() {
+            self.name(id).to_string()
+        } else {
+            let mut s = String::new();
+            self.write_val(&mut s, v);
+            s
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -339,5 +425,27 @@ mod tests {
         assert_eq!(Val::from_micro(NUM_LIMIT * 1_000_000), None);
         assert_ne!(Val::sym(0), Val::NONE);
         assert_eq!(Val::sym(7).as_sym(), Some(7));
+        for (x, text) in [(0.5, "0.5"), (-1.25, "-1.25"), (0.000001, "0.000001"), (12.0, "12")] {
+            assert_eq!(format_fixed(Val::num(x).as_micro().unwrap()), text);
+        }
+    }
+
+    #[test]
+    fn a_scenes_symbols_follow_the_programs() {
+        let mut base = Symbols::default();
+        let (bin, red) = (base.intern("bin"), base.intern("red"));
+        let mut s = SceneSymbols::new(&base, 2);
+        assert_eq!((s.intern("red"), s.intern("bin")), (red, bin));
+        let o1 = s.intern("o1");
+        assert_eq!(o1, 2);
+        assert_eq!(s.intern("o1"), o1);
+        assert_eq!((s.get("o1"), s.get("bin"), s.get("o2")), (Some(o1), Some(bin), None));
+        assert_eq!((s.name(o1), s.name(red)), ("o1", "red"));
+        assert_eq!(s.show(Val::sym(o1)), "o1");
+        assert_eq!(s.show(Val::num(-0.05)), "-0.05");
+        assert_eq!(s.show(Val::NONE), "_");
+        let mut text = String::from("at ");
+        s.write_val(&mut text, Val::num(2.5));
+        assert_eq!(text, "at 2.5");
     }
 }

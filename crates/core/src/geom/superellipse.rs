@@ -103,12 +103,17 @@ impl Superellipse {
 
     /// `n` points of the outline in the frame, at equal steps of the polar angle.
     pub fn outline(&self, n: usize) -> Vec<[f64; 2]> {
+        // `radius` and `to_frame` inlined, each angle's sine and cosine computed once: the
+        // same arithmetic, so the same points.
+        let (st, ct) = self.theta.sin_cos();
         (0..n)
             .map(|i| {
                 let phi = std::f64::consts::TAU * i as f64 / n as f64;
-                let r = self.radius(phi);
-                let (x, y) = self.to_frame(r * phi.cos(), r * phi.sin());
-                [x, y]
+                let (s, c) = phi.sin_cos();
+                let t = (c / self.a).abs().powf(self.m) + (s / self.b).abs().powf(self.m);
+                let r = t.powf(-1.0 / self.m);
+                let (u, v) = (r * c, r * s);
+                [self.x + ct * u - st * v, self.y + st * u + ct * v]
             })
             .collect()
     }
@@ -175,6 +180,17 @@ impl Superellipse {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn outline_is_the_radius_placed_in_the_frame() {
+        let se = Superellipse { x: 0.4, y: 0.3, a: 0.05, b: 0.02, m: 3.5, theta: 0.7 };
+        for (i, p) in se.outline(64).iter().enumerate() {
+            let phi = std::f64::consts::TAU * i as f64 / 64.0;
+            let r = se.radius(phi);
+            let (x, y) = se.to_frame(r * phi.cos(), r * phi.sin());
+            assert_eq!(*p, [x, y], "vertex {i}");
+        }
+    }
+
     use super::*;
 
     fn se(a: f64, b: f64, m: f64, x: f64, y: f64, theta: f64) -> Superellipse {

@@ -18,7 +18,7 @@ use super::ir::{AnchorDomain, Arg, CLit, CRule, LitKind};
 use super::near::ObjGeom;
 use super::program::Program;
 use super::situation::Situation;
-use super::value::{ArithFault, Env, Symbols, Tuple, Val};
+use super::value::{ArithFault, Env, SceneSymbols, Tuple, Val};
 use super::value::{Rows, WideTuple, NARROW_ARITY};
 
 /// Where a fact comes from, for grounding.
@@ -83,7 +83,7 @@ pub struct Model<'p> {
     /// The program.
     pub(crate) prog: &'p Program,
     /// The program's symbols plus the scene's ids.
-    pub(crate) syms: Symbols,
+    pub(crate) syms: SceneSymbols<'p>,
     /// The objects, in scene order.
     pub(crate) objs: Vec<ObjGeom>,
     obj_by_sym: FxHashMap<Val, usize>,
@@ -170,10 +170,13 @@ impl<'p> Model<'p> {
         situation: &Situation,
         needed: Option<FxHashSet<u32>>,
     ) -> Result<Model<'p>, ModelError> {
-        let mut syms = prog.symbols.clone();
+        let scene = &situation.scene;
+        let ids_count = scene.objects.len() + scene.zones.len() + situation.motions.len();
+        let mut syms = SceneSymbols::new(&prog.symbols, ids_count);
         let mut objs = Vec::with_capacity(situation.scene.objects.len());
-        let mut obj_by_sym = FxHashMap::default();
-        let mut ids = FxHashSet::default();
+        let mut obj_by_sym =
+            FxHashMap::with_capacity_and_hasher(scene.objects.len(), Default::default());
+        let mut ids = FxHashSet::with_capacity_and_hasher(ids_count, Default::default());
         for o in &situation.scene.objects {
             if !ids.insert(o.id.as_str()) {
                 return Err(ModelError::DuplicateId(o.id.clone()));

@@ -8,7 +8,7 @@ use super::{FactOrigin, Model};
 use crate::builtin::{on_holds, Builtin};
 use crate::ir::{AnchorDomain, PredKind};
 use crate::near::near_pairs;
-use crate::situation::Concepts;
+use crate::situation::{Anchoring, Concepts};
 use crate::value::Val;
 
 impl Model<'_> {
@@ -35,6 +35,7 @@ impl Model<'_> {
             }
         }
         let syms: Vec<Val> = self.objs.iter().map(|o| o.sym).collect();
+        self.facts[p_obj as usize].reserve(syms.len());
         for &s in &syms {
             self.add_fact(p_obj, Self::tuple(&[s]), 1.0, FactOrigin::Builtin);
         }
@@ -111,15 +112,20 @@ impl Model<'_> {
                     }
                 }
                 _ => {
+                    self.graded.reserve(self.objs.len());
                     for (i, o) in self.situation.scene.objects.iter().enumerate() {
-                        if let Some(t) = concepts.membership(dom.name(), &pred.name, o) {
-                            found.push((self.objs[i].sym, t));
-                        } else if let Some(g) = concepts.graded(dom.name(), &pred.name, o) {
-                            self.graded.insert((p, self.objs[i].sym), g);
+                        match concepts.anchoring(dom.name(), &pred.name, o) {
+                            Anchoring::Member(t) => found.push((self.objs[i].sym, t)),
+                            Anchoring::Outside(Some(g)) => {
+                                self.graded.insert((p, self.objs[i].sym), g);
+                            }
+                            Anchoring::Outside(None) => {}
                         }
                     }
                 }
             }
+            self.facts[p as usize].reserve(found.len());
+            self.origin.reserve(found.len());
             for (s, t) in found {
                 if t.is_finite() && t > 0.0 {
                     let t = t.min(1.0);

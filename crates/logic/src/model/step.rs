@@ -214,9 +214,32 @@ impl Model<'_> {
                 };
                 StepIter::One((!exists).then_some((*env, 1.0)))
             }
-            LitKind::Lazy(b) => StepIter::Many(self.lazy(b, l, env).into_iter()),
+            LitKind::Lazy(b) => {
+                // Most calls have their objects bound and yield at most one extension: that
+                // one needs no vector.
+                let (mut first, mut more) = (None, Vec::new());
+                self.lazy(b, l, env, &mut |e| {
+                    match first {
+                        None => first = Some(e),
+                        Some(_) => more.push((e, 1.0)),
+                    }
+                    true
+                });
+                match first {
+                    None => StepIter::Empty,
+                    Some(e) if more.is_empty() => StepIter::One(Some((e, 1.0))),
+                    Some(e) => {
+                        more.insert(0, (e, 1.0));
+                        StepIter::Many(more.into_iter())
+                    }
+                }
+            }
             LitKind::NegLazy(b) => {
-                let none = self.lazy(b, l, env).is_empty();
+                let mut none = true;
+                self.lazy(b, l, env, &mut |_| {
+                    none = false;
+                    false
+                });
                 StepIter::One(none.then_some((*env, 1.0)))
             }
             LitKind::Arith(op) => {
@@ -260,33 +283,45 @@ impl Model<'_> {
         }
     }
 
-    /// The candidate objects of an argument: the one it is bound to, or all.
-    fn candidates<const V: usize>(&self, a: &Arg, env: &[Val; V]) -> Vec<usize> {
+    /// The candidate objects of an argument: the one it is bound to (none if it is bound to
+    /// no object), or all.
+    fn candidates<const V: usize>(&self, a: &Arg, env: &[Val; V]) -> std::ops::Range<usize> {
         let v = arg_val(a, env);
         if v.is_none() {
-            (0..self.objs.len()).collect()
+            0..self.objs.len()
         } else {
-            self.object_of(v).into_iter().collect()
+            match self.object_of(v) {
+                Some(i) => i..i + 1,
+                None => 0..0,
+            }
         }
     }
 
-    /// A dense built-in's extensions of `env`.
-    fn lazy<const V: usize>(&self, b: Builtin, l: &CLit, env: &[Val; V]) -> Vec<([Val; V], f64)> {
-        let mut out = Vec::new();
+    /// Calls `emit` with each of a dense built-in's extensions of `env`, in object order,
+    /// until it returns false.
+    fn lazy<const V: usize>(
+        &self,
+        b: Builtin,
+        l: &CLit,
+        env: &[Val; V],
+        emit: &mut dyn FnMut([Val; V]) -> bool,
+    ) {
         let xs = self.candidates(&l.args[0], env);
         if unary(b) {
-            for &i in &xs {
+            for i in xs {
                 let x = &self.objs[i];
                 let t = [x.sym, Val::num(measure(b, &x.se)), Val::NONE, Val::NONE];
                 if let Some(e) = unify(l, env, &t) {
-                    out.push((e, 1.0));
+                    if !emit(e) {
+                        return;
+                    }
                 }
             }
-            return out;
+            return;
         }
         let ys = self.candidates(&l.args[1], env);
-        for &i in &xs {
-            for &j in &ys {
+        for i in xs {
+            for j in ys.clone() {
                 if i == j {
                     continue;
                 }
@@ -305,10 +340,11 @@ impl Model<'_> {
                     }
                 }
                 if let Some(e) = unify(l, env, &t) {
-                    out.push((e, 1.0));
+                    if !emit(e) {
+                        return;
+                    }
                 }
             }
         }
-        out
     }
 }
