@@ -330,14 +330,20 @@ pub fn run_program(a: RunArgs) -> CliResult {
         .map_err(|e| CliError::bad_input(format!("cannot create {}: {e}", a.output.display())))?;
     for p in outputs {
         let name = prog.pred(p).map_or("?", |p| p.name()).to_string();
-        let (file, sep, header) = prog.output_file(p);
-        let text = model.relation_text(p, sep);
-        let path = a.output.join(file);
+        let target = prog.output_target(p);
+        let text = model.relation_text(p, target.delimiter);
         let count = text.lines().count();
-        let text = match header {
+        let Some(file) = target.file else {
+            // Soufflé's `IO=stdout`: the relation between rules, its header line if asked.
+            let header = target.header.map(|h| format!("{h}\n")).unwrap_or_default();
+            print!("---------------\n{name}\n{header}===============\n{text}===============\n");
+            continue;
+        };
+        let text = match target.header {
             Some(h) => format!("{h}\n{text}"),
             None => text,
         };
+        let path = a.output.join(file);
         crate::kb::write_atomic(&path, text.as_bytes())
             .map_err(|e| CliError::bad_input(format!("cannot write {}: {e}", path.display())))?;
         eprintln!(

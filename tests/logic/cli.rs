@@ -350,6 +350,12 @@ fn a_souffle_program_runs_as_souffle_reads_it() {
     assert_eq!(stdout, "path\t3\nFar\t1\n");
     let got = std::fs::read_to_string(d.join("out/closure.txt")).unwrap();
     assert_eq!(got, "x;y\na;b\na;c\nb;c\n");
+    // `IO=stdout`: the relation printed between rules, as Soufflé prints it.
+    std::fs::write(d.join("io.dl"), SOUFFLE.replace(".output path", ".output path(IO=stdout)"))
+        .unwrap();
+    let (code, stdout, err) = mimesis(&["run", &p2, "--output", &out]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.starts_with("---------------\npath\n===============\na\tb\na\tc\n"), "{stdout}");
     for (param, says) in [
         ("IO=stdout", "`IO=stdout` is not supported"),
         ("delimiter=\";;\"", "delimiter `;;` is not one character"),

@@ -316,8 +316,9 @@ pub(crate) fn declare_decls(
     }
 }
 
-/// The file parameters of one relation of an I/O directive (Soufflé's `IO=file`, `filename`,
-/// `delimiter`, `headers`); any other parameter or value is reported at its place.
+/// The file parameters of one relation of an I/O directive (Soufflé's `IO=file`, an output's
+/// `IO=stdout`, `filename`, `delimiter`, `headers`); any other parameter or value is reported
+/// at its place.
 fn file_io(ld: &mut Loader, file: usize, dir: IoDir, params: &[IoParam]) -> FileIo {
     let mut io = FileIo::default();
     for IoParam { key, value, span } in params {
@@ -329,10 +330,11 @@ fn file_io(ld: &mut Loader, file: usize, dir: IoDir, params: &[IoParam]) -> File
                 bad(ld, "`.printsize` takes no parameters".into(), "write `.printsize rel`")
             }
             (_, "IO") if value == "file" => {}
+            (IoDir::Output, "IO") if value == "stdout" => io.stdout = true,
             (_, "IO") => bad(
                 ld,
                 format!("`IO={value}` is not supported"),
-                "relations are read from and written to files: `IO=file`",
+                "relations are read from files (`IO=file`) and written to files or the terminal (`IO=stdout`)",
             ),
             (_, "filename") if !value.is_empty() => io.filename = Some(value.clone()),
             (_, "delimiter") => {
@@ -351,7 +353,7 @@ fn file_io(ld: &mut Loader, file: usize, dir: IoDir, params: &[IoParam]) -> File
             _ => bad(
                 ld,
                 format!("I/O parameter `{key}={value}` is not supported"),
-                "the parameters are `IO=file`, `filename=\"…\"`, `delimiter=\"…\"` and `headers=true|false`",
+                "the parameters are `IO=file` (`IO=stdout` for an output), `filename=\"…\"`, `delimiter=\"…\"` and `headers=true|false`",
             ),
         }
     }

@@ -79,6 +79,18 @@ pub enum FactsError {
     },
 }
 
+/// Where `mimesis run` writes an `.output` relation, from its I/O parameters.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutputTarget {
+    /// The file, relative to the output directory (`NAME.facts` by default); `None` for
+    /// `IO=stdout`, printed on standard output as Soufflé prints it.
+    pub file: Option<String>,
+    /// The field separator (a tab by default).
+    pub delimiter: char,
+    /// The header line of column names (`headers=true`), without its line end.
+    pub header: Option<String>,
+}
+
 impl Program {
     /// Reads the tuples of every `.input` relation from `dir` (`NAME.facts`, else
     /// `NAME.csv`); returns how many were read. Replaces the tuples of an earlier call.
@@ -194,16 +206,17 @@ impl Program {
         Ok(())
     }
 
-    /// Where and how `.output` relation `id` is written: its file name (relative to the
-    /// output directory), field separator and whether a header line of column names leads.
-    pub fn output_file(&self, id: u32) -> (String, char, Option<String>) {
+    /// Where and how `.output` relation `id` is written ([`OutputTarget`]).
+    pub fn output_target(&self, id: u32) -> OutputTarget {
         let p = &self.preds[id as usize];
         let io = &p.output_file;
-        let sep = io.delimiter.unwrap_or('\t');
+        let delimiter = io.delimiter.unwrap_or('\t');
         let header = io.headers.then(|| {
-            (0..p.arity).map(|c| self.column_name(id, c)).collect::<Vec<_>>().join(&sep.to_string())
+            let names: Vec<String> = (0..p.arity).map(|c| self.column_name(id, c)).collect();
+            names.join(&delimiter.to_string())
         });
-        (io.filename.clone().unwrap_or_else(|| format!("{}.facts", p.name)), sep, header)
+        let file = io.filename.clone().unwrap_or_else(|| format!("{}.facts", p.name));
+        OutputTarget { file: (!io.stdout).then_some(file), delimiter, header }
     }
 
     /// The declared name of column `c` of relation `id` (`x1`, `x2`, … when not named).

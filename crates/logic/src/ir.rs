@@ -88,6 +88,8 @@ pub struct FileIo {
     pub delimiter: Option<char>,
     /// Whether the file's first line names the columns (skipped when read, written out).
     pub headers: bool,
+    /// `IO=stdout` (outputs only): printed on standard output, not written to a file.
+    pub stdout: bool,
 }
 
 impl FileIo {

@@ -100,7 +100,7 @@ pub mod value;
 pub use answer::{AnchoredFact, Answer, Binding, Explanation, NearMiss, PrimitiveStep, StepArg};
 pub use ask::{ask, explain, AskError};
 pub use diag::{DiagKind, Diagnostic, Diagnostics};
-pub use facts::FactsError;
+pub use facts::{FactsError, OutputTarget};
 pub use ground::{ground, GroundError, GroundReport, ScenePoint};
 pub use ir::{AnchorDomain, PredKind, Task, Trigger};
 pub use load::LoadError;
