@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 
 use super::{CliError, CliResult};
+use crate::scene::Hsv;
 use crate::world::{self, BagImages, Difficulty, VideoCodec, WorldError};
 
 /// Arguments of `mimesis world`.
@@ -58,6 +59,25 @@ struct DemoArgs {
     /// quality 90) on /camera/image_raw/compressed. Stamped in simulated time from 0 at 30 fps.
     #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "raw", value_name = "IMAGES", conflicts_with = "codec")]
     bag: Option<BagImages>,
+    /// The colour of the teacher's sleeve as H,S,V (hue in degrees 0-360, saturation and value
+    /// 0-1), e.g. 0,0.75,0.35 for a dark red or 0,0,0.3 for a grey one; default: the seed's
+    /// blue (about 220,0.35,0.30). The scene, the motion and truth.json stay the seed's.
+    #[arg(long, value_parser = parse_hsv, value_name = "H,S,V")]
+    sleeve: Option<Hsv>,
+}
+
+/// A colour `H,S,V`: hue in degrees [0, 360), saturation and value in [0, 1].
+fn parse_hsv(text: &str) -> Result<Hsv, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [h, s, v] = parts[..] else {
+        return Err(format!("{text:?} is not H,S,V (three numbers separated by commas)"));
+    };
+    let num = |what: &str, x: &str, max: f64| match x.parse::<f64>() {
+        Ok(n) if n.is_finite() && (0.0..=max).contains(&n) => Ok(n),
+        _ => Err(format!("{what} {x:?} is not a number in [0, {max}]")),
+    };
+    let h = num("hue", h, 360.0)?;
+    Ok(Hsv { h: h % 360.0, s: num("saturation", s, 1.0)?, v: num("value", v, 1.0)? })
 }
 
 /// Arguments of `mimesis world scene`.
@@ -135,6 +155,10 @@ fn demo(a: DemoArgs) -> CliResult {
         None => world::Demo::new(&a.task, a.seed, a.difficulty),
     }
     .map_err(map)?;
+    let d = match a.sleeve {
+        Some(sleeve) => d.with_sleeve(sleeve),
+        None => d,
+    };
     write_demo(&d, &a)
 }
 

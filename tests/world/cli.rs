@@ -322,3 +322,19 @@ fn demo_bag_writes_a_ros2_bag_instead_of_the_video() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--codec") && err.contains("--bag"), "{err}");
 }
+
+#[test]
+fn a_bad_sleeve_colour_is_bad_input_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d");
+    let out = out.to_str().unwrap();
+    for (bad, says) in [("red", "H,S,V"), ("0,1.5,0.3", "saturation"), ("400,0.5,0.3", "hue")] {
+        let (code, _, err) = mimesis(&[
+            "world", "demo", "--task", "place_at", "--seed", "2", "--sleeve", bad, "--out", out,
+        ]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains("--sleeve") && err.contains(says), "{bad}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    assert!(!dir.path().join("d").exists(), "nothing written on bad input");
+}

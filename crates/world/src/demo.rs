@@ -396,6 +396,14 @@ impl Demo {
         self.style.look
     }
 
+    /// The same demonstration by a teacher whose sleeve has colour `sleeve` instead of the
+    /// seed's (≈ 220°, 0.35, 0.30): a real teacher's sleeve may be of any colour. The scene, the
+    /// motion and the skin stay the seed's, and so does the truth.
+    pub fn with_sleeve(mut self, sleeve: Hsv) -> Demo {
+        self.style.look.sleeve = sleeve;
+        self
+    }
+
     /// The actual hand pose at frame time `f` (fractional frames allowed, for motion blur).
     pub fn hand_at(&self, f: f64) -> HandPose {
         self.demonstration.plan.actual(f)
