@@ -5,6 +5,7 @@ mod support;
 
 mod bag;
 mod photos;
+mod sleeve;
 mod synthetic;
 mod video;
 mod world;

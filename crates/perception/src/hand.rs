@@ -23,6 +23,7 @@ use opencv::prelude::*;
 use super::calibrate::TableView;
 use super::hand_model::{standard_template, HandEstimate, HandTemplate};
 use super::moments::PolygonMoments;
+use super::sleeve::{ArmPatches, SleeveColour, SleeveLearner};
 
 /// Skin thresholds in OpenCV's 8-bit HSV (H 0–180, S and V 0–255).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,20 +84,6 @@ impl SkinThresholds {
         }
         Some(out)
     }
-}
-
-/// The teacher's sleeve colour box in OpenCV's 8-bit HSV (H 0–180 = degrees / 2, S and V
-/// 0–255), lower and upper corners `[h, s, v]`, inclusive: hue 190–250°, saturation 0.2–0.6,
-/// value 0.1–0.5 (the world's sleeves are ≈ 220°, 0.31–0.39, 0.27–0.33). The hand tracker
-/// finds the sleeve with it (which way the fingers point) and object detection leaves it out
-/// (the teacher's arm is no object). Saturation from 0.2, not 0.15: on the hard world demos
-/// 0.15 lost an object and found a phantom, and the hand tracks the same with either.
-pub const SLEEVE_HSV: ([f64; 3], [f64; 3]) = ([95.0, 50.0, 25.0], [125.0, 153.0, 128.0]);
-
-/// Marks with 255 (else 0) the pixels of an 8-bit HSV image inside [`SLEEVE_HSV`].
-pub fn sleeve_mask(hsv: &impl core::ToInputArray, mask: &mut Mat) -> opencv::Result<()> {
-    let ([h0, s0, v0], [h1, s1, v1]) = SLEEVE_HSV;
-    core::in_range(hsv, &Scalar::new(h0, s0, v0, 0.0), &Scalar::new(h1, s1, v1, 0.0), mask)
 }
 
 /// Below this mean value (OpenCV's 0–255) a blob of sleeve colour without skin is no sleeve.
@@ -169,6 +156,12 @@ pub struct HandTracker {
     template: HandTemplate,
     /// The skin thresholds in use.
     pub skin: SkinThresholds,
+    /// The sleeve's colour box: the world's until the video's own is learned
+    /// ([`super::sleeve`]).
+    pub sleeve: SleeveColour,
+    /// Whether [`HandTracker::sleeve`] was learned from this video.
+    pub sleeve_learned: bool,
+    learner: SleeveLearner,
     last_px: Option<[f64; 2]>,
     last_axis: Option<f64>,
     /// Half-size of the search window around the last position, pixels.
@@ -196,6 +189,9 @@ impl HandTracker {
             view,
             template: *standard_template(),
             skin: SkinThresholds::default(),
+            sleeve: SleeveColour::default(),
+            sleeve_learned: false,
+            learner: SleeveLearner::default(),
             last_px: None,
             last_axis: None,
             window: 130,
@@ -258,6 +254,15 @@ impl HandTracker {
         let roi = Mat::roi(frame, rect)?;
         imgproc::cvt_color_def(&roi, &mut self.hsv, imgproc::COLOR_BGR2HSV)?;
         core::in_range(&self.hsv, &self.skin.lower(), &self.skin.upper(), &mut self.tmp)?;
+        if self.sleeve_learned {
+            // A red or brown sleeve can reach into the skin's box where its value is high.
+            let mut sl = Mat::default();
+            self.sleeve.mask(&self.hsv, &mut sl)?;
+            let mut not_sl = Mat::default();
+            core::bitwise_not_def(&sl, &mut not_sl)?;
+            let skin = self.tmp.clone();
+            core::bitwise_and_def(&skin, &not_sl, &mut self.tmp)?;
+        }
         imgproc::morphology_ex_def(&self.tmp, &mut self.mask, imgproc::MORPH_OPEN, &self.kernel)?;
         let n = imgproc::connected_components_with_stats(
             &self.mask,
@@ -310,8 +315,6 @@ impl HandTracker {
         }
         let npx = self.pts.len();
         let mean_hsv = [hsv_sum[0] / npx as f64, hsv_sum[1] / npx as f64, hsv_sum[2] / npx as f64];
-        // Sleeve centroid near the blob (on the table): the fingers point away from it.
-        let sleeve = self.sleeve_centroid(rect, [bx, by, bw, bh])?;
         let all = weighted_moments(&self.pts, |_| true)
             .ok_or_else(|| opencv::Error::new(core::StsError, "hand blob with no area"))?;
         // A skin-coloured blob much smaller than a hand (a fragment of it at the image's
@@ -320,6 +323,32 @@ impl HandTracker {
             return Ok(None);
         }
         let mut axis = all.orientation();
+        // The sleeve near the blob (on the table): the fingers point away from it. While its
+        // colour is being learned and the box in use sees none, the end of the blob the arm
+        // leaves from says where it is.
+        let mut sleeve = None;
+        if !self.learner.done() {
+            let patches = self.arm_patches(frame, rect, &all, axis)?;
+            let (side, learned) = self.learner.add(&patches, mean_hsv);
+            let toward = side.map(|s| if s == 0 { 1.0 } else { -1.0 });
+            // The sleeve's box in use sees the sleeve first; else a point 10 cm from the
+            // centroid towards the arm's end.
+            sleeve = self.sleeve_centroid(rect, [bx, by, bw, bh])?;
+            if let (None, Some(t)) = (sleeve, toward) {
+                sleeve = Some([all.cx + t * 0.1 * axis.cos(), all.cy + t * 0.1 * axis.sin()]);
+            }
+            // The box must not hold the table's colour: where the blob's axis misleads, the
+            // patches beside it can lie on the arm and the "arm" patch on the table.
+            if let (Some(Some(box_)), Some(_)) = (learned, toward) {
+                if !box_.contains(super::sleeve::table_colour(frame, &self.view)?) {
+                    self.sleeve = box_;
+                    self.sleeve_learned = true;
+                }
+            }
+        }
+        if sleeve.is_none() {
+            sleeve = self.sleeve_centroid(rect, [bx, by, bw, bh])?;
+        }
         axis = signed_axis(axis, &all, sleeve, self.last_axis);
         let mut est = self.template.pose(&all, axis, None);
         let mut mom = all;
@@ -378,6 +407,56 @@ impl HandTracker {
         }))
     }
 
+    /// The pixels beyond the blob's two ends along `axis` (table frame, radians) and beside
+    /// it, where they lie in `rect` ([`ArmPatches`]): the ends' patches from 0.8 to 2.8 cm
+    /// beyond the blob (clear of the skin's rim), 2.4 cm wide; the sides' from 1.5 to 2.5 cm.
+    fn arm_patches(
+        &self,
+        frame: &Mat,
+        rect: Rect,
+        c: &PolygonMoments,
+        axis: f64,
+    ) -> opencv::Result<ArmPatches> {
+        let (sn, cs) = axis.sin_cos();
+        let (u, n) = ([cs, sn], [-sn, cs]);
+        let (mut t_hi, mut t_lo, mut l_hi, mut l_lo) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for p in &self.pts {
+            let (dx, dy) = (p[0] - c.cx, p[1] - c.cy);
+            let (t, l) = (dx * u[0] + dy * u[1], dx * n[0] + dy * n[1]);
+            (t_hi, t_lo, l_hi, l_lo) = (t_hi.max(t), t_lo.min(t), l_hi.max(l), l_lo.min(l));
+        }
+        let mut out = ArmPatches::default();
+        let take = |t: f64, l: f64| -> opencv::Result<Option<([f64; 3], [f64; 3])>> {
+            let q = [c.cx + t * u[0] + l * n[0], c.cy + t * u[1] + l * n[1]];
+            let Some(px) = self.view.to_image(q) else { return Ok(None) };
+            let (x, y) = (px[0].round() as i32, px[1].round() as i32);
+            if x < rect.x || y < rect.y || x >= rect.x + rect.width || y >= rect.y + rect.height {
+                return Ok(None);
+            }
+            let b = frame.at_2d::<core::Vec3b>(y, x)?;
+            let h = self.hsv.at_2d::<core::Vec3b>(y - rect.y, x - rect.x)?;
+            let f = |v: &core::Vec3b| [v[0] as f64, v[1] as f64, v[2] as f64];
+            Ok(Some((f(b), f(h))))
+        };
+        for i in 0..6 {
+            let d = 0.008 + 0.004 * i as f64;
+            for j in -3..=3 {
+                let l = 0.004 * j as f64;
+                out.ends[0].extend(take(t_hi + d, l)?);
+                out.ends[1].extend(take(t_lo - d, l)?);
+            }
+        }
+        for i in 0..3 {
+            let d = 0.015 + 0.005 * i as f64;
+            for j in -2..=2 {
+                let t = 0.01 * j as f64;
+                out.sides.extend(take(t, l_hi + d)?);
+                out.sides.extend(take(t, l_lo - d)?);
+            }
+        }
+        Ok(out)
+    }
+
     /// Centroid (table frame) of the sleeve pixels in a band around the blob's box.
     fn sleeve_centroid(&mut self, rect: Rect, b: [i32; 4]) -> opencv::Result<Option<[f64; 2]>> {
         let pad = 25;
@@ -386,7 +465,7 @@ impl HandTracker {
         let y1 = (b[1] + b[3] + pad).min(rect.height);
         let sub = Mat::roi(&self.hsv, Rect::new(x0, y0, x1 - x0, y1 - y0))?;
         let mut m = Mat::default();
-        sleeve_mask(&sub, &mut m)?;
+        self.sleeve.mask(&sub, &mut m)?;
         let mo = imgproc::moments(&m, true)?;
         if mo.m00 < 40.0 {
             return Ok(None);

@@ -4,7 +4,8 @@
 //! The pure-math parts build without OpenCV: [`fit`] (robust superellipse fitting), [`edge`] (sub-pixel edges),
 //! [`keyframes`] (zero-phase filtering and zero-velocity detection), [`bridge`] (gaps in the
 //! hand track), [`moments`], [`identity`] (stable `ps` ids), [`occlusion`] (objects the arm hides), [`seen_in_part`] (objects never seen whole) and the [`observation`] JSON. The
-//! pixel work is behind the `vision` feature: [`calibrate`], [`hand`], [`objects`] (with
+//! pixel work is behind the `vision` feature: [`calibrate`], [`hand`] (with [`sleeve`], the
+//! sleeve's colour learned from the video), [`objects`] (with
 //! [`background`] and [`photo`], the table learned from a photo without markers) and
 //! [`observe()`].
 
@@ -41,6 +42,8 @@ pub mod objects;
 mod observe;
 #[cfg(feature = "vision")]
 pub mod photo;
+#[cfg(feature = "vision")]
+pub mod sleeve;
 #[cfg(feature = "vision")]
 pub mod split;
 #[cfg(feature = "vision")]

@@ -35,7 +35,8 @@ use super::edge::{
     EdgeSignal, StepResponse,
 };
 use super::fit::{fit_contour_masked, Fit, FitError};
-use super::hand::{arm_blobs, sleeve_mask, SkinThresholds};
+use super::hand::{arm_blobs, SkinThresholds};
+use super::sleeve::SleeveColour;
 use super::split::{split_at_necks, split_by_colour};
 use mimesis_core::scene::{Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
 
@@ -247,14 +248,15 @@ fn percentile(v: &mut [u8], q: f64) -> f64 {
     *v.select_nth_unstable(k).1 as f64
 }
 
-/// Finds and fits the objects in a BGR frame. `skin` masks the teacher's hand (the sleeve's
-/// colour box is fixed: [`super::hand::SLEEVE_HSV`]); the warnings name what was left out.
+/// Finds and fits the objects in a BGR frame. `skin` and `sleeve` mask the teacher's arm (the
+/// video's own sleeve colour, [`super::sleeve`]); the warnings name what was left out.
 pub fn detect(
     frame: &Mat,
     ctx: &SceneContext,
     skin: &SkinThresholds,
+    sleeve: &SleeveColour,
 ) -> opencv::Result<(Vec<Detected>, Vec<String>)> {
-    detect_with_arm(frame, ctx, skin).map(|f| (f.objects, f.warnings))
+    detect_with_arm(frame, ctx, skin, sleeve).map(|f| (f.objects, f.warnings))
 }
 
 /// The objects of a frame, with the mask of the teacher's arm that may hide some of them.
@@ -302,7 +304,12 @@ struct Masks {
 
 /// The masks of the marked table: unlike its percentiles, the arm from the skin and sleeve
 /// colours, the objects opened 3×3.
-fn marked_masks(frame: &Mat, ctx: &SceneContext, skin: &SkinThresholds) -> opencv::Result<Masks> {
+fn marked_masks(
+    frame: &Mat,
+    ctx: &SceneContext,
+    skin: &SkinThresholds,
+    sleeve_colour: &SleeveColour,
+) -> opencv::Result<Masks> {
     let mut hsv = Mat::default();
     imgproc::cvt_color_def(frame, &mut hsv, imgproc::COLOR_BGR2HSV)?;
     // Table statistics inside the table mask (objects are a small part of it).
@@ -355,7 +362,7 @@ fn marked_masks(frame: &Mat, ctx: &SceneContext, skin: &SkinThresholds) -> openc
         &mut skin_m,
     )?;
     let mut sleeve = Mat::default();
-    sleeve_mask(&hsv, &mut sleeve)?;
+    sleeve_colour.mask(&hsv, &mut sleeve)?;
     let mut arm = Mat::default();
     core::bitwise_or_def(&skin_m, &sleeve, &mut arm)?;
     // Only arm blobs of some size count (a few skin-like pixels on an object's rim do not).
@@ -424,6 +431,7 @@ pub fn detect_with_arm(
     frame: &Mat,
     ctx: &SceneContext,
     skin: &SkinThresholds,
+    sleeve: &SleeveColour,
 ) -> opencv::Result<FrameObjects> {
     // Objects are read from a frame whose chroma is repeated, as the chroma edge model was
     // measured (the hand is tracked on the frame as decoded).
@@ -439,7 +447,7 @@ pub fn detect_with_arm(
     let photo = matches!(ctx.surface, Surface::Photo(_));
     let Masks { candidates: cand2, arm: arm_grown, objects: clean, colour_sample, bodies } =
         match &ctx.surface {
-            Surface::Marked => marked_masks(frame, ctx, skin)?,
+            Surface::Marked => marked_masks(frame, ctx, skin, sleeve)?,
             Surface::Photo(model) => photo_masks(frame, ctx, model)?,
         };
     let mut contours: Vector<Vector<Point>> = Vector::new();

@@ -20,6 +20,7 @@ use super::keyframes::{self, KeyframeParams};
 use super::objects::{self, ObjectParams, SceneContext, Surface};
 use super::observation::{HandSample, Observation, Timing};
 use super::occlusion::{resolve_identities, Sighting};
+use super::sleeve::SleeveColour;
 use mimesis_core::scene::{Calibration, Scene, SceneObject, SCHEMA_VERSION};
 
 /// Why perception could not run at all (problems it can work around are warnings instead).
@@ -341,7 +342,7 @@ pub fn observe_with(
     for &k in &keyframes {
         match nearest_kept(&kept, k) {
             Some(m) => {
-                let f = objects::detect_with_arm(m, &ctx, &tracker.skin)?;
+                let f = objects::detect_with_arm(m, &ctx, &tracker.skin, &tracker.sleeve)?;
                 warnings.extend(f.warnings.into_iter().map(|s| format!("key-frame {k}: {s}")));
                 per_kf.push(f.objects.into_iter().map(Sighting::from).collect());
                 arms.push(Some(f.arm));
@@ -494,7 +495,7 @@ pub fn perceive_scene_mat(
         ctx
     };
     ctx.read_chroma(m)?;
-    let (dets, w) = objects::detect(m, &ctx, &SkinThresholds::default())?;
+    let (dets, w) = objects::detect(m, &ctx, &SkinThresholds::default(), &SleeveColour::default())?;
     warnings.extend(w);
     let mut objs = vec![dets.into_iter().map(|d| d.object).collect::<Vec<_>>()];
     assign_ids(&mut objs);

@@ -133,7 +133,8 @@ impl Watcher {
     }
 
     fn snapshot(&mut self, f: &Frame, s: Settled, at_end: bool) -> Result<Snapshot, WatchError> {
-        let found = objects::detect_with_arm(&f.image, &self.ctx, &self.hand.skin)?;
+        let found =
+            objects::detect_with_arm(&f.image, &self.ctx, &self.hand.skin, &self.hand.sleeve)?;
         let mut warnings = found.warnings;
         let (whole, partial): (Vec<_>, Vec<_>) =
             found.objects.into_iter().partition(|d| !d.occluded);
