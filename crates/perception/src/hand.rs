@@ -329,11 +329,11 @@ impl HandTracker {
         let mut sleeve = None;
         if !self.learner.done() {
             let patches = self.arm_patches(frame, rect, &all, axis)?;
-            let (side, learned) = self.learner.add(&patches, mean_hsv);
-            let toward = side.map(|s| if s == 0 { 1.0 } else { -1.0 });
             // The sleeve's box in use sees the sleeve first; else a point 10 cm from the
             // centroid towards the arm's end.
             sleeve = self.sleeve_centroid(rect, [bx, by, bw, bh])?;
+            let (side, learned) = self.learner.add(&patches, mean_hsv, sleeve.is_some());
+            let toward = side.map(|s| if s == 0 { 1.0 } else { -1.0 });
             if let (None, Some(t)) = (sleeve, toward) {
                 sleeve = Some([all.cx + t * 0.1 * axis.cos(), all.cy + t * 0.1 * axis.sin()]);
             }

@@ -11,7 +11,8 @@
 //! ± 3.5 robust σ per channel, with floors), kept only when neither the table's colour nor
 //! the skin's nor the table's over its whole area ([`table_colour`]) lies in it; once learned, the box is also taken out of the skin mask (a red or
 //! brown sleeve reaches into the skin's box where it is bright). Until then, and when no box can be learned (a bare arm, a sleeve of the table's
-//! colour), the world's box [`SLEEVE_HSV`] stays.
+//! colour), the world's box [`SLEEVE_HSV`] stays; it also stays when it sees the sleeve in at
+//! least half the learning frames (a sleeve of about the world's colour).
 
 use opencv::core::{self, Mat, Scalar};
 
@@ -236,6 +237,8 @@ pub struct SleeveLearner {
     skin: Vec<[f64; 3]>,
     decided: usize,
     looked: usize,
+    /// Frames in which the box in use already saw a sleeve beside the blob.
+    seen: usize,
     done: bool,
 }
 
@@ -250,18 +253,23 @@ impl SleeveLearner {
         self.done
     }
 
-    /// Takes one frame's patches around a skin blob of mean colour `skin` (OpenCV HSV);
-    /// returns the arm's side when the patches tell it, and the learned box once enough frames
-    /// have told it (`Some(None)`: learning ended without a box).
+    /// Takes one frame's patches around a skin blob of mean colour `skin` (OpenCV HSV), and
+    /// whether the box in use saw a sleeve beside it (`seen`); returns the arm's side when the
+    /// patches tell it, and the learned box once enough frames have told it (`Some(None)`:
+    /// learning ended without a box, or the box in use saw the sleeve in at least half the
+    /// frames, which keeps it: on hard world demos a learned box took a blue object the hand
+    /// rested by for the sleeve).
     pub fn add(
         &mut self,
         p: &ArmPatches,
         skin: [f64; 3],
+        seen: bool,
     ) -> (Option<usize>, Option<Option<SleeveColour>>) {
         if self.done {
             return (None, None);
         }
         self.looked += 1;
+        self.seen += usize::from(seen);
         let side = p.arm_side();
         if let Some(s) = side {
             self.decided += 1;
@@ -275,6 +283,9 @@ impl SleeveLearner {
                 median_colour(self.table.iter().copied()),
                 median_colour(self.skin.iter().copied()),
             ];
+            if 2 * self.seen >= self.looked {
+                return (side, Some(None));
+            }
             return (side, Some(SleeveColour::estimate(&self.samples, &unlike)));
         }
         (side, None)
