@@ -5,12 +5,12 @@
 use std::path::Path;
 
 use opencv::core::{self, Mat, Point, Vector};
-use opencv::imgproc;
 use opencv::prelude::*;
 use serde::Serialize;
 
 use super::contour::offset_outward;
 use super::fit::{fit_contour, FitError};
+use super::outline::outer_outlines;
 
 /// One fitted region.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -114,13 +114,7 @@ pub fn fit_labels(labels: &Mat) -> Result<LabelFits, LabelsError> {
     for v in values {
         let mut mask = Mat::default();
         core::compare(labels, &core::Scalar::all(v as f64), &mut mask, core::CMP_EQ)?;
-        let mut contours: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours_def(
-            &mask,
-            &mut contours,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-        )?;
+        let contours = outer_outlines(&mask, Point::new(0, 0))?;
         let Some(largest) = contours.iter().max_by_key(|c| c.len()) else { continue };
         if contours.len() > 1 {
             warnings

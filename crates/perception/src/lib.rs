@@ -6,8 +6,8 @@
 //! hand track), [`moments`], [`identity`] (stable `ps` ids), [`occlusion`] (objects the arm hides), [`seen_in_part`] (objects never seen whole) and the [`observation`] JSON. The
 //! pixel work is behind the `vision` feature: [`calibrate`], [`hand`] (with [`sleeve`], the
 //! sleeve's colour learned from the video), [`objects`] (with
-//! [`background`] and [`photo`], the table learned from a photo without markers) and
-//! [`observe()`].
+//! [`background`] and [`photo`], the table learned from a photo without markers, and
+//! [`outline`], a mask's outer outlines) and [`observe()`].
 
 pub mod bridge;
 pub mod contour;
@@ -40,6 +40,8 @@ pub mod labels;
 pub mod objects;
 #[cfg(feature = "vision")]
 mod observe;
+#[cfg(feature = "vision")]
+pub mod outline;
 #[cfg(feature = "vision")]
 pub mod photo;
 #[cfg(feature = "vision")]

@@ -36,6 +36,7 @@ use super::edge::{
 };
 use super::fit::{fit_contour_masked, Fit, FitError};
 use super::hand::{arm_blobs, SkinThresholds};
+use super::outline::outer_outlines;
 use super::sleeve::SleeveColour;
 use super::split::{split_at_necks, split_by_colour, split_off_at_rim};
 use mimesis_core::scene::{Pose, SceneObject, Shape, TABLE_LENGTH, TABLE_WIDTH};
@@ -450,13 +451,7 @@ pub fn detect_with_arm(
             Surface::Marked => marked_masks(frame, ctx, skin, sleeve)?,
             Surface::Photo(model) => photo_masks(frame, ctx, model)?,
         };
-    let mut contours: Vector<Vector<Point>> = Vector::new();
-    imgproc::find_contours_def(
-        &clean,
-        &mut contours,
-        imgproc::RETR_EXTERNAL,
-        imgproc::CHAIN_APPROX_NONE,
-    )?;
+    let contours = outer_outlines(&clean, Point::new(0, 0))?;
     let bgr = frame.data_bytes()?;
     let arm_b = arm_grown.data_bytes()?;
     // What is not table: object candidates (any object, this one too: its own pixels never

@@ -17,6 +17,7 @@ use opencv::imgproc;
 use opencv::prelude::*;
 
 use super::background::TableModel;
+use super::outline::outer_outlines;
 
 fn ellipse(d: i32) -> opencv::Result<Mat> {
     imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, Size::new(d, d))
@@ -98,13 +99,7 @@ pub fn objects_mask(
             }
         }
     }
-    let mut contours: Vector<Vector<Point>> = Vector::new();
-    imgproc::find_contours_def(
-        &kept,
-        &mut contours,
-        imgproc::RETR_EXTERNAL,
-        imgproc::CHAIN_APPROX_NONE,
-    )?;
+    let contours = outer_outlines(&kept, Point::new(0, 0))?;
     // Objects have an edge; a patch of darker or bluer table (the far corner of a vignetted
     // photo, where the smooth model falls short) fades into it.
     let outlined: Vector<Vector<Point>> =
@@ -327,14 +322,7 @@ mod tests {
         .unwrap();
         let model = TableModel::fit(&img, &full).unwrap();
         let mask = objects_mask(&img, &full, &model, 80.0).unwrap().objects;
-        let mut cs: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours_def(
-            &mask,
-            &mut cs,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-        )
-        .unwrap();
+        let cs = outer_outlines(&mask, Point::new(0, 0)).unwrap();
         assert_eq!(cs.len(), 1, "one object");
         let r = imgproc::bounding_rect(&cs.get(0).unwrap()).unwrap();
         // The disc spans 75–125 × 55–105: found whole (its face filled, not just its rim),

@@ -9,6 +9,7 @@ use opencv::imgproc;
 use opencv::prelude::*;
 
 use super::colour::bgr_to_hsv;
+use super::outline::outer_outlines;
 use mimesis_core::scene::Hsv;
 
 /// Whether two mean colours are different objects' rather than one object's body and its
@@ -164,14 +165,7 @@ pub fn split_by_colour(
         }
         let mut opened = Mat::default();
         imgproc::morphology_ex_def(&m, &mut opened, imgproc::MORPH_OPEN, &k3)?;
-        let mut cs: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours(
-            &opened,
-            &mut cs,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-            Point::new(r.x, r.y),
-        )?;
+        let cs = outer_outlines(&opened, Point::new(r.x, r.y))?;
         // The part's main piece (rim fragments of the other colour are left out).
         match largest(&cs) {
             Some(c) if imgproc::contour_area_def(&c)? >= 0.1 * all.len() as f64 => out.push(c),
@@ -299,13 +293,7 @@ pub fn split_off_at_rim(
             }
         }
         // Its holes filled: a stone's pale spots, a figure's white parts.
-        let mut outer: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours_def(
-            &piece,
-            &mut outer,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-        )?;
+        let outer = outer_outlines(&piece, Point::new(0, 0))?;
         imgproc::draw_contours(
             &mut piece,
             &outer,
@@ -321,14 +309,7 @@ pub fn split_off_at_rim(
         let d = RIM_OBJECT_PX.max(deepest as i32 | 1);
         let mut body = Mat::default();
         imgproc::morphology_ex_def(&piece, &mut body, imgproc::MORPH_OPEN, &disc(d)?)?;
-        let mut cs: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours(
-            &body,
-            &mut cs,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-            Point::new(r.x, r.y),
-        )?;
+        let cs = outer_outlines(&body, Point::new(r.x, r.y))?;
         for c in cs.iter() {
             if imgproc::contour_area_def(&c)? >= min_area_px {
                 out.push(c);
@@ -351,14 +332,7 @@ pub fn split_off_at_rim(
     }
     let mut rest_open = Mat::default();
     imgproc::morphology_ex_def(&rest, &mut rest_open, imgproc::MORPH_OPEN, &disc(3)?)?;
-    let mut cs: Vector<Vector<Point>> = Vector::new();
-    imgproc::find_contours(
-        &rest_open,
-        &mut cs,
-        imgproc::RETR_EXTERNAL,
-        imgproc::CHAIN_APPROX_NONE,
-        Point::new(r.x, r.y),
-    )?;
+    let cs = outer_outlines(&rest_open, Point::new(r.x, r.y))?;
     // It is the larger: twice what lies on or against it in area, and deeper by
     // [`RIM_DEPTH_RATIO`] (a pencil's ferrule is as thick as its body, no object lying
     // against it).
@@ -531,14 +505,7 @@ pub fn split_at_necks(
         if (n_px as f64) < 0.15 * largest_part as f64 {
             return Ok(None);
         }
-        let mut cs: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours(
-            &m,
-            &mut cs,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-            Point::new(r.x, r.y),
-        )?;
+        let cs = outer_outlines(&m, Point::new(r.x, r.y))?;
         match largest(&cs) {
             Some(c) => out.push(c),
             None => return Ok(None),
@@ -594,14 +561,7 @@ mod tests {
         imgproc::rectangle(&mut mask, Rect::new(40, 50, 261, 181), Scalar::all(255.0), -1, 8, 0)
             .unwrap();
         imgproc::circle(&mut mask, Point::new(300, 140), 35, Scalar::all(255.0), -1, 8, 0).unwrap();
-        let mut cs: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours_def(
-            &mask,
-            &mut cs,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-        )
-        .unwrap();
+        let cs = outer_outlines(&mask, Point::new(0, 0)).unwrap();
         (img, mask, cs.get(0).unwrap())
     }
 
@@ -641,14 +601,7 @@ mod tests {
             Mat::new_rows_cols_with_default(h, w, core::CV_8UC1, Scalar::all(0.0)).unwrap();
         imgproc::rectangle(&mut mask, Rect::new(16, 50, 264, 16), Scalar::all(255.0), -1, 8, 0)
             .unwrap();
-        let mut cs: Vector<Vector<Point>> = Vector::new();
-        imgproc::find_contours_def(
-            &mask,
-            &mut cs,
-            imgproc::RETR_EXTERNAL,
-            imgproc::CHAIN_APPROX_NONE,
-        )
-        .unwrap();
+        let cs = outer_outlines(&mask, Point::new(0, 0)).unwrap();
         let c = cs.get(0).unwrap();
         assert!(split_off_at_rim(&img, &mask, &c, None, 80.0).unwrap().is_none());
     }
