@@ -17,7 +17,7 @@ use opencv::imgproc;
 use opencv::prelude::*;
 
 use super::background::TableModel;
-use super::outline::outer_outlines;
+use super::outline::{fill_outlines, mask_where, outer_outlines};
 
 fn ellipse(d: i32) -> opencv::Result<Mat> {
     imgproc::get_structuring_element_def(imgproc::MORPH_ELLIPSE, Size::new(d, d))
@@ -88,35 +88,15 @@ pub fn objects_mask(
             inside[k as usize] as f64 >= 0.5 * area || (at_border && area < 0.1 * support_area);
         keep[k as usize] = area >= min_area_px && on_table;
     }
-    let mut kept =
-        Mat::new_rows_cols_with_default(h as i32, w as i32, core::CV_8UC1, Scalar::all(0.0))?;
-    {
-        let lb = labels.data_typed::<i32>()?.to_vec();
-        let kb = kept.data_bytes_mut()?;
-        for i in 0..w * h {
-            if keep[lb[i] as usize] {
-                kb[i] = 255;
-            }
-        }
-    }
+    let lb = labels.data_typed::<i32>()?;
+    let kept = mask_where(h as i32, w as i32, |i| keep[lb[i] as usize])?;
     let contours = outer_outlines(&kept, Point::new(0, 0))?;
     // Objects have an edge; a patch of darker or bluer table (the far corner of a vignetted
     // photo, where the smooth model falls short) fades into it.
     let outlined: Vector<Vector<Point>> =
         contours.iter().filter(|c| edges.outlines(c, w as i32, h as i32)).collect();
-    let mut out =
-        Mat::new_rows_cols_with_default(h as i32, w as i32, core::CV_8UC1, Scalar::all(0.0))?;
-    imgproc::draw_contours(
-        &mut out,
-        &outlined,
-        -1,
-        Scalar::all(255.0),
-        imgproc::FILLED,
-        imgproc::LINE_8,
-        &core::no_array(),
-        i32::MAX,
-        Point::new(0, 0),
-    )?;
+    let mut out = mask_where(h as i32, w as i32, |_| false)?;
+    fill_outlines(&mut out, &outlined)?;
     let mut inner = Mat::default();
     imgproc::erode_def(&unlike, &mut inner, &ellipse(5)?)?;
     let mut sure = Mat::default();

@@ -9,7 +9,7 @@ use opencv::imgproc;
 use opencv::prelude::*;
 
 use super::colour::bgr_to_hsv;
-use super::outline::outer_outlines;
+use super::outline::{fill_outlines, mask_where, outer_outlines};
 use mimesis_core::scene::Hsv;
 
 /// Whether two mean colours are different objects' rather than one object's body and its
@@ -283,28 +283,10 @@ pub fn split_off_at_rim(
     // shaded rim) are not.
     let (mut out, mut split_depth) = (Vec::new(), 0.0f32);
     for k in (1..n).filter(|&k| reaching[k]) {
-        let mut piece = blank()?;
-        {
-            let b = piece.data_bytes_mut()?;
-            for i in 0..rw * rh {
-                if lb[i] as usize == k {
-                    b[i] = 255;
-                }
-            }
-        }
+        let mut piece = mask_where(r.height, r.width, |i| lb[i] as usize == k)?;
         // Its holes filled: a stone's pale spots, a figure's white parts.
         let outer = outer_outlines(&piece, Point::new(0, 0))?;
-        imgproc::draw_contours(
-            &mut piece,
-            &outer,
-            -1,
-            Scalar::all(255.0),
-            imgproc::FILLED,
-            imgproc::LINE_8,
-            &core::no_array(),
-            i32::MAX,
-            Point::new(0, 0),
-        )?;
+        fill_outlines(&mut piece, &outer)?;
         let deepest = deepest(&piece)?;
         let d = RIM_OBJECT_PX.max(deepest as i32 | 1);
         let mut body = Mat::default();
@@ -321,15 +303,7 @@ pub fn split_off_at_rim(
         return Ok(None);
     }
     // The larger object: the blob without the reaching pieces.
-    let mut rest = blank()?;
-    {
-        let b = rest.data_bytes_mut()?;
-        for i in 0..rw * rh {
-            if cb[i] != 0 && !reaching[lb[i] as usize] {
-                b[i] = 255;
-            }
-        }
-    }
+    let rest = mask_where(r.height, r.width, |i| cb[i] != 0 && !reaching[lb[i] as usize])?;
     let mut rest_open = Mat::default();
     imgproc::morphology_ex_def(&rest, &mut rest_open, imgproc::MORPH_OPEN, &disc(3)?)?;
     let cs = outer_outlines(&rest_open, Point::new(r.x, r.y))?;
