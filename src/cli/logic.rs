@@ -10,7 +10,7 @@ use crate::logic::program::Program;
 use crate::logic::query::{Answer, QueryError, Want};
 use crate::logic::situation::{Concepts, NoConcepts, Situation};
 use crate::logic::triggers::{Firing, TriggerMonitor, TriggerWarning};
-use crate::logic::AskError;
+use crate::logic::{Answered, AskError, RelationAnswer};
 
 /// What `query` and `explain` read: the rules, the kb, the facts and the scene.
 #[derive(Debug, clap::Args)]
@@ -170,38 +170,32 @@ pub fn load_facts(prog: &mut Program, dir: &std::path::Path) -> Result<(), CliEr
     Ok(())
 }
 
-/// Runs `mimesis query`.
+/// Runs `mimesis query`: a task's bindings and plans, or a relation's tuples.
 pub fn run(a: QueryArgs) -> CliResult {
     let Asked { prog, sit, scene_name, concepts } = a.input.load()?;
-    let atom = crate::logic::parse::parse_query(&a.query).map_err(|d| bad_query(&a.query, d))?;
-    if prog.task(&atom.name).is_none() {
-        if let Some(pid) = prog.pred_id(&atom.name) {
-            return run_relation(&a, &prog, &sit, concepts.as_ref(), pid, &scene_name);
-        }
-        let names = prog.preds_iter().map(|p| p.name()).chain(prog.task_names());
-        let hint = crate::logic::diag::did_you_mean(&atom.name, names)
-            .map(|n| format!("; did you mean `{n}`?"))
-            .unwrap_or_default();
-        let known = prog.task_names();
-        let known = if known.is_empty() { "none".to_string() } else { known.join(", ") };
-        return Err(CliError::bad_input(format!(
-            "unknown task `{}` (and no relation of that name){hint}; known tasks: {known}",
-            atom.name
-        )));
-    }
+    crate::logic::parse::parse_query(&a.query).map_err(|d| bad_query(&a.query, d))?;
     let want = match (a.exists, a.limit) {
         (true, _) => Want::Exists,
         (_, Some(n)) => Want::Limit(n),
         _ => Want::All,
     };
-    let answer =
-        crate::logic::ask(&prog, &sit, concepts.as_ref(), &a.query, want).map_err(|e| match e {
+    let answered = crate::logic::ask_any(&prog, &sit, concepts.as_ref(), &a.query, want).map_err(
+        |e| match e {
             AskError::Model(e) | AskError::Query(QueryError::Arithmetic(e)) => {
                 model_error(&scene_name, e)
             }
             AskError::Query(QueryError::Syntax(d)) => bad_query(&a.query, d),
             other => CliError::bad_input(other),
-        })?;
+        },
+    )?;
+    match answered {
+        Answered::Task(answer) => print_task(&a, &answer),
+        Answered::Relation(answer) => print_relation(&a, &answer),
+    }
+}
+
+/// Prints a task's answer; exit 0 when it can be done, 1 when not.
+fn print_task(a: &QueryArgs, answer: &Answer) -> CliResult {
     if a.limit.is_none() && !a.exists && answer.bindings.len() > a.max_bindings {
         return Err(CliError::bad_input(format!(
             "`{}` has more than {} bindings (the limit of --max-bindings): ask for the best with --limit K, or raise --max-bindings N",
@@ -214,33 +208,13 @@ pub fn run(a: QueryArgs) -> CliResult {
     if a.json {
         println!("{}", answer.to_json());
     } else {
-        print!("{}", human(&a.query, &answer));
+        print!("{}", human(&a.query, answer));
     }
     Ok(if answer.can_do { 0 } else { 1 })
 }
 
-/// `mimesis query` of a relation: its matching tuples, exit 0 when some holds, 1 when none.
-fn run_relation(
-    a: &QueryArgs,
-    prog: &Program,
-    sit: &Situation,
-    concepts: &dyn Concepts,
-    pid: u32,
-    scene_name: &str,
-) -> CliResult {
-    let deps = prog.relation_dependencies(pid);
-    prog.check_concepts(concepts, Some(&deps)).map_err(|d| {
-        CliError::bad_input(format!(
-            "`{}` rests on concepts the kb lacks\n{d}",
-            prog.pred(pid).map_or("?", |p| p.name())
-        ))
-    })?;
-    let mut model = Model::build_needed_preds(prog, sit, concepts, deps.into_iter().collect())
-        .map_err(|e| model_error(scene_name, e))?;
-    let answer = model.query_relation(&a.query).map_err(|e| match e {
-        QueryError::Syntax(d) => bad_query(&a.query, d),
-        other => CliError::bad_input(other),
-    })?;
+/// Prints a relation's tuples; exit 0 when some holds, 1 when none.
+fn print_relation(a: &QueryArgs, answer: &RelationAnswer) -> CliResult {
     if a.json {
         println!("{}", answer.to_json());
     } else {

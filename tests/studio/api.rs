@@ -141,6 +141,41 @@ fn put_saves_only_what_loads_and_the_server_rereads_it() {
     assert!(!f.rules().join("other.rules").exists());
 }
 
+/// A program in Soufflé's syntax (`NAME.dl`) is listed, checked, saved and asked like any.
+#[test]
+fn a_souffle_file_is_checked_saved_and_asked() {
+    let f = Fixture::new();
+    let text = ".decl edge(x: symbol, y: symbol)\n.decl path(x: symbol, y: symbol)\n\
+                edge(\"a\", \"b\").\nedge(\"b\", \"c\").\n\
+                path(x, y) :- edge(x, y).\npath(x, z) :- path(x, y), edge(y, z).\n";
+    let typo = text.replace("edge(y, z)", "edeg(y, z)");
+    let v = f.post("/api/check", &json!({"file": "reach.dl", "text": typo})).json();
+    assert_eq!(v["loads"], false, "{v}");
+    let d = &v["diagnostics"][0];
+    assert_eq!(d["kind"], "unknown_predicate", "{d}");
+    let span = d["start"].as_u64().unwrap() as usize..d["end"].as_u64().unwrap() as usize;
+    assert_eq!(&typo[span], "edeg");
+    let before = tree(f.dir.path());
+    assert_eq!(f.put("/api/rules/reach.dl", &json!({"text": typo})).status, 422);
+    assert_eq!(tree(f.dir.path()), before, "a file that does not load was written");
+    let r = f.put("/api/rules/reach.dl", &json!({"text": text}));
+    assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
+    let names = f.get("/api/rules").json();
+    assert!(names["files"].as_array().unwrap().iter().any(|x| x["name"] == "reach.dl"), "{names}");
+    assert_eq!(f.get("/api/rules/reach.dl").json()["text"], text);
+    // Read in Soufflé's syntax: `x`, `y`, `z` are variables, so the closure has three tuples.
+    let s = seed_scene(&f);
+    let v = f.post("/api/query", &json!({"query": "path(\"a\", B)", "scene": s["scene"]})).json();
+    let mut got: Vec<String> = v["bindings"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no bindings: {v}"))
+        .iter()
+        .map(|b| b["vars"]["B"].as_str().unwrap().to_string())
+        .collect();
+    got.sort();
+    assert_eq!(got, ["b", "c"], "{v}");
+}
+
 #[test]
 fn query_answers_as_the_cli_does() {
     let f = Fixture::new();

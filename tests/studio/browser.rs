@@ -256,6 +256,24 @@ fn the_page_in_a_real_browser() {
     assert!(failing.as_str().unwrap().contains('('), "a literal: {failing}");
     d.screenshot(&shots, "5-cannot");
 
+    // A relation, not a task: its tuples, each a fact whose proof a click shows.
+    d.script("document.getElementById('query').value = '';", json!([]));
+    d.type_into("#query", "graspable(X)\u{E007}");
+    let first = d.wait(
+        "the tuples",
+        "const s = document.querySelector('#answer .binding .sym.derived'); return s ? s.dataset.literal : null;",
+    );
+    let first = first.as_str().unwrap().to_string();
+    assert!(first.starts_with("graspable(o"), "{first}");
+    let answer = d.script("return document.getElementById('answer').textContent;", json!([]));
+    assert!(answer.as_str().unwrap().contains("tuple"), "{answer}");
+    d.click("#answer .binding .sym.derived");
+    d.wait(
+        "the tuple's proof",
+        &format!("const h = document.querySelector('#proof h3'); return h && h.textContent === 'proof of {first}' && document.querySelector('#proof li[data-how=\"derived\"]') !== null ? true : null;"),
+    );
+    d.screenshot(&shots, "6-relation");
+
     let errors: Vec<Value> = d.console().into_iter().filter(|e| e["level"] == "SEVERE").collect();
     assert!(errors.is_empty(), "console errors: {errors:?}");
     eprintln!("screenshots: {}", shots.display());

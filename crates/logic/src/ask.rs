@@ -1,12 +1,13 @@
 //! Asking a query the way every front end does (`mimesis query`, the studio): refuse a task
 //! resting on concepts the knowledge base lacks (pointing at the declaration), derive only
-//! what the asked task rests on, then answer.
+//! what the asked task (or relation) rests on, then answer.
 
 use super::diag::Diagnostics;
 use super::model::{Model, ModelError};
 use super::program::Program;
 use super::proof::Explained;
 use super::query::{Answer, QueryError, Want};
+use super::relation::RelationAnswer;
 use super::situation::{Concepts, Situation};
 
 /// Why a query could not be answered.
@@ -26,6 +27,25 @@ pub enum AskError {
     /// The query itself is bad (syntax, unknown task, arity).
     #[error(transparent)]
     Query(#[from] QueryError),
+    /// Neither a task nor a relation of that name ([`ask_any`]).
+    #[error("unknown task `{name}` (and no relation of that name){}; known tasks: {}", suggestion.as_ref().map(|s| format!("; did you mean `{s}`?")).unwrap_or_default(), if tasks.is_empty() { "none".to_string() } else { tasks.join(", ") })]
+    Unknown {
+        /// The name asked for.
+        name: String,
+        /// The closest task or relation name.
+        suggestion: Option<String>,
+        /// The tasks the rules define, sorted.
+        tasks: Vec<String>,
+    },
+}
+
+/// What [`ask_any`] answered: a task's bindings and plans, or a relation's tuples.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Answered {
+    /// The query named a task.
+    Task(Answer),
+    /// The query named a relation (input, derived or built-in).
+    Relation(RelationAnswer),
 }
 
 /// The task name of a query text: what comes before its `(`, trimmed.
@@ -50,6 +70,36 @@ pub fn ask(
     }
     let mut model = Model::build_for(prog, situation, concepts, Some(&[task]))?;
     Ok(model.query(query, want)?)
+}
+
+/// Answers `query`, a task (`place_next_to(A, B)`, as [`ask`]) or any relation (`path(a, B)`:
+/// every matching tuple; `want` is for tasks). A task of the name wins over a relation; a
+/// relation resting on concepts the kb lacks is refused as a task is.
+pub fn ask_any(
+    prog: &Program,
+    situation: &Situation,
+    concepts: &dyn Concepts,
+    query: &str,
+    want: Want,
+) -> Result<Answered, AskError> {
+    let name = task_of(query);
+    if prog.task(name).is_some() {
+        return ask(prog, situation, concepts, query, want).map(Answered::Task);
+    }
+    let Some(pid) = prog.pred_id(name) else {
+        let names = prog.preds_iter().map(|p| p.name()).chain(prog.task_names());
+        return Err(AskError::Unknown {
+            name: name.to_string(),
+            suggestion: super::diag::did_you_mean(name, names),
+            tasks: prog.task_names().into_iter().map(str::to_string).collect(),
+        });
+    };
+    let deps = prog.relation_dependencies(pid);
+    prog.check_concepts(concepts, Some(&deps))
+        .map_err(|diagnostics| AskError::MissingConcepts { task: name.to_string(), diagnostics })?;
+    let mut model =
+        Model::build_needed_preds(prog, situation, concepts, deps.into_iter().collect())?;
+    Ok(Answered::Relation(model.query_relation(query)?))
 }
 
 /// Explains `query`, a task (`place_next_to(o1, B)`) or any relation (`path(a, B)`), in

@@ -98,7 +98,7 @@ pub mod triggers;
 pub mod value;
 
 pub use answer::{AnchoredFact, Answer, Binding, Explanation, NearMiss, PrimitiveStep, StepArg};
-pub use ask::{ask, explain, AskError};
+pub use ask::{ask, ask_any, explain, Answered, AskError};
 pub use diag::{DiagKind, Diagnostic, Diagnostics};
 pub use facts::{FactsError, OutputTarget};
 pub use ground::{ground, GroundError, GroundReport, ScenePoint};

@@ -364,9 +364,30 @@ async function ask() {
   drawScene();
 }
 
+// A value as the query language writes it: a number, a plain symbol, or a quoted one.
+function term(v) {
+  return typeof v === "number" || /^[a-z][A-Za-z0-9_]*$/.test(v) ? String(v) : `"${v}"`;
+}
+
+// A relation's tuples (a query of a relation, not a task): each one a fact to prove.
+function showTuples(query, a) {
+  const box = $("answer"), n = a.bindings.length;
+  box.append(el("p", {}, el("b", {}, `${query}: `), n ? `${n} tuple${n === 1 ? "" : "s"}` : "no tuple holds"));
+  const m = query.match(/\((.*)\)/);
+  const qargs = m ? m[1].split(",").map((x) => x.trim()).filter(Boolean) : [];
+  a.bindings.slice(0, 50).forEach((b) => {
+    const args = qargs.map((x) => (b.vars[x] !== undefined ? term(b.vars[x]) : x));
+    const lit = `${taskOf(query)}(${args.join(", ")})`;
+    box.append(el("div", { class: "binding" },
+      el("span", { class: "sym derived", "data-literal": lit, onclick: () => prove(lit) }, lit)));
+  });
+  if (n > 50) box.append(el("p", {}, `… and ${n - 50} more`));
+}
+
 function showAnswer(query) {
   const a = state.answer, box = $("answer");
   box.replaceChildren();
+  if (a.can_do === undefined) return showTuples(query, a);
   if (a.can_do) {
     box.append(el("p", {}, el("b", {}, `${query}: can do`), ` — ${a.bindings.length} binding${a.bindings.length === 1 ? "" : "s"}, best first`));
     a.bindings.slice(0, 20).forEach((b, i) => {

@@ -1,6 +1,6 @@
 //! Names of the files the studio may read and write, checked before any file is touched:
-//! `NAME.rules` (a file of `--rules`) or `tasks/NAME.rules` (a learned task of `--kb`), NAME
-//! a plain word (letters, digits, `_`, `-`; at most 64). Nothing else is accepted — no `..`,
+//! `NAME.rules` or `NAME.dl` (a file of `--rules`, in mimesis' or Soufflé's syntax) or
+//! `tasks/NAME.rules` / `tasks/NAME.dl` (a task of `--kb`), NAME a plain word (letters, digits, `_`, `-`; at most 64). Nothing else is accepted — no `..`,
 //! no absolute path, no other directory — and a name whose file (or whose `tasks/`
 //! directory) is a symbolic link leading out of its directory is refused.
 
@@ -21,8 +21,8 @@ pub enum Root {
 /// Why a file name is refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum PathError {
-    /// Not `NAME.rules` nor `tasks/NAME.rules`.
-    #[error("bad rule file name {name:?}: give NAME.rules (a file of the rules directory) or tasks/NAME.rules (a learned task), NAME of letters, digits, '_' or '-' (at most {MAX_NAME})")]
+    /// Not `NAME.rules`, `NAME.dl`, `tasks/NAME.rules` nor `tasks/NAME.dl`.
+    #[error("bad rule file name {name:?}: give NAME.rules or NAME.dl (a file of the rules directory) or tasks/NAME.rules (a learned task), NAME of letters, digits, '_' or '-' (at most {MAX_NAME})")]
     BadName {
         /// The name given.
         name: String,
@@ -52,14 +52,18 @@ pub fn plain_name(s: &str) -> bool {
         && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
-/// Parses a rule file name: its directory and its base name (`NAME.rules`).
+/// The endings of the rule files the studio serves: mimesis' syntax and Soufflé's (the dialect
+/// follows the ending, as for every command).
+pub const RULE_ENDINGS: [&str; 2] = [".rules", ".dl"];
+
+/// Parses a rule file name: its directory and its base name (`NAME.rules` or `NAME.dl`).
 pub fn parse_rule_name(name: &str) -> Result<(Root, String), PathError> {
     let bad = || PathError::BadName { name: name.to_string() };
     let (root, base) = match name.strip_prefix("tasks/") {
         Some(rest) => (Root::KbTasks, rest),
         None => (Root::Rules, name),
     };
-    let stem = base.strip_suffix(".rules").ok_or_else(bad)?;
+    let stem = RULE_ENDINGS.iter().find_map(|e| base.strip_suffix(e)).ok_or_else(bad)?;
     if !plain_name(stem) {
         return Err(bad());
     }
@@ -107,6 +111,7 @@ mod tests {
             (Root::Rules, "library.rules".into())
         );
         assert_eq!(parse_rule_name("tasks/t1.rules").unwrap(), (Root::KbTasks, "t1.rules".into()));
+        assert_eq!(parse_rule_name("paths.dl").unwrap(), (Root::Rules, "paths.dl".into()));
         for bad in [
             "../x.rules",
             "/etc/passwd",
@@ -122,6 +127,10 @@ mod tests {
             "x.rules\0",
             "\\x.rules",
             "~.rules",
+            ".dl",
+            "x.dl.txt",
+            "x.DL",
+            "../x.dl",
         ] {
             assert!(parse_rule_name(bad).is_err(), "{bad} accepted");
         }
@@ -130,13 +139,15 @@ mod tests {
 
     proptest::proptest! {
         /// Whatever the name, parsing never panics, and a name accepted stays in its
-        /// directory: one plain file name ending in `.rules`, under `tasks/` at most.
+        /// directory: one plain file name ending in `.rules` or `.dl`, under `tasks/` at most.
         #[test]
-        fn accepted_names_stay_inside(name in "(tasks/)?[a-z./\\\\%~_-]{0,12}(\\.rules)?|\\PC{0,20}") {
+        fn accepted_names_stay_inside(name in "(tasks/)?[a-z./\\\\%~_-]{0,12}(\\.rules|\\.dl)?|\\PC{0,20}") {
             if let Ok((root, base)) = parse_rule_name(&name) {
                 proptest::prop_assert!(!base.contains('/') && !base.contains('\\'));
                 proptest::prop_assert!(!base.contains("..") && !base.starts_with('.'));
-                proptest::prop_assert!(base.ends_with(".rules") && base.len() > ".rules".len());
+                proptest::prop_assert!(RULE_ENDINGS
+                    .iter()
+                    .any(|e| base.ends_with(e) && base.len() > e.len()));
                 let expect = if root == Root::KbTasks { format!("tasks/{base}") } else { base.clone() };
                 proptest::prop_assert_eq!(expect, name);
             }

@@ -1,5 +1,5 @@
 //! Asking and inspecting: `/api/scene` (a scene to draw), `/api/query` (can the task be done
-//! here?), `/api/ground` (what a symbol means), `/api/imitate` (do it on the simulated arm).
+//! here? which tuples of a relation hold?), `/api/ground` (what a symbol means), `/api/imitate` (do it on the simulated arm).
 //! Each answers the document of the matching command's `--json`.
 
 use std::sync::Arc;
@@ -9,7 +9,7 @@ use axum::extract::rejection::BytesRejection;
 use axum::extract::State;
 use axum::Json;
 use mimesis_logic::query::QueryError;
-use mimesis_logic::{AskError, GroundError, Want};
+use mimesis_logic::{Answered, AskError, GroundError, Want};
 use serde::Deserialize;
 use serde_json::{json, Value};
 
@@ -49,7 +49,7 @@ pub struct QueryBody {
     pub exists: bool,
 }
 
-/// Answers a query as `mimesis query --json` does.
+/// Answers a query, of a task or a relation, as `mimesis query --json` does.
 pub fn answer(st: &Studio, b: &QueryBody) -> Result<Value, ApiError> {
     if b.query.len() > 4096 {
         return Err(ApiError::bad("query: longer than 4096 bytes"));
@@ -63,7 +63,7 @@ pub fn answer(st: &Studio, b: &QueryBody) -> Result<Value, ApiError> {
         (_, Some(n)) => Want::Limit(n),
         _ => Want::All,
     };
-    let a = mimesis_logic::ask(prog, &sit, concepts, &b.query, want).map_err(|e| match e {
+    let a = mimesis_logic::ask_any(prog, &sit, concepts, &b.query, want).map_err(|e| match e {
         AskError::Model(e) => ApiError::bad(format!("scene: {e}")),
         AskError::Query(QueryError::Syntax(d)) => {
             ApiError::bad(d.to_string()).with_diagnostics(crate::diagnostics::to_json(&d))
@@ -74,7 +74,10 @@ pub fn answer(st: &Studio, b: &QueryBody) -> Result<Value, ApiError> {
         }
         other => ApiError::bad(other),
     })?;
-    serde_json::to_value(&a).map_err(ApiError::internal)
+    match a {
+        Answered::Task(a) => serde_json::to_value(&a).map_err(ApiError::internal),
+        Answered::Relation(r) => serde_json::from_str(&r.to_json()).map_err(ApiError::internal),
+    }
 }
 
 /// `POST /api/query` `{"query", "scene", "limit"?, "exists"?}`: the query JSON of the CLI.

@@ -91,7 +91,7 @@ pub struct TextBody {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CheckBody {
-    /// The file's API name (`NAME.rules` or `tasks/NAME.rules`); it need not exist yet.
+    /// The file's API name (`NAME.rules`, `NAME.dl` or `tasks/NAME.rules`); it need not exist yet.
     pub file: String,
     /// The text to check in its place.
     pub text: String,
