@@ -51,13 +51,15 @@ pub use ik::{
     Branch, ChainIkError, ChainSolution, Elbow, IkError, IkSolution, Method, Shoulder, Solutions,
     Wrist,
 };
-pub use mount::{load_arm, LoadArmError, MountFile};
+pub use mount::{load_arm, LoadArmError, MountFile, MountProblem};
 pub use planner::{grasp_choices, plan_pick_and_place, GraspChoice, PlannedMotion};
 pub use predict::{predict_placement, Placement};
 pub use primitives::{GripperCommand, MotionParams, Primitive, Segment};
 pub use reach::{reach_map, ReachMap, ReachParams};
 pub use rigid::{pose_from_xyz_rpy, rigid_from_matrix, rigid_from_rows, PoseError};
-pub use robot::{Config, GripperSpec, JointSpec, Origin, Robot, RobotError, RobotModel, JOINTS};
+pub use robot::{
+    Config, GripperSpec, JointSpec, Origin, Robot, RobotError, RobotModel, RobotProblem, JOINTS,
+};
 pub use robots::{find_robot, FindRobotError, RobotSource};
 pub use table::ToolPose;
 pub use trajectory::{

@@ -66,8 +66,8 @@ pub enum LoadArmError {
         field: String,
         /// Its value as written.
         value: String,
-        /// Why it is refused.
-        reason: String,
+        /// The rule it breaks.
+        reason: MountProblem,
     },
     /// A URDF arm without a mount file and without `--mount`.
     #[error("robot '{robot}' has no placement at the table: write {} (docs/formats.md) or give --mount X Y Z ROLL PITCH YAW", expected.display())]
@@ -87,20 +87,34 @@ pub enum LoadArmError {
     Mount(#[from] MountError),
 }
 
+/// The rule a mount file's field breaks ([`LoadArmError::MountInvalid`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MountProblem {
+    /// A `version` this program does not read.
+    #[error("this program reads version 1")]
+    Version,
+    /// NaN or infinite.
+    #[error("not a finite number")]
+    NotFinite,
+    /// A gripper opening or speed that is not positive.
+    #[error("must be a number above 0")]
+    NotPositive,
+}
+
 impl MountFile {
     /// Parses a mount document; `path` names the source in errors.
     pub fn parse(text: &str, path: &Path) -> Result<MountFile, LoadArmError> {
-        let invalid = |field: String, value: String, reason: &str| LoadArmError::MountInvalid {
+        let invalid = |field: String, value: String, reason| LoadArmError::MountInvalid {
             path: path.to_path_buf(),
             field,
             value,
-            reason: reason.to_string(),
+            reason,
         };
         let m: MountFile =
             mimesis_core::json::from_str(text, path).map_err(LoadArmError::MountJson)?;
         if m.version != 1 {
             let v = m.version.to_string();
-            return Err(invalid("version".into(), v, "this program reads version 1"));
+            return Err(invalid("version".into(), v, MountProblem::Version));
         }
         let vectors = [
             ("base.xyz", &m.base.xyz),
@@ -111,14 +125,14 @@ impl MountFile {
         for (name, v) in vectors {
             if let Some(i) = v.iter().position(|x| !x.is_finite()) {
                 let field = format!("{name}[{i}]");
-                return Err(invalid(field, v[i].to_string(), "not a finite number"));
+                return Err(invalid(field, v[i].to_string(), MountProblem::NotFinite));
             }
         }
         let g = &m.gripper;
         for (name, v) in [("max_opening", g.max_opening), ("closing_speed", g.closing_speed)] {
             if !(v.is_finite() && v > 0.0) {
                 let field = format!("gripper.{name}");
-                return Err(invalid(field, v.to_string(), "must be a number above 0"));
+                return Err(invalid(field, v.to_string(), MountProblem::NotPositive));
             }
         }
         Ok(m)

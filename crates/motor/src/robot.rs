@@ -124,9 +124,52 @@ pub enum RobotError {
         field: String,
         /// The offending value, as text.
         value: String,
-        /// Why it is refused.
-        reason: String,
+        /// The rule it breaks.
+        reason: RobotProblem,
     },
+}
+
+/// The rule a robot document's field breaks ([`RobotError::Invalid`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RobotProblem {
+    /// A `version` this program does not read.
+    #[error("this program reads version {SCHEMA_VERSION}")]
+    Version,
+    /// Another number of joints than six.
+    #[error("the arm must have exactly 6 joints")]
+    JointCount,
+    /// NaN or infinite.
+    #[error("must be a finite number")]
+    NotFinite,
+    /// A joint's lower limit not below its upper one (radians or metres).
+    #[error("must be below upper = {upper}")]
+    LowerNotBelowUpper {
+        /// The joint's upper limit.
+        upper: f64,
+    },
+    /// A joint range wider than two turns.
+    #[error("a joint range wider than two turns (4π) is not supported")]
+    RangeOverTwoTurns,
+    /// A speed, opening or closing speed that is not positive.
+    #[error("must be > 0")]
+    NotPositive,
+    /// A twist that is not the PUMA's, which the closed-form IK needs.
+    #[error("the closed-form IK needs the PUMA twists (π/2, 0, −π/2, π/2, −π/2, 0); joint {joint} must have alpha = {alpha}")]
+    Twist {
+        /// The joint, from 1.
+        joint: usize,
+        /// The twist it must have, radians.
+        alpha: f64,
+    },
+    /// A link length or offset the PUMA geometry (spherical wrist) has as 0.
+    #[error("must be 0 for the closed-form IK (PUMA geometry, spherical wrist)")]
+    NotZero,
+    /// An upper arm of no length.
+    #[error("upper-arm length must be > 0")]
+    UpperArm,
+    /// A forearm of no length.
+    #[error("forearm length must be > 0")]
+    Forearm,
 }
 
 /// Per-joint DH data precomputed for the kinematics.
@@ -196,7 +239,7 @@ impl Robot {
                 path: path.to_path_buf(),
                 field: "version".into(),
                 value: model.version.to_string(),
-                reason: format!("this program reads version {SCHEMA_VERSION}"),
+                reason: RobotProblem::Version,
             });
         }
         Robot::new(model, path)
@@ -205,17 +248,17 @@ impl Robot {
     /// Validates a model: six finite joints with `lower < upper`, positive speeds, the PUMA
     /// geometry the closed-form IK needs, finite base and tool, a sane gripper.
     pub fn new(model: RobotModel, path: &Path) -> Result<Robot, RobotError> {
-        let bad = |field: String, value: String, reason: &str| RobotError::Invalid {
+        let bad = |field: String, value: String, reason: RobotProblem| RobotError::Invalid {
             path: path.to_path_buf(),
             field,
             value,
-            reason: reason.to_string(),
+            reason,
         };
         if model.joints.len() != JOINTS {
             return Err(bad(
                 "joints".into(),
                 format!("{} joints", model.joints.len()),
-                "the arm must have exactly 6 joints",
+                RobotProblem::JointCount,
             ));
         }
         let mut dh = [Dh { a: 0.0, d: 0.0, ca: 1.0, sa: 0.0, offset: 0.0 }; JOINTS];
@@ -232,36 +275,31 @@ impl Robot {
                 ("max_velocity", j.max_velocity),
             ] {
                 if !v.is_finite() {
-                    return Err(bad(f(name), v.to_string(), "must be a finite number"));
+                    return Err(bad(f(name), v.to_string(), RobotProblem::NotFinite));
                 }
             }
             if j.lower >= j.upper {
                 return Err(bad(
                     f("lower"),
                     j.lower.to_string(),
-                    &format!("must be below upper = {}", j.upper),
+                    RobotProblem::LowerNotBelowUpper { upper: j.upper },
                 ));
             }
             if j.upper - j.lower > 4.0 * std::f64::consts::PI {
-                return Err(bad(
-                    f("upper"),
-                    j.upper.to_string(),
-                    "a joint range wider than two turns (4π) is not supported",
-                ));
+                return Err(bad(f("upper"), j.upper.to_string(), RobotProblem::RangeOverTwoTurns));
             }
             if j.max_velocity <= 0.0 {
-                return Err(bad(f("max_velocity"), j.max_velocity.to_string(), "must be > 0"));
+                return Err(bad(
+                    f("max_velocity"),
+                    j.max_velocity.to_string(),
+                    RobotProblem::NotPositive,
+                ));
             }
             if (j.alpha - ALPHA[i]).abs() > GEOMETRY_TOL {
                 return Err(bad(
                     f("alpha"),
                     j.alpha.to_string(),
-                    &format!(
-                        "the closed-form IK needs the PUMA twists (π/2, 0, −π/2, π/2, −π/2, 0); \
-                         joint {} must have alpha = {}",
-                        i + 1,
-                        ALPHA[i]
-                    ),
+                    RobotProblem::Twist { joint: i + 1, alpha: ALPHA[i] },
                 ));
             }
             let must_be_zero = match i {
@@ -274,11 +312,7 @@ impl Robot {
             };
             if let Some((name, v)) = must_be_zero {
                 if v != 0.0 {
-                    return Err(bad(
-                        f(name),
-                        v.to_string(),
-                        "must be 0 for the closed-form IK (PUMA geometry, spherical wrist)",
-                    ));
+                    return Err(bad(f(name), v.to_string(), RobotProblem::NotZero));
                 }
             }
             let (sa, ca) = if i == 1 || i == 5 { (0.0, 1.0) } else { j.alpha.sin_cos() };
@@ -290,20 +324,17 @@ impl Robot {
             vmax[i] = j.max_velocity;
         }
         if dh[1].a <= 0.0 {
-            return Err(bad(
-                "joints[1].a".into(),
-                dh[1].a.to_string(),
-                "upper-arm length must be > 0",
-            ));
+            return Err(bad("joints[1].a".into(), dh[1].a.to_string(), RobotProblem::UpperArm));
         }
         if dh[2].a == 0.0 && dh[3].d == 0.0 {
-            return Err(bad("joints[3].d".into(), "0".into(), "forearm length must be > 0"));
+            return Err(bad("joints[3].d".into(), "0".into(), RobotProblem::Forearm));
         }
         for (field, o) in [("base", &model.base), ("tool", &model.tool)] {
             for (k, v) in o.xyz.iter().chain(o.rpy.iter()).enumerate() {
                 if !v.is_finite() {
                     let which = if k < 3 { format!("xyz[{k}]") } else { format!("rpy[{}]", k - 3) };
-                    return Err(bad(format!("{field}.{which}"), v.to_string(), "must be finite"));
+                    let v = v.to_string();
+                    return Err(bad(format!("{field}.{which}"), v, RobotProblem::NotFinite));
                 }
             }
         }
@@ -312,14 +343,14 @@ impl Robot {
             return Err(bad(
                 "gripper.max_opening".into(),
                 g.max_opening.to_string(),
-                "must be > 0",
+                RobotProblem::NotPositive,
             ));
         }
         if !(g.closing_speed.is_finite() && g.closing_speed > 0.0) {
             return Err(bad(
                 "gripper.closing_speed".into(),
                 g.closing_speed.to_string(),
-                "must be > 0",
+                RobotProblem::NotPositive,
             ));
         }
         let base = model.base.isometry();

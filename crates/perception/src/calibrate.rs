@@ -10,7 +10,8 @@ use opencv::{calib3d, imgproc};
 
 use super::edge::{self, StepResponse};
 use mimesis_core::geom::Homography;
-use mimesis_core::scene::{Calibration, SCHEMA_VERSION};
+use mimesis_core::geom::HomographyError;
+use mimesis_core::scene::{Calibration, CalibrationProblem, SCHEMA_VERSION};
 
 /// Radius of a calibration marker (a black filled disc on the table), metres.
 pub const MARKER_RADIUS: f64 = 0.012;
@@ -21,9 +22,9 @@ pub enum CalibrateError {
     /// Fewer than four correspondences.
     #[error("{0} point pairs: a homography needs at least 4")]
     TooFewPoints(usize),
-    /// The points do not determine a homography.
+    /// The points do not determine a homography, or the calibration's fields are unusable.
     #[error("degenerate calibration: {0}")]
-    Degenerate(String),
+    Degenerate(CalibrationProblem),
     /// No chessboard of that size in the image.
     #[error("no {cols}x{rows} chessboard (inner corners) found in {path}")]
     NoChessboard {
@@ -83,9 +84,7 @@ impl TableView {
 
 fn homography_from_mat(m: &Mat) -> Result<Homography, CalibrateError> {
     if m.empty() || m.rows() != 3 || m.cols() != 3 {
-        return Err(CalibrateError::Degenerate(
-            "OpenCV found no homography for these points".into(),
-        ));
+        return Err(CalibrateError::Degenerate(HomographyError::Degenerate.into()));
     }
     let mut h = nalgebra::Matrix3::zeros();
     for r in 0..3 {
@@ -95,7 +94,7 @@ fn homography_from_mat(m: &Mat) -> Result<Homography, CalibrateError> {
     }
     let hom = Homography { h };
     if !h.iter().all(|v| v.is_finite()) || h.determinant().abs() < 1e-12 * h.norm().powi(3) {
-        return Err(CalibrateError::Degenerate("the fitted homography is singular".into()));
+        return Err(CalibrateError::Degenerate(HomographyError::Singular.into()));
     }
     Ok(hom)
 }
@@ -104,30 +103,29 @@ fn homography_from_mat(m: &Mat) -> Result<Homography, CalibrateError> {
 /// (all points, least squares), reporting the reprojection error in pixels.
 pub fn fit_view(table: &[[f64; 2]], image: &[[f64; 2]]) -> Result<TableView, CalibrateError> {
     if table.len() != image.len() {
-        return Err(CalibrateError::Degenerate(format!(
-            "{} table points but {} image points",
-            table.len(),
-            image.len()
-        )));
+        return Err(CalibrateError::Degenerate(CalibrationProblem::Unpaired {
+            image: image.len(),
+            table: table.len(),
+        }));
     }
     if table.len() < 4 {
         return Err(CalibrateError::TooFewPoints(table.len()));
     }
     // The pure DLT first: it rejects collinear and repeated points with a clear reason,
     // which OpenCV would answer with an empty matrix or garbage.
-    Homography::fit(table, image).map_err(|e| CalibrateError::Degenerate(e.to_string()))?;
+    Homography::fit(table, image).map_err(|e| CalibrateError::Degenerate(e.into()))?;
     let src: Vector<Point2d> = table.iter().map(|p| Point2d::new(p[0], p[1])).collect();
     let dst: Vector<Point2d> = image.iter().map(|p| Point2d::new(p[0], p[1])).collect();
     let mut mask = Mat::default();
     let m = calib3d::find_homography(&src, &dst, &mut mask, 0, 3.0)?;
     let table_to_image = homography_from_mat(&m)?;
     let image_to_table =
-        table_to_image.inverse().map_err(|e| CalibrateError::Degenerate(e.to_string()))?;
+        table_to_image.inverse().map_err(|e| CalibrateError::Degenerate(e.into()))?;
     let (mut sq, mut max) = (0.0, 0.0f64);
     for (t, i) in table.iter().zip(image) {
         let q = table_to_image
             .apply(*t)
-            .ok_or_else(|| CalibrateError::Degenerate("a table point maps to infinity".into()))?;
+            .ok_or(CalibrateError::Degenerate(CalibrationProblem::AtInfinity))?;
         let e = (q[0] - i[0]).hypot(q[1] - i[1]);
         sq += e * e;
         max = max.max(e);

@@ -243,8 +243,8 @@ pub fn distractors_for_seed(seed: u64) -> usize {
 }
 
 /// Why the teacher cannot do a step.
-fn no_spot(objects: &[SceneObject], what: &str) -> WorldError {
-    WorldError::CannotPlace { requested: objects.len(), reason: what.into() }
+fn no_spot(objects: &[SceneObject], reason: crate::PlaceProblem) -> WorldError {
+    WorldError::CannotPlace { requested: objects.len(), reason }
 }
 
 impl Demo {
@@ -306,7 +306,7 @@ impl Demo {
                         c = next_to_candidates(obj, &now[r], &others, NEXT_TO_GAP_MAX, &orient);
                     }
                     pick_spot(&style, rng, obj, c)
-                        .ok_or_else(|| no_spot(now, "no free spot next to the reference object"))?
+                        .ok_or_else(|| no_spot(now, crate::PlaceProblem::NextTo))?
                 }
                 (Goal::LineUp, 0) => {
                     let (a, c) = (reference.expect("line_up's B has a reference"), plan_steps[1].0);
@@ -329,9 +329,8 @@ impl Demo {
                             LINE_UP_CLEARANCE,
                         );
                     }
-                    pick_spot(&style, rng, obj, cand).ok_or_else(|| {
-                        no_spot(now, "no free spot next to A from which the row continues")
-                    })?
+                    pick_spot(&style, rng, obj, cand)
+                        .ok_or_else(|| no_spot(now, crate::PlaceProblem::RowStart))?
                 }
                 (Goal::LineUp, _) => {
                     let b = reference.expect("line_up's C has a reference");
@@ -341,12 +340,18 @@ impl Demo {
                         .or_else(|| {
                             continue_row(obj, &now[a], &now[b], &around, NEXT_TO_GAP_MAX, 0.0)
                         })
-                        .ok_or_else(|| no_spot(now, "no free spot to continue the row"))?
+                        .ok_or_else(|| no_spot(now, crate::PlaceProblem::RowNext))?
                 }
                 (Goal::SortByColor, _) => {
                     let z = zone.as_ref().expect("sort_by_color steps have a zone");
                     zone_spot(&style, rng, obj, z).ok_or_else(|| {
-                        no_spot(now, &format!("object {} does not fit in zone {}", obj.id, z.id))
+                        no_spot(
+                            now,
+                            crate::PlaceProblem::Zone {
+                                object: obj.id.clone(),
+                                zone: z.id.clone(),
+                            },
+                        )
                     })?
                 }
             };

@@ -19,6 +19,10 @@ pub const REACH_Y: (f64, f64) = (0.12, 0.68);
 pub const MIN_GAP: f64 = 0.02;
 /// The most objects a scene may ask for; more never fit with the gaps above.
 pub const MAX_OBJECTS: usize = 30;
+
+/// Random arrangements tried before a scene is refused as too crowded.
+const ATTEMPTS: usize = 25;
+
 /// Placement gap used to check that a `place_next_to` target spot exists, metres (the teacher
 /// places with a gap of 1.2–3 cm).
 pub const NEXT_TO_GAP_MAX: f64 = 0.03;
@@ -357,7 +361,7 @@ pub fn generate_task_scene(
     if requested > MAX_OBJECTS {
         return Err(WorldError::CannotPlace {
             requested,
-            reason: format!("at most {MAX_OBJECTS} objects fit"),
+            reason: crate::PlaceProblem::TooMany(MAX_OBJECTS),
         });
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -378,7 +382,7 @@ pub fn generate_task_scene(
         let s = o.superellipse();
         zones.iter().all(|z| clear_of_zone(&s, z, MIN_GAP))
     };
-    'attempt: for _attempt in 0..25 {
+    'attempt: for _attempt in 0..ATTEMPTS {
         let mut objects: Vec<SceneObject> = Vec::new();
         let mut classes = Vec::new();
         let keep_free: Vec<Superellipse> = Vec::new();
@@ -476,10 +480,7 @@ pub fn generate_task_scene(
         let scene = Scene { version: SCHEMA_VERSION, objects, zones: zones.clone() };
         return Ok(GeneratedScene { scene, classes, roles: role_ids });
     }
-    Err(WorldError::CannotPlace {
-        requested,
-        reason: "no free arrangement found in 25 attempts; ask for fewer objects".into(),
-    })
+    Err(WorldError::CannotPlace { requested, reason: crate::PlaceProblem::NoArrangement(ATTEMPTS) })
 }
 
 #[cfg(test)]

@@ -176,7 +176,7 @@ pub enum WorldError {
         /// Objects asked for (role fillers included).
         requested: usize,
         /// Why.
-        reason: String,
+        reason: PlaceProblem,
     },
     /// A malformed seed range.
     #[error("malformed seed range {text:?}: {reason} (expected A..B with A <= B, inclusive)")]
@@ -184,7 +184,7 @@ pub enum WorldError {
         /// The text given.
         text: String,
         /// Why it is malformed.
-        reason: String,
+        reason: SeedRangeProblem,
     },
     /// A file could not be written.
     #[error("cannot write {path}: {source}")]
@@ -208,14 +208,60 @@ pub enum WorldError {
     },
 }
 
+/// Why objects cannot be placed ([`WorldError::CannotPlace`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PlaceProblem {
+    /// More objects than the table holds with the gaps.
+    #[error("at most {0} objects fit")]
+    TooMany(usize),
+    /// Random arrangements all overlapped.
+    #[error("no free arrangement found in {0} attempts; ask for fewer objects")]
+    NoArrangement(usize),
+    /// The teacher finds no free spot next to the reference object.
+    #[error("no free spot next to the reference object")]
+    NextTo,
+    /// The teacher finds no spot next to A from which a row continues.
+    #[error("no free spot next to A from which the row continues")]
+    RowStart,
+    /// The teacher finds no spot to continue a row.
+    #[error("no free spot to continue the row")]
+    RowNext,
+    /// An object that does not fit in its zone.
+    #[error("object {object} does not fit in zone {zone}")]
+    Zone {
+        /// The object.
+        object: String,
+        /// The zone.
+        zone: String,
+    },
+}
+
+/// Why a seed range is malformed ([`WorldError::SeedRange`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SeedRangeProblem {
+    /// A bound that is not a non-negative integer.
+    #[error("{0:?} is not a non-negative integer")]
+    NotAnInteger(String),
+    /// A start after the end.
+    #[error("start {start} is after end {end}")]
+    Reversed {
+        /// The start.
+        start: u64,
+        /// The end.
+        end: u64,
+    },
+    /// More than 100000 seeds.
+    #[error("more than 100000 seeds")]
+    TooMany,
+}
+
 /// Parses an inclusive seed range `A..B` (or a single seed `A`).
 pub fn parse_seed_range(text: &str) -> Result<std::ops::RangeInclusive<u64>, WorldError> {
-    let bad =
-        |reason: &str| WorldError::SeedRange { text: text.to_string(), reason: reason.into() };
+    let bad = |reason| WorldError::SeedRange { text: text.to_string(), reason };
     let num = |s: &str| -> Result<u64, WorldError> {
         s.trim()
             .parse::<u64>()
-            .map_err(|_| bad(&format!("{:?} is not a non-negative integer", s.trim())))
+            .map_err(|_| bad(SeedRangeProblem::NotAnInteger(s.trim().to_string())))
     };
     let (a, b) = match text.split_once("..") {
         Some((a, b)) => (num(a)?, num(b.strip_prefix('=').unwrap_or(b))?),
@@ -225,10 +271,10 @@ pub fn parse_seed_range(text: &str) -> Result<std::ops::RangeInclusive<u64>, Wor
         }
     };
     if a > b {
-        return Err(bad(&format!("start {a} is after end {b}")));
+        return Err(bad(SeedRangeProblem::Reversed { start: a, end: b }));
     }
     if b - a >= 100_000 {
-        return Err(bad("more than 100000 seeds"));
+        return Err(bad(SeedRangeProblem::TooMany));
     }
     Ok(a..=b)
 }

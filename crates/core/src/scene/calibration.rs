@@ -55,8 +55,103 @@ pub enum CalibrationError {
         /// The file.
         path: PathBuf,
         /// Why.
-        reason: String,
+        reason: CalibrationProblem,
     },
+}
+
+/// Why a calibration's pairs (or zones) are unusable ([`Calibration::check`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrationProblem {
+    /// Not as many image points as table points.
+    #[error("{image} image_points but {table} table_points: they must pair up")]
+    Unpaired {
+        /// Image points given.
+        image: usize,
+        /// Table points given.
+        table: usize,
+    },
+    /// Fewer than four pairs.
+    #[error("{0} point pairs: a homography needs at least 4")]
+    TooFewPairs(usize),
+    /// A coordinate that is NaN or infinite.
+    #[error("a point coordinate is not a finite number")]
+    NotFinite,
+    /// An image size with a zero side.
+    #[error("image_size [{}, {}]: an image is at least 1 pixel wide and high", size[0], size[1])]
+    EmptyImage {
+        /// The size given, pixels.
+        size: [u32; 2],
+    },
+    /// A table point beyond ±1000 m (likely millimetres or pixels).
+    #[error("table_points[{index}] = [{}, {}]: beyond ±1000 m (table points are in metres)", point[0], point[1])]
+    TablePointFar {
+        /// Its index.
+        index: usize,
+        /// The point, as given.
+        point: [f64; 2],
+    },
+    /// An image point beyond ±[`MAX_IMAGE_COORD`] pixels.
+    #[error("image_points[{index}] = [{}, {}]: beyond ±{MAX_IMAGE_COORD} px (image points are pixels)", point[0], point[1])]
+    ImagePointFar {
+        /// Its index.
+        index: usize,
+        /// The point, as given.
+        point: [f64; 2],
+    },
+    /// Table points spanning less than [`MIN_TABLE_SPREAD`] metres (likely kilometres).
+    #[error("the table points span {span:e} m: they are in metres and must span at least {MIN_TABLE_SPREAD} m of the table")]
+    TableSpan {
+        /// Their span (bounding box diagonal), metres.
+        span: f64,
+    },
+    /// A zone coordinate that is NaN or infinite.
+    #[error("zones[{index}] (`{id}`): a coordinate is not a finite number")]
+    ZoneNotFinite {
+        /// The zone's index.
+        index: usize,
+        /// Its id.
+        id: String,
+    },
+    /// A zone coordinate beyond ±1000 m.
+    #[error("zones[{index}] (`{id}`): a coordinate is beyond ±1000 m")]
+    ZoneFar {
+        /// The zone's index.
+        index: usize,
+        /// Its id.
+        id: String,
+    },
+    /// A zone with a side that is not positive.
+    #[error("zones[{index}] (`{id}`): sides must be > 0")]
+    ZoneSide {
+        /// The zone's index.
+        index: usize,
+        /// Its id.
+        id: String,
+    },
+    /// A zone id the rule language cannot write.
+    #[error("zones[{index}].id {id:?}: not a zone id: {problem}")]
+    ZoneId {
+        /// The zone's index.
+        index: usize,
+        /// Its id.
+        id: String,
+        /// What is wrong with it.
+        problem: crate::name::NameProblem,
+    },
+    /// Two zones with one id.
+    #[error("zones[{index}]: the id `{id}` is used twice")]
+    ZoneIdTwice {
+        /// The second zone's index.
+        index: usize,
+        /// The id.
+        id: String,
+    },
+    /// A table point the homography maps to infinity (behind the camera's horizon).
+    #[error("a table point maps to infinity")]
+    AtInfinity,
+    /// The pairs do not determine a homography.
+    #[error(transparent)]
+    Homography(#[from] crate::geom::HomographyError),
 }
 
 impl Calibration {
@@ -74,51 +169,35 @@ impl Calibration {
         Ok(c)
     }
 
-    /// Checks the pairs; the reason as text when they are unusable.
-    pub fn check(&self) -> Result<(), String> {
+    /// Checks the pairs and zones; why they are unusable, as a value.
+    pub fn check(&self) -> Result<(), CalibrationProblem> {
+        use CalibrationProblem as P;
         if self.image_points.len() != self.table_points.len() {
-            return Err(format!(
-                "{} image_points but {} table_points: they must pair up",
-                self.image_points.len(),
-                self.table_points.len()
-            ));
+            return Err(P::Unpaired {
+                image: self.image_points.len(),
+                table: self.table_points.len(),
+            });
         }
         if self.image_points.len() < 4 {
-            return Err(format!(
-                "{} point pairs: a homography needs at least 4",
-                self.image_points.len()
-            ));
+            return Err(P::TooFewPairs(self.image_points.len()));
         }
         if self.image_points.iter().chain(&self.table_points).flatten().any(|v| !v.is_finite()) {
-            return Err("a point coordinate is not a finite number".into());
+            return Err(P::NotFinite);
         }
         if self.image_size.contains(&0) {
-            return Err(format!(
-                "image_size [{}, {}]: an image is at least 1 pixel wide and high",
-                self.image_size[0], self.image_size[1]
-            ));
+            return Err(P::EmptyImage { size: self.image_size });
         }
-        if let Some((i, p)) = self
-            .table_points
-            .iter()
-            .enumerate()
-            .find(|(_, p)| p.iter().any(|v| v.abs() > MAX_EXTENT))
-        {
-            return Err(format!(
-                "table_points[{i}] = [{}, {}]: beyond ±1000 m (table points are in metres)",
-                p[0], p[1]
-            ));
+        let far = |pts: &[[f64; 2]], limit: f64| {
+            pts.iter()
+                .enumerate()
+                .find(|(_, p)| p.iter().any(|v| v.abs() > limit))
+                .map(|(i, p)| (i, *p))
+        };
+        if let Some((index, point)) = far(&self.table_points, MAX_EXTENT) {
+            return Err(P::TablePointFar { index, point });
         }
-        if let Some((i, p)) = self
-            .image_points
-            .iter()
-            .enumerate()
-            .find(|(_, p)| p.iter().any(|v| v.abs() > MAX_IMAGE_COORD))
-        {
-            return Err(format!(
-                "image_points[{i}] = [{}, {}]: beyond ±{MAX_IMAGE_COORD} px (image points are pixels)",
-                p[0], p[1]
-            ));
+        if let Some((index, point)) = far(&self.image_points, MAX_IMAGE_COORD) {
+            return Err(P::ImagePointFar { index, point });
         }
         let spread = |pts: &[[f64; 2]]| {
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -130,36 +209,30 @@ impl Calibration {
             }
             (hi[0] - lo[0]).hypot(hi[1] - lo[1])
         };
-        let table_spread = spread(&self.table_points);
-        if table_spread < MIN_TABLE_SPREAD {
-            return Err(format!(
-                "the table points span {table_spread:e} m: they are in metres and must span at \
-                 least {MIN_TABLE_SPREAD} m of the table"
-            ));
+        let span = spread(&self.table_points);
+        if span < MIN_TABLE_SPREAD {
+            return Err(P::TableSpan { span });
         }
-        for (i, z) in self.zones.iter().enumerate() {
+        for (index, z) in self.zones.iter().enumerate() {
+            let id = || z.id.clone();
             if [z.x, z.y, z.w, z.h, z.theta].iter().any(|v| !v.is_finite()) {
-                return Err(format!(
-                    "zones[{i}] (`{}`): a coordinate is not a finite number",
-                    z.id
-                ));
+                return Err(P::ZoneNotFinite { index, id: id() });
             }
             if [z.x, z.y, z.w, z.h].iter().any(|v| v.abs() > MAX_EXTENT) {
-                return Err(format!("zones[{i}] (`{}`): a coordinate is beyond ±1000 m", z.id));
+                return Err(P::ZoneFar { index, id: id() });
             }
             if z.w <= 0.0 || z.h <= 0.0 {
-                return Err(format!("zones[{i}] (`{}`): sides must be > 0", z.id));
+                return Err(P::ZoneSide { index, id: id() });
             }
             if let Err(problem) = crate::name::check_name(&z.id) {
-                return Err(format!("zones[{i}].id {:?}: not a zone id: {problem}", z.id));
+                return Err(P::ZoneId { index, id: id(), problem });
             }
-            if self.zones[..i].iter().any(|o| o.id == z.id) {
-                return Err(format!("zones[{i}]: the id `{}` is used twice", z.id));
+            if self.zones[..index].iter().any(|o| o.id == z.id) {
+                return Err(P::ZoneIdTwice { index, id: id() });
             }
         }
-        crate::geom::Homography::fit(&self.table_points, &self.image_points)
-            .map(|_| ())
-            .map_err(|e| e.to_string())
+        crate::geom::Homography::fit(&self.table_points, &self.image_points)?;
+        Ok(())
     }
 
     /// The table → image homography fitted to the pairs (least squares, DLT).

@@ -15,7 +15,7 @@ pub use crate::kb::SCHEMA_VERSION;
 
 mod calibration;
 
-pub use calibration::{Calibration, CalibrationError};
+pub use calibration::{Calibration, CalibrationError, CalibrationProblem};
 
 /// Length of the table along x, in metres.
 pub const TABLE_LENGTH: f64 = 1.2;
@@ -245,8 +245,68 @@ pub enum SceneError {
         field: String,
         /// The offending value, as text.
         value: String,
-        /// Why it is wrong.
-        reason: String,
+        /// The rule it breaks.
+        reason: SceneProblem,
+    },
+}
+
+/// The rule a scene's field breaks ([`SceneError::Invalid`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneProblem {
+    /// NaN or infinite.
+    #[error("must be a finite number")]
+    NotFinite,
+    /// A position or size beyond [`MAX_EXTENT`].
+    #[error("must be within ±1000 m (MAX_EXTENT)")]
+    BeyondExtent,
+    /// A superellipse's semi-axis `b` that is not positive.
+    #[error("semi-axis b must be > 0")]
+    SemiAxisNotPositive,
+    /// Semi-axis `a` below `b` (the major axis is `a`).
+    #[error("semi-axis a must be >= b")]
+    MajorBelowMinor,
+    /// A superellipse exponent that is not positive.
+    #[error("exponent m must be > 0")]
+    ExponentNotPositive,
+    /// A hue outside [0, 360) degrees.
+    #[error("hue must be in [0, 360) degrees")]
+    Hue,
+    /// A saturation outside [0, 1].
+    #[error("saturation must be in [0, 1]")]
+    Saturation,
+    /// A value (brightness) outside [0, 1].
+    #[error("value must be in [0, 1]")]
+    Brightness,
+    /// A zone's width or height that is not positive.
+    #[error("zone sides must be > 0")]
+    ZoneSide,
+    /// An id the rule language cannot write.
+    #[error("not an {} id: {problem}", if *zone { "zone" } else { "object" })]
+    Id {
+        /// Whether it is a zone's id (else an object's).
+        zone: bool,
+        /// What is wrong with it.
+        problem: crate::name::NameProblem,
+    },
+    /// An id another object (or zone) of the scene has.
+    #[error("ids must be unique in a scene{}", if *zone { " (objects and zones)" } else { "" })]
+    DuplicateId {
+        /// Whether it is a zone's id (else an object's).
+        zone: bool,
+    },
+    /// An object not wholly on the table ([`Strictness::Physical`]).
+    #[error("object {object} is not wholly on the {TABLE_LENGTH} m x {TABLE_WIDTH} m table")]
+    OffTable {
+        /// The object.
+        object: String,
+    },
+    /// Two objects overlapping ([`Strictness::Physical`]).
+    #[error("object {object} overlaps object {other}")]
+    Overlap {
+        /// The object.
+        object: String,
+        /// The one it overlaps (listed before it).
+        other: String,
     },
 }
 
@@ -306,11 +366,11 @@ impl Scene {
     /// Checks every field's range and the ids; with [`Strictness::Physical`] also that every
     /// object lies on the table and no two overlap. `path` names the source in errors.
     pub fn validate(&self, path: &Path, strictness: Strictness) -> Result<(), SceneError> {
-        let bad = |field: String, value: f64, reason: &str| SceneError::Invalid {
+        let bad = |field: String, value: f64, reason: SceneProblem| SceneError::Invalid {
             path: path.to_path_buf(),
             field,
             value: crate::number::Readable(value).to_string(),
-            reason: reason.to_string(),
+            reason,
         };
         for (i, o) in self.objects.iter().enumerate() {
             let f = |name: &str| format!("objects[{i}].{name}");
@@ -319,7 +379,7 @@ impl Scene {
                     path: path.to_path_buf(),
                     field: f("id"),
                     value: format!("{:?}", o.id),
-                    reason: format!("not an object id: {problem}"),
+                    reason: SceneProblem::Id { zone: false, problem },
                 });
             }
             if self.objects[..i].iter().any(|p| p.id == o.id) {
@@ -327,7 +387,7 @@ impl Scene {
                     path: path.to_path_buf(),
                     field: f("id"),
                     value: format!("{:?}", o.id),
-                    reason: "ids must be unique in a scene".into(),
+                    reason: SceneProblem::DuplicateId { zone: false },
                 });
             }
             let s = o.shape;
@@ -343,68 +403,64 @@ impl Scene {
                 ("color.v", o.color.v),
             ] {
                 if !v.is_finite() {
-                    return Err(bad(f(name), v, "must be a finite number"));
+                    return Err(bad(f(name), v, SceneProblem::NotFinite));
                 }
             }
             for (name, v) in
                 [("pose.x", o.pose.x), ("pose.y", o.pose.y), ("shape.a", s.a), ("shape.b", s.b)]
             {
                 if v.abs() > MAX_EXTENT {
-                    return Err(bad(f(name), v, "must be within ±1000 m (MAX_EXTENT)"));
+                    return Err(bad(f(name), v, SceneProblem::BeyondExtent));
                 }
             }
             if s.b <= 0.0 {
-                return Err(bad(f("shape.b"), s.b, "semi-axis b must be > 0"));
+                return Err(bad(f("shape.b"), s.b, SceneProblem::SemiAxisNotPositive));
             }
             if s.a < s.b {
-                return Err(bad(f("shape.a"), s.a, "semi-axis a must be >= b"));
+                return Err(bad(f("shape.a"), s.a, SceneProblem::MajorBelowMinor));
             }
             if s.m <= 0.0 {
-                return Err(bad(f("shape.m"), s.m, "exponent m must be > 0"));
+                return Err(bad(f("shape.m"), s.m, SceneProblem::ExponentNotPositive));
             }
             // Rounding slack (COLOR_SLACK) is accepted; readers clamp it away (clamp_colors).
             if !(-COLOR_SLACK..360.0 + COLOR_SLACK).contains(&o.color.h) {
-                return Err(bad(f("color.h"), o.color.h, "hue must be in [0, 360) degrees"));
+                return Err(bad(f("color.h"), o.color.h, SceneProblem::Hue));
             }
             if !(-COLOR_SLACK..=1.0 + COLOR_SLACK).contains(&o.color.s) {
-                return Err(bad(f("color.s"), o.color.s, "saturation must be in [0, 1]"));
+                return Err(bad(f("color.s"), o.color.s, SceneProblem::Saturation));
             }
             if !(-COLOR_SLACK..=1.0 + COLOR_SLACK).contains(&o.color.v) {
-                return Err(bad(f("color.v"), o.color.v, "value must be in [0, 1]"));
+                return Err(bad(f("color.v"), o.color.v, SceneProblem::Brightness));
             }
         }
         for (i, z) in self.zones.iter().enumerate() {
-            let id_error = |reason: String| SceneError::Invalid {
+            let id_error = |reason: SceneProblem| SceneError::Invalid {
                 path: path.to_path_buf(),
                 field: format!("zones[{i}].id"),
                 value: format!("{:?}", z.id),
                 reason,
             };
             if let Err(problem) = crate::name::check_name(&z.id) {
-                return Err(id_error(format!("not a zone id: {problem}")));
+                return Err(id_error(SceneProblem::Id { zone: true, problem }));
             }
             if self.objects.iter().any(|o| o.id == z.id)
                 || self.zones[..i].iter().any(|p| p.id == z.id)
             {
-                return Err(id_error("ids must be unique in a scene (objects and zones)".into()));
+                return Err(id_error(SceneProblem::DuplicateId { zone: true }));
             }
             for (name, v) in [("x", z.x), ("y", z.y), ("w", z.w), ("h", z.h), ("theta", z.theta)] {
                 if !v.is_finite() {
-                    return Err(bad(format!("zones[{i}].{name}"), v, "must be a finite number"));
+                    return Err(bad(format!("zones[{i}].{name}"), v, SceneProblem::NotFinite));
                 }
             }
             for (name, v) in [("x", z.x), ("y", z.y), ("w", z.w), ("h", z.h)] {
                 if v.abs() > MAX_EXTENT {
-                    return Err(bad(
-                        format!("zones[{i}].{name}"),
-                        v,
-                        "must be within ±1000 m (MAX_EXTENT)",
-                    ));
+                    return Err(bad(format!("zones[{i}].{name}"), v, SceneProblem::BeyondExtent));
                 }
             }
             for (name, v) in [("w", z.w), ("h", z.h)] {
                 if v <= 0.0 {
-                    return Err(bad(format!("zones[{i}].{name}"), v, "zone sides must be > 0"));
+                    return Err(bad(format!("zones[{i}].{name}"), v, SceneProblem::ZoneSide));
                 }
             }
         }
@@ -416,10 +472,7 @@ impl Scene {
                         path: path.to_path_buf(),
                         field: format!("objects[{i}].pose"),
                         value: format!("({:.3}, {:.3})", o.pose.x, o.pose.y),
-                        reason: format!(
-                            "object {} is not wholly on the {TABLE_LENGTH} m x {TABLE_WIDTH} m table",
-                            o.id
-                        ),
+                        reason: SceneProblem::OffTable { object: o.id.clone() },
                     });
                 }
             }
@@ -430,7 +483,10 @@ impl Scene {
                             path: path.to_path_buf(),
                             field: format!("objects[{i}]"),
                             value: format!("{:?}", o.id),
-                            reason: format!("object {} overlaps object {}", o.id, p.id),
+                            reason: SceneProblem::Overlap {
+                                object: o.id.clone(),
+                                other: p.id.clone(),
+                            },
                         });
                     }
                 }
@@ -491,13 +547,13 @@ mod tests {
         good.check().unwrap();
         let mut tiny = good.clone();
         tiny.table_points.iter_mut().flatten().for_each(|v| *v *= 1e-9);
-        assert!(tiny.check().unwrap_err().contains("span"));
+        assert!(tiny.check().unwrap_err().to_string().contains("span"));
         let mut huge = good.clone();
         huge.table_points[2] = [1e308, 0.8];
-        assert!(huge.check().unwrap_err().contains("table_points[2]"));
+        assert!(huge.check().unwrap_err().to_string().contains("table_points[2]"));
         let mut far = good.clone();
         far.image_points[1] = [1e9, 0.0];
-        assert!(far.check().unwrap_err().contains("image_points[1]"));
+        assert!(far.check().unwrap_err().to_string().contains("image_points[1]"));
     }
 
     #[test]
