@@ -509,6 +509,10 @@ mod tests {
             s.objects[0].pose.y = y;
             let e = s.validate(Path::new("x"), Strictness::Fields).unwrap_err();
             assert!(e.to_string().contains(field), "{e}");
+            assert!(
+                matches!(e, SceneError::Invalid { reason: SceneProblem::BeyondExtent, .. }),
+                "{e:?}"
+            );
         }
         let mut s = sample();
         s.objects[0].pose.x = 999.0;
@@ -528,6 +532,10 @@ mod tests {
         s.zones.push(Zone { id: "o1".into(), x: 0.5, y: 0.5, w: 0.1, h: 0.1, theta: 0.0 });
         let e = s.validate(Path::new("x"), Strictness::Fields).unwrap_err().to_string();
         assert!(e.contains("zones[0].id") && e.contains("unique"), "{e}");
+        assert!(matches!(
+            s.validate(Path::new("x"), Strictness::Fields),
+            Err(SceneError::Invalid { reason: SceneProblem::DuplicateId { zone: true }, .. })
+        ));
         s.zones[0].id = "bin one".into();
         let e = s.validate(Path::new("x"), Strictness::Fields).unwrap_err().to_string();
         assert!(e.contains("zones[0].id"), "{e}");
@@ -547,10 +555,11 @@ mod tests {
         good.check().unwrap();
         let mut tiny = good.clone();
         tiny.table_points.iter_mut().flatten().for_each(|v| *v *= 1e-9);
-        assert!(tiny.check().unwrap_err().to_string().contains("span"));
+        assert!(matches!(tiny.check(), Err(CalibrationProblem::TableSpan { span }) if span < 1e-8));
         let mut huge = good.clone();
         huge.table_points[2] = [1e308, 0.8];
         assert!(huge.check().unwrap_err().to_string().contains("table_points[2]"));
+        assert!(matches!(huge.check(), Err(CalibrationProblem::TablePointFar { index: 2, .. })));
         let mut far = good.clone();
         far.image_points[1] = [1e9, 0.0];
         assert!(far.check().unwrap_err().to_string().contains("image_points[1]"));
