@@ -807,3 +807,93 @@ fn wide_relations_run_query_and_explain_end_to_end() {
     assert_eq!(p["premises"][0]["premises"][0]["fact"], "e(a, b, 1, 2, 3, 4, x)");
     assert_eq!(p["premises"][1]["how"], "input");
 }
+
+/// A task of 16 parameters and 44 variables, built-ins only (no kb needed), and a trigger of
+/// 16 variables calling it.
+const WIDE_TASK: &str = "
+task pair16(A, B, WA, LA, WB, LB, D, G, DX, DY, N, S, T, U, V, W) :-
+    object(A), object(B), left_of(A, B), near(A, B), width(A, WA), length(A, LA),
+    width(B, WB), length(B, LB), distance(A, B, D), gap(A, B, G), offset(A, B, DX, DY),
+    N = count : { near(A, _) }, S = WA + WB, T = LA + LB, U = S + T, V = U * 2, W = V - D,
+    object(C1), object(C2), object(C3), object(C4), object(C5), object(C6), object(C7),
+    object(C8), object(C9), object(C10), object(C11), object(C12), object(C13), object(C14),
+    object(C15), object(C16), object(C17), object(C18), object(C19), object(C20),
+    object(C21), object(C22), object(C23), object(C24), object(C25), object(C26),
+    object(C27), C1 = A, C2 = B, C3 = A, C4 = B, C5 = A, C6 = B, C7 = A, C8 = B, C9 = A,
+    C10 = B, C11 = A, C12 = B, C13 = A, C14 = B, C15 = A, C16 = B, C17 = A, C18 = B,
+    C19 = A, C20 = B, C21 = A, C22 = B, C23 = A, C24 = B, C25 = A, C26 = B, C27 = A
+    => reach(A), grasp(A), transfer_relative(A, B, DX, DY, 0).
+pair(A, B, WA, LA, WB, LB, D, G, DX, DY, N, S, T, U, V, W) :-
+    object(A), object(B), left_of(A, B), near(A, B), width(A, WA), length(A, LA),
+    width(B, WB), length(B, LB), distance(A, B, D), gap(A, B, G), offset(A, B, DX, DY),
+    N = count : { near(A, _) }, S = WA + WB, T = LA + LB, U = S + T, V = U * 2, W = V - D.
+when pair(A, B, WA, LA, WB, LB, D, G, DX, DY, N, S, T, U, V, W), D < 0.02
+    => pair16(A, B, WA, LA, WB, LB, D, G, DX, DY, N, S, T, U, V, W).
+";
+
+#[test]
+fn a_task_of_16_parameters_and_44_variables_runs_end_to_end() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (_, kb, scene) = setup(tmp.path());
+    let rules = tmp.path().join("wide");
+    std::fs::create_dir_all(&rules).unwrap();
+    std::fs::write(rules.join("w.rules"), WIDE_TASK).unwrap();
+    let r = rules.display().to_string();
+    let q = "pair16(A, B, WA, LA, WB, LB, D, G, DX, DY, N, S, T, U, V, W)";
+    let (code, out, err) = ask("query", (&r, &kb, &scene), &[q, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let bindings = v["bindings"].as_array().unwrap();
+    // o2, o3 and o4 left to right, each near the others: three pairs, ranked by name (every
+    // score is 1), every parameter bound.
+    let pairs: Vec<(&str, &str)> = bindings
+        .iter()
+        .map(|b| (b["vars"]["A"].as_str().unwrap(), b["vars"]["B"].as_str().unwrap()))
+        .collect();
+    assert_eq!(pairs, [("o2", "o3"), ("o2", "o4"), ("o3", "o4")], "{out}");
+    let b = &bindings[0]["vars"];
+    assert_eq!(b.as_object().unwrap().len(), 16, "{b}");
+    let num = |k: &str| b[k].as_str().unwrap().parse::<f64>().unwrap();
+    assert!((num("W") - (num("V") - num("D"))).abs() < 1e-6, "{b}");
+    let (dx, dy) = (b["DX"].as_str().unwrap(), b["DY"].as_str().unwrap());
+    assert_eq!(bindings[0]["plan"][2], format!("transfer_relative(o2, o3, {dx}, {dy}, 0)"));
+    // Its proof, every one of its 71 literals; and why not, with a constant no pair takes.
+    let (code, out, err) = ask("explain", (&r, &kb, &scene), &[q, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["proof"]["fact"].as_str().unwrap().starts_with("pair16(o2, o3, 0.06, 0.1,"));
+    assert_eq!(v["proof"]["premises"].as_array().unwrap().len(), 71, "{out}");
+    assert_eq!(v["proof"]["premises"][3]["fact"], "near(o2, o3)");
+    let q5 = "pair16(o5, B, WA, LA, WB, LB, D, G, DX, DY, N, S, T, U, V, W)";
+    let (code, out, _) = ask("explain", (&r, &kb, &scene), &[q5, "--json"]);
+    assert_eq!(code, 1, "{out}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["explanation"]["literal"], "left_of(o5, B)", "{out}");
+    // The trigger fires the 16-argument call once, for the pair under 2 cm.
+    let (code, out, err) = ask("triggers", (&r, &kb, &scene), &["--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f = &v["scenes"][0]["firings"];
+    assert_eq!(f.as_array().map(Vec::len), Some(1), "{out}");
+    assert_eq!(
+        (f[0]["task"].as_str(), f[0]["args"].as_array().map(Vec::len)),
+        (Some("pair16"), Some(16))
+    );
+    assert_eq!(
+        (f[0]["args"][0].as_str(), f[0]["args"][15].as_str()),
+        (Some("o2"), Some("0.465858"))
+    );
+    // A task of 17 parameters: exit 2 at its place.
+    std::fs::write(
+        rules.join("w.rules"),
+        format!("{WIDE_TASK}task p17(A, B, C, D, E, F, G, H, I, J, K, L, M, N, O, P, Q) :-\n    pair(A, B, C, D, E, F, G, H, I, J, K, L, M, N, O, P), Q = A => reach(A).\n"),
+    )
+    .unwrap();
+    let (code, _, err) = ask("query", (&r, &kb, &scene), &[q, "--json"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("the task `p17` has 17 parameters; a task takes at most 16")
+            && err.contains("w.rules:20:6"),
+        "{err}"
+    );
+}

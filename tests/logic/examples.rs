@@ -11,7 +11,9 @@
 //! - `%! triggers` — print every firing of every trigger, and the scene-time warnings;
 //! - `%! facts: DIR` — read the `.input` relations' files from `tests/logic/DIR`;
 //! - `%! ask: TEXT` — ask a relation (`path(a, B)`): its bindings;
-//! - `%! outputs` — print every `.output` relation as its facts file.
+//! - `%! outputs` — print every `.output` relation as its facts file;
+//! - `%! explain: TEXT` — explain the query (`mimesis explain`): the proof tree of its best
+//!   answer, or why it cannot be done.
 //!
 //! Files whose rules do not load print their diagnostics instead.
 
@@ -19,6 +21,7 @@ use std::path::{Path, PathBuf};
 
 use mimesis::logic::model::Model;
 use mimesis::logic::program::Program;
+use mimesis::logic::proof::Proof;
 use mimesis::logic::query::{facts_of, Want};
 use mimesis::logic::regions::EllipsoidConcepts;
 use mimesis::logic::situation::{MotionPoint, Situation};
@@ -201,7 +204,37 @@ fn run_case(path: &Path) -> String {
             }
         }
     }
+    for q in directives(&text, "explain") {
+        out += &format!("? explain {q}\n");
+        match model.explain_query(&q) {
+            Err(e) => out += &format!("error: {e}\n"),
+            Ok(x) => {
+                out += &format!("  holds: {}\n", x.holds);
+                if let Some(p) = &x.proof {
+                    write_proof(&mut out, p, 1);
+                }
+                if let Some(e) = &x.explanation {
+                    out += &format!(
+                        "  cannot: no binding survives `{}` ({} before it); {} near misses\n",
+                        e.literal,
+                        e.survivors,
+                        e.closest.len()
+                    );
+                }
+            }
+        }
+    }
     out
+}
+
+/// A proof tree, one fact a line, indented by depth: the fact, how it holds, its score.
+fn write_proof(out: &mut String, p: &Proof, depth: usize) {
+    let score = p.score.map_or(String::new(), |s| format!(" {s:.3}"));
+    let rule = p.rule.as_ref().map_or(String::new(), |r| format!(" by {r}"));
+    *out += &format!("{}{} [{}{score}{rule}]\n", "  ".repeat(depth), p.fact, p.how);
+    for q in &p.premises {
+        write_proof(out, q, depth + 1);
+    }
 }
 
 #[test]

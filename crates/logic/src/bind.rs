@@ -16,6 +16,16 @@ pub const EMPTY_ENV: Env = [Val::NONE; NARROW_VARS];
 /// A wide partial binding with nothing bound.
 pub const EMPTY_WIDE_ENV: WideEnv = [Val::NONE; MAX_VARS];
 
+/// A binding copied into one of another width: its first `W` values (the others `NONE`), for
+/// a binding handed from one path to the other (a wide task's best binding to its proof).
+#[inline]
+pub fn widen<const V: usize, const W: usize>(env: &[Val; V]) -> [Val; W] {
+    let mut w = [Val::NONE; W];
+    let n = V.min(W);
+    w[..n].copy_from_slice(&env[..n]);
+    w
+}
+
 /// The value an argument has under a binding (`NONE` if unbound or `_`).
 #[inline]
 pub fn arg_val<const V: usize>(a: &Arg, env: &[Val; V]) -> Val {

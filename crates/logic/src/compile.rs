@@ -211,24 +211,15 @@ pub(crate) fn compile_rule(
         HeadRole::Rule => ld.pred_ids.get(&head.name).copied().unwrap_or(u32::MAX),
         HeadRole::Task | HeadRole::Trigger => u32::MAX,
     };
+    // A rule runs on the wide path when a relation it touches or its binding is wide; a task
+    // or trigger only when its binding is (a literal of any arity is looked up by the step
+    // function on either binding).
     let wide_lit = |l: &CLit| l.is_wide();
-    let wide = head.args.len() > NARROW_ARITY
-        || vars.names.len() > NARROW_VARS
-        || b.lits.iter().any(wide_lit)
-        || ld.aggs[first_agg..].iter().any(|a| a.src_lits.iter().any(wide_lit));
-    if wide && role != HeadRole::Rule && vars.names.len() > NARROW_VARS {
-        // Tasks and triggers run on the narrow binding (their queries, explanations and
-        // plans hold it); a relation of any arity may be asked, with few variables.
-        let what = if role == HeadRole::Task { "task" } else { "trigger" };
-        let msg = format!(
-            "the {what} `{}` has {} variables; a {what} allows at most {NARROW_VARS}",
-            head.name,
-            vars.names.len()
-        );
-        let hint = Some("derive a relation with a rule (rules allow more) and ask it".into());
-        ld.err(DiagKind::Caps, file, span.clone(), msg, "too many variables", hint);
-        return None;
-    }
+    let wide = vars.names.len() > NARROW_VARS
+        || role == HeadRole::Rule
+            && (head.args.len() > NARROW_ARITY
+                || b.lits.iter().any(wide_lit)
+                || ld.aggs[first_agg..].iter().any(|a| a.src_lits.iter().any(wide_lit)));
     Some(CRule {
         id: 0,
         head_pred,
@@ -242,7 +233,7 @@ pub(crate) fn compile_rule(
         stratum: 0,
         file,
         span: span.clone(),
-        wide: wide && role == HeadRole::Rule,
+        wide,
     })
 }
 
@@ -282,13 +273,21 @@ fn compile_head(
             head_args[i] = a;
         }
     }
-    if is_task && head.args.len() > NARROW_ARITY {
-        let msg = format!(
-            "`{}` has {} parameters; the engine allows at most {NARROW_ARITY}",
-            head.name,
-            head.args.len()
-        );
-        ld.err(DiagKind::Caps, file, head.span.clone(), msg, "too many parameters", None);
+    if is_task && head.args.len() > MAX_ARITY {
+        let msg = match role {
+            HeadRole::Trigger => format!(
+                "the call of `{}` passes {} distinct variables; a task takes at most {MAX_ARITY} parameters",
+                head.name,
+                head.args.len()
+            ),
+            _ => format!(
+                "the task `{}` has {} parameters; a task takes at most {MAX_ARITY}",
+                head.name,
+                head.args.len()
+            ),
+        };
+        let hint = Some("pass a group of values as one object, or split the task".into());
+        ld.err(DiagKind::Caps, file, head.span.clone(), msg, "too many parameters", hint);
     }
     head_args
 }

@@ -5,12 +5,12 @@
 use std::ops::ControlFlow;
 
 use super::answer::{Explanation, NearMiss, MAX_CLOSEST, SURVIVOR_CAP};
-use super::bind::{arg_val, EMPTY_ENV};
+use super::bind::arg_val;
 use super::ir::{Aggregate, Arg, CLit, CRule, LitKind, PredKind};
 use super::model::Model;
 use super::plan::order_body;
 use super::topdown::{count, search};
-use super::value::{Env, Val, MAX_ARITY, MAX_VARS};
+use super::value::{Val, MAX_ARITY, MAX_VARS};
 
 /// A query compiled against a task: the precondition with the query's constants bound, and
 /// the query's variable names.
@@ -25,12 +25,12 @@ pub(crate) struct CompiledQuery {
 impl CompiledQuery {
     /// The names literals are rendered with (the query's for its variables), and the pinned
     /// values, so that literals render with them (`yellow(o2)`).
-    fn names_and_pins(&self) -> (Vec<String>, Env) {
+    fn names_and_pins<const V: usize>(&self) -> (Vec<String>, [Val; V]) {
         let mut names = self.rule.var_names.clone();
         for (v, n) in &self.params {
             names[*v as usize] = n.clone();
         }
-        let mut pinned = EMPTY_ENV;
+        let mut pinned = [Val::NONE; V];
         for l in &self.rule.src_lits[..self.npins] {
             if let (Arg::Var(v), Arg::Const(x)) = (l.args[0], l.args[1]) {
                 pinned[v as usize] = x;
@@ -48,13 +48,14 @@ impl CompiledQuery {
 }
 
 impl Model<'_> {
-    /// Why the compiled query has no binding.
-    pub(crate) fn explain(&mut self, c: &CompiledQuery) -> Explanation {
-        let (names, pinned) = c.names_and_pins();
+    /// Why the compiled query has no binding (on bindings of `V` variables, at least the
+    /// query's).
+    pub(crate) fn explain<const V: usize>(&mut self, c: &CompiledQuery) -> Explanation {
+        let (names, pinned) = c.names_and_pins::<V>();
         let (literal, survivors) = self.first_dead_end(&c.rule, &names, &pinned);
         let mut misses: Vec<NearMiss> = Vec::new();
         for i in c.npins..c.rule.src_lits.len() {
-            misses.extend(self.near_misses(c, i, &names));
+            misses.extend(self.near_misses::<V>(c, i, &names));
         }
         misses.sort_by(|a, b| {
             b.typicality
@@ -69,7 +70,12 @@ impl Model<'_> {
 
     /// Source-order prefixes: the first literal after which nothing survives, rendered, and
     /// how many bindings satisfy the literals before it.
-    fn first_dead_end(&mut self, rule: &CRule, names: &[String], pinned: &Env) -> (String, u64) {
+    fn first_dead_end<const V: usize>(
+        &mut self,
+        rule: &CRule,
+        names: &[String],
+        pinned: &[Val; V],
+    ) -> (String, u64) {
         let mut survivors = 1u64;
         let mut prev_evaluable: Vec<usize> = Vec::new();
         for k in 1..=rule.src_lits.len() {
@@ -77,7 +83,7 @@ impl Model<'_> {
             if ev == prev_evaluable {
                 continue;
             }
-            let count = self.count_lits(rule, &ev);
+            let count = self.count_lits::<V>(rule, &ev);
             if count == 0 {
                 let newly: Vec<usize> =
                     ev.iter().copied().filter(|i| !prev_evaluable.contains(i)).collect();
@@ -95,15 +101,20 @@ impl Model<'_> {
     }
 
     /// The best bindings of the precondition without its literal `i`, as near misses.
-    fn near_misses(&mut self, c: &CompiledQuery, i: usize, names: &[String]) -> Vec<NearMiss> {
+    fn near_misses<const V: usize>(
+        &mut self,
+        c: &CompiledQuery,
+        i: usize,
+        names: &[String],
+    ) -> Vec<NearMiss> {
         let rule = &c.rule;
         let Some(r2) = self.without_literal(c, i) else { return Vec::new() };
         let head_vars = c.head_vars();
-        let mut found: Vec<(Env, f64)> = Vec::new();
+        let mut found: Vec<([Val; V], f64)> = Vec::new();
         let mut floor = 0.0;
-        let key = |e: &Env| -> Vec<Val> { head_vars.iter().map(|&v| e[v as usize]).collect() };
+        let key = |e: &[Val; V]| -> Vec<Val> { head_vars.iter().map(|&v| e[v as usize]).collect() };
         let model: &Model<'_> = self;
-        let _ = search(model, &r2.lits, &EMPTY_ENV, 1.0, &mut floor, &mut |env, s| {
+        let _ = search(model, &r2.lits, &[Val::NONE; V], 1.0, &mut floor, &mut |env, s| {
             if let Some(x) = found.iter_mut().find(|x| key(&x.0) == key(env)) {
                 if s > x.1 {
                     *x = (*env, s);
@@ -165,12 +176,12 @@ impl Model<'_> {
     }
 
     /// A binding `e` (score `s`) that satisfies everything but `dropped`, as a near miss.
-    fn near_miss(
+    fn near_miss<const V: usize>(
         &self,
         c: &CompiledQuery,
         dropped: &CLit,
         names: &[String],
-        e: &Env,
+        e: &[Val; V],
         s: f64,
     ) -> NearMiss {
         let missing = self.render(dropped, names, e, c.rule.file);
@@ -200,7 +211,13 @@ impl Model<'_> {
     /// Renders a literal with the given variable names, values taken from `env` where bound.
     /// An unbound fresh variable (`#start-end`, an expression's or aggregate's value) is shown
     /// as the source text it stands for, in `file`.
-    fn render(&self, l: &CLit, names: &[String], env: &Env, file: usize) -> String {
+    fn render<const V: usize>(
+        &self,
+        l: &CLit,
+        names: &[String],
+        env: &[Val; V],
+        file: usize,
+    ) -> String {
         let written = |name: &str| -> Option<String> {
             let (a, b) = name.strip_prefix('#')?.split_once('-')?;
             let span = a.parse::<usize>().ok()?..b.parse::<usize>().ok()?;
@@ -247,12 +264,12 @@ impl Model<'_> {
     }
 
     /// How many bindings satisfy the literals `which` of the rule (up to [`SURVIVOR_CAP`]).
-    fn count_lits(&mut self, rule: &CRule, which: &[usize]) -> u64 {
+    fn count_lits<const V: usize>(&mut self, rule: &CRule, which: &[usize]) -> u64 {
         let mut r2 = rule.clone();
         r2.src_lits = which.iter().map(|&i| rule.src_lits[i]).collect();
         order_body(&mut r2, &self.prog.preds, &self.prog.aggs);
         self.ensure_indexes(&r2);
-        count(self, &r2.lits, SURVIVOR_CAP)
+        count::<V>(self, &r2.lits, SURVIVOR_CAP)
     }
 }
 

@@ -111,5 +111,5 @@ pub use query::QueryError;
 pub use regions::EllipsoidConcepts;
 pub use relation::{RelationAnswer, Value};
 pub use situation::{Anchoring, Concepts, MotionPoint, NoConcepts, Situation};
-pub use solve::{TaskEngine, Want};
+pub use solve::{Solutions, TaskEngine, Want};
 pub use triggers::{Firing, TriggerMonitor, TriggerWarning};

@@ -177,9 +177,10 @@ impl Model<'_> {
     ) -> Vec<Proof> {
         let mut premises = Vec::new();
         for (i, l) in r.src_lits.iter().enumerate().skip(skip) {
-            let w: super::value::WideTuple = instantiate(&l.args, env);
             let lt = match l.kind {
-                LitKind::Base | LitKind::Rec => self.find_key(l.pred, &w).unwrap_or_default(),
+                LitKind::Base | LitKind::Rec => {
+                    self.key_found(l.pred, l.arity as usize, &l.args, env).unwrap_or_default()
+                }
                 _ => instantiate(&l.args, env),
             };
             premises.push(match l.kind {
@@ -247,7 +248,7 @@ impl Model<'_> {
                 self.query_found(text, Want::Limit(1), super::solve::TaskEngine::default())?;
             let mut proof = None;
             // Bindings are found only when the task can be done.
-            if let Some((env, score)) = found.first() {
+            if let Some((env, score)) = &found {
                 let args: Vec<String> =
                     c.params.iter().map(|(v, _)| self.syms.show(env[*v as usize])).collect();
                 let mut budget = MAX_PROOF_NODES;

@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use rustc_hash::FxHashMap;
 
 use super::ast::{CmpOp, Term};
+use super::bind::widen;
 use super::diag::Diagnostics;
 use super::explain::CompiledQuery;
 use super::ir::{Arg, CLit, LitKind, PlanArg, PredKind, Task};
@@ -14,13 +15,13 @@ use super::model::Model;
 use super::parse::parse_query;
 use super::plan::order_body;
 use super::situation::Concepts;
-use super::value::{Env, Val, MAX_ARITY};
+use super::value::{Val, WideEnv, MAX_ARITY, MAX_VARS, NARROW_VARS};
 
 pub use super::answer::{
     call_text, AnchoredFact, Answer, Binding, Explanation, NearMiss, PrimitiveStep, StepArg,
     SubtaskCall, MAX_CLOSEST, SURVIVOR_CAP,
 };
-pub use super::solve::{TaskEngine, Want};
+pub use super::solve::{Solutions, TaskEngine, Want};
 
 /// Why a query could not be asked.
 #[derive(Debug, thiserror::Error)]
@@ -80,8 +81,15 @@ pub enum QueryError {
     },
 }
 
-/// A complete binding of a task's variables and its score.
-type Found = (Env, f64);
+/// A query's best complete binding (on the wide binding, whatever the task's) and its score.
+pub(crate) type Best = (WideEnv, f64);
+
+/// A task's query answered: its bindings, or why there is none; and the best binding.
+struct Answered {
+    bindings: Vec<Binding>,
+    explanation: Option<Explanation>,
+    best: Option<Best>,
+}
 
 impl Model<'_> {
     /// Asks a query like `place_next_to(A, B)` (constants fix a parameter:
@@ -100,15 +108,16 @@ impl Model<'_> {
         self.query_found(text, want, engine).map(|(answer, ..)| answer)
     }
 
-    /// Like [`Model::query_with`], also returning the compiled query and the complete
-    /// bindings found (best first), from which the answer's bindings were built: what a proof
-    /// of the best answer starts from, without solving the task again.
+    /// Like [`Model::query_with`], also returning the compiled query and the best complete
+    /// binding found (on the wide binding, whatever the task's), from which the answer's
+    /// first binding was built: what a proof of the best answer starts from, without solving
+    /// the task again.
     pub(crate) fn query_found(
         &mut self,
         text: &str,
         want: Want,
         engine: TaskEngine,
-    ) -> Result<(Answer, CompiledQuery, Vec<Found>), QueryError> {
+    ) -> Result<(Answer, CompiledQuery, Option<Best>), QueryError> {
         let atom = parse_query(text).map_err(QueryError::Syntax)?;
         let prog = self.prog;
         let Some(task) = prog.task(&atom.name) else {
@@ -127,17 +136,12 @@ impl Model<'_> {
         }
         let warnings = self.concept_warnings(task)?;
         let c = self.compile(task, &atom.args);
-        let found = self.solve_with(&c.rule, want, engine);
-        if let Some(e) = self.take_arith_fault() {
-            return Err(QueryError::Arithmetic(e));
-        }
-        if let Some(e) = self.take_bound_error() {
-            return Err(QueryError::Arithmetic(e));
-        }
-        let bindings: Vec<Binding> =
-            found.iter().map(|(env, s)| self.binding(task, &c, env, *s)).collect();
+        let Answered { bindings, explanation, best } = if c.rule.wide {
+            self.answer_at::<MAX_VARS>(task, &c, want, engine)?
+        } else {
+            self.answer_at::<NARROW_VARS>(task, &c, want, engine)?
+        };
         let can_do = !bindings.is_empty();
-        let explanation = (!can_do).then(|| self.explain(&c));
         let answer = Answer {
             version: 1,
             task: task.name.clone(),
@@ -147,7 +151,30 @@ impl Model<'_> {
             needs_demonstration: !can_do,
             warnings,
         };
-        Ok((answer, c, found))
+        Ok((answer, c, best))
+    }
+
+    /// The query's bindings on bindings of `V` variables (at least the task's), or the
+    /// explanation when there is none; and the best binding, widened.
+    fn answer_at<const V: usize>(
+        &mut self,
+        task: &Task,
+        c: &CompiledQuery,
+        want: Want,
+        engine: TaskEngine,
+    ) -> Result<Answered, QueryError> {
+        let found = self.solve_at::<V>(&c.rule, want, engine);
+        if let Some(e) = self.take_arith_fault() {
+            return Err(QueryError::Arithmetic(e));
+        }
+        if let Some(e) = self.take_bound_error() {
+            return Err(QueryError::Arithmetic(e));
+        }
+        let bindings: Vec<Binding> =
+            found.iter().map(|(env, s)| self.binding(task, c, env, *s)).collect();
+        let explanation = bindings.is_empty().then(|| self.explain::<V>(c));
+        let best = found.first().map(|(e, s)| (widen(e), *s));
+        Ok(Answered { bindings, explanation, best })
     }
 
     /// Refuses a task resting on concepts the knowledge base lacks; the warnings for the
@@ -245,7 +272,13 @@ impl Model<'_> {
     }
 
     /// A binding of the query as answered: its variables, plan, subtasks and grounding.
-    fn binding(&self, task: &Task, c: &CompiledQuery, env: &Env, score: f64) -> Binding {
+    fn binding<const V: usize>(
+        &self,
+        task: &Task,
+        c: &CompiledQuery,
+        env: &[Val; V],
+        score: f64,
+    ) -> Binding {
         let vars =
             c.params.iter().map(|(v, n)| (n.clone(), self.syms.show(env[*v as usize]))).collect();
         let plan = task
@@ -303,7 +336,7 @@ impl Model<'_> {
     }
 }
 
-fn plan_val(a: &PlanArg, env: &Env) -> Val {
+fn plan_val<const V: usize>(a: &PlanArg, env: &[Val; V]) -> Val {
     match a {
         PlanArg::Var(v) => env[*v as usize],
         PlanArg::Const(x) => *x,

@@ -7,12 +7,12 @@ use std::ops::ControlFlow;
 use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::answer::AnchoredFact;
-use super::bind::{instantiate, EMPTY_ENV};
+use super::bind::widen;
 use super::ir::{Arg, CRule, LitKind};
 use super::meta;
 use super::model::{FactOrigin, Model};
 use super::topdown::search;
-use super::value::{Env, Tuple, Val, WideEnv, MAX_ARITY};
+use super::value::{Env, Tuple, Val, WideEnv, MAX_ARITY, MAX_VARS, NARROW_VARS};
 
 /// How many bindings a query asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,14 +38,48 @@ pub enum TaskEngine {
     Crepe,
 }
 
-/// The best binding found so far of each distinct instantiation of a rule's head.
-struct Best {
-    head_vars: Vec<u8>,
-    by_head: FxHashMap<[Val; MAX_ARITY], (Env, f64)>,
+/// A rule's distinct head bindings, best first, each with its score, on the binding the rule
+/// runs on: the narrow one, or for a rule of more than [`NARROW_VARS`] variables (`CRule::wide`)
+/// the wide one. Variable `i` of the rule is value `i` of a binding.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Solutions {
+    /// Bindings of a rule of at most [`NARROW_VARS`] variables.
+    Narrow(Vec<(Env, f64)>),
+    /// Bindings of a wider rule.
+    Wide(Vec<(WideEnv, f64)>),
 }
 
-impl Best {
-    fn new(rule: &CRule) -> Best {
+impl Solutions {
+    /// How many bindings.
+    pub fn len(&self) -> usize {
+        match self {
+            Solutions::Narrow(v) => v.len(),
+            Solutions::Wide(v) => v.len(),
+        }
+    }
+
+    /// Whether there is none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The bindings in order, each as its values (by variable number) and its score.
+    pub fn iter(&self) -> Box<dyn Iterator<Item = (&[Val], f64)> + '_> {
+        match self {
+            Solutions::Narrow(v) => Box::new(v.iter().map(|(e, s)| (&e[..], *s))),
+            Solutions::Wide(v) => Box::new(v.iter().map(|(e, s)| (&e[..], *s))),
+        }
+    }
+}
+
+/// The best binding found so far of each distinct instantiation of a rule's head.
+struct Best<const V: usize> {
+    head_vars: Vec<u8>,
+    by_head: FxHashMap<[Val; MAX_ARITY], ([Val; V], f64)>,
+}
+
+impl<const V: usize> Best<V> {
+    fn new(rule: &CRule) -> Best<V> {
         let head_vars = rule.head[..rule.head_arity]
             .iter()
             .filter_map(|a| if let Arg::Var(v) = a { Some(*v) } else { None })
@@ -53,7 +87,7 @@ impl Best {
         Best { head_vars, by_head: FxHashMap::default() }
     }
 
-    fn key(&self, e: &Env) -> [Val; MAX_ARITY] {
+    fn key(&self, e: &[Val; V]) -> [Val; MAX_ARITY] {
         let mut k = [Val::NONE; MAX_ARITY];
         for (i, &v) in self.head_vars.iter().enumerate() {
             k[i] = e[v as usize];
@@ -64,7 +98,7 @@ impl Best {
     /// Keeps `env` if it is its head's best binding so far. Of equally scored bindings the
     /// least in value order is kept, so the witness (and so the grounding told) does not
     /// depend on the order in which an engine enumerates them.
-    fn offer(&mut self, env: &Env, s: f64) {
+    fn offer(&mut self, env: &[Val; V], s: f64) {
         let e = self.by_head.entry(self.key(env)).or_insert((*env, s));
         if s > e.1 || (s == e.1 && *env < e.0) {
             *e = (*env, s);
@@ -88,20 +122,36 @@ impl Best {
 impl Model<'_> {
     /// The distinct bindings of the rule's head, best score first (ties by values), every
     /// binding enumerated by the default [`TaskEngine`].
-    pub fn solve(&self, rule: &CRule, want: Want) -> Vec<(Env, f64)> {
+    pub fn solve(&self, rule: &CRule, want: Want) -> Solutions {
         self.solve_with(rule, want, TaskEngine::default())
     }
 
     /// Like [`Model::solve`], with `engine` enumerating every binding for [`Want::All`].
-    pub fn solve_with(&self, rule: &CRule, want: Want, engine: TaskEngine) -> Vec<(Env, f64)> {
-        let mut best = Best::new(rule);
+    pub fn solve_with(&self, rule: &CRule, want: Want, engine: TaskEngine) -> Solutions {
+        if rule.wide {
+            Solutions::Wide(self.solve_at::<MAX_VARS>(rule, want, engine))
+        } else {
+            Solutions::Narrow(self.solve_at::<NARROW_VARS>(rule, want, engine))
+        }
+    }
+
+    /// [`Model::solve_with`] on bindings of `V` variables (at least the rule's). crepe's
+    /// relations hold the narrow binding, so a wide rule is enumerated top-down whichever
+    /// engine is asked.
+    pub(crate) fn solve_at<const V: usize>(
+        &self,
+        rule: &CRule,
+        want: Want,
+        engine: TaskEngine,
+    ) -> Vec<([Val; V], f64)> {
+        let mut best = Best::<V>::new(rule);
         match (want, engine) {
-            (Want::All, TaskEngine::Crepe) => {
+            (Want::All, TaskEngine::Crepe) if !rule.wide => {
                 for (_, env) in meta::run(self, &[rule]) {
-                    best.offer(&env, self.env_score(rule, &env));
+                    best.offer(&widen(&env), self.env_score(rule, &env));
                 }
             }
-            (Want::All, TaskEngine::TopDown) => {
+            (Want::All, _) => {
                 // A task's precondition is one conjunctive query over complete facts (tasks
                 // are not predicates, so never recursive): enumerate it top-down, storing no
                 // partial bindings.
@@ -109,7 +159,8 @@ impl Model<'_> {
                 // product of witnesses stops there instead of running for hours.
                 let (limit, mut n) = (self.prog.max_derivations, 0usize);
                 let mut floor = -1.0;
-                let _ = search(self, &rule.lits, &EMPTY_ENV, 1.0, &mut floor, &mut |env, s| {
+                let start = [Val::NONE; V];
+                let _ = search(self, &rule.lits, &start, 1.0, &mut floor, &mut |env, s| {
                     best.offer(env, s);
                     n += 1;
                     if n > limit {
@@ -148,7 +199,7 @@ impl Model<'_> {
         // Sorted as (score, index) pairs, each binding's ranks in one flat vector: the
         // bindings themselves are moved once, not at every step of the sort.
         let n = best.head_vars.len();
-        let found: Vec<(Env, f64)> = best.by_head.into_values().collect();
+        let found: Vec<([Val; V], f64)> = best.by_head.into_values().collect();
         let mut ranks: Vec<u32> = Vec::with_capacity(found.len() * n);
         for (e, _) in &found {
             ranks.extend(best.head_vars.iter().map(|&v| names[&e[v as usize]]));
@@ -166,9 +217,9 @@ impl Model<'_> {
     }
 
     /// The `k` best bindings by branch and bound (the first one found if `first`).
-    fn search_best(&self, rule: &CRule, k: usize, first: bool, best: &mut Best) {
+    fn search_best<const V: usize>(&self, rule: &CRule, k: usize, first: bool, best: &mut Best<V>) {
         let mut floor = 0.0;
-        let _ = search(self, &rule.lits, &EMPTY_ENV, 1.0, &mut floor, &mut |env, s| {
+        let _ = search(self, &rule.lits, &[Val::NONE; V], 1.0, &mut floor, &mut |env, s| {
             best.offer(env, s);
             if first {
                 return ControlFlow::Break(());
@@ -186,17 +237,15 @@ impl Model<'_> {
     }
 
     /// Score of a complete binding: product of the scores of its positive facts.
-    pub(crate) fn env_score(&self, rule: &CRule, env: &Env) -> f64 {
+    pub(crate) fn env_score<const V: usize>(&self, rule: &CRule, env: &[Val; V]) -> f64 {
         rule.lits
             .iter()
             .filter(|l| l.kind == LitKind::Base)
             .map(|l| {
-                let key = if l.is_wide() {
-                    self.find_key(l.pred, &instantiate::<MAX_ARITY, _>(&l.args, env))
-                } else {
-                    Some(instantiate(&l.args, env))
-                };
-                key.and_then(|k| self.facts[l.pred as usize].get(&k)).copied().unwrap_or(0.0)
+                self.key_found(l.pred, l.arity as usize, &l.args, env)
+                    .and_then(|k| self.facts[l.pred as usize].get(&k))
+                    .copied()
+                    .unwrap_or(0.0)
             })
             .product()
     }
@@ -207,7 +256,12 @@ impl Model<'_> {
     /// Iterative, each derived fact expanded once: derivations are as deep as the data's
     /// chains (thousands of facts), and the facts they share would otherwise be revisited
     /// once per path.
-    pub(crate) fn ground_rule(&self, rule: &CRule, env: &Env, out: &mut Vec<AnchoredFact>) {
+    pub(crate) fn ground_rule<const V: usize>(
+        &self,
+        rule: &CRule,
+        env: &[Val; V],
+        out: &mut Vec<AnchoredFact>,
+    ) {
         /// A rule's binding on the walk: narrow, or a wide rule's (its interned row expanded).
         enum Binding {
             Narrow(Env),
@@ -215,7 +269,12 @@ impl Model<'_> {
         }
         let mut seen: FxHashSet<(u32, Tuple)> = FxHashSet::default();
         // (rule, binding, next source literal)
-        let mut stack: Vec<(&CRule, Binding, usize)> = vec![(rule, Binding::Narrow(*env), 0)];
+        let start = if V <= NARROW_VARS {
+            Binding::Narrow(widen(env))
+        } else {
+            Binding::Wide(Box::new(widen(env)))
+        };
+        let mut stack: Vec<(&CRule, Binding, usize)> = vec![(rule, start, 0)];
         while let Some(top) = stack.last_mut() {
             let (r, i) = (top.0, top.2);
             let Some(l) = r.src_lits.get(i) else {
@@ -229,13 +288,8 @@ impl Model<'_> {
             // A wide literal's (and every literal of a wide rule's) fact is keyed by its
             // interned row; a row never interned was never derived: nothing to ground.
             let key = match &top.1 {
-                Binding::Narrow(e) if !l.is_wide() => Some(instantiate(&l.args, e)),
-                Binding::Narrow(e) => {
-                    self.find_key(l.pred, &instantiate::<MAX_ARITY, _>(&l.args, e))
-                }
-                Binding::Wide(e) => {
-                    self.find_key(l.pred, &instantiate::<MAX_ARITY, _>(&l.args, e.as_ref()))
-                }
+                Binding::Narrow(e) => self.key_found(l.pred, l.arity as usize, &l.args, e),
+                Binding::Wide(e) => self.key_found(l.pred, l.arity as usize, &l.args, e.as_ref()),
             };
             let Some(t) = key else { continue };
             match self.origin.get(&(l.pred, t)) {

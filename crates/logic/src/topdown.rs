@@ -5,7 +5,6 @@
 
 use std::ops::ControlFlow;
 
-use super::bind::EMPTY_ENV;
 use super::ir::{CLit, LitKind};
 use super::model::Model;
 use super::value::Val;
@@ -50,11 +49,11 @@ pub fn search<const V: usize>(
     ControlFlow::Continue(())
 }
 
-/// Counts the complete bindings of `lits`, stopping at `cap`.
-pub fn count(model: &Model<'_>, lits: &[CLit], cap: u64) -> u64 {
+/// Counts the complete bindings of `lits` (on bindings of `V` variables), stopping at `cap`.
+pub fn count<const V: usize>(model: &Model<'_>, lits: &[CLit], cap: u64) -> u64 {
     let mut n = 0u64;
     let mut floor = -1.0;
-    let _ = search(model, lits, &EMPTY_ENV, 1.0, &mut floor, &mut |_, _| {
+    let _ = search(model, lits, &[Val::NONE; V], 1.0, &mut floor, &mut |_, _| {
         n += 1;
         if n >= cap {
             ControlFlow::Break(())

@@ -13,7 +13,7 @@ use super::answer::{call_text, ser_vars, AnchoredFact};
 use super::ir::{Arg, CLit, CRule, LitKind, PlanArg, PredKind, Trigger};
 use super::model::{Model, ModelError};
 use super::solve::Want;
-use super::value::Env;
+use super::value::{Val, MAX_VARS, NARROW_VARS};
 
 /// A trigger that holds for a binding: the task to fire, with its arguments and why.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -80,7 +80,16 @@ impl Model<'_> {
         if !self.derives(&t.deps) {
             return Ok(Vec::new());
         }
-        let found = self.solve(&t.rule, Want::All);
+        if t.rule.wide {
+            self.firings_at::<MAX_VARS>(t)
+        } else {
+            self.firings_at::<NARROW_VARS>(t)
+        }
+    }
+
+    /// [`Model::firings_of`] on bindings of `V` variables (at least the condition's).
+    fn firings_at<const V: usize>(&self, t: &Trigger) -> Result<Vec<Firing>, ModelError> {
+        let found = self.solve_at::<V>(&t.rule, Want::All, Default::default());
         if let Some(e) = self.take_bound_error() {
             return Err(e);
         }
@@ -88,7 +97,7 @@ impl Model<'_> {
     }
 
     /// The call's arguments under a binding, as text.
-    fn call_args(&self, t: &Trigger, env: &Env) -> Vec<String> {
+    fn call_args<const V: usize>(&self, t: &Trigger, env: &[Val; V]) -> Vec<String> {
         t.args
             .iter()
             .map(|a| match a {
@@ -98,7 +107,7 @@ impl Model<'_> {
             .collect()
     }
 
-    fn firing(&self, t: &Trigger, env: &Env, score: f64) -> Firing {
+    fn firing<const V: usize>(&self, t: &Trigger, env: &[Val; V], score: f64) -> Firing {
         let vars = t
             .rule
             .var_names
@@ -406,21 +415,37 @@ impl TriggerMonitor {
             if !model.derives(&t.deps) {
                 continue;
             }
-            let found = model.solve(&t.rule, Want::All);
-            if let Some(e) = model.take_bound_error() {
-                return Err(e);
-            }
-            for (env, score) in found {
-                let key = (t.index, model.call_args(t, &env));
-                if self.fired.contains(&key) {
-                    continue;
-                }
-                self.fired.insert(key.clone());
-                self.order.push(key);
-                out.push(model.firing(t, &env, score));
+            if t.rule.wide {
+                self.check_at::<MAX_VARS>(model, t, &mut out)?;
+            } else {
+                self.check_at::<NARROW_VARS>(model, t, &mut out)?;
             }
         }
         Ok(out)
+    }
+
+    /// [`TriggerMonitor::check`] of one trigger on bindings of `V` variables (at least its
+    /// condition's): its new firings appended to `out`.
+    fn check_at<const V: usize>(
+        &mut self,
+        model: &Model<'_>,
+        t: &Trigger,
+        out: &mut Vec<Firing>,
+    ) -> Result<(), ModelError> {
+        let found = model.solve_at::<V>(&t.rule, Want::All, Default::default());
+        if let Some(e) = model.take_bound_error() {
+            return Err(e);
+        }
+        for (env, score) in found {
+            let key = (t.index, model.call_args(t, &env));
+            if self.fired.contains(&key) {
+                continue;
+            }
+            self.fired.insert(key.clone());
+            self.order.push(key);
+            out.push(model.firing(t, &env, score));
+        }
+        Ok(())
     }
 
     /// Whether this (trigger, arguments) has fired.

@@ -6,7 +6,7 @@ use rustc_hash::FxHashMap;
 use super::{FactOrigin, Model};
 use crate::bind::instantiate;
 use crate::ir::{CRule, LitKind};
-use crate::value::{Env, Tuple, Val, WideTuple, NARROW_ARITY};
+use crate::value::{Env, Tuple, Val};
 
 impl Model<'_> {
     /// Folds a stratum's complete bindings into facts, scoring each derived fact by its best
@@ -54,55 +54,15 @@ impl Model<'_> {
         let mut rec_at: Vec<usize> = Vec::with_capacity(complete.len() + 1);
         for (rid, env) in &complete {
             let r = by_id[rid];
-            if r.wide {
-                // The binding is an interned row; the facts are wide tuples or rows.
-                let we = self.wide_env(env);
-                let w = instantiate(&r.head, &we);
-                let hk = self.fact_key(r.head_pred, &w);
-                head.push(number((r.head_pred, hk), &mut fact_key));
-                let mut s = 1.0;
-                rec_at.push(rec.len());
-                for l in &r.lits {
-                    match l.kind {
-                        LitKind::Base if self.unit_scores[l.pred as usize] => {}
-                        LitKind::Base => {
-                            let w: WideTuple = instantiate(&l.args, &we);
-                            s *= self
-                                .find_key(l.pred, &w)
-                                .and_then(|k| self.facts[l.pred as usize].get(&k))
-                                .copied()
-                                .unwrap_or(0.0)
-                        }
-                        LitKind::Rec => {
-                            let w: WideTuple = instantiate(&l.args, &we);
-                            let k = self.fact_key(l.pred, &w);
-                            rec.push(number((l.pred, k), &mut fact_key))
-                        }
-                        _ => {}
-                    }
-                }
-                base.push(s);
-                continue;
-            }
-            head.push(number((r.head_pred, instantiate(&r.head, env)), &mut fact_key));
-            let mut s = 1.0;
             rec_at.push(rec.len());
-            for l in &r.lits {
-                match l.kind {
-                    // A factor of 1 changes no product.
-                    LitKind::Base if self.unit_scores[l.pred as usize] => {}
-                    LitKind::Base => {
-                        s *= self.facts[l.pred as usize]
-                            .get(&instantiate::<NARROW_ARITY, _>(&l.args, env))
-                            .copied()
-                            .unwrap_or(0.0)
-                    }
-                    LitKind::Rec => {
-                        rec.push(number((l.pred, instantiate(&l.args, env)), &mut fact_key))
-                    }
-                    _ => {}
-                }
-            }
+            // A wide rule's binding is an interned row; its facts are wide tuples or rows.
+            let (h, s) = if r.wide {
+                let we = self.wide_env(env);
+                self.score_binding(r, &we, &mut number, &mut fact_key, &mut rec)
+            } else {
+                self.score_binding(r, env, &mut number, &mut fact_key, &mut rec)
+            };
+            head.push(h);
             base.push(s);
         }
         // Seeds: pseudo-bindings (numbered after the real ones) of the facts already known.
@@ -199,6 +159,42 @@ impl Model<'_> {
     /// Whether every fact of `pred` so far has score 1.
     pub(crate) fn unit_score(&self, pred: u32) -> bool {
         self.unit_scores[pred as usize]
+    }
+
+    /// One binding's part of the fold: its head's number (`number`, over `fact_key`), the
+    /// product of the scores of its lower strata's facts, and the numbers of the same-stratum
+    /// facts it uses, appended to `rec`.
+    #[inline]
+    fn score_binding<const V: usize>(
+        &mut self,
+        r: &CRule,
+        env: &[Val; V],
+        number: &mut impl FnMut((u32, Tuple), &mut Vec<(u32, Tuple)>) -> u32,
+        fact_key: &mut Vec<(u32, Tuple)>,
+        rec: &mut Vec<u32>,
+    ) -> (u32, f64) {
+        let hk = self.key_interned(r.head_pred, r.head_arity, &r.head, env);
+        let h = number((r.head_pred, hk), fact_key);
+        let mut s = 1.0;
+        for l in &r.lits {
+            match l.kind {
+                // A factor of 1 changes no product.
+                LitKind::Base if self.unit_scores[l.pred as usize] => {}
+                LitKind::Base => {
+                    s *= self
+                        .key_found(l.pred, l.arity as usize, &l.args, env)
+                        .and_then(|k| self.facts[l.pred as usize].get(&k))
+                        .copied()
+                        .unwrap_or(0.0)
+                }
+                LitKind::Rec => {
+                    let k = self.key_interned(l.pred, l.arity as usize, &l.args, env);
+                    rec.push(number((l.pred, k), fact_key))
+                }
+                _ => {}
+            }
+        }
+        (h, s)
     }
 
     /// Adds a stratum's facts found by [`seminaive`](crate::seminaive) when every derivation scores 1:

@@ -13,13 +13,19 @@ use std::sync::Mutex;
 
 use rustc_hash::{FxHashMap, FxHashSet};
 
-use super::bind::project;
+use super::bind::{instantiate, project};
 use super::ir::{AnchorDomain, Arg, CLit, CRule, LitKind};
 use super::near::ObjGeom;
 use super::program::Program;
 use super::situation::Situation;
 use super::value::{ArithFault, Env, SceneSymbols, Tuple, Val};
-use super::value::{Rows, WideTuple, NARROW_ARITY};
+use super::value::{Rows, WideTuple, MAX_ARITY, NARROW_ARITY};
+
+/// The facts of one relation held as `A`-value tuples, with their scores.
+pub(crate) type FactMap<const A: usize> = FxHashMap<[Val; A], f64>;
+/// The indexes of relations held as `A`-value tuples (narrow or wide): per (predicate,
+/// lookup shape, key) the facts that match, best first.
+pub(crate) type Index<const A: usize> = FxHashMap<(u32, u16, [Val; A]), Vec<([Val; A], f64)>>;
 
 /// Where a fact comes from, for grounding.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,15 +102,15 @@ pub struct Model<'p> {
     /// Per predicate: whether every fact of it so far has score 1 (facts files, built-ins),
     /// so that scoring a binding need not look its facts up.
     unit_scores: Vec<bool>,
-    index: FxHashMap<(u32, u16, Tuple), Vec<(Tuple, f64)>>,
+    index: Index<NARROW_ARITY>,
     indexed: FxHashSet<(u32, u16)>,
     /// The interned rows: wide relations' tuples and wide rules' bindings (the keys `facts`
     /// and `origin` hold for them).
     pub(crate) rows: Rows,
     /// The facts of each wide relation (more than [`NARROW_ARITY`] arguments) as the wide
     /// path joins them, with their scores (the same facts as `facts`, keyed by row there).
-    pub(crate) wide_facts: FxHashMap<u32, FxHashMap<WideTuple, f64>>,
-    wide_index: FxHashMap<(u32, u16, WideTuple), Vec<(WideTuple, f64)>>,
+    pub(crate) wide_facts: FxHashMap<u32, FactMap<MAX_ARITY>>,
+    wide_index: Index<MAX_ARITY>,
     /// Anchored predicates whose concept the knowledge base lacks.
     pub(crate) missing_concepts: Vec<u32>,
     /// The predicates derived (`None`: all).
@@ -331,6 +337,40 @@ impl<'p> Model<'p> {
         t
     }
 
+    /// The key `facts` holds for `pred(args)` (of `arity` arguments) under `env`: the
+    /// arguments themselves, or for a wide relation its row, interned if new.
+    #[inline]
+    pub(crate) fn key_interned<const V: usize>(
+        &mut self,
+        pred: u32,
+        arity: usize,
+        args: &[Arg; MAX_ARITY],
+        env: &[Val; V],
+    ) -> Tuple {
+        if arity > NARROW_ARITY {
+            self.fact_key(pred, &instantiate::<MAX_ARITY, V>(args, env))
+        } else {
+            instantiate::<NARROW_ARITY, V>(args, env)
+        }
+    }
+
+    /// The key of `pred(args)` under `env`, as [`Model::key_interned`], if the fact's row is
+    /// interned (always, for narrow relations).
+    #[inline]
+    pub(crate) fn key_found<const V: usize>(
+        &self,
+        pred: u32,
+        arity: usize,
+        args: &[Arg; MAX_ARITY],
+        env: &[Val; V],
+    ) -> Option<Tuple> {
+        if arity > NARROW_ARITY {
+            self.find_key(pred, &instantiate::<MAX_ARITY, V>(args, env))
+        } else {
+            Some(instantiate::<NARROW_ARITY, V>(args, env))
+        }
+    }
+
     /// The key of a fact of `pred`, if the fact's row is interned (always, for narrow
     /// relations).
     pub(crate) fn find_key(&self, pred: u32, vals: &[Val]) -> Option<Tuple> {
@@ -380,26 +420,36 @@ impl<'p> Model<'p> {
             LitKind::Neg => l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any)),
             _ => false,
         };
-        if needs && l.is_wide() && self.indexed.insert((l.pred, l.mask)) {
-            let mut groups: FxHashMap<WideTuple, Vec<(WideTuple, f64)>> = FxHashMap::default();
-            for (t, s) in self.wide_facts.get(&l.pred).into_iter().flatten() {
-                groups.entry(project(t, l.mask)).or_default().push((*t, *s));
-            }
-            for (k, mut v) in groups {
-                v.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-                self.wide_index.insert((l.pred, l.mask, k), v);
-            }
-        } else if needs && self.indexed.insert((l.pred, l.mask)) {
-            let mut groups: FxHashMap<Tuple, Vec<(Tuple, f64)>> = FxHashMap::default();
-            for (t, s) in &self.facts[l.pred as usize] {
-                groups.entry(project(t, l.mask)).or_default().push((*t, *s));
-            }
-            for (k, mut v) in groups {
-                // Best first, so searches for the best binding find it early; ties in a
-                // fixed order so results do not depend on hashing.
-                v.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-                self.index.insert((l.pred, l.mask, k), v);
-            }
+        if !needs || !self.indexed.insert((l.pred, l.mask)) {
+            return;
         }
+        if l.is_wide() {
+            build_index(
+                self.wide_facts.get(&l.pred).into_iter().flatten(),
+                l,
+                &mut self.wide_index,
+            );
+        } else {
+            build_index(&self.facts[l.pred as usize], l, &mut self.index);
+        }
+    }
+}
+
+/// Adds to `index` the facts of `l`'s relation (held as `A`-value tuples) grouped by `l`'s
+/// lookup shape.
+fn build_index<'f, const A: usize>(
+    facts: impl IntoIterator<Item = (&'f [Val; A], &'f f64)>,
+    l: &CLit,
+    index: &mut Index<A>,
+) {
+    let mut groups: FxHashMap<[Val; A], Vec<([Val; A], f64)>> = FxHashMap::default();
+    for (t, s) in facts {
+        groups.entry(project(t, l.mask)).or_default().push((*t, *s));
+    }
+    for (k, mut v) in groups {
+        // Best first, so searches for the best binding find it early; ties in a fixed order
+        // so results do not depend on hashing.
+        v.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        index.insert((l.pred, l.mask, k), v);
     }
 }

@@ -3,7 +3,7 @@
 
 #![allow(clippy::needless_range_loop)] // fixed-size arrays indexed in step with an arity
 
-use super::Model;
+use super::{FactMap, Index, Model};
 use crate::ast::CmpOp;
 use crate::bind::{arg_val, compare, instantiate, key_of, unify};
 use crate::builtin::{measure, metric, pair_holds, unary, Builtin};
@@ -45,23 +45,68 @@ impl<const V: usize> Iterator for StepIter<'_, V> {
         match self {
             StepIter::Empty => None,
             StepIter::One(o) => o.take(),
-            StepIter::Join { lit, env, it } => {
-                for (t, s) in it.by_ref() {
-                    if let Some(e) = unify(lit, env, t) {
-                        return Some((e, *s));
-                    }
-                }
-                None
-            }
-            StepIter::JoinWide { lit, env, it } => {
-                for (t, s) in it.by_ref() {
-                    if let Some(e) = unify(lit, env, t) {
-                        return Some((e, *s));
-                    }
-                }
-                None
-            }
+            StepIter::Join { lit, env, it } => next_join(lit, env, it),
+            StepIter::JoinWide { lit, env, it } => next_join(lit, env, it),
             StepIter::Many(v) => v.next(),
+        }
+    }
+}
+
+/// The next extension of `env` by `lit` among the candidate facts `it` (narrow or wide).
+#[inline(always)]
+fn next_join<const A: usize, const V: usize>(
+    lit: &CLit,
+    env: &[Val; V],
+    it: &mut std::slice::Iter<'_, ([Val; A], f64)>,
+) -> Option<([Val; V], f64)> {
+    for (t, s) in it.by_ref() {
+        if let Some(e) = unify(lit, env, t) {
+            return Some((e, *s));
+        }
+    }
+    None
+}
+
+/// Whether a fact of `l`'s relation matches `env` (what a negation asks): by its index when
+/// an argument is `_`, else by the instantiated fact.
+#[inline(always)]
+fn exists<const A: usize, const V: usize>(
+    facts: Option<&FactMap<A>>,
+    index: &Index<A>,
+    l: &CLit,
+    env: &[Val; V],
+) -> bool {
+    let any = l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any));
+    if any {
+        index.contains_key(&(l.pred, l.mask, key_of(l, env)))
+    } else {
+        facts.is_some_and(|f| f.contains_key(&instantiate::<A, V>(&l.args, env)))
+    }
+}
+
+/// The extensions of `env` by a positive or negated literal on facts held as `A`-value
+/// tuples (`facts`: its relation's; `index`: the indexes of that width), the candidate facts
+/// of a join wrapped by `join`: one step for narrow and wide relations alike.
+#[inline(always)]
+fn step_facts<'a, const A: usize, const V: usize>(
+    facts: Option<&'a FactMap<A>>,
+    index: &'a Index<A>,
+    l: &'a CLit,
+    env: &[Val; V],
+    join: impl FnOnce(&'a CLit, [Val; V], std::slice::Iter<'a, ([Val; A], f64)>) -> StepIter<'a, V>,
+) -> StepIter<'a, V> {
+    if l.kind == LitKind::Neg {
+        return StepIter::One((!exists(facts, index, l, env)).then_some((*env, 1.0)));
+    }
+    if l.mask == l.full_mask() {
+        match facts.and_then(|f| f.get(&instantiate::<A, V>(&l.args, env))) {
+            Some(&s) => StepIter::One(Some((*env, s))),
+            None => StepIter::Empty,
+        }
+    } else {
+        match index.get(&(l.pred, l.mask, key_of(l, env))) {
+            Some(v) => join(l, *env, v.iter()),
+            None => StepIter::Empty,
         }
     }
 }
@@ -86,31 +131,9 @@ impl Model<'_> {
     /// A literal on a wide relation (positive or negated), on the wide facts and indexes.
     #[cold]
     fn step_wide<'a, const V: usize>(&'a self, l: &'a CLit, env: &[Val; V]) -> StepIter<'a, V> {
-        let facts = self.wide_facts.get(&l.pred);
-        let full = l.full_mask();
-        if l.kind == LitKind::Neg {
-            let any = l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any));
-            let exists = if any {
-                self.wide_index.contains_key(&(l.pred, l.mask, key_of(l, env)))
-            } else {
-                facts.is_some_and(|f| {
-                    f.contains_key(&instantiate::<{ crate::value::MAX_ARITY }, V>(&l.args, env))
-                })
-            };
-            return StepIter::One((!exists).then_some((*env, 1.0)));
-        }
-        if l.mask == full {
-            let t: WideTuple = instantiate(&l.args, env);
-            match facts.and_then(|f| f.get(&t)) {
-                Some(&s) => StepIter::One(Some((*env, s))),
-                None => StepIter::Empty,
-            }
-        } else {
-            match self.wide_index.get(&(l.pred, l.mask, key_of(l, env))) {
-                Some(v) => StepIter::JoinWide { lit: l, env: *env, it: v.iter() },
-                None => StepIter::Empty,
-            }
-        }
+        step_facts(self.wide_facts.get(&l.pred), &self.wide_index, l, env, |lit, env, it| {
+            StepIter::JoinWide { lit, env, it }
+        })
     }
 
     /// The candidate facts of a positive literal on a narrow relation looked up by a partial
@@ -154,16 +177,7 @@ impl Model<'_> {
                 self.facts[l.pred as usize]
                     .contains_key(&instantiate::<NARROW_ARITY, V>(&l.args, env)),
             ),
-            LitKind::Neg => {
-                let any = l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any));
-                let exists = if any {
-                    self.index.contains_key(&(l.pred, l.mask, key_of(l, env)))
-                } else {
-                    self.facts[l.pred as usize]
-                        .contains_key(&instantiate::<NARROW_ARITY, V>(&l.args, env))
-                };
-                Some(!exists)
-            }
+            LitKind::Neg => Some(!exists(Some(&self.facts[l.pred as usize]), &self.index, l, env)),
             LitKind::Cmp(op) => {
                 let (a, b) = (arg_val(&l.args[0], env), arg_val(&l.args[1], env));
                 if op == CmpOp::Eq && (a.is_none() || b.is_none()) {
@@ -186,34 +200,16 @@ impl Model<'_> {
         }
         match l.kind {
             LitKind::Base | LitKind::Neg if l.is_wide() => self.step_wide(l, env),
-            LitKind::Base => {
-                let full = l.full_mask();
-                if l.mask == full {
-                    match self.facts[l.pred as usize]
-                        .get(&instantiate::<NARROW_ARITY, V>(&l.args, env))
-                    {
-                        Some(&s) => StepIter::One(Some((*env, s))),
-                        None => StepIter::Empty,
-                    }
-                } else {
-                    match self.index.get(&(l.pred, l.mask, key_of(l, env))) {
-                        Some(v) => StepIter::Join { lit: l, env: *env, it: v.iter() },
-                        None => StepIter::Empty,
-                    }
-                }
+            LitKind::Base | LitKind::Neg => {
+                let facts = Some(&self.facts[l.pred as usize]);
+                step_facts(facts, &self.index, l, env, |lit, env, it| StepIter::Join {
+                    lit,
+                    env,
+                    it,
+                })
             }
             LitKind::Rec => StepIter::Empty,
             LitKind::Agg(_) => self.step_aggregate(l, env),
-            LitKind::Neg => {
-                let any = l.args[..l.arity as usize].iter().any(|a| matches!(a, Arg::Any));
-                let exists = if any {
-                    self.index.contains_key(&(l.pred, l.mask, key_of(l, env)))
-                } else {
-                    self.facts[l.pred as usize]
-                        .contains_key(&instantiate::<NARROW_ARITY, V>(&l.args, env))
-                };
-                StepIter::One((!exists).then_some((*env, 1.0)))
-            }
             LitKind::Lazy(b) => {
                 // Most calls have their objects bound and yield at most one extension: that
                 // one needs no vector.
