@@ -125,6 +125,14 @@ fn program(seed: u64) -> String {
         body.push(atom(&mut rng, "p4", ARITY[4]));
     }
     body.push("object(X), object(Y)".into());
+    // Past 12 variables the task runs on the wide binding: measures of X and Y (one value
+    // each, scoring 1) and a test on them, so its bindings are the narrow task's.
+    if rng.gen_bool(0.3) {
+        for i in 0..12 {
+            body.push(format!("width({}, Q{i})", ["X", "Y"][i % 2]));
+        }
+        body.push("Q0 + Q11 > 0".into());
+    }
     out.push_str(&format!(
         "task t(X, Y) :- {} => reach(X), grasp(X), transfer_relative(X, Y).\n",
         body.join(", ")
@@ -222,13 +230,16 @@ fn random_programs_are_not_trivial() {
     // The generator must produce programs where the task often has bindings and derived
     // predicates often have facts, or the property above would test little.
     let (mut nonempty, mut facts, mut aggs, mut arith, mut wide) = (0, 0, 0, 0, 0);
+    let mut wide_tasks = 0;
     for seed in 0..60 {
         let text = program(seed);
         aggs += usize::from(text.contains(" : {"));
         arith += usize::from(text.contains(" / 2 + ") || text.contains(" * 2 - "));
+        let prog_wide = text.contains("Q0 + Q11");
         let prog = Program::from_sources(&[("r".into(), text)]).unwrap();
         let r = evaluate(&prog, &scene(seed), &concepts());
         nonempty += usize::from(!r.tasks["t"].is_empty());
+        wide_tasks += usize::from(prog_wide && !r.tasks["t"].is_empty());
         wide += usize::from(r.facts["p4"].len() > 1);
         facts += r.facts.values().filter(|f| !f.is_empty()).count();
     }
@@ -237,4 +248,5 @@ fn random_programs_are_not_trivial() {
     assert!(aggs >= 30, "only {aggs} of 60 programs have an aggregate");
     assert!(arith >= 20, "only {arith} of 60 programs have arithmetic");
     assert!(wide >= 20, "only {wide} of 60 programs derive the wide relation");
+    assert!(wide_tasks >= 3, "only {wide_tasks} of 60 tasks on the wide binding have bindings");
 }

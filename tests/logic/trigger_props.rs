@@ -66,6 +66,12 @@ fn condition(rng: &mut ChaCha8Rng) -> Vec<String> {
     }
     let k = rng.gen_range(0..body.len());
     body.rotate_right(k);
+    // Past 12 variables the condition runs on the wide binding: measures of one of its
+    // variables (one value each, scoring 1), so its bindings are those without them.
+    if rng.gen_bool(0.3) {
+        let v = vars_of(&body)[0];
+        body.extend((0..12).map(|i| format!("width({v}, Q{i})")));
+    }
     body
 }
 
@@ -166,6 +172,12 @@ fn comparisons(seed: u64) -> Vec<String> {
     body.push("object(Y)".into());
     let k = rng.gen_range(0..body.len());
     body.rotate_right(k);
+    // Past 12 variables the condition runs on the wide binding: measures of one of its
+    // variables (one value each, scoring 1), so its bindings are those without them.
+    if rng.gen_bool(0.3) {
+        let v = vars_of(&body)[0];
+        body.extend((0..12).map(|i| format!("width({v}, Q{i})")));
+    }
     body
 }
 

@@ -339,7 +339,7 @@ impl<'p> Model<'p> {
 
     /// The key `facts` holds for `pred(args)` (of `arity` arguments) under `env`: the
     /// arguments themselves, or for a wide relation its row, interned if new.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn key_interned<const V: usize>(
         &mut self,
         pred: u32,
@@ -356,7 +356,7 @@ impl<'p> Model<'p> {
 
     /// The key of `pred(args)` under `env`, as [`Model::key_interned`], if the fact's row is
     /// interned (always, for narrow relations).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn key_found<const V: usize>(
         &self,
         pred: u32,
