@@ -236,9 +236,11 @@ pub struct CRule {
     pub(crate) file: usize,
     /// Its span.
     pub(crate) span: Span,
-    /// Whether it runs on the wide path: its head or a literal (its aggregates' included) has
-    /// more than [`crate::value::NARROW_ARITY`] arguments, or it has more than
-    /// [`crate::value::NARROW_VARS`] variables.
+    /// Whether it runs on the wide path. A rule: its head or a literal (its aggregates'
+    /// included) has more than [`crate::value::NARROW_ARITY`] arguments, or it has more than
+    /// [`crate::value::NARROW_VARS`] variables. A task precondition or trigger condition: it
+    /// has more than [`crate::value::NARROW_VARS`] variables (it is solved on the wide binding;
+    /// a literal of any arity is looked up on either).
     pub(crate) wide: bool,
 }
 

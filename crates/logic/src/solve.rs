@@ -34,7 +34,8 @@ pub enum TaskEngine {
     /// non-recursive conjunctive query, and this stores no partial bindings).
     #[default]
     TopDown,
-    /// One run of the crepe meta-interpreter on the precondition.
+    /// One run of the crepe meta-interpreter on the precondition (one of more than
+    /// [`NARROW_VARS`] variables, which crepe's relations cannot hold, is searched top-down).
     Crepe,
 }
 

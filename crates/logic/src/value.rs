@@ -11,8 +11,9 @@ pub const MAX_ARITY: usize = 16;
 /// Arity of the fixed tuple every relation of at most four arguments is held in (what crepe
 /// hashes and moves on the narrow path).
 pub const NARROW_ARITY: usize = 4;
-/// Most distinct variables in one rule (anonymous `_` included). Rules of at most
-/// [`NARROW_VARS`] run on the narrow path ([`Env`]), the others on the wide one ([`WideEnv`]).
+/// Most distinct variables in one rule, task or trigger (anonymous `_` included). Those of at
+/// most [`NARROW_VARS`] run on the narrow path ([`Env`]), the others on the wide one
+/// ([`WideEnv`]).
 pub const MAX_VARS: usize = 128;
 /// Variables of the fixed partial binding of the narrow path: enough for composite tasks of
 /// four steps over four objects with their distances.
