@@ -85,7 +85,7 @@ pub enum QueryError {
 pub(crate) type Best = (WideEnv, f64);
 
 /// A task's query answered: its bindings, or why there is none; and the best binding.
-struct Answered {
+struct Solved {
     bindings: Vec<Binding>,
     explanation: Option<Explanation>,
     best: Option<Best>,
@@ -136,7 +136,7 @@ impl Model<'_> {
         }
         let warnings = self.concept_warnings(task)?;
         let c = self.compile(task, &atom.args);
-        let Answered { bindings, explanation, best } = if c.rule.wide {
+        let Solved { bindings, explanation, best } = if c.rule.wide {
             self.answer_at::<MAX_VARS>(task, &c, want, engine)?
         } else {
             self.answer_at::<NARROW_VARS>(task, &c, want, engine)?
@@ -162,7 +162,7 @@ impl Model<'_> {
         c: &CompiledQuery,
         want: Want,
         engine: TaskEngine,
-    ) -> Result<Answered, QueryError> {
+    ) -> Result<Solved, QueryError> {
         let found = self.solve_at::<V>(&c.rule, want, engine);
         if let Some(e) = self.take_arith_fault() {
             return Err(QueryError::Arithmetic(e));
@@ -174,7 +174,7 @@ impl Model<'_> {
             found.iter().map(|(env, s)| self.binding(task, c, env, *s)).collect();
         let explanation = bindings.is_empty().then(|| self.explain::<V>(c));
         let best = found.first().map(|(e, s)| (widen(e), *s));
-        Ok(Answered { bindings, explanation, best })
+        Ok(Solved { bindings, explanation, best })
     }
 
     /// Refuses a task resting on concepts the knowledge base lacks; the warnings for the
