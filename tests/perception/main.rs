@@ -5,6 +5,7 @@ mod support;
 
 mod bag;
 mod photos;
+mod real_video;
 mod sleeve;
 mod synthetic;
 mod video;

@@ -20,6 +20,7 @@ use opencv::core::{self, Mat, Rect, Scalar};
 use opencv::imgproc;
 use opencv::prelude::*;
 
+use super::bare_arm::{bare_skin_mask, BareArm};
 use super::calibrate::TableView;
 use super::hand_model::{standard_template, HandEstimate, HandTemplate};
 use super::moments::PolygonMoments;
@@ -180,6 +181,9 @@ pub struct HandTracker {
     pts: Vec<[f64; 3]>,
     /// Samples of skin colour collected from tracked blobs (OpenCV HSV), for re-estimation.
     pub samples: Vec<[f64; 3]>,
+    /// The bare-arm finder ([`super::bare_arm`]) when the video is a real camera's, not the
+    /// world's ([`HandTracker::for_bare_arm`]).
+    bare: Option<BareArm>,
 }
 
 impl HandTracker {
@@ -209,17 +213,32 @@ impl HandTracker {
             cents: Mat::default(),
             pts: Vec::new(),
             samples: Vec::new(),
+            bare: None,
         })
+    }
+
+    /// A tracker for a real camera's video of a bare arm ([`super::bare_arm`]): the arm may
+    /// reach the image border and skin-coloured things that do not move may be in view.
+    pub fn for_bare_arm(view: TableView) -> opencv::Result<HandTracker> {
+        let mut t = HandTracker::new(view)?;
+        t.bare = Some(BareArm::default());
+        Ok(t)
     }
 
     /// Forgets the last position (the next frame is searched whole).
     pub fn reset(&mut self) {
         self.last_px = None;
         self.last_axis = None;
+        if let Some(b) = &mut self.bare {
+            b.reset();
+        }
     }
 
     /// Finds the hand in a BGR frame; `None` when no skin blob of hand size is there.
     pub fn track(&mut self, frame: &Mat) -> opencv::Result<Option<HandView>> {
+        if self.bare.is_some() {
+            return self.track_bare(frame);
+        }
         let (w, h) = (frame.cols(), frame.rows());
         if let Some(p) = self.last_px {
             let r = self.window;
@@ -248,6 +267,62 @@ impl HandTracker {
             self.reset();
         }
         Ok(v)
+    }
+
+    /// [`HandTracker::track`] on a bare arm: the hand cut off the arm in pixels
+    /// ([`BareArm::find`]), its pixels mapped to the table; the direction from where the arm
+    /// enters to its tip is the hand's.
+    fn track_bare(&mut self, frame: &Mat) -> opencv::Result<Option<HandView>> {
+        imgproc::cvt_color_def(frame, &mut self.hsv, imgproc::COLOR_BGR2HSV)?;
+        bare_skin_mask(&self.hsv, &mut self.tmp)?;
+        imgproc::morphology_ex_def(&self.tmp, &mut self.mask, imgproc::MORPH_OPEN, &self.kernel)?;
+        let Some(bare) = self.bare.as_mut() else { return Ok(None) };
+        let Some(found) = bare.find(frame, &self.mask)? else { return Ok(None) };
+        let hm = self.view.image_to_table.h;
+        let det = hm.determinant().abs();
+        self.pts.clear();
+        let hsv = self.hsv.data_bytes()?;
+        let cols = self.hsv.cols() as usize;
+        let mut hsv_sum = [0.0f64; 3];
+        let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
+        for p in &found.pixels {
+            let (u, v) = (p[0] as f64, p[1] as f64);
+            let wq = hm[(2, 0)] * u + hm[(2, 1)] * v + hm[(2, 2)];
+            let x = (hm[(0, 0)] * u + hm[(0, 1)] * v + hm[(0, 2)]) / wq;
+            let y = (hm[(1, 0)] * u + hm[(1, 1)] * v + hm[(1, 2)]) / wq;
+            self.pts.push([x, y, det / wq.abs().powi(3)]);
+            let idx = p[1] as usize * cols + p[0] as usize;
+            for k in 0..3 {
+                hsv_sum[k] += hsv[3 * idx + k] as f64;
+            }
+            for k in 0..2 {
+                (lo[k], hi[k]) = (lo[k].min(p[k]), hi[k].max(p[k]));
+            }
+        }
+        let npx = self.pts.len();
+        let Some(mom) = weighted_moments(&self.pts, |_| true) else { return Ok(None) };
+        let (Some(c), Some(tip)) =
+            (self.view.to_table(found.centre), self.view.to_table(found.tip))
+        else {
+            return Ok(None);
+        };
+        let from = found.entry.and_then(|e| self.view.to_table(e)).unwrap_or([mom.cx, mom.cy]);
+        let axis = if (tip[0] - from[0]).hypot(tip[1] - from[1]) > 1e-9 {
+            (tip[1] - from[1]).atan2(tip[0] - from[0])
+        } else {
+            mom.orientation()
+        };
+        let scale = (mom.area / self.template.area).sqrt();
+        self.last_px = Some(found.centre);
+        self.last_axis = Some(axis);
+        Ok(Some(HandView {
+            moments: mom,
+            axis,
+            estimate: HandEstimate { x: c[0], y: c[1], theta: axis, scale },
+            pixels: npx,
+            bbox: [lo[0], lo[1], hi[0] - lo[0] + 1, hi[1] - lo[1] + 1],
+            mean_hsv: [0, 1, 2].map(|k| hsv_sum[k] / npx.max(1) as f64),
+        }))
     }
 
     fn track_in(&mut self, frame: &Mat, rect: Rect) -> opencv::Result<Option<HandView>> {

@@ -27,6 +27,8 @@ pub mod seen_in_part;
 #[cfg(feature = "vision")]
 pub mod background;
 #[cfg(feature = "vision")]
+pub mod bare_arm;
+#[cfg(feature = "vision")]
 pub mod calibrate;
 #[cfg(feature = "vision")]
 pub mod chroma;
