@@ -18,6 +18,17 @@ fn main() {
     let k = mimesis::perception::keyframes::detect(&xy, obs.fps, &p);
     let kt = mimesis::perception::keyframes::detect(&th, obs.fps, &p);
     println!("found {:?} truth {:?} (on truth positions: {:?})", k.frames, tk, kt.frames);
+    // Each stage of the rests: by speed, the still stretch, the planned extent.
+    let kf = mimesis::perception::keyframes::rests(&k.speed, &p);
+    for r in &kf {
+        let s = mimesis::perception::keyframes::still_extent(*r, &k.smoothed, p.still_radius);
+        let e = mimesis::perception::keyframes::planned_extent(s, &xy, &p);
+        println!("rest by speed {r:?} still {s:?} planned {e:?}");
+    }
+    println!("final rests {:?}", k.rests);
+    if args.get(3).is_some_and(|a| a == "--rests") {
+        return;
+    }
     for (i, v) in k.speed.iter().enumerate() {
         let mark = if tk.contains(&(i as u64)) {
             "  <== truth"
