@@ -56,6 +56,20 @@ pub const CARRIED_SEEN_SHORT: f64 = 0.2;
 /// farther apart).
 pub const SHADED_COLOUR: f64 = 2.0;
 
+/// How far beyond the footprints of the known objects a blob enclosing them must reach to
+/// hold one more object, metres: twice the footprint's margin. The smallest object of the
+/// catalogue is centimetres across, while a lossy codec's chroma and the hand's shadow beside
+/// a just-placed object grow its blob by up to 4.4 mm on one side (one more object, new id,
+/// a phantom).
+pub const HOLDS_MORE_BEYOND: f64 = 2.0 * FOOTPRINT_MARGIN;
+
+/// The colour distance within which a piece is the carried object when that object's shape,
+/// fitted to the piece's visible outline, lies within [`CARRIED_FIT_OFF`] of where the hand's
+/// motion puts it: two cues of place agree, so the colour only has to tell the catalogue's
+/// colours apart. Through a lossy codec a carried blue seen between the fingers, its chroma
+/// mixed with the sleeve's, strays 2.5 from its whole appearance.
+pub const CARRIED_COLOUR: f64 = 2.0 * SHADED_COLOUR;
+
 /// Ids across key-frames, with occlusion. The whole objects (outline nowhere against the arm
 /// or the image border) get their ids first ([`assign_ids`]). A partly hidden object is then
 /// the known object within whose whole appearance (at the key-frame nearest in time where it
@@ -160,7 +174,7 @@ pub fn resolve_identities(
             let holds_more = !inside.is_empty()
                 && !piece.edge.iter().all(|q| {
                     inside.iter().any(|(_, w)| {
-                        w.superellipse().radial_distance(q[0], q[1]) <= FOOTPRINT_MARGIN
+                        w.superellipse().radial_distance(q[0], q[1]) <= HOLDS_MORE_BEYOND
                     })
                 });
             for (j, w) in &inside {
@@ -218,31 +232,68 @@ pub fn resolve_identities(
                     .map(|(_, q)| q.superellipse())
                     .collect()
             };
+            // Where the hand's motion puts `w` (x, y, θ) if the hand has held it since the
+            // last key-frame where the hand was on it at rest: it moved as the hand did.
+            let carried_pose = |w: &SceneObject| -> Option<[f64; 3]> {
+                (0..k).rev().find_map(|j| {
+                    let q = out[j].iter().find(|q| q.id == w.id)?;
+                    if !covered(j, q) {
+                        return None;
+                    }
+                    let (hj, hk) = (hand_at(j)?, hand_at(k)?);
+                    let (sn, cs) = (hk[2] - hj[2]).sin_cos();
+                    let (dx, dy) = (q.pose.x - hj[0], q.pose.y - hj[1]);
+                    Some([
+                        hk[0] + cs * dx - sn * dy,
+                        hk[1] + sn * dx + cs * dy,
+                        q.pose.theta + hk[2] - hj[2],
+                    ])
+                })
+            };
             // Only ever seen in part here: the known object of the same colour that is not
             // here (the moved one, under the hand) keeps its id; else a fresh one.
-            let same_colour = ids
-                .iter()
-                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
-                .filter_map(|id| {
-                    nearest_whole(&whole, id, k).map(|(_, w)| (colour_distance(&w, p), w))
-                })
-                .filter(|(d, _)| *d < 1.0)
-                .min_by(|a, b| a.0.total_cmp(&b.0))
-                .or_else(|| {
-                    // Shaded by the hand that holds it, a carried object's colour may stray
-                    // further: a known object missing here, of a colour near the piece's,
-                    // whose shape fits what is visible of the piece, is that object.
-                    ids.iter()
-                        .filter(|id| !out[k].iter().any(|q| &q.id == *id))
-                        .filter_map(|id| nearest_whole(&whole, id, k))
-                        .map(|(_, w)| (colour_distance(&w, p), w))
-                        .filter(|(d, _)| *d < SHADED_COLOUR)
-                        .filter(|(_, w)| {
-                            place_known_shape(piece, w, &others_than(&w.id), None)
-                                .is_some_and(|(_, seen)| seen >= CARRIED_SEEN_SHORT)
-                        })
-                        .min_by(|a, b| a.0.total_cmp(&b.0))
-                });
+            let same_colour =
+                ids.iter()
+                    .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                    .filter_map(|id| {
+                        nearest_whole(&whole, id, k).map(|(_, w)| (colour_distance(&w, p), w))
+                    })
+                    .filter(|(d, _)| *d < 1.0)
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .or_else(|| {
+                        // Shaded by the hand that holds it, a carried object's colour may stray
+                        // further: a known object missing here, of a colour near the piece's,
+                        // whose shape fits what is visible of the piece, is that object.
+                        ids.iter()
+                            .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                            .filter_map(|id| nearest_whole(&whole, id, k))
+                            .map(|(_, w)| (colour_distance(&w, p), w))
+                            .filter(|(d, _)| *d < SHADED_COLOUR)
+                            .filter(|(_, w)| {
+                                place_known_shape(piece, w, &others_than(&w.id), None)
+                                    .is_some_and(|(_, seen)| seen >= CARRIED_SEEN_SHORT)
+                            })
+                            .min_by(|a, b| a.0.total_cmp(&b.0))
+                    })
+                    .or_else(|| {
+                        // Held in the hand, its colour mixed with the fingers' and the sleeve's:
+                        // a carried object missing here whose shape, fitted to the piece, lies
+                        // where the hand's motion puts it.
+                        ids.iter()
+                            .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                            .filter_map(|id| nearest_whole(&whole, id, k))
+                            .map(|(_, w)| (colour_distance(&w, p), w))
+                            .filter(|(d, _)| *d < CARRIED_COLOUR)
+                            .filter(|(_, w)| {
+                                let Some(c) = carried_pose(w) else { return false };
+                                place_known_shape(piece, w, &others_than(&w.id), Some(c))
+                                    .is_some_and(|(s, seen)| {
+                                        seen >= CARRIED_SEEN_SHORT
+                                            && (s.x - c[0]).hypot(s.y - c[1]) <= CARRIED_FIT_OFF
+                                    })
+                            })
+                            .min_by(|a, b| a.0.total_cmp(&b.0))
+                    });
             o.id = match same_colour {
                 // Its shape is the whole appearance's (the visible part's fit is not trusted
                 // for it), its pose that shape's fit to the visible outline (or, failing
@@ -252,20 +303,7 @@ pub fn resolve_identities(
                     let others = others_than(&w.id);
                     // Held in the hand since the last key-frame where the hand was on it
                     // at rest: it moved as the hand did.
-                    let carried = (0..k).rev().find_map(|j| {
-                        let q = out[j].iter().find(|q| q.id == w.id)?;
-                        if !covered(j, q) {
-                            return None;
-                        }
-                        let (hj, hk) = (hand_at(j)?, hand_at(k)?);
-                        let (sn, cs) = (hk[2] - hj[2]).sin_cos();
-                        let (dx, dy) = (q.pose.x - hj[0], q.pose.y - hj[1]);
-                        Some([
-                            hk[0] + cs * dx - sn * dy,
-                            hk[1] + sn * dx + cs * dy,
-                            q.pose.theta + hk[2] - hj[2],
-                        ])
-                    });
+                    let carried = carried_pose(&w);
                     let fitted = place_known_shape(piece, &w, &others, carried);
                     // A short visible outline fits the shape in many places: there the
                     // hand's motion decides, where the fit strays from it.
@@ -594,6 +632,79 @@ mod tests {
         assert_eq!(mid.len(), 1, "{mid:?} ({warnings:?})");
         let d = (mid[0].pose.x - carried.pose.x).hypot(mid[0].pose.y - carried.pose.y);
         assert!(d <= CARRIED_FIT_OFF + 1e-3, "placed {d} m from where it is: {:?}", mid[0].pose);
+    }
+
+    /// A carried object seen between the fingers, its colour 2.5 units off (mixed with the
+    /// sleeve's through a lossy codec), is the carried object where its shape fitted to the
+    /// piece agrees with the hand's motion — and a new object where the hand is elsewhere.
+    #[test]
+    fn a_carried_object_of_a_mixed_colour_is_known_where_the_hand_carries_it() {
+        let at_rest = object(0.30, 0.20, 0.3);
+        let placed = object(0.40, 0.10, 0.3);
+        let carried = object(0.36, 0.245, 0.5);
+        let mut seen = piece(&carried, 0.37, [0.0, -0.03]);
+        seen.object.color = Hsv { h: 40.0, s: 0.68, v: 0.62 };
+        let d = colour_distance(&seen.object, &at_rest);
+        assert!(d > SHADED_COLOUR && d < CARRIED_COLOUR, "{d}");
+        let covered = |k: usize, _: &SceneObject| k == 0;
+        // The hand took it at its centre and carried it without turning it.
+        let resolve = |h1: [f64; 3]| {
+            let hand = [[0.30, 0.20, 0.3], h1, [0.40, 0.10, 0.3]];
+            let per_kf = vec![
+                vec![Sighting::whole(at_rest.clone())],
+                vec![seen.clone()],
+                vec![Sighting::whole(placed.clone())],
+            ];
+            let mut warnings = Vec::new();
+            resolve_identities(&[0, 50, 100], per_kf, &covered, &|k| Some(hand[k]), &mut warnings)
+        };
+        let kfs = resolve([0.36, 0.245, 0.5]);
+        let mid = &kfs[1].objects;
+        assert_eq!(mid.len(), 1, "{mid:?}");
+        assert_eq!(mid[0].id, kfs[0].objects[0].id);
+        let d = (mid[0].pose.x - carried.pose.x).hypot(mid[0].pose.y - carried.pose.y);
+        assert!(d < 0.002, "placed {d} m from where it is: {:?}", mid[0].pose);
+        let kfs = resolve([0.36, 0.285, 0.5]);
+        assert_ne!(kfs[1].objects[0].id, kfs[0].objects[0].id, "{:?}", kfs[1].objects);
+    }
+
+    /// A just-placed object whose blob (the hand still on it) reaches 4 mm beyond its
+    /// footprint on one side is that object, not that object and one more.
+    #[test]
+    fn a_blob_a_few_millimetres_beyond_a_placed_object_holds_no_other() {
+        let at_rest = object(0.30, 0.20, 0.3);
+        let placed = object(0.40, 0.10, 0.3);
+        let s = placed.superellipse();
+        let mut edge = Vec::new();
+        let mut visible = Vec::new();
+        for p in s.outline(200) {
+            let (dx, dy) = (p[0] - placed.pose.x, p[1] - placed.pose.y);
+            let r = dx.hypot(dy);
+            // Grown by up to 4 mm where it faces +x (the hand's side), cut by the arm there.
+            let grow = 0.004 * (dx / r).max(0.0);
+            edge.push([p[0] + grow * dx / r, p[1] + grow * dy / r]);
+            visible.push(dx < 0.01);
+        }
+        let mut fit = placed.clone();
+        fit.pose.x += 0.004;
+        let blob = Sighting { object: fit, occluded: true, edge, visible };
+        // Another object, of another colour, stays where it is.
+        let mut still = object(0.20, 0.30, 0.0);
+        still.color.h = 200.0;
+        // Key-frames: at rest, carried (hidden), placed (the blob), the hand gone.
+        let per_kf = vec![
+            vec![Sighting::whole(at_rest.clone()), Sighting::whole(still.clone())],
+            vec![Sighting::whole(still.clone())],
+            vec![blob, Sighting::whole(still.clone())],
+            vec![Sighting::whole(placed.clone()), Sighting::whole(still)],
+        ];
+        let covered = |k: usize, _: &SceneObject| k == 1 || k == 2;
+        let mut warnings = Vec::new();
+        let kfs =
+            resolve_identities(&[0, 50, 100, 150], per_kf, &covered, &|_| None, &mut warnings);
+        let placed_kf = &kfs[2].objects;
+        assert_eq!(placed_kf.len(), 2, "{placed_kf:?} ({warnings:?})");
+        assert!(placed_kf.iter().any(|o| o.pose == placed.pose), "{placed_kf:?}");
     }
 
     /// A piece where the object lay (the hand closing on it) is that object, taken whole.
