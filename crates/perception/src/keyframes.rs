@@ -42,12 +42,6 @@ pub struct KeyframeParams {
     /// end: an approach's slow tail is a few frames long, a trim beyond that is a lossy
     /// codec's drift of the measured hand, and the speed's boundary is kept.
     pub still_max_trim: usize,
-    /// Whatever the still stretch and the extrapolation make of a rest, its boundaries stay
-    /// within this many frames of those the speed gives: the speed's boundaries are the
-    /// planned ones within an approach's slow tail (2–4 frames) in every codec, while the
-    /// refinements read millimetres of position, which a lossy codec's drift of the measured
-    /// hand moves by up to twice their own bounds.
-    pub speed_max_shift: usize,
 }
 
 impl Default for KeyframeParams {
@@ -65,7 +59,6 @@ impl Default for KeyframeParams {
             extrapolate_max_shift: 8,
             merge_radius: 0.004,
             still_max_trim: 8,
-            speed_max_shift: 4,
         }
     }
 }
@@ -165,49 +158,32 @@ pub fn detect(xy: &[[f64; 2]], fps: f64, p: &KeyframeParams) -> Keyframes {
             (fx[hi] - fx[lo]).hypot(fy[hi] - fy[lo]) / dt
         })
         .collect();
-    // Each rest with the extent the speed gave it.
-    let rests: Vec<(Rest, Rest)> = rests(&speed, p)
+    let rests: Vec<Rest> = rests(&speed, p)
         .into_iter()
         .map(|r| {
             let s = still_extent(r, &smoothed, p.still_radius);
             let trim = p.still_max_trim;
-            let still = Rest {
+            Rest {
                 start: if s.start > r.start + trim { r.start } else { s.start },
                 end: if s.end + trim < r.end { r.end } else { s.end },
-            };
-            (r, still)
+            }
         })
         .collect();
-    let mut merged: Vec<(Rest, Rest)> = Vec::new();
-    for (by_speed, r) in rests {
+    let mut merged: Vec<Rest> = Vec::new();
+    for r in rests {
         match merged.last_mut() {
-            Some((last_speed, last))
+            Some(last)
                 if r.start <= last.end + 1
                     || stays_near(&smoothed, *last, r.end, p.merge_radius) =>
             {
-                last.end = last.end.max(r.end);
-                last_speed.end = last_speed.end.max(by_speed.end);
+                last.end = last.end.max(r.end)
             }
-            _ => merged.push((by_speed, r)),
+            _ => merged.push(r),
         }
     }
-    let rests: Vec<Rest> = merged
-        .into_iter()
-        .map(|(by_speed, r)| near_speed(planned_extent(r, xy, p), by_speed, p.speed_max_shift))
-        .collect();
+    let rests: Vec<Rest> = merged.into_iter().map(|r| planned_extent(r, xy, p)).collect();
     let frames = rests.iter().map(Rest::middle).collect();
     Keyframes { smoothed, speed, rests, frames }
-}
-
-/// `r` with its boundaries moved to within `max_shift` frames of `by_speed`'s (a dip, of
-/// zero length, is kept as it is).
-fn near_speed(r: Rest, by_speed: Rest, max_shift: usize) -> Rest {
-    if by_speed.start == by_speed.end {
-        return r;
-    }
-    let near = |v: usize, b: usize| v.clamp(b.saturating_sub(max_shift), b + max_shift);
-    let start = near(r.start, by_speed.start);
-    Rest { start, end: near(r.end, by_speed.end).max(start) }
 }
 
 /// Whether the positions `xy` from `rest.start` to `end` all lie within `radius` of the
@@ -456,25 +432,6 @@ mod tests {
         let kf = detect(&xy, 30.0, &KeyframeParams::default());
         let last = *kf.frames.last().unwrap();
         assert!((43..=47).contains(&last), "last key-frame {last}, rests {:?}", kf.rests);
-    }
-
-    #[test]
-    fn a_rest_whose_measured_position_drifts_keeps_the_speeds_extent() {
-        // A start rest of 20 frames (key-frame 9) whose measured position drifts 3 mm over
-        // its last 10 frames (a lossy codec's hand as the fingers open), a move, a rest of 20
-        // frames (key-frame 59) drifting back over its first 10, and a move on. The still
-        // stretch and the extrapolation alone put the key-frames at 5 and 65.
-        let (a, b) = ([0.2, 0.2], [0.4, 0.3]);
-        let drift = |i: usize| 0.003 * (i.saturating_sub(10) as f64 / 10.0).min(1.0);
-        let mut xy: Vec<[f64; 2]> = (0..20).map(|i| [a[0], a[1] + drift(i)]).collect();
-        let a1 = xy[19];
-        xy.extend(min_jerk_move(a1, b, 30));
-        xy.extend((0..20).map(|i| [b[0] + 0.003 - drift(i + 10), b[1]]));
-        xy.extend(min_jerk_move(b, a, 30));
-        let k = detect(&xy, 30.0, &KeyframeParams::default());
-        assert!(k.frames.len() >= 2, "{:?}", k.frames);
-        assert!(k.frames[0].abs_diff(9) <= 3, "{:?} ({:?})", k.frames, k.rests);
-        assert!(k.frames[1].abs_diff(59) <= 3, "{:?} ({:?})", k.frames, k.rests);
     }
 
     #[test]
