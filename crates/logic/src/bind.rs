@@ -17,7 +17,7 @@ pub const EMPTY_ENV: Env = [Val::NONE; NARROW_VARS];
 pub const EMPTY_WIDE_ENV: WideEnv = [Val::NONE; MAX_VARS];
 
 /// The value an argument has under a binding (`NONE` if unbound or `_`).
-#[inline]
+#[inline(always)]
 pub fn arg_val<const V: usize>(a: &Arg, env: &[Val; V]) -> Val {
     match a {
         Arg::Var(v) => env[*v as usize],
@@ -90,50 +90,6 @@ pub fn unify<const A: usize, const V: usize>(
         }
     }
     Some(e)
-}
-
-/// Binds `env` in place so that the literal's arguments equal `t`, if consistent: the
-/// variables it bound are written to `set[..n]` (`n` returned) for [`unbind`] to undo.
-/// Inconsistent: `None`, and `env` is as it was. The same checks in the same order as
-/// [`unify`], without copying the binding (the semi-naive joins' inner loop).
-#[inline]
-pub fn unify_in_place<const A: usize, const V: usize>(
-    l: &CLit,
-    env: &mut [Val; V],
-    t: &[Val; A],
-    set: &mut [u8; MAX_ARITY],
-) -> Option<usize> {
-    let mut n = 0;
-    for i in 0..(l.arity as usize).min(A) {
-        let ok = match l.args[i] {
-            Arg::Var(v) => {
-                let cur = env[v as usize];
-                if cur.is_none() {
-                    env[v as usize] = t[i];
-                    set[n] = v;
-                    n += 1;
-                    true
-                } else {
-                    cur == t[i]
-                }
-            }
-            Arg::Const(c) => c == t[i],
-            Arg::Any => true,
-        };
-        if !ok {
-            unbind(env, &set[..n]);
-            return None;
-        }
-    }
-    Some(n)
-}
-
-/// Unbinds the variables `vars` of `env` (what [`unify_in_place`] bound).
-#[inline]
-pub fn unbind<const V: usize>(env: &mut [Val; V], vars: &[u8]) {
-    for &v in vars {
-        env[v as usize] = Val::NONE;
-    }
 }
 
 /// Compares two values: `=`/`!=` on any values, orderings on numbers only (false otherwise).

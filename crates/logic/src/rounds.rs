@@ -81,24 +81,34 @@ impl PackedKey for u128 {
     }
 }
 
-/// Open addressing with linear probing, at most 3/4 full: packed keys and their rounds.
-pub(crate) struct Table<K> {
+/// Open addressing with linear probing, at most 3/4 full (or 3/8, [`Table::sparse`]): packed
+/// keys and their values (a fact's round here; a base relation's facts of one key in
+/// `seminaive`).
+pub(crate) struct Table<K, T = u32> {
     keys: Vec<K>,
-    rounds: Vec<u32>,
+    rounds: Vec<T>,
     len: usize,
+    /// The most eighths of the slots in use (6, or 3 for a table mostly probed for keys it
+    /// lacks: a miss looks at about 8.5 slots at 3/4 full, 1.8 at 3/8).
+    load: usize,
     /// 64 less log2 of the capacity: a key's first slot is its hash's high bits.
     shift: u32,
 }
 
-impl<K: PackedKey> Default for Table<K> {
+impl<K: PackedKey, T> Default for Table<K, T> {
     fn default() -> Self {
-        Table { keys: Vec::new(), rounds: Vec::new(), len: 0, shift: 64 }
+        Table { keys: Vec::new(), rounds: Vec::new(), len: 0, load: 6, shift: 64 }
     }
 }
 
-impl<K: PackedKey> Table<K> {
+impl<K: PackedKey, T: Copy + Default> Table<K, T> {
+    /// An empty table kept at most 3/8 full, for lookups that mostly miss.
+    pub(crate) fn sparse() -> Self {
+        Table { load: 3, ..Table::default() }
+    }
+
     /// The slot holding `k`, or the empty slot where it would go (the table is not empty).
-    #[inline]
+    #[inline(always)]
     fn slot(&self, k: K) -> usize {
         let mask = self.keys.len() - 1;
         let mut i = (k.hash() >> self.shift) as usize;
@@ -111,9 +121,9 @@ impl<K: PackedKey> Table<K> {
         }
     }
 
-    /// The round of key `k`, if present.
-    #[inline]
-    pub(crate) fn get(&self, k: K) -> Option<u32> {
+    /// The value of key `k`, if present.
+    #[inline(always)]
+    pub(crate) fn get(&self, k: K) -> Option<T> {
         if self.len == 0 {
             return None;
         }
@@ -139,9 +149,9 @@ impl<K: PackedKey> Table<K> {
         let _ = p;
     }
 
-    /// Sets the round of key `k`.
-    pub(crate) fn insert(&mut self, k: K, round: u32) {
-        if (self.len + 1) * 4 > self.keys.len() * 3 {
+    /// Sets the value of key `k`.
+    pub(crate) fn insert(&mut self, k: K, round: T) {
+        if (self.len + 1) * 8 > self.keys.len() * self.load {
             self.grow();
         }
         let i = self.slot(k);
@@ -155,7 +165,7 @@ impl<K: PackedKey> Table<K> {
     fn grow(&mut self) {
         let cap = (self.keys.len() * 2).max(16);
         let keys = std::mem::replace(&mut self.keys, vec![K::EMPTY; cap]);
-        let rounds = std::mem::replace(&mut self.rounds, vec![0; cap]);
+        let rounds = std::mem::replace(&mut self.rounds, vec![T::default(); cap]);
         self.shift = 64 - cap.trailing_zeros();
         for (k, r) in keys.into_iter().zip(rounds) {
             if k != K::EMPTY {

@@ -23,10 +23,10 @@
 
 use rustc_hash::FxHashMap;
 
-use super::bind::{key_of, unbind, unify_in_place};
+use super::bind::{arg_val, key_of};
 use super::ir::{Arg, CLit, CRule, LitKind};
 use super::model::{Model, ModelError};
-use super::rounds::{Key, Rounds};
+use super::rounds::{Key, Rounds, Table};
 use super::value::{Env, Tuple, Val, MAX_ARITY, MAX_VARS, NARROW_ARITY, NARROW_VARS};
 
 /// Per key, the facts (`A` values wide) of that key and their rounds, in arrival order.
@@ -40,32 +40,35 @@ struct Rel<const A: usize> {
     round: Rounds<A>,
     /// Every fact and its round, in arrival order (so in round order).
     list: Vec<([Val; A], u32)>,
-    /// Per lookup shape (mask): key → facts and their rounds, in arrival order.
-    idx: FxHashMap<u16, ByKey<A>>,
+    /// Per lookup shape (mask): key → facts and their rounds, in arrival order. A plan's
+    /// literal names its shape's position here ([`Step::ix`]), so a step hashes only the key.
+    idx: Vec<(u16, ByKey<A>)>,
 }
 
 impl<const A: usize> Rel<A> {
     fn new(pred: u32) -> Self {
-        Rel { pred, round: Rounds::default(), list: Vec::new(), idx: FxHashMap::default() }
+        Rel { pred, round: Rounds::default(), list: Vec::new(), idx: Vec::new() }
     }
 
     fn insert(&mut self, t: [Val; A], round: u32) {
         self.round.insert(&t, round);
         self.list.push((t, round));
-        for (&m, ix) in self.idx.iter_mut() {
-            ix.entry(super::bind::project(&t, m)).or_default().push((t, round));
+        for (m, ix) in self.idx.iter_mut() {
+            ix.entry(super::bind::project(&t, *m)).or_default().push((t, round));
         }
     }
 
-    fn ensure_index(&mut self, mask: u16) {
-        if mask == 0 || self.idx.contains_key(&mask) {
-            return;
+    /// The position in [`Rel::idx`] of the index of shape `mask` (made if new; `mask` not 0).
+    fn ensure_index(&mut self, mask: u16) -> usize {
+        if let Some(i) = self.idx.iter().position(|(m, _)| *m == mask) {
+            return i;
         }
         let mut ix: ByKey<A> = FxHashMap::default();
         for &(t, r) in &self.list {
             ix.entry(super::bind::project(&t, mask)).or_default().push((t, r));
         }
-        self.idx.insert(mask, ix);
+        self.idx.push((mask, ix));
+        self.idx.len() - 1
     }
 }
 
@@ -75,9 +78,165 @@ struct Plan<'r> {
     rule: &'r CRule,
     /// The head's relation (its slot among the stratum's).
     head: usize,
-    /// Each literal, which facts it uses, for a recursive one its relation's slot, and how
-    /// the others are evaluated.
-    lits: Vec<(CLit, Use, usize, How)>,
+    /// Its literals in order.
+    lits: Vec<Step>,
+}
+
+/// One literal of a plan, with what is decided about it once rather than per step.
+#[derive(Clone, Copy)]
+struct Step {
+    lit: CLit,
+    /// Which facts it uses (recursive literals).
+    uses: Use,
+    /// A recursive literal's relation (its slot among the stratum's).
+    at: usize,
+    /// How a literal that is not recursive is evaluated.
+    how: How,
+    /// A recursive literal's index of its shape, in its relation's [`Rel::idx`]; a base
+    /// literal's packed index, in [`Eval::base`] (`usize::MAX`: none, the model's index).
+    ix: usize,
+    /// A base literal's key positions (its shape's, at most two: `klen`), for its packed index.
+    kpos: [u8; 2],
+    klen: u8,
+    /// How a candidate fact binds the binding.
+    binder: Binder,
+}
+
+impl Step {
+    fn new(lit: CLit, uses: Use, at: usize) -> Step {
+        // The delta literal and a recursive literal with nothing bound scan facts that were
+        // not looked up by key; every other join draws its candidates by the shape's key.
+        let keyed = uses != Use::Delta && lit.mask != 0;
+        let (mut kpos, mut klen) = ([0u8; 2], 0u8);
+        for i in (0..lit.arity).filter(|&i| lit.mask & (1 << i) != 0) {
+            if klen < 3 {
+                if klen < 2 {
+                    kpos[klen as usize] = i;
+                }
+                klen += 1;
+            }
+        }
+        Step {
+            lit,
+            uses,
+            at,
+            how: how(&lit),
+            ix: usize::MAX,
+            kpos,
+            klen,
+            binder: Binder::new(&lit, keyed),
+        }
+    }
+
+    /// The key of this base literal's packed index under `env` ([`BaseIndex`]): the values
+    /// of its shape's positions, 32 bits each; `None` when one does not pack.
+    #[inline(always)]
+    fn packed_key<const V: usize>(&self, env: &[Val; V]) -> Option<u64> {
+        let a = arg_val(&self.lit.args[self.kpos[0] as usize], env).packed32()?;
+        let b = if self.klen == 2 {
+            arg_val(&self.lit.args[self.kpos[1] as usize], env).packed32()?
+        } else {
+            0
+        };
+        Some(a as u64 | (b as u64) << 32)
+    }
+}
+
+/// A base relation's facts by one lookup shape of one or two positions, keyed by their packed
+/// values ([`Step::packed_key`]) in an open-addressing table: the facts of a key are the
+/// model's index's own slice, in its order, so a join sees what [`Model::join_slice`] gives.
+/// A probe costs one multiplication and, mostly, one cache line, where the model's one map
+/// of every relation and shape hashes a 40-byte key; most probes of a recursive program find
+/// nothing (a load of a field no object of the round has), so the probe is the step. Keys
+/// that do not pack are looked up in the model's index.
+type BaseIndex<'m> = Table<u64, &'m [(Tuple, f64)]>;
+
+/// The packed index of base literal `s`'s relation and shape (of one or two positions) on
+/// the model's facts. It depends on the shape alone, not on the literal (whose shape may
+/// hold constants): each fact's key, the values at the shape's positions, maps to the model's
+/// facts of that key, looked up through a literal with a variable at each of them.
+fn base_index<'m, const V: usize>(model: &'m Model<'_>, s: &Step) -> BaseIndex<'m> {
+    let mut by_key = s.lit;
+    let positions = (0..by_key.arity as usize).filter(|&i| by_key.mask & (1 << i) != 0);
+    for i in positions.clone() {
+        by_key.args[i] = Arg::Var(i as u8);
+    }
+    let key = Step { lit: by_key, ..*s };
+    let mut table = BaseIndex::sparse();
+    for f in model.facts[by_key.pred as usize].keys() {
+        let mut env = [Val::NONE; V];
+        for i in positions.clone() {
+            env[i] = f[i];
+        }
+        let Some(k) = key.packed_key(&env) else { continue };
+        if table.get(k).is_none() {
+            // Not empty: `f` is one of them.
+            table.insert(k, model.join_slice(&by_key, &env));
+        }
+    }
+    table
+}
+
+/// How a literal's candidate facts extend a binding, worked out from its lookup shape: which
+/// positions bind a free variable, which must equal what is bound. Where the candidates were
+/// drawn by the shape's key, the shape's positions match already and are not tested again.
+/// The variables a literal binds are free whenever it is reached (the shape is the bound
+/// positions), so binding a candidate is copies and tests, and unbinding is one pass.
+#[derive(Clone, Copy)]
+struct Binder {
+    /// `(position, variable)`: the variable, free before the literal, takes the fact's value.
+    set: [(u8, u8); MAX_ARITY],
+    nset: u8,
+    /// `(position, argument)`: the fact's value must equal the argument's (after `set`).
+    test: [(u8, Arg); MAX_ARITY],
+    ntest: u8,
+}
+
+impl Binder {
+    fn new(l: &CLit, keyed: bool) -> Binder {
+        let mut b = Binder {
+            set: [(0, 0); MAX_ARITY],
+            nset: 0,
+            test: [(0, Arg::Any); MAX_ARITY],
+            ntest: 0,
+        };
+        for i in 0..l.arity as usize {
+            let in_shape = l.mask & (1 << i) != 0;
+            let a = l.args[i];
+            let test = match a {
+                Arg::Any => false,
+                Arg::Const(_) => !(in_shape && keyed),
+                Arg::Var(_) if in_shape => !keyed,
+                Arg::Var(v) => b.set[..b.nset as usize].iter().any(|&(_, w)| w == v),
+            };
+            if test {
+                b.test[b.ntest as usize] = (i as u8, a);
+                b.ntest += 1;
+            } else if let (Arg::Var(v), false) = (a, in_shape) {
+                b.set[b.nset as usize] = (i as u8, v);
+                b.nset += 1;
+            }
+        }
+        b
+    }
+
+    /// Binds `env`'s free variables of the literal to fact `t`'s values: whether `t` matches.
+    /// The variables are bound either way ([`Binder::unbind`] clears them).
+    #[inline(always)]
+    fn bind<const A: usize, const V: usize>(&self, env: &mut [Val; V], t: &[Val; A]) -> bool {
+        for &(i, v) in &self.set[..self.nset as usize] {
+            env[v as usize] = t[i as usize];
+        }
+        self.test[..self.ntest as usize].iter().all(|(i, a)| arg_val(a, env) == t[*i as usize])
+    }
+
+    /// Clears what [`Binder::bind`] bound.
+    #[inline]
+    fn unbind<const V: usize>(&self, env: &mut [Val; V]) {
+        for &(_, v) in &self.set[..self.nset as usize] {
+            env[v as usize] = Val::NONE;
+        }
+    }
 }
 
 /// Which facts of the stratum a recursive literal joins in a plan.
@@ -368,7 +527,7 @@ fn run_width<const A: usize, const V: usize>(
             (0..r.lits.len()).filter(|&i| r.lits[i].kind == LitKind::Rec).collect();
         let head = slot(r.head_pred, &mut rels);
         if recs.is_empty() {
-            let lits = r.lits.iter().map(|l| (*l, Use::Base, 0, how(l))).collect();
+            let lits = r.lits.iter().map(|l| Step::new(*l, Use::Base, 0)).collect();
             once.push(Plan { rule: r, head, lits });
             continue;
         }
@@ -385,21 +544,34 @@ fn run_width<const A: usize, const V: usize>(
                     _ => Use::Base,
                 };
                 let at = if u == Use::Base { 0 } else { slot(l.pred, &mut rels) };
-                lits.push((l, u, at, how(&l)));
+                lits.push(Step::new(l, u, at));
             }
             per_delta.push(Plan { rule: r, head, lits });
         }
     }
-    for p in once.iter().chain(&per_delta) {
-        for (l, u, at, _) in &p.lits {
-            if *u == Use::Base {
-                model.ensure_lit_index(l);
-            } else if *u != Use::Delta {
-                rels[*at].ensure_index(l.mask);
+    for p in once.iter_mut().chain(&mut per_delta) {
+        for s in &mut p.lits {
+            if s.uses == Use::Base {
+                model.ensure_lit_index(&s.lit);
+            } else if s.uses != Use::Delta && s.lit.mask != 0 && s.lit.mask != s.lit.full_mask() {
+                s.ix = rels[s.at].ensure_index(s.lit.mask);
             }
         }
     }
     let model: &Model<'_> = model;
+    // The packed indexes of the plans' base joins, one per (predicate, shape).
+    let mut base: Vec<BaseIndex<'_>> = Vec::new();
+    let mut base_of: FxHashMap<(u32, u16), usize> = FxHashMap::default();
+    for p in once.iter_mut().chain(&mut per_delta) {
+        for s in &mut p.lits {
+            if s.uses == Use::Base && s.how == How::Join && (1..=2).contains(&s.klen) {
+                s.ix = *base_of.entry((s.lit.pred, s.lit.mask)).or_insert_with(|| {
+                    base.push(base_index::<V>(model, s));
+                    base.len() - 1
+                });
+            }
+        }
+    }
     let keep = model.prog.keep_derivations;
     let mut acc = Acc {
         count: 0,
@@ -416,7 +588,7 @@ fn run_width<const A: usize, const V: usize>(
     };
     // One binding, bound and unbound in place as the joins go (`extend`).
     let mut env = [Val::NONE; V];
-    let mut ev = Eval { model, rels: &rels, round: 0, acc: &mut acc, limit };
+    let mut ev = Eval { model, base: &base, rels: &rels, round: 0, acc: &mut acc, limit };
     for p in &once {
         ev.extend(p, 0, &mut env);
     }
@@ -431,12 +603,12 @@ fn run_width<const A: usize, const V: usize>(
     // 40,000 rules has 40,000 rounds; looking at every plan in each was quadratic).
     let mut by_delta: FxHashMap<u32, Vec<usize>> = FxHashMap::default();
     for (i, p) in per_delta.iter().enumerate() {
-        by_delta.entry(p.lits[0].0.pred).or_default().push(i);
+        by_delta.entry(p.lits[0].lit.pred).or_default().push(i);
     }
     let mut round = 0u32;
     let mut plans: Vec<usize> = Vec::new();
     loop {
-        let mut ev = Eval { model, rels: &rels, round, acc: &mut acc, limit };
+        let mut ev = Eval { model, base: &base, rels: &rels, round, acc: &mut acc, limit };
         // In plan order, so bindings come out in the same order whatever the news.
         plans.clear();
         for p in delta.keys() {
@@ -445,15 +617,14 @@ fn run_width<const A: usize, const V: usize>(
         plans.sort_unstable();
         for &i in &plans {
             let p = &per_delta[i];
-            let (l, _, _, _) = &p.lits[0];
-            let Some(ts) = delta.get(&l.pred) else { continue };
-            let mut set = [0u8; MAX_ARITY];
+            let s = &p.lits[0];
+            let Some(ts) = delta.get(&s.lit.pred) else { continue };
             for t in ts {
-                if let Some(n) = unify_in_place(l, &mut env, t, &mut set) {
-                    ev.extend(p, 1, &mut env);
-                    unbind(&mut env, &set[..n]);
+                if s.binder.bind(&mut env, t) {
+                    ev.next(p, 1, &mut env);
                 }
             }
+            s.binder.unbind(&mut env);
         }
         if acc.count > limit {
             return Err(ModelError::Limit { limit });
@@ -486,6 +657,8 @@ fn run_width<const A: usize, const V: usize>(
 /// One round's evaluation: the facts so far, and what it finds.
 struct Eval<'a, 'm, const A: usize, const V: usize> {
     model: &'a Model<'m>,
+    /// The packed indexes of base joins ([`Step::ix`]).
+    base: &'a [BaseIndex<'a>],
     rels: &'a [Rel<A>],
     round: u32,
     acc: &'a mut Acc<A, V>,
@@ -494,6 +667,21 @@ struct Eval<'a, 'm, const A: usize, const V: usize> {
 }
 
 impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
+    /// [`Eval::extend`] from the `k`-th literal, unless that literal is a base join whose
+    /// packed index has no fact of `env`'s key: most candidates of a recursive program's joins
+    /// end there (points-to: 11.3 M of 11.7 M), and the probe costs less than the call.
+    #[inline(always)]
+    fn next(&mut self, p: &Plan<'_>, k: usize, env: &mut [Val; V]) {
+        if let Some(s) = p.lits.get(k).filter(|s| s.uses == Use::Base) {
+            if let (Some(ix), Some(key)) = (self.base.get(s.ix), s.packed_key(env)) {
+                if ix.get(key).is_none() {
+                    return;
+                }
+            }
+        }
+        self.extend(p, k, env)
+    }
+
     /// Extends `env` by the plan's literals from the `k`-th on. Joins bind `env` in place and
     /// unbind what they bound before the next candidate, so `env` is as it was on return
     /// (a binding is copied only when it is complete, or by the step function's kinds).
@@ -503,7 +691,7 @@ impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
         if self.acc.count > self.limit || self.model.over_memory() {
             return;
         }
-        let Some((l, u, at, how)) = p.lits.get(k) else {
+        let Some(s) = p.lits.get(k) else {
             if self.model.out_of_memory() {
                 return;
             }
@@ -525,58 +713,61 @@ impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
             }
             return;
         };
-        let mut set = [0u8; MAX_ARITY];
-        if *u == Use::Base {
-            match (how, self.model.passes_if(*how == How::Test, l, env)) {
+        let (l, u, b) = (&s.lit, s.uses, &s.binder);
+        if u == Use::Base {
+            match (s.how, self.model.passes_if(s.how == How::Test, l, env)) {
                 (How::Join, _) => {
-                    for (t, _) in self.model.join_slice(l, env) {
-                        if let Some(n) = unify_in_place(l, env, t, &mut set) {
-                            self.extend(p, k + 1, env);
-                            unbind(env, &set[..n]);
+                    let facts = match (self.base.get(s.ix), s.packed_key(env)) {
+                        (Some(ix), Some(key)) => ix.get(key).unwrap_or(&[]),
+                        _ => self.model.join_slice(l, env),
+                    };
+                    for (t, _) in facts {
+                        if b.bind(env, t) {
+                            self.next(p, k + 1, env);
                         }
                     }
+                    b.unbind(env);
                 }
-                (How::Test, Some(true)) => self.extend(p, k + 1, env),
+                (How::Test, Some(true)) => self.next(p, k + 1, env),
                 (How::Test, Some(false)) => {}
                 _ => {
                     for (mut e, _) in self.model.step(l, env) {
-                        self.extend(p, k + 1, &mut e);
+                        self.next(p, k + 1, &mut e);
                     }
                 }
             }
             return;
         }
-        let rel = &self.rels[*at];
+        let rel = &self.rels[s.at];
         let round = self.round;
         // Every fact in `rel` arrived by this round; `Old` takes the earlier rounds'.
-        let fresh = |r: u32| *u != Use::Old || r < round;
+        let fresh = |r: u32| u != Use::Old || r < round;
         let full = l.full_mask();
         if l.mask == full {
             let t: [Val; A] = super::bind::instantiate(&l.args, env);
             if rel.round.get(&t).is_some_and(fresh) {
-                self.extend(p, k + 1, env);
+                self.next(p, k + 1, env);
             }
         } else if l.mask == 0 {
             for &(t, r) in &rel.list {
                 if !fresh(r) {
                     break; // arrival order is round order
                 }
-                if let Some(n) = unify_in_place(l, env, &t, &mut set) {
-                    self.extend(p, k + 1, env);
-                    unbind(env, &set[..n]);
+                if b.bind(env, &t) {
+                    self.next(p, k + 1, env);
                 }
             }
-        } else if let Some(ts) = rel.idx.get(&l.mask).and_then(|ix| ix.get(&key_of::<A, V>(l, env)))
-        {
+            b.unbind(env);
+        } else if let Some(ts) = rel.idx[s.ix].1.get(&key_of::<A, V>(l, env)) {
             for (t, r) in ts {
                 if !fresh(*r) {
                     break;
                 }
-                if let Some(n) = unify_in_place(l, env, t, &mut set) {
-                    self.extend(p, k + 1, env);
-                    unbind(env, &set[..n]);
+                if b.bind(env, t) {
+                    self.next(p, k + 1, env);
                 }
             }
+            b.unbind(env);
         }
     }
 }
