@@ -252,48 +252,45 @@ pub fn resolve_identities(
             };
             // Only ever seen in part here: the known object of the same colour that is not
             // here (the moved one, under the hand) keeps its id; else a fresh one.
-            let same_colour =
-                ids.iter()
-                    .filter(|id| !out[k].iter().any(|q| &q.id == *id))
-                    .filter_map(|id| {
-                        nearest_whole(&whole, id, k).map(|(_, w)| (colour_distance(&w, p), w))
-                    })
-                    .filter(|(d, _)| *d < 1.0)
+            // The known objects missing here, with their colour distance from the piece.
+            let missing: Vec<(f64, SceneObject)> = ids
+                .iter()
+                .filter(|id| !out[k].iter().any(|q| &q.id == *id))
+                .filter_map(|id| nearest_whole(&whole, id, k))
+                .map(|(_, w)| (colour_distance(&w, p), w))
+                .collect();
+            // The nearest in colour of those within `limit` that `fits`.
+            let nearest = |limit: f64, fits: &dyn Fn(&SceneObject) -> bool| {
+                missing
+                    .iter()
+                    .filter(|(d, w)| *d < limit && fits(w))
                     .min_by(|a, b| a.0.total_cmp(&b.0))
-                    .or_else(|| {
-                        // Shaded by the hand that holds it, a carried object's colour may stray
-                        // further: a known object missing here, of a colour near the piece's,
-                        // whose shape fits what is visible of the piece, is that object.
-                        ids.iter()
-                            .filter(|id| !out[k].iter().any(|q| &q.id == *id))
-                            .filter_map(|id| nearest_whole(&whole, id, k))
-                            .map(|(_, w)| (colour_distance(&w, p), w))
-                            .filter(|(d, _)| *d < SHADED_COLOUR)
-                            .filter(|(_, w)| {
-                                place_known_shape(piece, w, &others_than(&w.id), None)
-                                    .is_some_and(|(_, seen)| seen >= CARRIED_SEEN_SHORT)
-                            })
-                            .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .cloned()
+            };
+            let same_colour = nearest(1.0, &|_| true)
+                .or_else(|| {
+                    // Shaded by the hand that holds it, a carried object's colour may stray
+                    // further: a known object missing here, of a colour near the piece's,
+                    // whose shape fits what is visible of the piece, is that object.
+                    nearest(SHADED_COLOUR, &|w| {
+                        place_known_shape(piece, w, &others_than(&w.id), None)
+                            .is_some_and(|(_, seen)| seen >= CARRIED_SEEN_SHORT)
                     })
-                    .or_else(|| {
-                        // Held in the hand, its colour mixed with the fingers' and the sleeve's:
-                        // a carried object missing here whose shape, fitted to the piece, lies
-                        // where the hand's motion puts it.
-                        ids.iter()
-                            .filter(|id| !out[k].iter().any(|q| &q.id == *id))
-                            .filter_map(|id| nearest_whole(&whole, id, k))
-                            .map(|(_, w)| (colour_distance(&w, p), w))
-                            .filter(|(d, _)| *d < CARRIED_COLOUR)
-                            .filter(|(_, w)| {
-                                let Some(c) = carried_pose(w) else { return false };
-                                place_known_shape(piece, w, &others_than(&w.id), Some(c))
-                                    .is_some_and(|(s, seen)| {
-                                        seen >= CARRIED_SEEN_SHORT
-                                            && (s.x - c[0]).hypot(s.y - c[1]) <= CARRIED_FIT_OFF
-                                    })
-                            })
-                            .min_by(|a, b| a.0.total_cmp(&b.0))
-                    });
+                })
+                .or_else(|| {
+                    // Held in the hand, its colour mixed with the fingers' and the sleeve's:
+                    // a carried object missing here whose shape, fitted to the piece, lies
+                    // where the hand's motion puts it.
+                    nearest(CARRIED_COLOUR, &|w| {
+                        let Some(c) = carried_pose(w) else { return false };
+                        place_known_shape(piece, w, &others_than(&w.id), Some(c)).is_some_and(
+                            |(s, seen)| {
+                                seen >= CARRIED_SEEN_SHORT
+                                    && (s.x - c[0]).hypot(s.y - c[1]) <= CARRIED_FIT_OFF
+                            },
+                        )
+                    })
+                });
             o.id = match same_colour {
                 // Its shape is the whole appearance's (the visible part's fit is not trusted
                 // for it), its pose that shape's fit to the visible outline (or, failing
