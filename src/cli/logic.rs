@@ -173,7 +173,6 @@ pub fn load_facts(prog: &mut Program, dir: &std::path::Path) -> Result<(), CliEr
 /// Runs `mimesis query`: a task's bindings and plans, or a relation's tuples.
 pub fn run(a: QueryArgs) -> CliResult {
     let Asked { prog, sit, scene_name, concepts } = a.input.load()?;
-    crate::logic::parse::parse_query(&a.query).map_err(|d| bad_query(&a.query, d))?;
     let want = match (a.exists, a.limit) {
         (true, _) => Want::Exists,
         (_, Some(n)) => Want::Limit(n),

@@ -316,6 +316,8 @@ fn bad_requests_are_400_with_the_reason_and_write_nothing() {
         ("POST", "/api/query", json!({"query": "x", "scene": s, "extra": 1}).to_string().into_bytes(), 400, "unknown field `extra`"),
         ("POST", "/api/query", json!({"query": 3, "scene": s}).to_string().into_bytes(), 400, "invalid type"),
         ("POST", "/api/query", json!({"query": "place_next_to(A,", "scene": s}).to_string().into_bytes(), 400, "a query is one atom"),
+        ("POST", "/api/query", json!({"query": "place next_to(A, B)", "scene": s}).to_string().into_bytes(), 400, "a query is one atom"),
+        ("POST", "/api/query", json!({"query": "plaec_next_to(A, B)", "scene": s}).to_string().into_bytes(), 400, "did you mean `place_next_to`"),
         ("POST", "/api/query", json!({"query": "fly(A)", "scene": s}).to_string().into_bytes(), 400, "unknown task `fly`"),
         ("POST", "/api/query", json!({"query": "place_next_to(A)", "scene": s}).to_string().into_bytes(), 400, "takes 2 arguments"),
         ("POST", "/api/query", json!({"query": "place_next_to(A, B)", "scene": {"objects": [{"id": "o1"}]}}).to_string().into_bytes(), 400, "scene"),

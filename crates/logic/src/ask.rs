@@ -13,11 +13,13 @@ use super::situation::{Concepts, Situation};
 /// Why a query could not be answered.
 #[derive(Debug, thiserror::Error)]
 pub enum AskError {
-    /// The asked task rests on anchored predicates whose concepts the kb lacks.
-    #[error("task `{task}` rests on concepts the kb lacks\n{diagnostics}")]
+    /// The asked task (or relation) rests on anchored predicates whose concepts the kb lacks.
+    #[error("{} `{task}` rests on concepts the kb lacks\n{diagnostics}", if *relation { "relation" } else { "task" })]
     MissingConcepts {
-        /// The task.
+        /// The task or relation.
         task: String,
+        /// Whether it is a relation (else a task).
+        relation: bool,
         /// One diagnostic per missing concept, at its declaration.
         diagnostics: Diagnostics,
     },
@@ -65,7 +67,7 @@ pub fn ask(
     if let Some(t) = prog.task(task) {
         let deps = prog.task_dependencies(t);
         prog.check_concepts(concepts, Some(&deps)).map_err(|diagnostics| {
-            AskError::MissingConcepts { task: task.to_string(), diagnostics }
+            AskError::MissingConcepts { task: task.to_string(), relation: false, diagnostics }
         })?;
     }
     let mut model = Model::build_for(prog, situation, concepts, Some(&[task]))?;
@@ -82,7 +84,8 @@ pub fn ask_any(
     query: &str,
     want: Want,
 ) -> Result<Answered, AskError> {
-    let name = task_of(query);
+    let atom = super::parse::parse_query(query).map_err(QueryError::Syntax)?;
+    let name = atom.name.as_str();
     if prog.task(name).is_some() {
         return ask(prog, situation, concepts, query, want).map(Answered::Task);
     }
@@ -95,8 +98,9 @@ pub fn ask_any(
         });
     };
     let deps = prog.relation_dependencies(pid);
-    prog.check_concepts(concepts, Some(&deps))
-        .map_err(|diagnostics| AskError::MissingConcepts { task: name.to_string(), diagnostics })?;
+    prog.check_concepts(concepts, Some(&deps)).map_err(|diagnostics| {
+        AskError::MissingConcepts { task: name.to_string(), relation: true, diagnostics }
+    })?;
     let mut model =
         Model::build_needed_preds(prog, situation, concepts, deps.into_iter().collect())?;
     Ok(Answered::Relation(model.query_relation(query)?))
@@ -120,8 +124,10 @@ pub fn explain(
     } else {
         Vec::new()
     };
-    prog.check_concepts(concepts, Some(&deps))
-        .map_err(|diagnostics| AskError::MissingConcepts { task: name.to_string(), diagnostics })?;
+    let relation = prog.task(name).is_none();
+    prog.check_concepts(concepts, Some(&deps)).map_err(|diagnostics| {
+        AskError::MissingConcepts { task: name.to_string(), relation, diagnostics }
+    })?;
     let mut model =
         Model::build_needed_preds(prog, situation, concepts, deps.iter().copied().collect())?;
     Ok(model.explain_query(query)?)

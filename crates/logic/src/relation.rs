@@ -98,6 +98,11 @@ impl RelationAnswer {
     /// The JSON document of `docs/formats.md`:
     /// `{"version": 1, "query": …, "bindings": [{"vars": {"A": "a", "B": 3}}, …]}`.
     pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(&self.to_value()).unwrap_or_else(|_| "{}".to_string())
+    }
+
+    /// The same document as a JSON value.
+    pub fn to_value(&self) -> Json {
         let bindings: Vec<Json> = self
             .bindings
             .iter()
@@ -107,8 +112,7 @@ impl RelationAnswer {
                 json!({ "vars": vars })
             })
             .collect();
-        let doc = json!({"version": self.version, "query": self.query, "bindings": bindings});
-        serde_json::to_string_pretty(&doc).unwrap_or_else(|_| "{}".to_string())
+        json!({"version": self.version, "query": self.query, "bindings": bindings})
     }
 }
 

@@ -104,8 +104,22 @@ impl BareArm {
     }
 
     /// Finds the hand in a BGR frame whose skin mask (8-bit, 255 = skin, opened) is `skin`.
+    /// A mask of another size than the frame, or a frame that is not 8-bit BGR, is an error.
     pub fn find(&mut self, frame: &Mat, skin: &Mat) -> opencv::Result<Option<BareHand>> {
         let (w, h) = (frame.cols(), frame.rows());
+        if (skin.cols(), skin.rows()) != (w, h)
+            || skin.typ() != core::CV_8UC1
+            || frame.typ() != core::CV_8UC3
+        {
+            return Err(opencv::Error::new(
+                core::StsUnmatchedSizes,
+                format!(
+                    "bare-arm tracking needs an 8-bit BGR frame and an 8-bit mask of its size: frame {w}x{h}, mask {}x{}",
+                    skin.cols(),
+                    skin.rows()
+                ),
+            ));
+        }
         let n = (w * h) as usize;
         let mut grey = Mat::default();
         imgproc::cvt_color_def(frame, &mut grey, imgproc::COLOR_BGR2GRAY)?;
@@ -134,12 +148,15 @@ impl BareArm {
         if self.first.is_none() {
             self.first = Some(blur.clone());
         }
-        let changed = {
-            let f = self.first.as_ref().expect("set above").data_bytes()?;
-            g.iter()
-                .zip(f)
-                .map(|(a, b)| (*a as i16 - *b as i16).abs() > CHANGED_GREY)
-                .collect::<Vec<_>>()
+        // What changed since the first frame picks the first lock only.
+        let changed = match (&self.first, self.last) {
+            (Some(first), None) => Some(
+                g.iter()
+                    .zip(first.data_bytes()?)
+                    .map(|(a, b)| (*a as i16 - *b as i16).abs() > CHANGED_GREY)
+                    .collect::<Vec<_>>(),
+            ),
+            _ => None,
         };
         self.prev = Some(blur);
         let kernel =
@@ -169,7 +186,7 @@ impl BareArm {
             area[l] += 1;
             let (u, v) = (i as i32 % w, i as i32 / w);
             border[l] |= u <= 1 || v <= 1 || u >= w - 2 || v >= h - 2;
-            if changed[i] {
+            if changed.as_ref().is_some_and(|c| c[i]) {
                 n_changed[l] += 1;
             }
             if let Some(p) = self.last {

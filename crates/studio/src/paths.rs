@@ -1,8 +1,9 @@
 //! Names of the files the studio may read and write, checked before any file is touched:
 //! `NAME.rules` or `NAME.dl` (a file of `--rules`, in mimesis' or Soufflé's syntax) or
-//! `tasks/NAME.rules` / `tasks/NAME.dl` (a task of `--kb`), NAME a plain word (letters, digits, `_`, `-`; at most 64). Nothing else is accepted — no `..`,
-//! no absolute path, no other directory — and a name whose file (or whose `tasks/`
-//! directory) is a symbolic link leading out of its directory is refused.
+//! `tasks/NAME.rules` / `tasks/NAME.dl` (a task of `--kb`), NAME a plain word (letters,
+//! digits, `_`, `-`; at most 64). Nothing else is accepted — no `..`, no absolute path, no
+//! other directory — and a name whose file (or whose `tasks/` directory) is a symbolic link
+//! leading out of its directory is refused.
 
 use std::path::{Path, PathBuf};
 
@@ -22,7 +23,7 @@ pub enum Root {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum PathError {
     /// Not `NAME.rules`, `NAME.dl`, `tasks/NAME.rules` nor `tasks/NAME.dl`.
-    #[error("bad rule file name {name:?}: give NAME.rules or NAME.dl (a file of the rules directory) or tasks/NAME.rules (a learned task), NAME of letters, digits, '_' or '-' (at most {MAX_NAME})")]
+    #[error("bad rule file name {name:?}: give NAME.rules or NAME.dl (a file of the rules directory) or tasks/NAME.rules or tasks/NAME.dl (a learned task), NAME of letters, digits, '_' or '-' (at most {MAX_NAME})")]
     BadName {
         /// The name given.
         name: String,

@@ -68,15 +68,16 @@ pub fn answer(st: &Studio, b: &QueryBody) -> Result<Value, ApiError> {
         AskError::Query(QueryError::Syntax(d)) => {
             ApiError::bad(d.to_string()).with_diagnostics(crate::diagnostics::to_json(&d))
         }
-        AskError::MissingConcepts { task, diagnostics } => {
-            ApiError::bad(format!("task `{task}` rests on concepts the kb lacks\n{diagnostics}"))
-                .with_diagnostics(crate::diagnostics::to_json(&diagnostics))
+        AskError::MissingConcepts { task, relation, diagnostics } => {
+            let d = crate::diagnostics::to_json(&diagnostics);
+            ApiError::bad(AskError::MissingConcepts { task, relation, diagnostics })
+                .with_diagnostics(d)
         }
         other => ApiError::bad(other),
     })?;
     match a {
         Answered::Task(a) => serde_json::to_value(&a).map_err(ApiError::internal),
-        Answered::Relation(r) => serde_json::from_str(&r.to_json()).map_err(ApiError::internal),
+        Answered::Relation(r) => Ok(r.to_value()),
     }
 }
 
