@@ -670,16 +670,34 @@ impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
     /// [`Eval::extend`] from the `k`-th literal, unless that literal is a base join whose
     /// packed index has no fact of `env`'s key: most candidates of a recursive program's joins
     /// end there (points-to: 11.3 M of 11.7 M), and the probe costs less than the call.
+    /// A join's facts found by the probe are joined at once ([`Eval::join`]), not looked up
+    /// again.
     #[inline(always)]
     fn next(&mut self, p: &Plan<'_>, k: usize, env: &mut [Val; V]) {
         if let Some(s) = p.lits.get(k).filter(|s| s.uses == Use::Base) {
             if let (Some(ix), Some(key)) = (self.base.get(s.ix), s.packed_key(env)) {
-                if ix.get(key).is_none() {
-                    return;
+                match ix.get(key) {
+                    None => return,
+                    Some(facts) if s.how == How::Join => return self.join(p, k, env, facts),
+                    Some(_) => {}
                 }
             }
         }
         self.extend(p, k, env)
+    }
+
+    /// The `k`-th literal, a base join, over its candidate `facts`; then the literals after it.
+    fn join(&mut self, p: &Plan<'_>, k: usize, env: &mut [Val; V], facts: &[(Tuple, f64)]) {
+        if self.acc.count > self.limit || self.model.over_memory() {
+            return;
+        }
+        let b = &p.lits[k].binder;
+        for (t, _) in facts {
+            if b.bind(env, t) {
+                self.next(p, k + 1, env);
+            }
+        }
+        b.unbind(env);
     }
 
     /// Extends `env` by the plan's literals from the `k`-th on. Joins bind `env` in place and
@@ -721,12 +739,7 @@ impl<const A: usize, const V: usize> Eval<'_, '_, A, V> {
                         (Some(ix), Some(key)) => ix.get(key).unwrap_or(&[]),
                         _ => self.model.join_slice(l, env),
                     };
-                    for (t, _) in facts {
-                        if b.bind(env, t) {
-                            self.next(p, k + 1, env);
-                        }
-                    }
-                    b.unbind(env);
+                    self.join(p, k, env, facts)
                 }
                 (How::Test, Some(true)) => self.next(p, k + 1, env),
                 (How::Test, Some(false)) => {}
