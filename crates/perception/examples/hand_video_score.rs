@@ -5,7 +5,7 @@
 //! frame shows no calibration markers) or, with `--observe`, runs the whole `observe`; maps
 //! the palm centre back to pixels and prints each mark's distance and the share within the
 //! truth's tolerance. Prints only.
-use mimesis_perception::calibrate::{find_markers, view_from_calibration};
+use mimesis_perception::calibrate::view_from_calibration;
 use mimesis_perception::hand::HandTracker;
 use opencv::prelude::*;
 
@@ -29,16 +29,7 @@ fn main() {
         while cap.read(&mut f).unwrap() && !f.empty() {
             let tr = match &mut tracker {
                 Some(t) => t,
-                None => {
-                    let seen =
-                        find_markers(&f, &calib, &view).unwrap().found.iter().flatten().count();
-                    tracker = Some(if seen < 4 {
-                        HandTracker::for_bare_arm(view).unwrap()
-                    } else {
-                        HandTracker::new(view).unwrap()
-                    });
-                    tracker.as_mut().unwrap()
-                }
+                None => tracker.insert(HandTracker::for_first_frame(&f, &calib, view).unwrap()),
             };
             let v = tr.track(&f).unwrap();
             out.push(v.and_then(|v| view.to_image([v.estimate.x, v.estimate.y])));

@@ -225,6 +225,23 @@ impl HandTracker {
         Ok(t)
     }
 
+    /// The tracker for a video whose first frame is `frame`: the world's (a sleeved teacher
+    /// at a table with calibration markers) where at least 4 of `calib`'s markers are seen in
+    /// it, else one for a real camera's bare arm ([`HandTracker::for_bare_arm`]): no markers
+    /// means not the world's table, so not its sleeved teacher either.
+    pub fn for_first_frame(
+        frame: &Mat,
+        calib: &mimesis_core::scene::Calibration,
+        view: TableView,
+    ) -> Result<HandTracker, super::calibrate::CalibrateError> {
+        let markers = super::calibrate::find_markers(frame, calib, &view)?;
+        Ok(if markers.found.iter().flatten().count() < 4 {
+            HandTracker::for_bare_arm(view)?
+        } else {
+            HandTracker::new(view)?
+        })
+    }
+
     /// Forgets the last position (the next frame is searched whole).
     pub fn reset(&mut self) {
         self.last_px = None;

@@ -231,14 +231,7 @@ pub fn observe_with(
             view.max_px, view.rms_px
         ));
     }
-    // No markers: not the world's table, so not its sleeved teacher either: a real camera,
-    // whose teacher may show a bare forearm among skin-coloured things that do not move.
-    let markers = find_markers(&frame, calib, &view)?;
-    let mut tracker = if markers.found.iter().flatten().count() < 4 {
-        HandTracker::for_bare_arm(view)?
-    } else {
-        HandTracker::new(view)?
-    };
+    let mut tracker = HandTracker::for_first_frame(&frame, calib, view)?;
     let mut views: Vec<Option<HandView>> = Vec::new();
     let mut kept: Vec<Option<Mat>> = Vec::new();
     let mut last: Option<(usize, [f64; 2])> = None;

@@ -63,7 +63,7 @@ impl Watcher {
             calib: calib.clone(),
             fps,
             params: opts.clone(),
-            hand: HandTracker::new(view)?,
+            hand: HandTracker::for_first_frame(first, calib, view)?,
             ctx,
             settle: SettleDetector::new(opts.settle, fps),
             tracker: SceneTracker::new(),
