@@ -151,6 +151,17 @@ pub struct HandView {
     pub mean_hsv: [f64; 3],
 }
 
+/// Pixel (`u` column, `v` row) mapped by the image → table homography `hm` (of determinant
+/// `det`): the table point (metres) and the table area the pixel covers (m²), the weight of a
+/// blob's moments.
+#[inline]
+fn table_element(hm: &nalgebra::Matrix3<f64>, det: f64, u: f64, v: f64) -> [f64; 3] {
+    let wq = hm[(2, 0)] * u + hm[(2, 1)] * v + hm[(2, 2)];
+    let x = (hm[(0, 0)] * u + hm[(0, 1)] * v + hm[(0, 2)]) / wq;
+    let y = (hm[(1, 0)] * u + hm[(1, 1)] * v + hm[(1, 2)]) / wq;
+    [x, y, det / wq.abs().powi(3)]
+}
+
 /// A frame-to-frame hand tracker.
 pub struct HandTracker {
     view: TableView,
@@ -303,11 +314,7 @@ impl HandTracker {
         let mut hsv_sum = [0.0f64; 3];
         let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
         for p in &found.pixels {
-            let (u, v) = (p[0] as f64, p[1] as f64);
-            let wq = hm[(2, 0)] * u + hm[(2, 1)] * v + hm[(2, 2)];
-            let x = (hm[(0, 0)] * u + hm[(0, 1)] * v + hm[(0, 2)]) / wq;
-            let y = (hm[(1, 0)] * u + hm[(1, 1)] * v + hm[(1, 2)]) / wq;
-            self.pts.push([x, y, det / wq.abs().powi(3)]);
+            self.pts.push(table_element(&hm, det, p[0] as f64, p[1] as f64));
             let idx = p[1] as usize * cols + p[0] as usize;
             for k in 0..3 {
                 hsv_sum[k] += hsv[3 * idx + k] as f64;
@@ -395,11 +402,7 @@ impl HandTracker {
                 if labels[idx] != l {
                     continue;
                 }
-                let u = (c + rect.x) as f64;
-                let wq = hm[(2, 0)] * u + hm[(2, 1)] * v + hm[(2, 2)];
-                let x = (hm[(0, 0)] * u + hm[(0, 1)] * v + hm[(0, 2)]) / wq;
-                let y = (hm[(1, 0)] * u + hm[(1, 1)] * v + hm[(1, 2)]) / wq;
-                self.pts.push([x, y, det / wq.abs().powi(3)]);
+                self.pts.push(table_element(&hm, det, (c + rect.x) as f64, v));
                 for k in 0..3 {
                     hsv_sum[k] += hsv[3 * idx + k] as f64;
                 }
